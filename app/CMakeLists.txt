@@ -1,0 +1,4 @@
+add_executable(regard main.cc inspect.cc simulate.cc)
+target_link_libraries(regard PRIVATE regard_ingest CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(regard PRIVATE REGARD_VERSION="${PROJECT_VERSION}")
+regard_apply_flags(regard)

@@ -1,0 +1,5 @@
+# Benchmarks (Google Benchmark): `./dev bench`; figures go to docs/performance.md.
+add_executable(ingest_bench ingest_bench.cc)
+target_link_libraries(ingest_bench PRIVATE regard_ingest benchmark::benchmark ZLIB::ZLIB)
+target_compile_definitions(ingest_bench PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+regard_apply_flags(ingest_bench)

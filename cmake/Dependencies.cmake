@@ -1,0 +1,18 @@
+# Every third-party dependency of regard, in one place. All come from Debian 12 packages, listed by
+# package name in packaging/debian-packages.txt (which ./dev installs).
+
+find_package(glm REQUIRED)                 # libglm-dev            -> glm::glm
+find_package(ZLIB REQUIRED)                # zlib1g-dev            -> ZLIB::ZLIB
+find_package(simdjson REQUIRED)            # libsimdjson-dev       -> simdjson::simdjson
+find_package(FastFloat REQUIRED)           # libfast-float-dev     -> FastFloat::fast_float
+find_package(yaml-cpp REQUIRED)            # libyaml-cpp-dev       -> yaml-cpp
+find_package(CLI11 REQUIRED)               # libcli11-dev          -> CLI11::CLI11
+find_package(nlohmann_json 3 REQUIRED)     # nlohmann-json3-dev    -> nlohmann_json::nlohmann_json
+find_package(Threads REQUIRED)
+
+if(REGARD_BUILD_TESTS)
+  find_package(GTest REQUIRED)             # libgtest-dev libgmock-dev -> GTest::gtest GTest::gmock
+endif()
+if(REGARD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)         # libbenchmark-dev      -> benchmark::benchmark
+endif()

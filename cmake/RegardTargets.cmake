@@ -1,0 +1,43 @@
+# Helpers that give every regard target the same flags: C++20, warnings as errors in our own code
+# (third-party headers come in as SYSTEM through their imported targets), optional sanitizers.
+
+set(REGARD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Werror)
+
+function(regard_apply_flags target)
+  target_compile_options(${target} PRIVATE ${REGARD_WARNINGS})
+  if(REGARD_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                           -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# regard_add_library(NAME core SOURCES ... DEPS ...): target regard_<NAME>, public headers in
+# <NAME>/include, alias regard::<NAME>.
+function(regard_add_library)
+  cmake_parse_arguments(A "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  set(t regard_${A_NAME})
+  add_library(${t} STATIC ${A_SOURCES})
+  add_library(regard::${A_NAME} ALIAS ${t})
+  target_include_directories(${t} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${t} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS})
+  regard_apply_flags(${t})
+endfunction()
+
+# regard_add_test(NAME core_tests SOURCES ... DEPS ...): one GoogleTest binary per layer, each test
+# registered with ctest (label = layer).
+function(regard_add_test)
+  cmake_parse_arguments(A "" "NAME;LABEL" "SOURCES;DEPS" ${ARGN})
+  if(NOT REGARD_BUILD_TESTS)
+    return()
+  endif()
+  add_executable(${A_NAME} ${A_SOURCES})
+  target_link_libraries(${A_NAME} PRIVATE ${A_DEPS} regard_test_support GTest::gmock GTest::gtest_main)
+  # Unit tests may use the layer's internal headers in src/.
+  target_include_directories(${A_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_definitions(${A_NAME} PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  regard_apply_flags(${A_NAME})
+  gtest_discover_tests(${A_NAME} PROPERTIES LABELS "${A_LABEL}" DISCOVERY_TIMEOUT 60
+                       ENVIRONMENT "REGARD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()

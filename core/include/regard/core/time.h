@@ -1,0 +1,29 @@
+// Time in regard: int64 nanoseconds on the recording's own clock (the clock is named in
+// RecordingInfo::clock). Seconds, milliseconds and vendor ticks are converted only at the edges.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+namespace regard {
+
+// A point in time, in nanoseconds on the recording's clock.
+using Timestamp = std::int64_t;
+// A span of time in nanoseconds.
+using Duration = std::int64_t;
+
+inline constexpr Duration kNanosecondsPerSecond = 1'000'000'000;
+inline constexpr Duration kNanosecondsPerMillisecond = 1'000'000;
+inline constexpr Duration kNanosecondsPerMicrosecond = 1'000;
+
+constexpr double ToSeconds(Duration ns) { return static_cast<double>(ns) * 1e-9; }
+constexpr double ToMilliseconds(Duration ns) { return static_cast<double>(ns) * 1e-6; }
+
+// Rounds to the nearest nanosecond. Seconds as double keep nanoseconds exact only up to ~1e7 s;
+// vendor clocks beyond that (Unix time in seconds) lose sub-microsecond digits, which no eye
+// tracker resolves anyway.
+inline Timestamp FromSeconds(double s) { return static_cast<Timestamp>(std::llround(s * 1e9)); }
+inline Timestamp FromMilliseconds(double ms) { return static_cast<Timestamp>(std::llround(ms * 1e6)); }
+inline Timestamp FromMicroseconds(double us) { return static_cast<Timestamp>(std::llround(us * 1e3)); }
+
+}  // namespace regard

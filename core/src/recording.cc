@@ -1,0 +1,62 @@
+#include "regard/core/recording.h"
+
+#include <cmath>
+
+namespace regard {
+
+const char* ToString(Eye eye) {
+  switch (eye) {
+    case Eye::kLeft: return "left";
+    case Eye::kRight: return "right";
+    case Eye::kCombined: return "combined";
+  }
+  return "?";
+}
+
+const char* ToString(SampleStatus s) {
+  switch (s) {
+    case SampleStatus::kValid: return "valid";
+    case SampleStatus::kNotRecorded: return "not recorded";
+    case SampleStatus::kLoss: return "loss";
+    case SampleStatus::kBlink: return "blink";
+    case SampleStatus::kClosed: return "closed";
+    case SampleStatus::kLowConfidence: return "low confidence";
+    case SampleStatus::kOutOfRange: return "out of range";
+    case SampleStatus::kNotWorn: return "not worn";
+    case SampleStatus::kVendorInvalid: return "vendor invalid";
+  }
+  return "?";
+}
+
+const char* ToString(EventKind k) {
+  switch (k) {
+    case EventKind::kFixation: return "fixation";
+    case EventKind::kSaccade: return "saccade";
+    case EventKind::kBlink: return "blink";
+  }
+  return "?";
+}
+
+const char* ToString(PlaneKind k) {
+  switch (k) {
+    case PlaneKind::kNone: return "none";
+    case PlaneKind::kScreenPixels: return "screen pixels";
+    case PlaneKind::kSceneImageNormalized: return "scene image (normalized)";
+    case PlaneKind::kSceneImagePixels: return "scene image (pixels)";
+    case PlaneKind::kDegrees: return "degrees (azimuth, elevation)";
+  }
+  return "?";
+}
+
+Vec3f AzimuthElevationToDirection(double azimuth_deg, double elevation_deg) {
+  const double a = DegToRad(azimuth_deg), e = DegToRad(elevation_deg);
+  return Vec3f(Vec3d(std::sin(a) * std::cos(e), std::sin(e), -std::cos(a) * std::cos(e)));
+}
+
+Vec3f ScreenPixelToDirection(const ScreenGeometry& screen, Vec2f pixel) {
+  const double x = (pixel.x - 0.5 * screen.width_px) * (screen.width_m / screen.width_px);
+  const double y = (0.5 * screen.height_px - pixel.y) * (screen.height_m / screen.height_px);
+  return Vec3f(glm::normalize(Vec3d(x, y, -screen.distance_m)));
+}
+
+}  // namespace regard

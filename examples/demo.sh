@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The bundled example: what regard's pipeline can do today, on data it makes itself.
+#  1. simulate a Tobii Pro Glasses 3 recording with planted fixations, blinks and noise;
+#  2. read it back as any Tobii file and print its data-quality summary, to compare with the truth;
+#  3. the same summary as JSON for scripts.
+# Usage: examples/demo.sh PATH/TO/regard [OUT_DIR]
+set -euo pipefail
+regard=${1:?usage: demo.sh PATH/TO/regard [OUT_DIR]}
+out=${2:-out/demo}
+mkdir -p "$out"
+echo "== regard simulate: a 30 s Tobii Glasses 3 recording at 100 Hz, noise 0.05 deg per axis"
+"$regard" simulate "$out/gazedata.gz" --format tobii-g3 --duration 30 --rate 100 --noise 0.05 --seed 1
+echo
+echo "== regard inspect $out/gazedata.gz"
+"$regard" inspect "$out/gazedata.gz"
+"$regard" inspect "$out/gazedata.gz" --json > "$out/quality.json"
+echo
+echo "wrote $out/gazedata.gz and $out/quality.json"

@@ -1,0 +1,75 @@
+// Reading tracker logs into the canonical Recording (core/recording.h).
+//
+//   regard::ingest::IngestOptions options;          // defaults: detect the format, fail on bad rows
+//   auto rec = regard::ingest::ReadRecording("gaze_positions.csv", options);
+//   if (!rec.ok()) { std::cerr << rec.status().ToString(); }
+//
+// Formats (see ListFormats() and docs/formats.md): pupil-core, pupil-cloud, tobii-g2, tobii-g3,
+// sranipal, pico, eyelink-asc, delimited (generic CSV/TSV with a YAML column mapping).
+// Every file may be gzip-compressed; it is streamed, never read whole.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "regard/core/recording.h"
+#include "regard/core/status.h"
+#include "regard/ingest/checks.h"
+
+namespace regard::ingest {
+
+// What to do with a row that cannot be parsed (wrong field count, a non-number in a number column,
+// a cut-off last line).
+enum class MalformedRowPolicy {
+  kError,  // stop with an error that names the file, line and column (default)
+  kSkip,   // drop the row, count it, and report the first few in RecordingInfo::warnings
+};
+
+struct IngestOptions {
+  // Reader name (see ListFormats()); empty: detect from the file's content.
+  std::string format;
+  // YAML column mapping for the "delimited" format (docs/formats.md; example:
+  // bench/data/andersson2017.format.yaml). Setting it implies format "delimited".
+  std::filesystem::path mapping_file;
+
+  MalformedRowPolicy on_malformed = MalformedRowPolicy::kError;
+  // Timestamp checks and their repair policies (checks.h).
+  TimestampCheckOptions timestamps;
+
+  // Samples whose vendor confidence is below this are marked kLowConfidence (Pupil Core; Pupil
+  // Player's own default is 0.6). Range [0, 1].
+  double min_confidence = 0.6;
+  // Eyelid openness below this marks an eye kClosed (SRanipal, Pico). Range [0, 1]. Default 0.1.
+  double closed_openness = 0.1;
+  // Screen geometry for pixel -> direction where the file does not carry it (EyeLink ASC). Without
+  // it, screen recordings keep pixels only and have no directions.
+  std::optional<ScreenGeometry> screen;
+  // Read the vendor's companion files beside the gaze file (Pupil fixations.csv, blinks.csv;
+  // Pupil Cloud blinks.csv, imu.csv; Tobii Glasses 3 imudata.gz) when present.
+  bool read_companions = true;
+
+  // Empty if the options are usable; otherwise "field: rule" for the first broken rule.
+  std::string Check() const;
+};
+
+struct FormatInfo {
+  std::string name;
+  std::string description;
+};
+// The readers regard has, in detection order.
+const std::vector<FormatInfo>& ListFormats();
+
+// The reader that matches the file's first bytes, or an error that says what the file looks like.
+Result<std::string> DetectFormat(const std::filesystem::path& path);
+
+// Reads one recording. Errors name the file, the line (or JSON line and key) and what was expected.
+Result<Recording> ReadRecording(const std::filesystem::path& path, const IngestOptions& options = {});
+
+// Reads a recording held in memory (no companion files); `name` stands for the file in messages.
+Result<Recording> ReadRecordingFromMemory(std::string_view data, const std::string& name,
+                                          const IngestOptions& options = {});
+
+}  // namespace regard::ingest

@@ -1,0 +1,157 @@
+// Bad input for every reader: each gets a clear error naming the file, the line (or JSON line and
+// key) and what was expected — and under --on-malformed skip, the rows around it are kept.
+#include <gtest/gtest.h>
+
+#include "regard/ingest/ingest.h"
+#include "regard/testing/support.h"
+
+namespace regard::ingest {
+namespace {
+
+const char* kPupilHeader =
+    "gaze_timestamp,world_index,confidence,norm_pos_x,norm_pos_y,base_data,gaze_point_3d_x,gaze_point_3d_y,"
+    "gaze_point_3d_z,eye_center0_3d_x,eye_center0_3d_y,eye_center0_3d_z,gaze_normal0_x,gaze_normal0_y,gaze_normal0_z,"
+    "eye_center1_3d_x,eye_center1_3d_y,eye_center1_3d_z,gaze_normal1_x,gaze_normal1_y,gaze_normal1_z\n";
+std::string PupilRow(double t, const char* normal_x = "0.1") {
+  return std::to_string(t) + ",1,0.99,0.5,0.5," + std::to_string(t) + "-0 " + std::to_string(t) + "-1,0,0,500,30,0,-20," +
+         normal_x + ",0,0.99,-30,0,-20,-0.1,0,0.99\n";
+}
+
+IngestOptions Format(const char* name) {
+  IngestOptions o;
+  o.format = name;
+  return o;
+}
+
+std::string Error(const Result<Recording>& r) { return r.ok() ? "(no error)" : r.status().message(); }
+
+TEST(Malformed, NonNumberNamesFileLineAndColumn) {
+  const std::string csv = kPupilHeader + PupilRow(1.0) + PupilRow(1.01, "abc") + PupilRow(1.02);
+  auto r = ReadRecordingFromMemory(csv, "gaze_positions.csv");
+  EXPECT_EQ(Error(r), "gaze_positions.csv:3: column 'gaze_normal0_x': expected a number, got 'abc' "
+                      "(use --on-malformed skip to drop such rows and keep the rest)");
+  IngestOptions skip;
+  skip.on_malformed = MalformedRowPolicy::kSkip;
+  auto kept = ReadRecordingFromMemory(csv, "gaze_positions.csv", skip);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->samples.size(), 2u);  // the rows before and after survive
+  ASSERT_EQ(kept->info.warnings.size(), 1u);
+  EXPECT_NE(kept->info.warnings[0].find("skipped 1 malformed row(s); first: gaze_positions.csv:3:"), std::string::npos);
+}
+
+TEST(Malformed, MissingColumnNamesIt) {
+  std::string header = kPupilHeader;
+  header.replace(header.find("confidence"), 10, "confidance");
+  auto r = ReadRecordingFromMemory(header + PupilRow(1.0), "gaze_positions.csv", Format("pupil-core"));
+  EXPECT_EQ(Error(r), "gaze_positions.csv:1: missing column 'confidence' (expected the header of Pupil Player gaze_positions.csv)");
+}
+
+TEST(Malformed, HeaderOnlyAndEmptyFiles) {
+  EXPECT_EQ(Error(ReadRecordingFromMemory(kPupilHeader, "g.csv")),
+            "g.csv: the file has a header but no data rows (expected Pupil Player gaze_positions.csv)");
+  EXPECT_EQ(Error(ReadRecordingFromMemory("", "g.csv")), "g.csv: the file is empty");
+  EXPECT_EQ(Error(ReadRecordingFromMemory("", "g.csv", Format("pupil-core"))),
+            "g.csv: the file is empty (expected Pupil Player gaze_positions.csv)");
+}
+
+TEST(Malformed, CutOffLastLineIsReportedAndSkippable) {
+  std::string row = PupilRow(1.01);
+  const std::string csv = kPupilHeader + PupilRow(1.0) + row.substr(0, row.size() / 2);
+  auto r = ReadRecordingFromMemory(csv, "g.csv");
+  EXPECT_NE(Error(r).find("g.csv:3: the last line is cut off: expected 21 fields as in the header, got"), std::string::npos)
+      << Error(r);
+  IngestOptions skip;
+  skip.on_malformed = MalformedRowPolicy::kSkip;
+  auto kept = ReadRecordingFromMemory(csv, "g.csv", skip);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->samples.size(), 1u);
+}
+
+TEST(Malformed, UnknownContentSaysHowToName) {
+  auto r = ReadRecordingFromMemory("foo;bar\n1;2\n", "mystery.txt");
+  EXPECT_EQ(r.status().code(), StatusCode::kUnsupported);
+  EXPECT_NE(Error(r).find("mystery.txt: format not recognized from its content (first line: 'foo;bar')"), std::string::npos);
+  auto bad_name = ReadRecordingFromMemory("x", "m", Format("tobii-g4"));
+  EXPECT_NE(Error(bad_name).find("format: unknown format 'tobii-g4' (expected one of: pupil-core"), std::string::npos);
+}
+
+TEST(Malformed, TobiiG3BadJsonAndWrongValueTypes) {
+  const std::string good = "{\"type\":\"gaze\",\"timestamp\":0.01,\"data\":{}}\n";
+  auto r = ReadRecordingFromMemory(good + "{\"type\":\"gaze\",\"timestamp\":0.02,\"data\":{\"eyeleft\":{\"gazedirection\":[1,2]}}}\n",
+                                   "gazedata", Format("tobii-g3"));
+  EXPECT_NE(Error(r).find("gazedata:2: key 'data.eyeleft': key 'gazedirection': unexpected value type or length"),
+            std::string::npos)
+      << Error(r);
+  auto not_json = ReadRecordingFromMemory(good + "{\"type\":\"gaze\",\"timest\n" + good, "gazedata", Format("tobii-g3"));
+  EXPECT_NE(Error(not_json).find("gazedata:2: expected a JSON object"), std::string::npos) << Error(not_json);
+  auto no_ts = ReadRecordingFromMemory("{\"type\":\"gaze\",\"data\":{}}\n", "gazedata", Format("tobii-g3"));
+  EXPECT_NE(Error(no_ts).find("gazedata:1: key 'timestamp': must come before 'data'"), std::string::npos) << Error(no_ts);
+}
+
+TEST(Malformed, TobiiG2MissingEyeAndTimestamp) {
+  auto r = ReadRecordingFromMemory("{\"ts\":1,\"s\":0,\"gidx\":5,\"gd\":[0,0,1]}\n", "livedata.json", Format("tobii-g2"));
+  EXPECT_NE(Error(r).find("livedata.json:1: key 'eye': missing"), std::string::npos) << Error(r);
+  auto no_ts = ReadRecordingFromMemory("{\"s\":0,\"gidx\":5,\"gp\":[0.5,0.5]}\n", "livedata.json", Format("tobii-g2"));
+  EXPECT_NE(Error(no_ts).find("livedata.json:1: key 'ts': missing"), std::string::npos) << Error(no_ts);
+}
+
+TEST(Malformed, EyeLinkBadSampleAndSampleBeforeLayout) {
+  const std::string head = "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
+  auto r = ReadRecordingFromMemory(head + "10\t1.0\t2.0\t900.0\t...\n12\t1.0\tx.5\t900.0\t...\n", "s.asc");
+  EXPECT_NE(Error(r).find("s.asc:5: field 3: expected a number or '.', got 'x.5'"), std::string::npos) << Error(r);
+  auto early = ReadRecordingFromMemory("** CONVERTED\n10\t1.0\t2.0\t900.0\t...\n", "s.asc");
+  EXPECT_NE(Error(early).find("s.asc:2: a sample line before any SAMPLES line"), std::string::npos) << Error(early);
+  auto short_efix = ReadRecordingFromMemory(head + "10\t1.0\t2.0\t900.0\t...\nEFIX L 10 12\n", "s.asc");
+  EXPECT_NE(Error(short_efix).find("s.asc:5: EFIX: expected an eye (L or R) and 6 values"), std::string::npos)
+      << Error(short_efix);
+  auto events_only = ReadRecordingFromMemory("** CONVERTED FROM x.edf\nMSG\t10 hello\n", "s.asc");
+  EXPECT_NE(Error(events_only).find("no sample lines"), std::string::npos);
+}
+
+TEST(Malformed, SranipalBadTicks) {
+  const std::string header =
+      "time(100ns);eye_valid_L;eye_valid_R;gaze_origin_L.x(mm);gaze_origin_L.y(mm);gaze_origin_L.z(mm);gaze_direct_L.x;"
+      "gaze_direct_L.y;gaze_direct_L.z;gaze_origin_R.x(mm);gaze_origin_R.y(mm);gaze_origin_R.z(mm);gaze_direct_R.x;"
+      "gaze_direct_R.y;gaze_direct_R.z\n";
+  auto r = ReadRecordingFromMemory(header + "12.5;31;31;30;0;0;0;0;1;-30;0;0;0;0;1\n", "vive.csv");
+  EXPECT_NE(Error(r).find("vive.csv:2: column 'time(100ns)': expected integer ticks, got '12.5'"), std::string::npos)
+      << Error(r);
+  auto ok = ReadRecordingFromMemory(header + "638342794000115346;31;25;30;0;0;0;0;1;-30;0;0;0;0;1\n", "vive.csv");
+  ASSERT_TRUE(ok.ok()) << Error(ok);
+  EXPECT_TRUE(ok->samples[0].eye(Eye::kLeft).valid());
+  EXPECT_EQ(ok->samples[0].eye(Eye::kRight).status, SampleStatus::kLoss);  // direction bit not set
+  EXPECT_TRUE(ok->head_poses.empty());  // no helmet columns: no head pose
+}
+
+TEST(Malformed, TruncatedGzipOfARealFileKeepsWhatWasReadUnderSkip) {
+  REGARD_DATA_OR_SKIP(path, "eyedentify3d/Tobii_Pro_Glasses_3/calibration_1/gazedata.gz");
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  std::string bytes(1 << 22, '\0');
+  bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f));
+  std::fclose(f);
+  auto dir = testing::TempDir();
+  std::filesystem::create_directories(dir / "cut");
+  testing::WriteFile(dir / "cut" / "gazedata.gz", std::string_view(bytes).substr(0, bytes.size() / 2));
+  auto r = ReadRecording(dir / "cut" / "gazedata.gz");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(Error(r).find("gazedata.gz"), std::string::npos);
+  EXPECT_NE(Error(r).find("--on-malformed skip"), std::string::npos) << Error(r);
+  IngestOptions skip;
+  skip.on_malformed = MalformedRowPolicy::kSkip;
+  auto kept = ReadRecording(dir / "cut" / "gazedata.gz", skip);
+  ASSERT_TRUE(kept.ok()) << Error(kept);
+  EXPECT_GT(kept->samples.size(), 1000u);
+  EXPECT_LT(kept->samples.size(), 6547u);
+  EXPECT_FALSE(kept->info.warnings.empty());
+}
+
+TEST(Malformed, OptionsCheckNamesTheField) {
+  IngestOptions o;
+  o.min_confidence = 1.5;
+  EXPECT_EQ(o.Check(), "min_confidence: must be in [0, 1]");
+  auto r = ReadRecordingFromMemory("x", "m", o);
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace regard::ingest

@@ -1,0 +1,108 @@
+#include "regard/ingest/quality.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace regard::ingest {
+namespace {
+
+double Median(std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+// Precision of one eye over stable windows.
+void MeasurePrecision(const std::vector<GazeSample>& samples, int eye, Duration max_step,
+                      const QualityOptions& o, EyeQuality* q) {
+  const auto window = static_cast<Duration>(o.window_ms * 1e6);
+  std::vector<double> rms_values, std_values;
+  std::vector<Vec3d> dirs;
+  auto close_window = [&] {
+    if (static_cast<int>(dirs.size()) >= o.min_window_samples) {
+      Vec3d mean(0.0);
+      for (const Vec3d& d : dirs) mean += d;
+      double max_dev = 0, sum_sq = 0, s2s_sq = 0;
+      for (std::size_t i = 0; i < dirs.size(); ++i) {
+        const double dev = RadToDeg(AngleBetween(dirs[i], mean));
+        max_dev = std::max(max_dev, dev);
+        sum_sq += dev * dev;
+        if (i > 0) {
+          const double s = RadToDeg(AngleBetween(dirs[i], dirs[i - 1]));
+          s2s_sq += s * s;
+        }
+      }
+      if (max_dev <= o.max_window_dispersion_deg) {
+        std_values.push_back(std::sqrt(sum_sq / static_cast<double>(dirs.size())));
+        rms_values.push_back(std::sqrt(s2s_sq / static_cast<double>(dirs.size() - 1)));
+      }
+    }
+    dirs.clear();
+  };
+  Timestamp window_start = 0, last = 0;
+  for (const GazeSample& s : samples) {
+    const EyeSample& e = s.eyes[static_cast<std::size_t>(eye)];
+    const bool usable = e.valid() && IsFinite(e.direction);
+    if (!usable || (!dirs.empty() && (s.time - last > max_step || s.time < last))) {
+      // A window may only hold consecutive usable samples: discard the partial one.
+      dirs.clear();
+      if (!usable) continue;
+    }
+    if (dirs.empty()) window_start = s.time;
+    dirs.emplace_back(e.direction);
+    last = s.time;
+    if (s.time - window_start >= window) close_window();
+  }
+  q->precision_windows = static_cast<std::int64_t>(rms_values.size());
+  q->precision_rms_s2s_deg = Median(rms_values);
+  q->precision_std_deg = Median(std_values);
+}
+
+}  // namespace
+
+QualityReport MeasureQuality(const Recording& rec, const QualityOptions& o) {
+  QualityReport r;
+  r.samples = static_cast<std::int64_t>(rec.samples.size());
+  std::vector<Timestamp> pauses;
+  for (const Marker& m : rec.markers)
+    if (m.kind == "block_start") pauses.push_back(m.time);
+  r.timestamps = MeasureTimestamps(rec.samples, pauses, o.timestamps);
+  if (!rec.samples.empty()) {
+    auto [lo, hi] = std::minmax_element(rec.samples.begin(), rec.samples.end(),
+                                        [](const GazeSample& a, const GazeSample& b) { return a.time < b.time; });
+    r.duration_s = ToSeconds(hi->time - lo->time);
+  }
+  std::int64_t neither = 0;
+  for (const GazeSample& s : rec.samples) {
+    for (int e = 0; e < kNumEyes; ++e) {
+      const EyeSample& es = s.eyes[static_cast<std::size_t>(e)];
+      EyeQuality& q = r.eyes[static_cast<std::size_t>(e)];
+      ++q.by_status[static_cast<std::size_t>(es.status)];
+      if (es.valid()) ++q.valid;
+    }
+    if (!s.eye(Eye::kLeft).valid() && !s.eye(Eye::kRight).valid()) ++neither;
+  }
+  for (int e = 0; e < kNumEyes; ++e) {
+    EyeQuality& q = r.eyes[static_cast<std::size_t>(e)];
+    q.present = rec.info.eyes_present[static_cast<std::size_t>(e)];
+    if (!q.present || r.samples == 0) continue;
+    q.loss_share = 1.0 - static_cast<double>(q.valid) / static_cast<double>(r.samples);
+    // A window breaks at a step that is loss rather than sampling jitter: longer than 3 median steps
+    // and longer than 1.5 × the 95th percentile step (irregular streams such as Pupil Core's).
+    const auto max_step = static_cast<Duration>(
+        std::max(3.0 * static_cast<double>(r.timestamps.median_step), 1.5e6 * r.timestamps.step_p95_ms));
+    MeasurePrecision(rec.samples, e, max_step, o, &q);
+  }
+  if (rec.info.eyes_present[0] && rec.info.eyes_present[1] && r.samples > 0)
+    r.binocular_loss_share = static_cast<double>(neither) / static_cast<double>(r.samples);
+  r.head_poses = static_cast<std::int64_t>(rec.head_poses.size());
+  r.imu_samples = static_cast<std::int64_t>(rec.imu.size());
+  r.markers = static_cast<std::int64_t>(rec.markers.size());
+  for (const VendorEvent& ev : rec.events) ++r.vendor_events[static_cast<std::size_t>(ev.kind)];
+  return r;
+}
+
+}  // namespace regard::ingest

@@ -1,0 +1,82 @@
+// The regard command end to end: exit codes, messages and the JSON summary.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "regard/testing/support.h"
+
+namespace {
+
+struct CliRun {
+  int code;
+  std::string out;  // stdout and stderr
+};
+
+CliRun Regard(const std::string& args) {
+  std::string cmd = std::string(REGARD_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  CliRun r{-1, ""};
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(Cli, VersionAndHelp) {
+  CliRun v = Regard("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out, "regard 0.1.0\n");
+  CliRun h = Regard("--help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("inspect"), std::string::npos);
+  EXPECT_NE(h.out.find("simulate"), std::string::npos);
+  EXPECT_NE(Regard("").code, 0);  // a subcommand is required
+}
+
+TEST(Cli, SimulateThenInspectJsonFindsThePlantedFigures) {
+  auto dir = regard::testing::TempDir();
+  const std::string file = (dir / "gazedata.gz").string();
+  CliRun s = Regard("simulate " + file + " --duration 30 --rate 100 --noise 0.05 --seed 2");
+  ASSERT_EQ(s.code, 0) << s.out;
+  CliRun i = Regard("inspect " + file + " --json");
+  ASSERT_EQ(i.code, 0) << i.out;
+  auto j = nlohmann::json::parse(i.out);
+  EXPECT_EQ(j["format"], "tobii-g3");
+  EXPECT_EQ(j["samples"], 3000);
+  EXPECT_NEAR(j["measured_rate_hz"].get<double>(), 100.0, 0.01);
+  // 7 blinks of 150 ms in 30 s -> 105 samples without data.
+  EXPECT_EQ(j["eyes"]["left"]["status"]["loss"], 105);
+  EXPECT_NEAR(j["eyes"]["left"]["precision_std_deg"].get<double>(), 0.05 * std::sqrt(2.0), 0.01);
+}
+
+TEST(Cli, BadInputExitsOneWithTheMessage) {
+  auto dir = regard::testing::TempDir();
+  regard::testing::WriteFile(dir / "g.csv", "gaze_timestamp,confidence,base_data\n1.0,0.9,1.0-0\nbad,0.9,1.0-0\n");
+  CliRun r = Regard("inspect " + (dir / "g.csv").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("g.csv:3: column 'gaze_timestamp': expected a number, got 'bad'"), std::string::npos) << r.out;
+  CliRun missing = Regard("inspect /nonexistent.csv");
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.out.find("/nonexistent.csv"), std::string::npos);
+  CliRun policy = Regard("inspect " + (dir / "g.csv").string() + " --on-malformed skip");
+  EXPECT_EQ(policy.code, 0) << policy.out;
+  EXPECT_NE(policy.out.find("skipped 1 malformed row(s)"), std::string::npos) << policy.out;
+}
+
+TEST(Cli, InspectsARealRecording) {
+  REGARD_DATA_OR_SKIP(path, "eyelink/mono500.asc.gz");
+  CliRun r = Regard("inspect " + path.string() + " --json --screen 0.38 0.30 1024 768 0.67");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["samples"], 1834);
+  EXPECT_EQ(j["vendor_events"]["fixations"], 12);
+  EXPECT_EQ(j["vendor_events"]["saccades"], 8);
+  EXPECT_TRUE(j["eyes"]["left"]["precision_rms_s2s_deg"].is_number());
+}
+
+}  // namespace

@@ -1,0 +1,5 @@
+add_library(regard_test_support STATIC support.cc)
+target_include_directories(regard_test_support PUBLIC include)
+target_link_libraries(regard_test_support PUBLIC GTest::gtest ZLIB::ZLIB)
+target_compile_definitions(regard_test_support PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+regard_apply_flags(regard_test_support)
