@@ -60,7 +60,7 @@ double PeakRssMb() {
 
 void RunReader(benchmark::State& state, const std::string& data, const std::string& name, const IngestOptions& o,
                double* seconds_per_read = nullptr) {
-  std::size_t samples = 0;
+  std::size_t samples = 0, sample_bytes = 0;
   double total = 0;
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
@@ -71,12 +71,13 @@ void RunReader(benchmark::State& state, const std::string& data, const std::stri
       return;
     }
     samples = rec->samples.size();
-    benchmark::DoNotOptimize(rec->samples.data());
+    benchmark::DoNotOptimize(rec->samples.time().data());
+    sample_bytes = rec->samples.bytes();
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * samples));
   state.counters["input_MB"] = static_cast<double>(data.size()) / 1e6;
-  state.counters["samples_MB"] = static_cast<double>(samples * sizeof(regard::GazeSample)) / 1e6;
+  state.counters["samples_MB"] = static_cast<double>(sample_bytes) / 1e6;
   state.counters["peak_rss_MB"] = PeakRssMb();
   if (seconds_per_read) *seconds_per_read = total / static_cast<double>(state.iterations());
 }

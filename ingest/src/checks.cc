@@ -23,7 +23,7 @@ Duration Quantile(std::vector<Duration>& v, double q) {
 }
 }  // namespace
 
-TimestampReport MeasureTimestamps(const std::vector<GazeSample>& samples, const std::vector<Timestamp>& pauses,
+TimestampReport MeasureTimestamps(const std::vector<Timestamp>& samples, const std::vector<Timestamp>& pauses,
                                   const TimestampCheckOptions& o) {
   TimestampReport r;
   r.samples = static_cast<std::int64_t>(samples.size());
@@ -31,7 +31,7 @@ TimestampReport MeasureTimestamps(const std::vector<GazeSample>& samples, const 
   std::vector<Duration> steps;
   steps.reserve(samples.size());
   for (std::size_t i = 1; i < samples.size(); ++i) {
-    Duration d = samples[i].time - samples[i - 1].time;
+    Duration d = samples[i] - samples[i - 1];
     if (d > 0) steps.push_back(d);
   }
   r.median_step = Quantile(steps, 0.5);
@@ -47,7 +47,7 @@ TimestampReport MeasureTimestamps(const std::vector<GazeSample>& samples, const 
   const double gap = o.gap_factor * static_cast<double>(r.median_step);
   constexpr std::size_t kFirst = 5;
   for (std::size_t i = 1; i < samples.size(); ++i) {
-    const Timestamp a = samples[i - 1].time, b = samples[i].time;
+    const Timestamp a = samples[i - 1], b = samples[i];
     const Duration d = b - a;
     if (d < 0) {
       if (r.first_non_monotonic.size() < kFirst) r.first_non_monotonic.push_back(static_cast<std::int64_t>(i));

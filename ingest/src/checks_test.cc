@@ -7,23 +7,15 @@
 namespace regard::ingest {
 namespace {
 
-std::vector<GazeSample> At(std::initializer_list<double> ms) {
-  std::vector<GazeSample> v;
-  for (double t : ms) {
-    GazeSample s;
-    s.time = FromMilliseconds(t);
-    v.push_back(s);
-  }
+std::vector<Timestamp> At(std::initializer_list<double> ms) {
+  std::vector<Timestamp> v;
+  for (double t : ms) v.push_back(FromMilliseconds(t));
   return v;
 }
 
 TEST(MeasureTimestamps, RegularStreamHasItsRateAndNoAnomalies) {
-  std::vector<GazeSample> s;
-  for (int i = 0; i < 1000; ++i) {
-    GazeSample g;
-    g.time = i * 2'000'000;  // 500 Hz
-    s.push_back(g);
-  }
+  std::vector<Timestamp> s;
+  for (int i = 0; i < 1000; ++i) s.push_back(i * 2'000'000);  // 500 Hz
   TimestampReport r = MeasureTimestamps(s, {}, {});
   EXPECT_EQ(r.samples, 1000);
   EXPECT_DOUBLE_EQ(r.measured_rate_hz, 500.0);

@@ -14,7 +14,7 @@ namespace {
 enum class TimeUnit { kNs, kUs, kMs, kS, kSample };
 enum class Axes { kRub, kRuf, kLuf, kRdf };  // see docs/formats.md
 
-struct EyeColumns {
+struct MappedEye {
   std::string x, y, pupil;
   std::string origin[3], direction[3];
   bool present = false;
@@ -27,7 +27,7 @@ struct Mapping {
   double rate_hz = kNaN;
   std::string time_column;
   TimeUnit time_unit = TimeUnit::kS;
-  EyeColumns eyes[kNumEyes];
+  MappedEye eyes[kNumEyes];
   PlaneKind plane = PlaneKind::kNone;
   bool zero_xy_is_loss = false;
   std::vector<double> loss_values;
@@ -146,7 +146,7 @@ Status ParseMapping(const std::filesystem::path& mapping_path, Mapping* m) {
     const int e = name == "left" ? 0 : name == "right" ? 1 : 2;
     const std::string path = "eyes." + name;
     REGARD_RETURN_IF_ERROR(CheckKeys(f, kv.second, path, {"x", "y", "pupil", "origin", "direction"}));
-    EyeColumns& ec = m->eyes[e];
+    MappedEye& ec = m->eyes[e];
     ec.present = true;
     if (auto n = kv.second["x"]) REGARD_RETURN_IF_ERROR(Get(f, n, path + ".x", &ec.x));
     if (auto n = kv.second["y"]) REGARD_RETURN_IF_ERROR(Get(f, n, path + ".y", &ec.y));
@@ -213,7 +213,17 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
   info.screen = m.screen ? m.screen : ctx.options.screen;
   info.head_frame = m.plane == PlaneKind::kScreenPixels ? "eye on the screen's normal through its centre" : "as mapped";
   info.conversions = {"columns mapped by " + m.file};
-  for (int e = 0; e < kNumEyes; ++e) info.eyes_present[static_cast<std::size_t>(e)] = m.eyes[e].present;
+  for (int e = 0; e < kNumEyes; ++e) {
+    const MappedEye& ec = m.eyes[e];
+    if (!ec.present) continue;
+    unsigned fields = 0;
+    if (!ec.x.empty()) fields |= field::kPlane;
+    if (!ec.x.empty() && (m.plane == PlaneKind::kDegrees || m.plane == PlaneKind::kScreenPixels)) fields |= field::kDirection;
+    if (!ec.direction[0].empty()) fields |= field::kDirection;
+    if (!ec.origin[0].empty()) fields |= field::kOrigin;
+    if (!ec.pupil.empty()) fields |= field::kPupil;
+    out->samples.Configure(static_cast<Eye>(e), fields);
+  }
   const bool pixel_directions = m.plane == PlaneKind::kScreenPixels && info.screen && info.screen->valid();
   if (pixel_directions) info.conversions.push_back("screen pixels -> head-frame directions with the mapped screen geometry");
   if (m.plane == PlaneKind::kDegrees) info.conversions.push_back("degrees (azimuth, elevation) -> head-frame directions");
@@ -290,7 +300,7 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
     }
     if (!r.ok()) return r.error();
     for (std::size_t k = 0; k < labels.size(); ++k) labels[k].Add(Trim(r.Text(label_cols[k])));
-    out->samples.push_back(s);
+    out->samples.Append(s);
     return "";
   };
   REGARD_RETURN_IF_ERROR(ForEachRow(in, m.delimiter, ctx.options, "rows as mapped by " + m.file, &c, &info, header, parse_row));

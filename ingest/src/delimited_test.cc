@@ -33,7 +33,7 @@ TEST(DelimitedReader, AnderssonMappingReadsSamplesLossLabelsAndDegrees) {
   EXPECT_EQ(counts["4"], 991);
   EXPECT_EQ(counts["5"], 168);
   // First sample (785.5534, 19.1669) px -> direction; horizontal angle as the benchmark computes it.
-  const EyeSample& e = rec->samples[0].eye(Eye::kCombined);
+  const EyeSample e = rec->samples[0].eye(Eye::kCombined);
   const double expect_az = std::atan((785.5534 - 512) * (0.38 / 1024) / 0.67);
   EXPECT_NEAR(std::atan2(e.direction.x, -e.direction.z), expect_az, 1e-6);
   EXPECT_GT(e.direction.y, 0.0f);  // near the top of the screen: looking up
@@ -54,7 +54,7 @@ TEST(DelimitedReader, ThreeDimensionalRaysInMillimetresWithVendorAxes) {
   auto rec = ReadRecording(dir / "rays.csv", o);
   ASSERT_TRUE(rec.ok()) << rec.status().ToString();
   ASSERT_EQ(rec->samples.size(), 2u);
-  const EyeSample& e = rec->samples[0].eye(Eye::kLeft);
+  const EyeSample e = rec->samples[0].eye(Eye::kLeft);
   EXPECT_TRUE(e.valid());
   EXPECT_FLOAT_EQ(e.origin.x, -0.03f);  // x to the left -> -x
   EXPECT_FLOAT_EQ(e.origin.z, 0.02f);

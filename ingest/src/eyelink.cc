@@ -107,7 +107,7 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
         eye.status = ok ? SampleStatus::kValid : SampleStatus::kLoss;
         if (ok && directions) eye.direction = ScreenPixelToDirection(*info.screen, eye.plane);
       }
-      out->samples.push_back(s);
+      out->samples.Append(s);
       continue;
     }
     SplitWhitespace(line, &tok);
@@ -169,8 +169,9 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
       }
       layout = l;
       have_layout = true;
-      if (l.eye[0]) info.eyes_present[0] = true;
-      if (l.eye[1]) info.eyes_present[1] = true;
+      const unsigned fields = field::kPlane | field::kPupil | (directions ? field::kDirection : 0u);
+      if (l.eye[0]) out->samples.Configure(Eye::kLeft, fields);
+      if (l.eye[1]) out->samples.Configure(Eye::kRight, fields);
       if (std::isnan(info.declared_rate_hz)) info.declared_rate_hz = l.rate;
       else if (info.declared_rate_hz != l.rate && std::isfinite(l.rate))
         info.warnings.push_back("blocks declare different sampling rates (" + std::to_string(info.declared_rate_hz) +

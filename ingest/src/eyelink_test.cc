@@ -37,8 +37,10 @@ TEST(EyeLinkReader, Mono500EventsReproducedExactly) {
   EXPECT_EQ(c.msg, 151);
   EXPECT_EQ(c.blocks, 4);
   EXPECT_EQ(rec->info.declared_rate_hz, 500.0);
-  EXPECT_TRUE(rec->info.eyes_present[0]);
-  EXPECT_FALSE(rec->info.eyes_present[1]);
+  EXPECT_TRUE(rec->samples.has(Eye::kLeft));
+  EXPECT_FALSE(rec->samples.has(Eye::kRight));
+  // Monocular screen samples keep 21 bytes each: time, status, 2D position, pupil.
+  EXPECT_EQ(rec->samples.eye(Eye::kLeft).fields, field::kPlane | field::kPupil);
   EXPECT_EQ(rec->info.pupil_unit, "area (arbitrary units)");
   // EFIX L   7196724	7197122	400	  515.1	  396.3	   1050
   const VendorEvent& f = rec->events[0];
@@ -74,7 +76,7 @@ TEST(EyeLinkReader, Bino1000AndTheFullSession) {
   EXPECT_EQ(c.fix, 24);
   EXPECT_EQ(c.sacc, 16);
   EXPECT_EQ(c.msg, 196);
-  EXPECT_TRUE(rec->info.eyes_present[0] && rec->info.eyes_present[1]);
+  EXPECT_TRUE(rec->samples.has(Eye::kLeft) && rec->samples.has(Eye::kRight));
   const GazeSample& g = rec->samples.front();  // 7427362  502.3 411.1 1103.0  512.8 395.9 1094.0
   EXPECT_FLOAT_EQ(g.eye(Eye::kRight).plane.x, 512.8f);
   EXPECT_FLOAT_EQ(g.eye(Eye::kRight).pupil, 1094.0f);
@@ -131,7 +133,7 @@ TEST(EyeLinkReader, ScreenGeometryGivesDirections) {
   o.screen = ScreenGeometry{0.38, 0.30, 1024, 768, 0.67};
   auto rec = ReadRecording(path, o);
   ASSERT_TRUE(rec.ok());
-  const EyeSample& e = rec->samples.front().eye(Eye::kLeft);
+  const EyeSample e = rec->samples.front().eye(Eye::kLeft);
   const Vec3f expect = ScreenPixelToDirection(*o.screen, Vec2f(512.8f, 394.5f));
   EXPECT_FLOAT_EQ(e.direction.x, expect.x);
   EXPECT_FLOAT_EQ(e.direction.y, expect.y);

@@ -70,19 +70,20 @@ Status RequireColumns(const Columns& columns, const std::string& file, std::init
   return OkStatus();
 }
 
-void MarkBlinks(const std::vector<VendorEvent>& events, std::vector<GazeSample>* samples) {
-  std::vector<const VendorEvent*> blinks;
-  for (const VendorEvent& e : events)
-    if (e.kind == EventKind::kBlink) blinks.push_back(&e);
-  if (blinks.empty()) return;
-  for (GazeSample& s : *samples) {
-    for (const VendorEvent* b : blinks) {
-      if (s.time < b->start || s.time > b->end) continue;
+void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples) {
+  const std::vector<Timestamp>& t = samples->time();
+  for (const VendorEvent& b : events) {
+    if (b.kind != EventKind::kBlink) continue;
+    // Samples are in file order, usually ascending: scan the run that falls inside the blink.
+    auto first = std::is_sorted(t.begin(), t.end()) ? std::lower_bound(t.begin(), t.end(), b.start) : t.begin();
+    for (auto it = first; it != t.end(); ++it) {
+      if (*it < b.start || *it > b.end) continue;
+      const auto i = static_cast<std::size_t>(it - t.begin());
       for (int e = 0; e < kNumEyes; ++e) {
-        if (b->eye != Eye::kCombined && static_cast<int>(b->eye) != e) continue;
-        EyeSample& eye = s.eyes[static_cast<std::size_t>(e)];
-        if (eye.status != SampleStatus::kValid && eye.status != SampleStatus::kNotRecorded)
-          eye.status = SampleStatus::kBlink;
+        const Eye eye = static_cast<Eye>(e);
+        if ((b.eye != Eye::kCombined && b.eye != eye) || !samples->has(eye)) continue;
+        const SampleStatus s = samples->eye(eye).status[i];
+        if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded) samples->SetStatus(i, eye, SampleStatus::kBlink);
       }
     }
   }
@@ -137,9 +138,20 @@ Result<const detail::Reader*> ChooseReader(LineReader& in, const IngestOptions& 
                      "'); name it with --format, or map its columns with --mapping FILE.yaml");
 }
 
+// Keeps the samples at `indices` (and their labels), in that order.
+void SelectSamples(const std::vector<std::size_t>& indices, Recording* rec) {
+  rec->samples.Select(indices);
+  for (SampleLabels& l : rec->labels) {
+    std::vector<std::uint32_t> codes;
+    codes.reserve(indices.size());
+    for (auto i : indices) codes.push_back(l.codes[i]);
+    l.codes = std::move(codes);
+  }
+}
+
 // Applies the timestamp checks and their policies; fills info.warnings.
 Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const TimestampCheckOptions& o, Recording* rec) {
-  TimestampReport rep = MeasureTimestamps(rec->samples, pauses, o);
+  TimestampReport rep = MeasureTimestamps(rec->samples.time(), pauses, o);
   const std::string& file = rec->info.source_file;
   auto fail = [&](const char* what, std::int64_t n, const std::vector<std::int64_t>& first) {
     std::string idx;
@@ -149,20 +161,11 @@ Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const Timestam
   if (rep.non_monotonic > 0) {
     if (o.non_monotonic == AnomalyPolicy::kError) return fail("timestamps step backwards", rep.non_monotonic, rep.first_non_monotonic);
     if (o.non_monotonic == AnomalyPolicy::kRepair) {
-      std::vector<std::size_t> order(rec->samples.size());
+      const std::vector<Timestamp>& t = rec->samples.time();
+      std::vector<std::size_t> order(t.size());
       std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(),
-                       [&](std::size_t a, std::size_t b) { return rec->samples[a].time < rec->samples[b].time; });
-      std::vector<GazeSample> sorted;
-      sorted.reserve(order.size());
-      for (auto i : order) sorted.push_back(rec->samples[i]);
-      rec->samples = std::move(sorted);
-      for (SampleLabels& l : rec->labels) {
-        std::vector<std::uint32_t> codes;
-        codes.reserve(order.size());
-        for (auto i : order) codes.push_back(l.codes[i]);
-        l.codes = std::move(codes);
-      }
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t[a] < t[b]; });
+      SelectSamples(order, rec);
       rec->info.warnings.push_back("repaired: " + std::to_string(rep.non_monotonic) +
                                    " backward timestamp steps, samples sorted by time");
     } else {
@@ -172,18 +175,13 @@ Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const Timestam
   if (rep.duplicates > 0) {
     if (o.duplicates == AnomalyPolicy::kError) return fail("duplicate timestamps", rep.duplicates, rep.first_duplicates);
     if (o.duplicates == AnomalyPolicy::kRepair) {
-      std::vector<bool> keep(rec->samples.size(), true);
-      std::int64_t dropped = 0;
-      for (std::size_t i = 1; i < rec->samples.size(); ++i)
-        if (rec->samples[i].time == rec->samples[i - 1].time) keep[i] = false, ++dropped;
-      auto compact = [&](auto& v) {
-        std::size_t w = 0;
-        for (std::size_t i = 0; i < v.size(); ++i)
-          if (keep[i]) v[w++] = v[i];
-        v.resize(w);
-      };
-      compact(rec->samples);
-      for (SampleLabels& l : rec->labels) compact(l.codes);
+      const std::vector<Timestamp>& t = rec->samples.time();
+      std::vector<std::size_t> keep;
+      keep.reserve(t.size());
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (i == 0 || t[i] != t[i - 1]) keep.push_back(i);
+      const auto dropped = static_cast<std::int64_t>(t.size() - keep.size());
+      SelectSamples(keep, rec);
       rec->info.warnings.push_back("repaired: dropped " + std::to_string(dropped) + " samples with duplicate timestamps");
     } else {
       rec->info.warnings.push_back(std::to_string(rep.duplicates) + " duplicate timestamps (kept)");

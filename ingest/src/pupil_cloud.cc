@@ -79,7 +79,7 @@ Status ReadPupilCloud(LineReader& in, ReadContext& ctx, Recording* out) {
   info.clock = "UTC, nanoseconds since the Unix epoch";
   info.plane = PlaneKind::kSceneImagePixels;
   info.head_frame = "origin at the scene camera";
-  info.eyes_present = {false, false, true};
+  out->samples.Configure(Eye::kCombined, field::kRay | field::kPlane);
   info.conversions = {"combined gaze direction from azimuth/elevation (deg) -> head frame unit vector",
                       "worn == 0 -> not worn; blink id -> blink; fixation ids -> vendor fixation events"};
   Columns c;
@@ -137,7 +137,7 @@ Status ReadPupilCloud(LineReader& in, ReadContext& ctx, Recording* out) {
         } else {
           close_fixation();
         }
-        out->samples.push_back(s);
+        out->samples.Append(s);
         return "";
       });
   REGARD_RETURN_IF_ERROR(st);

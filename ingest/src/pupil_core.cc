@@ -99,7 +99,6 @@ Status ReadPupilCore(LineReader& in, ReadContext& ctx, Recording* out) {
   int t = -1, conf = -1, nx = -1, ny = -1, base = -1, gp[3], ec0[3], gn0[3], ec1[3], gn1[3];
   bool has3d = false;
   const double min_conf = ctx.options.min_confidence;
-  std::array<std::int64_t, 2> eye_rows{};
   const std::string what = "Pupil Player gaze_positions.csv";
   auto header = [&](const Columns& h) {
     t = h.Find("gaze_timestamp"), conf = h.Find("confidence"), base = h.Find("base_data");
@@ -113,6 +112,12 @@ Status ReadPupilCore(LineReader& in, ReadContext& ctx, Recording* out) {
       gn1[k] = h.Find(std::string("gaze_normal1_") + axes[k]);
     }
     has3d = gn0[0] >= 0 && gn0[1] >= 0 && gn0[2] >= 0 && ec0[0] >= 0 && ec0[1] >= 0 && ec0[2] >= 0;
+    if (has3d) {
+      out->samples.Configure(Eye::kLeft, field::kRay);
+      out->samples.Configure(Eye::kRight, field::kRay);
+    }
+    out->samples.Configure(Eye::kCombined, has3d ? field::kRay | field::kPlane : field::kPlane);
+    out->samples.ConfigureExtras(/*point_of_regard=*/has3d, /*confidence=*/true);
     return RequireColumns(h, in.name(), {"gaze_timestamp", "confidence", "base_data"}, what);
   };
   Status st = ForEachRow(
@@ -145,7 +150,6 @@ Status ReadPupilCore(LineReader& in, ReadContext& ctx, Recording* out) {
           auto set_from = [&](int id, const int* ec, const int* gn) {
             SetEye(&s.eye(eye_of(id)), PupilToHead(r.Number(ec[0]), r.Number(ec[1]), r.Number(ec[2])),
                    PupilDirToHead(r.Number(gn[0]), r.Number(gn[1]), r.Number(gn[2])), confident);
-            ++eye_rows[static_cast<std::size_t>(id)];
           };
           if (eye_id[0] && eye_id[1]) {
             set_from(0, ec0, gn0);
@@ -159,11 +163,10 @@ Status ReadPupilCore(LineReader& in, ReadContext& ctx, Recording* out) {
           }
         }
         if (!r.ok()) return r.error();
-        out->samples.push_back(s);
+        out->samples.Append(s);
         return "";
       });
   REGARD_RETURN_IF_ERROR(st);
-  info.eyes_present = {eye_rows[1] > 0, eye_rows[0] > 0, true};
   if (!has3d) info.warnings.push_back("no 3D gaze columns (2D gaze mapping): eye rays are unavailable");
 
   if (ctx.options.read_companions && !ctx.path.empty()) {

@@ -15,9 +15,11 @@ double Median(std::vector<double>& v) {
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
 }
 
-// Precision of one eye over stable windows.
-void MeasurePrecision(const std::vector<GazeSample>& samples, int eye, Duration max_step,
-                      const QualityOptions& o, EyeQuality* q) {
+// Precision of one signal over stable windows.
+void MeasurePrecision(const GazeSamples& samples, Eye eye, Duration max_step, const QualityOptions& o, EyeQuality* q) {
+  const EyeColumns& c = samples.eye(eye);
+  if (!c.has(field::kDirection)) return;
+  const std::vector<Timestamp>& t = samples.time();
   const auto window = static_cast<Duration>(o.window_ms * 1e6);
   std::vector<double> rms_values, std_values;
   std::vector<Vec3d> dirs;
@@ -43,18 +45,17 @@ void MeasurePrecision(const std::vector<GazeSample>& samples, int eye, Duration 
     dirs.clear();
   };
   Timestamp window_start = 0, last = 0;
-  for (const GazeSample& s : samples) {
-    const EyeSample& e = s.eyes[static_cast<std::size_t>(eye)];
-    const bool usable = e.valid() && IsFinite(e.direction);
-    if (!usable || (!dirs.empty() && (s.time - last > max_step || s.time < last))) {
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const bool usable = c.status[i] == SampleStatus::kValid && IsFinite(c.direction[i]);
+    if (!usable || (!dirs.empty() && (t[i] - last > max_step || t[i] < last))) {
       // A window may only hold consecutive usable samples: discard the partial one.
       dirs.clear();
       if (!usable) continue;
     }
-    if (dirs.empty()) window_start = s.time;
-    dirs.emplace_back(e.direction);
-    last = s.time;
-    if (s.time - window_start >= window) close_window();
+    if (dirs.empty()) window_start = t[i];
+    dirs.emplace_back(c.direction[i]);
+    last = t[i];
+    if (t[i] - window_start >= window) close_window();
   }
   q->precision_windows = static_cast<std::int64_t>(rms_values.size());
   q->precision_rms_s2s_deg = Median(rms_values);
@@ -69,35 +70,34 @@ QualityReport MeasureQuality(const Recording& rec, const QualityOptions& o) {
   std::vector<Timestamp> pauses;
   for (const Marker& m : rec.markers)
     if (m.kind == "block_start") pauses.push_back(m.time);
-  r.timestamps = MeasureTimestamps(rec.samples, pauses, o.timestamps);
-  if (!rec.samples.empty()) {
-    auto [lo, hi] = std::minmax_element(rec.samples.begin(), rec.samples.end(),
-                                        [](const GazeSample& a, const GazeSample& b) { return a.time < b.time; });
-    r.duration_s = ToSeconds(hi->time - lo->time);
-  }
-  std::int64_t neither = 0;
-  for (const GazeSample& s : rec.samples) {
-    for (int e = 0; e < kNumEyes; ++e) {
-      const EyeSample& es = s.eyes[static_cast<std::size_t>(e)];
-      EyeQuality& q = r.eyes[static_cast<std::size_t>(e)];
-      ++q.by_status[static_cast<std::size_t>(es.status)];
-      if (es.valid()) ++q.valid;
-    }
-    if (!s.eye(Eye::kLeft).valid() && !s.eye(Eye::kRight).valid()) ++neither;
+  const GazeSamples& samples = rec.samples;
+  const std::vector<Timestamp>& t = samples.time();
+  r.timestamps = MeasureTimestamps(t, pauses, o.timestamps);
+  if (!t.empty()) {
+    auto [lo, hi] = std::minmax_element(t.begin(), t.end());
+    r.duration_s = ToSeconds(*hi - *lo);
   }
   for (int e = 0; e < kNumEyes; ++e) {
+    const Eye eye = static_cast<Eye>(e);
+    const EyeColumns& c = samples.eye(eye);
     EyeQuality& q = r.eyes[static_cast<std::size_t>(e)];
-    q.present = rec.info.eyes_present[static_cast<std::size_t>(e)];
+    // A signal counts when it carries gaze (a direction or a 2D position), not openness alone.
+    q.present = c.present && (c.has(field::kDirection) || c.has(field::kPlane));
     if (!q.present || r.samples == 0) continue;
+    for (SampleStatus s : c.status) ++q.by_status[static_cast<std::size_t>(s)];
+    q.valid = q.by_status[static_cast<std::size_t>(SampleStatus::kValid)];
     q.loss_share = 1.0 - static_cast<double>(q.valid) / static_cast<double>(r.samples);
     // A window breaks at a step that is loss rather than sampling jitter: longer than 3 median steps
     // and longer than 1.5 × the 95th percentile step (irregular streams such as Pupil Core's).
     const auto max_step = static_cast<Duration>(
         std::max(3.0 * static_cast<double>(r.timestamps.median_step), 1.5e6 * r.timestamps.step_p95_ms));
-    MeasurePrecision(rec.samples, e, max_step, o, &q);
+    MeasurePrecision(samples, eye, max_step, o, &q);
   }
-  if (rec.info.eyes_present[0] && rec.info.eyes_present[1] && r.samples > 0)
+  if (r.eyes[0].present && r.eyes[1].present && r.samples > 0) {
+    std::int64_t neither = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) neither += !samples.eye(Eye::kLeft).valid(i) && !samples.eye(Eye::kRight).valid(i);
     r.binocular_loss_share = static_cast<double>(neither) / static_cast<double>(r.samples);
+  }
   r.head_poses = static_cast<std::int64_t>(rec.head_poses.size());
   r.imu_samples = static_cast<std::int64_t>(rec.imu.size());
   r.markers = static_cast<std::int64_t>(rec.markers.size());

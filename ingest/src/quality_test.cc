@@ -35,13 +35,13 @@ TEST(MeasureQuality, RecoversPlantedPrecisionAndLoss) {
 
 TEST(MeasureQuality, ScreenPixelsWithoutGeometryHaveNoPrecision) {
   Recording rec;
-  rec.info.eyes_present = {true, false, false};
+  rec.samples.Configure(Eye::kLeft, field::kPlane);
   for (int i = 0; i < 100; ++i) {
     GazeSample s;
     s.time = i * 2'000'000;
     s.eye(Eye::kLeft).plane = Vec2f(500, 400);
     s.eye(Eye::kLeft).status = SampleStatus::kValid;
-    rec.samples.push_back(s);
+    rec.samples.Append(s);
   }
   QualityReport q = MeasureQuality(rec);
   EXPECT_EQ(q.eyes[0].loss_share, 0.0);

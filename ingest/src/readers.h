@@ -101,6 +101,6 @@ Status RequireColumns(const Columns& columns, const std::string& file, std::init
                       const std::string& what);
 
 // Marks samples inside [start, end] of each blink event as kBlink (for valid eyes and combined).
-void MarkBlinks(const std::vector<VendorEvent>& events, std::vector<GazeSample>* samples);
+void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples);
 
 }  // namespace regard::ingest::detail

@@ -31,7 +31,9 @@ Simulation Simulate(const SimulationOptions& o) {
   rec.info.device = "regard simulator";
   rec.info.clock = "simulated (ns from start)";
   rec.info.declared_rate_hz = o.rate_hz;
-  rec.info.eyes_present = {true, true, false};
+  rec.samples.Configure(Eye::kLeft, field::kRay | field::kPupil);
+  rec.samples.Configure(Eye::kRight, field::kRay | field::kPupil);
+  rec.samples.ConfigureExtras(/*point_of_regard=*/true, /*confidence=*/false);
   rec.info.head_frame = "origin between the eyes";
   std::mt19937 rng(o.seed);
   std::uniform_real_distribution<double> target(-o.target_range_deg, o.target_range_deg);
@@ -56,7 +58,7 @@ Simulation Simulate(const SimulationOptions& o) {
     az = az1, el = el1;
   }
   std::size_t seg = 0;
-  rec.samples.reserve(static_cast<std::size_t>(n));
+  rec.samples.Reserve(static_cast<std::size_t>(n));
   std::vector<std::int64_t> fix_first(plan.size(), -1), fix_last(plan.size(), -1);
   for (std::int64_t i = 0; i < n; ++i) {
     GazeSample s;
@@ -102,12 +104,12 @@ Simulation Simulate(const SimulationOptions& o) {
         if (t0 > 0 && t1 > 0) s.point_of_regard = Vec3f(0.5 * (p0 + t0 * d0 + p1 + t1 * d1));
       }
     }
-    rec.samples.push_back(s);
+    rec.samples.Append(s);
   }
   for (std::size_t k = 0; k < plan.size(); ++k) {
     if (!plan[k].fixation || fix_first[k] < 0) continue;
-    sim.fixations.push_back({rec.samples[static_cast<std::size_t>(fix_first[k])].time,
-                             rec.samples[static_cast<std::size_t>(fix_last[k])].time,
+    sim.fixations.push_back({rec.samples.time()[static_cast<std::size_t>(fix_first[k])],
+                             rec.samples.time()[static_cast<std::size_t>(fix_last[k])],
                              Vec3d(AzimuthElevationToDirection(plan[k].az0, plan[k].el0))});
   }
   return sim;

@@ -53,6 +53,14 @@ void SetCombinedFromPoint(GazeSample* s, const double p[3]) {
   }
 }
 
+// Both glasses: per-eye rays and pupil size; the combined 2D position and ray; the 3D gaze point.
+void ConfigureTobii(GazeSamples* s) {
+  s->Configure(Eye::kLeft, field::kRay | field::kPupil);
+  s->Configure(Eye::kRight, field::kRay | field::kPupil);
+  s->Configure(Eye::kCombined, field::kRay | field::kPlane);
+  s->ConfigureExtras(/*point_of_regard=*/true, /*confidence=*/false);
+}
+
 // A line that is not JSON at all, or a gzip stream cut mid-line, is a malformed row.
 Status JsonRowError(MalformedRows& bad, const LineReader& in, const std::string& what) {
   std::string m = what;
@@ -76,15 +84,15 @@ Status ReadTobiiG2(LineReader& in, ReadContext& ctx, Recording* out) {
   info.imu_frame = "Tobii glasses axes converted like gaze (x right, y up, -z forward); gyro deg/s -> rad/s";
   info.pupil_unit = "mm";
   info.declared_rate_hz = 50;
-  info.eyes_present = {true, true, true};
   info.conversions = {"Tobii glasses frame (x left, y up, z forward, mm) -> head frame (-x, y, -z) in m",
                       "status s != 0 -> vendor invalid for that value"};
+  ConfigureTobii(&out->samples);
   od::parser parser;
   MalformedRows bad(ctx.options, in.name());
   std::map<std::int64_t, GazeSample> pending;  // by gaze index; lines of one index are adjacent
   auto flush_to = [&](std::size_t keep) {
     while (pending.size() > keep) {
-      out->samples.push_back(pending.begin()->second);
+      out->samples.Append(pending.begin()->second);
       pending.erase(pending.begin());
     }
   };
@@ -342,9 +350,9 @@ Status ReadTobiiG3(LineReader& in, ReadContext& ctx, Recording* out) {
   info.plane = PlaneKind::kSceneImageNormalized;
   info.head_frame = "origin at the scene camera";
   info.pupil_unit = "mm";
-  info.eyes_present = {true, true, true};
   info.conversions = {"Tobii glasses frame (x left, y up, z forward, mm) -> head frame (-x, y, -z) in m",
                       "empty data -> loss of both eyes; a missing eye -> loss of that eye"};
+  ConfigureTobii(&out->samples);
   std::int64_t lines = 0;
   Status st = ForEachG3Line(in, ctx.options, &info, "Tobii Glasses 3 gazedata", &lines,
                             [&](std::string_view type, Timestamp t, od::object data) -> Status {
@@ -352,7 +360,7 @@ Status ReadTobiiG3(LineReader& in, ReadContext& ctx, Recording* out) {
                               GazeSample s;
                               s.time = t;
                               REGARD_RETURN_IF_ERROR(ReadG3Data(data, &s));
-                              out->samples.push_back(s);
+                              out->samples.Append(s);
                               return OkStatus();
                             });
   REGARD_RETURN_IF_ERROR(st);

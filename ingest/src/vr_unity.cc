@@ -34,7 +34,8 @@ Status ReadSranipal(LineReader& in, ReadContext& ctx, Recording* out) {
   info.clock = "UTC, nanoseconds since the Unix epoch (from .NET DateTime ticks)";
   info.head_frame = "origin at the headset's eye-tracking reference (SRanipal)";
   info.pupil_unit = "mm";
-  info.eyes_present = {true, true, false};
+  out->samples.Configure(Eye::kLeft, field::kRay | field::kPupil | field::kOpenness);
+  out->samples.Configure(Eye::kRight, field::kRay | field::kPupil | field::kOpenness);
   info.conversions = {"SRanipal frame (x left, y up, z forward, mm) -> head frame (-x, y, -z) in m",
                       "eye_valid bitmask: gaze valid when origin and direction bits are set",
                       "openness < " + std::to_string(ctx.options.closed_openness) + " -> closed",
@@ -85,7 +86,7 @@ Status ReadSranipal(LineReader& in, ReadContext& ctx, Recording* out) {
         if (!r.ok()) return r.error();
         if (std::isfinite(px + py + pz + rx + ry + rz))
           out->head_poses.push_back({s.time, Rigid3d{UnityEulerToRotation(rx, ry, rz), FromUnity(px, py, pz)}});
-        out->samples.push_back(s);
+        out->samples.Append(s);
         return "";
       });
   return st;
@@ -96,7 +97,10 @@ Status ReadPico(LineReader& in, ReadContext& ctx, Recording* out) {
   info.device = "Pico Neo 3 Pro Eye (Unity log)";
   info.clock = "seconds on the application's timeline";
   info.head_frame = "Pico head (Unity head frame converted)";
-  info.eyes_present = {false, false, true};
+  // Per eye only openness (no rays): kept as signals without gaze, the combined ray as the gaze.
+  out->samples.Configure(Eye::kLeft, field::kOpenness);
+  out->samples.Configure(Eye::kRight, field::kOpenness);
+  out->samples.Configure(Eye::kCombined, field::kRay);
   info.conversions = {"combined gaze point/vector: Unity head frame (x right, y up, z forward) -> (x, y, -z)",
                       "head pose: Unity world (left-handed, Euler z-x-y degrees) -> glTF world",
                       "both eyes blinking -> blink; both pose status 0 -> vendor invalid",
@@ -146,7 +150,7 @@ Status ReadPico(LineReader& in, ReadContext& ctx, Recording* out) {
         if (!r.ok()) return r.error();
         out->head_poses.push_back({s.time, Rigid3d{UnityEulerToRotation(rx, ry, rz), FromUnity(px, py, pz)}});
         labels.Add(Trim(r.Text(looked)));
-        out->samples.push_back(s);
+        out->samples.Append(s);
         return "";
       });
   REGARD_RETURN_IF_ERROR(st);

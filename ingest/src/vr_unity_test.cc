@@ -84,7 +84,7 @@ TEST(PicoReader, CombinedRayBlinksAndLookedAtLabels) {
   for (auto c : l.codes) chest += l.dictionary[c] == "poitrine";
   EXPECT_EQ(chest, 161);
   // First row: Combine Eye Gaze Vector (0.0133, 0.2678, 0.9634) in Unity's head frame.
-  const EyeSample& c = rec->samples.front().eye(Eye::kCombined);
+  const EyeSample c = rec->samples.front().eye(Eye::kCombined);
   const double n = glm::length(Vec3d(0.0133, 0.2678, 0.9634));
   EXPECT_NEAR(c.direction.y, 0.2678 / n, 1e-6);
   EXPECT_NEAR(c.direction.z, -0.9634 / n, 1e-6);

@@ -16,53 +16,10 @@
 #include <vector>
 
 #include "regard/core/geometry.h"
+#include "regard/core/samples.h"
 #include "regard/core/time.h"
 
 namespace regard {
-
-// Which gaze signal: each eye, or the vendor's combined (cyclopean) signal where it gives one —
-// the only signal of trackers without per-eye rays (Pupil Invisible, Pico's combined ray, a
-// monocular screen tracker whose eye is not documented).
-enum class Eye : std::uint8_t { kLeft = 0, kRight = 1, kCombined = 2 };
-inline constexpr int kNumEyes = 3;
-const char* ToString(Eye eye);
-
-// Why a sample of one eye carries no usable gaze. kValid means it does.
-enum class SampleStatus : std::uint8_t {
-  kValid = 0,
-  kNotRecorded,    // this eye (or the combined signal) is not in this sample at all
-  kLoss,           // the tracker lost the eye (vendor flag, missing values, (0,0) coding)
-  kBlink,          // inside a blink (vendor blink event or flag)
-  kClosed,         // eyelid openness below the reader's threshold
-  kLowConfidence,  // vendor confidence below IngestOptions::min_confidence
-  kOutOfRange,     // values outside what the device can produce (e.g. off-screen, non-unit direction)
-  kNotWorn,        // the wearable reports it was not worn
-  kVendorInvalid,  // the vendor's status or validity code says invalid, without saying why
-};
-const char* ToString(SampleStatus status);
-
-// One eye at one instant.
-struct EyeSample {
-  Vec3f origin = kNaN3f;     // eye position in the head frame, metres (NaN where not given)
-  Vec3f direction = kNaN3f;  // unit gaze direction in the head frame (NaN where not given)
-  Vec2f plane = kNaN2f;      // 2D gaze on RecordingInfo::plane (NaN where not given)
-  float pupil = kNaNf;       // pupil size in RecordingInfo::pupil_unit
-  float openness = kNaNf;    // eyelid openness, 0 closed .. 1 open
-  SampleStatus status = SampleStatus::kNotRecorded;
-
-  bool valid() const { return status == SampleStatus::kValid; }
-};
-
-// One gaze sample: both eyes and the combined signal at one timestamp.
-struct GazeSample {
-  Timestamp time = 0;
-  std::array<EyeSample, kNumEyes> eyes{};
-  Vec3f point_of_regard = kNaN3f;  // vendor's 3D point of regard in the head frame, metres
-  float confidence = kNaNf;        // vendor confidence 0..1 where given
-
-  EyeSample& eye(Eye e) { return eyes[static_cast<int>(e)]; }
-  const EyeSample& eye(Eye e) const { return eyes[static_cast<int>(e)]; }
-};
 
 // The wearer's head pose at one instant.
 struct PoseSample {
@@ -136,7 +93,6 @@ struct RecordingInfo {
   std::string source_file;  // the file read
   std::string clock;        // what the timestamps count, e.g. "EyeLink tracker clock"
   double declared_rate_hz = kNaN;  // the rate the file declares (NaN if none)
-  std::array<bool, kNumEyes> eyes_present{};  // which of left, right, combined the file carries
   std::string pupil_unit;   // "mm", "area (arbitrary units)", ...
   PlaneKind plane = PlaneKind::kNone;
   std::optional<ScreenGeometry> screen;
@@ -148,7 +104,7 @@ struct RecordingInfo {
 
 struct Recording {
   RecordingInfo info;
-  std::vector<GazeSample> samples;   // in file order (sorted only if the repair policy asked for it)
+  GazeSamples samples;               // in file order (sorted only if the repair policy asked for it)
   std::vector<PoseSample> head_poses;  // world_from_head over time, where the file has it
   std::vector<ImuSample> imu;
   std::vector<Marker> markers;

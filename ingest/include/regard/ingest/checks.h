@@ -49,10 +49,9 @@ struct TimestampReport {
   std::int64_t dropped_duplicates = 0;
 };
 
-// Measures the timestamps of `samples`. `pauses` are the times at which the file declares a new
-// recording block (a step ending at such a time is no jump and no gap).
-TimestampReport MeasureTimestamps(const std::vector<GazeSample>& samples,
-                                  const std::vector<Timestamp>& pauses,
+// Measures the timestamps `times` (GazeSamples::time()). `pauses` are the times at which the file
+// declares a new recording block (a step ending at such a time is no jump and no gap).
+TimestampReport MeasureTimestamps(const std::vector<Timestamp>& times, const std::vector<Timestamp>& pauses,
                                   const TimestampCheckOptions& options);
 
 }  // namespace regard::ingest

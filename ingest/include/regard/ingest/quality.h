@@ -26,7 +26,7 @@ struct QualityOptions {
 };
 
 struct EyeQuality {
-  bool present = false;            // the recording carries this signal
+  bool present = false;            // the recording carries this signal with gaze (direction or 2D)
   std::int64_t valid = 0;          // samples with a valid value
   double loss_share = 0;           // 1 - valid / samples
   std::array<std::int64_t, 9> by_status{};  // count per SampleStatus
