@@ -40,34 +40,45 @@ json ToJson(const Recording& rec, const ingest::QualityReport& q) {
                                            {"precision_windows", eq.precision_windows}};
   }
   const ingest::TimestampReport& t = q.timestamps;
-  return {{"file", i.source_file},
-          {"format", i.format},
-          {"device", i.device},
-          {"clock", i.clock},
-          {"head_frame", i.head_frame},
-          {"plane", ToString(i.plane)},
-          {"pupil_unit", i.pupil_unit},
-          {"samples", q.samples},
-          {"duration_s", q.duration_s},
-          {"declared_rate_hz", Number(i.declared_rate_hz)},
-          {"measured_rate_hz", t.measured_rate_hz},
-          {"step_ms", {{"median", ToMilliseconds(t.median_step)}, {"iqr", t.step_iqr_ms}, {"p05", t.step_p05_ms}, {"p95", t.step_p95_ms}}},
-          {"timestamps",
-           {{"non_monotonic", t.non_monotonic}, {"duplicates", t.duplicates}, {"clock_jumps", t.clock_jumps}, {"gaps", t.gaps},
-            {"longest_step_ms", ToMilliseconds(t.longest_step)}}},
-          {"eyes", eyes},
-          {"binocular_loss_share", Number(q.binocular_loss_share)},
-          {"head_poses", q.head_poses},
-          {"imu_samples", q.imu_samples},
-          {"markers", q.markers},
-          {"vendor_events", {{"fixations", q.vendor_events[0]}, {"saccades", q.vendor_events[1]}, {"blinks", q.vendor_events[2]}}},
-          {"labels", [&] {
-             json l = json::array();
-             for (const SampleLabels& s : rec.labels) l.push_back({{"name", s.name}, {"values", s.dictionary.size() - 1}});
-             return l;
-           }()},
-          {"conversions", i.conversions},
-          {"warnings", i.warnings}};
+  return {
+      {"file", i.source_file},
+      {"format", i.format},
+      {"device", i.device},
+      {"clock", i.clock},
+      {"head_frame", i.head_frame},
+      {"plane", ToString(i.plane)},
+      {"pupil_unit", i.pupil_unit},
+      {"samples", q.samples},
+      {"duration_s", q.duration_s},
+      {"declared_rate_hz", Number(i.declared_rate_hz)},
+      {"measured_rate_hz", t.measured_rate_hz},
+      {"step_ms",
+       {{"median", ToMilliseconds(t.median_step)},
+        {"iqr", t.step_iqr_ms},
+        {"p05", t.step_p05_ms},
+        {"p95", t.step_p95_ms}}},
+      {"timestamps",
+       {{"non_monotonic", t.non_monotonic},
+        {"duplicates", t.duplicates},
+        {"clock_jumps", t.clock_jumps},
+        {"gaps", t.gaps},
+        {"longest_step_ms", ToMilliseconds(t.longest_step)}}},
+      {"eyes", eyes},
+      {"binocular_loss_share", Number(q.binocular_loss_share)},
+      {"head_poses", q.head_poses},
+      {"imu_samples", q.imu_samples},
+      {"markers", q.markers},
+      {"vendor_events",
+       {{"fixations", q.vendor_events[0]}, {"saccades", q.vendor_events[1]}, {"blinks", q.vendor_events[2]}}},
+      {"labels",
+       [&] {
+         json l = json::array();
+         for (const SampleLabels& s : rec.labels)
+           l.push_back({{"name", s.name}, {"values", s.dictionary.size() - 1}});
+         return l;
+       }()},
+      {"conversions", i.conversions},
+      {"warnings", i.warnings}};
 }
 
 void PrintText(const Recording& rec, const ingest::QualityReport& q, std::ostream& out) {
@@ -78,12 +89,13 @@ void PrintText(const Recording& rec, const ingest::QualityReport& q, std::ostrea
       << "device      " << i.device << "\n"
       << "clock       " << i.clock << "\n"
       << "samples     " << q.samples << " over " << Fixed(q.duration_s, 2) << " s\n"
-      << "rate        measured " << Fixed(t.measured_rate_hz, 1) << " Hz (median step " << Fixed(ToMilliseconds(t.median_step), 3)
-      << " ms, IQR " << Fixed(t.step_iqr_ms, 3) << " ms, 5-95% " << Fixed(t.step_p05_ms, 2) << "-" << Fixed(t.step_p95_ms, 2)
-      << " ms)";
+      << "rate        measured " << Fixed(t.measured_rate_hz, 1) << " Hz (median step "
+      << Fixed(ToMilliseconds(t.median_step), 3) << " ms, IQR " << Fixed(t.step_iqr_ms, 3) << " ms, 5-95% "
+      << Fixed(t.step_p05_ms, 2) << "-" << Fixed(t.step_p95_ms, 2) << " ms)";
   if (std::isfinite(i.declared_rate_hz)) out << ", declared " << Fixed(i.declared_rate_hz, 1) << " Hz";
-  out << "\ntimestamps  " << t.non_monotonic << " backwards, " << t.duplicates << " duplicates, " << t.clock_jumps
-      << " clock jumps, " << t.gaps << " gaps (longest step " << Fixed(ToMilliseconds(t.longest_step), 1) << " ms)\n";
+  out << "\ntimestamps  " << t.non_monotonic << " backwards, " << t.duplicates << " duplicates, "
+      << t.clock_jumps << " clock jumps, " << t.gaps << " gaps (longest step "
+      << Fixed(ToMilliseconds(t.longest_step), 1) << " ms)\n";
   for (int e = 0; e < kNumEyes; ++e) {
     const ingest::EyeQuality& eq = q.eyes[static_cast<std::size_t>(e)];
     if (!eq.present) continue;
@@ -93,15 +105,17 @@ void PrintText(const Recording& rec, const ingest::QualityReport& q, std::ostrea
     std::string reasons;
     for (int s = 1; s < 9; ++s)
       if (eq.by_status[static_cast<std::size_t>(s)] > 0)
-        reasons += (reasons.empty() ? "" : ", ") + std::to_string(eq.by_status[static_cast<std::size_t>(s)]) + " " +
-                   ToString(static_cast<SampleStatus>(s));
+        reasons += (reasons.empty() ? "" : ", ") + std::to_string(eq.by_status[static_cast<std::size_t>(s)]) +
+                   " " + ToString(static_cast<SampleStatus>(s));
     if (!reasons.empty()) out << " (" << reasons << ")";
-    out << "; precision RMS-S2S " << Fixed(eq.precision_rms_s2s_deg, 3) << " deg, STD " << Fixed(eq.precision_std_deg, 3)
-        << " deg (" << eq.precision_windows << " stable windows)\n";
+    out << "; precision RMS-S2S " << Fixed(eq.precision_rms_s2s_deg, 3) << " deg, STD "
+        << Fixed(eq.precision_std_deg, 3) << " deg (" << eq.precision_windows << " stable windows)\n";
   }
-  if (std::isfinite(q.binocular_loss_share)) out << "binocular   loss " << Fixed(100 * q.binocular_loss_share, 1) << "% (neither eye valid)\n";
-  out << "also        " << q.head_poses << " head poses, " << q.imu_samples << " IMU samples, " << q.markers << " markers, "
-      << q.vendor_events[0] << " vendor fixations, " << q.vendor_events[1] << " saccades, " << q.vendor_events[2] << " blinks\n";
+  if (std::isfinite(q.binocular_loss_share))
+    out << "binocular   loss " << Fixed(100 * q.binocular_loss_share, 1) << "% (neither eye valid)\n";
+  out << "also        " << q.head_poses << " head poses, " << q.imu_samples << " IMU samples, " << q.markers
+      << " markers, " << q.vendor_events[0] << " vendor fixations, " << q.vendor_events[1] << " saccades, "
+      << q.vendor_events[2] << " blinks\n";
   for (const SampleLabels& l : rec.labels)
     out << "labels      " << l.name << ": " << l.dictionary.size() - 1 << " distinct values\n";
   for (const std::string& c : i.conversions) out << "converted   " << c << "\n";
@@ -109,8 +123,8 @@ void PrintText(const Recording& rec, const ingest::QualityReport& q, std::ostrea
 }
 
 template <class E>
-CLI::Option* AddPolicy(CLI::App* cmd, const std::string& name, E* value, const std::map<std::string, E>& choices,
-                       const std::string& help) {
+CLI::Option* AddPolicy(CLI::App* cmd, const std::string& name, E* value,
+                       const std::map<std::string, E>& choices, const std::string& help) {
   return cmd->add_option(name, *value, help)->transform(CLI::CheckedTransformer(choices, CLI::ignore_case));
 }
 
@@ -127,17 +141,22 @@ void AddInspect(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("inspect", "Read a tracker log and print its data-quality summary");
   cmd->add_option("FILE", args->file, "the recording (plain or .gz)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--format", args->options.format, "reader to use instead of detecting it (see `regard formats`)");
-  cmd->add_option("--mapping", args->mapping, "YAML column mapping for the delimited reader (docs/formats.md)")
+  cmd->add_option("--format", args->options.format,
+                  "reader to use instead of detecting it (see `regard formats`)");
+  cmd->add_option("--mapping", args->mapping,
+                  "YAML column mapping for the delimited reader (docs/formats.md)")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--json", args->json, "print the summary as JSON");
-  cmd->add_option("--screen", args->screen, "screen geometry for pixels -> degrees: WIDTH_M HEIGHT_M WIDTH_PX HEIGHT_PX DISTANCE_M")
+  cmd->add_option("--screen", args->screen,
+                  "screen geometry for pixels -> degrees: WIDTH_M HEIGHT_M WIDTH_PX HEIGHT_PX DISTANCE_M")
       ->expected(5);
-  cmd->add_option("--min-confidence", args->options.min_confidence, "Pupil confidence threshold")->capture_default_str();
+  cmd->add_option("--min-confidence", args->options.min_confidence, "Pupil confidence threshold")
+      ->capture_default_str();
   using ingest::AnomalyPolicy;
   using ingest::MalformedRowPolicy;
   AddPolicy(cmd, "--on-malformed", &args->options.on_malformed,
-            std::map<std::string, MalformedRowPolicy>{{"error", MalformedRowPolicy::kError}, {"skip", MalformedRowPolicy::kSkip}},
+            std::map<std::string, MalformedRowPolicy>{{"error", MalformedRowPolicy::kError},
+                                                      {"skip", MalformedRowPolicy::kSkip}},
             "malformed rows: error (default) or skip and report");
   const std::map<std::string, AnomalyPolicy> policies{
       {"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}, {"repair", AnomalyPolicy::kRepair}};
@@ -145,9 +164,10 @@ void AddInspect(CLI::App& app) {
             "backward timestamps: warn (default), error, or repair (sort by time)");
   AddPolicy(cmd, "--duplicates", &args->options.timestamps.duplicates, policies,
             "duplicate timestamps: warn (default), error, or repair (keep the first)");
-  AddPolicy(cmd, "--clock-jumps", &args->options.timestamps.clock_jumps,
-            std::map<std::string, AnomalyPolicy>{{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
-            "clock jumps: warn (default) or error");
+  AddPolicy(
+      cmd, "--clock-jumps", &args->options.timestamps.clock_jumps,
+      std::map<std::string, AnomalyPolicy>{{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
+      "clock jumps: warn (default) or error");
   cmd->callback([args] {
     ingest::IngestOptions& o = args->options;
     o.mapping_file = args->mapping;
@@ -164,15 +184,18 @@ void AddInspect(CLI::App& app) {
     ingest::QualityOptions qo;
     qo.timestamps = o.timestamps;
     const ingest::QualityReport q = ingest::MeasureQuality(*rec, qo);
-    if (args->json) std::cout << ToJson(*rec, q).dump(2) << "\n";
-    else PrintText(*rec, q, std::cout);
+    if (args->json)
+      std::cout << ToJson(*rec, q).dump(2) << "\n";
+    else
+      PrintText(*rec, q, std::cout);
   });
 }
 
 void AddFormats(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("formats", "List the tracker formats regard reads");
   cmd->callback([] {
-    for (const auto& f : ingest::ListFormats()) std::printf("%-12s %s\n", f.name.c_str(), f.description.c_str());
+    for (const auto& f : ingest::ListFormats())
+      std::printf("%-12s %s\n", f.name.c_str(), f.description.c_str());
   });
 }
 

@@ -58,8 +58,8 @@ double PeakRssMb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-void RunReader(benchmark::State& state, const std::string& data, const std::string& name, const IngestOptions& o,
-               double* seconds_per_read = nullptr) {
+void RunReader(benchmark::State& state, const std::string& data, const std::string& name,
+               const IngestOptions& o, double* seconds_per_read = nullptr) {
   std::size_t samples = 0, sample_bytes = 0;
   double total = 0;
   for (auto _ : state) {
@@ -94,7 +94,8 @@ void BM_PupilCoreCsv(benchmark::State& state) {
   // Baseline: pandas.read_csv on the same bytes, from a file in the page cache.
   const fs::path tmp = fs::temp_directory_path() / "regard_bench_pupil.csv";
   std::ofstream(tmp, std::ios::binary).write(data.data(), static_cast<std::streamsize>(data.size()));
-  const std::string cmd = "/usr/bin/python3 " + std::string(REGARD_SOURCE_DIR) + "/bench/pandas_baseline.py " + tmp.string();
+  const std::string cmd =
+      "/usr/bin/python3 " + std::string(REGARD_SOURCE_DIR) + "/bench/pandas_baseline.py " + tmp.string();
   double pandas = 0;
   if (FILE* p = popen(cmd.c_str(), "r")) {
     if (std::fscanf(p, "%lf", &pandas) != 1) pandas = 0;

@@ -56,10 +56,12 @@ TEST(Cli, SimulateThenInspectJsonFindsThePlantedFigures) {
 
 TEST(Cli, BadInputExitsOneWithTheMessage) {
   auto dir = regard::testing::TempDir();
-  regard::testing::WriteFile(dir / "g.csv", "gaze_timestamp,confidence,base_data\n1.0,0.9,1.0-0\nbad,0.9,1.0-0\n");
+  regard::testing::WriteFile(dir / "g.csv",
+                             "gaze_timestamp,confidence,base_data\n1.0,0.9,1.0-0\nbad,0.9,1.0-0\n");
   CliRun r = Regard("inspect " + (dir / "g.csv").string());
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.out.find("g.csv:3: column 'gaze_timestamp': expected a number, got 'bad'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("g.csv:3: column 'gaze_timestamp': expected a number, got 'bad'"), std::string::npos)
+      << r.out;
   CliRun missing = Regard("inspect /nonexistent.csv");
   EXPECT_NE(missing.code, 0);
   EXPECT_NE(missing.out.find("/nonexistent.csv"), std::string::npos);

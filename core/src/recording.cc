@@ -6,44 +6,64 @@ namespace regard {
 
 const char* ToString(Eye eye) {
   switch (eye) {
-    case Eye::kLeft: return "left";
-    case Eye::kRight: return "right";
-    case Eye::kCombined: return "combined";
+    case Eye::kLeft:
+      return "left";
+    case Eye::kRight:
+      return "right";
+    case Eye::kCombined:
+      return "combined";
   }
   return "?";
 }
 
 const char* ToString(SampleStatus s) {
   switch (s) {
-    case SampleStatus::kValid: return "valid";
-    case SampleStatus::kNotRecorded: return "not recorded";
-    case SampleStatus::kLoss: return "loss";
-    case SampleStatus::kBlink: return "blink";
-    case SampleStatus::kClosed: return "closed";
-    case SampleStatus::kLowConfidence: return "low confidence";
-    case SampleStatus::kOutOfRange: return "out of range";
-    case SampleStatus::kNotWorn: return "not worn";
-    case SampleStatus::kVendorInvalid: return "vendor invalid";
+    case SampleStatus::kValid:
+      return "valid";
+    case SampleStatus::kNotRecorded:
+      return "not recorded";
+    case SampleStatus::kLoss:
+      return "loss";
+    case SampleStatus::kBlink:
+      return "blink";
+    case SampleStatus::kClosed:
+      return "closed";
+    case SampleStatus::kLowConfidence:
+      return "low confidence";
+    case SampleStatus::kOutOfRange:
+      return "out of range";
+    case SampleStatus::kNotWorn:
+      return "not worn";
+    case SampleStatus::kVendorInvalid:
+      return "vendor invalid";
   }
   return "?";
 }
 
 const char* ToString(EventKind k) {
   switch (k) {
-    case EventKind::kFixation: return "fixation";
-    case EventKind::kSaccade: return "saccade";
-    case EventKind::kBlink: return "blink";
+    case EventKind::kFixation:
+      return "fixation";
+    case EventKind::kSaccade:
+      return "saccade";
+    case EventKind::kBlink:
+      return "blink";
   }
   return "?";
 }
 
 const char* ToString(PlaneKind k) {
   switch (k) {
-    case PlaneKind::kNone: return "none";
-    case PlaneKind::kScreenPixels: return "screen pixels";
-    case PlaneKind::kSceneImageNormalized: return "scene image (normalized)";
-    case PlaneKind::kSceneImagePixels: return "scene image (pixels)";
-    case PlaneKind::kDegrees: return "degrees (azimuth, elevation)";
+    case PlaneKind::kNone:
+      return "none";
+    case PlaneKind::kScreenPixels:
+      return "screen pixels";
+    case PlaneKind::kSceneImageNormalized:
+      return "scene image (normalized)";
+    case PlaneKind::kSceneImagePixels:
+      return "scene image (pixels)";
+    case PlaneKind::kDegrees:
+      return "degrees (azimuth, elevation)";
   }
   return "?";
 }

@@ -6,7 +6,8 @@
 namespace regard::ingest {
 
 std::string TimestampCheckOptions::Check() const {
-  if (clock_jumps == AnomalyPolicy::kRepair) return "timestamps.clock_jumps: kRepair is not offered (use kWarn or kError)";
+  if (clock_jumps == AnomalyPolicy::kRepair)
+    return "timestamps.clock_jumps: kRepair is not offered (use kWarn or kError)";
   if (!(clock_jump_factor > 1)) return "timestamps.clock_jump_factor: must be > 1";
   if (!(min_clock_jump_ms >= 0)) return "timestamps.min_clock_jump_ms: must be >= 0";
   if (!(gap_factor > 1)) return "timestamps.gap_factor: must be > 1";
@@ -43,14 +44,16 @@ TimestampReport MeasureTimestamps(const std::vector<Timestamp>& samples, const s
 
   std::vector<Timestamp> sorted_pauses = pauses;
   std::sort(sorted_pauses.begin(), sorted_pauses.end());
-  const double jump = std::max(o.clock_jump_factor * static_cast<double>(r.median_step), o.min_clock_jump_ms * 1e6);
+  const double jump =
+      std::max(o.clock_jump_factor * static_cast<double>(r.median_step), o.min_clock_jump_ms * 1e6);
   const double gap = o.gap_factor * static_cast<double>(r.median_step);
   constexpr std::size_t kFirst = 5;
   for (std::size_t i = 1; i < samples.size(); ++i) {
     const Timestamp a = samples[i - 1], b = samples[i];
     const Duration d = b - a;
     if (d < 0) {
-      if (r.first_non_monotonic.size() < kFirst) r.first_non_monotonic.push_back(static_cast<std::int64_t>(i));
+      if (r.first_non_monotonic.size() < kFirst)
+        r.first_non_monotonic.push_back(static_cast<std::int64_t>(i));
       ++r.non_monotonic;
       continue;
     }

@@ -48,7 +48,9 @@ TEST(MeasureTimestamps, DeclaredPausesAreNeitherJumpsNorGaps) {
 
 // A Pupil Cloud gaze.csv whose timestamps (ns) are given.
 std::string CloudCsv(std::initializer_list<std::int64_t> ns) {
-  std::string csv = "section id,recording id,timestamp [ns],gaze x [px],gaze y [px],worn,fixation id,blink id,azimuth [deg],elevation [deg]\n";
+  std::string csv =
+      "section id,recording id,timestamp [ns],gaze x [px],gaze y [px],worn,fixation id,blink id,azimuth "
+      "[deg],elevation [deg]\n";
   int i = 0;
   for (auto t : ns) csv += "s,r," + std::to_string(t) + "," + std::to_string(100 + i++) + ",200,1,,,0,0\n";
   return csv;
@@ -88,7 +90,8 @@ TEST(TimestampPolicy, ClockJumpCanBeAnError) {
   std::vector<std::int64_t> ns;
   IngestOptions o;
   o.timestamps.clock_jumps = AnomalyPolicy::kError;
-  auto r = ReadRecordingFromMemory(CloudCsv({0, 4'000'000, 8'000'000, 12'000'000, 9'000'000'000}), "gaze.csv", o);
+  auto r =
+      ReadRecordingFromMemory(CloudCsv({0, 4'000'000, 8'000'000, 12'000'000, 9'000'000'000}), "gaze.csv", o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("1 clock jumps"), std::string::npos);
   o.timestamps.clock_jumps = AnomalyPolicy::kRepair;

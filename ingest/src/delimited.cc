@@ -64,7 +64,9 @@ Status Get(const std::string& file, const YAML::Node& n, const std::string& path
   try {
     *out = n.as<T>();
   } catch (const YAML::Exception&) {
-    const char* what = std::is_same_v<T, std::string> ? "a string" : std::is_integral_v<T> ? "an integer" : "a number";
+    const char* what = std::is_same_v<T, std::string> ? "a string"
+                       : std::is_integral_v<T>        ? "an integer"
+                                                      : "a number";
     return ParseError(Where(file, n) + path + ": expected " + what);
   }
   return OkStatus();
@@ -81,14 +83,18 @@ Status ParseMapping(const std::filesystem::path& mapping_path, Mapping* m) {
     return ParseError(m->file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
   const std::string& f = m->file;
-  REGARD_RETURN_IF_ERROR(CheckKeys(f, root, "", {"name", "description", "delimiter", "device", "rate_hz", "time", "eyes",
-                                                  "plane", "loss", "screen", "labels", "axes", "length_unit"}));
+  REGARD_RETURN_IF_ERROR(CheckKeys(f, root, "",
+                                   {"name", "description", "delimiter", "device", "rate_hz", "time", "eyes",
+                                    "plane", "loss", "screen", "labels", "axes", "length_unit"}));
   if (auto d = root["delimiter"]) {
     std::string s;
     REGARD_RETURN_IF_ERROR(Get(f, d, "delimiter", &s));
-    if (s == "\\t" || s == "tab") m->delimiter = '\t';
-    else if (s.size() == 1) m->delimiter = s[0];
-    else return ParseError(Where(f, d) + "delimiter: expected one character or \"tab\", got '" + s + "'");
+    if (s == "\\t" || s == "tab")
+      m->delimiter = '\t';
+    else if (s.size() == 1)
+      m->delimiter = s[0];
+    else
+      return ParseError(Where(f, d) + "delimiter: expected one character or \"tab\", got '" + s + "'");
   }
   if (auto d = root["device"]) REGARD_RETURN_IF_ERROR(Get(f, d, "device", &m->device));
   if (auto d = root["rate_hz"]) {
@@ -96,50 +102,75 @@ Status ParseMapping(const std::filesystem::path& mapping_path, Mapping* m) {
     if (!(m->rate_hz > 0)) return ParseError(Where(f, d) + "rate_hz: expected a rate > 0");
   }
   YAML::Node time = root["time"];
-  if (!time) return ParseError(f + ": missing key 'time' (expected time: {column: NAME, unit: s|ms|us|ns|sample})");
+  if (!time)
+    return ParseError(f + ": missing key 'time' (expected time: {column: NAME, unit: s|ms|us|ns|sample})");
   REGARD_RETURN_IF_ERROR(CheckKeys(f, time, "time", {"column", "unit"}));
   if (!time["column"]) return ParseError(Where(f, time) + "time: missing key 'column'");
   REGARD_RETURN_IF_ERROR(Get(f, time["column"], "time.column", &m->time_column));
   if (auto u = time["unit"]) {
     std::string s;
     REGARD_RETURN_IF_ERROR(Get(f, u, "time.unit", &s));
-    if (s == "ns") m->time_unit = TimeUnit::kNs;
-    else if (s == "us") m->time_unit = TimeUnit::kUs;
-    else if (s == "ms") m->time_unit = TimeUnit::kMs;
-    else if (s == "s") m->time_unit = TimeUnit::kS;
-    else if (s == "sample") m->time_unit = TimeUnit::kSample;
-    else return ParseError(Where(f, u) + "time.unit: expected s, ms, us, ns or sample, got '" + s + "'");
+    if (s == "ns")
+      m->time_unit = TimeUnit::kNs;
+    else if (s == "us")
+      m->time_unit = TimeUnit::kUs;
+    else if (s == "ms")
+      m->time_unit = TimeUnit::kMs;
+    else if (s == "s")
+      m->time_unit = TimeUnit::kS;
+    else if (s == "sample")
+      m->time_unit = TimeUnit::kSample;
+    else
+      return ParseError(Where(f, u) + "time.unit: expected s, ms, us, ns or sample, got '" + s + "'");
   }
   if (m->time_unit == TimeUnit::kSample && std::isnan(m->rate_hz))
     return ParseError(Where(f, time) + "time.unit 'sample' needs rate_hz");
   if (auto p = root["plane"]) {
     std::string s;
     REGARD_RETURN_IF_ERROR(Get(f, p, "plane", &s));
-    if (s == "screen_pixels") m->plane = PlaneKind::kScreenPixels;
-    else if (s == "degrees") m->plane = PlaneKind::kDegrees;
-    else if (s == "scene_normalized") m->plane = PlaneKind::kSceneImageNormalized;
-    else if (s == "scene_pixels") m->plane = PlaneKind::kSceneImagePixels;
-    else return ParseError(Where(f, p) + "plane: expected screen_pixels, degrees, scene_normalized or scene_pixels, got '" + s + "'");
+    if (s == "screen_pixels")
+      m->plane = PlaneKind::kScreenPixels;
+    else if (s == "degrees")
+      m->plane = PlaneKind::kDegrees;
+    else if (s == "scene_normalized")
+      m->plane = PlaneKind::kSceneImageNormalized;
+    else if (s == "scene_pixels")
+      m->plane = PlaneKind::kSceneImagePixels;
+    else
+      return ParseError(Where(f, p) +
+                        "plane: expected screen_pixels, degrees, scene_normalized or scene_pixels, got '" +
+                        s + "'");
   }
   if (auto a = root["axes"]) {
     std::string s;
     REGARD_RETURN_IF_ERROR(Get(f, a, "axes", &s));
-    if (s == "rub") m->axes = Axes::kRub;
-    else if (s == "ruf") m->axes = Axes::kRuf;
-    else if (s == "luf") m->axes = Axes::kLuf;
-    else if (s == "rdf") m->axes = Axes::kRdf;
-    else return ParseError(Where(f, a) + "axes: expected rub, ruf, luf or rdf, got '" + s + "'");
+    if (s == "rub")
+      m->axes = Axes::kRub;
+    else if (s == "ruf")
+      m->axes = Axes::kRuf;
+    else if (s == "luf")
+      m->axes = Axes::kLuf;
+    else if (s == "rdf")
+      m->axes = Axes::kRdf;
+    else
+      return ParseError(Where(f, a) + "axes: expected rub, ruf, luf or rdf, got '" + s + "'");
   }
   if (auto u = root["length_unit"]) {
     std::string s;
     REGARD_RETURN_IF_ERROR(Get(f, u, "length_unit", &s));
-    if (s == "m") m->length_scale = 1.0;
-    else if (s == "mm") m->length_scale = 1e-3;
-    else if (s == "cm") m->length_scale = 1e-2;
-    else return ParseError(Where(f, u) + "length_unit: expected m, cm or mm, got '" + s + "'");
+    if (s == "m")
+      m->length_scale = 1.0;
+    else if (s == "mm")
+      m->length_scale = 1e-3;
+    else if (s == "cm")
+      m->length_scale = 1e-2;
+    else
+      return ParseError(Where(f, u) + "length_unit: expected m, cm or mm, got '" + s + "'");
   }
   YAML::Node eyes = root["eyes"];
-  if (!eyes) return ParseError(f + ": missing key 'eyes' (expected eyes: {left|right|combined: {x: COLUMN, y: COLUMN}})");
+  if (!eyes)
+    return ParseError(f +
+                      ": missing key 'eyes' (expected eyes: {left|right|combined: {x: COLUMN, y: COLUMN}})");
   REGARD_RETURN_IF_ERROR(CheckKeys(f, eyes, "eyes", {"left", "right", "combined"}));
   for (const auto& kv : eyes) {
     const std::string name = kv.first.as<std::string>();
@@ -157,13 +188,16 @@ Status ParseMapping(const std::filesystem::path& mapping_path, Mapping* m) {
       if (!n.IsSequence() || n.size() != 3)
         return ParseError(Where(f, n) + path + "." + vec + ": expected a list of 3 column names");
       for (std::size_t k = 0; k < 3; ++k)
-        REGARD_RETURN_IF_ERROR(Get(f, n[k], path + "." + vec, std::string(vec) == "origin" ? &ec.origin[k] : &ec.direction[k]));
+        REGARD_RETURN_IF_ERROR(
+            Get(f, n[k], path + "." + vec, std::string(vec) == "origin" ? &ec.origin[k] : &ec.direction[k]));
     }
-    if (ec.x.empty() != ec.y.empty()) return ParseError(Where(f, kv.second) + path + ": give both x and y, or neither");
+    if (ec.x.empty() != ec.y.empty())
+      return ParseError(Where(f, kv.second) + path + ": give both x and y, or neither");
     if (ec.x.empty() && ec.direction[0].empty())
       return ParseError(Where(f, kv.second) + path + ": expected x/y columns or a direction");
     if (!ec.x.empty() && m->plane == PlaneKind::kNone)
-      return ParseError(Where(f, kv.second) + path + ": x/y columns need 'plane' (screen_pixels, degrees, ...)");
+      return ParseError(Where(f, kv.second) + path +
+                        ": x/y columns need 'plane' (screen_pixels, degrees, ...)");
   }
   if (auto l = root["loss"]) {
     REGARD_RETURN_IF_ERROR(CheckKeys(f, l, "loss", {"zero_xy", "values"}));
@@ -171,9 +205,11 @@ Status ParseMapping(const std::filesystem::path& mapping_path, Mapping* m) {
     if (auto v = l["values"]) REGARD_RETURN_IF_ERROR(Get(f, v, "loss.values", &m->loss_values));
   }
   if (auto s = root["screen"]) {
-    REGARD_RETURN_IF_ERROR(CheckKeys(f, s, "screen", {"width_m", "height_m", "width_px", "height_px", "distance_m"}));
+    REGARD_RETURN_IF_ERROR(
+        CheckKeys(f, s, "screen", {"width_m", "height_m", "width_px", "height_px", "distance_m"}));
     ScreenGeometry g;
-    for (auto [key, dst] : {std::pair{"width_m", &g.width_m}, {"height_m", &g.height_m}, {"distance_m", &g.distance_m}}) {
+    for (auto [key, dst] :
+         {std::pair{"width_m", &g.width_m}, {"height_m", &g.height_m}, {"distance_m", &g.distance_m}}) {
       if (!s[key]) return ParseError(Where(f, s) + "screen: missing key '" + key + "'");
       REGARD_RETURN_IF_ERROR(Get(f, s[key], std::string("screen.") + key, dst));
     }
@@ -190,10 +226,14 @@ Status ParseMapping(const std::filesystem::path& mapping_path, Mapping* m) {
 
 Vec3f ToHead(Axes axes, double x, double y, double z, double scale) {
   switch (axes) {
-    case Axes::kRub: return Vec3f(Vec3d(x, y, z) * scale);
-    case Axes::kRuf: return Vec3f(FromUnity(x, y, z) * scale);
-    case Axes::kLuf: return FromLeftUpForward(x, y, z, scale);
-    case Axes::kRdf: return FromRightDownForward(x, y, z, scale);
+    case Axes::kRub:
+      return Vec3f(Vec3d(x, y, z) * scale);
+    case Axes::kRuf:
+      return Vec3f(FromUnity(x, y, z) * scale);
+    case Axes::kLuf:
+      return FromLeftUpForward(x, y, z, scale);
+    case Axes::kRdf:
+      return FromRightDownForward(x, y, z, scale);
   }
   return kNaN3f;
 }
@@ -202,7 +242,9 @@ Vec3f ToHead(Axes axes, double x, double y, double z, double scale) {
 
 Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
   if (ctx.options.mapping_file.empty())
-    return InvalidArgument(in.name() + ": the delimited format needs a column mapping (--mapping FILE.yaml; see docs/formats.md)");
+    return InvalidArgument(
+        in.name() +
+        ": the delimited format needs a column mapping (--mapping FILE.yaml; see docs/formats.md)");
   Mapping m;
   REGARD_RETURN_IF_ERROR(ParseMapping(ctx.options.mapping_file, &m));
   RecordingInfo& info = out->info;
@@ -211,22 +253,26 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
   info.declared_rate_hz = m.rate_hz;
   info.plane = m.plane;
   info.screen = m.screen ? m.screen : ctx.options.screen;
-  info.head_frame = m.plane == PlaneKind::kScreenPixels ? "eye on the screen's normal through its centre" : "as mapped";
+  info.head_frame =
+      m.plane == PlaneKind::kScreenPixels ? "eye on the screen's normal through its centre" : "as mapped";
   info.conversions = {"columns mapped by " + m.file};
   for (int e = 0; e < kNumEyes; ++e) {
     const MappedEye& ec = m.eyes[e];
     if (!ec.present) continue;
     unsigned fields = 0;
     if (!ec.x.empty()) fields |= field::kPlane;
-    if (!ec.x.empty() && (m.plane == PlaneKind::kDegrees || m.plane == PlaneKind::kScreenPixels)) fields |= field::kDirection;
+    if (!ec.x.empty() && (m.plane == PlaneKind::kDegrees || m.plane == PlaneKind::kScreenPixels))
+      fields |= field::kDirection;
     if (!ec.direction[0].empty()) fields |= field::kDirection;
     if (!ec.origin[0].empty()) fields |= field::kOrigin;
     if (!ec.pupil.empty()) fields |= field::kPupil;
     out->samples.Configure(static_cast<Eye>(e), fields);
   }
   const bool pixel_directions = m.plane == PlaneKind::kScreenPixels && info.screen && info.screen->valid();
-  if (pixel_directions) info.conversions.push_back("screen pixels -> head-frame directions with the mapped screen geometry");
-  if (m.plane == PlaneKind::kDegrees) info.conversions.push_back("degrees (azimuth, elevation) -> head-frame directions");
+  if (pixel_directions)
+    info.conversions.push_back("screen pixels -> head-frame directions with the mapped screen geometry");
+  if (m.plane == PlaneKind::kDegrees)
+    info.conversions.push_back("degrees (azimuth, elevation) -> head-frame directions");
   if (m.zero_xy_is_loss) info.conversions.push_back("(0, 0) -> loss");
   const std::set<double> loss_values(m.loss_values.begin(), m.loss_values.end());
 
@@ -242,7 +288,8 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
       if (name.empty()) return OkStatus();
       *out_col = h.Find(name);
       if (*out_col < 0)
-        return ParseError(At(in.name(), 1) + "missing column '" + name + "' named by " + m.file + " (" + key + ")");
+        return ParseError(At(in.name(), 1) + "missing column '" + name + "' named by " + m.file + " (" + key +
+                          ")");
       return OkStatus();
     };
     REGARD_RETURN_IF_ERROR(find(m.time_column, "time.column", &t));
@@ -269,11 +316,21 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
     GazeSample s;
     const double tv = r.Required(t);
     switch (m.time_unit) {
-      case TimeUnit::kNs: s.time = static_cast<Timestamp>(std::llround(tv)); break;
-      case TimeUnit::kUs: s.time = FromMicroseconds(tv); break;
-      case TimeUnit::kMs: s.time = FromMilliseconds(tv); break;
-      case TimeUnit::kS: s.time = FromSeconds(tv); break;
-      case TimeUnit::kSample: s.time = static_cast<Timestamp>(std::llround(tv * sample_ns)); break;
+      case TimeUnit::kNs:
+        s.time = static_cast<Timestamp>(std::llround(tv));
+        break;
+      case TimeUnit::kUs:
+        s.time = FromMicroseconds(tv);
+        break;
+      case TimeUnit::kMs:
+        s.time = FromMilliseconds(tv);
+        break;
+      case TimeUnit::kS:
+        s.time = FromSeconds(tv);
+        break;
+      case TimeUnit::kSample:
+        s.time = static_cast<Timestamp>(std::llround(tv * sample_ns));
+        break;
     }
     for (int e = 0; e < kNumEyes; ++e) {
       if (!m.eyes[e].present) continue;
@@ -303,7 +360,8 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
     out->samples.Append(s);
     return "";
   };
-  REGARD_RETURN_IF_ERROR(ForEachRow(in, m.delimiter, ctx.options, "rows as mapped by " + m.file, &c, &info, header, parse_row));
+  REGARD_RETURN_IF_ERROR(
+      ForEachRow(in, m.delimiter, ctx.options, "rows as mapped by " + m.file, &c, &info, header, parse_row));
   for (LabelBuilder& l : labels) out->labels.push_back(l.Take());
   return OkStatus();
 }

@@ -94,7 +94,8 @@ INSTANTIATE_TEST_SUITE_P(
         MappingCase{"time: {column: t}\nplane: degrees\neyes: {left: {x: x, y: nope}}\n",
                     "d.csv:1: missing column 'nope' named by"},
         MappingCase{"time: {column: t}\neyes: {left: {x: x, y: y}}\n", "x/y columns need 'plane'"},
-        MappingCase{"time: {column: t}\nplane: degrees\neyes: {middle: {x: x, y: y}}\n", "unknown key 'eyes.middle'"},
+        MappingCase{"time: {column: t}\nplane: degrees\neyes: {middle: {x: x, y: y}}\n",
+                    "unknown key 'eyes.middle'"},
         MappingCase{"time: {column: t}\nrate_hz: fast\nplane: degrees\neyes: {left: {x: x, y: y}}\n",
                     "m.yaml:2: rate_hz: expected a number"},
         MappingCase{"time: [t\n", "not valid YAML"}));

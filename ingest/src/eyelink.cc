@@ -82,8 +82,8 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
       std::string problem;
       double v[16];
       if (tok.size() < need) {
-        problem = "expected at least " + std::to_string(need) + " fields for this block's SAMPLES layout, got " +
-                  std::to_string(tok.size());
+        problem = "expected at least " + std::to_string(need) +
+                  " fields for this block's SAMPLES layout, got " + std::to_string(tok.size());
         if (in.last_line_unterminated()) problem = "the last line is cut off: " + problem;
       } else {
         for (std::size_t k = 0; k < need && problem.empty(); ++k)
@@ -128,40 +128,54 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
     if (key == "MSG" || key == "INPUT" || key == "BUTTON") {
       Timestamp t;
       if (!time_of(1, &t)) {
-        REGARD_RETURN_IF_ERROR(bad.Report(in.line_number(), std::string(key) + ": expected a time in ms after it"));
+        REGARD_RETURN_IF_ERROR(
+            bad.Report(in.line_number(), std::string(key) + ": expected a time in ms after it"));
         continue;
       }
       std::string text(AfterTokens(line, 2));
       if (key == "MSG" && tok.size() >= 7 && tok[2] == "DISPLAY_COORDS") {
         double x1, y1, x2, y2;
-        if (ParseDouble(tok[3], &x1) && ParseDouble(tok[4], &y1) && ParseDouble(tok[5], &x2) && ParseDouble(tok[6], &y2) &&
-            directions && (std::lround(x2 - x1 + 1) != info.screen->width_px || std::lround(y2 - y1 + 1) != info.screen->height_px))
+        if (ParseDouble(tok[3], &x1) && ParseDouble(tok[4], &y1) && ParseDouble(tok[5], &x2) &&
+            ParseDouble(tok[6], &y2) && directions &&
+            (std::lround(x2 - x1 + 1) != info.screen->width_px ||
+             std::lround(y2 - y1 + 1) != info.screen->height_px))
           info.warnings.push_back("DISPLAY_COORDS " + std::to_string(std::lround(x2 - x1 + 1)) + "x" +
-                                  std::to_string(std::lround(y2 - y1 + 1)) + " differ from the screen geometry given");
+                                  std::to_string(std::lround(y2 - y1 + 1)) +
+                                  " differ from the screen geometry given");
       }
-      out->markers.push_back({t, key == "MSG" ? "message" : (key == "INPUT" ? "input" : "button"), std::move(text)});
+      out->markers.push_back(
+          {t, key == "MSG" ? "message" : (key == "INPUT" ? "input" : "button"), std::move(text)});
       continue;
     }
     if (key == "START" || key == "END") {
       Timestamp t;
       if (!time_of(1, &t)) {
-        REGARD_RETURN_IF_ERROR(bad.Report(in.line_number(), std::string(key) + ": expected a time in ms after it"));
+        REGARD_RETURN_IF_ERROR(
+            bad.Report(in.line_number(), std::string(key) + ": expected a time in ms after it"));
         continue;
       }
       if (key == "START") ctx.pauses.push_back(t);
-      out->markers.push_back({t, key == "START" ? "block_start" : "block_end", std::string(AfterTokens(line, 2))});
+      out->markers.push_back(
+          {t, key == "START" ? "block_start" : "block_end", std::string(AfterTokens(line, 2))});
       continue;
     }
     if (key == "SAMPLES") {
       Layout l;
       for (std::size_t i = 1; i < tok.size(); ++i) {
-        if (tok[i] == "LEFT") l.eye[0] = true;
-        else if (tok[i] == "RIGHT") l.eye[1] = true;
-        else if (tok[i] == "VEL") l.vel = true;
-        else if (tok[i] == "RES") l.res = true;
-        else if (tok[i] == "INPUT") l.input = true;
-        else if (tok[i] == "HTARGET") l.htarget = true;
-        else if (tok[i] == "RATE" && i + 1 < tok.size()) ParseDouble(tok[i + 1], &l.rate);
+        if (tok[i] == "LEFT")
+          l.eye[0] = true;
+        else if (tok[i] == "RIGHT")
+          l.eye[1] = true;
+        else if (tok[i] == "VEL")
+          l.vel = true;
+        else if (tok[i] == "RES")
+          l.res = true;
+        else if (tok[i] == "INPUT")
+          l.input = true;
+        else if (tok[i] == "HTARGET")
+          l.htarget = true;
+        else if (tok[i] == "RATE" && i + 1 < tok.size())
+          ParseDouble(tok[i + 1], &l.rate);
       }
       if (l.eyes() == 0) {
         REGARD_RETURN_IF_ERROR(bad.Report(in.line_number(), "SAMPLES: expected LEFT and/or RIGHT"));
@@ -172,10 +186,12 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
       const unsigned fields = field::kPlane | field::kPupil | (directions ? field::kDirection : 0u);
       if (l.eye[0]) out->samples.Configure(Eye::kLeft, fields);
       if (l.eye[1]) out->samples.Configure(Eye::kRight, fields);
-      if (std::isnan(info.declared_rate_hz)) info.declared_rate_hz = l.rate;
+      if (std::isnan(info.declared_rate_hz))
+        info.declared_rate_hz = l.rate;
       else if (info.declared_rate_hz != l.rate && std::isfinite(l.rate))
-        info.warnings.push_back("blocks declare different sampling rates (" + std::to_string(info.declared_rate_hz) +
-                                " and " + std::to_string(l.rate) + " Hz)");
+        info.warnings.push_back("blocks declare different sampling rates (" +
+                                std::to_string(info.declared_rate_hz) + " and " + std::to_string(l.rate) +
+                                " Hz)");
       continue;
     }
     if (key == "PUPIL" && tok.size() >= 2) {
@@ -184,7 +200,9 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
     }
     if (key == "EFIX" || key == "ESACC" || key == "EBLINK") {
       VendorEvent e;
-      e.kind = key == "EFIX" ? EventKind::kFixation : key == "ESACC" ? EventKind::kSaccade : EventKind::kBlink;
+      e.kind = key == "EFIX"    ? EventKind::kFixation
+               : key == "ESACC" ? EventKind::kSaccade
+                                : EventKind::kBlink;
       const std::size_t need = key == "EFIX" ? 8 : key == "ESACC" ? 11 : 5;
       double v[11];
       std::string problem;
@@ -193,7 +211,8 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
       } else {
         for (std::size_t k = 2; k < need && problem.empty(); ++k)
           if (!Value(tok[k], &v[k]) || (k < 5 && !std::isfinite(v[k])))
-            problem = std::string(key) + ": field " + std::to_string(k + 1) + ": expected a number, got " + Quoted(tok[k]);
+            problem = std::string(key) + ": field " + std::to_string(k + 1) + ": expected a number, got " +
+                      Quoted(tok[k]);
       }
       if (!problem.empty()) {
         REGARD_RETURN_IF_ERROR(bad.Report(in.line_number(), problem));
@@ -222,8 +241,9 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
   bad.Finish(&info);
   if (lines == 0) return ParseError(in.name() + ": the file is empty (expected an EyeLink ASC file)");
   if (out->samples.empty()) {
-    return ParseError(in.name() + (saw_header ? ": no sample lines (the ASC file may have been converted with events only)"
-                                              : ": no sample lines (expected an EyeLink ASC file)"));
+    return ParseError(
+        in.name() + (saw_header ? ": no sample lines (the ASC file may have been converted with events only)"
+                                : ": no sample lines (expected an EyeLink ASC file)"));
   }
   MarkBlinks(out->events, &out->samples);
   return OkStatus();

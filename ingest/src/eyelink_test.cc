@@ -64,7 +64,7 @@ TEST(EyeLinkReader, Mono500EventsReproducedExactly) {
   EXPECT_FLOAT_EQ(g.eye(Eye::kLeft).plane.x, 512.8f);
   EXPECT_FLOAT_EQ(g.eye(Eye::kLeft).pupil, 1063.0f);
   EXPECT_TRUE(std::isnan(g.eye(Eye::kLeft).direction.x));  // no screen geometry given
-  EXPECT_EQ(rec->info.warnings.size(), 0u);  // pauses between blocks are no clock jumps
+  EXPECT_EQ(rec->info.warnings.size(), 0u);                // pauses between blocks are no clock jumps
 }
 
 TEST(EyeLinkReader, Bino1000AndTheFullSession) {
@@ -81,7 +81,8 @@ TEST(EyeLinkReader, Bino1000AndTheFullSession) {
   EXPECT_FLOAT_EQ(g.eye(Eye::kRight).plane.x, 512.8f);
   EXPECT_FLOAT_EQ(g.eye(Eye::kRight).pupil, 1094.0f);
   std::int64_t right_fix = 0;
-  for (const VendorEvent& e : rec->events) right_fix += e.kind == EventKind::kFixation && e.eye == Eye::kRight;
+  for (const VendorEvent& e : rec->events)
+    right_fix += e.kind == EventKind::kFixation && e.eye == Eye::kRight;
   EXPECT_EQ(right_fix, 12);
 
   REGARD_DATA_OR_SKIP(session, "eyelink/data1.asc.gz");
@@ -107,7 +108,7 @@ TEST(EyeLinkReader, TwoKilohertzFractionalTimesAndInputColumn) {
   ASSERT_TRUE(rec.ok()) << rec.status().ToString();
   EXPECT_EQ(rec->samples.size(), 16u);
   EXPECT_EQ(rec->info.declared_rate_hz, 2000.0);
-  EXPECT_EQ(rec->samples[0].time, 2154556500000);  // 2154556.5 ms
+  EXPECT_EQ(rec->samples[0].time, 2154556500000);                  // 2154556.5 ms
   EXPECT_FLOAT_EQ(rec->samples[0].eye(Eye::kLeft).pupil, 778.0f);  // the INPUT column is not the pupil
 }
 

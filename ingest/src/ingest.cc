@@ -62,11 +62,12 @@ const std::vector<Reader>& Readers() {
   return readers;
 }
 
-Status RequireColumns(const Columns& columns, const std::string& file, std::initializer_list<std::string_view> names,
-                      const std::string& what) {
+Status RequireColumns(const Columns& columns, const std::string& file,
+                      std::initializer_list<std::string_view> names, const std::string& what) {
   for (std::string_view n : names)
     if (columns.Find(n) < 0)
-      return ParseError(At(file, 1) + "missing column '" + std::string(n) + "' (expected the header of " + what + ")");
+      return ParseError(At(file, 1) + "missing column '" + std::string(n) + "' (expected the header of " +
+                        what + ")");
   return OkStatus();
 }
 
@@ -75,7 +76,8 @@ void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples) {
   for (const VendorEvent& b : events) {
     if (b.kind != EventKind::kBlink) continue;
     // Samples are in file order, usually ascending: scan the run that falls inside the blink.
-    auto first = std::is_sorted(t.begin(), t.end()) ? std::lower_bound(t.begin(), t.end(), b.start) : t.begin();
+    auto first =
+        std::is_sorted(t.begin(), t.end()) ? std::lower_bound(t.begin(), t.end(), b.start) : t.begin();
     for (auto it = first; it != t.end(); ++it) {
       if (*it < b.start || *it > b.end) continue;
       const auto i = static_cast<std::size_t>(it - t.begin());
@@ -83,7 +85,8 @@ void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples) {
         const Eye eye = static_cast<Eye>(e);
         if ((b.eye != Eye::kCombined && b.eye != eye) || !samples->has(eye)) continue;
         const SampleStatus s = samples->eye(eye).status[i];
-        if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded) samples->SetStatus(i, eye, SampleStatus::kBlink);
+        if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded)
+          samples->SetStatus(i, eye, SampleStatus::kBlink);
       }
     }
   }
@@ -150,7 +153,8 @@ void SelectSamples(const std::vector<std::size_t>& indices, Recording* rec) {
 }
 
 // Applies the timestamp checks and their policies; fills info.warnings.
-Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const TimestampCheckOptions& o, Recording* rec) {
+Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const TimestampCheckOptions& o,
+                            Recording* rec) {
   TimestampReport rep = MeasureTimestamps(rec->samples.time(), pauses, o);
   const std::string& file = rec->info.source_file;
   auto fail = [&](const char* what, std::int64_t n, const std::vector<std::int64_t>& first) {
@@ -159,7 +163,8 @@ Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const Timestam
     return ParseError(file + ": " + std::to_string(n) + " " + what + " (first at sample index " + idx + ")");
   };
   if (rep.non_monotonic > 0) {
-    if (o.non_monotonic == AnomalyPolicy::kError) return fail("timestamps step backwards", rep.non_monotonic, rep.first_non_monotonic);
+    if (o.non_monotonic == AnomalyPolicy::kError)
+      return fail("timestamps step backwards", rep.non_monotonic, rep.first_non_monotonic);
     if (o.non_monotonic == AnomalyPolicy::kRepair) {
       const std::vector<Timestamp>& t = rec->samples.time();
       std::vector<std::size_t> order(t.size());
@@ -169,11 +174,13 @@ Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const Timestam
       rec->info.warnings.push_back("repaired: " + std::to_string(rep.non_monotonic) +
                                    " backward timestamp steps, samples sorted by time");
     } else {
-      rec->info.warnings.push_back(std::to_string(rep.non_monotonic) + " timestamps step backwards (kept in file order)");
+      rec->info.warnings.push_back(std::to_string(rep.non_monotonic) +
+                                   " timestamps step backwards (kept in file order)");
     }
   }
   if (rep.duplicates > 0) {
-    if (o.duplicates == AnomalyPolicy::kError) return fail("duplicate timestamps", rep.duplicates, rep.first_duplicates);
+    if (o.duplicates == AnomalyPolicy::kError)
+      return fail("duplicate timestamps", rep.duplicates, rep.first_duplicates);
     if (o.duplicates == AnomalyPolicy::kRepair) {
       const std::vector<Timestamp>& t = rec->samples.time();
       std::vector<std::size_t> keep;
@@ -182,7 +189,8 @@ Status ApplyTimestampChecks(const std::vector<Timestamp>& pauses, const Timestam
         if (i == 0 || t[i] != t[i - 1]) keep.push_back(i);
       const auto dropped = static_cast<std::int64_t>(t.size() - keep.size());
       SelectSamples(keep, rec);
-      rec->info.warnings.push_back("repaired: dropped " + std::to_string(dropped) + " samples with duplicate timestamps");
+      rec->info.warnings.push_back("repaired: dropped " + std::to_string(dropped) +
+                                   " samples with duplicate timestamps");
     } else {
       rec->info.warnings.push_back(std::to_string(rep.duplicates) + " duplicate timestamps (kept)");
     }
@@ -223,7 +231,8 @@ Result<Recording> ReadRecording(const std::filesystem::path& path, const IngestO
   return Read(in, path, options);
 }
 
-Result<Recording> ReadRecordingFromMemory(std::string_view data, const std::string& name, const IngestOptions& options) {
+Result<Recording> ReadRecordingFromMemory(std::string_view data, const std::string& name,
+                                          const IngestOptions& options) {
   LineReader in = LineReader::FromMemory(data, name);
   return Read(in, {}, options);
 }

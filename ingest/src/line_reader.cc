@@ -8,8 +8,8 @@
 namespace regard::ingest {
 
 struct LineReader::Source {
-  gzFile gz = nullptr;          // file input (zlib reads plain files through unchanged)
-  std::string_view memory;      // memory input
+  gzFile gz = nullptr;      // file input (zlib reads plain files through unchanged)
+  std::string_view memory;  // memory input
   std::size_t memory_pos = 0;
 
   ~Source() {
@@ -94,8 +94,9 @@ bool LineReader::Fill() {
   std::string error;
   long got = source_->Read(buf_.get() + end_, capacity_ - end_, &error);
   if (got < 0) {
-    status_ = IoError(name_ + ": read failed after " + std::to_string(bytes_total_ + static_cast<long>(rest)) +
-                      " bytes (line " + std::to_string(line_number_ + 1) + "): " + error);
+    status_ =
+        IoError(name_ + ": read failed after " + std::to_string(bytes_total_ + static_cast<long>(rest)) +
+                " bytes (line " + std::to_string(line_number_ + 1) + "): " + error);
     eof_ = true;
     return false;
   }

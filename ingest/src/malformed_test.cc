@@ -10,11 +10,12 @@ namespace {
 
 const char* kPupilHeader =
     "gaze_timestamp,world_index,confidence,norm_pos_x,norm_pos_y,base_data,gaze_point_3d_x,gaze_point_3d_y,"
-    "gaze_point_3d_z,eye_center0_3d_x,eye_center0_3d_y,eye_center0_3d_z,gaze_normal0_x,gaze_normal0_y,gaze_normal0_z,"
+    "gaze_point_3d_z,eye_center0_3d_x,eye_center0_3d_y,eye_center0_3d_z,gaze_normal0_x,gaze_normal0_y,gaze_"
+    "normal0_z,"
     "eye_center1_3d_x,eye_center1_3d_y,eye_center1_3d_z,gaze_normal1_x,gaze_normal1_y,gaze_normal1_z\n";
 std::string PupilRow(double t, const char* normal_x = "0.1") {
-  return std::to_string(t) + ",1,0.99,0.5,0.5," + std::to_string(t) + "-0 " + std::to_string(t) + "-1,0,0,500,30,0,-20," +
-         normal_x + ",0,0.99,-30,0,-20,-0.1,0,0.99\n";
+  return std::to_string(t) + ",1,0.99,0.5,0.5," + std::to_string(t) + "-0 " + std::to_string(t) +
+         "-1,0,0,500,30,0,-20," + normal_x + ",0,0.99,-30,0,-20,-0.1,0,0.99\n";
 }
 
 IngestOptions Format(const char* name) {
@@ -28,22 +29,26 @@ std::string Error(const Result<Recording>& r) { return r.ok() ? "(no error)" : r
 TEST(Malformed, NonNumberNamesFileLineAndColumn) {
   const std::string csv = kPupilHeader + PupilRow(1.0) + PupilRow(1.01, "abc") + PupilRow(1.02);
   auto r = ReadRecordingFromMemory(csv, "gaze_positions.csv");
-  EXPECT_EQ(Error(r), "gaze_positions.csv:3: column 'gaze_normal0_x': expected a number, got 'abc' "
-                      "(use --on-malformed skip to drop such rows and keep the rest)");
+  EXPECT_EQ(Error(r),
+            "gaze_positions.csv:3: column 'gaze_normal0_x': expected a number, got 'abc' "
+            "(use --on-malformed skip to drop such rows and keep the rest)");
   IngestOptions skip;
   skip.on_malformed = MalformedRowPolicy::kSkip;
   auto kept = ReadRecordingFromMemory(csv, "gaze_positions.csv", skip);
   ASSERT_TRUE(kept.ok());
   EXPECT_EQ(kept->samples.size(), 2u);  // the rows before and after survive
   ASSERT_EQ(kept->info.warnings.size(), 1u);
-  EXPECT_NE(kept->info.warnings[0].find("skipped 1 malformed row(s); first: gaze_positions.csv:3:"), std::string::npos);
+  EXPECT_NE(kept->info.warnings[0].find("skipped 1 malformed row(s); first: gaze_positions.csv:3:"),
+            std::string::npos);
 }
 
 TEST(Malformed, MissingColumnNamesIt) {
   std::string header = kPupilHeader;
   header.replace(header.find("confidence"), 10, "confidance");
   auto r = ReadRecordingFromMemory(header + PupilRow(1.0), "gaze_positions.csv", Format("pupil-core"));
-  EXPECT_EQ(Error(r), "gaze_positions.csv:1: missing column 'confidence' (expected the header of Pupil Player gaze_positions.csv)");
+  EXPECT_EQ(Error(r),
+            "gaze_positions.csv:1: missing column 'confidence' (expected the header of Pupil Player "
+            "gaze_positions.csv)");
 }
 
 TEST(Malformed, HeaderOnlyAndEmptyFiles) {
@@ -58,7 +63,8 @@ TEST(Malformed, CutOffLastLineIsReportedAndSkippable) {
   std::string row = PupilRow(1.01);
   const std::string csv = kPupilHeader + PupilRow(1.0) + row.substr(0, row.size() / 2);
   auto r = ReadRecordingFromMemory(csv, "g.csv");
-  EXPECT_NE(Error(r).find("g.csv:3: the last line is cut off: expected 21 fields as in the header, got"), std::string::npos)
+  EXPECT_NE(Error(r).find("g.csv:3: the last line is cut off: expected 21 fields as in the header, got"),
+            std::string::npos)
       << Error(r);
   IngestOptions skip;
   skip.on_malformed = MalformedRowPolicy::kSkip;
@@ -70,37 +76,48 @@ TEST(Malformed, CutOffLastLineIsReportedAndSkippable) {
 TEST(Malformed, UnknownContentSaysHowToName) {
   auto r = ReadRecordingFromMemory("foo;bar\n1;2\n", "mystery.txt");
   EXPECT_EQ(r.status().code(), StatusCode::kUnsupported);
-  EXPECT_NE(Error(r).find("mystery.txt: format not recognized from its content (first line: 'foo;bar')"), std::string::npos);
+  EXPECT_NE(Error(r).find("mystery.txt: format not recognized from its content (first line: 'foo;bar')"),
+            std::string::npos);
   auto bad_name = ReadRecordingFromMemory("x", "m", Format("tobii-g4"));
-  EXPECT_NE(Error(bad_name).find("format: unknown format 'tobii-g4' (expected one of: pupil-core"), std::string::npos);
+  EXPECT_NE(Error(bad_name).find("format: unknown format 'tobii-g4' (expected one of: pupil-core"),
+            std::string::npos);
 }
 
 TEST(Malformed, TobiiG3BadJsonAndWrongValueTypes) {
   const std::string good = "{\"type\":\"gaze\",\"timestamp\":0.01,\"data\":{}}\n";
-  auto r = ReadRecordingFromMemory(good + "{\"type\":\"gaze\",\"timestamp\":0.02,\"data\":{\"eyeleft\":{\"gazedirection\":[1,2]}}}\n",
-                                   "gazedata", Format("tobii-g3"));
-  EXPECT_NE(Error(r).find("gazedata:2: key 'data.eyeleft': key 'gazedirection': unexpected value type or length"),
-            std::string::npos)
+  auto r = ReadRecordingFromMemory(
+      good + "{\"type\":\"gaze\",\"timestamp\":0.02,\"data\":{\"eyeleft\":{\"gazedirection\":[1,2]}}}\n",
+      "gazedata", Format("tobii-g3"));
+  EXPECT_NE(
+      Error(r).find("gazedata:2: key 'data.eyeleft': key 'gazedirection': unexpected value type or length"),
+      std::string::npos)
       << Error(r);
-  auto not_json = ReadRecordingFromMemory(good + "{\"type\":\"gaze\",\"timest\n" + good, "gazedata", Format("tobii-g3"));
+  auto not_json =
+      ReadRecordingFromMemory(good + "{\"type\":\"gaze\",\"timest\n" + good, "gazedata", Format("tobii-g3"));
   EXPECT_NE(Error(not_json).find("gazedata:2: expected a JSON object"), std::string::npos) << Error(not_json);
   auto no_ts = ReadRecordingFromMemory("{\"type\":\"gaze\",\"data\":{}}\n", "gazedata", Format("tobii-g3"));
-  EXPECT_NE(Error(no_ts).find("gazedata:1: key 'timestamp': must come before 'data'"), std::string::npos) << Error(no_ts);
+  EXPECT_NE(Error(no_ts).find("gazedata:1: key 'timestamp': must come before 'data'"), std::string::npos)
+      << Error(no_ts);
 }
 
 TEST(Malformed, TobiiG2MissingEyeAndTimestamp) {
-  auto r = ReadRecordingFromMemory("{\"ts\":1,\"s\":0,\"gidx\":5,\"gd\":[0,0,1]}\n", "livedata.json", Format("tobii-g2"));
+  auto r = ReadRecordingFromMemory("{\"ts\":1,\"s\":0,\"gidx\":5,\"gd\":[0,0,1]}\n", "livedata.json",
+                                   Format("tobii-g2"));
   EXPECT_NE(Error(r).find("livedata.json:1: key 'eye': missing"), std::string::npos) << Error(r);
-  auto no_ts = ReadRecordingFromMemory("{\"s\":0,\"gidx\":5,\"gp\":[0.5,0.5]}\n", "livedata.json", Format("tobii-g2"));
+  auto no_ts =
+      ReadRecordingFromMemory("{\"s\":0,\"gidx\":5,\"gp\":[0.5,0.5]}\n", "livedata.json", Format("tobii-g2"));
   EXPECT_NE(Error(no_ts).find("livedata.json:1: key 'ts': missing"), std::string::npos) << Error(no_ts);
 }
 
 TEST(Malformed, EyeLinkBadSampleAndSampleBeforeLayout) {
-  const std::string head = "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
+  const std::string head =
+      "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
   auto r = ReadRecordingFromMemory(head + "10\t1.0\t2.0\t900.0\t...\n12\t1.0\tx.5\t900.0\t...\n", "s.asc");
-  EXPECT_NE(Error(r).find("s.asc:5: field 3: expected a number or '.', got 'x.5'"), std::string::npos) << Error(r);
+  EXPECT_NE(Error(r).find("s.asc:5: field 3: expected a number or '.', got 'x.5'"), std::string::npos)
+      << Error(r);
   auto early = ReadRecordingFromMemory("** CONVERTED\n10\t1.0\t2.0\t900.0\t...\n", "s.asc");
-  EXPECT_NE(Error(early).find("s.asc:2: a sample line before any SAMPLES line"), std::string::npos) << Error(early);
+  EXPECT_NE(Error(early).find("s.asc:2: a sample line before any SAMPLES line"), std::string::npos)
+      << Error(early);
   auto short_efix = ReadRecordingFromMemory(head + "10\t1.0\t2.0\t900.0\t...\nEFIX L 10 12\n", "s.asc");
   EXPECT_NE(Error(short_efix).find("s.asc:5: EFIX: expected an eye (L or R) and 6 values"), std::string::npos)
       << Error(short_efix);
@@ -110,17 +127,21 @@ TEST(Malformed, EyeLinkBadSampleAndSampleBeforeLayout) {
 
 TEST(Malformed, SranipalBadTicks) {
   const std::string header =
-      "time(100ns);eye_valid_L;eye_valid_R;gaze_origin_L.x(mm);gaze_origin_L.y(mm);gaze_origin_L.z(mm);gaze_direct_L.x;"
-      "gaze_direct_L.y;gaze_direct_L.z;gaze_origin_R.x(mm);gaze_origin_R.y(mm);gaze_origin_R.z(mm);gaze_direct_R.x;"
+      "time(100ns);eye_valid_L;eye_valid_R;gaze_origin_L.x(mm);gaze_origin_L.y(mm);gaze_origin_L.z(mm);gaze_"
+      "direct_L.x;"
+      "gaze_direct_L.y;gaze_direct_L.z;gaze_origin_R.x(mm);gaze_origin_R.y(mm);gaze_origin_R.z(mm);gaze_"
+      "direct_R.x;"
       "gaze_direct_R.y;gaze_direct_R.z\n";
   auto r = ReadRecordingFromMemory(header + "12.5;31;31;30;0;0;0;0;1;-30;0;0;0;0;1\n", "vive.csv");
-  EXPECT_NE(Error(r).find("vive.csv:2: column 'time(100ns)': expected integer ticks, got '12.5'"), std::string::npos)
+  EXPECT_NE(Error(r).find("vive.csv:2: column 'time(100ns)': expected integer ticks, got '12.5'"),
+            std::string::npos)
       << Error(r);
-  auto ok = ReadRecordingFromMemory(header + "638342794000115346;31;25;30;0;0;0;0;1;-30;0;0;0;0;1\n", "vive.csv");
+  auto ok =
+      ReadRecordingFromMemory(header + "638342794000115346;31;25;30;0;0;0;0;1;-30;0;0;0;0;1\n", "vive.csv");
   ASSERT_TRUE(ok.ok()) << Error(ok);
   EXPECT_TRUE(ok->samples[0].eye(Eye::kLeft).valid());
   EXPECT_EQ(ok->samples[0].eye(Eye::kRight).status, SampleStatus::kLoss);  // direction bit not set
-  EXPECT_TRUE(ok->head_poses.empty());  // no helmet columns: no head pose
+  EXPECT_TRUE(ok->head_poses.empty());                                     // no helmet columns: no head pose
 }
 
 TEST(Malformed, TruncatedGzipOfARealFileKeepsWhatWasReadUnderSkip) {

@@ -55,20 +55,21 @@ Status ReadCloudImu(const std::filesystem::path& path, const IngestOptions& opti
     return RequireColumns(h, in.name(), {"timestamp [ns]"}, what);
   };
   constexpr double kG = 9.80665;
-  return ForEachRow(in, ',', options, what, &c, &out->info, header,
-                    [&](const std::vector<std::string_view>& f, std::int64_t) -> std::string {
-                      Row r(f, c);
-                      ImuSample s;
-                      if (!ParseInt64(r.Text(t), &s.time)) return "column 'timestamp [ns]': expected an integer";
-                      s.gyro = Vec3f(Vec3d(r.Number(g[0]), r.Number(g[1]), r.Number(g[2])) * DegToRad(1.0));
-                      s.accel = Vec3f(Vec3d(r.Number(a[0]), r.Number(a[1]), r.Number(a[2])) * kG);
-                      Quatd qq(r.Number(q[0]), r.Number(q[1]), r.Number(q[2]), r.Number(q[3]));
-                      if (std::isfinite(qq.w) && std::isfinite(qq.x) && std::isfinite(qq.y) && std::isfinite(qq.z))
-                        s.orientation = glm::normalize(qq);
-                      if (!r.ok()) return r.error();
-                      out->imu.push_back(s);
-                      return "";
-                    });
+  return ForEachRow(
+      in, ',', options, what, &c, &out->info, header,
+      [&](const std::vector<std::string_view>& f, std::int64_t) -> std::string {
+        Row r(f, c);
+        ImuSample s;
+        if (!ParseInt64(r.Text(t), &s.time)) return "column 'timestamp [ns]': expected an integer";
+        s.gyro = Vec3f(Vec3d(r.Number(g[0]), r.Number(g[1]), r.Number(g[2])) * DegToRad(1.0));
+        s.accel = Vec3f(Vec3d(r.Number(a[0]), r.Number(a[1]), r.Number(a[2])) * kG);
+        Quatd qq(r.Number(q[0]), r.Number(q[1]), r.Number(q[2]), r.Number(q[3]));
+        if (std::isfinite(qq.w) && std::isfinite(qq.x) && std::isfinite(qq.y) && std::isfinite(qq.z))
+          s.orientation = glm::normalize(qq);
+        if (!r.ok()) return r.error();
+        out->imu.push_back(s);
+        return "";
+      });
 }
 
 }  // namespace
@@ -104,42 +105,46 @@ Status ReadPupilCloud(LineReader& in, ReadContext& ctx, Recording* out) {
     out->events.push_back(e);
     fix_id = -1;
   };
-  Status st = ForEachRow(
-      in, ',', ctx.options, what, &c, &info, header,
-      [&](const std::vector<std::string_view>& f, std::int64_t) -> std::string {
-        Row r(f, c);
-        GazeSample s;
-        if (!ParseInt64(r.Text(t), &s.time))
-          return "column 'timestamp [ns]': expected an integer, got " + Quoted(r.Text(t));
-        EyeSample& e = s.eye(Eye::kCombined);
-        e.plane = Vec2f(static_cast<float>(r.Number(gx)), static_cast<float>(r.Number(gy)));
-        const double a = r.Number(az), b = r.Number(el);
-        if (std::isfinite(a) && std::isfinite(b)) {
-          e.direction = AzimuthElevationToDirection(a, b);
-          e.origin = Vec3f(0.0f);
-        }
-        const double w = r.Number(worn);
-        const bool has_blink = !Trim(r.Text(blink)).empty();
-        if (!IsFinite(e.plane)) e.status = SampleStatus::kLoss;
-        else if (w == 0.0) e.status = SampleStatus::kNotWorn;
-        else if (has_blink) e.status = SampleStatus::kBlink;
-        else e.status = SampleStatus::kValid;
-        const double fid = r.Number(fix);
-        if (!r.ok()) return r.error();
-        if (std::isfinite(fid)) {
-          auto id = static_cast<std::int64_t>(fid);
-          if (id != fix_id) {
-            close_fixation();
-            fix_id = id;
-            fix_start = s.time;
-          }
-          fix_last = s.time;
-        } else {
-          close_fixation();
-        }
-        out->samples.Append(s);
-        return "";
-      });
+  Status st = ForEachRow(in, ',', ctx.options, what, &c, &info, header,
+                         [&](const std::vector<std::string_view>& f, std::int64_t) -> std::string {
+                           Row r(f, c);
+                           GazeSample s;
+                           if (!ParseInt64(r.Text(t), &s.time))
+                             return "column 'timestamp [ns]': expected an integer, got " + Quoted(r.Text(t));
+                           EyeSample& e = s.eye(Eye::kCombined);
+                           e.plane =
+                               Vec2f(static_cast<float>(r.Number(gx)), static_cast<float>(r.Number(gy)));
+                           const double a = r.Number(az), b = r.Number(el);
+                           if (std::isfinite(a) && std::isfinite(b)) {
+                             e.direction = AzimuthElevationToDirection(a, b);
+                             e.origin = Vec3f(0.0f);
+                           }
+                           const double w = r.Number(worn);
+                           const bool has_blink = !Trim(r.Text(blink)).empty();
+                           if (!IsFinite(e.plane))
+                             e.status = SampleStatus::kLoss;
+                           else if (w == 0.0)
+                             e.status = SampleStatus::kNotWorn;
+                           else if (has_blink)
+                             e.status = SampleStatus::kBlink;
+                           else
+                             e.status = SampleStatus::kValid;
+                           const double fid = r.Number(fix);
+                           if (!r.ok()) return r.error();
+                           if (std::isfinite(fid)) {
+                             auto id = static_cast<std::int64_t>(fid);
+                             if (id != fix_id) {
+                               close_fixation();
+                               fix_id = id;
+                               fix_start = s.time;
+                             }
+                             fix_last = s.time;
+                           } else {
+                             close_fixation();
+                           }
+                           out->samples.Append(s);
+                           return "";
+                         });
   REGARD_RETURN_IF_ERROR(st);
   close_fixation();
 
@@ -151,7 +156,8 @@ Status ReadPupilCloud(LineReader& in, ReadContext& ctx, Recording* out) {
     }
     if (std::filesystem::exists(dir / "imu.csv")) {
       REGARD_RETURN_IF_ERROR(ReadCloudImu(dir / "imu.csv", ctx.options, out));
-      info.imu_frame = "Pupil IMU axes as exported (not converted); gyro deg/s -> rad/s, acceleration g -> m/s²";
+      info.imu_frame =
+          "Pupil IMU axes as exported (not converted); gyro deg/s -> rad/s, acceleration g -> m/s²";
     }
   }
   return OkStatus();

@@ -19,7 +19,8 @@ TEST(PupilCloudReader, TrampolineCountsAndCompanions) {
     fixations += e.kind == EventKind::kFixation;
     blinks += e.kind == EventKind::kBlink;
   }
-  for (const GazeSample& s : rec->samples) blink_samples += s.eye(Eye::kCombined).status == SampleStatus::kBlink;
+  for (const GazeSample& s : rec->samples)
+    blink_samples += s.eye(Eye::kCombined).status == SampleStatus::kBlink;
   EXPECT_EQ(fixations, 63);  // 63 distinct fixation ids, each one run of samples
   EXPECT_EQ(blinks, 38);     // blinks.csv
   EXPECT_EQ(blink_samples, 2376);

@@ -23,8 +23,10 @@ Vec3f PupilDirToHead(double x, double y, double z) { return FromRightDownForward
 // Sets an eye from its centre and normal columns; a missing or zero normal is data loss.
 void SetEye(EyeSample* e, const Vec3f& centre, const Vec3f& normal, bool confident) {
   e->origin = centre;
-  if (!SetDirection(e, normal)) e->status = SampleStatus::kLoss;
-  else e->status = confident ? SampleStatus::kValid : SampleStatus::kLowConfidence;
+  if (!SetDirection(e, normal))
+    e->status = SampleStatus::kLoss;
+  else
+    e->status = confident ? SampleStatus::kValid : SampleStatus::kLowConfidence;
 }
 
 Status ReadPupilFixations(const std::filesystem::path& path, const IngestOptions& options, Recording* out) {
@@ -136,7 +138,8 @@ Status ReadPupilCore(LineReader& in, ReadContext& ctx, Recording* out) {
               (p + 2 == b.size() || b[p + 2] == ' '))
             eye_id[b[p + 1] - '0'] = true;
         }
-        if (!eye_id[0] && !eye_id[1]) return "column 'base_data': expected '<timestamp>-<eye id>' entries, got " + Quoted(b);
+        if (!eye_id[0] && !eye_id[1])
+          return "column 'base_data': expected '<timestamp>-<eye id>' entries, got " + Quoted(b);
         EyeSample& combined = s.eye(Eye::kCombined);
         combined.plane = Vec2f(static_cast<float>(r.Number(nx)), static_cast<float>(1.0 - r.Number(ny)));
         combined.status = confident ? SampleStatus::kValid : SampleStatus::kLowConfidence;

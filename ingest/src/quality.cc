@@ -16,7 +16,8 @@ double Median(std::vector<double>& v) {
 }
 
 // Precision of one signal over stable windows.
-void MeasurePrecision(const GazeSamples& samples, Eye eye, Duration max_step, const QualityOptions& o, EyeQuality* q) {
+void MeasurePrecision(const GazeSamples& samples, Eye eye, Duration max_step, const QualityOptions& o,
+                      EyeQuality* q) {
   const EyeColumns& c = samples.eye(eye);
   if (!c.has(field::kDirection)) return;
   const std::vector<Timestamp>& t = samples.time();
@@ -95,7 +96,8 @@ QualityReport MeasureQuality(const Recording& rec, const QualityOptions& o) {
   }
   if (r.eyes[0].present && r.eyes[1].present && r.samples > 0) {
     std::int64_t neither = 0;
-    for (std::size_t i = 0; i < t.size(); ++i) neither += !samples.eye(Eye::kLeft).valid(i) && !samples.eye(Eye::kRight).valid(i);
+    for (std::size_t i = 0; i < t.size(); ++i)
+      neither += !samples.eye(Eye::kLeft).valid(i) && !samples.eye(Eye::kRight).valid(i);
     r.binocular_loss_share = static_cast<double>(neither) / static_cast<double>(r.samples);
   }
   r.head_poses = static_cast<std::int64_t>(rec.head_poses.size());

@@ -49,7 +49,8 @@ inline Status FinishInput(const LineReader& in, const IngestOptions& options, Re
     info->warnings.push_back(in.status().message() + "; kept the rows read before it");
     return OkStatus();
   }
-  return Status(in.status().code(), in.status().message() + " (use --on-malformed skip to keep the rows read before it)");
+  return Status(in.status().code(),
+                in.status().message() + " (use --on-malformed skip to keep the rows read before it)");
 }
 
 // Reads the header line of a delimited file into *columns, calls `header(columns) -> Status` (which
@@ -97,8 +98,8 @@ Status ForEachRow(LineReader& in, char delim, const IngestOptions& options, cons
 }
 
 // Columns that a reader cannot work without: an error naming the first one absent.
-Status RequireColumns(const Columns& columns, const std::string& file, std::initializer_list<std::string_view> names,
-                      const std::string& what);
+Status RequireColumns(const Columns& columns, const std::string& file,
+                      std::initializer_list<std::string_view> names, const std::string& what);
 
 // Marks samples inside [start, end] of each blink event as kBlink (for valid eyes and combined).
 void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples);

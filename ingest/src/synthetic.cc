@@ -14,12 +14,14 @@ std::string SimulationOptions::Check() const {
   if (!(duration_s > 0)) return "duration_s: must be > 0";
   if (!(rate_hz > 0 && rate_hz <= 10000)) return "rate_hz: must be in (0, 10000]";
   if (!(noise_deg >= 0)) return "noise_deg: must be >= 0";
-  if (!(fixation_min_ms > 0 && fixation_max_ms >= fixation_min_ms)) return "fixation_min_ms/max_ms: need 0 < min <= max";
+  if (!(fixation_min_ms > 0 && fixation_max_ms >= fixation_min_ms))
+    return "fixation_min_ms/max_ms: need 0 < min <= max";
   if (!(saccade_ms > 0)) return "saccade_ms: must be > 0";
   if (!(target_range_deg >= 0 && target_range_deg < 60)) return "target_range_deg: must be in [0, 60)";
   if (!(target_distance_m > 0)) return "target_distance_m: must be > 0";
   if (!(blink_every_s >= 0) || !(blink_ms >= 0)) return "blink_every_s, blink_ms: must be >= 0";
-  if (blink_every_s > 0 && blink_ms >= blink_every_s * 1e3) return "blink_ms: must be shorter than blink_every_s";
+  if (blink_every_s > 0 && blink_ms >= blink_every_s * 1e3)
+    return "blink_ms: must be shorter than blink_every_s";
   return "";
 }
 
@@ -46,7 +48,10 @@ Simulation Simulate(const SimulationOptions& o) {
 
   // Gaze plan: fixation, saccade, fixation, ... as (start time, end time, from, to) in az/el.
   double t_ms = 0, az = target(rng), el = target(rng);
-  struct Segment { double start_ms, end_ms, az0, el0, az1, el1; bool fixation; };
+  struct Segment {
+    double start_ms, end_ms, az0, el0, az1, el1;
+    bool fixation;
+  };
   std::vector<Segment> plan;
   while (t_ms < o.duration_s * 1e3) {
     const double f = fix_ms(rng);
@@ -70,7 +75,8 @@ Simulation Simulate(const SimulationOptions& o) {
     const double a = g.az0 + u * (g.az1 - g.az0), e = g.el0 + u * (g.el1 - g.el0);
     const Vec3d cyclopean(AzimuthElevationToDirection(a, e));
     const Vec3d point = cyclopean * o.target_distance_m;
-    const bool blink = o.blink_every_s > 0 && std::fmod(ms, o.blink_every_s * 1e3) >= o.blink_every_s * 1e3 - o.blink_ms;
+    const bool blink =
+        o.blink_every_s > 0 && std::fmod(ms, o.blink_every_s * 1e3) >= o.blink_every_s * 1e3 - o.blink_ms;
     if (g.fixation && !blink) {
       if (fix_first[seg] < 0) fix_first[seg] = i;
       fix_last[seg] = i;
@@ -85,7 +91,8 @@ Simulation Simulate(const SimulationOptions& o) {
       }
       Vec3d d = glm::normalize(point - eye_pos[k]);
       // Small rotations about the head's x and y axes by independent normal angles.
-      const Quatd q = glm::angleAxis(DegToRad(noise(rng)), Vec3d(0, 1, 0)) * glm::angleAxis(DegToRad(noise(rng)), Vec3d(1, 0, 0));
+      const Quatd q = glm::angleAxis(DegToRad(noise(rng)), Vec3d(0, 1, 0)) *
+                      glm::angleAxis(DegToRad(noise(rng)), Vec3d(1, 0, 0));
       es.direction = Vec3f(glm::normalize(q * d));
       es.status = SampleStatus::kValid;
     }
@@ -139,13 +146,15 @@ Status WriteTobiiG3(const Recording& rec, const std::filesystem::path& path) {
         const Vec3d o = ToTobii(e->origin, 1e3), d = ToTobii(e->direction, 1.0);
         char eb[400];
         std::snprintf(eb, sizeof eb,
-                      ",\"%s\":{\"gazeorigin\":[%.4f,%.4f,%.4f],\"gazedirection\":[%.9f,%.9f,%.9f],\"pupildiameter\":%.3f}",
+                      ",\"%s\":{\"gazeorigin\":[%.4f,%.4f,%.4f],\"gazedirection\":[%.9f,%.9f,%.9f],"
+                      "\"pupildiameter\":%.3f}",
                       name, o.x, o.y, o.z, d.x, d.y, d.z, static_cast<double>(e->pupil));
         eyes += eb;
       }
       const Vec3d p = IsFinite(s.point_of_regard) ? ToTobii(s.point_of_regard, 1e3) : Vec3d(0.0);
       len = std::snprintf(buf, sizeof buf,
-                          "{\"type\":\"gaze\",\"timestamp\":%.6f,\"data\":{\"gaze2d\":[0.5,0.5],\"gaze3d\":[%.3f,%.3f,%.3f]%s}}\n",
+                          "{\"type\":\"gaze\",\"timestamp\":%.6f,\"data\":{\"gaze2d\":[0.5,0.5],\"gaze3d\":[%"
+                          ".3f,%.3f,%.3f]%s}}\n",
                           ts, p.x, p.y, p.z, eyes.c_str());
     }
     if (len <= 0 || gzwrite(f, buf, static_cast<unsigned>(len)) != len) {
@@ -160,9 +169,11 @@ Status WriteTobiiG3(const Recording& rec, const std::filesystem::path& path) {
 Status WritePupilCoreCsv(const Recording& rec, const std::filesystem::path& path) {
   std::ofstream out(path);
   if (!out) return IoError(path.string() + ": cannot open for writing");
-  out << "gaze_timestamp,world_index,confidence,norm_pos_x,norm_pos_y,base_data,gaze_point_3d_x,gaze_point_3d_y,"
+  out << "gaze_timestamp,world_index,confidence,norm_pos_x,norm_pos_y,base_data,gaze_point_3d_x,gaze_point_"
+         "3d_y,"
          "gaze_point_3d_z,eye_center0_3d_x,eye_center0_3d_y,eye_center0_3d_z,gaze_normal0_x,gaze_normal0_y,"
-         "gaze_normal0_z,eye_center1_3d_x,eye_center1_3d_y,eye_center1_3d_z,gaze_normal1_x,gaze_normal1_y,gaze_normal1_z\n";
+         "gaze_normal0_z,eye_center1_3d_x,eye_center1_3d_y,eye_center1_3d_z,gaze_normal1_x,gaze_normal1_y,"
+         "gaze_normal1_z\n";
   char buf[1024];
   // Head frame -> Pupil scene camera (x right, y down, z forward, mm).
   auto pupil = [](const Vec3f& v, double scale) { return Vec3d(v.x * scale, -v.y * scale, -v.z * scale); };
@@ -175,9 +186,10 @@ Status WritePupilCoreCsv(const Recording& rec, const std::filesystem::path& path
     const Vec3d c0 = pupil(r.origin, 1e3), n0 = ok ? pupil(r.direction, 1.0) : Vec3d(0.0);
     const Vec3d c1 = pupil(l.origin, 1e3), n1 = ok ? pupil(l.direction, 1.0) : Vec3d(0.0);
     std::snprintf(buf, sizeof buf,
-                  "%.6f,0,%.3f,0.5,0.5,%.6f-0 %.6f-1,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f\n",
-                  t, ok ? 0.99 : 0.0, t, t, p.x, p.y, p.z, c0.x, c0.y, c0.z, n0.x, n0.y, n0.z, c1.x, c1.y, c1.z, n1.x,
-                  n1.y, n1.z);
+                  "%.6f,0,%.3f,0.5,0.5,%.6f-0 "
+                  "%.6f-1,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f\n",
+                  t, ok ? 0.99 : 0.0, t, t, p.x, p.y, p.z, c0.x, c0.y, c0.z, n0.x, n0.y, n0.z, c1.x, c1.y,
+                  c1.z, n1.x, n1.y, n1.z);
     out << buf;
   }
   out.close();

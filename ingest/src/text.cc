@@ -101,8 +101,7 @@ double Row::Number(int col) {
   if (Trim(f).empty()) return kNaN;
   double v;
   if (ParseDouble(f, &v)) return v;
-  if (error_.empty())
-    error_ = "column '" + columns_.name(col) + "': expected a number, got " + Quoted(f);
+  if (error_.empty()) error_ = "column '" + columns_.name(col) + "': expected a number, got " + Quoted(f);
   return kNaN;
 }
 

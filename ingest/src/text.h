@@ -73,7 +73,8 @@ class Row {
 // kError; under kSkip it counts the row and keeps the first messages for the warning.
 class MalformedRows {
  public:
-  MalformedRows(const IngestOptions& options, std::string file) : policy_(options.on_malformed), file_(std::move(file)) {}
+  MalformedRows(const IngestOptions& options, std::string file)
+      : policy_(options.on_malformed), file_(std::move(file)) {}
   // `what` says what was expected; the message becomes "file:line: what".
   Status Report(std::int64_t line, const std::string& what);
   // Adds a warning about skipped rows (if any) to `info`.

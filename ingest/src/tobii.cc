@@ -103,7 +103,9 @@ Status ReadTobiiG2(LineReader& in, ReadContext& ctx, Recording* out) {
     ++lines;
     od::document doc;
     od::object obj;
-    if (parser.iterate(simdjson::padded_string_view(line.data(), line.size(), line.size() + LineReader::kPadding))
+    if (parser
+            .iterate(
+                simdjson::padded_string_view(line.data(), line.size(), line.size() + LineReader::kPadding))
             .get(doc) ||
         doc.get_object().get(obj)) {
       REGARD_RETURN_IF_ERROR(JsonRowError(bad, in, "expected a JSON object, got " + Quoted(line)));
@@ -122,19 +124,28 @@ Status ReadTobiiG2(LineReader& in, ReadContext& ctx, Recording* out) {
       }
       od::value val = field.value();
       bool okv = true;
-      if (k == "ts") okv = !val.get_int64().get(ts);
-      else if (k == "s") okv = !val.get_int64().get(status);
-      else if (k == "gidx") okv = !val.get_int64().get(gidx);
+      if (k == "ts")
+        okv = !val.get_int64().get(ts);
+      else if (k == "s")
+        okv = !val.get_int64().get(status);
+      else if (k == "gidx")
+        okv = !val.get_int64().get(gidx);
       else if (k == "eye") {
         std::string_view e;
         okv = !val.get_string().get(e) && (e == "left" || e == "right");
         eye = e == "left" ? 0 : 1;
-      } else if (k == "pc") key = kPc, okv = ReadNumbers(val, v, 3);
-      else if (k == "gd") key = kGd, okv = ReadNumbers(val, v, 3);
-      else if (k == "gp3") key = kGp3, okv = ReadNumbers(val, v, 3);
-      else if (k == "gp") key = kGp, okv = ReadNumbers(val, v, 2);
-      else if (k == "ac") key = kAc, okv = ReadNumbers(val, v, 3);
-      else if (k == "gy") key = kGy, okv = ReadNumbers(val, v, 3);
+      } else if (k == "pc")
+        key = kPc, okv = ReadNumbers(val, v, 3);
+      else if (k == "gd")
+        key = kGd, okv = ReadNumbers(val, v, 3);
+      else if (k == "gp3")
+        key = kGp3, okv = ReadNumbers(val, v, 3);
+      else if (k == "gp")
+        key = kGp, okv = ReadNumbers(val, v, 2);
+      else if (k == "ac")
+        key = kAc, okv = ReadNumbers(val, v, 3);
+      else if (k == "gy")
+        key = kGy, okv = ReadNumbers(val, v, 3);
       else if (k == "pd") {
         key = kPd;
         okv = !val.get_double().get(v[0]);
@@ -163,14 +174,17 @@ Status ReadTobiiG2(LineReader& in, ReadContext& ctx, Recording* out) {
       ImuSample s;
       s.time = t;
       if (status == 0) {
-        if (key == kAc) s.accel = TobiiDirToHead(v);
-        else s.gyro = TobiiDirToHead(v) * static_cast<float>(DegToRad(1.0));
+        if (key == kAc)
+          s.accel = TobiiDirToHead(v);
+        else
+          s.gyro = TobiiDirToHead(v) * static_cast<float>(DegToRad(1.0));
       }
       out->imu.push_back(s);
       continue;
     }
     if (key == kSig) {
-      out->markers.push_back({t, dir == "in" ? "sync_in" : "sync_out", std::to_string(static_cast<int>(v[0]))});
+      out->markers.push_back(
+          {t, dir == "in" ? "sync_in" : "sync_out", std::to_string(static_cast<int>(v[0]))});
       continue;
     }
     if (gidx < 0 || key == kNone) continue;  // video sync lines (pts, vts, evts)
@@ -197,19 +211,25 @@ Status ReadTobiiG2(LineReader& in, ReadContext& ctx, Recording* out) {
       e.status = SampleStatus::kVendorInvalid;
       continue;
     }
-    if (key == kPc) e.origin = TobiiToHead(v);
-    else if (key == kPd) e.pupil = static_cast<float>(v[0]);
+    if (key == kPc)
+      e.origin = TobiiToHead(v);
+    else if (key == kPd)
+      e.pupil = static_cast<float>(v[0]);
     else if (key == kGd) {
-      if (!SetDirection(&e, TobiiDirToHead(v))) e.status = SampleStatus::kLoss;
-      else if (e.status == SampleStatus::kNotRecorded) e.status = SampleStatus::kValid;
+      if (!SetDirection(&e, TobiiDirToHead(v)))
+        e.status = SampleStatus::kLoss;
+      else if (e.status == SampleStatus::kNotRecorded)
+        e.status = SampleStatus::kValid;
     }
   }
   REGARD_RETURN_IF_ERROR(FinishInput(in, ctx.options, &info));
   flush_to(0);
   bad.Finish(&info);
-  if (lines == 0) return ParseError(in.name() + ": the file is empty (expected Tobii Glasses 2 livedata JSON lines)");
+  if (lines == 0)
+    return ParseError(in.name() + ": the file is empty (expected Tobii Glasses 2 livedata JSON lines)");
   if (out->samples.empty())
-    return ParseError(in.name() + ": no gaze lines (with \"gidx\") found (expected Tobii Glasses 2 livedata)");
+    return ParseError(in.name() +
+                      ": no gaze lines (with \"gidx\") found (expected Tobii Glasses 2 livedata)");
   return OkStatus();
 }
 
@@ -226,9 +246,12 @@ Status ReadG3Eye(od::object eye, EyeSample* e) {
     if (field.unescaped_key().get(k)) return ParseError("expected string keys");
     od::value v = field.value();
     bool ok = true;
-    if (k == "gazeorigin") ok = ReadNumbers(v, o, 3);
-    else if (k == "gazedirection") ok = ReadNumbers(v, d, 3);
-    else if (k == "pupildiameter") ok = !v.get_double().get(pd);
+    if (k == "gazeorigin")
+      ok = ReadNumbers(v, o, 3);
+    else if (k == "gazedirection")
+      ok = ReadNumbers(v, d, 3);
+    else if (k == "pupildiameter")
+      ok = !v.get_double().get(pd);
     if (!ok) return ParseError("key '" + std::string(k) + "': unexpected value type or length");
   }
   SetTobiiEye(e, o, d, pd);
@@ -266,8 +289,8 @@ Status ReadG3Data(od::object data, GazeSample* s) {
 
 // One line of a Glasses 3 stream: type, timestamp (s) and the data object, handed to `on_data`.
 template <class Fn>
-Status ForEachG3Line(LineReader& in, const IngestOptions& options, RecordingInfo* info, const std::string& what,
-                     std::int64_t* lines, Fn&& on_data) {
+Status ForEachG3Line(LineReader& in, const IngestOptions& options, RecordingInfo* info,
+                     const std::string& what, std::int64_t* lines, Fn&& on_data) {
   od::parser parser;
   MalformedRows bad(options, in.name());
   std::string_view line;
@@ -276,10 +299,13 @@ Status ForEachG3Line(LineReader& in, const IngestOptions& options, RecordingInfo
     ++*lines;
     od::document doc;
     od::object obj;
-    if (parser.iterate(simdjson::padded_string_view(line.data(), line.size(), line.size() + LineReader::kPadding))
+    if (parser
+            .iterate(
+                simdjson::padded_string_view(line.data(), line.size(), line.size() + LineReader::kPadding))
             .get(doc) ||
         doc.get_object().get(obj)) {
-      REGARD_RETURN_IF_ERROR(JsonRowError(bad, in, "expected a JSON object (" + what + "), got " + Quoted(line)));
+      REGARD_RETURN_IF_ERROR(
+          JsonRowError(bad, in, "expected a JSON object (" + what + "), got " + Quoted(line)));
       continue;
     }
     std::string_view type;
@@ -300,8 +326,10 @@ Status ForEachG3Line(LineReader& in, const IngestOptions& options, RecordingInfo
       } else if (k == "data") {
         had_data = true;
         od::object data;
-        if (v.get_object().get(data)) problem = "key 'data': expected an object";
-        else if (!std::isfinite(ts)) problem = "key 'timestamp': must come before 'data'";
+        if (v.get_object().get(data))
+          problem = "key 'data': expected an object";
+        else if (!std::isfinite(ts))
+          problem = "key 'timestamp': must come before 'data'";
         else {
           Status st = on_data(type, FromSeconds(ts), data);
           if (!st.ok()) problem = st.message();
@@ -331,9 +359,12 @@ Status ReadG3Imu(const std::filesystem::path& path, const IngestOptions& options
                            double v[3];
                            od::value val = field.value();
                            if (k == "accelerometer" || k == "gyroscope") {
-                             if (!ReadNumbers(val, v, 3)) return ParseError("key 'data." + std::string(k) + "': expected 3 numbers");
-                             if (k == "accelerometer") s.accel = TobiiDirToHead(v);
-                             else s.gyro = TobiiDirToHead(v) * static_cast<float>(DegToRad(1.0));
+                             if (!ReadNumbers(val, v, 3))
+                               return ParseError("key 'data." + std::string(k) + "': expected 3 numbers");
+                             if (k == "accelerometer")
+                               s.accel = TobiiDirToHead(v);
+                             else
+                               s.gyro = TobiiDirToHead(v) * static_cast<float>(DegToRad(1.0));
                            }
                          }
                          out->imu.push_back(s);
@@ -364,14 +395,17 @@ Status ReadTobiiG3(LineReader& in, ReadContext& ctx, Recording* out) {
                               return OkStatus();
                             });
   REGARD_RETURN_IF_ERROR(st);
-  if (lines == 0) return ParseError(in.name() + ": the file is empty (expected Tobii Glasses 3 gazedata JSON lines)");
-  if (out->samples.empty()) return ParseError(in.name() + ": no \"gaze\" lines found (expected Tobii Glasses 3 gazedata)");
+  if (lines == 0)
+    return ParseError(in.name() + ": the file is empty (expected Tobii Glasses 3 gazedata JSON lines)");
+  if (out->samples.empty())
+    return ParseError(in.name() + ": no \"gaze\" lines found (expected Tobii Glasses 3 gazedata)");
   if (ctx.options.read_companions && !ctx.path.empty()) {
     for (const char* name : {"imudata.gz", "imudata"}) {
       auto p = ctx.path.parent_path() / name;
       if (!std::filesystem::exists(p)) continue;
       REGARD_RETURN_IF_ERROR(ReadG3Imu(p, ctx.options, out));
-      info.imu_frame = "Tobii glasses axes converted like gaze (x right, y up, -z forward); gyro deg/s -> rad/s";
+      info.imu_frame =
+          "Tobii glasses axes converted like gaze (x right, y up, -z forward); gyro deg/s -> rad/s";
       break;
     }
   }

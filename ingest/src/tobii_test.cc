@@ -8,7 +8,8 @@ namespace regard::ingest {
 namespace {
 
 constexpr const char* kG2 =
-    "tobii-glasses2-glassesviewer-demo/demo_data/projects/raoscyb/recordings/gzz7stc/segments/1/livedata.json.gz";
+    "tobii-glasses2-glassesviewer-demo/demo_data/projects/raoscyb/recordings/gzz7stc/segments/1/"
+    "livedata.json.gz";
 constexpr const char* kG3 = "eyedentify3d/Tobii_Pro_Glasses_3/calibration_1/gazedata.gz";
 
 TEST(TobiiG3Reader, CountsLinesAndLoss) {
@@ -20,7 +21,7 @@ TEST(TobiiG3Reader, CountsLinesAndLoss) {
   std::int64_t empty = 0;
   for (const GazeSample& s : rec->samples)
     empty += !s.eye(Eye::kCombined).valid() && !s.eye(Eye::kLeft).valid() && !s.eye(Eye::kRight).valid();
-  EXPECT_EQ(empty, 412);  // ... of which 412 have empty data
+  EXPECT_EQ(empty, 412);              // ... of which 412 have empty data
   EXPECT_EQ(rec->imu.size(), 8092u);  // imudata.gz beside it
 }
 
@@ -63,8 +64,8 @@ TEST(TobiiG2Reader, MergesGazeIndicesAndMatchesTheRecordingsValidCount) {
   EXPECT_EQ(valid, 1331);
   EXPECT_EQ(left, 1329);
   EXPECT_EQ(right, 1315);
-  EXPECT_EQ(rec->imu.size(), 2966u + 2685u);  // ac + gy lines
-  EXPECT_EQ(rec->markers.size(), 33u);        // sync-port lines
+  EXPECT_EQ(rec->imu.size(), 2966u + 2685u);   // ac + gy lines
+  EXPECT_EQ(rec->markers.size(), 33u);         // sync-port lines
   const GazeSample& s = rec->samples.front();  // gidx 2765
   EXPECT_EQ(s.time, 484678568000);
   EXPECT_FLOAT_EQ(s.eye(Eye::kLeft).origin.x, -0.02772f);

@@ -57,8 +57,8 @@ Status ReadSranipal(LineReader& in, ReadContext& ctx, Recording* out) {
     FindXyz(h, "helmet_pos_", "", hp);
     FindXyz(h, "helmet_rot_", "", hr);
     return RequireColumns(h, in.name(),
-                          {"time(100ns)", "eye_valid_L", "eye_valid_R", "gaze_origin_L.x(mm)", "gaze_direct_L.x",
-                           "gaze_origin_R.x(mm)", "gaze_direct_R.x"},
+                          {"time(100ns)", "eye_valid_L", "eye_valid_R", "gaze_origin_L.x(mm)",
+                           "gaze_direct_L.x", "gaze_origin_R.x(mm)", "gaze_direct_R.x"},
                           what);
   };
   Status st = ForEachRow(
@@ -67,25 +67,30 @@ Status ReadSranipal(LineReader& in, ReadContext& ctx, Recording* out) {
         Row r(f, c);
         GazeSample s;
         std::int64_t ticks;
-        if (!ParseInt64(r.Text(t), &ticks)) return "column 'time(100ns)': expected integer ticks, got " + Quoted(r.Text(t));
+        if (!ParseInt64(r.Text(t), &ticks))
+          return "column 'time(100ns)': expected integer ticks, got " + Quoted(r.Text(t));
         s.time = (ticks - kDotNetTicksAtUnixEpoch) * 100;
         for (int e = 0; e < 2; ++e) {
           EyeSample& eye = s.eye(e == 0 ? Eye::kLeft : Eye::kRight);
           const auto mask = static_cast<std::int64_t>(r.Required(valid[e]));
           eye.openness = static_cast<float>(r.Number(open[e]));
           if (mask & 4) eye.pupil = static_cast<float>(r.Number(pupil[e]));
-          eye.origin = FromLeftUpForward(r.Number(origin[e][0]), r.Number(origin[e][1]), r.Number(origin[e][2]), 1e-3);
+          eye.origin =
+              FromLeftUpForward(r.Number(origin[e][0]), r.Number(origin[e][1]), r.Number(origin[e][2]), 1e-3);
           const bool gaze_ok = (mask & 3) == 3 &&
                                SetDirection(&eye, FromLeftUpForward(r.Number(dir[e][0]), r.Number(dir[e][1]),
                                                                     r.Number(dir[e][2]), 1.0));
-          if ((mask & 8) && eye.openness < ctx.options.closed_openness) eye.status = SampleStatus::kClosed;
-          else eye.status = gaze_ok ? SampleStatus::kValid : SampleStatus::kLoss;
+          if ((mask & 8) && eye.openness < ctx.options.closed_openness)
+            eye.status = SampleStatus::kClosed;
+          else
+            eye.status = gaze_ok ? SampleStatus::kValid : SampleStatus::kLoss;
         }
         const double px = r.Number(hp[0]), py = r.Number(hp[1]), pz = r.Number(hp[2]);
         const double rx = r.Number(hr[0]), ry = r.Number(hr[1]), rz = r.Number(hr[2]);
         if (!r.ok()) return r.error();
         if (std::isfinite(px + py + pz + rx + ry + rz))
-          out->head_poses.push_back({s.time, Rigid3d{UnityEulerToRotation(rx, ry, rz), FromUnity(px, py, pz)}});
+          out->head_poses.push_back(
+              {s.time, Rigid3d{UnityEulerToRotation(rx, ry, rz), FromUnity(px, py, pz)}});
         out->samples.Append(s);
         return "";
       });
@@ -118,8 +123,9 @@ Status ReadPico(LineReader& in, ReadContext& ctx, Recording* out) {
     blink[0] = h.Find("Eye Left Blinking"), blink[1] = h.Find("Eye Right Blinking");
     pose[0] = h.Find("Left Eye Pose Status"), pose[1] = h.Find("Right Eye Pose Status");
     looked = h.Find("NameOfLookedObject");
-    return RequireColumns(h, in.name(), {"Timeline", "Combine Eye Gaze Vector. x", "Combine Eye Gaze Vector. y",
-                                         "Combine Eye Gaze Vector. z", "Head Position. x", "Head Rotation. x"},
+    return RequireColumns(h, in.name(),
+                          {"Timeline", "Combine Eye Gaze Vector. x", "Combine Eye Gaze Vector. y",
+                           "Combine Eye Gaze Vector. z", "Head Position. x", "Head Rotation. x"},
                           what);
   };
   LabelBuilder labels("NameOfLookedObject");
@@ -141,10 +147,14 @@ Status ReadPico(LineReader& in, ReadContext& ctx, Recording* out) {
         }
         EyeSample& comb = s.eye(Eye::kCombined);
         comb.origin = Vec3f(FromUnity(r.Number(gp[0]), r.Number(gp[1]), r.Number(gp[2])));
-        const bool dir_ok = SetDirection(&comb, Vec3f(FromUnity(r.Required(gv[0]), r.Required(gv[1]), r.Required(gv[2]))));
-        if (blinking[0] && blinking[1]) comb.status = SampleStatus::kBlink;
-        else if (!pose_ok[0] && !pose_ok[1]) comb.status = SampleStatus::kVendorInvalid;
-        else comb.status = dir_ok ? SampleStatus::kValid : SampleStatus::kLoss;
+        const bool dir_ok =
+            SetDirection(&comb, Vec3f(FromUnity(r.Required(gv[0]), r.Required(gv[1]), r.Required(gv[2]))));
+        if (blinking[0] && blinking[1])
+          comb.status = SampleStatus::kBlink;
+        else if (!pose_ok[0] && !pose_ok[1])
+          comb.status = SampleStatus::kVendorInvalid;
+        else
+          comb.status = dir_ok ? SampleStatus::kValid : SampleStatus::kLoss;
         const double px = r.Required(hp[0]), py = r.Required(hp[1]), pz = r.Required(hp[2]);
         const double rx = r.Required(hr[0]), ry = r.Required(hr[1]), rz = r.Required(hr[2]);
         if (!r.ok()) return r.error();

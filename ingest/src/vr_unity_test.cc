@@ -55,7 +55,8 @@ TEST(SranipalReader, FirstRowTimeEyesAndHeadPose) {
   // gaze_origin_L.x = +39.07 mm (SRanipal x points to the wearer's left) -> -0.03907 m.
   EXPECT_FLOAT_EQ(s.eye(Eye::kLeft).origin.x, -0.03906778f);
   EXPECT_GT(s.eye(Eye::kRight).origin.x, 0.0f);
-  EXPECT_NEAR(s.eye(Eye::kLeft).direction.z, -0.9849854 / glm::length(Vec3d(0.1235046, 0.1205444, 0.9849854)), 1e-6);
+  EXPECT_NEAR(s.eye(Eye::kLeft).direction.z, -0.9849854 / glm::length(Vec3d(0.1235046, 0.1205444, 0.9849854)),
+              1e-6);
   // helmet_pos (0.9747, 1.1780, 0.5525) in Unity -> z mirrored.
   const PoseSample& p = rec->head_poses.front();
   EXPECT_DOUBLE_EQ(p.world_from_head.translation.x, 0.9747);

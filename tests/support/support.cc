@@ -1,12 +1,12 @@
 #include "regard/testing/support.h"
 
+#include <unistd.h>
 #include <zlib.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace regard::testing {
 

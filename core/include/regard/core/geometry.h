@@ -9,10 +9,9 @@
 #pragma once
 
 #include <cmath>
-#include <limits>
-
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <limits>
 
 namespace regard {
 
@@ -31,7 +30,9 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline const Vec3f kNaN3f{kNaNf, kNaNf, kNaNf};
 inline const Vec2f kNaN2f{kNaNf, kNaNf};
 
-inline bool IsFinite(const Vec3f& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+inline bool IsFinite(const Vec3f& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 inline bool IsFinite(const Vec2f& v) { return std::isfinite(v.x) && std::isfinite(v.y); }
 
 // Angle between two directions in radians, accurate for tiny and near-opposite angles

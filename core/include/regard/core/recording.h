@@ -30,8 +30,8 @@ struct PoseSample {
 // Inertial measurements of a wearable, in RecordingInfo::imu_frame.
 struct ImuSample {
   Timestamp time = 0;
-  Vec3f gyro = kNaN3f;   // angular velocity, rad/s
-  Vec3f accel = kNaN3f;  // acceleration, m/s² (gravity included)
+  Vec3f gyro = kNaN3f;               // angular velocity, rad/s
+  Vec3f accel = kNaN3f;              // acceleration, m/s² (gravity included)
   std::optional<Quatd> orientation;  // vendor's fused orientation where given
 };
 
@@ -52,9 +52,10 @@ struct VendorEvent {
   Eye eye = Eye::kCombined;  // kCombined where the vendor does not split events by eye
   Timestamp start = 0;       // time of the first sample in the event
   Timestamp end = 0;         // time of the last sample (EyeLink) or the event's end (others), as reported
-  double duration_ms = kNaN; // the duration the vendor reports (EyeLink counts one sample more than end-start)
-  Vec2d position{kNaN};      // fixations: mean 2D gaze; saccades: start (RecordingInfo::plane units)
-  Vec2d end_position{kNaN};  // saccades: end position
+  double duration_ms =
+      kNaN;              // the duration the vendor reports (EyeLink counts one sample more than end-start)
+  Vec2d position{kNaN};  // fixations: mean 2D gaze; saccades: start (RecordingInfo::plane units)
+  Vec2d end_position{kNaN};           // saccades: end position
   double amplitude_deg = kNaN;        // saccades
   double peak_velocity_deg_s = kNaN;  // saccades
   double pupil = kNaN;                // fixations: mean pupil size
@@ -75,36 +76,38 @@ struct ScreenGeometry {
   double width_m = 0, height_m = 0;  // visible area
   int width_px = 0, height_px = 0;
   double distance_m = 0;  // eye to screen centre, along the screen normal
-  bool valid() const { return width_m > 0 && height_m > 0 && width_px > 0 && height_px > 0 && distance_m > 0; }
+  bool valid() const {
+    return width_m > 0 && height_m > 0 && width_px > 0 && height_px > 0 && distance_m > 0;
+  }
 };
 
 enum class PlaneKind : std::uint8_t {
-  kNone,                // no 2D gaze
-  kScreenPixels,        // screen pixels, origin top-left, +y down
-  kSceneImageNormalized,// scene camera image, [0,1]², origin top-left, +y down
-  kSceneImagePixels,    // scene camera image in pixels, origin top-left, +y down
-  kDegrees,             // visual angle in degrees from straight ahead: x azimuth (+ right), y elevation (+ up)
+  kNone,                  // no 2D gaze
+  kScreenPixels,          // screen pixels, origin top-left, +y down
+  kSceneImageNormalized,  // scene camera image, [0,1]², origin top-left, +y down
+  kSceneImagePixels,      // scene camera image in pixels, origin top-left, +y down
+  kDegrees,  // visual angle in degrees from straight ahead: x azimuth (+ right), y elevation (+ up)
 };
 const char* ToString(PlaneKind kind);
 
 struct RecordingInfo {
-  std::string format;       // reader that produced it, e.g. "eyelink-asc"
-  std::string device;       // what the file says about the device
-  std::string source_file;  // the file read
-  std::string clock;        // what the timestamps count, e.g. "EyeLink tracker clock"
+  std::string format;              // reader that produced it, e.g. "eyelink-asc"
+  std::string device;              // what the file says about the device
+  std::string source_file;         // the file read
+  std::string clock;               // what the timestamps count, e.g. "EyeLink tracker clock"
   double declared_rate_hz = kNaN;  // the rate the file declares (NaN if none)
-  std::string pupil_unit;   // "mm", "area (arbitrary units)", ...
+  std::string pupil_unit;          // "mm", "area (arbitrary units)", ...
   PlaneKind plane = PlaneKind::kNone;
   std::optional<ScreenGeometry> screen;
-  std::string head_frame;   // where the head frame's origin is for this device
-  std::string imu_frame;    // axes of ImuSample (empty if no IMU)
+  std::string head_frame;                // where the head frame's origin is for this device
+  std::string imu_frame;                 // axes of ImuSample (empty if no IMU)
   std::vector<std::string> conversions;  // what the reader converted (frames, units, codings)
   std::vector<std::string> warnings;     // findings of the ingest checks, for a person to read
 };
 
 struct Recording {
   RecordingInfo info;
-  GazeSamples samples;               // in file order (sorted only if the repair policy asked for it)
+  GazeSamples samples;                 // in file order (sorted only if the repair policy asked for it)
   std::vector<PoseSample> head_poses;  // world_from_head over time, where the file has it
   std::vector<ImuSample> imu;
   std::vector<Marker> markers;

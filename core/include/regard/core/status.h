@@ -49,14 +49,13 @@ inline Status Unsupported(std::string m) { return {StatusCode::kUnsupported, std
 
 [[noreturn]] void CheckFailed(const char* condition, const char* file, int line);
 
-#define REGARD_CHECK(cond) \
-  ((cond) ? static_cast<void>(0) : ::regard::CheckFailed(#cond, __FILE__, __LINE__))
+#define REGARD_CHECK(cond) ((cond) ? static_cast<void>(0) : ::regard::CheckFailed(#cond, __FILE__, __LINE__))
 
 // A value of type T, or the Status that explains why there is none.
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : v_(std::move(value)) {}        // NOLINT: implicit by design
   Result(Status status) : v_(std::move(status)) {  // NOLINT
     REGARD_CHECK(!std::get<Status>(v_).ok());      // an ok Result must carry a value
   }
@@ -85,9 +84,9 @@ class [[nodiscard]] Result {
 #define REGARD_CONCAT_INNER(a, b) a##b
 #define REGARD_CONCAT(a, b) REGARD_CONCAT_INNER(a, b)
 
-#define REGARD_RETURN_IF_ERROR(expr)          \
-  do {                                        \
-    ::regard::Status regard_status_ = (expr); \
+#define REGARD_RETURN_IF_ERROR(expr)                 \
+  do {                                               \
+    ::regard::Status regard_status_ = (expr);        \
     if (!regard_status_.ok()) return regard_status_; \
   } while (0)
 

@@ -39,7 +39,7 @@ struct TimestampReport {
   std::int64_t gaps = 0;           // steps past gap_factor × median (jumps included)
   Duration longest_step = 0;
   Duration median_step = 0;
-  double measured_rate_hz = 0;     // 1 / median step
+  double measured_rate_hz = 0;  // 1 / median step
   // Spread of the step: interquartile range and the 5th-95th percentile range, in ms.
   double step_iqr_ms = 0;
   double step_p05_ms = 0, step_p95_ms = 0;

@@ -26,9 +26,9 @@ struct QualityOptions {
 };
 
 struct EyeQuality {
-  bool present = false;            // the recording carries this signal with gaze (direction or 2D)
-  std::int64_t valid = 0;          // samples with a valid value
-  double loss_share = 0;           // 1 - valid / samples
+  bool present = false;                     // the recording carries this signal with gaze (direction or 2D)
+  std::int64_t valid = 0;                   // samples with a valid value
+  double loss_share = 0;                    // 1 - valid / samples
   std::array<std::int64_t, 9> by_status{};  // count per SampleStatus
   // Precision over stable windows (median of the windows' values), degrees; NaN when the signal has
   // no directions (screen pixels without screen geometry) or no stable window was found.
@@ -39,7 +39,7 @@ struct EyeQuality {
 
 struct QualityReport {
   std::int64_t samples = 0;
-  double duration_s = 0;           // last minus first timestamp
+  double duration_s = 0;  // last minus first timestamp
   TimestampReport timestamps;
   std::array<EyeQuality, kNumEyes> eyes;  // left, right, combined
   // Share of samples in which neither the left nor the right eye is valid (NaN if the recording

@@ -16,16 +16,16 @@
 namespace regard::ingest {
 
 struct SimulationOptions {
-  double duration_s = 20.0;       // recording length
-  double rate_hz = 100.0;         // sampling rate (Tobii Glasses 3: 100 Hz)
-  double noise_deg = 0.05;        // per-axis white noise σ on each eye's direction, degrees
+  double duration_s = 20.0;  // recording length
+  double rate_hz = 100.0;    // sampling rate (Tobii Glasses 3: 100 Hz)
+  double noise_deg = 0.05;   // per-axis white noise σ on each eye's direction, degrees
   double fixation_min_ms = 180.0, fixation_max_ms = 450.0;  // uniform fixation durations
-  double saccade_ms = 40.0;       // saccade duration (constant angular speed)
-  double target_range_deg = 15.0; // targets uniform in ±range azimuth and elevation
-  double target_distance_m = 1.0; // vergence distance of every target
-  double blink_every_s = 4.0;     // one blink per interval (0: none)
+  double saccade_ms = 40.0;                                 // saccade duration (constant angular speed)
+  double target_range_deg = 15.0;  // targets uniform in ±range azimuth and elevation
+  double target_distance_m = 1.0;  // vergence distance of every target
+  double blink_every_s = 4.0;      // one blink per interval (0: none)
   double blink_ms = 150.0;
-  double ipd_m = 0.063;           // eyes at (∓ipd/2, 0, 0) in the head frame (left at -x)
+  double ipd_m = 0.063;  // eyes at (∓ipd/2, 0, 0) in the head frame (left at -x)
   std::uint32_t seed = 1;
 
   std::string Check() const;  // "" or "field: rule"

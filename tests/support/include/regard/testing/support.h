@@ -1,12 +1,12 @@
 // Shared test support: where the real third-party data lives, temporary folders, file writers.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <gtest/gtest.h>
 
 namespace regard::testing {
 
@@ -27,11 +27,11 @@ std::string ReadGunzip(const std::filesystem::path& path);  // plain or gzip, wh
 }  // namespace regard::testing
 
 // Declares `var_` as the data file, or skips the test with a message saying what is missing.
-#define REGARD_DATA_OR_SKIP(var_, relative)                            \
-  std::filesystem::path var_;                                          \
-  {                                                                    \
-    std::string regard_why_;                                           \
+#define REGARD_DATA_OR_SKIP(var_, relative)                                   \
+  std::filesystem::path var_;                                                 \
+  {                                                                           \
+    std::string regard_why_;                                                  \
     auto regard_found_ = ::regard::testing::DataFile(relative, &regard_why_); \
-    if (!regard_found_) GTEST_SKIP() << regard_why_;                   \
-    var_ = *regard_found_;                                             \
+    if (!regard_found_) GTEST_SKIP() << regard_why_;                          \
+    var_ = *regard_found_;                                                    \
   }
