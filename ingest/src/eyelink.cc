@@ -186,6 +186,7 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
       const unsigned fields = field::kPlane | field::kPupil | (directions ? field::kDirection : 0u);
       if (l.eye[0]) out->samples.Configure(Eye::kLeft, fields);
       if (l.eye[1]) out->samples.Configure(Eye::kRight, fields);
+      if (out->samples.empty()) ReserveSamples(in, 32, out);
       if (std::isnan(info.declared_rate_hz))
         info.declared_rate_hz = l.rate;
       else if (info.declared_rate_hz != l.rate && std::isfinite(l.rate))

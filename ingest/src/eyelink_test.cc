@@ -128,6 +128,24 @@ TEST(EyeLinkReader, BlinksMarkTheirMissingSamples) {
   EXPECT_EQ(loss, 1);  // 643197 precedes the first SBLINK
 }
 
+TEST(EyeLinkReader, BlinksAreMarkedAlsoWhenTimeStepsBack) {
+  const std::string head = "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
+  const std::string body = "10\t1.0\t2.0\t900.0\t...\n12\t.\t.\t0.0\t...\n14\t.\t.\t0.0\t...\n"
+                           "13\t.\t.\t0.0\t...\n16\t.\t.\t0.0\t...\nEBLINK L 12\t14\t4\n";
+  for (bool backwards : {false, true}) {
+    std::string b = body;
+    if (!backwards) b.replace(b.find("13\t"), 2, "15");
+    auto rec = ReadRecordingFromMemory(head + b, "s.asc");
+    ASSERT_TRUE(rec.ok()) << rec.status().ToString();
+    std::vector<SampleStatus> st = rec->samples.eye(Eye::kLeft).status;
+    EXPECT_EQ(st[0], SampleStatus::kValid);
+    EXPECT_EQ(st[1], SampleStatus::kBlink);
+    EXPECT_EQ(st[2], SampleStatus::kBlink);
+    EXPECT_EQ(st[3], backwards ? SampleStatus::kBlink : SampleStatus::kLoss);  // 13 is inside, 15 is not
+    EXPECT_EQ(st[4], SampleStatus::kLoss);
+  }
+}
+
 TEST(EyeLinkReader, ScreenGeometryGivesDirections) {
   REGARD_DATA_OR_SKIP(path, "eyelink/mono500.asc.gz");
   IngestOptions o;

@@ -73,21 +73,24 @@ Status RequireColumns(const Columns& columns, const std::string& file,
 
 void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples) {
   const std::vector<Timestamp>& t = samples->time();
+  const bool sorted = std::is_sorted(t.begin(), t.end());
+  auto mark = [&](std::size_t i, const VendorEvent& b) {
+    for (int e = 0; e < kNumEyes; ++e) {
+      const Eye eye = static_cast<Eye>(e);
+      if ((b.eye != Eye::kCombined && b.eye != eye) || !samples->has(eye)) continue;
+      const SampleStatus s = samples->eye(eye).status[i];
+      if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded) samples->SetStatus(i, eye, SampleStatus::kBlink);
+    }
+  };
   for (const VendorEvent& b : events) {
     if (b.kind != EventKind::kBlink) continue;
-    // Samples are in file order, usually ascending: scan the run that falls inside the blink.
-    auto first =
-        std::is_sorted(t.begin(), t.end()) ? std::lower_bound(t.begin(), t.end(), b.start) : t.begin();
-    for (auto it = first; it != t.end(); ++it) {
-      if (*it < b.start || *it > b.end) continue;
-      const auto i = static_cast<std::size_t>(it - t.begin());
-      for (int e = 0; e < kNumEyes; ++e) {
-        const Eye eye = static_cast<Eye>(e);
-        if ((b.eye != Eye::kCombined && b.eye != eye) || !samples->has(eye)) continue;
-        const SampleStatus s = samples->eye(eye).status[i];
-        if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded)
-          samples->SetStatus(i, eye, SampleStatus::kBlink);
-      }
+    if (sorted) {  // the usual case: the samples inside the blink are one run
+      auto lo = std::lower_bound(t.begin(), t.end(), b.start);
+      auto hi = std::upper_bound(lo, t.end(), b.end);
+      for (auto it = lo; it != hi; ++it) mark(static_cast<std::size_t>(it - t.begin()), b);
+    } else {  // file order with backward steps: scan every sample
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (t[i] >= b.start && t[i] <= b.end) mark(i, b);
     }
   }
 }

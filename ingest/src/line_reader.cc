@@ -66,13 +66,18 @@ Result<LineReader> LineReader::Open(const std::filesystem::path& path) {
   source->gz = gzopen(path.c_str(), "rb");
   if (!source->gz) return IoError(path.string() + ": cannot open: " + std::strerror(errno));
   gzbuffer(source->gz, 1 << 18);
-  return LineReader(std::move(source), path.string());
+  const auto size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
+  LineReader reader(std::move(source), path.string());
+  reader.size_hint_ = ec ? 0 : (gzdirect(reader.source_->gz) ? size : 4 * size);
+  return reader;
 }
 
 LineReader LineReader::FromMemory(std::string_view data, std::string name) {
   auto source = std::make_unique<Source>();
   source->memory = data;
-  return LineReader(std::move(source), std::move(name));
+  LineReader reader(std::move(source), std::move(name));
+  reader.size_hint_ = static_cast<std::int64_t>(data.size());
+  return reader;
 }
 
 bool LineReader::Fill() {

@@ -81,6 +81,7 @@ Status ReadPupilCloud(LineReader& in, ReadContext& ctx, Recording* out) {
   info.plane = PlaneKind::kSceneImagePixels;
   info.head_frame = "origin at the scene camera";
   out->samples.Configure(Eye::kCombined, field::kRay | field::kPlane);
+  ReserveSamples(in, 120, out);
   info.conversions = {"combined gaze direction from azimuth/elevation (deg) -> head frame unit vector",
                       "worn == 0 -> not worn; blink id -> blink; fixation ids -> vendor fixation events"};
   Columns c;

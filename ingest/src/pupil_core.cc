@@ -120,6 +120,7 @@ Status ReadPupilCore(LineReader& in, ReadContext& ctx, Recording* out) {
     }
     out->samples.Configure(Eye::kCombined, has3d ? field::kRay | field::kPlane : field::kPlane);
     out->samples.ConfigureExtras(/*point_of_regard=*/has3d, /*confidence=*/true);
+    ReserveSamples(in, has3d ? 300 : 80, out);
     return RequireColumns(h, in.name(), {"gaze_timestamp", "confidence", "base_data"}, what);
   };
   Status st = ForEachRow(

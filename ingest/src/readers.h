@@ -41,6 +41,13 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out);
 // The first line of `head` (without its ending).
 std::string_view FirstLine(std::string_view head);
 
+// Reserves sample memory for the input's expected size, so the columns grow once instead of by
+// doubling (first touches of fresh pages dominate reading time). `bytes_per_sample` is a typical
+// line length of the format, on the short side.
+inline void ReserveSamples(const LineReader& in, std::int64_t bytes_per_sample, Recording* out) {
+  if (in.size_hint() > 0) out->samples.Reserve(static_cast<std::size_t>(in.size_hint() / bytes_per_sample));
+}
+
 // At the end of the input: a read error (a truncated gzip stream) stops the read under kError;
 // under kSkip the rows read before it are kept and the error becomes a warning.
 inline Status FinishInput(const LineReader& in, const IngestOptions& options, RecordingInfo* info) {

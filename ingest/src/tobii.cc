@@ -87,6 +87,7 @@ Status ReadTobiiG2(LineReader& in, ReadContext& ctx, Recording* out) {
   info.conversions = {"Tobii glasses frame (x left, y up, z forward, mm) -> head frame (-x, y, -z) in m",
                       "status s != 0 -> vendor invalid for that value"};
   ConfigureTobii(&out->samples);
+  ReserveSamples(in, 600, out);  // eight lines per gaze index, plus IMU lines
   od::parser parser;
   MalformedRows bad(ctx.options, in.name());
   std::map<std::int64_t, GazeSample> pending;  // by gaze index; lines of one index are adjacent
@@ -384,6 +385,7 @@ Status ReadTobiiG3(LineReader& in, ReadContext& ctx, Recording* out) {
   info.conversions = {"Tobii glasses frame (x left, y up, z forward, mm) -> head frame (-x, y, -z) in m",
                       "empty data -> loss of both eyes; a missing eye -> loss of that eye"};
   ConfigureTobii(&out->samples);
+  ReserveSamples(in, 400, out);
   std::int64_t lines = 0;
   Status st = ForEachG3Line(in, ctx.options, &info, "Tobii Glasses 3 gazedata", &lines,
                             [&](std::string_view type, Timestamp t, od::object data) -> Status {

@@ -36,6 +36,7 @@ Status ReadSranipal(LineReader& in, ReadContext& ctx, Recording* out) {
   info.pupil_unit = "mm";
   out->samples.Configure(Eye::kLeft, field::kRay | field::kPupil | field::kOpenness);
   out->samples.Configure(Eye::kRight, field::kRay | field::kPupil | field::kOpenness);
+  ReserveSamples(in, 300, out);
   info.conversions = {"SRanipal frame (x left, y up, z forward, mm) -> head frame (-x, y, -z) in m",
                       "eye_valid bitmask: gaze valid when origin and direction bits are set",
                       "openness < " + std::to_string(ctx.options.closed_openness) + " -> closed",

@@ -41,6 +41,9 @@ class LineReader {
   std::string_view Peek(std::size_t n);
   // Bytes consumed from the (decompressed) input so far.
   std::int64_t bytes_read() const { return bytes_total_; }
+  // An estimate of the decompressed input size, for reserving memory: exact for memory and plain
+  // files, 4 × the compressed size for gzip (text logs compress 4-10×, so it rarely overshoots).
+  std::int64_t size_hint() const { return size_hint_; }
 
   static constexpr std::size_t kPadding = 64;
 
@@ -58,6 +61,7 @@ class LineReader {
   bool unterminated_ = false;
   std::int64_t line_number_ = 0;
   std::int64_t bytes_total_ = 0;
+  std::int64_t size_hint_ = 0;
   Status status_;
 };
 
