@@ -108,8 +108,12 @@ void PrintText(const Recording& rec, const ingest::QualityReport& q, std::ostrea
         reasons += (reasons.empty() ? "" : ", ") + std::to_string(eq.by_status[static_cast<std::size_t>(s)]) +
                    " " + ToString(static_cast<SampleStatus>(s));
     if (!reasons.empty()) out << " (" << reasons << ")";
-    out << "; precision RMS-S2S " << Fixed(eq.precision_rms_s2s_deg, 3) << " deg, STD "
-        << Fixed(eq.precision_std_deg, 3) << " deg (" << eq.precision_windows << " stable windows)\n";
+    if (!rec.samples.eye(static_cast<Eye>(e)).has(field::kDirection))
+      out << "; precision n/a (no directions"
+          << (i.plane == PlaneKind::kScreenPixels ? ": give --screen for degrees)\n" : ")\n");
+    else
+      out << "; precision RMS-S2S " << Fixed(eq.precision_rms_s2s_deg, 3) << " deg, STD "
+          << Fixed(eq.precision_std_deg, 3) << " deg (" << eq.precision_windows << " stable windows)\n";
   }
   if (std::isfinite(q.binocular_loss_share))
     out << "binocular   loss " << Fixed(100 * q.binocular_loss_share, 1) << "% (neither eye valid)\n";
@@ -140,7 +144,9 @@ void AddInspect(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("inspect", "Read a tracker log and print its data-quality summary");
-  cmd->add_option("FILE", args->file, "the recording (plain or .gz)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("FILE", args->file, "the recording (plain or .gz), or a vendor's export folder")
+      ->required()
+      ->check(CLI::ExistingPath);
   cmd->add_option("--format", args->options.format,
                   "reader to use instead of detecting it (see `regard formats`)");
   cmd->add_option("--mapping", args->mapping,

@@ -10,5 +10,5 @@ regard_add_test(NAME regard_ingest_tests LABEL ingest
   SOURCES
     src/line_reader_test.cc src/text_test.cc src/checks_test.cc src/quality_test.cc src/malformed_test.cc
     src/pupil_core_test.cc src/pupil_cloud_test.cc src/tobii_test.cc src/vr_unity_test.cc src/eyelink_test.cc
-    src/delimited_test.cc src/synthetic_test.cc
+    src/delimited_test.cc src/synthetic_test.cc src/robustness_test.cc
   DEPS regard_ingest)

@@ -222,16 +222,41 @@ Result<Recording> Read(LineReader& in, const std::filesystem::path& path, const 
 
 }  // namespace
 
+Result<std::filesystem::path> ResolveRecordingPath(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(path, ec)) return path;
+  static const char* kNames[] = {"gaze_positions.csv", "gaze.csv",        "gazedata.gz",
+                                 "gazedata",           "livedata.json.gz", "livedata.json",
+                                 "segments/1/livedata.json.gz", "segments/1/livedata.json"};
+  for (const char* n : kNames)
+    if (fs::is_regular_file(path / n, ec)) return path / n;
+  std::vector<fs::path> asc;
+  for (const auto& entry : fs::directory_iterator(path, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.ends_with(".asc") || name.ends_with(".asc.gz")) asc.push_back(entry.path());
+  }
+  if (asc.size() == 1) return asc[0];
+  std::string list;
+  for (const char* n : kNames) list += std::string(list.empty() ? "" : ", ") + n;
+  if (asc.size() > 1)
+    return InvalidArgument(path.string() + ": a folder with " + std::to_string(asc.size()) +
+                           " .asc files; name one of them");
+  return NotFound(path.string() + ": a folder without a recording (looked for " + list + ", or one *.asc)");
+}
+
 Result<std::string> DetectFormat(const std::filesystem::path& path) {
-  REGARD_ASSIGN_OR_RETURN(LineReader in, LineReader::Open(path));
+  REGARD_ASSIGN_OR_RETURN(std::filesystem::path file, ResolveRecordingPath(path));
+  REGARD_ASSIGN_OR_RETURN(LineReader in, LineReader::Open(file));
   IngestOptions o;
   REGARD_ASSIGN_OR_RETURN(const detail::Reader* r, ChooseReader(in, o));
   return std::string(r->name);
 }
 
 Result<Recording> ReadRecording(const std::filesystem::path& path, const IngestOptions& options) {
-  REGARD_ASSIGN_OR_RETURN(LineReader in, LineReader::Open(path));
-  return Read(in, path, options);
+  REGARD_ASSIGN_OR_RETURN(std::filesystem::path file, ResolveRecordingPath(path));
+  REGARD_ASSIGN_OR_RETURN(LineReader in, LineReader::Open(file));
+  return Read(in, file, options);
 }
 
 Result<Recording> ReadRecordingFromMemory(std::string_view data, const std::string& name,

@@ -56,3 +56,23 @@ TEST(PupilCloudReader, FirstSampleKeepsNanosecondsAndConvertsAzimuthElevation) {
 
 }  // namespace
 }  // namespace regard::ingest
+
+namespace regard::ingest {
+namespace {
+
+TEST(ResolveRecordingPath, AnExportFolderResolvesToItsGazeFile) {
+  REGARD_DATA_OR_SKIP(dir, "eyedentify3d/Pupil_Invisible/trampoline_01");
+  auto p = ResolveRecordingPath(dir);
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->filename(), "gaze.csv");
+  auto rec = ReadRecording(dir);
+  ASSERT_TRUE(rec.ok()) << rec.status().ToString();
+  EXPECT_EQ(rec->samples.size(), 8567u);
+  auto empty = ResolveRecordingPath(testing::TempDir());
+  EXPECT_EQ(empty.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(empty.status().message().find("a folder without a recording (looked for gaze_positions.csv"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace regard::ingest

@@ -62,6 +62,11 @@ struct FormatInfo {
 // The readers regard has, in detection order.
 const std::vector<FormatInfo>& ListFormats();
 
+// A recording file, or a vendor's export folder: for a folder, the gaze file inside it
+// (gaze_positions.csv, gaze.csv, gazedata[.gz], livedata.json[.gz], segments/1/livedata.json[.gz],
+// or a single *.asc[.gz]); an error listing what was looked for when there is none.
+Result<std::filesystem::path> ResolveRecordingPath(const std::filesystem::path& path);
+
 // The reader that matches the file's first bytes, or an error that says what the file looks like.
 Result<std::string> DetectFormat(const std::filesystem::path& path);
 
