@@ -27,6 +27,7 @@ endif()
 # Layers, left to right in DESIGN.md: a layer only links layers to its left.
 add_subdirectory(core)
 add_subdirectory(ingest)
+add_subdirectory(fixations)
 add_subdirectory(app)
 if(REGARD_BUILD_BENCH)
   add_subdirectory(bench)

@@ -48,6 +48,8 @@ const char* ToString(EventKind k) {
       return "saccade";
     case EventKind::kBlink:
       return "blink";
+    case EventKind::kPursuit:
+      return "pursuit";
   }
   return "?";
 }
@@ -78,5 +80,13 @@ Vec3f ScreenPixelToDirection(const ScreenGeometry& screen, Vec2f pixel) {
   const double y = (0.5 * screen.height_px - pixel.y) * (screen.height_m / screen.height_px);
   return Vec3f(glm::normalize(Vec3d(x, y, -screen.distance_m)));
 }
+
+}  // namespace regard
+
+#include "regard/core/viewing_event.h"
+
+namespace regard {
+
+const char* ToString(GazeFrame f) { return f == GazeFrame::kHead ? "head" : "world"; }
 
 }  // namespace regard

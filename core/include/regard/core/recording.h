@@ -44,7 +44,8 @@ struct Marker {
 
 // Events the vendor's own software detected (EyeLink's online parser, Pupil Player, Pupil Cloud),
 // kept as the vendor reported them, so regard's detectors can be compared with them.
-enum class EventKind : std::uint8_t { kFixation, kSaccade, kBlink };
+enum class EventKind : std::uint8_t { kFixation, kSaccade, kBlink, kPursuit };
+inline constexpr int kNumEventKinds = 4;
 const char* ToString(EventKind kind);
 
 struct VendorEvent {

@@ -46,7 +46,7 @@ struct QualityReport {
   // carries fewer than two eyes).
   double binocular_loss_share = kNaN;
   std::int64_t head_poses = 0, imu_samples = 0, markers = 0;
-  std::array<std::int64_t, 3> vendor_events{};  // per EventKind
+  std::array<std::int64_t, kNumEventKinds> vendor_events{};  // per EventKind
 };
 
 QualityReport MeasureQuality(const Recording& recording, const QualityOptions& options = {});

@@ -1,0 +1,46 @@
+// A viewing event: what heat maps and statistics consume — the paper's tuple (head pose, both eye
+// positions and directions, duration) plus where it came from and, once gaze/ has run, where in the
+// scene it landed. Nothing downstream knows whether a fixation detector or one raw sample (dwell
+// mode) made it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "regard/core/geometry.h"
+#include "regard/core/recording.h"
+#include "regard/core/time.h"
+
+namespace regard {
+
+// The frame gaze directions are expressed in.
+enum class GazeFrame : std::uint8_t {
+  kHead,   // eye-in-head (or, for screen trackers, relative to the screen-facing head)
+  kWorld,  // the world frame, through the head pose
+};
+const char* ToString(GazeFrame frame);
+
+struct ViewingEvent {
+  EventKind type = EventKind::kFixation;
+  Timestamp start = 0;     // time of the first sample
+  Duration duration = 0;   // last minus first sample time plus one sample period
+  std::int64_t first_sample = 0, last_sample = 0;  // indices into Recording::samples, inclusive
+  GazeFrame frame = GazeFrame::kHead;
+  Vec3d direction{kNaN};   // mean gaze direction (unit) in `frame`; NaN for blinks
+  double dispersion_deg = kNaN;  // largest angle of a member sample from the mean direction
+
+  // The paper's tuple, averaged over the event's valid samples (NaN where unknown):
+  std::optional<Rigid3d> world_from_head;           // head pose at the event's middle, if known
+  std::array<Vec3d, 2> eye_origin{Vec3d(kNaN), Vec3d(kNaN)};     // left, right; head frame, metres
+  std::array<Vec3d, 2> eye_direction{Vec3d(kNaN), Vec3d(kNaN)};  // left, right; head frame, unit
+
+  // Filled by gaze/ later: the 3D point of regard (world, metres) and the scene object hit.
+  std::optional<Vec3d> point_of_regard;
+  std::string object;
+
+  double duration_s() const { return ToSeconds(duration); }
+};
+
+}  // namespace regard

@@ -1,0 +1,48 @@
+// Agreement between a detector and a reference (human coders' per-sample labels or event lists):
+// sample-level Cohen's kappa per class, and event-level F1 with the matching of Hooge et al.
+// (2018): each reference event is matched to the earliest overlapping detected event of the same
+// class that no other reference event took.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "regard/core/recording.h"
+#include "regard/fixations/detect.h"
+
+namespace regard::fixations {
+
+// Cohen's kappa of "class c" against "anything else" over the samples both label (NaN when
+// undefined: every sample in one class in both). Samples where either side is kUnclassified are
+// counted as "else".
+double CohensKappa(const std::vector<SampleClass>& reference, const std::vector<SampleClass>& detected, SampleClass c);
+
+struct Interval {
+  std::int64_t first = 0, last = 0;  // sample indices, inclusive
+};
+// Runs of class c.
+std::vector<Interval> RunsOf(const std::vector<SampleClass>& labels, SampleClass c);
+
+struct EventMatch {
+  std::int64_t reference = 0, detected = 0, matched = 0;
+  double precision = kNaN, recall = kNaN, f1 = kNaN;
+  // Root-mean-square onset and offset differences of matched events, in samples.
+  double onset_rms_samples = kNaN, offset_rms_samples = kNaN;
+};
+EventMatch MatchEvents(const std::vector<Interval>& reference, const std::vector<Interval>& detected);
+
+// Per-sample classes from a label channel, by the value -> class table given (values not in it
+// are kUnclassified). The Andersson et al. (2017) coding is AnderssonClasses().
+std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels, const std::map<std::string, SampleClass>& table);
+// 1 fixation, 2 saccade, 3 post-saccadic oscillation (-> saccade), 4 smooth pursuit, 5 blink, 6 undefined.
+const std::map<std::string, SampleClass>& AnderssonClasses();
+
+// Per-sample classes from event intervals of a recording's vendor events (EFIX, Pupil fixations):
+// samples whose time lies in [start, end] of an event of `kind` get `cls`.
+std::vector<SampleClass> ClassesFromVendorEvents(const Recording& recording, EventKind kind, SampleClass cls,
+                                                 Eye eye = Eye::kCombined);
+
+}  // namespace regard::fixations

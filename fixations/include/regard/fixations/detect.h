@@ -1,0 +1,113 @@
+// Fixation detectors: I-VT after Olsen (2012, the Tobii I-VT filter), I-DT after Salvucci &
+// Goldberg (2000), and dwell mode (Pfeiffer & Memili 2016, section 6.5). Each labels every sample
+// and turns runs of labels into ViewingEvents.
+//
+//   auto angles = ComputeGazeAngles(recording);                 // frame and eyes chosen there
+//   Detection d = DetectIvt(*angles, recording, IvtOptions{});  // or Preset("tobii-ivt")
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "regard/core/recording.h"
+#include "regard/core/viewing_event.h"
+#include "regard/fixations/angles.h"
+
+namespace regard::fixations {
+
+// What a detector says of one sample.
+enum class SampleClass : std::uint8_t { kUnclassified = 0, kFixation, kSaccade, kPursuit, kBlink };
+inline constexpr int kNumSampleClasses = 5;
+const char* ToString(SampleClass c);
+
+// Blinks and loss, shared by every detector.
+struct BlinkOptions {
+  // A run of invalid samples is a blink if any of its samples is a vendor blink or a closed eye,
+  // or if it lasts between these bounds (ms) — a typical blink takes 100-400 ms. Defaults 75, 500.
+  double loss_blink_min_ms = 75.0;
+  double loss_blink_max_ms = 500.0;
+  // Samples this close (ms) before and after a blink are dropped too (lid movement distorts the
+  // pupil). Default 0.
+  double margin_ms = 0.0;
+  std::string Check() const;
+};
+
+struct IvtOptions {
+  // Gap fill-in: runs of invalid samples up to max_gap_ms are interpolated — never across a blink.
+  bool gap_fill = true;
+  double max_gap_ms = 75.0;
+  // Noise reduction: moving median over this many samples (odd; Tobii: 3).
+  bool noise_reduction = true;
+  int median_samples = 3;
+  // Velocity: angle between the first and last valid sample within a window of this length
+  // centred on each sample, over their time difference (Tobii: 20 ms). At rates where the window
+  // holds no neighbour, the adjacent samples are used.
+  double velocity_window_ms = 20.0;
+  // Samples slower than this are fixation samples (deg/s; Tobii I-VT: 30, Tobii glasses: 100).
+  double threshold_deg_s = 30.0;
+  // Merge adjacent fixations at most this far apart in time and angle (Tobii: 75 ms, 0.5°).
+  bool merge = true;
+  double merge_max_gap_ms = 75.0;
+  double merge_max_angle_deg = 0.5;
+  // Discard fixations shorter than this (ms; Tobii: 60) — their samples become unclassified.
+  bool discard_short = true;
+  double min_fixation_ms = 60.0;
+  BlinkOptions blinks;
+  std::string Check() const;  // "" or "field: rule"
+};
+
+enum class Dispersion {
+  kRanges,  // Salvucci & Goldberg: (max x - min x) + (max y - min y), x/y angles in degrees
+};
+
+struct IdtOptions {
+  double max_dispersion_deg = 1.0;  // threshold on the dispersion measure
+  double min_duration_ms = 100.0;   // a window must last this long to be a fixation
+  double max_duration_ms = 0.0;     // a fixation ends at this duration (0: no limit; Pupil: 220)
+  // Invalid samples inside a window are skipped if their run is at most this long (never a blink).
+  double max_gap_ms = 75.0;
+  Dispersion dispersion = Dispersion::kRanges;
+  BlinkOptions blinks;
+  std::string Check() const;
+};
+
+struct Detection {
+  std::vector<SampleClass> labels;   // one per sample
+  std::vector<ViewingEvent> events;  // fixations, saccades, pursuits and blinks, by start time
+  std::string method;                // "ivt", "idt" or "dwell", for sidecars
+};
+
+Detection DetectIvt(const GazeAngles& angles, const Recording& recording, const IvtOptions& options);
+Detection DetectIdt(const GazeAngles& angles, const Recording& recording, const IdtOptions& options);
+// Dwell mode: every valid sample becomes a fixation event of one sample period.
+Detection Dwell(const GazeAngles& angles, const Recording& recording);
+
+// Presets, each citing its source (docs/fixations.md):
+//   tobii-ivt      I-VT, 30°/s, Tobii defaults (Olsen 2012)
+//   tobii-glasses  I-VT, 100°/s (Tobii Pro Lab's default for the glasses)
+//   pupil-3d       I-DT, 1.5°, 80-220 ms (Pupil Player's 3D fixation detector defaults)
+//   vr-idt         I-DT, 1°, 250 ms (Llanes-Jurado et al. 2020)
+//   salvucci       I-DT, 1°, 100 ms (Salvucci & Goldberg 2000)
+struct Preset {
+  std::string name, method, source;
+  IvtOptions ivt;
+  IdtOptions idt;
+};
+const std::vector<Preset>& Presets();
+// The preset named `name`, or an error listing the names.
+Result<Preset> FindPreset(const std::string& name);
+// Sets one option by key ("threshold_deg_s=50", "gap_fill=false", "blinks.margin_ms=20"); an
+// error names the key and what was expected.
+Status SetOption(const std::string& assignment, IvtOptions* ivt, IdtOptions* idt);
+
+// Labels runs of invalid samples as blinks (BlinkOptions), marks the margins; used by every detector.
+void LabelBlinks(const GazeAngles& angles, const BlinkOptions& options, std::vector<SampleClass>* labels);
+// Turns runs of labels into events, with the paper's tuple from the recording. `starts` (ascending
+// sample indices) splits a run where a detector emitted two adjacent events of the same class
+// (I-DT's maximum duration).
+std::vector<ViewingEvent> BuildEvents(const GazeAngles& angles, const Recording& recording,
+                                      const std::vector<SampleClass>& labels,
+                                      const std::vector<std::size_t>& starts = {});
+
+}  // namespace regard::fixations

@@ -1,0 +1,67 @@
+#include "regard/fixations/agreement.h"
+
+#include <gtest/gtest.h>
+
+#include "regard/ingest/ingest.h"
+#include "regard/testing/support.h"
+
+namespace regard::fixations {
+namespace {
+
+using C = SampleClass;
+
+TEST(CohensKappa, ClosedFormCases) {
+  std::vector<C> a = {C::kFixation, C::kFixation, C::kSaccade, C::kSaccade};
+  EXPECT_DOUBLE_EQ(CohensKappa(a, a, C::kFixation), 1.0);
+  std::vector<C> flipped = {C::kSaccade, C::kSaccade, C::kFixation, C::kFixation};
+  EXPECT_DOUBLE_EQ(CohensKappa(a, flipped, C::kFixation), -1.0);
+  // 2x2 table both=40, only_ref=10, only_det=20, neither=30: po=0.7, pe=0.5*0.6+0.5*0.4=0.5 -> 0.4
+  std::vector<C> r, d;
+  auto add = [&](int n, C x, C y) {
+    for (int i = 0; i < n; ++i) r.push_back(x), d.push_back(y);
+  };
+  add(40, C::kFixation, C::kFixation);
+  add(10, C::kFixation, C::kSaccade);
+  add(20, C::kSaccade, C::kFixation);
+  add(30, C::kSaccade, C::kSaccade);
+  EXPECT_NEAR(CohensKappa(r, d, C::kFixation), 0.4, 1e-12);
+  EXPECT_TRUE(std::isnan(CohensKappa(std::vector<C>(5, C::kFixation), std::vector<C>(5, C::kFixation), C::kFixation)));
+}
+
+TEST(MatchEvents, EarliestOverlappingUnusedDetection) {
+  // Reference A overlaps detections 1 and 2; B overlaps 2 only (taken by A) -> B unmatched.
+  std::vector<Interval> ref = {{10, 30}, {28, 40}, {100, 120}};
+  std::vector<Interval> det = {{12, 20}, {25, 35}, {200, 210}};
+  EventMatch m = MatchEvents(ref, det);
+  EXPECT_EQ(m.matched, 2);  // A-1, B-2
+  EXPECT_DOUBLE_EQ(m.precision, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.recall, 2.0 / 3.0);
+  EXPECT_NEAR(m.onset_rms_samples, std::sqrt((4.0 + 9.0) / 2), 1e-12);
+}
+
+TEST(Andersson, CodersAgreeAsPublished) {
+  REGARD_DATA_OR_SKIP(mn, "andersson2017/img/TL20_img_konijntjes_labelled_MN.tsv");
+  REGARD_DATA_OR_SKIP(ra, "andersson2017/img/TL20_img_konijntjes_labelled_RA.tsv");
+  ingest::IngestOptions o;
+  o.mapping_file = std::filesystem::path(REGARD_SOURCE_DIR) / "bench/data/andersson2017.format.yaml";
+  auto a = ingest::ReadRecording(mn, o), b = ingest::ReadRecording(ra, o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto ca = ClassesFromLabels(a->labels[0], AnderssonClasses());
+  auto cb = ClassesFromLabels(b->labels[0], AnderssonClasses());
+  const double k = CohensKappa(ca, cb, C::kFixation);
+  EXPECT_GT(k, 0.4);
+  EXPECT_LE(k, 1.0);
+}
+
+TEST(VendorEvents, EyeLinkFixationsBecomeSampleClasses) {
+  REGARD_DATA_OR_SKIP(path, "eyelink/mono500.asc.gz");
+  auto rec = ingest::ReadRecording(path);
+  ASSERT_TRUE(rec.ok());
+  auto c = ClassesFromVendorEvents(*rec, EventKind::kFixation, C::kFixation);
+  EXPECT_EQ(RunsOf(c, C::kFixation).size(), 12u);
+  // EFIX L 7196724 7197122 400: 200 samples at 500 Hz.
+  EXPECT_EQ(RunsOf(c, C::kFixation)[0].last - RunsOf(c, C::kFixation)[0].first + 1, 200);
+}
+
+}  // namespace
+}  // namespace regard::fixations

@@ -1,0 +1,151 @@
+#include <algorithm>
+#include <cmath>
+
+#include "regard/fixations/detect.h"
+
+namespace regard::fixations {
+
+const char* ToString(SampleClass c) {
+  switch (c) {
+    case SampleClass::kUnclassified:
+      return "unclassified";
+    case SampleClass::kFixation:
+      return "fixation";
+    case SampleClass::kSaccade:
+      return "saccade";
+    case SampleClass::kPursuit:
+      return "pursuit";
+    case SampleClass::kBlink:
+      return "blink";
+  }
+  return "?";
+}
+
+std::string BlinkOptions::Check() const {
+  if (!(loss_blink_min_ms >= 0 && loss_blink_max_ms >= loss_blink_min_ms))
+    return "blinks.loss_blink_min_ms/max_ms: need 0 <= min <= max";
+  if (!(margin_ms >= 0)) return "blinks.margin_ms: must be >= 0";
+  return "";
+}
+
+void LabelBlinks(const GazeAngles& a, const BlinkOptions& o, std::vector<SampleClass>* labels) {
+  const std::size_t n = a.size();
+  labels->assign(n, SampleClass::kUnclassified);
+  std::vector<std::pair<std::size_t, std::size_t>> blinks;
+  for (std::size_t i = 0; i < n;) {
+    if (a.valid(i)) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    bool vendor_blink = false;
+    while (j < n && !a.valid(j)) vendor_blink = vendor_blink || a.status[j] == SampleStatus::kBlink, ++j;
+    // The eye was unseen from the last valid sample before the run to the first one after it.
+    const Duration unseen = (i > 0 && j < n) ? a.time[j] - a.time[i - 1] - a.sample_period
+                                             : a.time[j - 1] - a.time[i] + a.sample_period;
+    const double ms = ToMilliseconds(unseen);
+    if (vendor_blink || (ms >= o.loss_blink_min_ms && ms <= o.loss_blink_max_ms)) blinks.emplace_back(i, j - 1);
+    i = j;
+  }
+  const auto margin = static_cast<Duration>(o.margin_ms * 1e6);
+  for (auto [b, e] : blinks) {
+    const Timestamp lo = a.time[b] - margin, hi = a.time[e] + margin;
+    std::size_t s = b;
+    while (s > 0 && a.time[s - 1] >= lo) --s;
+    std::size_t t = e;
+    while (t + 1 < n && a.time[t + 1] <= hi) ++t;
+    for (std::size_t k = s; k <= t; ++k) (*labels)[k] = SampleClass::kBlink;
+  }
+}
+
+namespace {
+
+EventKind KindOf(SampleClass c) {
+  switch (c) {
+    case SampleClass::kSaccade:
+      return EventKind::kSaccade;
+    case SampleClass::kPursuit:
+      return EventKind::kPursuit;
+    case SampleClass::kBlink:
+      return EventKind::kBlink;
+    default:
+      return EventKind::kFixation;
+  }
+}
+
+ViewingEvent MakeEvent(const GazeAngles& a, const Recording& rec, const std::vector<PoseSample>& poses,
+                       SampleClass c, std::size_t first, std::size_t last) {
+  ViewingEvent e;
+  e.type = KindOf(c);
+  e.frame = a.frame;
+  e.first_sample = static_cast<std::int64_t>(first);
+  e.last_sample = static_cast<std::int64_t>(last);
+  e.start = a.time[first];
+  e.duration = a.time[last] - a.time[first] + a.sample_period;
+  if (c != SampleClass::kBlink) {
+    Vec3d sum(0.0);
+    for (std::size_t i = first; i <= last; ++i)
+      if (a.valid(i)) sum += Vec3d(a.direction[i]);
+    if (glm::length(sum) > 0) {
+      e.direction = glm::normalize(sum);
+      double disp = 0;
+      for (std::size_t i = first; i <= last; ++i)
+        if (a.valid(i)) disp = std::max(disp, RadToDeg(AngleBetween(Vec3d(a.direction[i]), e.direction)));
+      e.dispersion_deg = disp;
+    }
+    const GazeSamples& s = rec.samples;
+    for (int k = 0; k < 2; ++k) {
+      const Eye eye = k == 0 ? Eye::kLeft : Eye::kRight;
+      if (!s.has(eye)) continue;
+      const EyeColumns& col = s.eye(eye);
+      Vec3d o(0.0), d(0.0);
+      int no = 0, nd = 0;
+      for (std::size_t i = first; i <= last; ++i) {
+        if (col.status[i] != SampleStatus::kValid) continue;
+        if (!col.origin.empty() && IsFinite(col.origin[i])) o += Vec3d(col.origin[i]), ++no;
+        if (!col.direction.empty() && IsFinite(col.direction[i])) d += Vec3d(col.direction[i]), ++nd;
+      }
+      if (no > 0) e.eye_origin[static_cast<std::size_t>(k)] = o / static_cast<double>(no);
+      if (nd > 0) e.eye_direction[static_cast<std::size_t>(k)] = glm::normalize(d);
+    }
+  }
+  e.world_from_head = HeadPoseAt(poses, e.start + (a.time[last] - a.time[first]) / 2);
+  return e;
+}
+
+}  // namespace
+
+std::vector<ViewingEvent> BuildEvents(const GazeAngles& a, const Recording& rec, const std::vector<SampleClass>& labels,
+                                      const std::vector<std::size_t>& starts) {
+  std::vector<PoseSample> poses = rec.head_poses;
+  std::stable_sort(poses.begin(), poses.end(), [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  std::vector<ViewingEvent> events;
+  const std::size_t n = labels.size();
+  auto next_start = starts.begin();
+  for (std::size_t i = 0; i < n;) {
+    const SampleClass c = labels[i];
+    while (next_start != starts.end() && *next_start <= i) ++next_start;
+    const std::size_t limit = next_start == starts.end() ? n : *next_start;  // the next forced start
+    std::size_t j = i;
+    while (j + 1 < n && j + 1 < limit && labels[j + 1] == c) ++j;
+    if (c != SampleClass::kUnclassified) events.push_back(MakeEvent(a, rec, poses, c, i, j));
+    i = j + 1;
+  }
+  return events;
+}
+
+Detection Dwell(const GazeAngles& a, const Recording& rec) {
+  Detection d;
+  d.method = "dwell";
+  d.labels.assign(a.size(), SampleClass::kUnclassified);
+  std::vector<PoseSample> poses = rec.head_poses;
+  std::stable_sort(poses.begin(), poses.end(), [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a.valid(i)) continue;
+    d.labels[i] = SampleClass::kFixation;
+    d.events.push_back(MakeEvent(a, rec, poses, SampleClass::kFixation, i, i));
+  }
+  return d;
+}
+
+}  // namespace regard::fixations

@@ -1,0 +1,179 @@
+#include "regard/fixations/events_tsv.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string_view>
+#include <unistd.h>
+
+namespace regard::fixations {
+namespace {
+
+const char* const kColumns[] = {
+    "onset",          "duration",       "trial_type",     "first_sample",    "last_sample",     "start_ns",
+    "duration_ns",    "frame",          "direction_x",    "direction_y",     "direction_z",     "dispersion_deg",
+    "por_x",          "por_y",          "por_z",          "object",          "left_origin_x",   "left_origin_y",
+    "left_origin_z",  "left_direction_x", "left_direction_y", "left_direction_z", "right_origin_x", "right_origin_y",
+    "right_origin_z", "right_direction_x", "right_direction_y", "right_direction_z", "head_tx",      "head_ty",
+    "head_tz",        "head_qw",        "head_qx",        "head_qy",         "head_qz"};
+constexpr std::size_t kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
+
+void Put(std::string* out, double v) {
+  if (!std::isfinite(v)) {
+    *out += "n/a";
+    return;
+  }
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out->append(buf, r.ptr);
+}
+
+void Put3(std::string* out, const Vec3d& v) {
+  for (int k = 0; k < 3; ++k) {
+    *out += '\t';
+    Put(out, v[k]);
+  }
+}
+
+Result<EventKind> KindFrom(std::string_view s) {
+  if (s == "fixation") return EventKind::kFixation;
+  if (s == "saccade") return EventKind::kSaccade;
+  if (s == "pursuit") return EventKind::kPursuit;
+  if (s == "blink") return EventKind::kBlink;
+  return InvalidArgument("expected fixation, saccade, pursuit or blink");
+}
+
+}  // namespace
+
+Status WriteEventsTsv(const std::vector<ViewingEvent>& events, Timestamp recording_start,
+                      const std::filesystem::path& path) {
+  std::string out;
+  for (std::size_t c = 0; c < kNumColumns; ++c) out += std::string(c ? "\t" : "") + kColumns[c];
+  out += '\n';
+  for (const ViewingEvent& e : events) {
+    Put(&out, ToSeconds(e.start - recording_start));
+    out += '\t';
+    Put(&out, ToSeconds(e.duration));
+    out += std::string("\t") + ToString(e.type) + "\t" + std::to_string(e.first_sample) + "\t" +
+           std::to_string(e.last_sample) + "\t" + std::to_string(e.start) + "\t" + std::to_string(e.duration) + "\t" +
+           ToString(e.frame);
+    Put3(&out, e.direction);
+    out += '\t';
+    Put(&out, e.dispersion_deg);
+    Put3(&out, e.point_of_regard.value_or(Vec3d(kNaN)));
+    std::string object = e.object.empty() ? "n/a" : e.object;
+    for (char& ch : object)
+      if (ch == '\t' || ch == '\n' || ch == '\r') ch = ' ';
+    out += "\t" + object;
+    for (int k = 0; k < 2; ++k) {
+      Put3(&out, e.eye_origin[static_cast<std::size_t>(k)]);
+      Put3(&out, e.eye_direction[static_cast<std::size_t>(k)]);
+    }
+    const Rigid3d pose = e.world_from_head.value_or(Rigid3d{Quatd(kNaN, kNaN, kNaN, kNaN), Vec3d(kNaN)});
+    Put3(&out, pose.translation);
+    for (double q : {pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z}) {
+      out += '\t';
+      Put(&out, q);
+    }
+    out += '\n';
+  }
+  const std::filesystem::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) return IoError(path.string() + ": cannot write (" + tmp.string() + ")");
+    f.write(out.data(), static_cast<std::streamsize>(out.size()));
+    f.close();
+    if (!f) {
+      std::filesystem::remove(tmp);
+      return IoError(path.string() + ": write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return IoError(path.string() + ": cannot rename the finished file into place: " + ec.message());
+  return OkStatus();
+}
+
+Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return NotFound(path.string() + ": cannot open");
+  std::string line;
+  std::vector<std::string_view> cells;
+  auto split = [&](std::string_view l) {
+    cells.clear();
+    std::size_t b = 0;
+    for (;;) {
+      std::size_t e = l.find('\t', b);
+      cells.push_back(l.substr(b, e == std::string_view::npos ? std::string_view::npos : e - b));
+      if (e == std::string_view::npos) break;
+      b = e + 1;
+    }
+  };
+  if (!std::getline(f, line)) return ParseError(path.string() + ": empty file (expected an events.tsv header)");
+  split(line);
+  if (cells.size() != kNumColumns) return ParseError(path.string() + ":1: expected the " + std::to_string(kNumColumns) + " regard events.tsv columns");
+  for (std::size_t c = 0; c < kNumColumns; ++c)
+    if (cells[c] != kColumns[c])
+      return ParseError(path.string() + ":1: column " + std::to_string(c + 1) + ": expected '" + kColumns[c] + "', got '" + std::string(cells[c]) + "'");
+  std::vector<ViewingEvent> events;
+  std::int64_t line_no = 1;
+  while (std::getline(f, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    split(line);
+    const std::string where = path.string() + ":" + std::to_string(line_no) + ": ";
+    if (cells.size() != kNumColumns)
+      return ParseError(where + "expected " + std::to_string(kNumColumns) + " fields, got " + std::to_string(cells.size()));
+    std::size_t col = 0;
+    std::string problem;
+    auto num = [&](std::size_t c) {
+      std::string_view s = cells[c];
+      if (s == "n/a") return kNaN;
+      double v = 0;
+      auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (r.ec != std::errc() || r.ptr != s.data() + s.size())
+        if (problem.empty()) problem = "column '" + std::string(kColumns[c]) + "': expected a number or n/a, got '" + std::string(s) + "'";
+      return v;
+    };
+    auto integer = [&](std::size_t c) {
+      std::string_view s = cells[c];
+      std::int64_t v = 0;
+      auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (r.ec != std::errc() || r.ptr != s.data() + s.size())
+        if (problem.empty()) problem = "column '" + std::string(kColumns[c]) + "': expected an integer, got '" + std::string(s) + "'";
+      return v;
+    };
+    auto vec = [&](std::size_t c) { return Vec3d(num(c), num(c + 1), num(c + 2)); };
+    ViewingEvent e;
+    auto kind = KindFrom(cells[2]);
+    if (!kind.ok()) return ParseError(where + "column 'trial_type': " + kind.status().message() + ", got '" + std::string(cells[2]) + "'");
+    e.type = *kind;
+    e.first_sample = integer(3);
+    e.last_sample = integer(4);
+    e.start = integer(5);
+    e.duration = integer(6);
+    if (cells[7] != "head" && cells[7] != "world") return ParseError(where + "column 'frame': expected head or world, got '" + std::string(cells[7]) + "'");
+    e.frame = cells[7] == "head" ? GazeFrame::kHead : GazeFrame::kWorld;
+    e.direction = vec(8);
+    e.dispersion_deg = num(11);
+    const Vec3d por = vec(12);
+    if (std::isfinite(por.x)) e.point_of_regard = por;
+    e.object = cells[15] == "n/a" ? "" : std::string(cells[15]);
+    col = 16;
+    for (int k = 0; k < 2; ++k) {
+      e.eye_origin[static_cast<std::size_t>(k)] = vec(col);
+      e.eye_direction[static_cast<std::size_t>(k)] = vec(col + 3);
+      col += 6;
+    }
+    const Vec3d t = vec(col);
+    const Quatd q(num(col + 3), num(col + 4), num(col + 5), num(col + 6));
+    if (std::isfinite(t.x) && std::isfinite(q.w)) e.world_from_head = Rigid3d{q, t};
+    if (!problem.empty()) return ParseError(where + problem);
+    events.push_back(e);
+  }
+  return events;
+}
+
+}  // namespace regard::fixations

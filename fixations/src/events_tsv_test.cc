@@ -1,0 +1,76 @@
+#include "regard/fixations/events_tsv.h"
+
+#include <gtest/gtest.h>
+
+#include "regard/fixations/detect.h"
+#include "regard/ingest/synthetic.h"
+#include "regard/testing/support.h"
+
+namespace regard::fixations {
+namespace {
+
+TEST(EventsTsv, RoundTripIsLossless) {
+  ingest::SimulationOptions o;
+  o.duration_s = 10;
+  o.rate_hz = 250;
+  auto sim = ingest::Simulate(o);
+  sim.recording.head_poses.push_back({0, Rigid3d{glm::angleAxis(0.3, Vec3d(0, 1, 0)), Vec3d(1, 1.6, -2)}});
+  sim.recording.head_poses.push_back({FromSeconds(20), Rigid3d{glm::angleAxis(0.5, Vec3d(0, 1, 0)), Vec3d(1, 1.6, -2)}});
+  AngleOptions head;
+  head.frame = GazeFrame::kHead;
+  auto a = ComputeGazeAngles(sim.recording, head);
+  Detection d = DetectIvt(*a, sim.recording, IvtOptions{});
+  ASSERT_GT(d.events.size(), 10u);
+  d.events[0].point_of_regard = Vec3d(0.1, 1.2, -3.0000000000000004);
+  d.events[0].object = "shelf\twith tab";
+  auto path = testing::TempDir() / "events.tsv";
+  ASSERT_TRUE(WriteEventsTsv(d.events, 0, path).ok());
+  auto back = ReadEventsTsv(path);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->size(), d.events.size());
+  for (std::size_t i = 0; i < d.events.size(); ++i) {
+    const ViewingEvent &x = d.events[i], &y = (*back)[i];
+    EXPECT_EQ(x.type, y.type);
+    EXPECT_EQ(x.start, y.start);
+    EXPECT_EQ(x.duration, y.duration);
+    EXPECT_EQ(x.first_sample, y.first_sample);
+    EXPECT_EQ(x.last_sample, y.last_sample);
+    if (std::isfinite(x.direction.x)) {
+      EXPECT_EQ(x.direction, y.direction);
+    }
+    if (std::isfinite(x.eye_origin[1].x)) {
+      EXPECT_EQ(x.eye_origin[1], y.eye_origin[1]);
+    }
+    ASSERT_EQ(x.world_from_head.has_value(), y.world_from_head.has_value());
+    if (x.world_from_head) {
+      EXPECT_EQ(x.world_from_head->rotation, y.world_from_head->rotation);
+    }
+  }
+  EXPECT_EQ((*back)[0].point_of_regard->z, -3.0000000000000004);
+  EXPECT_EQ((*back)[0].object, "shelf with tab");
+  // onset and duration columns are seconds from the first sample.
+  const std::string text = testing::ReadGunzip(path);
+  EXPECT_EQ(text.substr(0, text.find('\t')), "onset");
+}
+
+TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
+  auto dir = testing::TempDir();
+  auto path = dir / "e.tsv";
+  ASSERT_TRUE(WriteEventsTsv({ViewingEvent{}}, 0, path).ok());
+  std::string text = testing::ReadGunzip(path);
+  std::string bad = text;
+  bad.replace(bad.find("fixation"), 8, "fixatoin");
+  testing::WriteFile(dir / "bad.tsv", bad);
+  auto r = ReadEventsTsv(dir / "bad.tsv");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("bad.tsv:2: column 'trial_type': expected fixation, saccade, pursuit or blink, got 'fixatoin'"),
+            std::string::npos)
+      << r.status().message();
+  testing::WriteFile(dir / "hdr.tsv", "onset\tduration\n");
+  EXPECT_NE(ReadEventsTsv(dir / "hdr.tsv").status().message().find("hdr.tsv:1: expected the 35 regard events.tsv columns"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "e.tsv.tmp"));
+}
+
+}  // namespace
+}  // namespace regard::fixations

@@ -1,0 +1,154 @@
+// I-DT after Salvucci & Goldberg (2000), in O(n): the window's x and y ranges are kept in monotonic
+// deques, so growing the window on the right and dropping samples on the left cost O(1) amortized
+// instead of recomputing each window's dispersion. x and y are angles (degrees) on a tangent plane
+// around a reference direction, re-centred when the gaze moves far from it (after saccades), so the
+// measure holds in any frame — including world directions near the floor or the ceiling.
+#include <cmath>
+#include <deque>
+
+#include "regard/fixations/detect.h"
+
+namespace regard::fixations {
+
+std::string IdtOptions::Check() const {
+  if (!(max_dispersion_deg > 0)) return "max_dispersion_deg: must be > 0";
+  if (!(min_duration_ms > 0)) return "min_duration_ms: must be > 0";
+  if (!(max_duration_ms == 0 || max_duration_ms >= min_duration_ms))
+    return "max_duration_ms: must be 0 (no limit) or >= min_duration_ms";
+  if (!(max_gap_ms >= 0)) return "max_gap_ms: must be >= 0";
+  return blinks.Check();
+}
+
+namespace {
+
+// Tangent-plane angles around a reference direction.
+struct Plane {
+  Vec3d r{0, 0, -1}, e1{1, 0, 0}, e2{0, 1, 0};
+  void CenterOn(const Vec3d& d) {
+    r = glm::normalize(d);
+    const Vec3d up = std::abs(r.y) < 0.9 ? Vec3d(0, 1, 0) : Vec3d(1, 0, 0);
+    e1 = glm::normalize(glm::cross(up, r)) * -1.0;  // for r = -Z: e1 = +X
+    e2 = glm::cross(r, e1) * -1.0;                  // and e2 = +Y
+  }
+  double X(const Vec3d& d) const { return RadToDeg(std::atan2(glm::dot(d, e1), glm::dot(d, r))); }
+  double Y(const Vec3d& d) const { return RadToDeg(std::atan2(glm::dot(d, e2), glm::dot(d, r))); }
+};
+
+// Min and max of a sliding window of values, with O(1) amortized updates.
+class Range {
+ public:
+  void Clear() { lo_.clear(), hi_.clear(); }
+  void Push(std::size_t i, double v) {
+    while (!lo_.empty() && lo_.back().second >= v) lo_.pop_back();
+    while (!hi_.empty() && hi_.back().second <= v) hi_.pop_back();
+    lo_.emplace_back(i, v);
+    hi_.emplace_back(i, v);
+  }
+  void PopBefore(std::size_t i) {
+    while (!lo_.empty() && lo_.front().first < i) lo_.pop_front();
+    while (!hi_.empty() && hi_.front().first < i) hi_.pop_front();
+  }
+  // The range if v were added.
+  double With(double v) const { return std::max(hi_.front().second, v) - std::min(lo_.front().second, v); }
+  double Get() const { return hi_.front().second - lo_.front().second; }
+
+ private:
+  std::deque<std::pair<std::size_t, double>> lo_, hi_;
+};
+
+}  // namespace
+
+Detection DetectIdt(const GazeAngles& a, const Recording& rec, const IdtOptions& o) {
+  REGARD_CHECK(o.Check().empty());
+  Detection d;
+  d.method = "idt";
+  LabelBlinks(a, o.blinks, &d.labels);
+  const std::vector<Timestamp>& t = a.time;
+  // The usable samples, and for each the index of the previous one it may share a window with.
+  std::vector<std::size_t> v;
+  v.reserve(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a.valid(i) && d.labels[i] != SampleClass::kBlink) v.push_back(i);
+  const std::size_t m = v.size();
+  const auto max_gap = static_cast<Duration>(o.max_gap_ms * 1e6);
+  const auto min_dur = static_cast<Duration>(o.min_duration_ms * 1e6);
+  const auto max_dur = static_cast<Duration>(o.max_duration_ms * 1e6);
+  // May usable samples k-1 and k share a window? Not across a blink or a long gap.
+  auto joined = [&](std::size_t k) {
+    if (t[v[k]] - t[v[k - 1]] - a.sample_period > max_gap) return false;
+    for (std::size_t s = v[k - 1] + 1; s < v[k]; ++s)
+      if (d.labels[s] == SampleClass::kBlink) return false;
+    return true;
+  };
+  auto duration = [&](std::size_t i, std::size_t j) { return t[v[j]] - t[v[i]] + a.sample_period; };
+
+  std::vector<double> x(a.size()), y(a.size());
+  Plane plane;
+  Range rx, ry;
+  auto rebuild = [&](std::size_t i, std::size_t j) {  // re-centre on v[i] and refill [i, j]
+    plane.CenterOn(Vec3d(a.direction[v[i]]));
+    rx.Clear(), ry.Clear();
+    for (std::size_t k = i; k <= j; ++k) {
+      const Vec3d dk(a.direction[v[k]]);
+      x[v[k]] = plane.X(dk), y[v[k]] = plane.Y(dk);
+      rx.Push(k, x[v[k]]), ry.Push(k, y[v[k]]);
+    }
+  };
+  // Adds usable sample k to the window (re-centring first if it lies far from the reference).
+  auto add = [&](std::size_t i, std::size_t k) {
+    const Vec3d dk(a.direction[v[k]]);
+    if (AngleBetween(dk, plane.r) > DegToRad(20.0)) {
+      rebuild(i, k);
+      return;
+    }
+    x[v[k]] = plane.X(dk), y[v[k]] = plane.Y(dk);
+    rx.Push(k, x[v[k]]), ry.Push(k, y[v[k]]);
+  };
+  auto dispersion_with = [&](std::size_t k) {
+    const Vec3d dk(a.direction[v[k]]);
+    return rx.With(plane.X(dk)) + ry.With(plane.Y(dk));
+  };
+
+  std::vector<std::size_t> starts;  // sample index of each fixation's first sample
+  std::size_t i = 0;
+  bool fresh = true;  // the window [i, j] must be rebuilt
+  std::size_t j = 0;
+  while (i < m) {
+    if (fresh) {
+      j = i;
+      rebuild(i, i);
+      fresh = false;
+    }
+    // Grow to the minimum duration.
+    while (duration(i, j) < min_dur && j + 1 < m && joined(j + 1)) add(i, ++j);
+    if (duration(i, j) < min_dur) {  // a gap or the end came first: no window starting in [i, j] can make it
+      i = j + 1;
+      fresh = true;
+      continue;
+    }
+    if (rx.Get() + ry.Get() > o.max_dispersion_deg) {  // drop the first sample, keep the rest
+      ++i;
+      if (i > j) {
+        fresh = true;
+        continue;
+      }
+      rx.PopBefore(i), ry.PopBefore(i);
+      continue;
+    }
+    // A fixation: extend while the next sample keeps the dispersion under the threshold (the sample
+    // that breaks it is never included) and the maximum duration allows.
+    while (j + 1 < m && joined(j + 1) && (max_dur == 0 || duration(i, j + 1) <= max_dur) &&
+           dispersion_with(j + 1) <= o.max_dispersion_deg)
+      add(i, ++j);
+    for (std::size_t k = v[i]; k <= v[j]; ++k)
+      if (d.labels[k] != SampleClass::kBlink) d.labels[k] = SampleClass::kFixation;
+    starts.push_back(v[i]);
+    if (v[j] + 1 < a.size()) starts.push_back(v[j] + 1);
+    i = j + 1;
+    fresh = true;
+  }
+  d.events = BuildEvents(a, rec, d.labels, starts);
+  return d;
+}
+
+}  // namespace regard::fixations

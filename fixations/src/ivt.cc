@@ -1,0 +1,161 @@
+// I-VT after Olsen (2012), "The Tobii I-VT Fixation Filter": gap fill-in, moving-median noise
+// reduction, windowed velocity, threshold, merge of adjacent fixations, discard of short ones.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "regard/fixations/detect.h"
+
+namespace regard::fixations {
+
+std::string IvtOptions::Check() const {
+  if (!(max_gap_ms >= 0)) return "max_gap_ms: must be >= 0";
+  if (median_samples < 1 || median_samples % 2 == 0 || median_samples > 31)
+    return "median_samples: must be odd, between 1 and 31";
+  if (!(velocity_window_ms > 0)) return "velocity_window_ms: must be > 0";
+  if (!(threshold_deg_s > 0)) return "threshold_deg_s: must be > 0";
+  if (!(merge_max_gap_ms >= 0) || !(merge_max_angle_deg >= 0)) return "merge_max_gap_ms, merge_max_angle_deg: must be >= 0";
+  if (!(min_fixation_ms >= 0)) return "min_fixation_ms: must be >= 0";
+  return blinks.Check();
+}
+
+namespace {
+
+struct Run {
+  std::size_t first, last;
+};
+
+std::vector<Run> Runs(const std::vector<SampleClass>& labels, SampleClass c) {
+  std::vector<Run> runs;
+  for (std::size_t i = 0; i < labels.size();) {
+    if (labels[i] != c) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < labels.size() && labels[j + 1] == c) ++j;
+    runs.push_back({i, j});
+    i = j + 1;
+  }
+  return runs;
+}
+
+}  // namespace
+
+Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions& o) {
+  REGARD_CHECK(o.Check().empty());
+  const std::size_t n = a.size();
+  Detection d;
+  d.method = "ivt";
+  LabelBlinks(a, o.blinks, &d.labels);
+  std::vector<SampleClass>& labels = d.labels;
+  const std::vector<Timestamp>& t = a.time;
+  std::vector<Vec3f> dir = a.direction;
+  std::vector<char> ok(n);
+  for (std::size_t i = 0; i < n; ++i) ok[i] = a.valid(i) && labels[i] != SampleClass::kBlink;
+
+  // 1. Gap fill-in: interpolate short runs of invalid samples between two valid ones, never a blink.
+  if (o.gap_fill) {
+    const auto max_gap = static_cast<Duration>(o.max_gap_ms * 1e6);
+    for (std::size_t i = 1; i < n;) {
+      if (ok[i] || !ok[i - 1]) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      bool blink = false;
+      while (j < n && !ok[j]) blink = blink || labels[j] == SampleClass::kBlink, ++j;
+      if (j < n && !blink && t[j] - t[i - 1] - a.sample_period <= max_gap && t[j] > t[i - 1]) {
+        const Vec3f p = dir[i - 1], q = dir[j];
+        const float span = static_cast<float>(t[j] - t[i - 1]);
+        for (std::size_t k = i; k < j; ++k) {
+          const float u = static_cast<float>(t[k] - t[i - 1]) / span;
+          // Spherical interpolation between the two valid directions.
+          const float omega = static_cast<float>(AngleBetween(p, q));
+          Vec3f v = omega < 1e-6f ? p : (std::sin((1 - u) * omega) * p + std::sin(u * omega) * q) / std::sin(omega);
+          dir[k] = glm::normalize(v);
+          ok[k] = 1;
+        }
+      }
+      i = j;
+    }
+  }
+
+  // 2. Noise reduction: per-component moving median over contiguous valid samples.
+  if (o.noise_reduction && o.median_samples > 1) {
+    const int half = o.median_samples / 2;
+    std::vector<Vec3f> smooth = dir;
+    std::array<float, 31> xs{}, ys{}, zs{};
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!ok[i]) continue;
+      std::size_t lo = i, hi = i;
+      for (int k = 0; k < half && lo > 0 && ok[lo - 1]; ++k) --lo;
+      for (int k = 0; k < half && hi + 1 < n && ok[hi + 1]; ++k) ++hi;
+      const std::size_t m = hi - lo + 1;
+      if (m < 3) continue;
+      for (std::size_t k = 0; k < m; ++k) xs[k] = dir[lo + k].x, ys[k] = dir[lo + k].y, zs[k] = dir[lo + k].z;
+      auto med = [m](std::array<float, 31>& v) {
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m / 2), v.begin() + static_cast<std::ptrdiff_t>(m));
+        return v[m / 2];
+      };
+      smooth[i] = glm::normalize(Vec3f(med(xs), med(ys), med(zs)));
+    }
+    dir.swap(smooth);
+  }
+
+  // 3-4. Windowed velocity and threshold.
+  const auto half_window = static_cast<Duration>(o.velocity_window_ms * 0.5e6);
+  const double threshold = o.threshold_deg_s;
+  std::size_t run_start = 0, lo = 0, hi = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!ok[i]) continue;
+    if (i == 0 || !ok[i - 1]) run_start = lo = hi = i;
+    while (lo < i && t[i] - t[lo] > half_window) ++lo;
+    if (hi < i) hi = i;
+    while (hi + 1 < n && ok[hi + 1] && t[hi + 1] - t[i] <= half_window) ++hi;
+    std::size_t a0 = std::max(lo, run_start), b0 = hi;
+    if (a0 == i && i > run_start) a0 = i - 1;  // the window holds no earlier sample: use the adjacent one
+    if (b0 == i && i + 1 < n && ok[i + 1]) b0 = i + 1;
+    if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity, unclassified
+    const double v = RadToDeg(AngleBetween(dir[a0], dir[b0])) / ToSeconds(t[b0] - t[a0]);
+    labels[i] = v < threshold ? SampleClass::kFixation : SampleClass::kSaccade;
+  }
+
+  // 5. Merge adjacent fixations that are close in time and angle (never across a blink).
+  auto mean_dir = [&](const Run& r) {
+    Vec3d s(0.0);
+    for (std::size_t k = r.first; k <= r.last; ++k)
+      if (ok[k]) s += Vec3d(dir[k]);
+    return s;
+  };
+  if (o.merge) {
+    std::vector<Run> runs = Runs(labels, SampleClass::kFixation);
+    const auto max_gap = static_cast<Duration>(o.merge_max_gap_ms * 1e6);
+    for (std::size_t k = 0; k + 1 < runs.size();) {
+      Run& r = runs[k];
+      const Run& s = runs[k + 1];
+      bool blink = false;
+      for (std::size_t m = r.last + 1; m < s.first && !blink; ++m) blink = labels[m] == SampleClass::kBlink;
+      const Duration gap = t[s.first] - t[r.last] - a.sample_period;
+      if (!blink && gap <= max_gap && RadToDeg(AngleBetween(mean_dir(r), mean_dir(s))) <= o.merge_max_angle_deg) {
+        for (std::size_t m = r.last + 1; m < s.first; ++m) labels[m] = SampleClass::kFixation;
+        r.last = s.last;
+        runs.erase(runs.begin() + static_cast<std::ptrdiff_t>(k + 1));
+      } else {
+        ++k;
+      }
+    }
+  }
+
+  // 6. Discard short fixations.
+  if (o.discard_short) {
+    const auto min = static_cast<Duration>(o.min_fixation_ms * 1e6);
+    for (const Run& r : Runs(labels, SampleClass::kFixation))
+      if (t[r.last] - t[r.first] + a.sample_period < min)
+        for (std::size_t k = r.first; k <= r.last; ++k) labels[k] = SampleClass::kUnclassified;
+  }
+  d.events = BuildEvents(a, rec, labels);
+  return d;
+}
+
+}  // namespace regard::fixations
