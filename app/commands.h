@@ -12,5 +12,7 @@ extern int g_exit_code;
 void AddInspect(CLI::App& app);
 void AddSimulate(CLI::App& app);
 void AddFormats(CLI::App& app);
+void AddEvents(CLI::App& app);
+void AddAgreement(CLI::App& app);
 
 }  // namespace regard::app

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "reader_options.h"
 #include "regard/ingest/ingest.h"
 #include "regard/ingest/quality.h"
 
@@ -126,62 +127,20 @@ void PrintText(const Recording& rec, const ingest::QualityReport& q, std::ostrea
   for (const std::string& w : i.warnings) out << "warning     " << w << "\n";
 }
 
-template <class E>
-CLI::Option* AddPolicy(CLI::App* cmd, const std::string& name, E* value,
-                       const std::map<std::string, E>& choices, const std::string& help) {
-  return cmd->add_option(name, *value, help)->transform(CLI::CheckedTransformer(choices, CLI::ignore_case));
-}
-
 }  // namespace
 
 void AddInspect(CLI::App& app) {
   struct Args {
-    std::string file;
+    ReaderArgs reader;
     bool json = false;
-    std::string mapping;
-    std::vector<double> screen;
-    ingest::IngestOptions options;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("inspect", "Read a tracker log and print its data-quality summary");
-  cmd->add_option("FILE", args->file, "the recording (plain or .gz), or a vendor's export folder")
-      ->required()
-      ->check(CLI::ExistingPath);
-  cmd->add_option("--format", args->options.format,
-                  "reader to use instead of detecting it (see `regard formats`)");
-  cmd->add_option("--mapping", args->mapping,
-                  "YAML column mapping for the delimited reader (docs/formats.md)")
-      ->check(CLI::ExistingFile);
+  AddReaderOptions(cmd, &args->reader);
   cmd->add_flag("--json", args->json, "print the summary as JSON");
-  cmd->add_option("--screen", args->screen,
-                  "screen geometry for pixels -> degrees: WIDTH_M HEIGHT_M WIDTH_PX HEIGHT_PX DISTANCE_M")
-      ->expected(5);
-  cmd->add_option("--min-confidence", args->options.min_confidence, "Pupil confidence threshold")
-      ->capture_default_str();
-  using ingest::AnomalyPolicy;
-  using ingest::MalformedRowPolicy;
-  AddPolicy(cmd, "--on-malformed", &args->options.on_malformed,
-            std::map<std::string, MalformedRowPolicy>{{"error", MalformedRowPolicy::kError},
-                                                      {"skip", MalformedRowPolicy::kSkip}},
-            "malformed rows: error (default) or skip and report");
-  const std::map<std::string, AnomalyPolicy> policies{
-      {"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}, {"repair", AnomalyPolicy::kRepair}};
-  AddPolicy(cmd, "--non-monotonic", &args->options.timestamps.non_monotonic, policies,
-            "backward timestamps: warn (default), error, or repair (sort by time)");
-  AddPolicy(cmd, "--duplicates", &args->options.timestamps.duplicates, policies,
-            "duplicate timestamps: warn (default), error, or repair (keep the first)");
-  AddPolicy(
-      cmd, "--clock-jumps", &args->options.timestamps.clock_jumps,
-      std::map<std::string, AnomalyPolicy>{{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
-      "clock jumps: warn (default) or error");
   cmd->callback([args] {
-    ingest::IngestOptions& o = args->options;
-    o.mapping_file = args->mapping;
-    if (!args->screen.empty()) {
-      const auto& s = args->screen;
-      o.screen = ScreenGeometry{s[0], s[1], static_cast<int>(s[2]), static_cast<int>(s[3]), s[4]};
-    }
-    Result<Recording> rec = ingest::ReadRecording(args->file, o);
+    const ingest::IngestOptions o = args->reader.Build();
+    Result<Recording> rec = ingest::ReadRecording(args->reader.file, o);
     if (!rec.ok()) {
       std::cerr << "regard inspect: " << rec.status().ToString() << "\n";
       g_exit_code = 1;

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   regard::app::AddInspect(app);
   regard::app::AddSimulate(app);
   regard::app::AddFormats(app);
+  regard::app::AddEvents(app);
+  regard::app::AddAgreement(app);
   CLI11_PARSE(app, argc, argv);
   return regard::app::g_exit_code;
 }

@@ -84,6 +84,28 @@ const std::map<std::string, SampleClass>& AnderssonClasses() {
   return table;
 }
 
+std::vector<Interval> VendorIntervals(const Recording& rec, EventKind kind, Eye eye) {
+  const std::vector<Timestamp>& t = rec.samples.time();
+  std::vector<Interval> out;
+  if (!std::is_sorted(t.begin(), t.end())) return out;
+  for (const VendorEvent& e : rec.events) {
+    if (e.kind != kind || (eye != Eye::kCombined && e.eye != eye)) continue;
+    auto lo = std::lower_bound(t.begin(), t.end(), e.start);
+    auto hi = std::upper_bound(lo, t.end(), e.end);
+    if (lo == hi) continue;  // no sample inside (an event outside the exported slice)
+    out.push_back({lo - t.begin(), hi - t.begin() - 1});
+  }
+  std::sort(out.begin(), out.end(), [](const Interval& a, const Interval& b) { return a.first < b.first; });
+  return out;
+}
+
+std::vector<Interval> EventIntervals(const std::vector<ViewingEvent>& events, EventKind kind) {
+  std::vector<Interval> out;
+  for (const ViewingEvent& e : events)
+    if (e.type == kind) out.push_back({e.first_sample, e.last_sample});
+  return out;
+}
+
 std::vector<SampleClass> ClassesFromVendorEvents(const Recording& rec, EventKind kind, SampleClass cls, Eye eye) {
   const std::vector<Timestamp>& t = rec.samples.time();
   std::vector<SampleClass> out(t.size(), SampleClass::kUnclassified);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <deque>
 
+#include "internal.h"
 #include "regard/fixations/detect.h"
 
 namespace regard::fixations {
@@ -58,26 +59,24 @@ class Range {
 
 }  // namespace
 
-Detection DetectIdt(const GazeAngles& a, const Recording& rec, const IdtOptions& o) {
-  REGARD_CHECK(o.Check().empty());
-  Detection d;
-  d.method = "idt";
-  LabelBlinks(a, o.blinks, &d.labels);
+namespace detail {
+
+void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::vector<char>& barrier, const IdtOptions& o,
+             std::vector<SampleClass>* labels, std::vector<std::size_t>* starts) {
   const std::vector<Timestamp>& t = a.time;
-  // The usable samples, and for each the index of the previous one it may share a window with.
-  std::vector<std::size_t> v;
+  std::vector<std::size_t> v;  // the usable samples
   v.reserve(a.size());
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (a.valid(i) && d.labels[i] != SampleClass::kBlink) v.push_back(i);
+    if (usable[i]) v.push_back(i);
   const std::size_t m = v.size();
   const auto max_gap = static_cast<Duration>(o.max_gap_ms * 1e6);
   const auto min_dur = static_cast<Duration>(o.min_duration_ms * 1e6);
   const auto max_dur = static_cast<Duration>(o.max_duration_ms * 1e6);
-  // May usable samples k-1 and k share a window? Not across a blink or a long gap.
+  // May usable samples k-1 and k share a window? Not across a barrier or a long gap.
   auto joined = [&](std::size_t k) {
     if (t[v[k]] - t[v[k - 1]] - a.sample_period > max_gap) return false;
     for (std::size_t s = v[k - 1] + 1; s < v[k]; ++s)
-      if (d.labels[s] == SampleClass::kBlink) return false;
+      if (barrier[s]) return false;
     return true;
   };
   auto duration = [&](std::size_t i, std::size_t j) { return t[v[j]] - t[v[i]] + a.sample_period; };
@@ -109,10 +108,8 @@ Detection DetectIdt(const GazeAngles& a, const Recording& rec, const IdtOptions&
     return rx.With(plane.X(dk)) + ry.With(plane.Y(dk));
   };
 
-  std::vector<std::size_t> starts;  // sample index of each fixation's first sample
-  std::size_t i = 0;
+  std::size_t i = 0, j = 0;
   bool fresh = true;  // the window [i, j] must be rebuilt
-  std::size_t j = 0;
   while (i < m) {
     if (fresh) {
       j = i;
@@ -141,11 +138,71 @@ Detection DetectIdt(const GazeAngles& a, const Recording& rec, const IdtOptions&
            dispersion_with(j + 1) <= o.max_dispersion_deg)
       add(i, ++j);
     for (std::size_t k = v[i]; k <= v[j]; ++k)
-      if (d.labels[k] != SampleClass::kBlink) d.labels[k] = SampleClass::kFixation;
-    starts.push_back(v[i]);
-    if (v[j] + 1 < a.size()) starts.push_back(v[j] + 1);
+      if ((*labels)[k] != SampleClass::kBlink) (*labels)[k] = SampleClass::kFixation;
+    starts->push_back(v[i]);
+    if (v[j] + 1 < a.size()) starts->push_back(v[j] + 1);
     i = j + 1;
     fresh = true;
+  }
+}
+
+}  // namespace detail
+
+Detection DetectIdt(const GazeAngles& a, const Recording& rec, const IdtOptions& o) {
+  REGARD_CHECK(o.Check().empty());
+  Detection d;
+  d.method = "idt";
+  LabelBlinks(a, o.blinks, &d.labels);
+  std::vector<char> usable(a.size()), barrier(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    barrier[i] = d.labels[i] == SampleClass::kBlink;
+    usable[i] = a.valid(i) && !barrier[i];
+  }
+  std::vector<std::size_t> starts;
+  detail::IdtCore(a, usable, barrier, o, &d.labels, &starts);
+  d.events = BuildEvents(a, rec, d.labels, starts);
+  return d;
+}
+
+std::string IvdtOptions::Check() const {
+  if (!(saccade_threshold_deg_s > 0)) return "saccade_threshold_deg_s: must be > 0";
+  if (!(min_pursuit_ms >= 0)) return "min_pursuit_ms: must be >= 0";
+  if (std::string e = ivt.Check(); !e.empty()) return "ivt." + e;
+  if (std::string e = idt.Check(); !e.empty()) return "idt." + e;
+  return "";
+}
+
+Detection DetectIvdt(const GazeAngles& a, const Recording& rec, const IvdtOptions& o) {
+  REGARD_CHECK(o.Check().empty());
+  const std::size_t n = a.size();
+  Detection d;
+  d.method = "ivdt";
+  LabelBlinks(a, o.ivt.blinks, &d.labels);
+  const detail::Prepared p = detail::Prepare(a, d.labels, o.ivt);
+  const std::vector<double> v = detail::Velocities(a, p, o.ivt.velocity_window_ms);
+  // 1. Saccades by velocity.
+  std::vector<char> usable(n), barrier(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool saccade = p.ok[i] && std::isfinite(v[i]) && v[i] >= o.saccade_threshold_deg_s;
+    if (saccade) d.labels[i] = SampleClass::kSaccade;
+    barrier[i] = saccade || d.labels[i] == SampleClass::kBlink;
+    usable[i] = a.valid(i) && !barrier[i];
+  }
+  // 2. Fixations by dispersion between the saccades.
+  std::vector<std::size_t> starts;
+  detail::IdtCore(a, usable, barrier, o.idt, &d.labels, &starts);
+  // 3. The rest of the intersaccadic samples is smooth pursuit, if it lasts long enough.
+  const auto min_pursuit = static_cast<Duration>(o.min_pursuit_ms * 1e6);
+  for (std::size_t i = 0; i < n;) {
+    if (!usable[i] || d.labels[i] != SampleClass::kUnclassified) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < n && usable[j + 1] && d.labels[j + 1] == SampleClass::kUnclassified) ++j;
+    if (a.time[j] - a.time[i] + a.sample_period >= min_pursuit)
+      for (std::size_t k = i; k <= j; ++k) d.labels[k] = SampleClass::kPursuit;
+    i = j + 1;
   }
   d.events = BuildEvents(a, rec, d.labels, starts);
   return d;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
 #include "regard/ingest/synthetic.h"
@@ -116,6 +118,42 @@ TEST(Idt, WorldDirectionsTowardTheFloorKeepTheirDispersion) {
   Detection d = DetectIdt(*a, rec, o);
   ASSERT_EQ(d.events.size(), 1u);
   EXPECT_EQ(d.events[0].last_sample, 29);
+}
+
+}  // namespace
+}  // namespace regard::fixations
+
+namespace regard::fixations {
+namespace {
+
+TEST(Ivdt, LabelsSmoothPursuitThatIvtCallsFixation) {
+  // 500 Hz: 300 ms fixation at 0°, 600 ms pursuit at 20°/s (to 12°), a 30 ms saccade to 20°, 300 ms
+  // fixation. (At 10°/s the gaze moves 1.1° in I-VDT's 110 ms window, inside its 1.35° dispersion:
+  // the published defaults call such slow pursuit fixation.)
+  std::vector<std::pair<double, double>> p;
+  std::vector<SampleClass> truth;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.03);
+  auto add = [&](double ms, double az, SampleClass c) {
+    p.push_back({ms, az + noise(rng)});
+    truth.push_back(c);
+  };
+  double t = 0;
+  for (; t < 300; t += 2) add(t, 0, SampleClass::kFixation);
+  for (double u = 0; u < 600; u += 2, t += 2) add(t, 20 * u / 1000, SampleClass::kPursuit);
+  for (double u = 0; u < 30; u += 2, t += 2) add(t, 12 + 8 * u / 30, SampleClass::kSaccade);
+  for (double u = 0; u < 300; u += 2, t += 2) add(t, 20, SampleClass::kFixation);
+  Recording rec = Steps(p);
+  auto a = ComputeGazeAngles(rec);
+  Detection v = DetectIvdt(*a, rec, IvdtOptions{});
+  EXPECT_GT(CohensKappa(truth, v.labels, SampleClass::kPursuit), 0.8);
+  EXPECT_GT(CohensKappa(truth, v.labels, SampleClass::kFixation), 0.8);
+  int pursuits = 0;
+  for (const ViewingEvent& e : v.events) pursuits += e.type == EventKind::kPursuit;
+  EXPECT_EQ(pursuits, 1);
+  // A velocity threshold alone (30°/s) sees 20°/s pursuit as fixation.
+  Detection i = DetectIvt(*a, rec, IvtOptions{});
+  EXPECT_LT(CohensKappa(truth, i.labels, SampleClass::kFixation), 0.3);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "internal.h"
 #include "regard/fixations/detect.h"
 
 namespace regard::fixations {
@@ -42,19 +43,19 @@ std::vector<Run> Runs(const std::vector<SampleClass>& labels, SampleClass c) {
 
 }  // namespace
 
-Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions& o) {
-  REGARD_CHECK(o.Check().empty());
+namespace detail {
+
+Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, const IvtOptions& o) {
   const std::size_t n = a.size();
-  Detection d;
-  d.method = "ivt";
-  LabelBlinks(a, o.blinks, &d.labels);
-  std::vector<SampleClass>& labels = d.labels;
   const std::vector<Timestamp>& t = a.time;
-  std::vector<Vec3f> dir = a.direction;
-  std::vector<char> ok(n);
+  Prepared p;
+  p.direction = a.direction;
+  p.ok.resize(n);
+  std::vector<Vec3f>& dir = p.direction;
+  std::vector<char>& ok = p.ok;
   for (std::size_t i = 0; i < n; ++i) ok[i] = a.valid(i) && labels[i] != SampleClass::kBlink;
 
-  // 1. Gap fill-in: interpolate short runs of invalid samples between two valid ones, never a blink.
+  // Gap fill-in: interpolate short runs of invalid samples between two valid ones, never a blink.
   if (o.gap_fill) {
     const auto max_gap = static_cast<Duration>(o.max_gap_ms * 1e6);
     for (std::size_t i = 1; i < n;) {
@@ -66,13 +67,13 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
       bool blink = false;
       while (j < n && !ok[j]) blink = blink || labels[j] == SampleClass::kBlink, ++j;
       if (j < n && !blink && t[j] - t[i - 1] - a.sample_period <= max_gap && t[j] > t[i - 1]) {
-        const Vec3f p = dir[i - 1], q = dir[j];
+        const Vec3f p0 = dir[i - 1], p1 = dir[j];
         const float span = static_cast<float>(t[j] - t[i - 1]);
-        for (std::size_t k = i; k < j; ++k) {
+        const float omega = static_cast<float>(AngleBetween(p0, p1));
+        for (std::size_t k = i; k < j; ++k) {  // spherical interpolation
           const float u = static_cast<float>(t[k] - t[i - 1]) / span;
-          // Spherical interpolation between the two valid directions.
-          const float omega = static_cast<float>(AngleBetween(p, q));
-          Vec3f v = omega < 1e-6f ? p : (std::sin((1 - u) * omega) * p + std::sin(u * omega) * q) / std::sin(omega);
+          const Vec3f v =
+              omega < 1e-6f ? p0 : (std::sin((1 - u) * omega) * p0 + std::sin(u * omega) * p1) / std::sin(omega);
           dir[k] = glm::normalize(v);
           ok[k] = 1;
         }
@@ -81,7 +82,7 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
     }
   }
 
-  // 2. Noise reduction: per-component moving median over contiguous valid samples.
+  // Noise reduction: per-component moving median over contiguous usable samples.
   if (o.noise_reduction && o.median_samples > 1) {
     const int half = o.median_samples / 2;
     std::vector<Vec3f> smooth = dir;
@@ -95,17 +96,23 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
       if (m < 3) continue;
       for (std::size_t k = 0; k < m; ++k) xs[k] = dir[lo + k].x, ys[k] = dir[lo + k].y, zs[k] = dir[lo + k].z;
       auto med = [m](std::array<float, 31>& v) {
-        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m / 2), v.begin() + static_cast<std::ptrdiff_t>(m));
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m / 2),
+                         v.begin() + static_cast<std::ptrdiff_t>(m));
         return v[m / 2];
       };
       smooth[i] = glm::normalize(Vec3f(med(xs), med(ys), med(zs)));
     }
     dir.swap(smooth);
   }
+  return p;
+}
 
-  // 3-4. Windowed velocity and threshold.
-  const auto half_window = static_cast<Duration>(o.velocity_window_ms * 0.5e6);
-  const double threshold = o.threshold_deg_s;
+std::vector<double> Velocities(const GazeAngles& a, const Prepared& p, double window_ms) {
+  const std::size_t n = a.size();
+  const std::vector<Timestamp>& t = a.time;
+  const std::vector<char>& ok = p.ok;
+  std::vector<double> v(n, kNaN);
+  const auto half_window = static_cast<Duration>(window_ms * 0.5e6);
   std::size_t run_start = 0, lo = 0, hi = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!ok[i]) continue;
@@ -116,10 +123,30 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
     std::size_t a0 = std::max(lo, run_start), b0 = hi;
     if (a0 == i && i > run_start) a0 = i - 1;  // the window holds no earlier sample: use the adjacent one
     if (b0 == i && i + 1 < n && ok[i + 1]) b0 = i + 1;
-    if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity, unclassified
-    const double v = RadToDeg(AngleBetween(dir[a0], dir[b0])) / ToSeconds(t[b0] - t[a0]);
-    labels[i] = v < threshold ? SampleClass::kFixation : SampleClass::kSaccade;
+    if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity
+    v[i] = RadToDeg(AngleBetween(p.direction[a0], p.direction[b0])) / ToSeconds(t[b0] - t[a0]);
   }
+  return v;
+}
+
+}  // namespace detail
+
+Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions& o) {
+  REGARD_CHECK(o.Check().empty());
+  const std::size_t n = a.size();
+  Detection d;
+  d.method = "ivt";
+  LabelBlinks(a, o.blinks, &d.labels);
+  std::vector<SampleClass>& labels = d.labels;
+  const std::vector<Timestamp>& t = a.time;
+  const detail::Prepared p = detail::Prepare(a, labels, o);
+  const std::vector<char>& ok = p.ok;
+  const std::vector<Vec3f>& dir = p.direction;
+
+  // Velocity threshold.
+  const std::vector<double> v = detail::Velocities(a, p, o.velocity_window_ms);
+  for (std::size_t i = 0; i < n; ++i)
+    if (ok[i] && std::isfinite(v[i])) labels[i] = v[i] < o.threshold_deg_s ? SampleClass::kFixation : SampleClass::kSaccade;
 
   // 5. Merge adjacent fixations that are close in time and angle (never across a blink).
   auto mean_dir = [&](const Run& r) {

@@ -187,21 +187,30 @@ TEST(Dwell, EveryValidSampleIsAnEventOfOneSamplePeriod) {
 TEST(Presets, NamesSourcesAndOverrides) {
   auto p = FindPreset("pupil-3d");
   ASSERT_TRUE(p.ok());
-  EXPECT_EQ(p->method, "idt");
-  EXPECT_EQ(p->idt.max_dispersion_deg, 1.5);
-  EXPECT_EQ(p->idt.max_duration_ms, 220.0);
-  EXPECT_EQ(FindPreset("tobii-glasses")->ivt.threshold_deg_s, 100.0);
-  EXPECT_NE(FindPreset("tobi").status().message().find("expected one of: tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci"),
+  EXPECT_EQ(p->config.method, "idt");
+  EXPECT_EQ(p->config.idt.max_dispersion_deg, 1.5);
+  EXPECT_EQ(p->config.idt.max_duration_ms, 220.0);
+  EXPECT_EQ(FindPreset("tobii-glasses")->config.ivt.threshold_deg_s, 100.0);
+  EXPECT_NE(FindPreset("tobi").status().message().find(
+                "expected one of: tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci, ivdt, ivdt-pursuit"),
             std::string::npos);
-  Preset q = *FindPreset("tobii-ivt");
-  ASSERT_TRUE(SetOption("threshold_deg_s=45", &q.ivt, &q.idt).ok());
-  EXPECT_EQ(q.ivt.threshold_deg_s, 45.0);
-  ASSERT_TRUE(SetOption("gap_fill=false", &q.ivt, &q.idt).ok());
-  EXPECT_FALSE(q.ivt.gap_fill);
-  EXPECT_NE(SetOption("treshold_deg_s=45", &q.ivt, &q.idt).message().find("--set treshold_deg_s: unknown option (expected one of:"),
+  auto c = MakeDetectorConfig("", "tobii-ivt", {"threshold_deg_s=45", "gap_fill=false"});
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->ivt.threshold_deg_s, 45.0);
+  EXPECT_FALSE(c->ivt.gap_fill);
+  DetectorConfig q = *c;
+  EXPECT_NE(SetOption("treshold_deg_s=45", &q).message().find("--set treshold_deg_s: unknown option for ivt (expected one of:"),
             std::string::npos);
-  EXPECT_EQ(SetOption("threshold_deg_s=fast", &q.ivt, &q.idt).message(), "--set threshold_deg_s: expected a number, got 'fast'");
-  EXPECT_EQ(SetOption("threshold_deg_s=-1", &q.ivt, &q.idt).message(), "--set threshold_deg_s: threshold_deg_s: must be > 0");
+  EXPECT_EQ(SetOption("threshold_deg_s=fast", &q).message(), "--set threshold_deg_s: expected a number, got 'fast'");
+  EXPECT_EQ(SetOption("threshold_deg_s=-1", &q).message(), "--set threshold_deg_s: threshold_deg_s: must be > 0");
+  EXPECT_EQ(MakeDetectorConfig("idt", "tobii-ivt", {}).status().message(),
+            "--method idt: preset 'tobii-ivt' is an ivt preset");
+  // Keys follow the method: max_dispersion_deg belongs to I-DT and I-VDT, not I-VT.
+  EXPECT_FALSE(SetOption("max_dispersion_deg=2", &q).ok());
+  auto v = MakeDetectorConfig("", "ivdt", {"max_dispersion_deg=2", "saccade_threshold_deg_s=80"});
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v->ivdt.idt.max_dispersion_deg, 2.0);
+  EXPECT_EQ(v->ivdt.saccade_threshold_deg_s, 80.0);
 }
 
 }  // namespace

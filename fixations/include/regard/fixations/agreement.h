@@ -40,6 +40,12 @@ std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels, const std
 // 1 fixation, 2 saccade, 3 post-saccadic oscillation (-> saccade), 4 smooth pursuit, 5 blink, 6 undefined.
 const std::map<std::string, SampleClass>& AnderssonClasses();
 
+// Sample intervals of the vendor's events of `kind` (of `eye`, or all for kCombined), one per event
+// even where events touch (Pupil splits long fixations at its maximum duration).
+std::vector<Interval> VendorIntervals(const Recording& recording, EventKind kind, Eye eye = Eye::kCombined);
+// Sample intervals of a detection's events of `kind`.
+std::vector<Interval> EventIntervals(const std::vector<ViewingEvent>& events, EventKind kind);
+
 // Per-sample classes from event intervals of a recording's vendor events (EFIX, Pupil fixations):
 // samples whose time lies in [start, end] of an event of `kind` get `cls`.
 std::vector<SampleClass> ClassesFromVendorEvents(const Recording& recording, EventKind kind, SampleClass cls,

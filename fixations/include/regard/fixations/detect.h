@@ -72,16 +72,43 @@ struct IdtOptions {
   std::string Check() const;
 };
 
+// I-VDT after Komogortsev & Karpov (2013): saccades by velocity, then, between saccades, fixations
+// by dispersion (I-DT) and the rest as smooth pursuit — pursuit looks like fixation to a velocity
+// threshold alone.
+struct IvdtOptions {
+  double saccade_threshold_deg_s = 70.0;  // K&K 2013: 70°/s
+  double min_pursuit_ms = 40.0;           // shorter intersaccadic leftovers stay unclassified
+  IvtOptions ivt;  // gap fill, noise reduction, velocity window and blinks (threshold unused)
+  IdtOptions idt = [] {
+    IdtOptions o;
+    o.max_dispersion_deg = 1.35;  // K&K 2013: 1.35°, 110 ms
+    o.min_duration_ms = 110.0;
+    return o;
+  }();
+  std::string Check() const;
+};
+
 struct Detection {
   std::vector<SampleClass> labels;   // one per sample
   std::vector<ViewingEvent> events;  // fixations, saccades, pursuits and blinks, by start time
-  std::string method;                // "ivt", "idt" or "dwell", for sidecars
+  std::string method;                // "ivt", "idt", "ivdt" or "dwell", for sidecars
 };
 
 Detection DetectIvt(const GazeAngles& angles, const Recording& recording, const IvtOptions& options);
 Detection DetectIdt(const GazeAngles& angles, const Recording& recording, const IdtOptions& options);
+Detection DetectIvdt(const GazeAngles& angles, const Recording& recording, const IvdtOptions& options);
 // Dwell mode: every valid sample becomes a fixation event of one sample period.
 Detection Dwell(const GazeAngles& angles, const Recording& recording);
+
+// A whole detector setting: method, its options and the gaze angles it classifies.
+struct DetectorConfig {
+  std::string method = "ivt";  // ivt, idt, ivdt or dwell
+  std::string preset;          // the preset it started from, if any
+  IvtOptions ivt;
+  IdtOptions idt;
+  IvdtOptions ivdt;
+  AngleOptions angles;
+};
 
 // Presets, each citing its source (docs/fixations.md):
 //   tobii-ivt      I-VT, 30°/s, Tobii defaults (Olsen 2012)
@@ -89,17 +116,24 @@ Detection Dwell(const GazeAngles& angles, const Recording& recording);
 //   pupil-3d       I-DT, 1.5°, 80-220 ms (Pupil Player's 3D fixation detector defaults)
 //   vr-idt         I-DT, 1°, 250 ms (Llanes-Jurado et al. 2020)
 //   salvucci       I-DT, 1°, 100 ms (Salvucci & Goldberg 2000)
+//   ivdt           I-VDT, 70°/s, 1.35°, 110 ms (Komogortsev & Karpov 2013): labels smooth pursuit
+//   ivdt-pursuit   I-VDT, 50°/s, 1°, 150 ms: tuned on the Andersson et al. (2017) development dots
 struct Preset {
-  std::string name, method, source;
-  IvtOptions ivt;
-  IdtOptions idt;
+  std::string name, source;
+  DetectorConfig config;
 };
 const std::vector<Preset>& Presets();
 // The preset named `name`, or an error listing the names.
 Result<Preset> FindPreset(const std::string& name);
-// Sets one option by key ("threshold_deg_s=50", "gap_fill=false", "blinks.margin_ms=20"); an
-// error names the key and what was expected.
-Status SetOption(const std::string& assignment, IvtOptions* ivt, IdtOptions* idt);
+// Sets one option of the configured method by key ("threshold_deg_s=50", "gap_fill=false",
+// "blinks.margin_ms=20"); an error names the key and what was expected, or lists the method's keys.
+Status SetOption(const std::string& assignment, DetectorConfig* config);
+// `method` may be empty when a preset gives it; `assignments` are SetOption() strings applied in
+// order on top of the preset. Errors name the bad method, preset or key.
+Result<DetectorConfig> MakeDetectorConfig(const std::string& method, const std::string& preset,
+                                          const std::vector<std::string>& assignments);
+// Computes the gaze angles and runs the configured detector.
+Result<Detection> Detect(const Recording& recording, const DetectorConfig& config);
 
 // Labels runs of invalid samples as blinks (BlinkOptions), marks the margins; used by every detector.
 void LabelBlinks(const GazeAngles& angles, const BlinkOptions& options, std::vector<SampleClass>* labels);

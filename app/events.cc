@@ -1,0 +1,246 @@
+// regard events: detect viewing events and write them as events.tsv with a JSON sidecar.
+// regard agreement: compare a detector with human labels or the vendor's own events.
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "commands.h"
+#include "reader_options.h"
+#include "regard/fixations/agreement.h"
+#include "regard/fixations/detect.h"
+#include "regard/fixations/events_tsv.h"
+#include "regard/ingest/ingest.h"
+
+namespace regard::app {
+namespace {
+
+using nlohmann::json;
+namespace fx = regard::fixations;
+
+struct DetectorArgs {
+  std::string method, preset, frame, eyes = "mean";
+  std::vector<std::string> sets;
+};
+
+void AddDetectorOptions(CLI::App* cmd, DetectorArgs* a) {
+  cmd->add_option("--method", a->method, "ivt, idt, ivdt (labels smooth pursuit) or dwell (default: the preset's, else ivt)")
+      ->check(CLI::IsMember({"ivt", "idt", "ivdt", "dwell"}));
+  cmd->add_option("--preset", a->preset, "tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci or ivdt");
+  cmd->add_option("--set", a->sets, "override one option, KEY=VALUE (repeatable; e.g. threshold_deg_s=50)");
+  cmd->add_option("--frame", a->frame, "head or world (default: world when the recording has head poses)")
+      ->check(CLI::IsMember({"head", "world"}));
+  cmd->add_option("--eyes", a->eyes, "mean (of the valid eyes), left, right or combined")
+      ->check(CLI::IsMember({"mean", "left", "right", "combined"}))
+      ->capture_default_str();
+}
+
+Result<fx::DetectorConfig> Config(const DetectorArgs& a) {
+  REGARD_ASSIGN_OR_RETURN(fx::DetectorConfig c, fx::MakeDetectorConfig(a.method, a.preset, a.sets));
+  if (a.frame == "head") c.angles.frame = GazeFrame::kHead;
+  if (a.frame == "world") c.angles.frame = GazeFrame::kWorld;
+  c.angles.eyes = a.eyes == "left"       ? fx::EyeChoice::kLeft
+                  : a.eyes == "right"    ? fx::EyeChoice::kRight
+                  : a.eyes == "combined" ? fx::EyeChoice::kCombined
+                                         : fx::EyeChoice::kMean;
+  return c;
+}
+
+json OptionsJson(const fx::DetectorConfig& c) {
+  const fx::BlinkOptions& b = c.method == "idt" ? c.idt.blinks : c.method == "ivdt" ? c.ivdt.ivt.blinks : c.ivt.blinks;
+  json blinks = {{"loss_blink_min_ms", b.loss_blink_min_ms}, {"loss_blink_max_ms", b.loss_blink_max_ms}, {"margin_ms", b.margin_ms}};
+  json j = {{"method", c.method}, {"preset", c.preset}, {"eyes", c.angles.eyes == fx::EyeChoice::kMean ? "mean" : c.angles.eyes == fx::EyeChoice::kLeft ? "left" : c.angles.eyes == fx::EyeChoice::kRight ? "right" : "combined"}};
+  if (c.method == "ivt") {
+    const fx::IvtOptions& o = c.ivt;
+    j["options"] = {{"gap_fill", o.gap_fill},
+                    {"max_gap_ms", o.max_gap_ms},
+                    {"noise_reduction", o.noise_reduction},
+                    {"median_samples", o.median_samples},
+                    {"velocity_window_ms", o.velocity_window_ms},
+                    {"threshold_deg_s", o.threshold_deg_s},
+                    {"merge", o.merge},
+                    {"merge_max_gap_ms", o.merge_max_gap_ms},
+                    {"merge_max_angle_deg", o.merge_max_angle_deg},
+                    {"discard_short", o.discard_short},
+                    {"min_fixation_ms", o.min_fixation_ms},
+                    {"blinks", blinks}};
+  } else if (c.method == "idt") {
+    const fx::IdtOptions& o = c.idt;
+    j["options"] = {{"max_dispersion_deg", o.max_dispersion_deg}, {"min_duration_ms", o.min_duration_ms},
+                    {"max_duration_ms", o.max_duration_ms},       {"max_gap_ms", o.max_gap_ms},
+                    {"dispersion", "ranges"},                     {"blinks", blinks}};
+  } else if (c.method == "ivdt") {
+    const fx::IvdtOptions& o = c.ivdt;
+    j["options"] = {{"saccade_threshold_deg_s", o.saccade_threshold_deg_s},
+                    {"min_pursuit_ms", o.min_pursuit_ms},
+                    {"gap_fill", o.ivt.gap_fill},
+                    {"max_gap_ms", o.ivt.max_gap_ms},
+                    {"noise_reduction", o.ivt.noise_reduction},
+                    {"median_samples", o.ivt.median_samples},
+                    {"velocity_window_ms", o.ivt.velocity_window_ms},
+                    {"max_dispersion_deg", o.idt.max_dispersion_deg},
+                    {"min_duration_ms", o.idt.min_duration_ms},
+                    {"max_duration_ms", o.idt.max_duration_ms},
+                    {"blinks", blinks}};
+  }
+  return j;
+}
+
+Status WriteTextAtomically(const std::string& text, const std::string& path) {
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    if (!f) return IoError(path + ": cannot write");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return IoError(path + ": cannot rename into place: " + ec.message());
+  return OkStatus();
+}
+
+int Fail(const char* cmd, const Status& s) {
+  std::cerr << "regard " << cmd << ": " << s.ToString() << "\n";
+  return 1;
+}
+
+}  // namespace
+
+void AddEvents(CLI::App& app) {
+  struct Args {
+    ReaderArgs reader;
+    DetectorArgs detector;
+    std::string out;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("events", "Detect fixations, saccades and blinks; write events.tsv and its JSON sidecar");
+  AddReaderOptions(cmd, &args->reader);
+  AddDetectorOptions(cmd, &args->detector);
+  cmd->add_option("--out", args->out, "the events.tsv to write (the sidecar goes beside it, .json)")->required();
+  cmd->callback([args] {
+    auto config = Config(args->detector);
+    if (!config.ok()) return void(g_exit_code = Fail("events", config.status()));
+    auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
+    if (!rec.ok()) return void(g_exit_code = Fail("events", rec.status()));
+    auto det = fx::Detect(*rec, *config);
+    if (!det.ok()) return void(g_exit_code = Fail("events", det.status()));
+    const Timestamp t0 = rec->samples.empty() ? 0 : rec->samples.time().front();
+    if (Status s = fx::WriteEventsTsv(det->events, t0, args->out); !s.ok()) return void(g_exit_code = Fail("events", s));
+    std::array<std::int64_t, kNumEventKinds> counts{};
+    double fix_ms = 0;
+    for (const ViewingEvent& e : det->events) {
+      ++counts[static_cast<std::size_t>(e.type)];
+      if (e.type == EventKind::kFixation) fix_ms += ToMilliseconds(e.duration);
+    }
+    json side = OptionsJson(*config);
+    side["regard_version"] = REGARD_VERSION;
+    side["input"] = rec->info.source_file;
+    side["format"] = rec->info.format;
+    side["frame"] = det->events.empty() ? "n/a" : ToString(det->events.front().frame);
+    side["recording_start_ns"] = t0;
+    side["samples"] = rec->samples.size();
+    side["counts"] = {{"fixation", counts[0]}, {"saccade", counts[1]}, {"blink", counts[2]}, {"pursuit", counts[3]}};
+    side["columns"] = {{"onset", {{"Description", "seconds from the recording's first sample"}, {"Units", "s"}}},
+                       {"duration", {{"Units", "s"}}},
+                       {"first_sample", {{"Description", "0-based index of the first sample, inclusive"}}},
+                       {"last_sample", {{"Description", "0-based index of the last sample, inclusive"}}}};
+    std::string json_path = args->out;
+    if (json_path.size() > 4 && json_path.ends_with(".tsv")) json_path.resize(json_path.size() - 4);
+    json_path += ".json";
+    if (Status s = WriteTextAtomically(side.dump(2) + "\n", json_path); !s.ok()) return void(g_exit_code = Fail("events", s));
+    std::cout << "wrote " << args->out << ": " << counts[0] << " fixations";
+    if (counts[0] > 0) std::cout << " (mean " << std::lround(fix_ms / static_cast<double>(counts[0])) << " ms)";
+    std::cout << ", " << counts[1] << " saccades, " << counts[2] << " blinks; options in " << json_path << "\n";
+  });
+}
+
+void AddAgreement(CLI::App& app) {
+  struct Args {
+    ReaderArgs reader;
+    DetectorArgs detector;
+    std::string labels;
+    bool vendor = false, json_out = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("agreement",
+                                     "Compare a detector with human labels (sample kappa, event F1 after Hooge et al. 2018)");
+  AddReaderOptions(cmd, &args->reader);
+  AddDetectorOptions(cmd, &args->detector);
+  cmd->add_option("--labels", args->labels,
+                  "reference: the per-sample label column (Andersson et al. 2017 coding: 1 fixation, 2 saccade, "
+                  "3 PSO, 4 pursuit, 5 blink)");
+  cmd->add_flag("--vendor", args->vendor, "reference: the vendor's own fixation events (EyeLink EFIX, Pupil fixations)");
+  cmd->add_flag("--json", args->json_out, "print the figures as JSON");
+  cmd->callback([args] {
+    if (args->labels.empty() == !args->vendor)
+      return void(g_exit_code = Fail("agreement", InvalidArgument("give one reference: --labels NAME or --vendor")));
+    auto config = Config(args->detector);
+    if (!config.ok()) return void(g_exit_code = Fail("agreement", config.status()));
+    auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
+    if (!rec.ok()) return void(g_exit_code = Fail("agreement", rec.status()));
+    auto det = fx::Detect(*rec, *config);
+    if (!det.ok()) return void(g_exit_code = Fail("agreement", det.status()));
+    std::vector<fx::SampleClass> ref;
+    std::vector<fx::Interval> vendor_fixations;
+    if (args->vendor) {
+      // Per eye where the vendor splits events by eye: the first recorded eye's.
+      Eye eye = Eye::kCombined;
+      for (const VendorEvent& e : rec->events)
+        if (e.kind == EventKind::kFixation) {
+          eye = e.eye;
+          break;
+        }
+      ref = fx::ClassesFromVendorEvents(*rec, EventKind::kFixation, fx::SampleClass::kFixation, eye);
+      vendor_fixations = fx::VendorIntervals(*rec, EventKind::kFixation, eye);
+    } else {
+      const SampleLabels* l = nullptr;
+      for (const SampleLabels& x : rec->labels)
+        if (x.name == args->labels) l = &x;
+      if (!l)
+        return void(g_exit_code = Fail("agreement", NotFound(rec->info.source_file + ": no label column '" + args->labels +
+                                                                 "' (map it under labels: in the column mapping)")));
+      ref = fx::ClassesFromLabels(*l, fx::AnderssonClasses());
+    }
+    json out = {{"input", rec->info.source_file}, {"samples", ref.size()}, {"detector", OptionsJson(*config)}};
+    const fx::SampleClass classes[] = {fx::SampleClass::kFixation, fx::SampleClass::kSaccade, fx::SampleClass::kPursuit,
+                                       fx::SampleClass::kBlink};
+    auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    for (fx::SampleClass c : classes) {
+      std::int64_t in_ref = 0;
+      for (auto r : ref) in_ref += r == c;
+      if (in_ref == 0) continue;
+      // Events as detected (adjacent fixations stay apart), against the vendor's own event list or
+      // the runs of the coders' labels.
+      const EventKind kind = c == fx::SampleClass::kFixation ? EventKind::kFixation
+                             : c == fx::SampleClass::kSaccade ? EventKind::kSaccade
+                             : c == fx::SampleClass::kPursuit ? EventKind::kPursuit
+                                                              : EventKind::kBlink;
+      const fx::EventMatch m = fx::MatchEvents(args->vendor ? vendor_fixations : fx::RunsOf(ref, c),
+                                               fx::EventIntervals(det->events, kind));
+      out["classes"][fx::ToString(c)] = {{"kappa", num(fx::CohensKappa(ref, det->labels, c))},
+                                        {"reference_events", m.reference},
+                                        {"detected_events", m.detected},
+                                        {"matched", m.matched},
+                                        {"f1", num(m.f1)},
+                                        {"onset_rms_samples", num(m.onset_rms_samples)},
+                                        {"offset_rms_samples", num(m.offset_rms_samples)}};
+    }
+    if (args->json_out) {
+      std::cout << out.dump(2) << "\n";
+      return;
+    }
+    std::cout << "input    " << rec->info.source_file << " (" << ref.size() << " samples)\n";
+    for (auto& [name, v] : out["classes"].items()) {
+      char line[256];
+      std::snprintf(line, sizeof line, "%-9s kappa %6.3f   events: %lld reference, %lld detected, %lld matched, F1 %.3f\n",
+                    name.c_str(), v["kappa"].is_null() ? NAN : v["kappa"].get<double>(),
+                    static_cast<long long>(v["reference_events"].get<std::int64_t>()),
+                    static_cast<long long>(v["detected_events"].get<std::int64_t>()),
+                    static_cast<long long>(v["matched"].get<std::int64_t>()), v["f1"].is_null() ? NAN : v["f1"].get<double>());
+      std::cout << line;
+    }
+  });
+}
+
+}  // namespace regard::app

@@ -1,0 +1,25 @@
+// The reader options shared by every subcommand that reads a recording.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "regard/ingest/ingest.h"
+
+namespace regard::app {
+
+struct ReaderArgs {
+  std::string file;
+  std::string mapping;
+  std::vector<double> screen;
+  ingest::IngestOptions options;
+
+  // The IngestOptions with the mapping and screen filled in.
+  ingest::IngestOptions Build() const;
+};
+
+// Adds FILE and the reader options (--format, --mapping, --screen, policies) to `cmd`.
+void AddReaderOptions(CLI::App* cmd, ReaderArgs* args);
+
+}  // namespace regard::app

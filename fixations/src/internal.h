@@ -1,0 +1,28 @@
+// Internal building blocks shared by the detectors.
+#pragma once
+
+#include <vector>
+
+#include "regard/fixations/detect.h"
+
+namespace regard::fixations::detail {
+
+// Directions after gap fill-in and moving-median noise reduction (IvtOptions), and which samples
+// are usable (valid, not a blink, or filled).
+struct Prepared {
+  std::vector<Vec3f> direction;
+  std::vector<char> ok;
+};
+Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, const IvtOptions& o);
+
+// Windowed angular velocity (deg/s) of each usable sample; NaN where it has no neighbour.
+std::vector<double> Velocities(const GazeAngles& a, const Prepared& p, double window_ms);
+
+// I-DT over the samples with usable[i] set; a window never spans a sample with barrier[i] set (a
+// blink, a saccade) nor a run of unusable samples longer than o.max_gap_ms. Sets labels of the
+// fixations found to kFixation and appends each fixation's first sample (and the sample after its
+// last) to `starts`.
+void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::vector<char>& barrier,
+             const IdtOptions& o, std::vector<SampleClass>* labels, std::vector<std::size_t>* starts);
+
+}  // namespace regard::fixations::detail
