@@ -3,3 +3,7 @@ add_executable(ingest_bench ingest_bench.cc)
 target_link_libraries(ingest_bench PRIVATE regard_ingest benchmark::benchmark ZLIB::ZLIB)
 target_compile_definitions(ingest_bench PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 regard_apply_flags(ingest_bench)
+
+add_executable(fixations_bench fixations_bench.cc)
+target_link_libraries(fixations_bench PRIVATE regard_fixations regard_ingest benchmark::benchmark)
+regard_apply_flags(fixations_bench)

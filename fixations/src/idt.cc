@@ -5,6 +5,7 @@
 // measure holds in any frame — including world directions near the floor or the ceiling.
 #include <cmath>
 #include <deque>
+#include <limits>
 
 #include "internal.h"
 #include "regard/fixations/detect.h"
@@ -22,7 +23,11 @@ std::string IdtOptions::Check() const {
 
 namespace {
 
-// Tangent-plane angles around a reference direction.
+// Gnomonic tangent-plane coordinates around a reference direction, in degrees (tan of the angle,
+// scaled): within 2° of the reference they differ from true angles by less than 0.05 %. While the
+// window slides (through saccades) it is re-centred only when a sample lies beyond
+// max(20°, 3 × the threshold); a window about to become a fixation is re-centred on its first
+// sample first, so every accepted fixation is measured within a couple of degrees of its centre.
 struct Plane {
   Vec3d r{0, 0, -1}, e1{1, 0, 0}, e2{0, 1, 0};
   void CenterOn(const Vec3d& d) {
@@ -31,8 +36,10 @@ struct Plane {
     e1 = glm::normalize(glm::cross(up, r)) * -1.0;  // for r = -Z: e1 = +X
     e2 = glm::cross(r, e1) * -1.0;                  // and e2 = +Y
   }
-  double X(const Vec3d& d) const { return RadToDeg(std::atan2(glm::dot(d, e1), glm::dot(d, r))); }
-  double Y(const Vec3d& d) const { return RadToDeg(std::atan2(glm::dot(d, e2), glm::dot(d, r))); }
+  double X(const Vec3d& d) const { return RadToDeg(glm::dot(d, e1) / glm::dot(d, r)); }
+  double Y(const Vec3d& d) const { return RadToDeg(glm::dot(d, e2) / glm::dot(d, r)); }
+  bool Near(const Vec3d& d) const { return glm::dot(d, r) > cos_near; }
+  double cos_near = 0.99619469809174553;  // cos(5°)
 };
 
 // Min and max of a sliding window of values, with O(1) amortized updates.
@@ -56,6 +63,8 @@ class Range {
  private:
   std::deque<std::pair<std::size_t, double>> lo_, hi_;
 };
+
+constexpr double kCos2 = 0.99939082701909576;  // cos(2°)
 
 }  // namespace
 
@@ -83,8 +92,11 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
 
   std::vector<double> x(a.size()), y(a.size());
   Plane plane;
+  plane.cos_near = std::cos(DegToRad(std::max(20.0, 3.0 * o.max_dispersion_deg)));
   Range rx, ry;
+  std::size_t centre = 0;  // the window position the plane is centred on
   auto rebuild = [&](std::size_t i, std::size_t j) {  // re-centre on v[i] and refill [i, j]
+    centre = i;
     plane.CenterOn(Vec3d(a.direction[v[i]]));
     rx.Clear(), ry.Clear();
     for (std::size_t k = i; k <= j; ++k) {
@@ -96,15 +108,21 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
   // Adds usable sample k to the window (re-centring first if it lies far from the reference).
   auto add = [&](std::size_t i, std::size_t k) {
     const Vec3d dk(a.direction[v[k]]);
-    if (AngleBetween(dk, plane.r) > DegToRad(20.0)) {
+    if (!plane.Near(dk)) {
       rebuild(i, k);
       return;
     }
     x[v[k]] = plane.X(dk), y[v[k]] = plane.Y(dk);
     rx.Push(k, x[v[k]]), ry.Push(k, y[v[k]]);
   };
-  auto dispersion_with = [&](std::size_t k) {
+  // The dispersion if sample k joined; its coordinates are kept for add().
+  auto dispersion_with = [&](std::size_t i, std::size_t j, std::size_t k) {
     const Vec3d dk(a.direction[v[k]]);
+    if (!plane.Near(dk)) {
+      if (centre != i) rebuild(i, j);  // centre on the window's first sample and look again
+      // Still far from a member: its x + y range is at least 3 × threshold / √2 — it breaks it.
+      if (!plane.Near(dk)) return std::numeric_limits<double>::infinity();
+    }
     return rx.With(plane.X(dk)) + ry.With(plane.Y(dk));
   };
 
@@ -123,6 +141,9 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
       fresh = true;
       continue;
     }
+    if (rx.Get() + ry.Get() <= o.max_dispersion_deg && centre != i &&
+        glm::dot(Vec3d(a.direction[v[i]]), plane.r) < kCos2)
+      rebuild(i, j);  // a fixation candidate far from the centre: measure it around its own start
     if (rx.Get() + ry.Get() > o.max_dispersion_deg) {  // drop the first sample, keep the rest
       ++i;
       if (i > j) {
@@ -135,7 +156,7 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
     // A fixation: extend while the next sample keeps the dispersion under the threshold (the sample
     // that breaks it is never included) and the maximum duration allows.
     while (j + 1 < m && joined(j + 1) && (max_dur == 0 || duration(i, j + 1) <= max_dur) &&
-           dispersion_with(j + 1) <= o.max_dispersion_deg)
+           dispersion_with(i, j, j + 1) <= o.max_dispersion_deg)
       add(i, ++j);
     for (std::size_t k = v[i]; k <= v[j]; ++k)
       if ((*labels)[k] != SampleClass::kBlink) (*labels)[k] = SampleClass::kFixation;

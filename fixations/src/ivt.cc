@@ -85,15 +85,22 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
   // Noise reduction: per-component moving median over contiguous usable samples.
   if (o.noise_reduction && o.median_samples > 1) {
     const int half = o.median_samples / 2;
-    std::vector<Vec3f> smooth = dir;
+    std::vector<Vec3f> smooth(n);
     std::array<float, 31> xs{}, ys{}, zs{};
+    auto med3 = [](float u, float v, float w) { return std::max(std::min(u, v), std::min(std::max(u, v), w)); };
     for (std::size_t i = 0; i < n; ++i) {
+      smooth[i] = dir[i];
       if (!ok[i]) continue;
       std::size_t lo = i, hi = i;
       for (int k = 0; k < half && lo > 0 && ok[lo - 1]; ++k) --lo;
       for (int k = 0; k < half && hi + 1 < n && ok[hi + 1]; ++k) ++hi;
       const std::size_t m = hi - lo + 1;
       if (m < 3) continue;
+      if (m == 3) {  // the common case (Tobii's 3 samples), without sorting
+        const Vec3f &a0 = dir[lo], &a1 = dir[lo + 1], &a2 = dir[lo + 2];
+        smooth[i] = glm::normalize(Vec3f(med3(a0.x, a1.x, a2.x), med3(a0.y, a1.y, a2.y), med3(a0.z, a1.z, a2.z)));
+        continue;
+      }
       for (std::size_t k = 0; k < m; ++k) xs[k] = dir[lo + k].x, ys[k] = dir[lo + k].y, zs[k] = dir[lo + k].z;
       auto med = [m](std::array<float, 31>& v) {
         std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m / 2),
@@ -124,7 +131,10 @@ std::vector<double> Velocities(const GazeAngles& a, const Prepared& p, double wi
     if (a0 == i && i > run_start) a0 = i - 1;  // the window holds no earlier sample: use the adjacent one
     if (b0 == i && i + 1 < n && ok[i + 1]) b0 = i + 1;
     if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity
-    v[i] = RadToDeg(AngleBetween(p.direction[a0], p.direction[b0])) / ToSeconds(t[b0] - t[a0]);
+    // Angle in float (atan2 of |a×b| and a·b stays exact to ~1e-7 rad for unit vectors).
+    const Vec3f &da = p.direction[a0], &db = p.direction[b0];
+    const float angle = std::atan2(glm::length(glm::cross(da, db)), glm::dot(da, db));
+    v[i] = RadToDeg(static_cast<double>(angle)) / ToSeconds(t[b0] - t[a0]);
   }
   return v;
 }

@@ -1,0 +1,76 @@
+// Detector speed on a synthetic one-hour 1000 Hz binocular recording (3.6 M samples), one core.
+//
+//   build/bench/fixations_bench
+// Reports samples/s of each stage: gaze angles (combining the eyes), I-VT, I-DT, I-VDT; and the
+// memory of the samples, the angles and the labels.
+#include <benchmark/benchmark.h>
+
+#include "regard/fixations/detect.h"
+#include "regard/ingest/synthetic.h"
+
+namespace {
+
+namespace fx = regard::fixations;
+
+const regard::Recording& Hour() {
+  static const regard::Recording rec = [] {
+    regard::ingest::SimulationOptions o;
+    o.duration_s = 3600;
+    o.rate_hz = 1000;
+    o.noise_deg = 0.05;
+    return regard::ingest::Simulate(o).recording;
+  }();
+  return rec;
+}
+
+const fx::GazeAngles& HourAngles() {
+  static const fx::GazeAngles a = *fx::ComputeGazeAngles(Hour());
+  return a;
+}
+
+void Report(benchmark::State& state, std::size_t events) {
+  const auto n = static_cast<std::int64_t>(Hour().samples.size());
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["samples_MB"] = static_cast<double>(Hour().samples.bytes()) / 1e6;
+  const fx::GazeAngles& a = HourAngles();
+  state.counters["angles_MB"] = static_cast<double>(a.size() * (sizeof(regard::Timestamp) + sizeof(regard::Vec3f) + 1)) / 1e6;
+  state.counters["events"] = static_cast<double>(events);
+}
+
+void BM_GazeAngles(benchmark::State& state) {
+  Hour();  // simulate outside the timed loop
+  for (auto _ : state) {
+    auto a = fx::ComputeGazeAngles(Hour());
+    benchmark::DoNotOptimize(a->direction.data());
+  }
+  Report(state, 0);
+}
+BENCHMARK(BM_GazeAngles)->Unit(benchmark::kMillisecond);
+
+void BM_Ivt(benchmark::State& state) {
+  HourAngles();
+  std::size_t events = 0;
+  for (auto _ : state) events = fx::DetectIvt(HourAngles(), Hour(), fx::IvtOptions{}).events.size();
+  Report(state, events);
+}
+BENCHMARK(BM_Ivt)->Unit(benchmark::kMillisecond);
+
+void BM_Idt(benchmark::State& state) {
+  HourAngles();
+  std::size_t events = 0;
+  for (auto _ : state) events = fx::DetectIdt(HourAngles(), Hour(), fx::IdtOptions{}).events.size();
+  Report(state, events);
+}
+BENCHMARK(BM_Idt)->Unit(benchmark::kMillisecond);
+
+void BM_Ivdt(benchmark::State& state) {
+  HourAngles();
+  std::size_t events = 0;
+  for (auto _ : state) events = fx::DetectIvdt(HourAngles(), Hour(), fx::IvdtOptions{}).events.size();
+  Report(state, events);
+}
+BENCHMARK(BM_Ivdt)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
