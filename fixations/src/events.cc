@@ -88,10 +88,16 @@ ViewingEvent MakeEvent(const GazeAngles& a, const Recording& rec, const std::vec
       if (a.valid(i)) sum += Vec3d(a.direction[i]);
     if (glm::length(sum) > 0) {
       e.direction = glm::normalize(sum);
-      double disp = 0;
-      for (std::size_t i = first; i <= last; ++i)
-        if (a.valid(i)) disp = std::max(disp, RadToDeg(AngleBetween(Vec3d(a.direction[i]), e.direction)));
-      e.dispersion_deg = disp;
+      // The member farthest from the mean has the smallest dot product (in double, exact enough to
+      // choose it even for hundredths of a degree); one atan2 then gives its angle.
+      double min_dot = 2;
+      std::size_t far = first;
+      for (std::size_t i = first; i <= last; ++i) {
+        if (!a.valid(i)) continue;
+        const double dot = glm::dot(Vec3d(a.direction[i]), e.direction);
+        if (dot < min_dot) min_dot = dot, far = i;
+      }
+      e.dispersion_deg = RadToDeg(AngleBetween(Vec3d(a.direction[far]), e.direction));
     }
     const GazeSamples& s = rec.samples;
     for (int k = 0; k < 2; ++k) {

@@ -1,10 +1,9 @@
 // I-DT after Salvucci & Goldberg (2000), in O(n): the window's x and y ranges are kept in monotonic
-// deques, so growing the window on the right and dropping samples on the left cost O(1) amortized
+// queues, so growing the window on the right and dropping samples on the left cost O(1) amortized
 // instead of recomputing each window's dispersion. x and y are angles (degrees) on a tangent plane
 // around a reference direction, re-centred when the gaze moves far from it (after saccades), so the
 // measure holds in any frame — including world directions near the floor or the ceiling.
 #include <cmath>
-#include <deque>
 #include <limits>
 
 #include "internal.h"
@@ -42,26 +41,40 @@ struct Plane {
   double cos_near = 0.99619469809174553;  // cos(5°)
 };
 
-// Min and max of a sliding window of values, with O(1) amortized updates.
+// Min and max of a sliding window of values, with O(1) amortized updates: monotonic queues of
+// (position, value), kept in flat vectors with a moving head.
 class Range {
  public:
-  void Clear() { lo_.clear(), hi_.clear(); }
+  void Clear() {
+    lo_.clear(), hi_.clear();
+    lo_head_ = hi_head_ = 0;
+  }
   void Push(std::size_t i, double v) {
-    while (!lo_.empty() && lo_.back().second >= v) lo_.pop_back();
-    while (!hi_.empty() && hi_.back().second <= v) hi_.pop_back();
+    while (lo_.size() > lo_head_ && lo_.back().second >= v) lo_.pop_back();
+    while (hi_.size() > hi_head_ && hi_.back().second <= v) hi_.pop_back();
     lo_.emplace_back(i, v);
     hi_.emplace_back(i, v);
   }
   void PopBefore(std::size_t i) {
-    while (!lo_.empty() && lo_.front().first < i) lo_.pop_front();
-    while (!hi_.empty() && hi_.front().first < i) hi_.pop_front();
+    while (lo_head_ < lo_.size() && lo_[lo_head_].first < i) ++lo_head_;
+    while (hi_head_ < hi_.size() && hi_[hi_head_].first < i) ++hi_head_;
+    Compact(&lo_, &lo_head_);
+    Compact(&hi_, &hi_head_);
   }
   // The range if v were added.
-  double With(double v) const { return std::max(hi_.front().second, v) - std::min(lo_.front().second, v); }
-  double Get() const { return hi_.front().second - lo_.front().second; }
+  double With(double v) const { return std::max(hi_[hi_head_].second, v) - std::min(lo_[lo_head_].second, v); }
+  double Get() const { return hi_[hi_head_].second - lo_[lo_head_].second; }
 
  private:
-  std::deque<std::pair<std::size_t, double>> lo_, hi_;
+  using Queue = std::vector<std::pair<std::size_t, double>>;
+  // Drops the popped front once it is most of the storage (a window sliding a long way).
+  static void Compact(Queue* q, std::size_t* head) {
+    if (*head < 4096 || *head * 2 < q->size()) return;
+    q->erase(q->begin(), q->begin() + static_cast<std::ptrdiff_t>(*head));
+    *head = 0;
+  }
+  Queue lo_, hi_;
+  std::size_t lo_head_ = 0, hi_head_ = 0;
 };
 
 constexpr double kCos2 = 0.99939082701909576;  // cos(2°)
@@ -90,36 +103,36 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
   };
   auto duration = [&](std::size_t i, std::size_t j) { return t[v[j]] - t[v[i]] + a.sample_period; };
 
-  std::vector<double> x(a.size()), y(a.size());
   Plane plane;
   plane.cos_near = std::cos(DegToRad(std::max(20.0, 3.0 * o.max_dispersion_deg)));
   Range rx, ry;
   std::size_t centre = 0;  // the window position the plane is centred on
-  auto rebuild = [&](std::size_t i, std::size_t j) {  // re-centre on v[i] and refill [i, j]
-    centre = i;
-    plane.CenterOn(Vec3d(a.direction[v[i]]));
+  // Re-centres on v[c] (default: the window's first sample) and refills [i, j].
+  auto rebuild = [&](std::size_t i, std::size_t j, std::size_t c) {
+    centre = c;
+    plane.CenterOn(Vec3d(a.direction[v[c]]));
     rx.Clear(), ry.Clear();
     for (std::size_t k = i; k <= j; ++k) {
       const Vec3d dk(a.direction[v[k]]);
-      x[v[k]] = plane.X(dk), y[v[k]] = plane.Y(dk);
-      rx.Push(k, x[v[k]]), ry.Push(k, y[v[k]]);
+      rx.Push(k, plane.X(dk)), ry.Push(k, plane.Y(dk));
     }
   };
   // Adds usable sample k to the window (re-centring first if it lies far from the reference).
   auto add = [&](std::size_t i, std::size_t k) {
     const Vec3d dk(a.direction[v[k]]);
     if (!plane.Near(dk)) {
-      rebuild(i, k);
+      // Far from the centre: the window now spans a saccade and will be dropped sample by sample;
+      // centre on the newest sample, near which the next fixation lies.
+      rebuild(i, k, k);
       return;
     }
-    x[v[k]] = plane.X(dk), y[v[k]] = plane.Y(dk);
-    rx.Push(k, x[v[k]]), ry.Push(k, y[v[k]]);
+    rx.Push(k, plane.X(dk)), ry.Push(k, plane.Y(dk));
   };
   // The dispersion if sample k joined; its coordinates are kept for add().
   auto dispersion_with = [&](std::size_t i, std::size_t j, std::size_t k) {
     const Vec3d dk(a.direction[v[k]]);
     if (!plane.Near(dk)) {
-      if (centre != i) rebuild(i, j);  // centre on the window's first sample and look again
+      if (centre != i) rebuild(i, j, i);  // centre on the window's first sample and look again
       // Still far from a member: its x + y range is at least 3 × threshold / √2 — it breaks it.
       if (!plane.Near(dk)) return std::numeric_limits<double>::infinity();
     }
@@ -131,7 +144,7 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
   while (i < m) {
     if (fresh) {
       j = i;
-      rebuild(i, i);
+      rebuild(i, i, i);
       fresh = false;
     }
     // Grow to the minimum duration.
@@ -143,7 +156,7 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
     }
     if (rx.Get() + ry.Get() <= o.max_dispersion_deg && centre != i &&
         glm::dot(Vec3d(a.direction[v[i]]), plane.r) < kCos2)
-      rebuild(i, j);  // a fixation candidate far from the centre: measure it around its own start
+      rebuild(i, j, i);  // a fixation candidate far from the centre: measure it around its own start
     if (rx.Get() + ry.Get() > o.max_dispersion_deg) {  // drop the first sample, keep the rest
       ++i;
       if (i > j) {
@@ -200,11 +213,12 @@ Detection DetectIvdt(const GazeAngles& a, const Recording& rec, const IvdtOption
   d.method = "ivdt";
   LabelBlinks(a, o.ivt.blinks, &d.labels);
   const detail::Prepared p = detail::Prepare(a, d.labels, o.ivt);
-  const std::vector<double> v = detail::Velocities(a, p, o.ivt.velocity_window_ms);
+  std::vector<signed char> above;
+  detail::VelocityAbove(a, p, o.ivt.velocity_window_ms, o.saccade_threshold_deg_s, &above);
   // 1. Saccades by velocity.
   std::vector<char> usable(n), barrier(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const bool saccade = p.ok[i] && std::isfinite(v[i]) && v[i] >= o.saccade_threshold_deg_s;
+    const bool saccade = above[i] == 1;
     if (saccade) d.labels[i] = SampleClass::kSaccade;
     barrier[i] = saccade || d.labels[i] == SampleClass::kBlink;
     usable[i] = a.valid(i) && !barrier[i];

@@ -15,8 +15,10 @@ struct Prepared {
 };
 Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, const IvtOptions& o);
 
-// Windowed angular velocity (deg/s) of each usable sample; NaN where it has no neighbour.
-std::vector<double> Velocities(const GazeAngles& a, const Prepared& p, double window_ms);
+// Whether each usable sample's windowed angular velocity exceeds threshold_deg_s: 1 above, 0 at or
+// below, -1 where it has no neighbour (or is not usable).
+void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, double threshold_deg_s,
+                   std::vector<signed char>* above);
 
 // I-DT over the samples with usable[i] set; a window never spans a sample with barrier[i] set (a
 // blink, a saccade) nor a run of unusable samples longer than o.max_gap_ms. Sets labels of the

@@ -82,44 +82,51 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
     }
   }
 
-  // Noise reduction: per-component moving median over contiguous usable samples.
+  // Noise reduction: per-component moving median over contiguous usable samples, in place: the
+  // originals of the last `half` samples are kept in a small ring for the windows that follow.
   if (o.noise_reduction && o.median_samples > 1) {
     const int half = o.median_samples / 2;
-    std::vector<Vec3f> smooth(n);
+    std::array<Vec3f, 16> orig{};  // orig[k % 16] = dir[k] before smoothing, for k in [i - half, i)
     std::array<float, 31> xs{}, ys{}, zs{};
     auto med3 = [](float u, float v, float w) { return std::max(std::min(u, v), std::min(std::max(u, v), w)); };
     for (std::size_t i = 0; i < n; ++i) {
-      smooth[i] = dir[i];
-      if (!ok[i]) continue;
-      std::size_t lo = i, hi = i;
-      for (int k = 0; k < half && lo > 0 && ok[lo - 1]; ++k) --lo;
-      for (int k = 0; k < half && hi + 1 < n && ok[hi + 1]; ++k) ++hi;
-      const std::size_t m = hi - lo + 1;
-      if (m < 3) continue;
-      if (m == 3) {  // the common case (Tobii's 3 samples), without sorting
-        const Vec3f &a0 = dir[lo], &a1 = dir[lo + 1], &a2 = dir[lo + 2];
-        smooth[i] = glm::normalize(Vec3f(med3(a0.x, a1.x, a2.x), med3(a0.y, a1.y, a2.y), med3(a0.z, a1.z, a2.z)));
-        continue;
+      const Vec3f here = dir[i];
+      if (ok[i]) {
+        std::size_t lo = i, hi = i;
+        for (int k = 0; k < half && lo > 0 && ok[lo - 1]; ++k) --lo;
+        for (int k = 0; k < half && hi + 1 < n && ok[hi + 1]; ++k) ++hi;
+        const std::size_t m = hi - lo + 1;
+        auto at = [&](std::size_t k) { return k < i ? orig[k % 16] : dir[k]; };
+        if (m == 3) {  // the common case (Tobii's 3 samples), without sorting
+          const Vec3f a0 = at(lo), a1 = at(lo + 1), a2 = at(lo + 2);
+          dir[i] = glm::normalize(Vec3f(med3(a0.x, a1.x, a2.x), med3(a0.y, a1.y, a2.y), med3(a0.z, a1.z, a2.z)));
+        } else if (m > 3) {
+          for (std::size_t k = 0; k < m; ++k) {
+            const Vec3f x = at(lo + k);
+            xs[k] = x.x, ys[k] = x.y, zs[k] = x.z;
+          }
+          auto med = [m](std::array<float, 31>& v) {
+            std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m / 2),
+                             v.begin() + static_cast<std::ptrdiff_t>(m));
+            return v[m / 2];
+          };
+          dir[i] = glm::normalize(Vec3f(med(xs), med(ys), med(zs)));
+        }
       }
-      for (std::size_t k = 0; k < m; ++k) xs[k] = dir[lo + k].x, ys[k] = dir[lo + k].y, zs[k] = dir[lo + k].z;
-      auto med = [m](std::array<float, 31>& v) {
-        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m / 2),
-                         v.begin() + static_cast<std::ptrdiff_t>(m));
-        return v[m / 2];
-      };
-      smooth[i] = glm::normalize(Vec3f(med(xs), med(ys), med(zs)));
+      orig[i % 16] = here;
     }
-    dir.swap(smooth);
   }
   return p;
 }
 
-std::vector<double> Velocities(const GazeAngles& a, const Prepared& p, double window_ms) {
+void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, double threshold_deg_s,
+                   std::vector<signed char>* above) {
   const std::size_t n = a.size();
   const std::vector<Timestamp>& t = a.time;
   const std::vector<char>& ok = p.ok;
-  std::vector<double> v(n, kNaN);
+  above->assign(n, -1);
   const auto half_window = static_cast<Duration>(window_ms * 0.5e6);
+  const double rad_per_ns = DegToRad(threshold_deg_s) * 1e-9;
   std::size_t run_start = 0, lo = 0, hi = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!ok[i]) continue;
@@ -131,12 +138,21 @@ std::vector<double> Velocities(const GazeAngles& a, const Prepared& p, double wi
     if (a0 == i && i > run_start) a0 = i - 1;  // the window holds no earlier sample: use the adjacent one
     if (b0 == i && i + 1 < n && ok[i + 1]) b0 = i + 1;
     if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity
-    // Angle in float (atan2 of |a×b| and a·b stays exact to ~1e-7 rad for unit vectors).
+    // angle(a0, b0) > theta, with theta the angle the threshold allows over the time between them,
+    // tested without trigonometry: atan2(|c|, d) > theta  <=>  d <= 0 or |c|² > d² tan² theta.
     const Vec3f &da = p.direction[a0], &db = p.direction[b0];
-    const float angle = std::atan2(glm::length(glm::cross(da, db)), glm::dot(da, db));
-    v[i] = RadToDeg(static_cast<double>(angle)) / ToSeconds(t[b0] - t[a0]);
+    const double theta = rad_per_ns * static_cast<double>(t[b0] - t[a0]);
+    const Vec3f c = glm::cross(da, db);
+    const double c2 = glm::dot(c, c), d = glm::dot(da, db);
+    bool fast;
+    if (theta >= 0.35) {  // beyond 20°: the exact angle
+      fast = std::atan2(std::sqrt(c2), d) > theta;
+    } else {
+      const double t2 = theta * theta, tan_theta = theta * (1 + t2 * (1.0 / 3 + t2 * (2.0 / 15)));  // < 1e-7 relative
+      fast = d <= 0 || c2 > d * d * tan_theta * tan_theta;
+    }
+    (*above)[i] = fast ? 1 : 0;
   }
-  return v;
 }
 
 }  // namespace detail
@@ -154,9 +170,10 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
   const std::vector<Vec3f>& dir = p.direction;
 
   // Velocity threshold.
-  const std::vector<double> v = detail::Velocities(a, p, o.velocity_window_ms);
+  std::vector<signed char> above;
+  detail::VelocityAbove(a, p, o.velocity_window_ms, o.threshold_deg_s, &above);
   for (std::size_t i = 0; i < n; ++i)
-    if (ok[i] && std::isfinite(v[i])) labels[i] = v[i] < o.threshold_deg_s ? SampleClass::kFixation : SampleClass::kSaccade;
+    if (above[i] >= 0) labels[i] = above[i] ? SampleClass::kSaccade : SampleClass::kFixation;
 
   // 5. Merge adjacent fixations that are close in time and angle (never across a blink).
   auto mean_dir = [&](const Run& r) {
