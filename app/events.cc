@@ -1,10 +1,11 @@
 // regard events: detect viewing events and write them as events.tsv with a JSON sidecar.
 // regard agreement: compare a detector with human labels or the vendor's own events.
+#include <unistd.h>
+
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "commands.h"
 #include "reader_options.h"
@@ -22,10 +23,12 @@ namespace fx = regard::fixations;
 struct DetectorArgs {
   std::string method, preset, frame, eyes = "mean";
   std::vector<std::string> sets;
+  bool ignore_vendor_blinks = false;
 };
 
 void AddDetectorOptions(CLI::App* cmd, DetectorArgs* a) {
-  cmd->add_option("--method", a->method, "ivt, idt, ivdt (labels smooth pursuit) or dwell (default: the preset's, else ivt)")
+  cmd->add_option("--method", a->method,
+                  "ivt, idt, ivdt (labels smooth pursuit) or dwell (default: the preset's, else ivt)")
       ->check(CLI::IsMember({"ivt", "idt", "ivdt", "dwell"}));
   cmd->add_option("--preset", a->preset, "tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci or ivdt");
   cmd->add_option("--set", a->sets, "override one option, KEY=VALUE (repeatable; e.g. threshold_deg_s=50)");
@@ -34,12 +37,15 @@ void AddDetectorOptions(CLI::App* cmd, DetectorArgs* a) {
   cmd->add_option("--eyes", a->eyes, "mean (of the valid eyes), left, right or combined")
       ->check(CLI::IsMember({"mean", "left", "right", "combined"}))
       ->capture_default_str();
+  cmd->add_flag("--ignore-vendor-blinks", a->ignore_vendor_blinks,
+                "do not treat samples inside the vendor's blink events as blinks");
 }
 
 Result<fx::DetectorConfig> Config(const DetectorArgs& a) {
   REGARD_ASSIGN_OR_RETURN(fx::DetectorConfig c, fx::MakeDetectorConfig(a.method, a.preset, a.sets));
   if (a.frame == "head") c.angles.frame = GazeFrame::kHead;
   if (a.frame == "world") c.angles.frame = GazeFrame::kWorld;
+  c.angles.vendor_blinks = !a.ignore_vendor_blinks;
   c.angles.eyes = a.eyes == "left"       ? fx::EyeChoice::kLeft
                   : a.eyes == "right"    ? fx::EyeChoice::kRight
                   : a.eyes == "combined" ? fx::EyeChoice::kCombined
@@ -48,9 +54,19 @@ Result<fx::DetectorConfig> Config(const DetectorArgs& a) {
 }
 
 json OptionsJson(const fx::DetectorConfig& c) {
-  const fx::BlinkOptions& b = c.method == "idt" ? c.idt.blinks : c.method == "ivdt" ? c.ivdt.ivt.blinks : c.ivt.blinks;
-  json blinks = {{"loss_blink_min_ms", b.loss_blink_min_ms}, {"loss_blink_max_ms", b.loss_blink_max_ms}, {"margin_ms", b.margin_ms}};
-  json j = {{"method", c.method}, {"preset", c.preset}, {"eyes", c.angles.eyes == fx::EyeChoice::kMean ? "mean" : c.angles.eyes == fx::EyeChoice::kLeft ? "left" : c.angles.eyes == fx::EyeChoice::kRight ? "right" : "combined"}};
+  const fx::BlinkOptions& b = c.method == "idt"    ? c.idt.blinks
+                              : c.method == "ivdt" ? c.ivdt.ivt.blinks
+                                                   : c.ivt.blinks;
+  json blinks = {{"loss_blink_min_ms", b.loss_blink_min_ms},
+                 {"loss_blink_max_ms", b.loss_blink_max_ms},
+                 {"margin_ms", b.margin_ms}};
+  json j = {{"method", c.method},
+            {"preset", c.preset},
+            {"vendor_blinks", c.angles.vendor_blinks},
+            {"eyes", c.angles.eyes == fx::EyeChoice::kMean    ? "mean"
+                     : c.angles.eyes == fx::EyeChoice::kLeft  ? "left"
+                     : c.angles.eyes == fx::EyeChoice::kRight ? "right"
+                                                              : "combined"}};
   if (c.method == "ivt") {
     const fx::IvtOptions& o = c.ivt;
     j["options"] = {{"gap_fill", o.gap_fill},
@@ -67,9 +83,12 @@ json OptionsJson(const fx::DetectorConfig& c) {
                     {"blinks", blinks}};
   } else if (c.method == "idt") {
     const fx::IdtOptions& o = c.idt;
-    j["options"] = {{"max_dispersion_deg", o.max_dispersion_deg}, {"min_duration_ms", o.min_duration_ms},
-                    {"max_duration_ms", o.max_duration_ms},       {"max_gap_ms", o.max_gap_ms},
-                    {"dispersion", "ranges"},                     {"blinks", blinks}};
+    j["options"] = {{"max_dispersion_deg", o.max_dispersion_deg},
+                    {"min_duration_ms", o.min_duration_ms},
+                    {"max_duration_ms", o.max_duration_ms},
+                    {"max_gap_ms", o.max_gap_ms},
+                    {"dispersion", "ranges"},
+                    {"blinks", blinks}};
   } else if (c.method == "ivdt") {
     const fx::IvdtOptions& o = c.ivdt;
     j["options"] = {{"saccade_threshold_deg_s", o.saccade_threshold_deg_s},
@@ -114,10 +133,12 @@ void AddEvents(CLI::App& app) {
     std::string out;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("events", "Detect fixations, saccades and blinks; write events.tsv and its JSON sidecar");
+  CLI::App* cmd = app.add_subcommand(
+      "events", "Detect fixations, saccades and blinks; write events.tsv and its JSON sidecar");
   AddReaderOptions(cmd, &args->reader);
   AddDetectorOptions(cmd, &args->detector);
-  cmd->add_option("--out", args->out, "the events.tsv to write (the sidecar goes beside it, .json)")->required();
+  cmd->add_option("--out", args->out, "the events.tsv to write (the sidecar goes beside it, .json)")
+      ->required();
   cmd->callback([args] {
     auto config = Config(args->detector);
     if (!config.ok()) return void(g_exit_code = Fail("events", config.status()));
@@ -126,7 +147,8 @@ void AddEvents(CLI::App& app) {
     auto det = fx::Detect(*rec, *config);
     if (!det.ok()) return void(g_exit_code = Fail("events", det.status()));
     const Timestamp t0 = rec->samples.empty() ? 0 : rec->samples.time().front();
-    if (Status s = fx::WriteEventsTsv(det->events, t0, args->out); !s.ok()) return void(g_exit_code = Fail("events", s));
+    if (Status s = fx::WriteEventsTsv(det->events, t0, args->out); !s.ok())
+      return void(g_exit_code = Fail("events", s));
     std::array<std::int64_t, kNumEventKinds> counts{};
     double fix_ms = 0;
     for (const ViewingEvent& e : det->events) {
@@ -140,18 +162,23 @@ void AddEvents(CLI::App& app) {
     side["frame"] = det->events.empty() ? "n/a" : ToString(det->events.front().frame);
     side["recording_start_ns"] = t0;
     side["samples"] = rec->samples.size();
-    side["counts"] = {{"fixation", counts[0]}, {"saccade", counts[1]}, {"blink", counts[2]}, {"pursuit", counts[3]}};
-    side["columns"] = {{"onset", {{"Description", "seconds from the recording's first sample"}, {"Units", "s"}}},
-                       {"duration", {{"Units", "s"}}},
-                       {"first_sample", {{"Description", "0-based index of the first sample, inclusive"}}},
-                       {"last_sample", {{"Description", "0-based index of the last sample, inclusive"}}}};
+    side["counts"] = {
+        {"fixation", counts[0]}, {"saccade", counts[1]}, {"blink", counts[2]}, {"pursuit", counts[3]}};
+    side["columns"] = {
+        {"onset", {{"Description", "seconds from the recording's first sample"}, {"Units", "s"}}},
+        {"duration", {{"Units", "s"}}},
+        {"first_sample", {{"Description", "0-based index of the first sample, inclusive"}}},
+        {"last_sample", {{"Description", "0-based index of the last sample, inclusive"}}}};
     std::string json_path = args->out;
     if (json_path.size() > 4 && json_path.ends_with(".tsv")) json_path.resize(json_path.size() - 4);
     json_path += ".json";
-    if (Status s = WriteTextAtomically(side.dump(2) + "\n", json_path); !s.ok()) return void(g_exit_code = Fail("events", s));
+    if (Status s = WriteTextAtomically(side.dump(2) + "\n", json_path); !s.ok())
+      return void(g_exit_code = Fail("events", s));
     std::cout << "wrote " << args->out << ": " << counts[0] << " fixations";
-    if (counts[0] > 0) std::cout << " (mean " << std::lround(fix_ms / static_cast<double>(counts[0])) << " ms)";
-    std::cout << ", " << counts[1] << " saccades, " << counts[2] << " blinks; options in " << json_path << "\n";
+    if (counts[0] > 0)
+      std::cout << " (mean " << std::lround(fix_ms / static_cast<double>(counts[0])) << " ms)";
+    std::cout << ", " << counts[1] << " saccades, " << counts[2] << " blinks; options in " << json_path
+              << "\n";
   });
 }
 
@@ -163,18 +190,21 @@ void AddAgreement(CLI::App& app) {
     bool vendor = false, json_out = false;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("agreement",
-                                     "Compare a detector with human labels (sample kappa, event F1 after Hooge et al. 2018)");
+  CLI::App* cmd = app.add_subcommand(
+      "agreement", "Compare a detector with human labels (sample kappa, event F1 after Hooge et al. 2018)");
   AddReaderOptions(cmd, &args->reader);
   AddDetectorOptions(cmd, &args->detector);
-  cmd->add_option("--labels", args->labels,
-                  "reference: the per-sample label column (Andersson et al. 2017 coding: 1 fixation, 2 saccade, "
-                  "3 PSO, 4 pursuit, 5 blink)");
-  cmd->add_flag("--vendor", args->vendor, "reference: the vendor's own fixation events (EyeLink EFIX, Pupil fixations)");
+  cmd->add_option(
+      "--labels", args->labels,
+      "reference: the per-sample label column (Andersson et al. 2017 coding: 1 fixation, 2 saccade, "
+      "3 PSO, 4 pursuit, 5 blink)");
+  cmd->add_flag("--vendor", args->vendor,
+                "reference: the vendor's own fixation events (EyeLink EFIX, Pupil fixations)");
   cmd->add_flag("--json", args->json_out, "print the figures as JSON");
   cmd->callback([args] {
     if (args->labels.empty() == !args->vendor)
-      return void(g_exit_code = Fail("agreement", InvalidArgument("give one reference: --labels NAME or --vendor")));
+      return void(g_exit_code =
+                      Fail("agreement", InvalidArgument("give one reference: --labels NAME or --vendor")));
     auto config = Config(args->detector);
     if (!config.ok()) return void(g_exit_code = Fail("agreement", config.status()));
     auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
@@ -198,13 +228,15 @@ void AddAgreement(CLI::App& app) {
       for (const SampleLabels& x : rec->labels)
         if (x.name == args->labels) l = &x;
       if (!l)
-        return void(g_exit_code = Fail("agreement", NotFound(rec->info.source_file + ": no label column '" + args->labels +
-                                                                 "' (map it under labels: in the column mapping)")));
+        return void(g_exit_code = Fail("agreement",
+                                       NotFound(rec->info.source_file + ": no label column '" + args->labels +
+                                                "' (map it under labels: in the column mapping)")));
       ref = fx::ClassesFromLabels(*l, fx::AnderssonClasses());
     }
-    json out = {{"input", rec->info.source_file}, {"samples", ref.size()}, {"detector", OptionsJson(*config)}};
-    const fx::SampleClass classes[] = {fx::SampleClass::kFixation, fx::SampleClass::kSaccade, fx::SampleClass::kPursuit,
-                                       fx::SampleClass::kBlink};
+    json out = {
+        {"input", rec->info.source_file}, {"samples", ref.size()}, {"detector", OptionsJson(*config)}};
+    const fx::SampleClass classes[] = {fx::SampleClass::kFixation, fx::SampleClass::kSaccade,
+                                       fx::SampleClass::kPursuit, fx::SampleClass::kBlink};
     auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
     for (fx::SampleClass c : classes) {
       std::int64_t in_ref = 0;
@@ -212,19 +244,24 @@ void AddAgreement(CLI::App& app) {
       if (in_ref == 0) continue;
       // Events as detected (adjacent fixations stay apart), against the vendor's own event list or
       // the runs of the coders' labels.
-      const EventKind kind = c == fx::SampleClass::kFixation ? EventKind::kFixation
+      const EventKind kind = c == fx::SampleClass::kFixation  ? EventKind::kFixation
                              : c == fx::SampleClass::kSaccade ? EventKind::kSaccade
                              : c == fx::SampleClass::kPursuit ? EventKind::kPursuit
                                                               : EventKind::kBlink;
       const fx::EventMatch m = fx::MatchEvents(args->vendor ? vendor_fixations : fx::RunsOf(ref, c),
                                                fx::EventIntervals(det->events, kind));
-      out["classes"][fx::ToString(c)] = {{"kappa", num(fx::CohensKappa(ref, det->labels, c))},
-                                        {"reference_events", m.reference},
-                                        {"detected_events", m.detected},
-                                        {"matched", m.matched},
-                                        {"f1", num(m.f1)},
-                                        {"onset_rms_samples", num(m.onset_rms_samples)},
-                                        {"offset_rms_samples", num(m.offset_rms_samples)}};
+      std::int64_t same = 0;
+      for (std::size_t i = 0; i < ref.size(); ++i) same += ref[i] == c && det->labels[i] == c;
+      out["classes"][fx::ToString(c)] = {
+          {"kappa", num(fx::CohensKappa(ref, det->labels, c))},
+          {"reference_samples", in_ref},
+          {"reference_samples_agreeing", static_cast<double>(same) / static_cast<double>(in_ref)},
+          {"reference_events", m.reference},
+          {"detected_events", m.detected},
+          {"matched", m.matched},
+          {"f1", num(m.f1)},
+          {"onset_rms_samples", num(m.onset_rms_samples)},
+          {"offset_rms_samples", num(m.offset_rms_samples)}};
     }
     if (args->json_out) {
       std::cout << out.dump(2) << "\n";
@@ -233,11 +270,13 @@ void AddAgreement(CLI::App& app) {
     std::cout << "input    " << rec->info.source_file << " (" << ref.size() << " samples)\n";
     for (auto& [name, v] : out["classes"].items()) {
       char line[256];
-      std::snprintf(line, sizeof line, "%-9s kappa %6.3f   events: %lld reference, %lld detected, %lld matched, F1 %.3f\n",
+      std::snprintf(line, sizeof line,
+                    "%-9s kappa %6.3f   events: %lld reference, %lld detected, %lld matched, F1 %.3f\n",
                     name.c_str(), v["kappa"].is_null() ? NAN : v["kappa"].get<double>(),
                     static_cast<long long>(v["reference_events"].get<std::int64_t>()),
                     static_cast<long long>(v["detected_events"].get<std::int64_t>()),
-                    static_cast<long long>(v["matched"].get<std::int64_t>()), v["f1"].is_null() ? NAN : v["f1"].get<double>());
+                    static_cast<long long>(v["matched"].get<std::int64_t>()),
+                    v["f1"].is_null() ? NAN : v["f1"].get<double>());
       std::cout << line;
     }
   });

@@ -6,7 +6,8 @@ ingest::IngestOptions ReaderArgs::Build() const {
   ingest::IngestOptions o = options;
   o.mapping_file = mapping;
   if (!screen.empty())
-    o.screen = ScreenGeometry{screen[0], screen[1], static_cast<int>(screen[2]), static_cast<int>(screen[3]), screen[4]};
+    o.screen = ScreenGeometry{screen[0], screen[1], static_cast<int>(screen[2]), static_cast<int>(screen[3]),
+                              screen[4]};
   return o;
 }
 
@@ -22,13 +23,16 @@ void AddReaderOptions(CLI::App* cmd, ReaderArgs* args) {
   cmd->add_option("FILE", args->file, "the recording (plain or .gz), or a vendor's export folder")
       ->required()
       ->check(CLI::ExistingPath);
-  cmd->add_option("--format", args->options.format, "reader to use instead of detecting it (see `regard formats`)");
-  cmd->add_option("--mapping,--format-file", args->mapping, "YAML column mapping for the delimited reader (docs/formats.md)")
+  cmd->add_option("--format", args->options.format,
+                  "reader to use instead of detecting it (see `regard formats`)");
+  cmd->add_option("--mapping,--format-file", args->mapping,
+                  "YAML column mapping for the delimited reader (docs/formats.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--screen", args->screen,
                   "screen geometry for pixels -> degrees: WIDTH_M HEIGHT_M WIDTH_PX HEIGHT_PX DISTANCE_M")
       ->expected(5);
-  cmd->add_option("--min-confidence", args->options.min_confidence, "Pupil confidence threshold")->capture_default_str();
+  cmd->add_option("--min-confidence", args->options.min_confidence, "Pupil confidence threshold")
+      ->capture_default_str();
   using ingest::AnomalyPolicy;
   using ingest::MalformedRowPolicy;
   AddPolicy(cmd, "--on-malformed", &args->options.on_malformed,
@@ -41,9 +45,10 @@ void AddReaderOptions(CLI::App* cmd, ReaderArgs* args) {
             "backward timestamps: warn (default), error, or repair (sort by time)");
   AddPolicy(cmd, "--duplicates", &args->options.timestamps.duplicates, policies,
             "duplicate timestamps: warn (default), error, or repair (keep the first)");
-  AddPolicy(cmd, "--clock-jumps", &args->options.timestamps.clock_jumps,
-            std::map<std::string, AnomalyPolicy>{{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
-            "clock jumps: warn (default) or error");
+  AddPolicy(
+      cmd, "--clock-jumps", &args->options.timestamps.clock_jumps,
+      std::map<std::string, AnomalyPolicy>{{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
+      "clock jumps: warn (default) or error");
 }
 
 }  // namespace regard::app

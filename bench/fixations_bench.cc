@@ -33,7 +33,8 @@ void Report(benchmark::State& state, std::size_t events) {
   state.SetItemsProcessed(state.iterations() * n);
   state.counters["samples_MB"] = static_cast<double>(Hour().samples.bytes()) / 1e6;
   const fx::GazeAngles& a = HourAngles();
-  state.counters["angles_MB"] = static_cast<double>(a.size() * (sizeof(regard::Timestamp) + sizeof(regard::Vec3f) + 1)) / 1e6;
+  state.counters["angles_MB"] =
+      static_cast<double>(a.size() * (sizeof(regard::Timestamp) + sizeof(regard::Vec3f) + 1)) / 1e6;
   state.counters["events"] = static_cast<double>(events);
 }
 

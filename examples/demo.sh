@@ -2,7 +2,9 @@
 # The bundled example: what regard's pipeline can do today, on data it makes itself.
 #  1. simulate a Tobii Pro Glasses 3 recording with planted fixations, blinks and noise;
 #  2. read it back as any Tobii file and print its data-quality summary, to compare with the truth;
-#  3. the same summary as JSON for scripts.
+#  3. the same summary as JSON for scripts;
+#  4. fixations, saccades and blinks with Tobii's I-VT filter, as events.tsv (compare with the
+#     number of planted fixations printed by step 1).
 # Usage: examples/demo.sh PATH/TO/regard [OUT_DIR]
 set -euo pipefail
 regard=${1:?usage: demo.sh PATH/TO/regard [OUT_DIR]}
@@ -15,4 +17,8 @@ echo "== regard inspect $out/gazedata.gz"
 "$regard" inspect "$out/gazedata.gz"
 "$regard" inspect "$out/gazedata.gz" --json > "$out/quality.json"
 echo
-echo "wrote $out/gazedata.gz and $out/quality.json"
+echo "== regard events: fixations with Tobii's I-VT filter"
+"$regard" events "$out/gazedata.gz" --preset tobii-ivt --out "$out/events.tsv"
+head -4 "$out/events.tsv" | cut -f1-5
+echo
+echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv and $out/events.json"

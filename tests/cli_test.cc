@@ -75,18 +75,21 @@ TEST(Cli, EventsWritesTsvAndSidecarAndAgreementReadsCoders) {
   const std::string mapping = std::string(REGARD_SOURCE_DIR) + "/bench/data/andersson2017.format.yaml";
   auto dir = regard::testing::TempDir();
   const std::string out = (dir / "e.tsv").string();
-  CliRun e = Regard("events " + path.string() + " --mapping " + mapping + " --preset tobii-ivt --set threshold_deg_s=35 --out " + out);
+  CliRun e = Regard("events " + path.string() + " --mapping " + mapping +
+                    " --preset tobii-ivt --set threshold_deg_s=35 --out " + out);
   ASSERT_EQ(e.code, 0) << e.out;
   auto side = nlohmann::json::parse(regard::testing::ReadGunzip(dir / "e.json"));
   EXPECT_EQ(side["preset"], "tobii-ivt");
   EXPECT_EQ(side["options"]["threshold_deg_s"], 35.0);
   EXPECT_EQ(side["samples"], 4988);
   EXPECT_GT(side["counts"]["fixation"].get<int>(), 10);
-  CliRun a = Regard("agreement " + path.string() + " --mapping " + mapping + " --labels label --preset tobii-ivt --json");
+  CliRun a = Regard("agreement " + path.string() + " --mapping " + mapping +
+                    " --labels label --preset tobii-ivt --json");
   ASSERT_EQ(a.code, 0) << a.out;
   auto j = nlohmann::json::parse(a.out);
   EXPECT_GT(j["classes"]["fixation"]["kappa"].get<double>(), 0.6);
-  CliRun bad = Regard("events " + path.string() + " --mapping " + mapping + " --preset tobii-ivt --set thresh=1 --out " + out);
+  CliRun bad = Regard("events " + path.string() + " --mapping " + mapping +
+                      " --preset tobii-ivt --set thresh=1 --out " + out);
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.out.find("--set thresh: unknown option for ivt"), std::string::npos) << bad.out;
 }

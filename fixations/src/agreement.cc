@@ -67,7 +67,8 @@ EventMatch MatchEvents(const std::vector<Interval>& ref, const std::vector<Inter
   return m;
 }
 
-std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels, const std::map<std::string, SampleClass>& table) {
+std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels,
+                                           const std::map<std::string, SampleClass>& table) {
   std::vector<SampleClass> code_class(labels.dictionary.size(), SampleClass::kUnclassified);
   for (std::size_t c = 0; c < labels.dictionary.size(); ++c)
     if (auto it = table.find(labels.dictionary[c]); it != table.end()) code_class[c] = it->second;
@@ -78,9 +79,11 @@ std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels, const std
 }
 
 const std::map<std::string, SampleClass>& AnderssonClasses() {
-  static const std::map<std::string, SampleClass> table = {
-      {"1", SampleClass::kFixation}, {"2", SampleClass::kSaccade}, {"3", SampleClass::kSaccade},
-      {"4", SampleClass::kPursuit},  {"5", SampleClass::kBlink}};
+  static const std::map<std::string, SampleClass> table = {{"1", SampleClass::kFixation},
+                                                           {"2", SampleClass::kSaccade},
+                                                           {"3", SampleClass::kSaccade},
+                                                           {"4", SampleClass::kPursuit},
+                                                           {"5", SampleClass::kBlink}};
   return table;
 }
 
@@ -106,7 +109,8 @@ std::vector<Interval> EventIntervals(const std::vector<ViewingEvent>& events, Ev
   return out;
 }
 
-std::vector<SampleClass> ClassesFromVendorEvents(const Recording& rec, EventKind kind, SampleClass cls, Eye eye) {
+std::vector<SampleClass> ClassesFromVendorEvents(const Recording& rec, EventKind kind, SampleClass cls,
+                                                 Eye eye) {
   const std::vector<Timestamp>& t = rec.samples.time();
   std::vector<SampleClass> out(t.size(), SampleClass::kUnclassified);
   const bool sorted = std::is_sorted(t.begin(), t.end());

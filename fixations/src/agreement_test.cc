@@ -25,7 +25,8 @@ TEST(CohensKappa, ClosedFormCases) {
   add(20, C::kSaccade, C::kFixation);
   add(30, C::kSaccade, C::kSaccade);
   EXPECT_NEAR(CohensKappa(r, d, C::kFixation), 0.4, 1e-12);
-  EXPECT_TRUE(std::isnan(CohensKappa(std::vector<C>(5, C::kFixation), std::vector<C>(5, C::kFixation), C::kFixation)));
+  EXPECT_TRUE(std::isnan(
+      CohensKappa(std::vector<C>(5, C::kFixation), std::vector<C>(5, C::kFixation), C::kFixation)));
 }
 
 TEST(MatchEvents, EarliestOverlappingUnusedDetection) {

@@ -6,7 +6,8 @@ namespace regard::fixations {
 
 std::optional<Rigid3d> HeadPoseAt(const std::vector<PoseSample>& poses, Timestamp t, Duration max_gap) {
   if (poses.empty() || t < poses.front().time || t > poses.back().time) return std::nullopt;
-  auto it = std::lower_bound(poses.begin(), poses.end(), t, [](const PoseSample& p, Timestamp x) { return p.time < x; });
+  auto it = std::lower_bound(poses.begin(), poses.end(), t,
+                             [](const PoseSample& p, Timestamp x) { return p.time < x; });
   if (it->time == t) return it->world_from_head;
   const PoseSample& b = *it;
   const PoseSample& a = *(it - 1);
@@ -43,9 +44,15 @@ Result<GazeAngles> ComputeGazeAngles(const Recording& rec, const AngleOptions& o
       if (has_dirs(Eye::kRight)) eyes.push_back(Eye::kRight);
       if (eyes.empty() && has_dirs(Eye::kCombined)) eyes.push_back(Eye::kCombined);
       break;
-    case EyeChoice::kLeft: eyes = {Eye::kLeft}; break;
-    case EyeChoice::kRight: eyes = {Eye::kRight}; break;
-    case EyeChoice::kCombined: eyes = {Eye::kCombined}; break;
+    case EyeChoice::kLeft:
+      eyes = {Eye::kLeft};
+      break;
+    case EyeChoice::kRight:
+      eyes = {Eye::kRight};
+      break;
+    case EyeChoice::kCombined:
+      eyes = {Eye::kCombined};
+      break;
   }
   for (Eye e : eyes)
     if (!has_dirs(e))
@@ -61,7 +68,8 @@ Result<GazeAngles> ComputeGazeAngles(const Recording& rec, const AngleOptions& o
   if (a.frame == GazeFrame::kWorld && rec.head_poses.empty())
     return InvalidArgument(file + ": gaze in the world frame needs head poses, and this recording has none");
   std::vector<PoseSample> poses = rec.head_poses;
-  std::stable_sort(poses.begin(), poses.end(), [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
 
   const std::size_t n = s.size();
   a.time = s.time();
@@ -85,7 +93,8 @@ Result<GazeAngles> ComputeGazeAngles(const Recording& rec, const AngleOptions& o
       }
     }
     if (valid == 0) {
-      a.status[i] = blink ? SampleStatus::kBlink : (first == SampleStatus::kValid ? SampleStatus::kLoss : first);
+      a.status[i] =
+          blink ? SampleStatus::kBlink : (first == SampleStatus::kValid ? SampleStatus::kLoss : first);
       continue;
     }
     Vec3d d = glm::normalize(Vec3d(sum));
@@ -99,6 +108,24 @@ Result<GazeAngles> ComputeGazeAngles(const Recording& rec, const AngleOptions& o
     }
     a.direction[i] = Vec3f(d);
     a.status[i] = SampleStatus::kValid;
+  }
+  if (o.vendor_blinks) {
+    const bool sorted = std::is_sorted(a.time.begin(), a.time.end());
+    for (const VendorEvent& e : rec.events) {
+      if (e.kind != EventKind::kBlink) continue;
+      auto mark = [&](std::size_t i) {
+        a.status[i] = SampleStatus::kBlink;
+        a.direction[i] = kNaN3f;
+      };
+      if (sorted) {
+        auto lo = std::lower_bound(a.time.begin(), a.time.end(), e.start);
+        for (auto it = lo; it != a.time.end() && *it <= e.end; ++it)
+          mark(static_cast<std::size_t>(it - a.time.begin()));
+      } else {
+        for (std::size_t i = 0; i < n; ++i)
+          if (a.time[i] >= e.start && a.time[i] <= e.end) mark(i);
+      }
+    }
   }
   return a;
 }

@@ -16,7 +16,8 @@ Recording Turning(double head_deg_s, bool counter_rotate_eyes, int n = 200, doub
     GazeSample s;
     s.time = FromSeconds(t);
     // In the head frame the eyes turn the other way, so the world gaze stays on -Z.
-    const Vec3d d = counter_rotate_eyes ? glm::angleAxis(-yaw, Vec3d(0, 1, 0)) * Vec3d(0, 0, -1) : Vec3d(0, 0, -1);
+    const Vec3d d =
+        counter_rotate_eyes ? glm::angleAxis(-yaw, Vec3d(0, 1, 0)) * Vec3d(0, 0, -1) : Vec3d(0, 0, -1);
     for (Eye e : {Eye::kLeft, Eye::kRight}) {
       s.eye(e).direction = Vec3f(d);
       s.eye(e).status = SampleStatus::kValid;
@@ -32,7 +33,8 @@ TEST(ComputeGazeAngles, WorldFrameIsTheDefaultWithHeadPosesAndCancelsTheVor) {
   auto world = ComputeGazeAngles(rec);
   ASSERT_TRUE(world.ok()) << world.status().ToString();
   EXPECT_EQ(world->frame, GazeFrame::kWorld);
-  for (std::size_t i = 0; i < world->size(); ++i) EXPECT_LT(AngleBetween(world->direction[i], Vec3f(0, 0, -1)), 1e-5);
+  for (std::size_t i = 0; i < world->size(); ++i)
+    EXPECT_LT(AngleBetween(world->direction[i], Vec3f(0, 0, -1)), 1e-5);
   AngleOptions head;
   head.frame = GazeFrame::kHead;
   auto in_head = ComputeGazeAngles(rec, head);
@@ -72,7 +74,9 @@ TEST(ComputeGazeAngles, ErrorsSayWhatIsMissing) {
   pixels.samples.Configure(Eye::kLeft, field::kPlane);
   auto r = ComputeGazeAngles(pixels);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().message(), "s.asc: no gaze directions to classify (screen pixels need the screen geometry: --screen or the mapping's screen)");
+  EXPECT_EQ(r.status().message(),
+            "s.asc: no gaze directions to classify (screen pixels need the screen geometry: --screen or the "
+            "mapping's screen)");
   Recording no_pose = Turning(0, false, 3);
   no_pose.head_poses.clear();
   AngleOptions world;
@@ -80,9 +84,28 @@ TEST(ComputeGazeAngles, ErrorsSayWhatIsMissing) {
   EXPECT_NE(ComputeGazeAngles(no_pose, world).status().message().find("needs head poses"), std::string::npos);
 }
 
+TEST(ComputeGazeAngles, VendorBlinkEventsMarkTheirSamples) {
+  Recording rec = Turning(0, false, 20);
+  VendorEvent blink;
+  blink.kind = EventKind::kBlink;
+  blink.start = FromSeconds(5 / 200.0);
+  blink.end = FromSeconds(8 / 200.0);
+  rec.events.push_back(blink);
+  auto a = ComputeGazeAngles(rec);
+  ASSERT_TRUE(a.ok());
+  int blinks = 0;
+  for (SampleStatus s : a->status) blinks += s == SampleStatus::kBlink;
+  EXPECT_EQ(blinks, 4);  // samples 5, 6, 7, 8
+  EXPECT_EQ(a->status[4], SampleStatus::kValid);
+  AngleOptions ignore;
+  ignore.vendor_blinks = false;
+  EXPECT_EQ(ComputeGazeAngles(rec, ignore)->status[6], SampleStatus::kValid);
+}
+
 TEST(HeadPoseAt, InterpolatesAndRefusesOutsideOrAcrossLongGaps) {
-  std::vector<PoseSample> poses = {{0, Rigid3d{Quatd(1, 0, 0, 0), Vec3d(0)}},
-                                   {100, Rigid3d{glm::angleAxis(DegToRad(10), Vec3d(0, 1, 0)), Vec3d(1, 0, 0)}}};
+  std::vector<PoseSample> poses = {
+      {0, Rigid3d{Quatd(1, 0, 0, 0), Vec3d(0)}},
+      {100, Rigid3d{glm::angleAxis(DegToRad(10), Vec3d(0, 1, 0)), Vec3d(1, 0, 0)}}};
   auto mid = HeadPoseAt(poses, 50);
   ASSERT_TRUE(mid.has_value());
   EXPECT_NEAR(RadToDeg(glm::angle(mid->rotation)), 5.0, 1e-9);

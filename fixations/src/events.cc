@@ -44,7 +44,8 @@ void LabelBlinks(const GazeAngles& a, const BlinkOptions& o, std::vector<SampleC
     const Duration unseen = (i > 0 && j < n) ? a.time[j] - a.time[i - 1] - a.sample_period
                                              : a.time[j - 1] - a.time[i] + a.sample_period;
     const double ms = ToMilliseconds(unseen);
-    if (vendor_blink || (ms >= o.loss_blink_min_ms && ms <= o.loss_blink_max_ms)) blinks.emplace_back(i, j - 1);
+    if (vendor_blink || (ms >= o.loss_blink_min_ms && ms <= o.loss_blink_max_ms))
+      blinks.emplace_back(i, j - 1);
     i = j;
   }
   const auto margin = static_cast<Duration>(o.margin_ms * 1e6);
@@ -121,10 +122,12 @@ ViewingEvent MakeEvent(const GazeAngles& a, const Recording& rec, const std::vec
 
 }  // namespace
 
-std::vector<ViewingEvent> BuildEvents(const GazeAngles& a, const Recording& rec, const std::vector<SampleClass>& labels,
+std::vector<ViewingEvent> BuildEvents(const GazeAngles& a, const Recording& rec,
+                                      const std::vector<SampleClass>& labels,
                                       const std::vector<std::size_t>& starts) {
   std::vector<PoseSample> poses = rec.head_poses;
-  std::stable_sort(poses.begin(), poses.end(), [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
   std::vector<ViewingEvent> events;
   const std::size_t n = labels.size();
   auto next_start = starts.begin();
@@ -145,7 +148,8 @@ Detection Dwell(const GazeAngles& a, const Recording& rec) {
   d.method = "dwell";
   d.labels.assign(a.size(), SampleClass::kUnclassified);
   std::vector<PoseSample> poses = rec.head_poses;
-  std::stable_sort(poses.begin(), poses.end(), [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!a.valid(i)) continue;
     d.labels[i] = SampleClass::kFixation;

@@ -1,22 +1,51 @@
 #include "regard/fixations/events_tsv.h"
 
+#include <unistd.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string_view>
-#include <unistd.h>
 
 namespace regard::fixations {
 namespace {
 
-const char* const kColumns[] = {
-    "onset",          "duration",       "trial_type",     "first_sample",    "last_sample",     "start_ns",
-    "duration_ns",    "frame",          "direction_x",    "direction_y",     "direction_z",     "dispersion_deg",
-    "por_x",          "por_y",          "por_z",          "object",          "left_origin_x",   "left_origin_y",
-    "left_origin_z",  "left_direction_x", "left_direction_y", "left_direction_z", "right_origin_x", "right_origin_y",
-    "right_origin_z", "right_direction_x", "right_direction_y", "right_direction_z", "head_tx",      "head_ty",
-    "head_tz",        "head_qw",        "head_qx",        "head_qy",         "head_qz"};
+const char* const kColumns[] = {"onset",
+                                "duration",
+                                "trial_type",
+                                "first_sample",
+                                "last_sample",
+                                "start_ns",
+                                "duration_ns",
+                                "frame",
+                                "direction_x",
+                                "direction_y",
+                                "direction_z",
+                                "dispersion_deg",
+                                "por_x",
+                                "por_y",
+                                "por_z",
+                                "object",
+                                "left_origin_x",
+                                "left_origin_y",
+                                "left_origin_z",
+                                "left_direction_x",
+                                "left_direction_y",
+                                "left_direction_z",
+                                "right_origin_x",
+                                "right_origin_y",
+                                "right_origin_z",
+                                "right_direction_x",
+                                "right_direction_y",
+                                "right_direction_z",
+                                "head_tx",
+                                "head_ty",
+                                "head_tz",
+                                "head_qw",
+                                "head_qx",
+                                "head_qy",
+                                "head_qz"};
 constexpr std::size_t kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 
 void Put(std::string* out, double v) {
@@ -56,8 +85,8 @@ Status WriteEventsTsv(const std::vector<ViewingEvent>& events, Timestamp recordi
     out += '\t';
     Put(&out, ToSeconds(e.duration));
     out += std::string("\t") + ToString(e.type) + "\t" + std::to_string(e.first_sample) + "\t" +
-           std::to_string(e.last_sample) + "\t" + std::to_string(e.start) + "\t" + std::to_string(e.duration) + "\t" +
-           ToString(e.frame);
+           std::to_string(e.last_sample) + "\t" + std::to_string(e.start) + "\t" +
+           std::to_string(e.duration) + "\t" + ToString(e.frame);
     Put3(&out, e.direction);
     out += '\t';
     Put(&out, e.dispersion_deg);
@@ -110,12 +139,16 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
       b = e + 1;
     }
   };
-  if (!std::getline(f, line)) return ParseError(path.string() + ": empty file (expected an events.tsv header)");
+  if (!std::getline(f, line))
+    return ParseError(path.string() + ": empty file (expected an events.tsv header)");
   split(line);
-  if (cells.size() != kNumColumns) return ParseError(path.string() + ":1: expected the " + std::to_string(kNumColumns) + " regard events.tsv columns");
+  if (cells.size() != kNumColumns)
+    return ParseError(path.string() + ":1: expected the " + std::to_string(kNumColumns) +
+                      " regard events.tsv columns");
   for (std::size_t c = 0; c < kNumColumns; ++c)
     if (cells[c] != kColumns[c])
-      return ParseError(path.string() + ":1: column " + std::to_string(c + 1) + ": expected '" + kColumns[c] + "', got '" + std::string(cells[c]) + "'");
+      return ParseError(path.string() + ":1: column " + std::to_string(c + 1) + ": expected '" + kColumns[c] +
+                        "', got '" + std::string(cells[c]) + "'");
   std::vector<ViewingEvent> events;
   std::int64_t line_no = 1;
   while (std::getline(f, line)) {
@@ -125,7 +158,8 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
     split(line);
     const std::string where = path.string() + ":" + std::to_string(line_no) + ": ";
     if (cells.size() != kNumColumns)
-      return ParseError(where + "expected " + std::to_string(kNumColumns) + " fields, got " + std::to_string(cells.size()));
+      return ParseError(where + "expected " + std::to_string(kNumColumns) + " fields, got " +
+                        std::to_string(cells.size()));
     std::size_t col = 0;
     std::string problem;
     auto num = [&](std::size_t c) {
@@ -134,7 +168,9 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
       double v = 0;
       auto r = std::from_chars(s.data(), s.data() + s.size(), v);
       if (r.ec != std::errc() || r.ptr != s.data() + s.size())
-        if (problem.empty()) problem = "column '" + std::string(kColumns[c]) + "': expected a number or n/a, got '" + std::string(s) + "'";
+        if (problem.empty())
+          problem = "column '" + std::string(kColumns[c]) + "': expected a number or n/a, got '" +
+                    std::string(s) + "'";
       return v;
     };
     auto integer = [&](std::size_t c) {
@@ -142,19 +178,25 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
       std::int64_t v = 0;
       auto r = std::from_chars(s.data(), s.data() + s.size(), v);
       if (r.ec != std::errc() || r.ptr != s.data() + s.size())
-        if (problem.empty()) problem = "column '" + std::string(kColumns[c]) + "': expected an integer, got '" + std::string(s) + "'";
+        if (problem.empty())
+          problem =
+              "column '" + std::string(kColumns[c]) + "': expected an integer, got '" + std::string(s) + "'";
       return v;
     };
     auto vec = [&](std::size_t c) { return Vec3d(num(c), num(c + 1), num(c + 2)); };
     ViewingEvent e;
     auto kind = KindFrom(cells[2]);
-    if (!kind.ok()) return ParseError(where + "column 'trial_type': " + kind.status().message() + ", got '" + std::string(cells[2]) + "'");
+    if (!kind.ok())
+      return ParseError(where + "column 'trial_type': " + kind.status().message() + ", got '" +
+                        std::string(cells[2]) + "'");
     e.type = *kind;
     e.first_sample = integer(3);
     e.last_sample = integer(4);
     e.start = integer(5);
     e.duration = integer(6);
-    if (cells[7] != "head" && cells[7] != "world") return ParseError(where + "column 'frame': expected head or world, got '" + std::string(cells[7]) + "'");
+    if (cells[7] != "head" && cells[7] != "world")
+      return ParseError(where + "column 'frame': expected head or world, got '" + std::string(cells[7]) +
+                        "'");
     e.frame = cells[7] == "head" ? GazeFrame::kHead : GazeFrame::kWorld;
     e.direction = vec(8);
     e.dispersion_deg = num(11);

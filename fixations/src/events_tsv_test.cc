@@ -15,7 +15,8 @@ TEST(EventsTsv, RoundTripIsLossless) {
   o.rate_hz = 250;
   auto sim = ingest::Simulate(o);
   sim.recording.head_poses.push_back({0, Rigid3d{glm::angleAxis(0.3, Vec3d(0, 1, 0)), Vec3d(1, 1.6, -2)}});
-  sim.recording.head_poses.push_back({FromSeconds(20), Rigid3d{glm::angleAxis(0.5, Vec3d(0, 1, 0)), Vec3d(1, 1.6, -2)}});
+  sim.recording.head_poses.push_back(
+      {FromSeconds(20), Rigid3d{glm::angleAxis(0.5, Vec3d(0, 1, 0)), Vec3d(1, 1.6, -2)}});
   AngleOptions head;
   head.frame = GazeFrame::kHead;
   auto a = ComputeGazeAngles(sim.recording, head);
@@ -63,11 +64,16 @@ TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
   testing::WriteFile(dir / "bad.tsv", bad);
   auto r = ReadEventsTsv(dir / "bad.tsv");
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("bad.tsv:2: column 'trial_type': expected fixation, saccade, pursuit or blink, got 'fixatoin'"),
-            std::string::npos)
+  EXPECT_NE(
+      r.status().message().find(
+          "bad.tsv:2: column 'trial_type': expected fixation, saccade, pursuit or blink, got 'fixatoin'"),
+      std::string::npos)
       << r.status().message();
   testing::WriteFile(dir / "hdr.tsv", "onset\tduration\n");
-  EXPECT_NE(ReadEventsTsv(dir / "hdr.tsv").status().message().find("hdr.tsv:1: expected the 35 regard events.tsv columns"),
+  EXPECT_NE(ReadEventsTsv(dir / "hdr.tsv")
+                .status()
+                .message()
+                .find("hdr.tsv:1: expected the 35 regard events.tsv columns"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "e.tsv.tmp"));
 }

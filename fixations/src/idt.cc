@@ -62,7 +62,9 @@ class Range {
     Compact(&hi_, &hi_head_);
   }
   // The range if v were added.
-  double With(double v) const { return std::max(hi_[hi_head_].second, v) - std::min(lo_[lo_head_].second, v); }
+  double With(double v) const {
+    return std::max(hi_[hi_head_].second, v) - std::min(lo_[lo_head_].second, v);
+  }
   double Get() const { return hi_[hi_head_].second - lo_[lo_head_].second; }
 
  private:
@@ -83,8 +85,8 @@ constexpr double kCos2 = 0.99939082701909576;  // cos(2°)
 
 namespace detail {
 
-void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::vector<char>& barrier, const IdtOptions& o,
-             std::vector<SampleClass>* labels, std::vector<std::size_t>* starts) {
+void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::vector<char>& barrier,
+             const IdtOptions& o, std::vector<SampleClass>* labels, std::vector<std::size_t>* starts) {
   const std::vector<Timestamp>& t = a.time;
   std::vector<std::size_t> v;  // the usable samples
   v.reserve(a.size());

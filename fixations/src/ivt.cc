@@ -15,7 +15,8 @@ std::string IvtOptions::Check() const {
     return "median_samples: must be odd, between 1 and 31";
   if (!(velocity_window_ms > 0)) return "velocity_window_ms: must be > 0";
   if (!(threshold_deg_s > 0)) return "threshold_deg_s: must be > 0";
-  if (!(merge_max_gap_ms >= 0) || !(merge_max_angle_deg >= 0)) return "merge_max_gap_ms, merge_max_angle_deg: must be >= 0";
+  if (!(merge_max_gap_ms >= 0) || !(merge_max_angle_deg >= 0))
+    return "merge_max_gap_ms, merge_max_angle_deg: must be >= 0";
   if (!(min_fixation_ms >= 0)) return "min_fixation_ms: must be >= 0";
   return blinks.Check();
 }
@@ -72,8 +73,9 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
         const float omega = static_cast<float>(AngleBetween(p0, p1));
         for (std::size_t k = i; k < j; ++k) {  // spherical interpolation
           const float u = static_cast<float>(t[k] - t[i - 1]) / span;
-          const Vec3f v =
-              omega < 1e-6f ? p0 : (std::sin((1 - u) * omega) * p0 + std::sin(u * omega) * p1) / std::sin(omega);
+          const Vec3f v = omega < 1e-6f
+                              ? p0
+                              : (std::sin((1 - u) * omega) * p0 + std::sin(u * omega) * p1) / std::sin(omega);
           dir[k] = glm::normalize(v);
           ok[k] = 1;
         }
@@ -88,7 +90,9 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
     const int half = o.median_samples / 2;
     std::array<Vec3f, 16> orig{};  // orig[k % 16] = dir[k] before smoothing, for k in [i - half, i)
     std::array<float, 31> xs{}, ys{}, zs{};
-    auto med3 = [](float u, float v, float w) { return std::max(std::min(u, v), std::min(std::max(u, v), w)); };
+    auto med3 = [](float u, float v, float w) {
+      return std::max(std::min(u, v), std::min(std::max(u, v), w));
+    };
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3f here = dir[i];
       if (ok[i]) {
@@ -99,7 +103,8 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
         auto at = [&](std::size_t k) { return k < i ? orig[k % 16] : dir[k]; };
         if (m == 3) {  // the common case (Tobii's 3 samples), without sorting
           const Vec3f a0 = at(lo), a1 = at(lo + 1), a2 = at(lo + 2);
-          dir[i] = glm::normalize(Vec3f(med3(a0.x, a1.x, a2.x), med3(a0.y, a1.y, a2.y), med3(a0.z, a1.z, a2.z)));
+          dir[i] =
+              glm::normalize(Vec3f(med3(a0.x, a1.x, a2.x), med3(a0.y, a1.y, a2.y), med3(a0.z, a1.z, a2.z)));
         } else if (m > 3) {
           for (std::size_t k = 0; k < m; ++k) {
             const Vec3f x = at(lo + k);
@@ -148,7 +153,8 @@ void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, dou
     if (theta >= 0.35) {  // beyond 20°: the exact angle
       fast = std::atan2(std::sqrt(c2), d) > theta;
     } else {
-      const double t2 = theta * theta, tan_theta = theta * (1 + t2 * (1.0 / 3 + t2 * (2.0 / 15)));  // < 1e-7 relative
+      const double t2 = theta * theta,
+                   tan_theta = theta * (1 + t2 * (1.0 / 3 + t2 * (2.0 / 15)));  // < 1e-7 relative
       fast = d <= 0 || c2 > d * d * tan_theta * tan_theta;
     }
     (*above)[i] = fast ? 1 : 0;
@@ -191,7 +197,8 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
       bool blink = false;
       for (std::size_t m = r.last + 1; m < s.first && !blink; ++m) blink = labels[m] == SampleClass::kBlink;
       const Duration gap = t[s.first] - t[r.last] - a.sample_period;
-      if (!blink && gap <= max_gap && RadToDeg(AngleBetween(mean_dir(r), mean_dir(s))) <= o.merge_max_angle_deg) {
+      if (!blink && gap <= max_gap &&
+          RadToDeg(AngleBetween(mean_dir(r), mean_dir(s))) <= o.merge_max_angle_deg) {
         for (std::size_t m = r.last + 1; m < s.first; ++m) labels[m] = SampleClass::kFixation;
         r.last = s.last;
         runs.erase(runs.begin() + static_cast<std::ptrdiff_t>(k + 1));

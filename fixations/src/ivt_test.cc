@@ -67,7 +67,8 @@ TEST(Ivt, WindowedVelocitySurvivesNoiseThatBreaksSampleToSampleVelocity) {
   const double k_raw = CohensKappa(truth, DetectIvt(*a, sim.recording, raw).labels, SampleClass::kFixation);
   IvtOptions windowed;  // Tobii's filter at 50°/s
   windowed.threshold_deg_s = 50;
-  const double k_win = CohensKappa(truth, DetectIvt(*a, sim.recording, windowed).labels, SampleClass::kFixation);
+  const double k_win =
+      CohensKappa(truth, DetectIvt(*a, sim.recording, windowed).labels, SampleClass::kFixation);
   EXPECT_LT(k_raw, 0.3);
   EXPECT_GT(k_win, 0.8);
 }
@@ -119,7 +120,8 @@ TEST(Ivt, GapFillJoinsAFixationAcrossShortLossButNotAcrossABlink) {
   o.gap_fill = false;
   EXPECT_EQ(count(DetectIvt(*a, rec, o)), 2);
   // The same 50 ms as a blink: never filled, never merged across.
-  for (int i = 90; i < 100; ++i) rec.samples.SetStatus(static_cast<std::size_t>(i), Eye::kLeft, SampleStatus::kBlink);
+  for (int i = 90; i < 100; ++i)
+    rec.samples.SetStatus(static_cast<std::size_t>(i), Eye::kLeft, SampleStatus::kBlink);
   auto b = ComputeGazeAngles(rec);
   IvtOptions fill;
   Detection d = DetectIvt(*b, rec, fill);
@@ -165,7 +167,8 @@ TEST(Ivt, TinyAnglesUseAtan2) {
   for (int i = 0; i < 100; ++i) {
     GazeSample s;
     s.time = i * kNanosecondsPerMillisecond;
-    s.eye(Eye::kLeft).direction = Vec3f(glm::angleAxis(DegToRad(0.005 * i), Vec3d(0, 1, 0)) * Vec3d(0, 0, -1));
+    s.eye(Eye::kLeft).direction =
+        Vec3f(glm::angleAxis(DegToRad(0.005 * i), Vec3d(0, 1, 0)) * Vec3d(0, 0, -1));
     s.eye(Eye::kLeft).status = SampleStatus::kValid;
     rec.samples.Append(s);
   }
@@ -199,10 +202,14 @@ TEST(Presets, NamesSourcesAndOverrides) {
   EXPECT_EQ(c->ivt.threshold_deg_s, 45.0);
   EXPECT_FALSE(c->ivt.gap_fill);
   DetectorConfig q = *c;
-  EXPECT_NE(SetOption("treshold_deg_s=45", &q).message().find("--set treshold_deg_s: unknown option for ivt (expected one of:"),
+  EXPECT_NE(SetOption("treshold_deg_s=45", &q)
+                .message()
+                .find("--set treshold_deg_s: unknown option for ivt (expected one of:"),
             std::string::npos);
-  EXPECT_EQ(SetOption("threshold_deg_s=fast", &q).message(), "--set threshold_deg_s: expected a number, got 'fast'");
-  EXPECT_EQ(SetOption("threshold_deg_s=-1", &q).message(), "--set threshold_deg_s: threshold_deg_s: must be > 0");
+  EXPECT_EQ(SetOption("threshold_deg_s=fast", &q).message(),
+            "--set threshold_deg_s: expected a number, got 'fast'");
+  EXPECT_EQ(SetOption("threshold_deg_s=-1", &q).message(),
+            "--set threshold_deg_s: threshold_deg_s: must be > 0");
   EXPECT_EQ(MakeDetectorConfig("idt", "tobii-ivt", {}).status().message(),
             "--method idt: preset 'tobii-ivt' is an ivt preset");
   // Keys follow the method: max_dispersion_deg belongs to I-DT and I-VDT, not I-VT.

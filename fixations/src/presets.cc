@@ -14,10 +14,12 @@ const std::vector<Preset>& Presets() {
       p.back().config.preset = name;
       return p.back().config;
     };
-    add("tobii-ivt", "ivt", "Olsen (2012), The Tobii I-VT Fixation Filter: 30 deg/s and the filter's defaults");
-    add("tobii-glasses", "ivt", "Tobii Pro Lab's I-VT (Attention) filter for wearables: 100 deg/s").ivt.threshold_deg_s =
-        100.0;
-    IdtOptions& pupil = add("pupil-3d", "idt", "Pupil Player's 3D dispersion detector defaults: 1.5 deg, 80-220 ms").idt;
+    add("tobii-ivt", "ivt",
+        "Olsen (2012), The Tobii I-VT Fixation Filter: 30 deg/s and the filter's defaults");
+    add("tobii-glasses", "ivt", "Tobii Pro Lab's I-VT (Attention) filter for wearables: 100 deg/s")
+        .ivt.threshold_deg_s = 100.0;
+    IdtOptions& pupil =
+        add("pupil-3d", "idt", "Pupil Player's 3D dispersion detector defaults: 1.5 deg, 80-220 ms").idt;
     pupil.max_dispersion_deg = 1.5;
     pupil.min_duration_ms = 80.0;
     pupil.max_duration_ms = 220.0;
@@ -25,11 +27,13 @@ const std::vector<Preset>& Presets() {
     vr.max_dispersion_deg = 1.0;
     vr.min_duration_ms = 250.0;
     add("salvucci", "idt", "Salvucci & Goldberg (2000): I-DT, 1 deg, 100 ms");
-    add("ivdt", "ivdt", "Komogortsev & Karpov (2013), I-VDT: 70 deg/s, 1.35 deg, 110 ms; the rest is smooth pursuit");
-    IvdtOptions& moving = add("ivdt-pursuit", "ivdt",
-                              "I-VDT tuned on the Andersson et al. (2017) development dots (docs/accuracy.md): "
-                              "50 deg/s, 1 deg, 150 ms")
-                              .ivdt;
+    add("ivdt", "ivdt",
+        "Komogortsev & Karpov (2013), I-VDT: 70 deg/s, 1.35 deg, 110 ms; the rest is smooth pursuit");
+    IvdtOptions& moving =
+        add("ivdt-pursuit", "ivdt",
+            "I-VDT tuned on the Andersson et al. (2017) development dots (docs/accuracy.md): "
+            "50 deg/s, 1 deg, 150 ms")
+            .ivdt;
     moving.saccade_threshold_deg_s = 50.0;
     moving.idt.max_dispersion_deg = 1.0;
     moving.idt.min_duration_ms = 150.0;
@@ -119,7 +123,8 @@ Status SetOption(const std::string& assignment, DetectorConfig* c) {
   if (it == fields.end()) {
     std::string list;
     for (const auto& [k, f] : fields) list += (list.empty() ? "" : ", ") + k;
-    return InvalidArgument("--set " + key + ": unknown option for " + c->method + " (expected one of: " + list + ")");
+    return InvalidArgument("--set " + key + ": unknown option for " + c->method +
+                           " (expected one of: " + list + ")");
   }
   const Field& f = it->second;
   if (f.flag) {
@@ -129,7 +134,8 @@ Status SetOption(const std::string& assignment, DetectorConfig* c) {
   } else {
     char* end = nullptr;
     const double x = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0') return InvalidArgument("--set " + key + ": expected a number, got '" + value + "'");
+    if (value.empty() || *end != '\0')
+      return InvalidArgument("--set " + key + ": expected a number, got '" + value + "'");
     if (f.integer) {
       *f.integer = static_cast<int>(x);
     } else {
@@ -147,7 +153,8 @@ Result<DetectorConfig> MakeDetectorConfig(const std::string& method, const std::
     REGARD_ASSIGN_OR_RETURN(Preset p, FindPreset(preset));
     c = p.config;
     if (!method.empty() && method != c.method)
-      return InvalidArgument("--method " + method + ": preset '" + preset + "' is an " + c.method + " preset");
+      return InvalidArgument("--method " + method + ": preset '" + preset + "' is an " + c.method +
+                             " preset");
   } else if (!method.empty()) {
     c.method = method;
   }

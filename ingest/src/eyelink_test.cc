@@ -129,9 +129,11 @@ TEST(EyeLinkReader, BlinksMarkTheirMissingSamples) {
 }
 
 TEST(EyeLinkReader, BlinksAreMarkedAlsoWhenTimeStepsBack) {
-  const std::string head = "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
-  const std::string body = "10\t1.0\t2.0\t900.0\t...\n12\t.\t.\t0.0\t...\n14\t.\t.\t0.0\t...\n"
-                           "13\t.\t.\t0.0\t...\n16\t.\t.\t0.0\t...\nEBLINK L 12\t14\t4\n";
+  const std::string head =
+      "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
+  const std::string body =
+      "10\t1.0\t2.0\t900.0\t...\n12\t.\t.\t0.0\t...\n14\t.\t.\t0.0\t...\n"
+      "13\t.\t.\t0.0\t...\n16\t.\t.\t0.0\t...\nEBLINK L 12\t14\t4\n";
   for (bool backwards : {false, true}) {
     std::string b = body;
     if (!backwards) b.replace(b.find("13\t"), 2, "15");

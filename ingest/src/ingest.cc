@@ -79,7 +79,8 @@ void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples) {
       const Eye eye = static_cast<Eye>(e);
       if ((b.eye != Eye::kCombined && b.eye != eye) || !samples->has(eye)) continue;
       const SampleStatus s = samples->eye(eye).status[i];
-      if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded) samples->SetStatus(i, eye, SampleStatus::kBlink);
+      if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded)
+        samples->SetStatus(i, eye, SampleStatus::kBlink);
     }
   };
   for (const VendorEvent& b : events) {
@@ -226,9 +227,14 @@ Result<std::filesystem::path> ResolveRecordingPath(const std::filesystem::path& 
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(path, ec)) return path;
-  static const char* kNames[] = {"gaze_positions.csv", "gaze.csv",        "gazedata.gz",
-                                 "gazedata",           "livedata.json.gz", "livedata.json",
-                                 "segments/1/livedata.json.gz", "segments/1/livedata.json"};
+  static const char* kNames[] = {"gaze_positions.csv",
+                                 "gaze.csv",
+                                 "gazedata.gz",
+                                 "gazedata",
+                                 "livedata.json.gz",
+                                 "livedata.json",
+                                 "segments/1/livedata.json.gz",
+                                 "segments/1/livedata.json"};
   for (const char* n : kNames)
     if (fs::is_regular_file(path / n, ec)) return path / n;
   std::vector<fs::path> asc;

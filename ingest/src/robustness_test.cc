@@ -19,7 +19,8 @@ struct Source {
 const Source kSources[] = {
     {"pupil-core-tutorials/tutorial10_export/gaze_positions.csv", "pupil-core"},
     {"eyedentify3d/Pupil_Invisible/trampoline_01/gaze.csv", "pupil-cloud"},
-    {"tobii-glasses2-glassesviewer-demo/demo_data/projects/raoscyb/recordings/gzz7stc/segments/1/livedata.json.gz",
+    {"tobii-glasses2-glassesviewer-demo/demo_data/projects/raoscyb/recordings/gzz7stc/segments/1/"
+     "livedata.json.gz",
      "tobii-g2"},
     {"eyedentify3d/Tobii_Pro_Glasses_3/calibration_1/gazedata.gz", "tobii-g3"},
     {"eyedentify3d/HTC_Vive_Pro/TESTNA05_2D_Spread7.csv", "sranipal"},

@@ -16,8 +16,9 @@ inline constexpr Duration kNanosecondsPerSecond = 1'000'000'000;
 inline constexpr Duration kNanosecondsPerMillisecond = 1'000'000;
 inline constexpr Duration kNanosecondsPerMicrosecond = 1'000;
 
-constexpr double ToSeconds(Duration ns) { return static_cast<double>(ns) * 1e-9; }
-constexpr double ToMilliseconds(Duration ns) { return static_cast<double>(ns) * 1e-6; }
+// Division (not multiplication by 1e-9) rounds correctly: 210'000'000 ns is exactly 0.21 s.
+constexpr double ToSeconds(Duration ns) { return static_cast<double>(ns) / 1e9; }
+constexpr double ToMilliseconds(Duration ns) { return static_cast<double>(ns) / 1e6; }
 
 // Rounds to the nearest nanosecond. Seconds as double keep nanoseconds exact only up to ~1e7 s;
 // vendor clocks beyond that (Unix time in seconds) lose sub-microsecond digits, which no eye

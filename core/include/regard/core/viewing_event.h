@@ -24,15 +24,15 @@ const char* ToString(GazeFrame frame);
 
 struct ViewingEvent {
   EventKind type = EventKind::kFixation;
-  Timestamp start = 0;     // time of the first sample
-  Duration duration = 0;   // last minus first sample time plus one sample period
+  Timestamp start = 0;                             // time of the first sample
+  Duration duration = 0;                           // last minus first sample time plus one sample period
   std::int64_t first_sample = 0, last_sample = 0;  // indices into Recording::samples, inclusive
   GazeFrame frame = GazeFrame::kHead;
-  Vec3d direction{kNaN};   // mean gaze direction (unit) in `frame`; NaN for blinks
+  Vec3d direction{kNaN};         // mean gaze direction (unit) in `frame`; NaN for blinks
   double dispersion_deg = kNaN;  // largest angle of a member sample from the mean direction
 
   // The paper's tuple, averaged over the event's valid samples (NaN where unknown):
-  std::optional<Rigid3d> world_from_head;           // head pose at the event's middle, if known
+  std::optional<Rigid3d> world_from_head;                        // head pose at the event's middle, if known
   std::array<Vec3d, 2> eye_origin{Vec3d(kNaN), Vec3d(kNaN)};     // left, right; head frame, metres
   std::array<Vec3d, 2> eye_direction{Vec3d(kNaN), Vec3d(kNaN)};  // left, right; head frame, unit
 

@@ -18,7 +18,8 @@ namespace regard::fixations {
 // Cohen's kappa of "class c" against "anything else" over the samples both label (NaN when
 // undefined: every sample in one class in both). Samples where either side is kUnclassified are
 // counted as "else".
-double CohensKappa(const std::vector<SampleClass>& reference, const std::vector<SampleClass>& detected, SampleClass c);
+double CohensKappa(const std::vector<SampleClass>& reference, const std::vector<SampleClass>& detected,
+                   SampleClass c);
 
 struct Interval {
   std::int64_t first = 0, last = 0;  // sample indices, inclusive
@@ -36,7 +37,8 @@ EventMatch MatchEvents(const std::vector<Interval>& reference, const std::vector
 
 // Per-sample classes from a label channel, by the value -> class table given (values not in it
 // are kUnclassified). The Andersson et al. (2017) coding is AnderssonClasses().
-std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels, const std::map<std::string, SampleClass>& table);
+std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels,
+                                           const std::map<std::string, SampleClass>& table);
 // 1 fixation, 2 saccade, 3 post-saccadic oscillation (-> saccade), 4 smooth pursuit, 5 blink, 6 undefined.
 const std::map<std::string, SampleClass>& AnderssonClasses();
 

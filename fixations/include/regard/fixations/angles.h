@@ -14,7 +14,7 @@
 namespace regard::fixations {
 
 enum class EyeChoice {
-  kMean,      // mean direction of the valid eyes (one eye where the other is invalid); default
+  kMean,  // mean direction of the valid eyes (one eye where the other is invalid); default
   kLeft,
   kRight,
   kCombined,  // the vendor's combined signal
@@ -26,6 +26,9 @@ struct AngleOptions {
   EyeChoice eyes = EyeChoice::kMean;
   // The frame; unset: world when the recording has head poses, else head.
   std::optional<GazeFrame> frame;
+  // Samples inside the vendor's blink events (Pupil's blinks.csv, EyeLink's EBLINK, Pupil Cloud)
+  // become blinks, whatever their own status says. Default on.
+  bool vendor_blinks = true;
   std::string Check() const { return ""; }
 };
 
