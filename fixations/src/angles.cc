@@ -16,6 +16,13 @@ std::optional<Rigid3d> HeadPoseAt(const std::vector<PoseSample>& poses, Timestam
   return Interpolate(a.world_from_head, b.world_from_head, u);
 }
 
+std::vector<PoseSample> SortedHeadPoses(const Recording& rec) {
+  std::vector<PoseSample> poses = rec.head_poses;
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  return poses;
+}
+
 namespace {
 
 Duration MedianStep(const std::vector<Timestamp>& t) {
@@ -67,9 +74,7 @@ Result<GazeAngles> ComputeGazeAngles(const Recording& rec, const AngleOptions& o
   a.frame = o.frame.value_or(rec.head_poses.empty() ? GazeFrame::kHead : GazeFrame::kWorld);
   if (a.frame == GazeFrame::kWorld && rec.head_poses.empty())
     return InvalidArgument(file + ": gaze in the world frame needs head poses, and this recording has none");
-  std::vector<PoseSample> poses = rec.head_poses;
-  std::stable_sort(poses.begin(), poses.end(),
-                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  const std::vector<PoseSample> poses = SortedHeadPoses(rec);
 
   const std::size_t n = s.size();
   a.time = s.time();

@@ -125,9 +125,7 @@ ViewingEvent MakeEvent(const GazeAngles& a, const Recording& rec, const std::vec
 std::vector<ViewingEvent> BuildEvents(const GazeAngles& a, const Recording& rec,
                                       const std::vector<SampleClass>& labels,
                                       const std::vector<std::size_t>& starts) {
-  std::vector<PoseSample> poses = rec.head_poses;
-  std::stable_sort(poses.begin(), poses.end(),
-                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  const std::vector<PoseSample> poses = SortedHeadPoses(rec);
   std::vector<ViewingEvent> events;
   const std::size_t n = labels.size();
   auto next_start = starts.begin();
@@ -147,9 +145,7 @@ Detection Dwell(const GazeAngles& a, const Recording& rec) {
   Detection d;
   d.method = "dwell";
   d.labels.assign(a.size(), SampleClass::kUnclassified);
-  std::vector<PoseSample> poses = rec.head_poses;
-  std::stable_sort(poses.begin(), poses.end(),
-                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  const std::vector<PoseSample> poses = SortedHeadPoses(rec);
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!a.valid(i)) continue;
     d.labels[i] = SampleClass::kFixation;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "internal.h"
+#include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
 
 namespace regard::fixations {
@@ -21,28 +22,7 @@ std::string IvtOptions::Check() const {
   return blinks.Check();
 }
 
-namespace {
-
-struct Run {
-  std::size_t first, last;
-};
-
-std::vector<Run> Runs(const std::vector<SampleClass>& labels, SampleClass c) {
-  std::vector<Run> runs;
-  for (std::size_t i = 0; i < labels.size();) {
-    if (labels[i] != c) {
-      ++i;
-      continue;
-    }
-    std::size_t j = i;
-    while (j + 1 < labels.size() && labels[j + 1] == c) ++j;
-    runs.push_back({i, j});
-    i = j + 1;
-  }
-  return runs;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 namespace detail {
 
@@ -182,24 +162,24 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
     if (above[i] >= 0) labels[i] = above[i] ? SampleClass::kSaccade : SampleClass::kFixation;
 
   // 5. Merge adjacent fixations that are close in time and angle (never across a blink).
-  auto mean_dir = [&](const Run& r) {
+  auto mean_dir = [&](const Interval& r) {
     Vec3d s(0.0);
-    for (std::size_t k = r.first; k <= r.last; ++k)
+    for (std::int64_t k = r.first; k <= r.last; ++k)
       if (ok[k]) s += Vec3d(dir[k]);
     return s;
   };
   if (o.merge) {
-    std::vector<Run> runs = Runs(labels, SampleClass::kFixation);
+    std::vector<Interval> runs = RunsOf(labels, SampleClass::kFixation);
     const auto max_gap = static_cast<Duration>(o.merge_max_gap_ms * 1e6);
     for (std::size_t k = 0; k + 1 < runs.size();) {
-      Run& r = runs[k];
-      const Run& s = runs[k + 1];
+      Interval& r = runs[k];
+      const Interval& s = runs[k + 1];
       bool blink = false;
-      for (std::size_t m = r.last + 1; m < s.first && !blink; ++m) blink = labels[m] == SampleClass::kBlink;
+      for (std::int64_t m = r.last + 1; m < s.first && !blink; ++m) blink = labels[m] == SampleClass::kBlink;
       const Duration gap = t[s.first] - t[r.last] - a.sample_period;
       if (!blink && gap <= max_gap &&
           RadToDeg(AngleBetween(mean_dir(r), mean_dir(s))) <= o.merge_max_angle_deg) {
-        for (std::size_t m = r.last + 1; m < s.first; ++m) labels[m] = SampleClass::kFixation;
+        for (std::int64_t m = r.last + 1; m < s.first; ++m) labels[m] = SampleClass::kFixation;
         r.last = s.last;
         runs.erase(runs.begin() + static_cast<std::ptrdiff_t>(k + 1));
       } else {
@@ -211,9 +191,9 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
   // 6. Discard short fixations.
   if (o.discard_short) {
     const auto min = static_cast<Duration>(o.min_fixation_ms * 1e6);
-    for (const Run& r : Runs(labels, SampleClass::kFixation))
+    for (const Interval& r : RunsOf(labels, SampleClass::kFixation))
       if (t[r.last] - t[r.first] + a.sample_period < min)
-        for (std::size_t k = r.first; k <= r.last; ++k) labels[k] = SampleClass::kUnclassified;
+        for (std::int64_t k = r.first; k <= r.last; ++k) labels[k] = SampleClass::kUnclassified;
   }
   d.events = BuildEvents(a, rec, labels);
   return d;
