@@ -35,13 +35,12 @@ TEST(Ivt, FindsPlantedFixationsAtTobiiDefaults) {
   ASSERT_TRUE(a.ok());
   Detection d = DetectIvt(*a, sim.recording, IvtOptions{});
   auto truth = Truth(sim);
-  // The 20 ms velocity window reaches 10 ms into each neighbouring saccade, so every fixation loses
-  // about 3 samples (at 300 Hz) at each end: ~20 of ~315 ms, which bounds the sample kappa near 0.85.
+  // The 20 ms velocity window reaches up to 10 ms (3 samples at 300 Hz) into each neighbouring
+  // saccade, so fixations may lose a few samples at each end, which bounds the sample kappa.
   EXPECT_GT(CohensKappa(truth, d.labels, SampleClass::kFixation), 0.8);
   EXPECT_GT(CohensKappa(truth, d.labels, SampleClass::kBlink), 0.95);
   EventMatch m = MatchEvents(RunsOf(truth, SampleClass::kFixation), RunsOf(d.labels, SampleClass::kFixation));
   EXPECT_GT(m.f1, 0.95) << m.matched << " of " << m.reference << " planted, " << m.detected << " detected";
-  EXPECT_GT(m.onset_rms_samples, 1.0);
   EXPECT_LT(m.onset_rms_samples, 4.5);
   // Events carry the planted direction and the eyes.
   for (const ViewingEvent& e : d.events) {

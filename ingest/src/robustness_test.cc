@@ -29,6 +29,8 @@ const Source kSources[] = {
     {"pymovements-test-files/eyelink_binocular_example.asc", "eyelink-asc"},
 };
 
+void PrintTo(const Source& s, std::ostream* os) { *os << s.path; }
+
 class DamagedInput : public ::testing::TestWithParam<Source> {};
 
 TEST_P(DamagedInput, EveryCutAndCorruptionEndsInARecordingOrANamedError) {

@@ -16,7 +16,7 @@ std::string SimulationOptions::Check() const {
   if (!(noise_deg >= 0)) return "noise_deg: must be >= 0";
   if (!(fixation_min_ms > 0 && fixation_max_ms >= fixation_min_ms))
     return "fixation_min_ms/max_ms: need 0 < min <= max";
-  if (!(saccade_ms > 0)) return "saccade_ms: must be > 0";
+  if (!(saccade_ms >= 0)) return "saccade_ms: must be >= 0 (0: main sequence)";
   if (!(target_range_deg >= 0 && target_range_deg < 60)) return "target_range_deg: must be in [0, 60)";
   if (!(target_distance_m > 0)) return "target_distance_m: must be > 0";
   if (!(blink_every_s >= 0) || !(blink_ms >= 0)) return "blink_every_s, blink_ms: must be >= 0";
@@ -58,28 +58,48 @@ Simulation Simulate(const SimulationOptions& o) {
     plan.push_back({t_ms, t_ms + f, az, el, az, el, true});
     t_ms += f;
     const double az1 = target(rng), el1 = target(rng);
-    plan.push_back({t_ms, t_ms + o.saccade_ms, az, el, az1, el1, false});
-    t_ms += o.saccade_ms;
+    const double amplitude = std::hypot(az1 - az, el1 - el);
+    const double saccade = o.saccade_ms > 0 ? o.saccade_ms : 2.2 * amplitude + 21.0;
+    plan.push_back({t_ms, t_ms + saccade, az, el, az1, el1, false});
+    t_ms += saccade;
     az = az1, el = el1;
   }
   std::size_t seg = 0;
   rec.samples.Reserve(static_cast<std::size_t>(n));
-  std::vector<std::int64_t> fix_first(plan.size(), -1), fix_last(plan.size(), -1);
+  // The planted fixation being built: a plan segment's samples up to a blink (no event straddles a
+  // blink, so a blink splits a planted fixation in two).
+  struct Open {
+    std::size_t seg = 0;
+    Timestamp first = 0, last = 0;
+    bool active = false;
+  } open;
+  auto close = [&] {
+    if (!open.active) return;
+    const Segment& g = plan[open.seg];
+    sim.fixations.push_back({open.first, open.last, Vec3d(AzimuthElevationToDirection(g.az0, g.el0))});
+    open.active = false;
+  };
   for (std::int64_t i = 0; i < n; ++i) {
     GazeSample s;
     s.time = static_cast<Timestamp>(std::llround(static_cast<double>(i) * dt_ns));
     const double ms = ToMilliseconds(s.time);
     while (seg + 1 < plan.size() && ms >= plan[seg].end_ms) ++seg;
     const Segment& g = plan[seg];
-    const double u = g.fixation ? 0.0 : std::clamp((ms - g.start_ms) / (g.end_ms - g.start_ms), 0.0, 1.0);
+    const double lin = g.fixation ? 0.0 : std::clamp((ms - g.start_ms) / (g.end_ms - g.start_ms), 0.0, 1.0);
+    const double u = 0.5 * (1.0 - std::cos(kPi * lin));  // smooth start and stop
     const double a = g.az0 + u * (g.az1 - g.az0), e = g.el0 + u * (g.el1 - g.el0);
     const Vec3d cyclopean(AzimuthElevationToDirection(a, e));
     const Vec3d point = cyclopean * o.target_distance_m;
     const bool blink =
         o.blink_every_s > 0 && std::fmod(ms, o.blink_every_s * 1e3) >= o.blink_every_s * 1e3 - o.blink_ms;
     if (g.fixation && !blink) {
-      if (fix_first[seg] < 0) fix_first[seg] = i;
-      fix_last[seg] = i;
+      if (!open.active || open.seg != seg) {
+        close();
+        open = {seg, s.time, s.time, true};
+      }
+      open.last = s.time;
+    } else {
+      close();
     }
     for (int k = 0; k < 2; ++k) {
       EyeSample& es = s.eyes[static_cast<std::size_t>(k)];
@@ -113,12 +133,7 @@ Simulation Simulate(const SimulationOptions& o) {
     }
     rec.samples.Append(s);
   }
-  for (std::size_t k = 0; k < plan.size(); ++k) {
-    if (!plan[k].fixation || fix_first[k] < 0) continue;
-    sim.fixations.push_back({rec.samples.time()[static_cast<std::size_t>(fix_first[k])],
-                             rec.samples.time()[static_cast<std::size_t>(fix_last[k])],
-                             Vec3d(AzimuthElevationToDirection(plan[k].az0, plan[k].el0))});
-  }
+  close();
   return sim;
 }
 

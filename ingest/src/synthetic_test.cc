@@ -20,12 +20,31 @@ Simulation Small() {
 TEST(Simulate, PlantsFixationsBlinksAndTargetsAtTheirDistance) {
   Simulation sim = Small();
   ASSERT_EQ(sim.recording.samples.size(), 500u);
-  EXPECT_GE(sim.fixations.size(), 8u);  // 5 s / (≤ 450 + 40) ms
+  EXPECT_GE(sim.fixations.size(), 8u);  // 5 s / (≤ 450 + ≤ 114) ms (main-sequence saccades of ≤ 42°)
   EXPECT_EQ(sim.blink_samples, 15);     // one 150 ms blink at 100 Hz (3.85..4.0 s)
   const GazeSample& s = sim.recording.samples[0];
   // Vergence of two rays with 0.05° noise at 1 m: depth error ~ Z²·δγ/IPD, a few centimetres.
   EXPECT_NEAR(glm::length(s.point_of_regard), 1.0f, 0.1f);
   EXPECT_FLOAT_EQ(s.eye(Eye::kLeft).origin.x, -0.0315f);
+}
+
+TEST(Simulate, SaccadesFollowTheMainSequence) {
+  // A saccade's duration is 2.2 ms/° × amplitude + 21 ms: measure each planted gap between fixations
+  // against the angle between them (at 1000 Hz, without blinks).
+  SimulationOptions o;
+  o.duration_s = 20;
+  o.rate_hz = 1000;
+  o.noise_deg = 0;
+  o.blink_every_s = 0;
+  Simulation sim = Simulate(o);
+  ASSERT_GT(sim.fixations.size(), 30u);
+  for (std::size_t k = 0; k + 1 < sim.fixations.size(); ++k) {
+    const double amplitude =
+        RadToDeg(AngleBetween(sim.fixations[k].direction, sim.fixations[k + 1].direction));
+    const double gap_ms = ToMilliseconds(sim.fixations[k + 1].start - sim.fixations[k].end);
+    // Azimuth/elevation steps are not exactly great-circle angles: allow 10 % and two samples.
+    EXPECT_NEAR(gap_ms, 2.2 * amplitude + 21.0, 0.1 * (2.2 * amplitude + 21.0) + 2.0) << k;
+  }
 }
 
 TEST(Simulate, TobiiG3RoundTripKeepsDirectionsAndLoss) {

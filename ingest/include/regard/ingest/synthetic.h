@@ -1,8 +1,8 @@
 // Synthetic recordings with planted truth, and writers of vendor formats — for the bundled demo,
 // for round-trip tests of the readers, and for benchmarks.
 //
-// The simulated wearer alternates fixations on random targets with saccades between them, blinks
-// at a fixed interval, and has white angular noise on each eye: with per-axis noise σ, the planted
+// The simulated wearer alternates fixations on random targets with main-sequence saccades between them,
+// blinks at a fixed interval, and has white angular noise on each eye: with per-axis noise σ, the planted
 // precision is STD = σ·√2 and RMS sample-to-sample = 2σ (radial), which MeasureQuality must find.
 #pragma once
 
@@ -20,7 +20,10 @@ struct SimulationOptions {
   double rate_hz = 100.0;    // sampling rate (Tobii Glasses 3: 100 Hz)
   double noise_deg = 0.05;   // per-axis white noise σ on each eye's direction, degrees
   double fixation_min_ms = 180.0, fixation_max_ms = 450.0;  // uniform fixation durations
-  double saccade_ms = 40.0;                                 // saccade duration (constant angular speed)
+  // Saccade duration: 0 (default) follows the main sequence, D = 2.2 ms/° × amplitude + 21 ms
+  // (Carpenter 1988), with a smooth (1 - cos) velocity profile peaking at π/2 × the mean velocity;
+  // > 0 gives every saccade this duration.
+  double saccade_ms = 0.0;
   double target_range_deg = 15.0;  // targets uniform in ±range azimuth and elevation
   double target_distance_m = 1.0;  // vergence distance of every target
   double blink_every_s = 4.0;      // one blink per interval (0: none)
@@ -31,6 +34,7 @@ struct SimulationOptions {
   std::string Check() const;  // "" or "field: rule"
 };
 
+// A planted fixation; a blink inside a fixation splits it in two (no event straddles a blink).
 struct PlantedFixation {
   Timestamp start = 0, end = 0;  // first and last sample inside the fixation
   Vec3d direction{0.0};          // cyclopean direction to the target, head frame
