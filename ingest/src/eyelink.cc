@@ -5,10 +5,13 @@
 // follows each block's SAMPLES line: eyes, rate, and the optional VEL, RES, INPUT and HTARGET
 // (remote mode) columns. "." is a missing value -> kLoss; samples inside the parser's blinks ->
 // kBlink. With IngestOptions::screen set, each eye also gets a head-frame direction (eye on the
-// screen's normal through its centre). MSG -> "message" markers, START/END -> "block_start" /
-// "block_end" markers (and declared pauses), INPUT -> "input" markers. The parser's EFIX, ESACC and
-// EBLINK lines become vendor events with the values exactly as written.
+// screen's normal through its centre). Without it, the angular resolution the tracker wrote on its
+// END lines (RES, px/deg at the screen centre) and DISPLAY_COORDS / GAZE_COORDS give an equivalent geometry
+// (at a nominal 1 m), so directions are known in either case; the conversion says which was used. MSG ->
+// "message" markers, START/END -> "block_start" / "block_end" markers (and declared pauses), INPUT -> "input"
+// markers. The parser's EFIX, ESACC and EBLINK lines become vendor events with the values exactly as written.
 #include <cmath>
+#include <cstdio>
 
 #include "readers.h"
 
@@ -63,6 +66,10 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
   const bool directions = info.screen && info.screen->valid();
 
   MalformedRows bad(ctx.options, in.name());
+  double res_sum[2] = {0, 0};
+  int res_blocks = 0;
+  double display_w = 0, display_h = 0;  // from DISPLAY_COORDS (or GAZE_COORDS)
+  bool display_from_display_coords = false;
   Layout layout;
   bool have_layout = false, saw_header = false;
   std::vector<std::string_view> tok;
@@ -133,15 +140,22 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
         continue;
       }
       std::string text(AfterTokens(line, 2));
-      if (key == "MSG" && tok.size() >= 7 && tok[2] == "DISPLAY_COORDS") {
+      if (key == "MSG" && tok.size() >= 7 && (tok[2] == "DISPLAY_COORDS" || tok[2] == "GAZE_COORDS")) {
+        // "0 0 1023 767" or "0.00 0.00 1024.00 768.00" (both seen): the size is the even one of
+        // x2 - x1 and x2 - x1 + 1. DISPLAY_COORDS wins over GAZE_COORDS.
         double x1, y1, x2, y2;
+        const bool display = tok[2] == "DISPLAY_COORDS";
         if (ParseDouble(tok[3], &x1) && ParseDouble(tok[4], &y1) && ParseDouble(tok[5], &x2) &&
-            ParseDouble(tok[6], &y2) && directions &&
-            (std::lround(x2 - x1 + 1) != info.screen->width_px ||
-             std::lround(y2 - y1 + 1) != info.screen->height_px))
-          info.warnings.push_back("DISPLAY_COORDS " + std::to_string(std::lround(x2 - x1 + 1)) + "x" +
-                                  std::to_string(std::lround(y2 - y1 + 1)) +
-                                  " differ from the screen geometry given");
+            ParseDouble(tok[6], &y2) && (display || !display_from_display_coords)) {
+          auto size = [](double span) { return std::lround(span + 1) % 2 == 0 ? span + 1 : span; };
+          display_w = size(x2 - x1), display_h = size(y2 - y1);
+          display_from_display_coords = display_from_display_coords || display;
+          if (directions && (std::lround(display_w) != info.screen->width_px ||
+                             std::lround(display_h) != info.screen->height_px))
+            info.warnings.push_back(std::string(tok[2]) + " " + std::to_string(std::lround(display_w)) + "x" +
+                                    std::to_string(std::lround(display_h)) +
+                                    " differ from the screen geometry given");
+        }
       }
       out->markers.push_back(
           {t, key == "MSG" ? "message" : (key == "INPUT" ? "input" : "button"), std::move(text)});
@@ -155,6 +169,16 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
         continue;
       }
       if (key == "START") ctx.pauses.push_back(t);
+      if (key == "END") {  // END <t> SAMPLES EVENTS RES <x> <y>
+        for (std::size_t k = 2; k + 2 < tok.size(); ++k) {
+          double rx, ry;
+          if (tok[k] == "RES" && ParseDouble(tok[k + 1], &rx) && ParseDouble(tok[k + 2], &ry) && rx > 0 &&
+              ry > 0) {
+            res_sum[0] += rx, res_sum[1] += ry, ++res_blocks;
+            break;
+          }
+        }
+      }
       out->markers.push_back(
           {t, key == "START" ? "block_start" : "block_end", std::string(AfterTokens(line, 2))});
       continue;
@@ -247,6 +271,27 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
                                 : ": no sample lines (expected an EyeLink ASC file)"));
   }
   MarkBlinks(out->events, &out->samples);
+  if (!directions && res_blocks > 0 && display_w > 0 && display_h > 0) {
+    // One pixel at the centre spans 1/RES degrees: at a nominal 1 m the screen is
+    // width_px × tan(1°/RES_x) wide (only the ratio to the distance matters for angles).
+    const double rx = res_sum[0] / res_blocks, ry = res_sum[1] / res_blocks;
+    ScreenGeometry g{display_w * std::tan(DegToRad(1.0 / rx)), display_h * std::tan(DegToRad(1.0 / ry)),
+                     static_cast<int>(std::lround(display_w)), static_cast<int>(std::lround(display_h)), 1.0};
+    info.screen = g;
+    char note[160];
+    std::snprintf(
+        note, sizeof note,
+        "screen pixels -> head-frame directions from the tracker's RES (%.2f x %.2f px/deg at the centre)",
+        rx, ry);
+    info.conversions.push_back(note);
+    for (Eye e : {Eye::kLeft, Eye::kRight}) {
+      if (!out->samples.has(e)) continue;
+      out->samples.Configure(e, field::kDirection);
+      EyeColumns& c = out->samples.mutable_eye(e);
+      for (std::size_t i = 0; i < c.status.size(); ++i)
+        if (IsFinite(c.plane[i])) c.direction[i] = ScreenPixelToDirection(g, c.plane[i]);
+    }
+  }
   return OkStatus();
 }
 

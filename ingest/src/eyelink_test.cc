@@ -39,8 +39,9 @@ TEST(EyeLinkReader, Mono500EventsReproducedExactly) {
   EXPECT_EQ(rec->info.declared_rate_hz, 500.0);
   EXPECT_TRUE(rec->samples.has(Eye::kLeft));
   EXPECT_FALSE(rec->samples.has(Eye::kRight));
-  // Monocular screen samples keep 21 bytes each: time, status, 2D position, pupil.
-  EXPECT_EQ(rec->samples.eye(Eye::kLeft).fields, field::kPlane | field::kPupil);
+  // Monocular screen samples keep time, status, 2D position, pupil — and a direction, here from the
+  // tracker's own angular resolution (RES on the END lines).
+  EXPECT_EQ(rec->samples.eye(Eye::kLeft).fields, field::kPlane | field::kPupil | field::kDirection);
   EXPECT_EQ(rec->info.pupil_unit, "area (arbitrary units)");
   // EFIX L   7196724	7197122	400	  515.1	  396.3	   1050
   const VendorEvent& f = rec->events[0];
@@ -63,8 +64,12 @@ TEST(EyeLinkReader, Mono500EventsReproducedExactly) {
   EXPECT_EQ(g.time, 7196720 * kNanosecondsPerMillisecond);
   EXPECT_FLOAT_EQ(g.eye(Eye::kLeft).plane.x, 512.8f);
   EXPECT_FLOAT_EQ(g.eye(Eye::kLeft).pupil, 1063.0f);
-  EXPECT_TRUE(std::isnan(g.eye(Eye::kLeft).direction.x));  // no screen geometry given
-  EXPECT_EQ(rec->info.warnings.size(), 0u);                // pauses between blocks are no clock jumps
+  // RES x over the four blocks: 35.24, 35.20, 35.19, 35.19 px/deg; 0.8 px right of the centre
+  // (DISPLAY_COORDS 0 0 1023 767: centre x = 512) is 0.8 / 35.205 degrees; 10.5 px below it, down.
+  const Vec3f d = g.eye(Eye::kLeft).direction;
+  EXPECT_NEAR(RadToDeg(std::atan2(d.x, -d.z)), 0.8 / ((35.24 + 35.20 + 35.19 + 35.19) / 4), 1e-5);
+  EXPECT_NEAR(RadToDeg(std::atan2(d.y, -d.z)), -10.5 / ((35.17 + 35.15 + 35.15 + 35.14) / 4), 1e-4);
+  EXPECT_EQ(rec->info.warnings.size(), 0u);  // pauses between blocks are no clock jumps
 }
 
 TEST(EyeLinkReader, Bino1000AndTheFullSession) {
@@ -95,6 +100,11 @@ TEST(EyeLinkReader, Bino1000AndTheFullSession) {
   EXPECT_EQ(d.blink, 1);
   EXPECT_EQ(d.msg, 3324);
   EXPECT_EQ(d.blocks, 20);
+  // No DISPLAY_COORDS here, only "GAZE_COORDS 0.00 0.00 1024.00 768.00", and RES on 20 END lines.
+  ASSERT_TRUE(full->info.screen.has_value());
+  EXPECT_EQ(full->info.screen->width_px, 1024);
+  EXPECT_NE(full->info.conversions.back().find("RES (36.67 x"), std::string::npos)
+      << full->info.conversions.back();
   // EBLINK R 1073052 1073096 45: right-eye samples inside it are blinks, not mere loss.
   std::int64_t blink = 0;
   for (const GazeSample& s : full->samples) blink += s.eye(Eye::kRight).status == SampleStatus::kBlink;

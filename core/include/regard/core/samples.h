@@ -114,6 +114,8 @@ class GazeSamples {
 
   // Changes the status of signal e in sample i (the signal must be present).
   void SetStatus(std::size_t i, Eye e, SampleStatus s);
+  // The columns of signal e for a reader or a repair to change in place; keep every column's size.
+  EyeColumns& mutable_eye(Eye e) { return eyes_[static_cast<int>(e)]; }
   // Keeps the samples at `indices`, in that order (a permutation or an ascending subset).
   void Select(const std::vector<std::size_t>& indices);
 
