@@ -186,7 +186,7 @@ void AddAgreement(CLI::App& app) {
   struct Args {
     ReaderArgs reader;
     DetectorArgs detector;
-    std::string labels;
+    std::string labels, events;
     bool vendor = false, json_out = false;
   };
   auto args = std::make_shared<Args>();
@@ -200,11 +200,15 @@ void AddAgreement(CLI::App& app) {
       "3 PSO, 4 pursuit, 5 blink)");
   cmd->add_flag("--vendor", args->vendor,
                 "reference: the vendor's own fixation events (EyeLink EFIX, Pupil fixations)");
+  cmd->add_option("--events", args->events,
+                  "reference: an events.tsv of this recording (a coder's, or another setting's)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--json", args->json_out, "print the figures as JSON");
   cmd->callback([args] {
-    if (args->labels.empty() == !args->vendor)
+    if (int(!args->labels.empty()) + int(args->vendor) + int(!args->events.empty()) != 1)
       return void(g_exit_code =
-                      Fail("agreement", InvalidArgument("give one reference: --labels NAME or --vendor")));
+                      Fail("agreement",
+                           InvalidArgument("give one reference: --labels NAME, --vendor or --events FILE")));
     auto config = Config(args->detector);
     if (!config.ok()) return void(g_exit_code = Fail("agreement", config.status()));
     auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
@@ -213,7 +217,28 @@ void AddAgreement(CLI::App& app) {
     if (!det.ok()) return void(g_exit_code = Fail("agreement", det.status()));
     std::vector<fx::SampleClass> ref;
     std::vector<fx::Interval> vendor_fixations;
-    if (args->vendor) {
+    std::vector<ViewingEvent> ref_events;
+    if (!args->events.empty()) {
+      auto read = fx::ReadEventsTsv(args->events);
+      if (!read.ok()) return void(g_exit_code = Fail("agreement", read.status()));
+      ref_events = std::move(*read);
+      ref.assign(rec->samples.size(), fx::SampleClass::kUnclassified);
+      for (const ViewingEvent& e : ref_events) {
+        if (e.first_sample < 0 || e.last_sample >= static_cast<std::int64_t>(ref.size()) ||
+            e.first_sample > e.last_sample)
+          return void(
+              g_exit_code = Fail(
+                  "agreement",
+                  InvalidArgument(args->events + ": event samples " + std::to_string(e.first_sample) + ".." +
+                                  std::to_string(e.last_sample) + " are outside this recording's " +
+                                  std::to_string(ref.size()) + " samples")));
+        const fx::SampleClass c = e.type == EventKind::kFixation  ? fx::SampleClass::kFixation
+                                  : e.type == EventKind::kSaccade ? fx::SampleClass::kSaccade
+                                  : e.type == EventKind::kPursuit ? fx::SampleClass::kPursuit
+                                                                  : fx::SampleClass::kBlink;
+        for (std::int64_t i = e.first_sample; i <= e.last_sample; ++i) ref[static_cast<std::size_t>(i)] = c;
+      }
+    } else if (args->vendor) {
       // Per eye where the vendor splits events by eye: the first recorded eye's.
       Eye eye = Eye::kCombined;
       for (const VendorEvent& e : rec->events)
@@ -248,8 +273,10 @@ void AddAgreement(CLI::App& app) {
                              : c == fx::SampleClass::kSaccade ? EventKind::kSaccade
                              : c == fx::SampleClass::kPursuit ? EventKind::kPursuit
                                                               : EventKind::kBlink;
-      const fx::EventMatch m = fx::MatchEvents(args->vendor ? vendor_fixations : fx::RunsOf(ref, c),
-                                               fx::EventIntervals(det->events, kind));
+      const std::vector<fx::Interval> reference = args->vendor          ? vendor_fixations
+                                                  : !ref_events.empty() ? fx::EventIntervals(ref_events, kind)
+                                                                        : fx::RunsOf(ref, c);
+      const fx::EventMatch m = fx::MatchEvents(reference, fx::EventIntervals(det->events, kind));
       std::int64_t same = 0;
       for (std::size_t i = 0; i < ref.size(); ++i) same += ref[i] == c && det->labels[i] == c;
       out["classes"][fx::ToString(c)] = {

@@ -88,6 +88,17 @@ TEST(Cli, EventsWritesTsvAndSidecarAndAgreementReadsCoders) {
   ASSERT_EQ(a.code, 0) << a.out;
   auto j = nlohmann::json::parse(a.out);
   EXPECT_GT(j["classes"]["fixation"]["kappa"].get<double>(), 0.6);
+  // Against its own events.tsv the same setting agrees perfectly; another setting does not.
+  CliRun self = Regard("agreement " + path.string() + " --mapping " + mapping + " --events " + out +
+                       " --preset tobii-ivt --set threshold_deg_s=35 --json");
+  ASSERT_EQ(self.code, 0) << self.out;
+  auto js = nlohmann::json::parse(self.out);
+  EXPECT_DOUBLE_EQ(js["classes"]["fixation"]["kappa"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(js["classes"]["fixation"]["f1"].get<double>(), 1.0);
+  CliRun other = Regard("agreement " + path.string() + " --mapping " + mapping + " --events " + out +
+                        " --preset salvucci --json");
+  ASSERT_EQ(other.code, 0) << other.out;
+  EXPECT_LT(nlohmann::json::parse(other.out)["classes"]["fixation"]["kappa"].get<double>(), 1.0);
   CliRun bad = Regard("events " + path.string() + " --mapping " + mapping +
                       " --preset tobii-ivt --set thresh=1 --out " + out);
   EXPECT_EQ(bad.code, 1);
