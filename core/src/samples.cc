@@ -4,6 +4,14 @@
 
 namespace regard {
 
+TimeIndex::TimeIndex(const std::vector<Timestamp>& time) : time_(time) {
+  if (std::is_sorted(time.begin(), time.end())) return;
+  order_.resize(time.size());
+  for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+  std::stable_sort(order_.begin(), order_.end(),
+                   [&](std::size_t a, std::size_t b) { return time[a] < time[b]; });
+}
+
 void GazeSamples::Configure(Eye e, unsigned fields) {
   EyeColumns& c = eyes_[static_cast<int>(e)];
   const std::size_t n = size();

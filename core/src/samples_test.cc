@@ -70,3 +70,23 @@ TEST(GazeSamples, SelectPermutesAndSubsetsEveryColumn) {
 
 }  // namespace
 }  // namespace regard
+
+namespace regard {
+namespace {
+
+TEST(TimeIndex, FindsSamplesInAnIntervalSortedOrNot) {
+  const std::vector<Timestamp> sorted = {0, 10, 20, 30, 40};
+  std::vector<std::size_t> hits;
+  TimeIndex(sorted).ForEachIn(10, 30, [&](std::size_t i) { hits.push_back(i); });
+  EXPECT_EQ(hits, (std::vector<std::size_t>{1, 2, 3}));
+  const std::vector<Timestamp> shuffled = {30, 0, 20, 40, 10};  // a file whose time steps back
+  hits.clear();
+  TimeIndex(shuffled).ForEachIn(10, 30, [&](std::size_t i) { hits.push_back(i); });
+  EXPECT_EQ(hits, (std::vector<std::size_t>{4, 2, 0}));  // in time order
+  hits.clear();
+  TimeIndex(shuffled).ForEachIn(41, 50, [&](std::size_t i) { hits.push_back(i); });
+  EXPECT_TRUE(hits.empty());
+}
+
+}  // namespace
+}  // namespace regard

@@ -111,20 +111,11 @@ std::vector<Interval> EventIntervals(const std::vector<ViewingEvent>& events, Ev
 
 std::vector<SampleClass> ClassesFromVendorEvents(const Recording& rec, EventKind kind, SampleClass cls,
                                                  Eye eye) {
-  const std::vector<Timestamp>& t = rec.samples.time();
-  std::vector<SampleClass> out(t.size(), SampleClass::kUnclassified);
-  const bool sorted = std::is_sorted(t.begin(), t.end());
-  for (const VendorEvent& e : rec.events) {
-    if (e.kind != kind || (eye != Eye::kCombined && e.eye != eye)) continue;
-    if (sorted) {
-      auto lo = std::lower_bound(t.begin(), t.end(), e.start);
-      auto hi = std::upper_bound(lo, t.end(), e.end);
-      for (auto it = lo; it != hi; ++it) out[static_cast<std::size_t>(it - t.begin())] = cls;
-    } else {
-      for (std::size_t i = 0; i < t.size(); ++i)
-        if (t[i] >= e.start && t[i] <= e.end) out[i] = cls;
-    }
-  }
+  std::vector<SampleClass> out(rec.samples.size(), SampleClass::kUnclassified);
+  const TimeIndex index(rec.samples.time());
+  for (const VendorEvent& e : rec.events)
+    if (e.kind == kind && (eye == Eye::kCombined || e.eye == eye))
+      index.ForEachIn(e.start, e.end, [&](std::size_t i) { out[i] = cls; });
   return out;
 }
 

@@ -115,21 +115,13 @@ Result<GazeAngles> ComputeGazeAngles(const Recording& rec, const AngleOptions& o
     a.status[i] = SampleStatus::kValid;
   }
   if (o.vendor_blinks) {
-    const bool sorted = std::is_sorted(a.time.begin(), a.time.end());
+    const TimeIndex index(a.time);
     for (const VendorEvent& e : rec.events) {
       if (e.kind != EventKind::kBlink) continue;
-      auto mark = [&](std::size_t i) {
+      index.ForEachIn(e.start, e.end, [&](std::size_t i) {
         a.status[i] = SampleStatus::kBlink;
         a.direction[i] = kNaN3f;
-      };
-      if (sorted) {
-        auto lo = std::lower_bound(a.time.begin(), a.time.end(), e.start);
-        for (auto it = lo; it != a.time.end() && *it <= e.end; ++it)
-          mark(static_cast<std::size_t>(it - a.time.begin()));
-      } else {
-        for (std::size_t i = 0; i < n; ++i)
-          if (a.time[i] >= e.start && a.time[i] <= e.end) mark(i);
-      }
+      });
     }
   }
   return a;

@@ -161,29 +161,36 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
   for (std::size_t i = 0; i < n; ++i)
     if (above[i] >= 0) labels[i] = above[i] ? SampleClass::kSaccade : SampleClass::kFixation;
 
-  // 5. Merge adjacent fixations that are close in time and angle (never across a blink).
-  auto mean_dir = [&](const Interval& r) {
-    Vec3d s(0.0);
-    for (std::int64_t k = r.first; k <= r.last; ++k)
-      if (ok[k]) s += Vec3d(dir[k]);
-    return s;
-  };
+  // 5. Merge adjacent fixations that are close in time and angle (never across a blink). One pass:
+  // each run's direction sum is taken once and carried along a chain of merges, so this is O(n).
   if (o.merge) {
-    std::vector<Interval> runs = RunsOf(labels, SampleClass::kFixation);
+    const std::vector<Interval> runs = RunsOf(labels, SampleClass::kFixation);
+    auto sum_of = [&](const Interval& r) {
+      Vec3d sum(0.0);
+      for (std::int64_t k = r.first; k <= r.last; ++k)
+        if (ok[k]) sum += Vec3d(dir[k]);
+      return sum;
+    };
     const auto max_gap = static_cast<Duration>(o.merge_max_gap_ms * 1e6);
-    for (std::size_t k = 0; k + 1 < runs.size();) {
-      Interval& r = runs[k];
-      const Interval& s = runs[k + 1];
-      bool blink = false;
-      for (std::int64_t m = r.last + 1; m < s.first && !blink; ++m) blink = labels[m] == SampleClass::kBlink;
-      const Duration gap = t[s.first] - t[r.last] - a.sample_period;
-      if (!blink && gap <= max_gap &&
-          RadToDeg(AngleBetween(mean_dir(r), mean_dir(s))) <= o.merge_max_angle_deg) {
-        for (std::int64_t m = r.last + 1; m < s.first; ++m) labels[m] = SampleClass::kFixation;
-        r.last = s.last;
-        runs.erase(runs.begin() + static_cast<std::ptrdiff_t>(k + 1));
+    Interval cur{};
+    Vec3d cur_sum(0.0);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const Interval& next = runs[k];
+      const Vec3d next_sum = sum_of(next);
+      bool merge = k > 0;
+      if (merge) {
+        for (std::int64_t m = cur.last + 1; m < next.first && merge; ++m)
+          merge = labels[m] != SampleClass::kBlink;
+        merge = merge && t[next.first] - t[cur.last] - a.sample_period <= max_gap &&
+                RadToDeg(AngleBetween(cur_sum, next_sum)) <= o.merge_max_angle_deg;
+      }
+      if (merge) {
+        for (std::int64_t m = cur.last + 1; m < next.first; ++m) labels[m] = SampleClass::kFixation;
+        cur.last = next.last;
+        cur_sum += next_sum;
       } else {
-        ++k;
+        cur = next;
+        cur_sum = next_sum;
       }
     }
   }

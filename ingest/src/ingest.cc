@@ -72,27 +72,18 @@ Status RequireColumns(const Columns& columns, const std::string& file,
 }
 
 void MarkBlinks(const std::vector<VendorEvent>& events, GazeSamples* samples) {
-  const std::vector<Timestamp>& t = samples->time();
-  const bool sorted = std::is_sorted(t.begin(), t.end());
-  auto mark = [&](std::size_t i, const VendorEvent& b) {
-    for (int e = 0; e < kNumEyes; ++e) {
-      const Eye eye = static_cast<Eye>(e);
-      if ((b.eye != Eye::kCombined && b.eye != eye) || !samples->has(eye)) continue;
-      const SampleStatus s = samples->eye(eye).status[i];
-      if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded)
-        samples->SetStatus(i, eye, SampleStatus::kBlink);
-    }
-  };
+  const TimeIndex index(samples->time());
   for (const VendorEvent& b : events) {
     if (b.kind != EventKind::kBlink) continue;
-    if (sorted) {  // the usual case: the samples inside the blink are one run
-      auto lo = std::lower_bound(t.begin(), t.end(), b.start);
-      auto hi = std::upper_bound(lo, t.end(), b.end);
-      for (auto it = lo; it != hi; ++it) mark(static_cast<std::size_t>(it - t.begin()), b);
-    } else {  // file order with backward steps: scan every sample
-      for (std::size_t i = 0; i < t.size(); ++i)
-        if (t[i] >= b.start && t[i] <= b.end) mark(i, b);
-    }
+    index.ForEachIn(b.start, b.end, [&](std::size_t i) {
+      for (int e = 0; e < kNumEyes; ++e) {
+        const Eye eye = static_cast<Eye>(e);
+        if ((b.eye != Eye::kCombined && b.eye != eye) || !samples->has(eye)) continue;
+        const SampleStatus s = samples->eye(eye).status[i];
+        if (s != SampleStatus::kValid && s != SampleStatus::kNotRecorded)
+          samples->SetStatus(i, eye, SampleStatus::kBlink);
+      }
+    });
   }
 }
 

@@ -10,6 +10,7 @@
 // signal is absent.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -83,6 +84,30 @@ struct EyeColumns {
 
   bool has(unsigned f) const { return (fields & f) == f; }
   bool valid(std::size_t i) const { return present && status[i] == SampleStatus::kValid; }
+};
+
+// Finds the samples inside a time interval: binary search when the times are sorted (the usual
+// case), else through an index sorted once — O(log n + matches) per query either way.
+class TimeIndex {
+ public:
+  explicit TimeIndex(const std::vector<Timestamp>& time);
+  // Calls fn(i) for each sample index i with start <= time[i] <= end (in time order).
+  template <class Fn>
+  void ForEachIn(Timestamp start, Timestamp end, Fn&& fn) const {
+    if (order_.empty()) {
+      auto lo = std::lower_bound(time_.begin(), time_.end(), start);
+      for (auto it = lo; it != time_.end() && *it <= end; ++it)
+        fn(static_cast<std::size_t>(it - time_.begin()));
+      return;
+    }
+    auto lo = std::lower_bound(order_.begin(), order_.end(), start,
+                               [&](std::size_t i, Timestamp t) { return time_[i] < t; });
+    for (auto it = lo; it != order_.end() && time_[*it] <= end; ++it) fn(*it);
+  }
+
+ private:
+  const std::vector<Timestamp>& time_;
+  std::vector<std::size_t> order_;  // empty when time_ is sorted
 };
 
 class GazeSamples {
