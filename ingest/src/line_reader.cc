@@ -45,7 +45,8 @@ struct LineReader::Source {
 
 namespace {
 constexpr std::size_t kInitialCapacity = 1 << 20;
-}
+constexpr std::size_t kMaxLine = std::size_t{256} << 20;  // no tracker writes lines this long
+}  // namespace
 
 LineReader::LineReader(std::unique_ptr<Source> source, std::string name)
     : source_(std::move(source)),
@@ -90,6 +91,13 @@ bool LineReader::Fill() {
     end_ = rest;
   }
   if (end_ == capacity_) {
+    if (capacity_ >= kMaxLine) {
+      status_ =
+          ParseError(name_ + ":" + std::to_string(line_number_ + 1) + ": a line longer than " +
+                     std::to_string(kMaxLine >> 20) + " MiB (expected a text log; is this a binary file?)");
+      eof_ = true;
+      return false;
+    }
     std::size_t cap = capacity_ * 2;
     std::unique_ptr<char[]> bigger(new char[cap + kPadding]);
     std::memcpy(bigger.get(), buf_.get(), end_);

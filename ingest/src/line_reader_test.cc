@@ -42,6 +42,15 @@ TEST(LineReader, LinesLongerThanTheBufferArriveWhole) {
   EXPECT_EQ(in.bytes_read(), static_cast<std::int64_t>(data.size()));
 }
 
+TEST(LineReader, RefusesALineLongerThan256MiB) {
+  const std::string data(std::size_t{300} << 20, 'x');  // 300 MiB without a line ending
+  LineReader in = LineReader::FromMemory(data, "blob.bin");
+  std::string_view l;
+  EXPECT_FALSE(in.Next(&l));
+  EXPECT_EQ(in.status().message(),
+            "blob.bin:1: a line longer than 256 MiB (expected a text log; is this a binary file?)");
+}
+
 TEST(LineReader, ReadsGzipAndPlainFilesAlikeByContent) {
   auto dir = testing::TempDir();
   std::string text;
