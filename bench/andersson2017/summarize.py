@@ -68,6 +68,23 @@ def main():
             row += [mean(fk), mean(ff), mean(pk)]
         print("| " + " | ".join(row) + " |")
 
+    # The same fixation kappa against each coder separately.
+    print()
+    print("| setting | " + " | ".join(f"{k}: vs {c}" for k in kinds for c in ("MN", "RA")) + " |")
+    print("|---|" + "---|" * (2 * len(kinds)))
+    for i, name in enumerate(settings):
+        row = [name]
+        for k in kinds:
+            for coder in ("MN", "RA"):
+                fk = []
+                for f in sorted(glob.glob(os.path.join(data, k, f"*_{coder}.tsv"))):
+                    j = json.load(open(os.path.join(tmp, f"{i}.{os.path.basename(f)}.json")))
+                    fix = j["classes"].get("fixation", {})
+                    if fix.get("kappa") is not None:
+                        fk.append(fix["kappa"])
+                row.append(mean(fk))
+        print("| " + " | ".join(row) + " |")
+
 
 if __name__ == "__main__":
     main()
