@@ -99,6 +99,8 @@ struct RecordingInfo {
   double declared_rate_hz = kNaN;  // the rate the file declares (NaN if none)
   std::string pupil_unit;          // "mm", "area (arbitrary units)", ...
   PlaneKind plane = PlaneKind::kNone;
+  // The screen of a screen-based tracker: physical, or an equivalent one at a nominal 1 m derived
+  // from the tracker's angular resolution (the conversions say which); only the ratios matter.
   std::optional<ScreenGeometry> screen;
   std::string head_frame;                // where the head frame's origin is for this device
   std::string imu_frame;                 // axes of ImuSample (empty if no IMU)

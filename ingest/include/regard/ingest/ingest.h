@@ -44,8 +44,9 @@ struct IngestOptions {
   double min_confidence = 0.6;
   // Eyelid openness below this marks an eye kClosed (SRanipal, Pico). Range [0, 1]. Default 0.1.
   double closed_openness = 0.1;
-  // Screen geometry for pixel -> direction where the file does not carry it (EyeLink ASC). Without
-  // it, screen recordings keep pixels only and have no directions.
+  // Screen geometry for pixel -> direction where the file does not carry it (EyeLink ASC, a
+  // delimited mapping without `screen:`). Without it, EyeLink files use the tracker's own angular
+  // resolution (RES) where they have it; other screen recordings keep pixels only.
   std::optional<ScreenGeometry> screen;
   // Read the vendor's companion files beside the gaze file (Pupil fixations.csv, blinks.csv;
   // Pupil Cloud blinks.csv, imu.csv; Tobii Glasses 3 imudata.gz) when present.
