@@ -30,7 +30,9 @@ void AddDetectorOptions(CLI::App* cmd, DetectorArgs* a) {
   cmd->add_option("--method", a->method,
                   "ivt, idt, ivdt (labels smooth pursuit) or dwell (default: the preset's, else ivt)")
       ->check(CLI::IsMember({"ivt", "idt", "ivdt", "dwell"}));
-  cmd->add_option("--preset", a->preset, "tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci or ivdt");
+  cmd->add_option(
+      "--preset", a->preset,
+      "tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci, ivdt or ivdt-pursuit (docs/fixations.md)");
   cmd->add_option("--set", a->sets, "override one option, KEY=VALUE (repeatable; e.g. threshold_deg_s=50)");
   cmd->add_option("--frame", a->frame, "head or world (default: world when the recording has head poses)")
       ->check(CLI::IsMember({"head", "world"}));

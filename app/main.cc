@@ -9,8 +9,8 @@ int g_exit_code = 0;
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "regard: eye-tracking studies in 3D — read tracker logs, check their quality, and (in later "
-      "versions) bake per-object Attention Textures.",
+      "regard: eye-tracking studies in 3D — read tracker logs, check their quality, detect fixations, "
+      "saccades, pursuit and blinks, and (in later versions) bake per-object Attention Textures.",
       "regard"};
   app.set_version_flag("-V,--version", std::string("regard ") + REGARD_VERSION);
   app.require_subcommand(1);

@@ -15,7 +15,14 @@ namespace {
 template <class E>
 void AddPolicy(CLI::App* cmd, const std::string& name, E* value, const std::map<std::string, E>& choices,
                const std::string& help) {
-  cmd->add_option(name, *value, help)->transform(CLI::CheckedTransformer(choices, CLI::ignore_case));
+  std::vector<std::string> names;
+  for (const auto& [k, v] : choices) names.push_back(k);
+  // CLI11 puts each transform() first: the name check added last runs first, so a typo reads
+  // "bogus not in {error,skip}" before the mapping to the enum.
+  cmd->add_option(name, *value, help)
+      ->transform(CLI::CheckedTransformer(choices, CLI::ignore_case).description(""))
+      ->transform(CLI::IsMember(names, CLI::ignore_case))
+      ->type_name("POLICY");
 }
 }  // namespace
 

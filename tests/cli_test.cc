@@ -65,6 +65,9 @@ TEST(Cli, BadInputExitsOneWithTheMessage) {
   CliRun missing = Regard("inspect /nonexistent.csv");
   EXPECT_NE(missing.code, 0);
   EXPECT_NE(missing.out.find("/nonexistent.csv"), std::string::npos);
+  CliRun typo = Regard("inspect " + (dir / "g.csv").string() + " --on-malformed skp");
+  EXPECT_NE(typo.code, 0);
+  EXPECT_NE(typo.out.find("--on-malformed: skp not in {error,skip}"), std::string::npos) << typo.out;
   CliRun policy = Regard("inspect " + (dir / "g.csv").string() + " --on-malformed skip");
   EXPECT_EQ(policy.code, 0) << policy.out;
   EXPECT_NE(policy.out.find("skipped 1 malformed row(s)"), std::string::npos) << policy.out;
