@@ -153,6 +153,11 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
   std::int64_t line_no = 1;
   while (std::getline(f, line)) {
     ++line_no;
+    // Every line regard writes ends with a newline: one without it was cut off (a number in its last
+    // column may have lost digits), so it is an error, not a short value.
+    if (f.eof() && !line.empty())
+      return ParseError(path.string() + ":" + std::to_string(line_no) +
+                        ": the last line is cut off (no line ending)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     split(line);

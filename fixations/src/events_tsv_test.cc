@@ -78,5 +78,30 @@ TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
   EXPECT_FALSE(std::filesystem::exists(dir / "e.tsv.tmp"));
 }
 
+TEST(EventsTsv, CutFilesEndInEventsOrANamedError) {
+  ingest::SimulationOptions o;
+  o.duration_s = 5;
+  auto sim = ingest::Simulate(o);
+  auto a = ComputeGazeAngles(sim.recording);
+  Detection d = DetectIvt(*a, sim.recording, IvtOptions{});
+  auto dir = testing::TempDir();
+  ASSERT_TRUE(WriteEventsTsv(d.events, 0, dir / "full.tsv").ok());
+  const std::string text = testing::ReadGunzip(dir / "full.tsv");
+  int ok = 0, errors = 0;
+  for (int k = 1; k < 40; ++k) {
+    testing::WriteFile(dir / "cut.tsv", text.substr(0, text.size() * static_cast<std::size_t>(k) / 40));
+    auto r = ReadEventsTsv(dir / "cut.tsv");
+    if (r.ok()) {
+      ++ok;
+      EXPECT_LE(r->size(), d.events.size());
+    } else {
+      ++errors;
+      EXPECT_NE(r.status().message().find("cut.tsv"), std::string::npos) << r.status().message();
+    }
+  }
+  EXPECT_GT(errors, 30);  // every cut inside a line is refused; only cuts at a line end read back
+  EXPECT_EQ(ok + errors, 39);
+}
+
 }  // namespace
 }  // namespace regard::fixations
