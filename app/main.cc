@@ -1,5 +1,10 @@
 // regard — 3D eye-tracking studies and Attention Textures. `regard --help` lists the subcommands.
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 
@@ -7,7 +12,26 @@ namespace regard::app {
 int g_exit_code = 0;
 }
 
+namespace {
+
+// regard writes large arrays (sample columns, gaze angles, labels) once, right after allocating
+// them; faulting them in 2 MiB transparent huge pages instead of 4 KiB pages makes the readers and
+// detectors up to 2-3x faster on large recordings (docs/performance.md). glibc enables this for
+// malloc with the tunable glibc.malloc.hugetlb=1, which it reads only at process start, so regard
+// re-executes itself once with it set — unless GLIBC_TUNABLES is already set or REGARD_HUGEPAGES=0.
+// If the re-execution fails, regard simply goes on without it.
+void ReexecWithHugePages(char** argv) {
+  const char* off = std::getenv("REGARD_HUGEPAGES");
+  if ((off && std::strcmp(off, "0") == 0) || std::getenv("GLIBC_TUNABLES")) return;
+  if (setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  unsetenv("GLIBC_TUNABLES");  // execv returned: it failed; carry on as we are
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  ReexecWithHugePages(argv);
   CLI::App app{
       "regard: eye-tracking studies in 3D — read tracker logs, check their quality, detect fixations, "
       "saccades, pursuit and blinks, and (in later versions) bake per-object Attention Textures.",

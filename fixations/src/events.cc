@@ -124,7 +124,7 @@ ViewingEvent MakeEvent(const GazeAngles& a, const Recording& rec, const std::vec
 
 std::vector<ViewingEvent> BuildEvents(const GazeAngles& a, const Recording& rec,
                                       const std::vector<SampleClass>& labels,
-                                      const std::vector<std::size_t>& starts) {
+                                      const std::vector<std::size_t>& starts, Duration max_step) {
   const std::vector<PoseSample> poses = SortedHeadPoses(rec);
   std::vector<ViewingEvent> events;
   const std::size_t n = labels.size();
@@ -134,7 +134,11 @@ std::vector<ViewingEvent> BuildEvents(const GazeAngles& a, const Recording& rec,
     while (next_start != starts.end() && *next_start <= i) ++next_start;
     const std::size_t limit = next_start == starts.end() ? n : *next_start;  // the next forced start
     std::size_t j = i;
-    while (j + 1 < n && j + 1 < limit && labels[j + 1] == c) ++j;
+    auto continues = [&](std::size_t k) {  // may sample k join the event that sample k - 1 is in?
+      const Duration step = a.time[k] - a.time[k - 1];
+      return labels[k] == c && step >= 0 && (max_step == 0 || step <= max_step);
+    };
+    while (j + 1 < n && j + 1 < limit && continues(j + 1)) ++j;
     if (c != SampleClass::kUnclassified) events.push_back(MakeEvent(a, rec, poses, c, i, j));
     i = j + 1;
   }

@@ -98,7 +98,7 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
   const auto max_dur = static_cast<Duration>(o.max_duration_ms * 1e6);
   // May usable samples k-1 and k share a window? Not across a barrier or a long gap.
   auto joined = [&](std::size_t k) {
-    if (t[v[k]] - t[v[k - 1]] - a.sample_period > max_gap) return false;
+    if (t[v[k]] < t[v[k - 1]] || t[v[k]] - t[v[k - 1]] - a.sample_period > max_gap) return false;
     for (std::size_t s = v[k - 1] + 1; s < v[k]; ++s)
       if (barrier[s]) return false;
     return true;
@@ -196,7 +196,7 @@ Detection DetectIdt(const GazeAngles& a, const Recording& rec, const IdtOptions&
   }
   std::vector<std::size_t> starts;
   detail::IdtCore(a, usable, barrier, o, &d.labels, &starts);
-  d.events = BuildEvents(a, rec, d.labels, starts);
+  d.events = BuildEvents(a, rec, d.labels, starts, detail::MaxStep(a, o.max_gap_ms));
   return d;
 }
 
@@ -241,7 +241,7 @@ Detection DetectIvdt(const GazeAngles& a, const Recording& rec, const IvdtOption
       for (std::size_t k = i; k <= j; ++k) d.labels[k] = SampleClass::kPursuit;
     i = j + 1;
   }
-  d.events = BuildEvents(a, rec, d.labels, starts);
+  d.events = BuildEvents(a, rec, d.labels, starts, detail::MaxStep(a, std::max(o.ivt.max_gap_ms, o.idt.max_gap_ms)));
   return d;
 }
 

@@ -158,3 +158,30 @@ TEST(Ivdt, LabelsSmoothPursuitThatIvtCallsFixation) {
 
 }  // namespace
 }  // namespace regard::fixations
+
+namespace regard::fixations {
+namespace {
+
+TEST(NoEventSpansAPause, RecordingBlocksAndBackwardStepsSplitEvents) {
+  // Two 300 ms blocks of steady gaze at 500 Hz, 5 s apart (EyeLink START/END), then a block whose
+  // clock stepped back.
+  std::vector<std::pair<double, double>> p;
+  for (int i = 0; i < 150; ++i) p.push_back({i * 2.0, 0.0});
+  for (int i = 0; i < 150; ++i) p.push_back({5300 + i * 2.0, 0.0});
+  for (int i = 0; i < 150; ++i) p.push_back({1000 + i * 2.0, 0.0});
+  Recording rec = Steps(p);
+  auto a = ComputeGazeAngles(rec);
+  for (const Detection& d :
+       {DetectIvt(*a, rec, IvtOptions{}), DetectIdt(*a, rec, IdtOptions{}), DetectIvdt(*a, rec, IvdtOptions{})}) {
+    int fixations = 0;
+    for (const ViewingEvent& e : d.events) {
+      fixations += e.type == EventKind::kFixation;
+      EXPECT_GT(e.duration, 0) << d.method;
+      EXPECT_LT(ToMilliseconds(e.duration), 400.0) << d.method;
+    }
+    EXPECT_EQ(fixations, 3) << d.method;
+  }
+}
+
+}  // namespace
+}  // namespace regard::fixations

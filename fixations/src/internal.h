@@ -8,10 +8,13 @@
 namespace regard::fixations::detail {
 
 // Directions after gap fill-in and moving-median noise reduction (IvtOptions), and which samples
-// are usable (valid, not a blink, or filled).
+// are usable: ok[i] is 0 (not usable: invalid, a blink), 1 (usable, continuing the run of usable
+// samples before it) or 2 (usable, starting a new run: after an unusable sample, a time step back,
+// or a step longer than the gap fill-in allows — a recording pause). Windows never span a run start.
 struct Prepared {
   std::vector<Vec3f> direction;
   std::vector<char> ok;
+  bool joined(std::size_t i) const { return i > 0 && ok[i] == 1; }  // usable and continues i - 1
 };
 Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, const IvtOptions& o);
 
@@ -19,6 +22,11 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
 // below, -1 where it has no neighbour (or is not usable).
 void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, double threshold_deg_s,
                    std::vector<signed char>* above);
+
+// The longest step between consecutive samples that an event may span.
+inline Duration MaxStep(const GazeAngles& a, double max_gap_ms) {
+  return static_cast<Duration>(max_gap_ms * 1e6) + a.sample_period;
+}
 
 // I-DT over the samples with usable[i] set; a window never spans a sample with barrier[i] set (a
 // blink, a saccade) nor a run of unusable samples longer than o.max_gap_ms. Sets labels of the

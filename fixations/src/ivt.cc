@@ -63,6 +63,10 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
       i = j;
     }
   }
+  // Run starts: after an unusable sample, a backward step, or a pause longer than the gap fill-in.
+  const Duration max_step = MaxStep(a, o.gap_fill ? o.max_gap_ms : 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (ok[i] && (i == 0 || !ok[i - 1] || t[i] < t[i - 1] || t[i] - t[i - 1] > max_step)) ok[i] = 2;
 
   // Noise reduction: per-component moving median over contiguous usable samples, in place: the
   // originals of the last `half` samples are kept in a small ring for the windows that follow.
@@ -77,8 +81,8 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
       const Vec3f here = dir[i];
       if (ok[i]) {
         std::size_t lo = i, hi = i;
-        for (int k = 0; k < half && lo > 0 && ok[lo - 1]; ++k) --lo;
-        for (int k = 0; k < half && hi + 1 < n && ok[hi + 1]; ++k) ++hi;
+        for (int k = 0; k < half && p.joined(lo); ++k) --lo;
+        for (int k = 0; k < half && hi + 1 < n && p.joined(hi + 1); ++k) ++hi;
         const std::size_t m = hi - lo + 1;
         auto at = [&](std::size_t k) { return k < i ? orig[k % 16] : dir[k]; };
         if (m == 3) {  // the common case (Tobii's 3 samples), without sorting
@@ -115,13 +119,13 @@ void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, dou
   std::size_t run_start = 0, lo = 0, hi = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!ok[i]) continue;
-    if (i == 0 || !ok[i - 1]) run_start = lo = hi = i;
+    if (!p.joined(i)) run_start = lo = hi = i;
     while (lo < i && t[i] - t[lo] > half_window) ++lo;
     if (hi < i) hi = i;
-    while (hi + 1 < n && ok[hi + 1] && t[hi + 1] - t[i] <= half_window) ++hi;
+    while (hi + 1 < n && p.joined(hi + 1) && t[hi + 1] - t[i] <= half_window) ++hi;
     std::size_t a0 = std::max(lo, run_start), b0 = hi;
     if (a0 == i && i > run_start) a0 = i - 1;  // the window holds no earlier sample: use the adjacent one
-    if (b0 == i && i + 1 < n && ok[i + 1]) b0 = i + 1;
+    if (b0 == i && i + 1 < n && p.joined(i + 1)) b0 = i + 1;
     if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity
     // angle(a0, b0) > theta, with theta the angle the threshold allows over the time between them,
     // tested without trigonometry: atan2(|c|, d) > theta  <=>  d <= 0 or |c|² > d² tan² theta.
@@ -202,7 +206,7 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
       if (t[r.last] - t[r.first] + a.sample_period < min)
         for (std::int64_t k = r.first; k <= r.last; ++k) labels[k] = SampleClass::kUnclassified;
   }
-  d.events = BuildEvents(a, rec, labels);
+  d.events = BuildEvents(a, rec, labels, {}, detail::MaxStep(a, o.max_gap_ms));
   return d;
 }
 

@@ -139,9 +139,10 @@ Result<Detection> Detect(const Recording& recording, const DetectorConfig& confi
 void LabelBlinks(const GazeAngles& angles, const BlinkOptions& options, std::vector<SampleClass>* labels);
 // Turns runs of labels into events, with the paper's tuple from the recording. `starts` (ascending
 // sample indices) splits a run where a detector emitted two adjacent events of the same class
-// (I-DT's maximum duration).
+// (I-DT's maximum duration); a run is also split where time steps back or jumps by more than
+// `max_step` (a recording pause: no event spans one). max_step 0: no limit.
 std::vector<ViewingEvent> BuildEvents(const GazeAngles& angles, const Recording& recording,
                                       const std::vector<SampleClass>& labels,
-                                      const std::vector<std::size_t>& starts = {});
+                                      const std::vector<std::size_t>& starts = {}, Duration max_step = 0);
 
 }  // namespace regard::fixations
