@@ -234,10 +234,7 @@ void AddAgreement(CLI::App& app) {
                   InvalidArgument(args->events + ": event samples " + std::to_string(e.first_sample) + ".." +
                                   std::to_string(e.last_sample) + " are outside this recording's " +
                                   std::to_string(ref.size()) + " samples")));
-        const fx::SampleClass c = e.type == EventKind::kFixation  ? fx::SampleClass::kFixation
-                                  : e.type == EventKind::kSaccade ? fx::SampleClass::kSaccade
-                                  : e.type == EventKind::kPursuit ? fx::SampleClass::kPursuit
-                                                                  : fx::SampleClass::kBlink;
+        const fx::SampleClass c = fx::ClassOf(e.type);
         for (std::int64_t i = e.first_sample; i <= e.last_sample; ++i) ref[static_cast<std::size_t>(i)] = c;
       }
     } else if (args->vendor) {
@@ -271,10 +268,7 @@ void AddAgreement(CLI::App& app) {
       if (in_ref == 0) continue;
       // Events as detected (adjacent fixations stay apart), against the vendor's own event list or
       // the runs of the coders' labels.
-      const EventKind kind = c == fx::SampleClass::kFixation  ? EventKind::kFixation
-                             : c == fx::SampleClass::kSaccade ? EventKind::kSaccade
-                             : c == fx::SampleClass::kPursuit ? EventKind::kPursuit
-                                                              : EventKind::kBlink;
+      const EventKind kind = fx::KindOf(c);
       const std::vector<fx::Interval> reference = args->vendor          ? vendor_fixations
                                                   : !ref_events.empty() ? fx::EventIntervals(ref_events, kind)
                                                                         : fx::RunsOf(ref, c);

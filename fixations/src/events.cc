@@ -21,6 +21,33 @@ const char* ToString(SampleClass c) {
   return "?";
 }
 
+EventKind KindOf(SampleClass c) {
+  switch (c) {
+    case SampleClass::kSaccade:
+      return EventKind::kSaccade;
+    case SampleClass::kPursuit:
+      return EventKind::kPursuit;
+    case SampleClass::kBlink:
+      return EventKind::kBlink;
+    default:
+      return EventKind::kFixation;
+  }
+}
+
+SampleClass ClassOf(EventKind k) {
+  switch (k) {
+    case EventKind::kFixation:
+      return SampleClass::kFixation;
+    case EventKind::kSaccade:
+      return SampleClass::kSaccade;
+    case EventKind::kPursuit:
+      return SampleClass::kPursuit;
+    case EventKind::kBlink:
+      return SampleClass::kBlink;
+  }
+  return SampleClass::kUnclassified;
+}
+
 std::string BlinkOptions::Check() const {
   if (!(loss_blink_min_ms >= 0 && loss_blink_max_ms >= loss_blink_min_ms))
     return "blinks.loss_blink_min_ms/max_ms: need 0 <= min <= max";
@@ -60,19 +87,6 @@ void LabelBlinks(const GazeAngles& a, const BlinkOptions& o, std::vector<SampleC
 }
 
 namespace {
-
-EventKind KindOf(SampleClass c) {
-  switch (c) {
-    case SampleClass::kSaccade:
-      return EventKind::kSaccade;
-    case SampleClass::kPursuit:
-      return EventKind::kPursuit;
-    case SampleClass::kBlink:
-      return EventKind::kBlink;
-    default:
-      return EventKind::kFixation;
-  }
-}
 
 ViewingEvent MakeEvent(const GazeAngles& a, const Recording& rec, const std::vector<PoseSample>& poses,
                        SampleClass c, std::size_t first, std::size_t last) {

@@ -241,7 +241,8 @@ Detection DetectIvdt(const GazeAngles& a, const Recording& rec, const IvdtOption
       for (std::size_t k = i; k <= j; ++k) d.labels[k] = SampleClass::kPursuit;
     i = j + 1;
   }
-  d.events = BuildEvents(a, rec, d.labels, starts, detail::MaxStep(a, std::max(o.ivt.max_gap_ms, o.idt.max_gap_ms)));
+  d.events =
+      BuildEvents(a, rec, d.labels, starts, detail::MaxStep(a, std::max(o.ivt.max_gap_ms, o.idt.max_gap_ms)));
   return d;
 }
 

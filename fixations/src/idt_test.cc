@@ -171,8 +171,8 @@ TEST(NoEventSpansAPause, RecordingBlocksAndBackwardStepsSplitEvents) {
   for (int i = 0; i < 150; ++i) p.push_back({1000 + i * 2.0, 0.0});
   Recording rec = Steps(p);
   auto a = ComputeGazeAngles(rec);
-  for (const Detection& d :
-       {DetectIvt(*a, rec, IvtOptions{}), DetectIdt(*a, rec, IdtOptions{}), DetectIvdt(*a, rec, IvdtOptions{})}) {
+  for (const Detection& d : {DetectIvt(*a, rec, IvtOptions{}), DetectIdt(*a, rec, IdtOptions{}),
+                             DetectIvdt(*a, rec, IvdtOptions{})}) {
     int fixations = 0;
     for (const ViewingEvent& e : d.events) {
       fixations += e.type == EventKind::kFixation;

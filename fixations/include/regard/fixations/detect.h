@@ -20,6 +20,10 @@ namespace regard::fixations {
 enum class SampleClass : std::uint8_t { kUnclassified = 0, kFixation, kSaccade, kPursuit, kBlink };
 inline constexpr int kNumSampleClasses = 5;
 const char* ToString(SampleClass c);
+// The event type of a run of samples of class c (kUnclassified -> kFixation: callers skip those),
+// and back.
+EventKind KindOf(SampleClass c);
+SampleClass ClassOf(EventKind k);
 
 // Blinks and loss, shared by every detector.
 struct BlinkOptions {
