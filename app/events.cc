@@ -121,6 +121,21 @@ Status WriteTextAtomically(const std::string& text, const std::string& path) {
   return OkStatus();
 }
 
+// What both commands start with: the detector setting, the recording, and its detection.
+struct Detected {
+  fx::DetectorConfig config;
+  Recording recording;
+  fx::Detection detection;
+};
+
+Result<Detected> ReadAndDetect(const ReaderArgs& reader, const DetectorArgs& detector) {
+  Detected d;
+  REGARD_ASSIGN_OR_RETURN(d.config, Config(detector));
+  REGARD_ASSIGN_OR_RETURN(d.recording, ingest::ReadRecording(reader.file, reader.Build()));
+  REGARD_ASSIGN_OR_RETURN(d.detection, fx::Detect(d.recording, d.config));
+  return d;
+}
+
 int Fail(const char* cmd, const Status& s) {
   std::cerr << "regard " << cmd << ": " << s.ToString() << "\n";
   return 1;
@@ -142,12 +157,11 @@ void AddEvents(CLI::App& app) {
   cmd->add_option("--out", args->out, "the events.tsv to write (the sidecar goes beside it, .json)")
       ->required();
   cmd->callback([args] {
-    auto config = Config(args->detector);
-    if (!config.ok()) return void(g_exit_code = Fail("events", config.status()));
-    auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
-    if (!rec.ok()) return void(g_exit_code = Fail("events", rec.status()));
-    auto det = fx::Detect(*rec, *config);
-    if (!det.ok()) return void(g_exit_code = Fail("events", det.status()));
+    auto run = ReadAndDetect(args->reader, args->detector);
+    if (!run.ok()) return void(g_exit_code = Fail("events", run.status()));
+    const fx::DetectorConfig* config = &run->config;
+    const Recording* rec = &run->recording;
+    const fx::Detection* det = &run->detection;
     const Timestamp t0 = rec->samples.empty() ? 0 : rec->samples.time().front();
     if (Status s = fx::WriteEventsTsv(det->events, t0, args->out); !s.ok())
       return void(g_exit_code = Fail("events", s));
@@ -211,12 +225,11 @@ void AddAgreement(CLI::App& app) {
       return void(g_exit_code =
                       Fail("agreement",
                            InvalidArgument("give one reference: --labels NAME, --vendor or --events FILE")));
-    auto config = Config(args->detector);
-    if (!config.ok()) return void(g_exit_code = Fail("agreement", config.status()));
-    auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
-    if (!rec.ok()) return void(g_exit_code = Fail("agreement", rec.status()));
-    auto det = fx::Detect(*rec, *config);
-    if (!det.ok()) return void(g_exit_code = Fail("agreement", det.status()));
+    auto run = ReadAndDetect(args->reader, args->detector);
+    if (!run.ok()) return void(g_exit_code = Fail("agreement", run.status()));
+    const fx::DetectorConfig* config = &run->config;
+    const Recording* rec = &run->recording;
+    const fx::Detection* det = &run->detection;
     std::vector<fx::SampleClass> ref;
     std::vector<fx::Interval> vendor_fixations;
     std::vector<ViewingEvent> ref_events;

@@ -78,6 +78,10 @@ QualityReport MeasureQuality(const Recording& rec, const QualityOptions& o) {
     auto [lo, hi] = std::minmax_element(t.begin(), t.end());
     r.duration_s = ToSeconds(*hi - *lo);
   }
+  // A window breaks at a step that is loss rather than sampling jitter: longer than 3 median steps
+  // and longer than 1.5 × the 95th percentile step (irregular streams such as Pupil Core's).
+  const auto max_step = static_cast<Duration>(
+      std::max(3.0 * static_cast<double>(r.timestamps.median_step), 1.5e6 * r.timestamps.step_p95_ms));
   for (int e = 0; e < kNumEyes; ++e) {
     const Eye eye = static_cast<Eye>(e);
     const EyeColumns& c = samples.eye(eye);
@@ -88,10 +92,6 @@ QualityReport MeasureQuality(const Recording& rec, const QualityOptions& o) {
     for (SampleStatus s : c.status) ++q.by_status[static_cast<std::size_t>(s)];
     q.valid = q.by_status[static_cast<std::size_t>(SampleStatus::kValid)];
     q.loss_share = 1.0 - static_cast<double>(q.valid) / static_cast<double>(r.samples);
-    // A window breaks at a step that is loss rather than sampling jitter: longer than 3 median steps
-    // and longer than 1.5 × the 95th percentile step (irregular streams such as Pupil Core's).
-    const auto max_step = static_cast<Duration>(
-        std::max(3.0 * static_cast<double>(r.timestamps.median_step), 1.5e6 * r.timestamps.step_p95_ms));
     MeasurePrecision(samples, eye, max_step, o, &q);
   }
   if (r.eyes[0].present && r.eyes[1].present && r.samples > 0) {
