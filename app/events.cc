@@ -89,7 +89,7 @@ json OptionsJson(const fx::DetectorConfig& c) {
                     {"min_duration_ms", o.min_duration_ms},
                     {"max_duration_ms", o.max_duration_ms},
                     {"max_gap_ms", o.max_gap_ms},
-                    {"dispersion", "ranges"},
+                    {"dispersion", fx::DispersionName(o.dispersion)},
                     {"blinks", blinks}};
   } else if (c.method == "ivdt") {
     const fx::IvdtOptions& o = c.ivdt;
@@ -103,6 +103,7 @@ json OptionsJson(const fx::DetectorConfig& c) {
                     {"max_dispersion_deg", o.idt.max_dispersion_deg},
                     {"min_duration_ms", o.idt.min_duration_ms},
                     {"max_duration_ms", o.idt.max_duration_ms},
+                    {"dispersion", fx::DispersionName(o.idt.dispersion)},
                     {"blinks", blinks}};
   }
   return j;

@@ -1,7 +1,8 @@
 // Detector speed on a synthetic one-hour 1000 Hz binocular recording (3.6 M samples), one core.
 //
 //   build/bench/fixations_bench
-// Reports samples/s of each stage: gaze angles (combining the eyes), I-VT, I-DT, I-VDT; and the
+// Reports samples/s of each stage: gaze angles (combining the eyes), I-VT, I-DT (both dispersion
+// measures), I-VDT; and the
 // memory of the samples, the angles and the labels.
 #include <benchmark/benchmark.h>
 
@@ -63,6 +64,18 @@ void BM_Idt(benchmark::State& state) {
   Report(state, events);
 }
 BENCHMARK(BM_Idt)->Unit(benchmark::kMillisecond);
+
+// The maximum pairwise angle (Pupil's measure): exact, with the hull built only where the bounds
+// leave the decision open — its cost over the sum of ranges is the ratio to BM_Idt.
+void BM_IdtMaxAngle(benchmark::State& state) {
+  HourAngles();
+  fx::IdtOptions o;
+  o.dispersion = fx::Dispersion::kMaxAngle;
+  std::size_t events = 0;
+  for (auto _ : state) events = fx::DetectIdt(HourAngles(), Hour(), o).events.size();
+  Report(state, events);
+}
+BENCHMARK(BM_IdtMaxAngle)->Unit(benchmark::kMillisecond);
 
 void BM_Ivdt(benchmark::State& state) {
   HourAngles();

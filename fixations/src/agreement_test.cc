@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "regard/fixations/detect.h"
 #include "regard/ingest/ingest.h"
 #include "regard/testing/support.h"
 
@@ -62,6 +63,28 @@ TEST(VendorEvents, EyeLinkFixationsBecomeSampleClasses) {
   EXPECT_EQ(RunsOf(c, C::kFixation).size(), 12u);
   // EFIX L 7196724 7197122 400: 200 samples at 500 Hz.
   EXPECT_EQ(RunsOf(c, C::kFixation)[0].last - RunsOf(c, C::kFixation)[0].first + 1, 200);
+}
+
+TEST(VendorEvents, PupilPlayerFixationsAreReproducedWithItsOwnMeasure) {
+  // Pupil Player's export (tutorial10): its fixations.csv lists 36 fixations of its 3D I-DT, whose
+  // dispersion column is the largest pairwise angle of the gaze_point_3d directions. The pupil-3d
+  // preset (1.5°, 80-220 ms, maximum pairwise angle) on eye-in-head gaze, keeping the samples Pupil
+  // keeps inside its blinks, matches 33 of them (F1 0.92; docs/accuracy.md).
+  REGARD_DATA_OR_SKIP(path, "pupil-core-tutorials/tutorial10_export/gaze_positions.csv");
+  auto rec = ingest::ReadRecording(path);
+  ASSERT_TRUE(rec.ok()) << rec.status().message();
+  auto config = MakeDetectorConfig("", "pupil-3d", {});
+  ASSERT_TRUE(config.ok());
+  ASSERT_EQ(config->idt.dispersion, Dispersion::kMaxAngle);
+  config->angles.frame = GazeFrame::kHead;
+  config->angles.vendor_blinks = false;
+  auto d = Detect(*rec, *config);
+  ASSERT_TRUE(d.ok());
+  const std::vector<Interval> pupil = VendorIntervals(*rec, EventKind::kFixation);
+  ASSERT_EQ(pupil.size(), 36u);
+  const EventMatch m = MatchEvents(pupil, EventIntervals(d->events, EventKind::kFixation));
+  EXPECT_GE(m.matched, 32) << m.detected << " detected";
+  EXPECT_GT(m.f1, 0.88);
 }
 
 }  // namespace

@@ -3,6 +3,18 @@
 // instead of recomputing each window's dispersion. x and y are angles (degrees) on a tangent plane
 // around a reference direction, re-centred when the gaze moves far from it (after saccades), so the
 // measure holds in any frame — including world directions near the floor or the ceiling.
+//
+// The maximum pairwise angle is decided exactly, mostly in O(1) per step: the tangent plane is
+// gnomonic, which maps great circles to straight lines, so the window's bounding box there is a
+// spherical quadrilateral that holds every direction of the window, and the window's convex hull
+// there is its spherical hull. Inside a small cap the farthest point of a convex set from any
+// direction is one of its vertices, so
+//   - the 3D angle between the samples at the window's x (or y) extremes is a lower bound, and
+//   - the largest 3D angle between two box corners (or from a new sample to a box corner) an upper
+//     bound;
+// only when the threshold lies between the two is the hull built (Andrew's monotone chain, grown
+// from the last hull while the window only grows) and its vertex pairs compared.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -10,6 +22,19 @@
 #include "regard/fixations/detect.h"
 
 namespace regard::fixations {
+
+const char* DispersionName(Dispersion d) { return d == Dispersion::kRanges ? "ranges" : "max-angle"; }
+
+bool ParseDispersion(const std::string& name, Dispersion* d) {
+  if (name == "ranges") {
+    *d = Dispersion::kRanges;
+  } else if (name == "max-angle") {
+    *d = Dispersion::kMaxAngle;
+  } else {
+    return false;
+  }
+  return true;
+}
 
 std::string IdtOptions::Check() const {
   if (!(max_dispersion_deg > 0)) return "max_dispersion_deg: must be > 0";
@@ -37,6 +62,8 @@ struct Plane {
   }
   double X(const Vec3d& d) const { return RadToDeg(glm::dot(d, e1) / glm::dot(d, r)); }
   double Y(const Vec3d& d) const { return RadToDeg(glm::dot(d, e2) / glm::dot(d, r)); }
+  // The unit direction at plane coordinates (x, y).
+  Vec3d At(double x, double y) const { return glm::normalize(r + DegToRad(x) * e1 + DegToRad(y) * e2); }
   bool Near(const Vec3d& d) const { return glm::dot(d, r) > cos_near; }
   double cos_near = 0.99619469809174553;  // cos(5°)
 };
@@ -66,6 +93,10 @@ class Range {
     return std::max(hi_[hi_head_].second, v) - std::min(lo_[lo_head_].second, v);
   }
   double Get() const { return hi_[hi_head_].second - lo_[lo_head_].second; }
+  double Min() const { return lo_[lo_head_].second; }
+  double Max() const { return hi_[hi_head_].second; }
+  std::size_t MinAt() const { return lo_[lo_head_].first; }  // the window position holding Min()
+  std::size_t MaxAt() const { return hi_[hi_head_].first; }
 
  private:
   using Queue = std::vector<std::pair<std::size_t, double>>;
@@ -80,6 +111,32 @@ class Range {
 };
 
 constexpr double kCos2 = 0.99939082701909576;  // cos(2°)
+
+// The convex hull (counter-clockwise, no collinear points) of the window positions in `pts`, whose
+// plane coordinates are xy[k]; overwrites pts with the hull's vertices.
+void Hull(const std::vector<std::pair<double, double>>& xy, std::vector<std::size_t>* pts,
+          std::vector<std::size_t>* scratch) {
+  std::vector<std::size_t>& p = *pts;
+  std::sort(p.begin(), p.end(), [&](std::size_t a, std::size_t b) { return xy[a] < xy[b]; });
+  if (p.size() < 3) return;
+  auto cross = [&](std::size_t o, std::size_t a, std::size_t b) {
+    return (xy[a].first - xy[o].first) * (xy[b].second - xy[o].second) -
+           (xy[a].second - xy[o].second) * (xy[b].first - xy[o].first);
+  };
+  std::vector<std::size_t>& h = *scratch;
+  h.assign(2 * p.size(), 0);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);  // the last point repeats the first
+  p.swap(h);
+}
 
 }  // namespace
 
@@ -109,15 +166,75 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
   plane.cos_near = std::cos(DegToRad(std::max(20.0, 3.0 * o.max_dispersion_deg)));
   Range rx, ry;
   std::size_t centre = 0;  // the window position the plane is centred on
+  // Window positions (ascending) that lay outside the plane's near cone when it was last centred.
+  std::vector<std::size_t> far;
+  std::size_t far_head = 0;
   // Re-centres on v[c] (default: the window's first sample) and refills [i, j].
   auto rebuild = [&](std::size_t i, std::size_t j, std::size_t c) {
     centre = c;
     plane.CenterOn(Vec3d(a.direction[v[c]]));
     rx.Clear(), ry.Clear();
+    far.clear(), far_head = 0;
     for (std::size_t k = i; k <= j; ++k) {
       const Vec3d dk(a.direction[v[k]]);
+      if (!plane.Near(dk)) far.push_back(k);
       rx.Push(k, plane.X(dk)), ry.Push(k, plane.Y(dk));
     }
+  };
+  // Whether the window from position i on holds a sample beyond the near cone.
+  auto has_far = [&](std::size_t i) {
+    while (far_head < far.size() && far[far_head] < i) ++far_head;
+    return far_head < far.size();
+  };
+
+  const bool max_angle = o.dispersion == Dispersion::kMaxAngle;
+  const double cos_max = std::cos(DegToRad(o.max_dispersion_deg));
+  auto dir = [&](std::size_t k) { return Vec3d(a.direction[v[k]]); };
+  // The window's box corners, as directions.
+  auto corners = [&](Vec3d c[4]) {
+    c[0] = plane.At(rx.Min(), ry.Min()), c[1] = plane.At(rx.Max(), ry.Min());
+    c[2] = plane.At(rx.Max(), ry.Max()), c[3] = plane.At(rx.Min(), ry.Max());
+  };
+  // The hull of [i, j], kept while the window only grows at the right.
+  std::vector<std::size_t> hull, scratch;
+  std::vector<std::pair<double, double>> xy(m);
+  std::size_t hull_i = std::numeric_limits<std::size_t>::max(), hull_j = 0;
+  auto hull_of = [&](std::size_t i, std::size_t j) -> const std::vector<std::size_t>& {
+    std::size_t from = hull_j + 1;
+    if (hull_i != i || hull_j > j || hull.empty()) {
+      hull.clear();
+      hull_i = from = i;
+    }
+    for (std::size_t k = from; k <= j; ++k) hull.push_back(k);
+    for (std::size_t k : hull) xy[k] = {plane.X(dir(k)), plane.Y(dir(k))};
+    Hull(xy, &hull, &scratch);
+    hull_j = j;
+    return hull;
+  };
+
+  // Is the dispersion of [i, j] within the threshold?
+  auto window_ok = [&](std::size_t i, std::size_t j) {
+    if (has_far(i)) {
+      // Two samples at least max(20°, 3 × threshold) apart, if the centre is still in the window.
+      if (centre >= i) return false;
+      rebuild(i, j, j);
+      if (has_far(i)) return false;
+    }
+    if (!max_angle) return rx.Get() + ry.Get() <= o.max_dispersion_deg;
+    if (glm::dot(dir(rx.MinAt()), dir(rx.MaxAt())) < cos_max ||
+        glm::dot(dir(ry.MinAt()), dir(ry.MaxAt())) < cos_max)
+      return false;
+    Vec3d c[4];
+    corners(c);
+    double lowest = 1.0;
+    for (int p = 0; p < 4; ++p)
+      for (int q = p + 1; q < 4; ++q) lowest = std::min(lowest, glm::dot(c[p], c[q]));
+    if (lowest >= cos_max) return true;
+    const std::vector<std::size_t>& h = hull_of(i, j);
+    for (std::size_t p = 0; p < h.size(); ++p)
+      for (std::size_t q = p + 1; q < h.size(); ++q)
+        if (glm::dot(dir(h[p]), dir(h[q])) < cos_max) return false;
+    return true;
   };
   // Adds usable sample k to the window (re-centring first if it lies far from the reference).
   auto add = [&](std::size_t i, std::size_t k) {
@@ -130,15 +247,26 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
     }
     rx.Push(k, plane.X(dk)), ry.Push(k, plane.Y(dk));
   };
-  // The dispersion if sample k joined; its coordinates are kept for add().
-  auto dispersion_with = [&](std::size_t i, std::size_t j, std::size_t k) {
-    const Vec3d dk(a.direction[v[k]]);
+  // Would the dispersion stay within the threshold if sample k joined the window [i, j], whose own
+  // dispersion is within it?
+  auto join_ok = [&](std::size_t i, std::size_t j, std::size_t k) {
+    const Vec3d dk = dir(k);
     if (!plane.Near(dk)) {
       if (centre != i) rebuild(i, j, i);  // centre on the window's first sample and look again
-      // Still far from a member: its x + y range is at least 3 × threshold / √2 — it breaks it.
-      if (!plane.Near(dk)) return std::numeric_limits<double>::infinity();
+      // Still far from a member: at least max(20°, 3 × threshold) from it — it breaks the threshold.
+      if (!plane.Near(dk)) return false;
     }
-    return rx.With(plane.X(dk)) + ry.With(plane.Y(dk));
+    if (!max_angle) return rx.With(plane.X(dk)) + ry.With(plane.Y(dk)) <= o.max_dispersion_deg;
+    for (std::size_t e : {rx.MinAt(), rx.MaxAt(), ry.MinAt(), ry.MaxAt()})
+      if (glm::dot(dk, dir(e)) < cos_max) return false;
+    Vec3d c[4];
+    corners(c);
+    double lowest = 1.0;
+    for (const Vec3d& corner : c) lowest = std::min(lowest, glm::dot(dk, corner));
+    if (lowest >= cos_max) return true;
+    for (std::size_t e : hull_of(i, j))
+      if (glm::dot(dk, dir(e)) < cos_max) return false;
+    return true;
   };
 
   std::size_t i = 0, j = 0;
@@ -156,10 +284,9 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
       fresh = true;
       continue;
     }
-    if (rx.Get() + ry.Get() <= o.max_dispersion_deg && centre != i &&
-        glm::dot(Vec3d(a.direction[v[i]]), plane.r) < kCos2)
+    if (centre != i && glm::dot(dir(i), plane.r) < kCos2 && window_ok(i, j))
       rebuild(i, j, i);  // a fixation candidate far from the centre: measure it around its own start
-    if (rx.Get() + ry.Get() > o.max_dispersion_deg) {  // drop the first sample, keep the rest
+    if (!window_ok(i, j)) {  // drop the first sample, keep the rest
       ++i;
       if (i > j) {
         fresh = true;
@@ -171,7 +298,7 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
     // A fixation: extend while the next sample keeps the dispersion under the threshold (the sample
     // that breaks it is never included) and the maximum duration allows.
     while (j + 1 < m && joined(j + 1) && (max_dur == 0 || duration(i, j + 1) <= max_dur) &&
-           dispersion_with(i, j, j + 1) <= o.max_dispersion_deg)
+           join_ok(i, j, j + 1))
       add(i, ++j);
     for (std::size_t k = v[i]; k <= v[j]; ++k)
       if ((*labels)[k] != SampleClass::kBlink) (*labels)[k] = SampleClass::kFixation;

@@ -120,6 +120,125 @@ TEST(Idt, WorldDirectionsTowardTheFloorKeepTheirDispersion) {
   EXPECT_EQ(d.events[0].last_sample, 29);
 }
 
+// Salvucci & Goldberg's I-DT verbatim, with the maximum pairwise angle recomputed from scratch for
+// every window: the reference the incremental version must reproduce sample for sample.
+std::vector<char> BruteForceMaxAngleIdt(const std::vector<Vec3d>& d, const std::vector<double>& ms,
+                                        double threshold_deg, double min_ms) {
+  const std::size_t n = d.size();
+  const double period = 2.0;  // the median step of the generator below
+  auto dispersion_ok = [&](std::size_t i, std::size_t j) {
+    for (std::size_t p = i; p <= j; ++p)
+      for (std::size_t q = p + 1; q <= j; ++q)
+        if (RadToDeg(std::acos(std::clamp(glm::dot(d[p], d[q]), -1.0, 1.0))) > threshold_deg) return false;
+    return true;
+  };
+  std::vector<char> fixation(n, 0);
+  std::size_t i = 0;
+  while (i < n) {
+    std::size_t j = i;
+    while (j + 1 < n && ms[j] - ms[i] + period < min_ms) ++j;
+    if (ms[j] - ms[i] + period < min_ms) break;
+    if (!dispersion_ok(i, j)) {
+      ++i;
+      continue;
+    }
+    while (j + 1 < n && dispersion_ok(i, j + 1)) ++j;
+    for (std::size_t k = i; k <= j; ++k) fixation[k] = 1;
+    i = j + 1;
+  }
+  return fixation;
+}
+
+TEST(Idt, MaxAngleMatchesABruteForceReferenceSampleForSample) {
+  // Fixations with 0.12° noise (their diameters straddle the thresholds, so the exact hull test
+  // runs often), saccades of 2-30°, irregular 1-3 ms steps, gaze from 85° down to 60° up.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.12);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Recording rec;
+  rec.samples.Configure(Eye::kLeft, field::kRay);
+  std::vector<Vec3d> dirs;
+  std::vector<double> ms;
+  double t = 0, az = 0, el = -85;
+  while (dirs.size() < 6000) {
+    const int samples = 20 + static_cast<int>(u(rng) * 200);
+    for (int k = 0; k < samples; ++k) {
+      // Noise on the tangent plane of the fixation centre, so it is isotropic near the pole too.
+      const Vec3d c(AzimuthElevationToDirection(az, el));
+      const Vec3d e1 = glm::normalize(glm::cross(c, Vec3d(0, 1, 0)));
+      const Vec3d e2 = glm::cross(e1, c);
+      dirs.push_back(glm::normalize(c + DegToRad(noise(rng)) * e1 + DegToRad(noise(rng)) * e2));
+      ms.push_back(t);
+      t += 1.0 + std::floor(u(rng) * 3.0);
+    }
+    az += (u(rng) - 0.5) * 40.0;
+    el = std::clamp(el + (u(rng) - 0.3) * 30.0, -85.0, 60.0);
+  }
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    GazeSample s;
+    s.time = FromMilliseconds(ms[k]);
+    s.eye(Eye::kLeft).direction = Vec3f(dirs[k]);
+    s.eye(Eye::kLeft).status = SampleStatus::kValid;
+    rec.samples.Append(s);
+    dirs[k] = Vec3d(Vec3f(dirs[k]));  // the float directions the detector sees
+  }
+  auto a = ComputeGazeAngles(rec);
+  ASSERT_TRUE(a.ok());
+  ASSERT_DOUBLE_EQ(ToMilliseconds(a->sample_period), 2.0);
+  for (auto [threshold, min_ms] : {std::pair{1.0, 100.0}, {1.5, 80.0}, {0.5, 40.0}}) {
+    IdtOptions o;
+    o.dispersion = Dispersion::kMaxAngle;
+    o.max_dispersion_deg = threshold;
+    o.min_duration_ms = min_ms;
+    o.max_gap_ms = 10;
+    const std::vector<char> want = BruteForceMaxAngleIdt(dirs, ms, threshold, min_ms);
+    Detection d = DetectIdt(*a, rec, o);
+    std::size_t differ = 0, fixated = 0;
+    for (std::size_t k = 0; k < dirs.size(); ++k) {
+      differ += (d.labels[k] == SampleClass::kFixation) != (want[k] == 1);
+      fixated += want[k];
+    }
+    EXPECT_EQ(differ, 0u) << threshold << "° " << min_ms << " ms";
+    EXPECT_GT(fixated, dirs.size() / 4) << "the reference must find fixations to compare";
+  }
+}
+
+TEST(Idt, MaxAngleReadsADiagonalAsItsLength) {
+  // A 0.9° drift along the diagonal: its x + y ranges sum to 0.9·√2 = 1.27°, its largest angle is
+  // 0.9°. With a 1° threshold only the pairwise measure keeps it one fixation.
+  Recording rec;
+  rec.samples.Configure(Eye::kLeft, field::kRay);
+  for (int i = 0; i < 50; ++i) {
+    const double s = 0.9 * i / 49.0 / std::sqrt(2.0);
+    GazeSample g;
+    g.time = FromMilliseconds(i * 4.0);
+    g.eye(Eye::kLeft).direction = AzimuthElevationToDirection(10 + s, 5 + s);
+    g.eye(Eye::kLeft).status = SampleStatus::kValid;
+    rec.samples.Append(g);
+  }
+  auto a = ComputeGazeAngles(rec);
+  IdtOptions o;
+  o.min_duration_ms = 100;
+  o.dispersion = Dispersion::kMaxAngle;
+  Detection pairwise = DetectIdt(*a, rec, o);
+  ASSERT_EQ(pairwise.events.size(), 1u);
+  EXPECT_EQ(pairwise.events[0].last_sample, 49);
+  o.dispersion = Dispersion::kRanges;
+  Detection ranges = DetectIdt(*a, rec, o);
+  ASSERT_GE(ranges.events.size(), 1u);
+  EXPECT_LT(ranges.events[0].last_sample, 49);
+}
+
+TEST(Idt, DispersionNamesRoundTrip) {
+  for (Dispersion d : {Dispersion::kRanges, Dispersion::kMaxAngle}) {
+    Dispersion back = d == Dispersion::kRanges ? Dispersion::kMaxAngle : Dispersion::kRanges;
+    ASSERT_TRUE(ParseDispersion(DispersionName(d), &back));
+    EXPECT_EQ(back, d);
+  }
+  Dispersion d = Dispersion::kRanges;
+  EXPECT_FALSE(ParseDispersion("max_angle", &d));
+}
+
 }  // namespace
 }  // namespace regard::fixations
 

@@ -23,6 +23,7 @@ const std::vector<Preset>& Presets() {
     pupil.max_dispersion_deg = 1.5;
     pupil.min_duration_ms = 80.0;
     pupil.max_duration_ms = 220.0;
+    pupil.dispersion = Dispersion::kMaxAngle;  // Pupil: the largest cosine distance of 3D gaze pairs
     IdtOptions& vr = add("vr-idt", "idt", "Llanes-Jurado et al. (2020), I-DT for VR: 1 deg, 250 ms").idt;
     vr.max_dispersion_deg = 1.0;
     vr.min_duration_ms = 250.0;
@@ -57,6 +58,7 @@ struct Field {
   double* number = nullptr;
   bool* flag = nullptr;
   int* integer = nullptr;
+  Dispersion* dispersion = nullptr;
 };
 
 void AddBlinks(BlinkOptions* b, std::map<std::string, Field>* f) {
@@ -78,6 +80,7 @@ void AddDispersion(IdtOptions* o, std::map<std::string, Field>* f) {
   (*f)["max_dispersion_deg"] = {&o->max_dispersion_deg, nullptr, nullptr};
   (*f)["min_duration_ms"] = {&o->min_duration_ms, nullptr, nullptr};
   (*f)["max_duration_ms"] = {&o->max_duration_ms, nullptr, nullptr};
+  (*f)["dispersion"] = {nullptr, nullptr, nullptr, &o->dispersion};
 }
 
 // The keys of the configured method, each pointing at its field.
@@ -127,7 +130,10 @@ Status SetOption(const std::string& assignment, DetectorConfig* c) {
                            " (expected one of: " + list + ")");
   }
   const Field& f = it->second;
-  if (f.flag) {
+  if (f.dispersion) {
+    if (!ParseDispersion(value, f.dispersion))
+      return InvalidArgument("--set " + key + ": expected ranges or max-angle, got '" + value + "'");
+  } else if (f.flag) {
     if (value != "true" && value != "false")
       return InvalidArgument("--set " + key + ": expected true or false, got '" + value + "'");
     *f.flag = value == "true";

@@ -62,8 +62,12 @@ struct IvtOptions {
 };
 
 enum class Dispersion {
-  kRanges,  // Salvucci & Goldberg: (max x - min x) + (max y - min y), x/y angles in degrees
+  kRanges,    // Salvucci & Goldberg: (max x - min x) + (max y - min y), x/y angles in degrees
+  kMaxAngle,  // the largest angle between any two of the window's 3D directions (Pupil Player)
 };
+// "ranges" / "max-angle", and back; ParseDispersion returns false for anything else.
+const char* DispersionName(Dispersion d);
+bool ParseDispersion(const std::string& name, Dispersion* d);
 
 struct IdtOptions {
   double max_dispersion_deg = 1.0;  // threshold on the dispersion measure
