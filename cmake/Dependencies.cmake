@@ -8,6 +8,9 @@ find_package(FastFloat REQUIRED)           # libfast-float-dev     -> FastFloat:
 find_package(yaml-cpp REQUIRED)            # libyaml-cpp-dev       -> yaml-cpp
 find_package(CLI11 REQUIRED)               # libcli11-dev          -> CLI11::CLI11
 find_package(nlohmann_json 3 REQUIRED)     # nlohmann-json3-dev    -> nlohmann_json::nlohmann_json
+find_package(TinyGLTF REQUIRED)            # libtinygltf-dev       -> TinyGLTF::TinyGLTF (a compiled library)
+find_package(embree 3 REQUIRED)            # libembree-dev         -> embree
+find_package(Ceres 2.1 REQUIRED)           # libceres-dev          -> Ceres::ceres
 find_package(Threads REQUIRED)
 
 if(REGARD_BUILD_TESTS)

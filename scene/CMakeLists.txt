@@ -1,0 +1,8 @@
+regard_add_library(NAME scene
+  SOURCES src/load.cc src/schema.cc src/state.cc
+  PUBLIC_DEPS regard_core
+  PRIVATE_DEPS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+
+regard_add_test(NAME regard_scene_tests LABEL scene
+  SOURCES src/load_test.cc src/state_test.cc
+  DEPS regard_scene)
