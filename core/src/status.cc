@@ -16,6 +16,8 @@ const char* ToString(StatusCode code) {
       return "i/o error";
     case StatusCode::kUnsupported:
       return "unsupported";
+    case StatusCode::kInternal:
+      return "internal error";
   }
   return "unknown";
 }

@@ -17,6 +17,7 @@ enum class StatusCode {
   kParseError,       // a file's content is not what its format promises
   kIoError,          // the operating system failed to read or write
   kUnsupported,      // valid input that regard does not handle (yet)
+  kInternal,         // a library regard uses failed (e.g. Embree could not create its device)
 };
 
 const char* ToString(StatusCode code);
@@ -46,6 +47,7 @@ inline Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move
 inline Status ParseError(std::string m) { return {StatusCode::kParseError, std::move(m)}; }
 inline Status IoError(std::string m) { return {StatusCode::kIoError, std::move(m)}; }
 inline Status Unsupported(std::string m) { return {StatusCode::kUnsupported, std::move(m)}; }
+inline Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
 
 [[noreturn]] void CheckFailed(const char* condition, const char* file, int line);
 

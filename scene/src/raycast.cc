@@ -1,0 +1,219 @@
+#include "regard/scene/raycast.h"
+
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <cmath>
+#include <cstring>
+
+namespace regard::scene {
+
+std::string ConeOptions::Check() const {
+  if (!(tolerance_deg >= 0 && tolerance_deg < 45)) return "tolerance_deg: must be in [0, 45)";
+  if (!(step_deg > 0)) return "step_deg: must be > 0";
+  return "";
+}
+
+struct RayCaster::Impl {
+  const Scene* scene = nullptr;
+  RTCDevice device = nullptr;
+  RTCScene top = nullptr;
+  std::vector<RTCScene> mesh_scenes;     // per mesh (rigid use), null if unused
+  std::vector<int> geometry_node;        // top-level geometry id -> node
+  std::vector<char> geometry_instance;   // 1: an instance, 0: world-space triangles
+  std::vector<unsigned> node_geometry;   // node -> top-level geometry id (or RTC_INVALID_GEOMETRY_ID)
+  std::vector<Mat4d> world_from_node;
+  std::size_t triangles = 0;
+  std::string error;
+
+  ~Impl() {
+    if (top) rtcReleaseScene(top);
+    for (RTCScene s : mesh_scenes)
+      if (s) rtcReleaseScene(s);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  void Upload(RTCGeometry g, const Mesh& m, const std::vector<Vec3f>& positions) const {
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), positions.size()));
+    std::memcpy(v, positions.data(), positions.size() * sizeof(Vec3f));
+    auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(unsigned), m.triangle_count()));
+    std::memcpy(i, m.indices.data(), m.indices.size() * sizeof(unsigned));
+  }
+
+  static void SetTransform(RTCGeometry g, const Mat4d& m) {
+    float f[16];
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) f[4 * c + r] = static_cast<float>(m[c][r]);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, f);
+  }
+
+  Hit Trace(const Ray& ray, double max_distance) const {
+    // Embree wants flush-to-zero and denormals-are-zero on the tracing thread.
+    thread_local bool ftz = [] {
+      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+      return true;
+    }();
+    (void)ftz;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = static_cast<float>(ray.origin.x);
+    rh.ray.org_y = static_cast<float>(ray.origin.y);
+    rh.ray.org_z = static_cast<float>(ray.origin.z);
+    rh.ray.dir_x = static_cast<float>(ray.direction.x);
+    rh.ray.dir_y = static_cast<float>(ray.direction.y);
+    rh.ray.dir_z = static_cast<float>(ray.direction.z);
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = std::isfinite(max_distance) ? static_cast<float>(max_distance) : std::numeric_limits<float>::infinity();
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.flags = 0;
+    rh.ray.time = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(top, &ctx, &rh);
+    Hit h;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+    const unsigned g = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
+    h.node = geometry_node[g];
+    h.triangle = rh.hit.primID;
+    h.barycentric = {rh.hit.u, rh.hit.v};
+    h.distance = rh.ray.tfar;
+    h.point = ray.origin + h.distance * ray.direction;
+    const Mesh& m = scene->meshes[static_cast<std::size_t>(scene->nodes[static_cast<std::size_t>(h.node)].mesh)];
+    const std::uint32_t* t = &m.indices[3 * static_cast<std::size_t>(h.triangle)];
+    const double u = rh.hit.u, v = rh.hit.v, w = 1.0 - u - v;
+    h.local_point = w * Vec3d(m.positions[t[0]]) + u * Vec3d(m.positions[t[1]]) + v * Vec3d(m.positions[t[2]]);
+    if (!m.uv[0].empty()) {
+      const Vec2d uv = w * Vec2d(m.uv[0][t[0]]) + u * Vec2d(m.uv[0][t[1]]) + v * Vec2d(m.uv[0][t[2]]);
+      h.uv = Vec2f(uv);
+    }
+    return h;
+  }
+};
+
+RayCaster::RayCaster(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RayCaster::RayCaster(RayCaster&&) noexcept = default;
+RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
+RayCaster::~RayCaster() = default;
+
+Result<RayCaster> RayCaster::Create(const Scene& scene) {
+  auto impl = std::make_unique<Impl>();
+  impl->scene = &scene;
+  impl->device = rtcNewDevice("threads=1");
+  if (!impl->device) return Internal("ray casting: Embree could not create a device (error " +
+                                     std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  rtcSetDeviceErrorFunction(
+      impl->device,
+      [](void* user, RTCError, const char* str) { static_cast<Impl*>(user)->error = str ? str : "unknown"; },
+      impl.get());
+  impl->top = rtcNewScene(impl->device);
+  rtcSetSceneFlags(impl->top, RTC_SCENE_FLAG_DYNAMIC);
+  rtcSetSceneBuildQuality(impl->top, RTC_BUILD_QUALITY_LOW);
+  impl->mesh_scenes.assign(scene.meshes.size(), nullptr);
+  impl->node_geometry.assign(scene.nodes.size(), RTC_INVALID_GEOMETRY_ID);
+  const SceneState rest = RestState(scene);
+  impl->world_from_node = rest.world_from_node;
+  std::vector<Vec3f> world;
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& node = scene.nodes[i];
+    if (node.mesh < 0) continue;
+    const Mesh& m = scene.meshes[static_cast<std::size_t>(node.mesh)];
+    if (m.triangle_count() == 0) continue;
+    RTCGeometry g = nullptr;
+    if (IsDeformable(scene, static_cast<int>(i))) {
+      g = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      WorldPositions(scene, rest, static_cast<int>(i), &world);
+      impl->Upload(g, m, world);
+      impl->geometry_instance.push_back(0);
+    } else {
+      RTCScene& ms = impl->mesh_scenes[static_cast<std::size_t>(node.mesh)];
+      if (!ms) {
+        ms = rtcNewScene(impl->device);
+        RTCGeometry tg = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        impl->Upload(tg, m, m.positions);
+        rtcCommitGeometry(tg);
+        rtcAttachGeometry(ms, tg);
+        rtcReleaseGeometry(tg);
+        rtcCommitScene(ms);
+      }
+      g = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(g, ms);
+      Impl::SetTransform(g, rest.world_from_node[i]);
+      impl->geometry_instance.push_back(1);
+    }
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(impl->top, g);
+    rtcReleaseGeometry(g);
+    if (impl->geometry_node.size() <= id) impl->geometry_node.resize(id + 1, -1);
+    impl->geometry_node[id] = static_cast<int>(i);
+    impl->node_geometry[i] = id;
+    impl->triangles += m.triangle_count();
+  }
+  rtcCommitScene(impl->top);
+  if (!impl->error.empty()) return Internal("ray casting: Embree: " + impl->error);
+  return RayCaster(std::move(impl));
+}
+
+void RayCaster::Update(const SceneState& state) {
+  Impl& im = *impl_;
+  const Scene& scene = *im.scene;
+  std::vector<Vec3f> world;
+  bool changed = false;
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
+    const unsigned id = im.node_geometry[i];
+    if (id == RTC_INVALID_GEOMETRY_ID) continue;
+    RTCGeometry g = rtcGetGeometry(im.top, id);
+    if (im.geometry_instance[id]) {
+      if (state.world_from_node[i] == im.world_from_node[i]) continue;
+      Impl::SetTransform(g, state.world_from_node[i]);
+    } else {
+      WorldPositions(scene, state, static_cast<int>(i), &world);
+      auto* v = static_cast<float*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0));
+      std::memcpy(v, world.data(), world.size() * sizeof(Vec3f));
+      rtcUpdateGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0);
+    }
+    rtcCommitGeometry(g);
+    changed = true;
+  }
+  im.world_from_node = state.world_from_node;
+  if (changed) rtcCommitScene(im.top);
+}
+
+Hit RayCaster::Cast(const Ray& ray, double max_distance) const { return impl_->Trace(ray, max_distance); }
+
+Hit RayCaster::CastCone(const Ray& ray, const ConeOptions& cone, const std::vector<char>& accept,
+                        double max_distance) const {
+  auto ok = [&](const Hit& h) {
+    return h.hit() && (accept.empty() || accept[static_cast<std::size_t>(h.node)]);
+  };
+  Hit centre = impl_->Trace(ray, max_distance);
+  if (ok(centre) || cone.tolerance_deg <= 0) return ok(centre) ? centre : Hit{};
+  const Vec3d d = glm::normalize(ray.direction);
+  const Vec3d helper = std::abs(d.y) < 0.9 ? Vec3d(0, 1, 0) : Vec3d(1, 0, 0);
+  const Vec3d e1 = glm::normalize(glm::cross(d, helper)), e2 = glm::cross(d, e1);
+  const int rings = std::max(1, static_cast<int>(std::ceil(cone.tolerance_deg / cone.step_deg - 1e-9)));
+  for (int k = 1; k <= rings; ++k) {
+    const double theta = DegToRad(cone.tolerance_deg * k / rings);
+    const int n = std::max(6, static_cast<int>(std::ceil(2 * kPi * RadToDeg(theta) / cone.step_deg)));
+    Hit best;
+    for (int j = 0; j < n; ++j) {
+      const double phi = 2 * kPi * (j + 0.5 * (k % 2)) / n;  // rings staggered by half a step
+      const Vec3d dir = std::cos(theta) * d + std::sin(theta) * (std::cos(phi) * e1 + std::sin(phi) * e2);
+      Hit h = impl_->Trace(Ray{ray.origin, dir}, max_distance);
+      if (ok(h) && h.distance < best.distance) best = h;
+    }
+    if (best.hit()) {
+      best.angle_deg = RadToDeg(theta);
+      return best;
+    }
+  }
+  return Hit{};
+}
+
+std::size_t RayCaster::triangle_count() const { return impl_->triangles; }
+
+}  // namespace regard::scene
