@@ -11,6 +11,8 @@ find_package(nlohmann_json 3 REQUIRED)     # nlohmann-json3-dev    -> nlohmann_j
 find_package(TinyGLTF REQUIRED)            # libtinygltf-dev       -> TinyGLTF::TinyGLTF (a compiled library)
 find_package(embree 3 REQUIRED)            # libembree-dev         -> embree
 find_package(Ceres 2.1 REQUIRED)           # libceres-dev          -> Ceres::ceres
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # libstb-dev -> PkgConfig::STB (stb_image_write)
 find_package(Threads REQUIRED)
 
 if(REGARD_BUILD_TESTS)
