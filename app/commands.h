@@ -14,5 +14,6 @@ void AddSimulate(CLI::App& app);
 void AddFormats(CLI::App& app);
 void AddEvents(CLI::App& app);
 void AddAgreement(CLI::App& app);
+void AddScene(CLI::App& app);
 
 }  // namespace regard::app

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("-V,--version", std::string("regard ") + REGARD_VERSION);
   app.require_subcommand(1);
   regard::app::AddInspect(app);
+  regard::app::AddScene(app);
   regard::app::AddSimulate(app);
   regard::app::AddFormats(app);
   regard::app::AddEvents(app);

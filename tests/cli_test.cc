@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -117,6 +118,28 @@ TEST(Cli, InspectsARealRecording) {
   EXPECT_EQ(j["vendor_events"]["fixations"], 12);
   EXPECT_EQ(j["vendor_events"]["saccades"], 8);
   EXPECT_TRUE(j["eyes"]["left"]["precision_rms_s2s_deg"].is_number());
+}
+
+TEST(Cli, SceneReportsTargetsUvsAndRefusesBrokenFiles) {
+  REGARD_DATA_OR_SKIP(box, "gltf-assimp-testmodels/glTF2/BoxTextured-glTF/BoxTextured.gltf");
+  const auto images = regard::testing::TempDir() / "uv";
+  CliRun r = Regard("scene " + box.string() + " --json --uv-images " + images.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["triangles"], 12);
+  EXPECT_EQ(j["nodes"], 2);
+  EXPECT_DOUBLE_EQ(j["bounds_m"]["size"][0].get<double>(), 1.0);
+  ASSERT_EQ(j["targets"].size(), 1u);
+  EXPECT_NEAR(j["targets"][0]["uv_outside_share"].get<double>(), 5.0 / 6.0, 1e-9);
+  EXPECT_TRUE(std::filesystem::exists(j["targets"][0]["uv_image"].get<std::string>()));
+  // A target pattern with a typo, and a file whose nodes form a cycle: exit 1 and a message.
+  CliRun typo = Regard("scene " + box.string() + " --targets 'Bx*'");
+  EXPECT_EQ(typo.code, 1);
+  EXPECT_NE(typo.out.find("'Bx*' matches no node"), std::string::npos) << typo.out;
+  REGARD_DATA_OR_SKIP(cycle, "gltf-assimp-testmodels/glTF2/RecursiveNodes/RecursiveNodes.gltf");
+  CliRun c = Regard("scene " + cycle.string());
+  EXPECT_EQ(c.code, 1);
+  EXPECT_NE(c.out.find("its own ancestor"), std::string::npos) << c.out;
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
   set.target_of_node.assign(scene.nodes.size(), -1);
   std::vector<char> matched(o.patterns.size(), 0);
   std::map<int, int> by_mesh;
+  std::vector<std::string> no_uv;  // default selection: nodes left out for lack of UVs
   const std::string uv = "TEXCOORD_" + std::to_string(o.uv_set);
   for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
     const Node& node = scene.nodes[i];
@@ -30,11 +31,11 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
       continue;  // a pattern may match group nodes; they carry no surface
     }
     if (!mesh->HasUv(o.uv_set)) {
-      const std::string why = "node '" + node.name + "' (mesh '" + mesh->name + "') has no " + uv +
-                              " on every primitive, so it cannot hold an Attention Texture; it still occludes "
-                              "(unwrap it, e.g. Blender's Smart UV Project)";
-      if (explicit_choice) return InvalidArgument(scene.source_file + ": target " + why);
-      set.warnings.push_back(why);
+      if (explicit_choice)
+        return InvalidArgument(scene.source_file + ": target node '" + node.name + "' (mesh '" + mesh->name +
+                               "') has no " + uv + " on every primitive, so it cannot hold an Attention Texture " +
+                               "(unwrap it, e.g. Blender's Smart UV Project); left out of the targets it still occludes");
+      no_uv.push_back("'" + node.name + "'");
       continue;
     }
     int index;
@@ -47,6 +48,13 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
     }
     set.targets[static_cast<std::size_t>(index)].nodes.push_back(static_cast<int>(i));
     set.target_of_node[i] = index;
+  }
+  if (!no_uv.empty()) {
+    std::string names;
+    for (std::size_t k = 0; k < no_uv.size() && k < 5; ++k) names += (k ? ", " : "") + no_uv[k];
+    if (no_uv.size() > 5) names += ", ...";
+    set.warnings.push_back(std::to_string(no_uv.size()) + " node(s) have no " + uv + " and are not targets " +
+                           "(they still occlude): " + names);
   }
   for (std::size_t p = 0; p < o.patterns.size(); ++p)
     if (!matched[p]) {

@@ -85,6 +85,7 @@ TEST(SelectTargets, PatternsUvsAndSharedInstances) {
   ASSERT_TRUE(all.ok());
   EXPECT_EQ(all->targets.size(), 3u);
   ASSERT_EQ(all->warnings.size(), 1u);
+  EXPECT_NE(all->warnings[0].find("1 node(s) have no TEXCOORD_0"), std::string::npos) << all->warnings[0];
   EXPECT_NE(all->warnings[0].find("'Wall'"), std::string::npos);
   EXPECT_EQ(all->target_of_node[3], -1);
   // Shared: the three signs aggregate into one texture.
@@ -116,13 +117,21 @@ TEST(SelectTargets, RealFiles) {
   auto t = SelectTargets(*s, {});
   ASSERT_TRUE(t.ok());
   ASSERT_EQ(t->targets.size(), 1u);
+  // Its UVs run from u = 0 to 6 (one logo tile a face, with a mirrored-repeat sampler): five of the
+  // six faces lie outside [0, 1]².
+  const UvReport r = CheckUvs(s->meshes[t->targets[0].mesh], UvCheckOptions{});
+  EXPECT_NEAR(r.outside_share, 5.0 / 6.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r.overlap_share, 0.0);
+  EXPECT_DOUBLE_EQ(r.surface_m2, 6.0);
+  EXPECT_TRUE(r.warn);
   REGARD_DATA_OR_SKIP(engine, "gltf-assimp-testmodels/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb");
   auto e = LoadScene(engine.string());
   ASSERT_TRUE(e.ok());
   auto none = SelectTargets(*e, {});
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->targets.empty());  // no mesh of the engine has UVs
-  EXPECT_GE(none->warnings.size(), 29u);
+  ASSERT_EQ(none->warnings.size(), 1u);
+  EXPECT_EQ(none->warnings[0].rfind("67 node(s) have no TEXCOORD_0", 0), 0u) << none->warnings[0];
   TargetOptions every;
   every.patterns = {"*"};
   EXPECT_FALSE(SelectTargets(*e, every).ok());
