@@ -45,8 +45,25 @@ const char* const kColumns[] = {"onset",
                                 "head_qw",
                                 "head_qx",
                                 "head_qy",
-                                "head_qz"};
+                                "head_qz",
+                                "uv_u",
+                                "uv_v",
+                                "local_x",
+                                "local_y",
+                                "local_z",
+                                "depth_m",
+                                "depth_sigma_m",
+                                "por_status"};
 constexpr std::size_t kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
+// Files written before the point-of-regard columns were added end after head_qz.
+constexpr std::size_t kNumColumnsV1 = 35;
+
+std::string Cell(std::string s) {
+  if (s.empty()) return "n/a";
+  for (char& ch : s)
+    if (ch == '\t' || ch == '\n' || ch == '\r') ch = ' ';
+  return s;
+}
 
 void Put(std::string* out, double v) {
   if (!std::isfinite(v)) {
@@ -91,10 +108,8 @@ Status WriteEventsTsv(const std::vector<ViewingEvent>& events, Timestamp recordi
     out += '\t';
     Put(&out, e.dispersion_deg);
     Put3(&out, e.point_of_regard.value_or(Vec3d(kNaN)));
-    std::string object = e.object.empty() ? "n/a" : e.object;
-    for (char& ch : object)
-      if (ch == '\t' || ch == '\n' || ch == '\r') ch = ' ';
-    out += "\t" + object;
+    out += '\t';
+    out += Cell(e.object);
     for (int k = 0; k < 2; ++k) {
       Put3(&out, e.eye_origin[static_cast<std::size_t>(k)]);
       Put3(&out, e.eye_direction[static_cast<std::size_t>(k)]);
@@ -105,6 +120,17 @@ Status WriteEventsTsv(const std::vector<ViewingEvent>& events, Timestamp recordi
       out += '\t';
       Put(&out, q);
     }
+    for (double v : {e.uv.x, e.uv.y}) {
+      out += '\t';
+      Put(&out, v);
+    }
+    Put3(&out, e.local_point);
+    for (double v : {e.depth_m, e.depth_sigma_m}) {
+      out += '\t';
+      Put(&out, v);
+    }
+    out += '\t';
+    out += Cell(e.por_status);
     out += '\n';
   }
   const std::filesystem::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
@@ -142,10 +168,11 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
   if (!std::getline(f, line))
     return ParseError(path.string() + ": empty file (expected an events.tsv header)");
   split(line);
-  if (cells.size() != kNumColumns)
+  const std::size_t columns = cells.size();
+  if (columns != kNumColumns && columns != kNumColumnsV1)
     return ParseError(path.string() + ":1: expected the " + std::to_string(kNumColumns) +
                       " regard events.tsv columns");
-  for (std::size_t c = 0; c < kNumColumns; ++c)
+  for (std::size_t c = 0; c < columns; ++c)
     if (cells[c] != kColumns[c])
       return ParseError(path.string() + ":1: column " + std::to_string(c + 1) + ": expected '" + kColumns[c] +
                         "', got '" + std::string(cells[c]) + "'");
@@ -162,8 +189,8 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
     if (line.empty()) continue;
     split(line);
     const std::string where = path.string() + ":" + std::to_string(line_no) + ": ";
-    if (cells.size() != kNumColumns)
-      return ParseError(where + "expected " + std::to_string(kNumColumns) + " fields, got " +
+    if (cells.size() != columns)
+      return ParseError(where + "expected " + std::to_string(columns) + " fields, got " +
                         std::to_string(cells.size()));
     std::size_t col = 0;
     std::string problem;
@@ -217,6 +244,14 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
     const Vec3d t = vec(col);
     const Quatd q(num(col + 3), num(col + 4), num(col + 5), num(col + 6));
     if (std::isfinite(t.x) && std::isfinite(q.w)) e.world_from_head = Rigid3d{q, t};
+    if (columns == kNumColumns) {
+      col += 7;
+      e.uv = Vec2d(num(col), num(col + 1));
+      e.local_point = vec(col + 2);
+      e.depth_m = num(col + 5);
+      e.depth_sigma_m = num(col + 6);
+      e.por_status = cells[col + 7] == "n/a" ? "" : std::string(cells[col + 7]);
+    }
     if (!problem.empty()) return ParseError(where + problem);
     events.push_back(e);
   }

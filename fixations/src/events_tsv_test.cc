@@ -24,6 +24,11 @@ TEST(EventsTsv, RoundTripIsLossless) {
   ASSERT_GT(d.events.size(), 10u);
   d.events[0].point_of_regard = Vec3d(0.1, 1.2, -3.0000000000000004);
   d.events[0].object = "shelf\twith tab";
+  d.events[0].uv = Vec2d(0.25, 0.125);
+  d.events[0].local_point = Vec3d(0.01, -0.02, 0.3);
+  d.events[0].depth_m = 2.5;
+  d.events[0].depth_sigma_m = 0.4;
+  d.events[0].por_status = "hybrid";
   auto path = testing::TempDir() / "events.tsv";
   ASSERT_TRUE(WriteEventsTsv(d.events, 0, path).ok());
   auto back = ReadEventsTsv(path);
@@ -49,9 +54,39 @@ TEST(EventsTsv, RoundTripIsLossless) {
   }
   EXPECT_EQ((*back)[0].point_of_regard->z, -3.0000000000000004);
   EXPECT_EQ((*back)[0].object, "shelf with tab");
+  EXPECT_EQ((*back)[0].uv, Vec2d(0.25, 0.125));
+  EXPECT_EQ((*back)[0].local_point, Vec3d(0.01, -0.02, 0.3));
+  EXPECT_EQ((*back)[0].depth_m, 2.5);
+  EXPECT_EQ((*back)[0].depth_sigma_m, 0.4);
+  EXPECT_EQ((*back)[0].por_status, "hybrid");
+  EXPECT_TRUE(std::isnan((*back)[1].depth_m));
+  EXPECT_EQ((*back)[1].por_status, "");
   // onset and duration columns are seconds from the first sample.
   const std::string text = testing::ReadGunzip(path);
   EXPECT_EQ(text.substr(0, text.find('\t')), "onset");
+}
+
+TEST(EventsTsv, FilesWithoutThePointOfRegardColumnsStillRead) {
+  // Files written before the uv ... por_status columns existed end after head_qz.
+  auto dir = testing::TempDir();
+  ViewingEvent e;
+  e.object = "sign";
+  ASSERT_TRUE(WriteEventsTsv({e}, 0, dir / "new.tsv").ok());
+  std::string text = testing::ReadGunzip(dir / "new.tsv"), old;
+  for (std::size_t b = 0; b < text.size();) {
+    const std::size_t nl = text.find('\n', b);
+    std::string line = text.substr(b, nl - b);
+    std::size_t cut = 0;
+    for (int tabs = 0; tabs < 35 && cut != std::string::npos; ++tabs) cut = line.find('\t', cut + (tabs ? 1 : 0));
+    old += line.substr(0, cut) + "\n";
+    b = nl + 1;
+  }
+  testing::WriteFile(dir / "old.tsv", old);
+  auto r = ReadEventsTsv(dir / "old.tsv");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->size(), 1u);
+  EXPECT_EQ((*r)[0].object, "sign");
+  EXPECT_TRUE(std::isnan((*r)[0].uv.x));
 }
 
 TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
@@ -73,7 +108,7 @@ TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
   EXPECT_NE(ReadEventsTsv(dir / "hdr.tsv")
                 .status()
                 .message()
-                .find("hdr.tsv:1: expected the 35 regard events.tsv columns"),
+                .find("hdr.tsv:1: expected the 43 regard events.tsv columns"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "e.tsv.tmp"));
 }

@@ -214,6 +214,23 @@ Hit RayCaster::CastCone(const Ray& ray, const ConeOptions& cone, const std::vect
   return Hit{};
 }
 
+std::vector<Hit> RayCaster::CastAll(const Ray& ray, std::size_t max_hits, double max_distance) const {
+  std::vector<Hit> hits;
+  const Vec3d d = glm::normalize(ray.direction);
+  double travelled = 0;
+  constexpr double kStep = 1e-4;  // metres past each surface before casting on
+  while (hits.size() < max_hits) {
+    Hit h = impl_->Trace(Ray{ray.origin + travelled * d, d}, max_distance - travelled);
+    if (!h.hit()) break;
+    h.distance += travelled;
+    h.point = ray.origin + h.distance * d;
+    travelled = h.distance + kStep;
+    hits.push_back(h);
+    if (travelled >= max_distance) break;
+  }
+  return hits;
+}
+
 std::size_t RayCaster::triangle_count() const { return impl_->triangles; }
 
 }  // namespace regard::scene

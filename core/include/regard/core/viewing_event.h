@@ -36,9 +36,17 @@ struct ViewingEvent {
   std::array<Vec3d, 2> eye_origin{Vec3d(kNaN), Vec3d(kNaN)};     // left, right; head frame, metres
   std::array<Vec3d, 2> eye_direction{Vec3d(kNaN), Vec3d(kNaN)};  // left, right; head frame, unit
 
-  // Filled by gaze/ later: the 3D point of regard (world, metres) and the scene object hit.
+  // Filled by gaze/: the 3D point of regard (world, metres), the scene object (node name) it lands
+  // on, where on the object (texture coordinates, and the point in the object's own frame), the
+  // depth from the eyes' midpoint with its uncertainty (vergence), and how it was found or why not
+  // ("raycast", "vergence", "hybrid"; "no hit", "no head pose", "divergent", ...).
   std::optional<Vec3d> point_of_regard;
   std::string object;
+  Vec2d uv{kNaN};
+  Vec3d local_point{kNaN};
+  double depth_m = kNaN;
+  double depth_sigma_m = kNaN;
+  std::string por_status;
 
   double duration_s() const { return ToSeconds(duration); }
 };

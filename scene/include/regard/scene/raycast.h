@@ -64,6 +64,11 @@ class RayCaster {
   Hit CastCone(const Ray& ray, const ConeOptions& cone, const std::vector<char>& accept,
                double max_distance = std::numeric_limits<double>::infinity()) const;
 
+  // Every hit along the ray, nearest first, up to max_hits (glass, fences, lattice windows: what
+  // lies behind the first surface).
+  std::vector<Hit> CastAll(const Ray& ray, std::size_t max_hits,
+                           double max_distance = std::numeric_limits<double>::infinity()) const;
+
   std::size_t triangle_count() const;  // in the acceleration structures, over all instances
 
  private:
