@@ -1,5 +1,6 @@
 #include "regard/core/recording.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace regard {
@@ -88,5 +89,24 @@ Vec3f ScreenPixelToDirection(const ScreenGeometry& screen, Vec2f pixel) {
 namespace regard {
 
 const char* ToString(GazeFrame f) { return f == GazeFrame::kHead ? "head" : "world"; }
+
+std::optional<Rigid3d> HeadPoseAt(const std::vector<PoseSample>& poses, Timestamp t, Duration max_gap) {
+  if (poses.empty() || t < poses.front().time || t > poses.back().time) return std::nullopt;
+  auto it = std::lower_bound(poses.begin(), poses.end(), t,
+                             [](const PoseSample& p, Timestamp x) { return p.time < x; });
+  if (it->time == t) return it->world_from_head;
+  const PoseSample& b = *it;
+  const PoseSample& a = *(it - 1);
+  if (b.time - a.time > max_gap) return std::nullopt;
+  const double u = static_cast<double>(t - a.time) / static_cast<double>(b.time - a.time);
+  return Interpolate(a.world_from_head, b.world_from_head, u);
+}
+
+std::vector<PoseSample> SortedHeadPoses(const Recording& rec) {
+  std::vector<PoseSample> poses = rec.head_poses;
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const PoseSample& x, const PoseSample& y) { return x.time < y.time; });
+  return poses;
+}
 
 }  // namespace regard

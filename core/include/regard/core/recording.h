@@ -126,4 +126,12 @@ Vec3f ScreenPixelToDirection(const ScreenGeometry& screen, Vec2f pixel);
 // (+ up), in degrees: (sin a cos e, sin e, -cos a cos e).
 Vec3f AzimuthElevationToDirection(double azimuth_deg, double elevation_deg);
 
+// The recording's head poses sorted by time (readers keep file order).
+std::vector<PoseSample> SortedHeadPoses(const Recording& recording);
+
+// world_from_head at time t, interpolated (slerp) between the two nearest poses of a track sorted by
+// time; nullopt outside the track or across a step longer than max_gap.
+std::optional<Rigid3d> HeadPoseAt(const std::vector<PoseSample>& poses, Timestamp t,
+                                  Duration max_gap = 200 * kNanosecondsPerMillisecond);
+
 }  // namespace regard

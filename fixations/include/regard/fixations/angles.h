@@ -46,12 +46,8 @@ struct GazeAngles {
 // absent, or the world frame asked for without head poses.
 Result<GazeAngles> ComputeGazeAngles(const Recording& recording, const AngleOptions& options = {});
 
-// The recording's head poses sorted by time (readers keep file order).
-std::vector<PoseSample> SortedHeadPoses(const Recording& recording);
-
-// world_from_head at time t, interpolated (slerp) between the two nearest poses of a track sorted by
-// time; nullopt outside the track or across a step longer than max_gap.
-std::optional<Rigid3d> HeadPoseAt(const std::vector<PoseSample>& poses, Timestamp t,
-                                  Duration max_gap = 200 * kNanosecondsPerMillisecond);
+// SortedHeadPoses and HeadPoseAt live in core (regard/core/recording.h).
+using regard::HeadPoseAt;
+using regard::SortedHeadPoses;
 
 }  // namespace regard::fixations
