@@ -15,5 +15,7 @@ void AddFormats(CLI::App& app);
 void AddEvents(CLI::App& app);
 void AddAgreement(CLI::App& app);
 void AddScene(CLI::App& app);
+void AddGaze(CLI::App& app);
+void AddCalibrate(CLI::App& app);
 
 }  // namespace regard::app

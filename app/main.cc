@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   regard::app::AddInspect(app);
   regard::app::AddScene(app);
+  regard::app::AddGaze(app);
+  regard::app::AddCalibrate(app);
   regard::app::AddSimulate(app);
   regard::app::AddFormats(app);
   regard::app::AddEvents(app);

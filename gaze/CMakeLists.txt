@@ -4,5 +4,5 @@ regard_add_library(NAME gaze
   PRIVATE_DEPS Ceres::ceres nlohmann_json::nlohmann_json)
 
 regard_add_test(NAME regard_gaze_tests LABEL gaze
-  SOURCES src/vergence_test.cc src/por_test.cc src/calibration_test.cc
-  DEPS regard_gaze)
+  SOURCES src/vergence_test.cc src/por_test.cc src/calibration_test.cc src/vendor_test.cc
+  DEPS regard_gaze regard_ingest regard_fixations)

@@ -142,4 +142,29 @@ TEST(Cli, SceneReportsTargetsUvsAndRefusesBrokenFiles) {
   EXPECT_NE(c.out.find("its own ancestor"), std::string::npos) << c.out;
 }
 
+TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
+  REGARD_DATA_OR_SKIP(pupil, "pupil-core-tutorials/tutorial10_export/gaze_positions.csv");
+  const auto dir = regard::testing::TempDir();
+  const std::string out = (dir / "por.tsv").string();
+  // Eye-in-head data without a head pose cannot reach a scene.
+  CliRun none = Regard("gaze " + pupil.string() + " --method vergence --out " + out);
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.out.find("has no head pose"), std::string::npos) << none.out;
+  CliRun noscene = Regard("gaze " + pupil.string() + " --method raycast --head-fixed --out " + out);
+  EXPECT_EQ(noscene.code, 1);
+  EXPECT_NE(noscene.out.find("--method raycast needs --scene"), std::string::npos) << noscene.out;
+  // Vergence in the head frame: every sample with both eyes gets a point.
+  CliRun v = Regard("gaze " + pupil.string() + " --method vergence --head-fixed --out " + out);
+  ASSERT_EQ(v.code, 0) << v.out;
+  EXPECT_NE(v.out.find("events      1476 located of 1487"), std::string::npos) << v.out;
+  const std::string tsv = regard::testing::ReadGunzip(out);
+  EXPECT_NE(tsv.find("\tvergence\n"), std::string::npos);
+  // The events.tsv it wrote is an input too: ray casting it against a 1 m box centred on the head
+  // frame's origin, every ray from inside hits a face.
+  REGARD_DATA_OR_SKIP(box, "gltf-assimp-testmodels/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb");
+  CliRun r = Regard("gaze " + out + " --scene " + box.string() + " --head-fixed --out " + (dir / "por2.tsv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("events      1487 located of 1487 (1487 on an object"), std::string::npos) << r.out;
+}
+
 }  // namespace

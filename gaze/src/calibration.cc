@@ -110,6 +110,15 @@ void ApplyCalibration(const Calibration& c, Recording* rec) {
                                                   : ")"));
 }
 
+void ApplyCalibration(const Calibration& c, std::vector<ViewingEvent>* events) {
+  for (ViewingEvent& e : *events)
+    for (std::size_t k = 0; k < 2; ++k) {
+      const EyeCorrection& ec = c.eyes[k];
+      if (Finite(e.eye_direction[k])) e.eye_direction[k] = Rotate(ec.rotation, e.eye_direction[k]);
+      if (Finite(e.eye_origin[k])) e.eye_origin[k] += ec.position_offset_m;
+    }
+}
+
 std::string CalibrationSummary::BriefReport() const {
   std::ostringstream o;
   o.precision(3);

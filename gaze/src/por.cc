@@ -73,6 +73,18 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
     if (o.method != PorMethod::kRaycast) {
       if (rays.left && rays.right)
         v = Vergence(rays.left->origin, rays.left->direction, rays.right->origin, rays.right->direction, o.vergence);
+      if (v.ok() && o.correct_depth) {
+        const double inv = o.depth_alpha / v.depth_m + o.depth_beta;
+        if (inv > 0) {
+          const Vec3d mid = 0.5 * (rays.left->origin + rays.right->origin);
+          const double z = 1.0 / inv;
+          v.point = mid + (v.point - mid) * (z / v.depth_m);
+          v.depth_sigma_m *= (z / v.depth_m) * (z / v.depth_m);
+          v.depth_m = z;
+        } else {
+          v.status = DepthStatus::kTooFar;
+        }
+      }
       if (!v.ok()) ++sum.depth_flagged;
     }
     if (o.method == PorMethod::kVergence) {

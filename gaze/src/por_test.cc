@@ -2,24 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include "regard/scene/shapes.h"
+
 namespace regard::gaze {
 namespace {
-
-// A wall of two triangles, w × h metres, facing +Z at z = 0 of its node.
-scene::Mesh Wall(double w, double h) {
-  scene::Mesh m;
-  const auto x = static_cast<float>(w / 2), y = static_cast<float>(h / 2);
-  m.positions = {{-x, -y, 0}, {x, -y, 0}, {x, y, 0}, {-x, y, 0}};
-  m.uv[0] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  m.indices = {0, 1, 2, 0, 2, 3};
-  m.primitives.push_back(scene::Primitive{0, 2, -1, {true, false}});
-  return m;
-}
 
 // A lattice (a fence pane, first) at 1 m and a poster behind it at 3 m, both straight ahead.
 scene::Scene FenceAndPoster() {
   scene::Scene s;
-  s.meshes = {Wall(2, 2), Wall(2, 2)};
+  s.meshes = {scene::Rectangle(2, 2), scene::Rectangle(2, 2)};
   for (int i = 0; i < 2; ++i) {
     scene::Node n;
     n.name = i == 0 ? "fence" : "poster";

@@ -5,50 +5,15 @@
 #include <random>
 #include <set>
 
+#include "regard/scene/shapes.h"
 #include "regard/testing/support.h"
 
 namespace regard::scene {
 namespace {
 
-// A UV sphere of the given radius around the node's origin (fine enough that its inscribed
-// polyhedron loses < 0.1 % of the radius).
-Mesh Sphere(double radius, int slices = 96, int stacks = 48) {
-  Mesh m;
-  m.name = "sphere";
-  for (int i = 0; i <= stacks; ++i) {
-    const double th = kPi * i / stacks;
-    for (int j = 0; j <= slices; ++j) {
-      const double ph = 2 * kPi * j / slices;
-      m.positions.emplace_back(radius * std::sin(th) * std::cos(ph), radius * std::cos(th),
-                               radius * std::sin(th) * std::sin(ph));
-      m.uv[0].emplace_back(static_cast<float>(j) / static_cast<float>(slices),
-                           static_cast<float>(i) / static_cast<float>(stacks));
-    }
-  }
-  auto at = [&](int i, int j) { return static_cast<std::uint32_t>(i * (slices + 1) + j); };
-  for (int i = 0; i < stacks; ++i)
-    for (int j = 0; j < slices; ++j) {
-      m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-      m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-    }
-  Primitive p;
-  p.triangle_count = static_cast<std::uint32_t>(m.triangle_count());
-  p.has_uv[0] = true;
-  m.primitives.push_back(p);
-  return m;
-}
-
 Scene SpheresAt(const std::vector<std::pair<Vec3d, double>>& centres_and_radii) {
   Scene s;
-  for (const auto& [c, r] : centres_and_radii) {
-    s.meshes.push_back(Sphere(r));
-    Node n;
-    n.name = "sphere " + std::to_string(s.nodes.size());
-    n.mesh = static_cast<int>(s.meshes.size()) - 1;
-    n.translation = c;
-    s.roots.push_back(static_cast<int>(s.nodes.size()));
-    s.nodes.push_back(n);
-  }
+  for (const auto& [c, r] : centres_and_radii) AddNode(&s, UvSphere(r), "sphere", c);
   return s;
 }
 

@@ -18,6 +18,7 @@
 
 #include "regard/core/recording.h"
 #include "regard/core/status.h"
+#include "regard/core/viewing_event.h"
 
 namespace regard::gaze {
 
@@ -57,6 +58,8 @@ struct Calibration {
 
 // Applies the correction to every sample's head-frame eye origins and directions, in place.
 void ApplyCalibration(const Calibration& calibration, Recording* recording);
+// The same for viewing events (their mean eye origins and directions).
+void ApplyCalibration(const Calibration& calibration, std::vector<ViewingEvent>* events);
 
 struct TargetResidual {
   std::string name;

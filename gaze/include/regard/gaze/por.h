@@ -31,6 +31,9 @@ struct PorOptions {
   scene::ConeOptions cone;
   double max_distance_m = 100.0;  // rays end here
   std::size_t hybrid_max_hits = 8;  // surfaces along the ray that hybrid considers
+  // A depth correction of the vergence estimate (from a calibration): 1/Z' = alpha/Z + beta.
+  bool correct_depth = false;
+  double depth_alpha = 1.0, depth_beta = 0.0;
   std::string Check() const;
 };
 
