@@ -7,3 +7,8 @@ regard_apply_flags(ingest_bench)
 add_executable(fixations_bench fixations_bench.cc)
 target_link_libraries(fixations_bench PRIVATE regard_fixations regard_ingest benchmark::benchmark)
 regard_apply_flags(fixations_bench)
+
+add_executable(scene_bench scene_bench.cc)
+target_link_libraries(scene_bench PRIVATE regard_scene regard_gaze benchmark::benchmark)
+target_compile_definitions(scene_bench PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+regard_apply_flags(scene_bench)

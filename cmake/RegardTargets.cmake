@@ -6,6 +6,8 @@ set(REGARD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 
 function(regard_apply_flags target)
   target_compile_options(${target} PRIVATE ${REGARD_WARNINGS})
+  # regard never reads errno after a math function: sqrt and friends compile to one instruction.
+  target_compile_options(${target} PRIVATE -fno-math-errno)
   if(REGARD_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                            -fno-sanitize-recover=undefined)

@@ -64,7 +64,10 @@ VergenceEstimate Vergence(const Vec3d& ol, const Vec3d& dl_in, const Vec3d& orr,
   // Closest points ol + s·dl and orr + t·dr of the two lines (unit directions, k = dl·dr,
   // w = ol - orr): s = (k·(dr·w) - dl·w) / (1 - k²), t = (dr·w - k·(dl·w)) / (1 - k²).
   const double k = glm::dot(dl, dr);
-  e.vergence_deg = RadToDeg(std::acos(std::clamp(k, -1.0, 1.0)));
+  // The angle between the rays, 2·asin(|dl - dr| / 2): its series x + x³/24 is within 1e-5 of it
+  // below 0.2 rad (11°), where nearly all vergence angles lie; acos above.
+  const double x = glm::length(dl - dr);
+  e.vergence_deg = RadToDeg(x < 0.2 ? x + x * x * x / 24.0 : std::acos(std::clamp(k, -1.0, 1.0)));
   const double denom = 1.0 - k * k;
   if (e.vergence_deg < o.min_vergence_deg || denom <= 0) {
     e.status = DepthStatus::kParallel;

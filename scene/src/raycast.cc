@@ -4,6 +4,7 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -25,6 +26,19 @@ struct RayCaster::Impl {
   std::vector<unsigned> node_geometry;   // node -> top-level geometry id (or RTC_INVALID_GEOMETRY_ID)
   std::vector<Mat4d> world_from_node;
   std::size_t triangles = 0;
+  // Rigid nodes that have moved: taken out of the top level (so that moving them again costs no
+  // rebuild) and tested one by one — a bounding-sphere check, then their mesh's own structure with
+  // the ray in the node's frame.
+  struct Moving {
+    int node = -1;
+    RTCScene mesh = nullptr;
+    Mat4d node_from_world{1.0};
+    Vec3d centre{0.0};  // world bounding sphere
+    double radius = 0;
+  };
+  std::vector<Moving> moving;
+  std::vector<int> moving_index;            // node -> index into moving, -1 if static
+  std::vector<std::pair<Vec3d, double>> mesh_bounds;  // per mesh: local bounding sphere
   std::string error;
 
   ~Impl() {
@@ -75,10 +89,33 @@ struct RayCaster::Impl {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(top, &ctx, &rh);
+    int node = -1;
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID)
+      node = geometry_node[rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID];
+    const Vec3d d = ray.direction;
+    for (const Moving& mv : moving) {
+      const Vec3d oc = mv.centre - ray.origin;
+      const double along = glm::dot(oc, d);
+      if (along + mv.radius < 0 || along - mv.radius > rh.ray.tfar ||
+          glm::dot(oc, oc) - along * along > mv.radius * mv.radius)
+        continue;
+      // The ray in the node's frame (t keeps its meaning under the affine map).
+      const Vec3d lo = Vec3d(mv.node_from_world * glm::dvec4(ray.origin, 1.0));
+      const Vec3d ld = Vec3d(mv.node_from_world * glm::dvec4(d, 0.0));
+      RTCRayHit lh = rh;
+      lh.ray.org_x = static_cast<float>(lo.x), lh.ray.org_y = static_cast<float>(lo.y), lh.ray.org_z = static_cast<float>(lo.z);
+      lh.ray.dir_x = static_cast<float>(ld.x), lh.ray.dir_y = static_cast<float>(ld.y), lh.ray.dir_z = static_cast<float>(ld.z);
+      lh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      lh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(mv.mesh, &ctx, &lh);
+      if (lh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      rh.ray.tfar = lh.ray.tfar;
+      rh.hit.primID = lh.hit.primID, rh.hit.u = lh.hit.u, rh.hit.v = lh.hit.v;
+      node = mv.node;
+    }
     Hit h;
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-    const unsigned g = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
-    h.node = geometry_node[g];
+    if (node < 0) return h;
+    h.node = node;
     h.triangle = rh.hit.primID;
     h.barycentric = {rh.hit.u, rh.hit.v};
     h.distance = rh.ray.tfar;
@@ -114,6 +151,15 @@ Result<RayCaster> RayCaster::Create(const Scene& scene) {
   rtcSetSceneFlags(impl->top, RTC_SCENE_FLAG_DYNAMIC);
   rtcSetSceneBuildQuality(impl->top, RTC_BUILD_QUALITY_LOW);
   impl->mesh_scenes.assign(scene.meshes.size(), nullptr);
+  impl->moving_index.assign(scene.nodes.size(), -1);
+  for (const Mesh& m : scene.meshes) {
+    Vec3d lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (const Vec3f& p : m.positions) lo = glm::min(lo, Vec3d(p)), hi = glm::max(hi, Vec3d(p));
+    const Vec3d c = m.positions.empty() ? Vec3d(0.0) : 0.5 * (lo + hi);
+    double r = 0;
+    for (const Vec3f& p : m.positions) r = std::max(r, glm::distance(Vec3d(p), c));
+    impl->mesh_bounds.emplace_back(c, r * (1 + 1e-6) + 1e-9);
+  }
   impl->node_geometry.assign(scene.nodes.size(), RTC_INVALID_GEOMETRY_ID);
   const SceneState rest = RestState(scene);
   impl->world_from_node = rest.world_from_node;
@@ -169,7 +215,23 @@ void RayCaster::Update(const SceneState& state) {
     RTCGeometry g = rtcGetGeometry(im.top, id);
     if (im.geometry_instance[id]) {
       if (state.world_from_node[i] == im.world_from_node[i]) continue;
-      Impl::SetTransform(g, state.world_from_node[i]);
+      const Mat4d& w = state.world_from_node[i];
+      if (im.moving_index[i] < 0) {  // first move: out of the top level, for good
+        rtcDisableGeometry(g);
+        rtcCommitGeometry(g);
+        changed = true;
+        im.moving_index[i] = static_cast<int>(im.moving.size());
+        Impl::Moving mv;
+        mv.node = static_cast<int>(i);
+        mv.mesh = im.mesh_scenes[static_cast<std::size_t>(scene.nodes[i].mesh)];
+        im.moving.push_back(mv);
+      }
+      Impl::Moving& mv = im.moving[static_cast<std::size_t>(im.moving_index[i])];
+      mv.node_from_world = glm::inverse(w);
+      const auto& [c, r] = im.mesh_bounds[static_cast<std::size_t>(scene.nodes[i].mesh)];
+      mv.centre = Vec3d(w * glm::dvec4(c, 1.0));
+      mv.radius = r * std::max({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
+      continue;
     } else {
       WorldPositions(scene, state, static_cast<int>(i), &world);
       auto* v = static_cast<float*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0));
