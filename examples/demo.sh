@@ -4,7 +4,10 @@
 #  2. read it back as any Tobii file and print its data-quality summary, to compare with the truth;
 #  3. the same summary as JSON for scripts;
 #  4. fixations, saccades and blinks with Tobii's I-VT filter, as events.tsv (compare with the
-#     number of planted fixations printed by step 1).
+#     number of planted fixations printed by step 1);
+#  5. the scene check of examples/room.gltf (a room with three posters and a shelf as targets);
+#  6. each fixation's 3D point of regard in that room, the head taken as fixed at the room's origin,
+#     by ray casting with the vergence depth choosing among the surfaces (hybrid).
 # Usage: examples/demo.sh PATH/TO/regard [OUT_DIR]
 set -euo pipefail
 regard=${1:?usage: demo.sh PATH/TO/regard [OUT_DIR]}
@@ -21,4 +24,12 @@ echo "== regard events: fixations with Tobii's I-VT filter"
 "$regard" events "$out/gazedata.gz" --preset tobii-ivt --out "$out/events.tsv"
 head -4 "$out/events.tsv" | cut -f1-5
 echo
-echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv and $out/events.json"
+here=$(cd "$(dirname "$0")" && pwd)
+echo "== regard scene: the room the viewer stands in"
+"$regard" scene "$here/room.gltf" --targets 'Poster.*' --targets Shelf --uv-images "$out/uv"
+echo
+echo "== regard gaze: where in the room each fixation landed"
+"$regard" gaze "$out/events.tsv" --scene "$here/room.gltf" --targets 'Poster.*' --targets Shelf --head-fixed \
+  --method hybrid --out "$out/por.tsv"
+echo
+echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/ and $out/por.tsv"

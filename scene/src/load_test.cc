@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "regard/scene/scene.h"
 #include "regard/testing/support.h"
@@ -143,6 +144,16 @@ INSTANTIATE_TEST_SUITE_P(
                       Bad{"wrongTypes/badUint.gltf", "baseColorTexture.index: expected a non-negative integer"},
                       Bad{"wrongTypes/badExtension.gltf", "extensions.KHR_texture_transform: expected an object"},
                       Bad{"SchemaFailures/sceneWrongType.gltf", "not a readable glTF"}));
+
+TEST(LoadScene, TheDemoRoomLoadsWithCleanUvs) {
+  // examples/room.gltf, written by examples/make_room.py: a room, three posters, a shelf.
+  auto s = LoadScene((std::filesystem::path(REGARD_SOURCE_DIR) / "examples/room.gltf").string());
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s->nodes.size(), 5u);
+  EXPECT_EQ(s->triangle_count(), 12u + 3 * 2u + 12u);
+  ASSERT_GE(s->FindNode("Poster.B"), 0);
+  EXPECT_TRUE(s->warnings.empty());
+}
 
 TEST(LoadScene, MissingFileAndNotGltf) {
   auto s = LoadScene("/nonexistent/scene.glb");
