@@ -85,12 +85,9 @@ json OptionsJson(const fx::DetectorConfig& c) {
                     {"blinks", blinks}};
   } else if (c.method == "idt") {
     const fx::IdtOptions& o = c.idt;
-    j["options"] = {{"max_dispersion_deg", o.max_dispersion_deg},
-                    {"min_duration_ms", o.min_duration_ms},
-                    {"max_duration_ms", o.max_duration_ms},
-                    {"max_gap_ms", o.max_gap_ms},
-                    {"dispersion", fx::DispersionName(o.dispersion)},
-                    {"blinks", blinks}};
+    j["options"] = {{"max_dispersion_deg", o.max_dispersion_deg},     {"min_duration_ms", o.min_duration_ms},
+                    {"max_duration_ms", o.max_duration_ms},           {"max_gap_ms", o.max_gap_ms},
+                    {"dispersion", fx::DispersionName(o.dispersion)}, {"blinks", blinks}};
   } else if (c.method == "ivdt") {
     const fx::IvdtOptions& o = c.ivdt;
     j["options"] = {{"saccade_threshold_deg_s", o.saccade_threshold_deg_s},

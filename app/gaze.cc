@@ -37,7 +37,8 @@ Result<scene::TimedPoses> HeadTrack(const std::string& path, const scene::PoseFi
   if (poses.size() == 1) return poses.begin()->second;
   std::string names;
   for (const auto& [n, p] : poses) names += (names.empty() ? "" : ", ") + n;
-  return InvalidArgument(path + ": no node named 'head' among " + names + " (the head track must be called head)");
+  return InvalidArgument(path + ": no node named 'head' among " + names +
+                         " (the head track must be called head)");
 }
 
 }  // namespace
@@ -59,36 +60,45 @@ void AddGaze(CLI::App& app) {
   cmd->add_option("--method", args->method, "raycast, vergence or hybrid")
       ->check(CLI::IsMember({"raycast", "vergence", "hybrid"}));
   cmd->add_option("--calibration", args->calibration, "per-eye corrections from `regard calibrate` (JSON)");
-  cmd->add_option("--head-poses", args->head_poses,
-                  "world_from_head over time: a pose file (node 'head') or Pupil's head_pose_tracker_poses.csv");
+  cmd->add_option(
+      "--head-poses", args->head_poses,
+      "world_from_head over time: a pose file (node 'head') or Pupil's head_pose_tracker_poses.csv");
   cmd->add_option("--head-pose-offset-ms", args->pose_options.offset_ms, "added to the pose times");
-  cmd->add_option("--head-pose-drift-ppm", args->pose_options.drift_ppm, "clock-rate difference of the pose source");
+  cmd->add_option("--head-pose-drift-ppm", args->pose_options.drift_ppm,
+                  "clock-rate difference of the pose source");
   cmd->add_option("--pupil-marker-size-m", args->pose_options.pupil_marker_size_m,
                   "edge length of Pupil's head-pose markers, metres");
-  cmd->add_flag("--head-fixed", args->head_fixed,
-                "take the head frame as the world frame (a chin rest, head-locked content, or comparing with the "
-                "vendor's own 3D gaze point)");
+  cmd->add_flag(
+      "--head-fixed", args->head_fixed,
+      "take the head frame as the world frame (a chin rest, head-locked content, or comparing with the "
+      "vendor's own 3D gaze point)");
   cmd->add_option("--object-poses", args->object_poses, "tracked poses of scene nodes (a pose file)");
   cmd->add_option("--animation-start-s", args->animation_start_s,
                   "seconds from the recording's first sample at which the glTF animations start");
   cmd->add_flag("--loop", args->loop, "loop the glTF animations");
   cmd->add_option("--targets", args->targets, "name patterns of target nodes (others occlude only)");
-  cmd->add_option("--cone-deg", args->cone_deg, "angular tolerance: a miss within this angle goes to the nearest target");
+  cmd->add_option("--cone-deg", args->cone_deg,
+                  "angular tolerance: a miss within this angle goes to the nearest target");
   cmd->add_option("--eye", args->eye, "the ray that lands: cyclopean, left or right")
       ->check(CLI::IsMember({"cyclopean", "left", "right"}));
   cmd->add_option("--max-depth-m", args->max_depth_m, "vergence estimates beyond this are flagged");
-  cmd->add_option("--precision-deg", args->precision_deg, "per-eye angular precision for the depth uncertainty");
-  cmd->add_option("--out", args->out, "the events.tsv to write (points of regard in its por_* columns)")->required();
+  cmd->add_option("--precision-deg", args->precision_deg,
+                  "per-eye angular precision for the depth uncertainty");
+  cmd->add_option("--out", args->out, "the events.tsv to write (points of regard in its por_* columns)")
+      ->required();
   cmd->callback([args] {
     const char* name = "gaze";
     gaze::PorOptions po;
     gaze::ParsePorMethod(args->method, &po.method);
-    po.eye = args->eye == "left" ? gaze::RayEye::kLeft : args->eye == "right" ? gaze::RayEye::kRight : gaze::RayEye::kCyclopean;
+    po.eye = args->eye == "left"    ? gaze::RayEye::kLeft
+             : args->eye == "right" ? gaze::RayEye::kRight
+                                    : gaze::RayEye::kCyclopean;
     po.vergence.max_depth_m = args->max_depth_m;
     po.vergence.precision_deg = args->precision_deg;
     po.use_cone = args->cone_deg > 0;
     po.cone.tolerance_deg = args->cone_deg;
-    if (std::string e = po.Check(); !e.empty()) return void(g_exit_code = Fail(name, InvalidArgument("options: " + e)));
+    if (std::string e = po.Check(); !e.empty())
+      return void(g_exit_code = Fail(name, InvalidArgument("options: " + e)));
     if (po.method != gaze::PorMethod::kVergence && args->scene.empty())
       return void(g_exit_code = Fail(name, InvalidArgument("--method " + args->method + " needs --scene")));
     std::optional<gaze::Calibration> cal;
@@ -116,7 +126,8 @@ void AddGaze(CLI::App& app) {
       if (!events.empty()) start = events.front().start - FromSeconds(0);
       if (head) {
         std::vector<PoseSample> track;
-        for (std::size_t i = 0; i < head->time.size(); ++i) track.push_back({head->time[i], head->world_from_node[i]});
+        for (std::size_t i = 0; i < head->time.size(); ++i)
+          track.push_back({head->time[i], head->world_from_node[i]});
         for (ViewingEvent& ev : events) ev.world_from_head = HeadPoseAt(track, ev.start + ev.duration / 2);
       }
       if (args->head_fixed)
@@ -132,9 +143,10 @@ void AddGaze(CLI::App& app) {
       }
       if (rec->head_poses.empty() && !args->head_fixed)
         return void(g_exit_code = Fail(
-                        name, InvalidArgument(input + ": the recording has no head pose, so its eye-in-head gaze cannot "
-                                                      "be placed in the scene: give --head-poses (a pose file or Pupil's "
-                                                      "head_pose_tracker_poses.csv, or --head-fixed)")));
+                        name, InvalidArgument(
+                                  input + ": the recording has no head pose, so its eye-in-head gaze cannot "
+                                          "be placed in the scene: give --head-poses (a pose file or Pupil's "
+                                          "head_pose_tracker_poses.csv, or --head-fixed)")));
       if (cal) gaze::ApplyCalibration(*cal, &*rec);
       fixations::AngleOptions ao;
       ao.frame = GazeFrame::kHead;
@@ -186,9 +198,10 @@ void AddGaze(CLI::App& app) {
     std::map<std::string, std::size_t> objects;
     for (const ViewingEvent& e : events)
       if (!e.object.empty()) ++objects[e.object];
-    std::printf("events      %zu located of %zu (%zu on an object; %zu without head pose, %zu rays hit nothing, %zu "
-                "vergence estimates flagged)\n",
-                sum.located, sum.events, sum.on_object, sum.no_head_pose, sum.no_hit, sum.depth_flagged);
+    std::printf(
+        "events      %zu located of %zu (%zu on an object; %zu without head pose, %zu rays hit nothing, %zu "
+        "vergence estimates flagged)\n",
+        sum.located, sum.events, sum.on_object, sum.no_head_pose, sum.no_hit, sum.depth_flagged);
     for (const auto& [o, n] : objects) std::printf("object      %-30s %zu\n", o.c_str(), n);
     std::printf("wrote       %s\n", args->out.c_str());
   });
@@ -202,16 +215,23 @@ void AddCalibrate(CLI::App& app) {
     gaze::CalibrationOptions options;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("calibrate", "Fit per-eye gaze corrections from calibration targets (Ceres)");
+  CLI::App* cmd =
+      app.add_subcommand("calibrate", "Fit per-eye gaze corrections from calibration targets (Ceres)");
   AddReaderOptions(cmd, &args->reader);
-  cmd->add_option("--targets", args->targets, "CSV: name,x,y,z,start_s,end_s[,held_out] (metres, seconds from the start)")
+  cmd->add_option("--targets", args->targets,
+                  "CSV: name,x,y,z,start_s,end_s[,held_out] (metres, seconds from the start)")
       ->required();
-  cmd->add_option("--head-poses", args->head_poses, "world_from_head over time (targets are then in the world frame)");
-  cmd->add_option("--pupil-marker-size-m", args->pose_options.pupil_marker_size_m, "edge length of Pupil's markers");
-  cmd->add_flag("--fit-positions", args->options.fit_positions, "also fit eye-position offsets (needs two depths)");
-  cmd->add_option("--position-prior-mm", args->options.position_prior_m, "σ of the position prior (given in mm)")
+  cmd->add_option("--head-poses", args->head_poses,
+                  "world_from_head over time (targets are then in the world frame)");
+  cmd->add_option("--pupil-marker-size-m", args->pose_options.pupil_marker_size_m,
+                  "edge length of Pupil's markers");
+  cmd->add_flag("--fit-positions", args->options.fit_positions,
+                "also fit eye-position offsets (needs two depths)");
+  cmd->add_option("--position-prior-mm", args->options.position_prior_m,
+                  "σ of the position prior (given in mm)")
       ->transform([](std::string s) { return std::to_string(std::stod(s) / 1000.0); });
-  cmd->add_flag("--fit-depth", args->options.fit_depth, "also fit a vergence depth correction (needs three depths)");
+  cmd->add_flag("--fit-depth", args->options.fit_depth,
+                "also fit a vergence depth correction (needs three depths)");
   cmd->add_option("--robust-loss-deg", args->options.robust_loss_deg, "Huber loss scale, degrees");
   cmd->add_option("--skip-ms", args->options.skip_ms, "leave out this much of each target span's start");
   cmd->add_option("--out", args->out, "the calibration file to write (JSON)");
@@ -223,7 +243,8 @@ void AddCalibrate(CLI::App& app) {
       auto h = HeadTrack(args->head_poses, args->pose_options);
       if (!h.ok()) return void(g_exit_code = Fail(name, h.status()));
       rec->head_poses.clear();
-      for (std::size_t i = 0; i < h->time.size(); ++i) rec->head_poses.push_back({h->time[i], h->world_from_node[i]});
+      for (std::size_t i = 0; i < h->time.size(); ++i)
+        rec->head_poses.push_back({h->time[i], h->world_from_node[i]});
     }
     if (rec->samples.time().empty())
       return void(g_exit_code = Fail(name, InvalidArgument(args->reader.file + ": no samples")));
@@ -233,7 +254,8 @@ void AddCalibrate(CLI::App& app) {
     if (!fit.ok()) return void(g_exit_code = Fail(name, fit.status()));
     std::printf("%s", fit->summary.BriefReport().c_str());
     if (!args->out.empty()) {
-      if (Status w = gaze::WriteCalibration(fit->calibration, args->out); !w.ok()) return void(g_exit_code = Fail(name, w));
+      if (Status w = gaze::WriteCalibration(fit->calibration, args->out); !w.ok())
+        return void(g_exit_code = Fail(name, w));
       std::printf("wrote       %s\n", args->out.c_str());
     }
   });

@@ -1,5 +1,7 @@
 // regard scene: what a researcher checks in a scene before a study — nodes, meshes, triangles,
 // bounds in metres, animations, targets, and the UV check of each target.
+#include "regard/scene/scene.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -7,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "regard/scene/scene.h"
 #include "regard/scene/state.h"
 #include "regard/scene/targets.h"
 
@@ -59,11 +60,13 @@ void AddScene(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "scene", "Check a glTF scene before a study: nodes, meshes, triangles, bounds, animations, targets, UVs");
+      "scene",
+      "Check a glTF scene before a study: nodes, meshes, triangles, bounds, animations, targets, UVs");
   cmd->add_option("scene", args->file, "the scene (.gltf or .glb)")->required();
-  cmd->add_option("--targets", args->targets,
-                  "name patterns of the nodes that get Attention Textures ('*', '?'; repeatable; default: every "
-                  "node with UVs)");
+  cmd->add_option(
+      "--targets", args->targets,
+      "name patterns of the nodes that get Attention Textures ('*', '?'; repeatable; default: every "
+      "node with UVs)");
   cmd->add_flag("--share-instances", args->share_instances, "nodes showing the same mesh share one texture");
   cmd->add_option("--uv-set", args->uv_set, "the UV set of the textures: 0 or 1")->check(CLI::Range(0, 1));
   cmd->add_option("--uv-images", args->uv_images,
@@ -111,8 +114,9 @@ void AddScene(CLI::App& app) {
                     {"warning", r.warn},
                     {"uv_image", image}});
       char b[512];
-      std::snprintf(b, sizeof b, "%-24s %7zu triangles  %8.3f m2  UV overlap %6s  outside %6s%s", t.name.c_str(),
-                    m.triangle_count(), r.surface_m2, Pct(r.overlap_share).c_str(), Pct(r.outside_share).c_str(),
+      std::snprintf(b, sizeof b, "%-24s %7zu triangles  %8.3f m2  UV overlap %6s  outside %6s%s",
+                    t.name.c_str(), m.triangle_count(), r.surface_m2, Pct(r.overlap_share).c_str(),
+                    Pct(r.outside_share).c_str(),
                     r.warn ? "  WARNING: texels shared or outside [0,1]; attention there is ambiguous" : "");
       lines.push_back(b);
     }
@@ -148,7 +152,8 @@ void AddScene(CLI::App& app) {
     std::printf("triangles   %zu (all instances)\n", s->triangle_count());
     if (!b.empty())
       std::printf("bounds      %.3f x %.3f x %.3f m, from (%.3f, %.3f, %.3f) to (%.3f, %.3f, %.3f)\n",
-                  b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z, b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+                  b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z, b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y,
+                  b.hi.z);
     for (const scene::Animation& a : s->animations)
       std::printf("animation   %s: %zu channels, %.3f s\n", a.name.c_str(), a.channels.size(), a.duration_s);
     std::printf("targets     %zu\n", targets->targets.size());

@@ -35,7 +35,9 @@ const sc::Scene* Engines(bool flat) {
   static bool loaded = false;
   if (!loaded) {
     loaded = true;
-    auto e = sc::LoadScene((DataDir() / "gltf-assimp-testmodels/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb").string());
+    auto e = sc::LoadScene(
+        (DataDir() / "gltf-assimp-testmodels/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb")
+            .string());
     if (!e.ok()) return nullptr;
     instanced = *e;
     instanced.roots.clear();
@@ -73,7 +75,8 @@ const sc::Scene* Engines(bool flat) {
       all.positions.insert(all.positions.end(), world.begin(), world.end());
       for (std::uint32_t k : m.indices) all.indices.push_back(base + k);
     }
-    all.primitives.push_back(sc::Primitive{0, static_cast<std::uint32_t>(all.triangle_count()), -1, {false, false}});
+    all.primitives.push_back(
+        sc::Primitive{0, static_cast<std::uint32_t>(all.triangle_count()), -1, {false, false}});
     sc::AddNode(&flattened, all, "all", Vec3d(0.0));
   }
   return flat ? &flattened : &instanced;
@@ -115,7 +118,8 @@ void BM_ConeCast1Deg(benchmark::State& state) {
   auto rc = sc::RayCaster::Create(*s);
   const std::vector<sc::Ray> rays = Rays(1 << 12);
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(rc->CastCone(rays[i++ & (rays.size() - 1)], sc::ConeOptions{}, {}));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(rc->CastCone(rays[i++ & (rays.size() - 1)], sc::ConeOptions{}, {}));
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ConeCast1Deg);
@@ -130,7 +134,8 @@ void BM_Vergence(benchmark::State& state) {
   for (int i = 0; i < 4096; ++i) {
     const Vec3d t(n(rng) * 50, n(rng) * 50, -1.0 - std::abs(n(rng)) * 100);
     const Vec3d ol(-0.0315, 0, 0), orr(0.0315, 0, 0);
-    pairs.push_back({ol, glm::normalize(t - ol + Vec3d(n(rng), n(rng), 0)), orr, glm::normalize(t - orr + Vec3d(n(rng), n(rng), 0))});
+    pairs.push_back({ol, glm::normalize(t - ol + Vec3d(n(rng), n(rng), 0)), orr,
+                     glm::normalize(t - orr + Vec3d(n(rng), n(rng), 0))});
   }
   std::size_t i = 0, ok = 0;
   for (auto _ : state) {
@@ -150,12 +155,14 @@ void BM_SceneUpdate100MovingObjects(benchmark::State& state) {
   sc::Scene s;
   sc::Motion m;
   for (int k = 0; k < 100; ++k) {
-    const int node = sc::AddNode(&s, sc::UvSphere(0.05, 16, 10), "object " + std::to_string(k), Vec3d(k * 0.1, 0, -2));
+    const int node =
+        sc::AddNode(&s, sc::UvSphere(0.05, 16, 10), "object " + std::to_string(k), Vec3d(k * 0.1, 0, -2));
     sc::PoseTrack t;
     t.node = node;
     for (int f = 0; f < 900; ++f) {
       t.time.push_back(regard::FromSeconds(f / 90.0));
-      t.world_from_node.push_back(regard::Rigid3d{glm::angleAxis(f * 0.01, Vec3d(0, 1, 0)), Vec3d(k * 0.1, 0.001 * f, -2)});
+      t.world_from_node.push_back(
+          regard::Rigid3d{glm::angleAxis(f * 0.01, Vec3d(0, 1, 0)), Vec3d(k * 0.1, 0.001 * f, -2)});
     }
     m.tracks.push_back(t);
   }

@@ -162,7 +162,8 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
   // The events.tsv it wrote is an input too: ray casting it against a 1 m box centred on the head
   // frame's origin, every ray from inside hits a face.
   REGARD_DATA_OR_SKIP(box, "gltf-assimp-testmodels/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb");
-  CliRun r = Regard("gaze " + out + " --scene " + box.string() + " --head-fixed --out " + (dir / "por2.tsv").string());
+  CliRun r = Regard("gaze " + out + " --scene " + box.string() + " --head-fixed --out " +
+                    (dir / "por2.tsv").string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("events      1487 located of 1487 (1487 on an object"), std::string::npos) << r.out;
 }

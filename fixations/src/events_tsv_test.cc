@@ -77,7 +77,8 @@ TEST(EventsTsv, FilesWithoutThePointOfRegardColumnsStillRead) {
     const std::size_t nl = text.find('\n', b);
     std::string line = text.substr(b, nl - b);
     std::size_t cut = 0;
-    for (int tabs = 0; tabs < 35 && cut != std::string::npos; ++tabs) cut = line.find('\t', cut + (tabs ? 1 : 0));
+    for (int tabs = 0; tabs < 35 && cut != std::string::npos; ++tabs)
+      cut = line.find('\t', cut + (tabs ? 1 : 0));
     old += line.substr(0, cut) + "\n";
     b = nl + 1;
   }

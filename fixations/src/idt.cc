@@ -285,7 +285,7 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
       continue;
     }
     if (centre != i && glm::dot(dir(i), plane.r) < kCos2 && window_ok(i, j))
-      rebuild(i, j, i);  // a fixation candidate far from the centre: measure it around its own start
+      rebuild(i, j, i);      // a fixation candidate far from the centre: measure it around its own start
     if (!window_ok(i, j)) {  // drop the first sample, keep the rest
       ++i;
       if (i > j) {

@@ -36,8 +36,6 @@ Vec3d Rotate(const Vec3d& aa, const Vec3d& v) {
   return glm::angleAxis(angle, aa / angle) * v;
 }
 
-bool Finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-
 // One eye's ray at one sample, with the target in the head frame.
 struct Obs {
   int eye = 0;
@@ -55,7 +53,8 @@ struct RayCost {
     T aa[3], d[3] = {T(obs.direction.x), T(obs.direction.y), T(obs.direction.z)}, rd[3];
     for (int i = 0; i < 3; ++i) aa[i] = T(basis(i, 0)) * p[0] + T(basis(i, 1)) * p[1] + T(basis(i, 2)) * p[2];
     ceres::AngleAxisRotatePoint(aa, d, rd);
-    T v[3] = {T(obs.target_head.x) - (T(obs.origin.x) + delta[0]), T(obs.target_head.y) - (T(obs.origin.y) + delta[1]),
+    T v[3] = {T(obs.target_head.x) - (T(obs.origin.x) + delta[0]),
+              T(obs.target_head.y) - (T(obs.origin.y) + delta[1]),
               T(obs.target_head.z) - (T(obs.origin.z) + delta[2])};
     const T n = ceres::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     const double k = 180.0 / kPi;
@@ -104,27 +103,29 @@ void ApplyCalibration(const Calibration& c, Recording* rec) {
     for (auto& o : col.origin)
       if (IsFinite(o)) o = Vec3f(Vec3d(o) + e.position_offset_m);
   }
-  rec->info.conversions.push_back("eye rays corrected by a calibration fit (rotation offsets" +
-                                  std::string(glm::length(c.eyes[0].position_offset_m) + glm::length(c.eyes[1].position_offset_m) > 0
-                                                  ? ", eye-position offsets)"
-                                                  : ")"));
+  rec->info.conversions.push_back(
+      "eye rays corrected by a calibration fit (rotation offsets" +
+      std::string(glm::length(c.eyes[0].position_offset_m) + glm::length(c.eyes[1].position_offset_m) > 0
+                      ? ", eye-position offsets)"
+                      : ")"));
 }
 
 void ApplyCalibration(const Calibration& c, std::vector<ViewingEvent>* events) {
   for (ViewingEvent& e : *events)
     for (std::size_t k = 0; k < 2; ++k) {
       const EyeCorrection& ec = c.eyes[k];
-      if (Finite(e.eye_direction[k])) e.eye_direction[k] = Rotate(ec.rotation, e.eye_direction[k]);
-      if (Finite(e.eye_origin[k])) e.eye_origin[k] += ec.position_offset_m;
+      if (IsFinite(e.eye_direction[k])) e.eye_direction[k] = Rotate(ec.rotation, e.eye_direction[k]);
+      if (IsFinite(e.eye_origin[k])) e.eye_origin[k] += ec.position_offset_m;
     }
 }
 
 std::string CalibrationSummary::BriefReport() const {
   std::ostringstream o;
   o.precision(3);
-  o << "calibration: " << (converged ? "converged" : "did not converge") << " in " << iterations << " iterations; fit RMS "
-    << fit_rms_deg << " deg";
-  if (std::isfinite(held_out_rms_deg)) o << "; held-out RMS " << held_out_rms_deg << " deg, mean " << held_out_mean_deg << " deg";
+  o << "calibration: " << (converged ? "converged" : "did not converge") << " in " << iterations
+    << " iterations; fit RMS " << fit_rms_deg << " deg";
+  if (std::isfinite(held_out_rms_deg))
+    o << "; held-out RMS " << held_out_rms_deg << " deg, mean " << held_out_mean_deg << " deg";
   o << "\n";
   for (const std::string& f : fitted) o << "  fitted  " << f << "\n";
   for (const std::string& f : frozen) o << "  frozen  " << f << "\n";
@@ -147,7 +148,8 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
   std::vector<std::size_t> per_target(targets.size(), 0);
   for (std::size_t ti = 0; ti < targets.size(); ++ti) {
     const CalibrationTarget& t = targets[ti];
-    if (!Finite(t.position)) return InvalidArgument("calibration target '" + t.name + "': position is not finite");
+    if (!IsFinite(t.position))
+      return InvalidArgument("calibration target '" + t.name + "': position is not finite");
     const Timestamp from = t.start + static_cast<Duration>(o.skip_ms * 1e6);
     const auto lo = std::lower_bound(time.begin(), time.end(), from) - time.begin();
     const auto hi = std::upper_bound(time.begin(), time.end(), t.end) - time.begin();
@@ -163,7 +165,7 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
         if (!s.eye(eye).has(field::kDirection) || s.eye(eye).status[i] != SampleStatus::kValid) continue;
         const Vec3d d(s.eye(eye).direction[i]);
         const Vec3d origin = s.eye(eye).has(field::kOrigin) ? Vec3d(s.eye(eye).origin[i]) : Vec3d(0.0);
-        if (!Finite(d) || !Finite(origin)) continue;
+        if (!IsFinite(d) || !IsFinite(origin)) continue;
         obs.push_back(Obs{k, ti, i, origin, glm::normalize(d), target_head});
         ++per_target[ti];
       }
@@ -171,8 +173,8 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
     if (per_target[ti] == 0)
       return InvalidArgument("calibration target '" + t.name + "': no valid eye samples between " +
                              std::to_string(ToSeconds(from - time.front())) + " s and " +
-                             std::to_string(ToSeconds(t.end - time.front())) + " s from the recording's start" +
-                             (poses.empty() ? "" : " with a head pose"));
+                             std::to_string(ToSeconds(t.end - time.front())) +
+                             " s from the recording's start" + (poses.empty() ? "" : " with a head pose"));
   }
   // Geometry of the fitted targets, seen from the head: their depths and directions.
   std::vector<double> depths;
@@ -187,7 +189,8 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
     depths.push_back(glm::length(mean));
     dirs.push_back(glm::normalize(mean));
   }
-  if (dirs.empty()) return InvalidArgument("calibration: every target is held out; at least one must be fitted");
+  if (dirs.empty())
+    return InvalidArgument("calibration: every target is held out; at least one must be fitted");
   std::sort(depths.begin(), depths.end());
   int distinct_depths = 1;
   for (std::size_t i = 1; i < depths.size(); ++i)
@@ -209,24 +212,27 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
   char buf[256];
   if (o.fit_rotations && spread_deg < 2.0) {
     fit_roll = false;
-    std::snprintf(buf, sizeof buf,
-                  "rotation about the line of sight: the fitted targets lie within %.1f deg of one direction, "
-                  "so roll cannot be told apart (yaw and pitch fitted)",
-                  spread_deg);
+    std::snprintf(
+        buf, sizeof buf,
+        "rotation about the line of sight: the fitted targets lie within %.1f deg of one direction, "
+        "so roll cannot be told apart (yaw and pitch fitted)",
+        spread_deg);
     sum.frozen.push_back(buf);
   }
   if (o.fit_positions && distinct_depths < 2) {
     fit_positions = false;
-    std::snprintf(buf, sizeof buf,
-                  "eye positions: all fitted targets at one depth (%.2f m); without parallax a position offset "
-                  "cannot be told from a rotation",
-                  depths.front());
+    std::snprintf(
+        buf, sizeof buf,
+        "eye positions: all fitted targets at one depth (%.2f m); without parallax a position offset "
+        "cannot be told from a rotation",
+        depths.front());
     sum.frozen.push_back(buf);
   }
   if (o.fit_positions && fit_positions && spread_deg < 2.0) {
     fit_positions = false;
     sum.frozen.push_back(
-        "eye positions: the fitted targets lie in one direction from the eyes (in a line through them); the offset "
+        "eye positions: the fitted targets lie in one direction from the eyes (in a line through them); the "
+        "offset "
         "along it cannot be fitted");
   }
   if (o.fit_depth && distinct_depths < 3) {
@@ -260,8 +266,9 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
       sum.fitted.push_back(std::string(name) + " eye rotation (angle-axis)");
     }
     if (fit_positions) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(new PriorCost{o.position_prior_m}),
-                               nullptr, delta[k]);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(new PriorCost{o.position_prior_m}), nullptr,
+          delta[k]);
       sum.fitted.push_back(std::string(name) + " eye position offset (prior sigma " +
                            std::to_string(o.position_prior_m * 1000).substr(0, 4) + " mm)");
     } else {
@@ -334,7 +341,8 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
     for (std::size_t ti = 0; ti < targets.size(); ++ti) {
       if (targets[ti].held_out) continue;
       for (std::size_t j = 0; j < raw_depth[ti].size(); ++j)
-        dp.AddResidualBlock(new ceres::AutoDiffCostFunction<DepthCost, 1, 2>(new DepthCost{raw_depth[ti][j], true_depth[ti][j]}),
+        dp.AddResidualBlock(new ceres::AutoDiffCostFunction<DepthCost, 1, 2>(
+                                new DepthCost{raw_depth[ti][j], true_depth[ti][j]}),
                             new ceres::HuberLoss(0.05), ab);
     }
     if (dp.NumResidualBlocks() > 0) {
@@ -412,7 +420,8 @@ Result<Calibration> ReadCalibration(const std::string& path) {
       } else if (key == "position_offset_m") {
         REGARD_RETURN_IF_ERROR(vec(value, std::string(name) + ".position_offset_m", &ec.position_offset_m));
       } else {
-        return ParseError(path + ": " + name + "." + key + ": unknown key (expected rotation_deg or position_offset_m)");
+        return ParseError(path + ": " + name + "." + key +
+                          ": unknown key (expected rotation_deg or position_offset_m)");
       }
     }
   }
@@ -435,10 +444,12 @@ Result<std::vector<CalibrationTarget>> ReadCalibrationTargets(const std::string&
   std::ifstream f(path);
   if (!f) return NotFound(path + ": cannot open the targets file");
   std::string line;
-  if (!std::getline(f, line)) return ParseError(path + ": empty (expected a header name,x,y,z,start_s,end_s[,held_out])");
+  if (!std::getline(f, line))
+    return ParseError(path + ": empty (expected a header name,x,y,z,start_s,end_s[,held_out])");
   if (!line.empty() && line.back() == '\r') line.pop_back();
   if (line != "name,x,y,z,start_s,end_s" && line != "name,x,y,z,start_s,end_s,held_out")
-    return ParseError(path + ":1: expected the header name,x,y,z,start_s,end_s[,held_out], got '" + line + "'");
+    return ParseError(path + ":1: expected the header name,x,y,z,start_s,end_s[,held_out], got '" + line +
+                      "'");
   const bool has_held = line.size() > 24;
   std::vector<CalibrationTarget> out;
   int no = 1;
@@ -452,7 +463,8 @@ Result<std::vector<CalibrationTarget>> ReadCalibrationTargets(const std::string&
     const std::size_t want = has_held ? 7 : 6;
     const std::string where = path + ":" + std::to_string(no) + ": ";
     if (cells.size() != want)
-      return ParseError(where + "expected " + std::to_string(want) + " fields, got " + std::to_string(cells.size()));
+      return ParseError(where + "expected " + std::to_string(want) + " fields, got " +
+                        std::to_string(cells.size()));
     double v[5];
     for (int k = 0; k < 5; ++k) {
       char* end = nullptr;
@@ -468,7 +480,8 @@ Result<std::vector<CalibrationTarget>> ReadCalibrationTargets(const std::string&
     t.start = start + FromSeconds(v[3]);
     t.end = start + FromSeconds(v[4]);
     if (has_held) {
-      if (cells[6] != "0" && cells[6] != "1") return ParseError(where + "held_out: expected 0 or 1, got '" + cells[6] + "'");
+      if (cells[6] != "0" && cells[6] != "1")
+        return ParseError(where + "held_out: expected 0 or 1, got '" + cells[6] + "'");
       t.held_out = cells[6] == "1";
     }
     out.push_back(t);

@@ -89,7 +89,8 @@ TEST(FitCalibration, RecoversPlantedOffsetsWithoutNoise) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_TRUE(r->summary.frozen.empty()) << r->summary.BriefReport();
   for (int k = 0; k < 2; ++k) {
-    EXPECT_LT(RotationErrorDeg(r->calibration.eyes[k].rotation, truth.rotation[k]), 0.05) << r->summary.BriefReport();
+    EXPECT_LT(RotationErrorDeg(r->calibration.eyes[k].rotation, truth.rotation[k]), 0.05)
+        << r->summary.BriefReport();
     EXPECT_LT(glm::distance(r->calibration.eyes[k].position_offset_m, truth.offset[k]), 0.001)
         << r->summary.BriefReport();
   }
@@ -104,7 +105,8 @@ TEST(FitCalibration, RecoversPlantedOffsetsWithoutNoise) {
 TEST(FitCalibration, HeldOutResidualMatchesTheNoise) {
   // 0.5° per axis: a sample's angle from its target is Rayleigh distributed, mean σ·√(π/2) = 0.63°.
   const Truth truth = Planted();
-  Session s = Record(truth, {0.5, 1.0, 2.0}, 0.5, {Vec3d(0.1, 0.05, -0.75), Vec3d(-0.2, -0.1, -1.5), Vec3d(0, 0.3, -1.2)});
+  Session s = Record(truth, {0.5, 1.0, 2.0}, 0.5,
+                     {Vec3d(0.1, 0.05, -0.75), Vec3d(-0.2, -0.1, -1.5), Vec3d(0, 0.3, -1.2)});
   CalibrationOptions o;
   o.fit_positions = true;
   auto r = FitCalibration(s.rec, s.targets, o);
@@ -113,7 +115,8 @@ TEST(FitCalibration, HeldOutResidualMatchesTheNoise) {
   EXPECT_NEAR(r->summary.held_out_mean_deg, expected, 0.1 * expected) << r->summary.BriefReport();
   EXPECT_NEAR(r->summary.held_out_rms_deg, 0.5 * std::sqrt(2.0), 0.1 * 0.5 * std::sqrt(2.0));
   // Under noise, rotation and eye position trade off a little (parallax over 0.5-2 m is small).
-  for (int k = 0; k < 2; ++k) EXPECT_LT(RotationErrorDeg(r->calibration.eyes[k].rotation, truth.rotation[k]), 0.25);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_LT(RotationErrorDeg(r->calibration.eyes[k].rotation, truth.rotation[k]), 0.25);
   // Without the fit the held-out targets are ~2.2° off.
   Session raw = Record(truth, {0.5, 1.0, 2.0}, 0.5, {Vec3d(0.1, 0.05, -0.75)});
   CalibrationOptions none;
@@ -156,7 +159,8 @@ TEST(FitCalibration, DegenerateSetupsFreezeWhatTheyCannotIdentify) {
 
 TEST(FitCalibration, BadInputIsNamed) {
   Session s = Record(Planted(), {1.0}, 0.0);
-  std::vector<CalibrationTarget> late = {{"late", Vec3d(0, 0, -1), FromSeconds(100), FromSeconds(101), false}};
+  std::vector<CalibrationTarget> late = {
+      {"late", Vec3d(0, 0, -1), FromSeconds(100), FromSeconds(101), false}};
   auto r = FitCalibration(s.rec, late, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("calibration target 'late': no valid eye samples"), std::string::npos);
@@ -176,7 +180,8 @@ TEST(FitCalibration, BadInputIsNamed) {
   testing::WriteFile(dir / "c.json", "{\"left\": {\"rotation_deg\": [1, 2]}}");
   auto c = ReadCalibration((dir / "c.json").string());
   ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.status().message().find("left.rotation_deg: expected an array of three numbers"), std::string::npos);
+  EXPECT_NE(c.status().message().find("left.rotation_deg: expected an array of three numbers"),
+            std::string::npos);
 }
 
 TEST(Calibration, FileRoundTripAndApply) {

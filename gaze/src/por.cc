@@ -72,7 +72,8 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
     VergenceEstimate v;
     if (o.method != PorMethod::kRaycast) {
       if (rays.left && rays.right)
-        v = Vergence(rays.left->origin, rays.left->direction, rays.right->origin, rays.right->direction, o.vergence);
+        v = Vergence(rays.left->origin, rays.left->direction, rays.right->origin, rays.right->direction,
+                     o.vergence);
       if (v.ok() && o.correct_depth) {
         const double inv = o.depth_alpha / v.depth_m + o.depth_beta;
         if (inv > 0) {
@@ -126,7 +127,8 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
       // The first surface, target or not (a look at a wall is a look at the wall); with a cone, a
       // miss or a non-target hit goes to the target at the smallest angle within the tolerance.
       hit = view->caster->Cast(*ray, o.max_distance_m);
-      const bool target = hit.hit() && (view->accept.empty() || view->accept[static_cast<std::size_t>(hit.node)]);
+      const bool target =
+          hit.hit() && (view->accept.empty() || view->accept[static_cast<std::size_t>(hit.node)]);
       if (o.use_cone && !target) {
         const scene::Hit c = view->caster->CastCone(*ray, o.cone, view->accept, o.max_distance_m);
         if (c.hit()) hit = c;

@@ -87,7 +87,9 @@ TEST(LocateEvents, MovingObjectsAreEvaluatedAtEachEventsTime) {
   // The poster is carried 3 m to the right between t = 1 s and t = 2 s.
   scene::Motion motion;
   motion.tracks.push_back(scene::PoseTrack{
-      1, {FromSeconds(1), FromSeconds(2)}, {Rigid3d{Quatd(1, 0, 0, 0), Vec3d(0, 1.6, -3)}, Rigid3d{Quatd(1, 0, 0, 0), Vec3d(3, 1.6, -3)}}});
+      1,
+      {FromSeconds(1), FromSeconds(2)},
+      {Rigid3d{Quatd(1, 0, 0, 0), Vec3d(0, 1.6, -3)}, Rigid3d{Quatd(1, 0, 0, 0), Vec3d(3, 1.6, -3)}}});
   SceneView view{&s, &motion, &*rc, {}};
   std::vector<ViewingEvent> events = {LookAt(3.0), LookAt(3.0)};
   events[0].start = FromSeconds(0.5);

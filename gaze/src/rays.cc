@@ -3,12 +3,6 @@
 #include <cmath>
 
 namespace regard::gaze {
-namespace {
-
-bool Finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-
-}  // namespace
-
 WorldRays RaysOf(const ViewingEvent& e) {
   WorldRays r;
   if (!e.world_from_head) return r;
@@ -18,10 +12,10 @@ WorldRays RaysOf(const ViewingEvent& e) {
   for (int k = 0; k < 2; ++k) {
     const Vec3d& o = e.eye_origin[static_cast<std::size_t>(k)];
     const Vec3d& d = e.eye_direction[static_cast<std::size_t>(k)];
-    if (Finite(o)) origin_sum += o, ++origins;
-    if (!Finite(d) || !(glm::length(d) > 0)) continue;
+    if (IsFinite(o)) origin_sum += o, ++origins;
+    if (!IsFinite(d) || !(glm::length(d) > 0)) continue;
     dir_sum += glm::normalize(d), ++dirs;
-    const Vec3d eye_origin = Finite(o) ? o : Vec3d(0.0);
+    const Vec3d eye_origin = IsFinite(o) ? o : Vec3d(0.0);
     const scene::Ray ray{pose * eye_origin, glm::normalize(pose.Rotate(d))};
     (k == 0 ? r.left : r.right) = ray;
   }
@@ -29,10 +23,11 @@ WorldRays RaysOf(const ViewingEvent& e) {
   Vec3d dir(kNaN);
   if (dirs > 0 && glm::length(dir_sum) > 0) {
     dir = glm::normalize(pose.Rotate(dir_sum));
-  } else if (Finite(e.direction) && glm::length(e.direction) > 0) {
-    dir = e.frame == GazeFrame::kWorld ? glm::normalize(e.direction) : glm::normalize(pose.Rotate(e.direction));
+  } else if (IsFinite(e.direction) && glm::length(e.direction) > 0) {
+    dir =
+        e.frame == GazeFrame::kWorld ? glm::normalize(e.direction) : glm::normalize(pose.Rotate(e.direction));
   }
-  if (Finite(dir)) r.cyclopean = scene::Ray{pose * centre, dir};
+  if (IsFinite(dir)) r.cyclopean = scene::Ray{pose * centre, dir};
   return r;
 }
 

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "regard/fixations/detect.h"
 #include "regard/gaze/por.h"
 #include "regard/gaze/vergence.h"
-#include "regard/fixations/detect.h"
 #include "regard/ingest/ingest.h"
 #include "regard/scene/shapes.h"
 #include "regard/testing/support.h"
@@ -39,9 +39,11 @@ Comparison Compare(const Recording& rec) {
   for (std::size_t i = 0; i < s.size(); ++i) {
     const GazeSample g = s[i];
     const EyeSample &l = g.eye(Eye::kLeft), &r = g.eye(Eye::kRight);
-    if (l.status != SampleStatus::kValid || r.status != SampleStatus::kValid || !IsFinite(g.point_of_regard)) continue;
+    if (l.status != SampleStatus::kValid || r.status != SampleStatus::kValid || !IsFinite(g.point_of_regard))
+      continue;
     ++c.both;
-    const VergenceEstimate v = Vergence(Vec3d(l.origin), Vec3d(l.direction), Vec3d(r.origin), Vec3d(r.direction), o);
+    const VergenceEstimate v =
+        Vergence(Vec3d(l.origin), Vec3d(l.direction), Vec3d(r.origin), Vec3d(r.direction), o);
     if (!v.ok()) continue;
     ++c.ok;
     const Vec3d por(g.point_of_regard);
@@ -58,10 +60,12 @@ Comparison Compare(const Recording& rec) {
 }
 
 void Print(const char* what, const Comparison& c) {
-  std::printf("%s: %zu samples with both eyes and a vendor point, vergence ok on %zu (%.1f %%); median angle %.3f deg, "
-              "median depth difference %+.3f m (|.| %.3f m) at a median vendor depth of %.3f m\n",
-              what, c.both, c.ok, 100.0 * static_cast<double>(c.ok) / static_cast<double>(c.both), c.median_angle_deg,
-              c.median_depth_diff_m, c.median_abs_depth_diff_m, c.median_vendor_depth_m);
+  std::printf(
+      "%s: %zu samples with both eyes and a vendor point, vergence ok on %zu (%.1f %%); median angle %.3f "
+      "deg, "
+      "median depth difference %+.3f m (|.| %.3f m) at a median vendor depth of %.3f m\n",
+      what, c.both, c.ok, 100.0 * static_cast<double>(c.ok) / static_cast<double>(c.both), c.median_angle_deg,
+      c.median_depth_diff_m, c.median_abs_depth_diff_m, c.median_vendor_depth_m);
 }
 
 TEST(VendorPoints, PupilGazePoint3dIsReproduced) {
@@ -78,7 +82,9 @@ TEST(VendorPoints, PupilGazePoint3dIsReproduced) {
 }
 
 TEST(VendorPoints, TobiiGlasses2Gp3) {
-  REGARD_DATA_OR_SKIP(dir, "tobii-glasses2-glassesviewer-demo/demo_data/projects/raoscyb/recordings/gzz7stc/segments/1/livedata.json.gz");
+  REGARD_DATA_OR_SKIP(dir,
+                      "tobii-glasses2-glassesviewer-demo/demo_data/projects/raoscyb/recordings/gzz7stc/"
+                      "segments/1/livedata.json.gz");
   auto rec = ingest::ReadRecording(dir.string());
   ASSERT_TRUE(rec.ok()) << rec.status().message();
   const Comparison c = Compare(*rec);
@@ -115,9 +121,11 @@ TEST(WorldRays, HtcVive360TrialHitsTheVideoSphere) {
   const PorSummary sum = LocateEvents(&events, &view, PorOptions{});
   std::size_t valid = 0;
   for (std::size_t i = 0; i < angles->size(); ++i) valid += angles->valid(i);
-  std::printf("HTC Vive 360 trial: %zu valid samples, %zu events, %zu located on the sphere (%.1f %%), %zu without head pose\n",
-              valid, sum.events, sum.on_object, 100.0 * static_cast<double>(sum.on_object) / static_cast<double>(valid),
-              sum.no_head_pose);
+  std::printf(
+      "HTC Vive 360 trial: %zu valid samples, %zu events, %zu located on the sphere (%.1f %%), %zu without "
+      "head pose\n",
+      valid, sum.events, sum.on_object,
+      100.0 * static_cast<double>(sum.on_object) / static_cast<double>(valid), sum.no_head_pose);
   ASSERT_GT(valid, 1000u);
   EXPECT_EQ(sum.events, valid);
   EXPECT_EQ(sum.on_object, valid - sum.no_head_pose);

@@ -30,16 +30,10 @@ std::string VergenceOptions::Check() const {
   return "";
 }
 
-namespace {
-
-bool Finite(const Vec3d& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-
-}  // namespace
-
 VergenceEstimate Vergence(const Vec3d& ol, const Vec3d& dl_in, const Vec3d& orr, const Vec3d& dr_in,
                           const VergenceOptions& o) {
   VergenceEstimate e;
-  if (!Finite(ol) || !Finite(orr) || !Finite(dl_in) || !Finite(dr_in)) return e;
+  if (!IsFinite(ol) || !IsFinite(orr) || !IsFinite(dl_in) || !IsFinite(dr_in)) return e;
   const double nl = glm::length(dl_in), nr = glm::length(dr_in);
   const Vec3d b = orr - ol;
   e.baseline_m = glm::length(b);

@@ -31,7 +31,8 @@ TEST(Vergence, ExactRaysMeetAtTheTarget) {
     VergenceOptions o;
     o.method = m;
     const Vec3d target(0.3, -0.2, -1.5);
-    VergenceEstimate e = Vergence(kLeft, glm::normalize(target - kLeft), kRight, glm::normalize(target - kRight), o);
+    VergenceEstimate e =
+        Vergence(kLeft, glm::normalize(target - kLeft), kRight, glm::normalize(target - kRight), o);
     ASSERT_TRUE(e.ok()) << ToString(e.status);
     EXPECT_NEAR(glm::distance(e.point, target), 0, 1e-9);
     EXPECT_NEAR(e.depth_m, glm::length(target), 1e-9);
@@ -101,8 +102,9 @@ TEST(Vergence, DepthErrorGrowsWithTheSquareOfDistance) {
     if (z[k] <= 1.0) {
       EXPECT_LT(std::abs(p.median_error_m), 0.01) << "projection bias at " << z[k] << " m";
     }
-    std::printf("Z %.1f m: projection median |dZ| %.4f m, bias %+.4f m; midpoint median |dZ| %.4f m, bias %+.4f m\n",
-                z[k], p.median_abs_error_m, p.median_error_m, m.median_abs_error_m, m.median_error_m);
+    std::printf(
+        "Z %.1f m: projection median |dZ| %.4f m, bias %+.4f m; midpoint median |dZ| %.4f m, bias %+.4f m\n",
+        z[k], p.median_abs_error_m, p.median_error_m, m.median_abs_error_m, m.median_error_m);
   }
 }
 

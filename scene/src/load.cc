@@ -8,8 +8,8 @@
 #include <limits>
 
 #include "document.h"
-#include "schema.h"
 #include "regard/scene/scene.h"
+#include "schema.h"
 
 namespace regard::scene {
 namespace {
@@ -44,8 +44,8 @@ class Reader {
     *components = nc;
     out->assign(a.count * static_cast<std::size_t>(nc), 0.0);
     if (a.bufferView >= 0) {
-      REGARD_RETURN_IF_ERROR(ReadView(a.bufferView, a.byteOffset, a.count, nc, a.componentType,
-                                      a.normalized, name, out->data()));
+      REGARD_RETURN_IF_ERROR(ReadView(a.bufferView, a.byteOffset, a.count, nc, a.componentType, a.normalized,
+                                      name, out->data()));
     } else if (!a.sparse.isSparse) {
       return Error(name + ": has neither a bufferView nor sparse values");
     }
@@ -57,9 +57,11 @@ class Reader {
       const auto n = static_cast<std::size_t>(s.count);
       std::vector<double> idx(n), val(n * static_cast<std::size_t>(nc));
       REGARD_RETURN_IF_ERROR(ReadView(s.indices.bufferView, static_cast<std::size_t>(s.indices.byteOffset), n,
-                                      1, s.indices.componentType, false, name + " sparse indices", idx.data()));
+                                      1, s.indices.componentType, false, name + " sparse indices",
+                                      idx.data()));
       REGARD_RETURN_IF_ERROR(ReadView(s.values.bufferView, static_cast<std::size_t>(s.values.byteOffset), n,
-                                      nc, a.componentType, a.normalized, name + " sparse values", val.data()));
+                                      nc, a.componentType, a.normalized, name + " sparse values",
+                                      val.data()));
       for (std::size_t k = 0; k < n; ++k) {
         if (!(idx[k] >= 0 && idx[k] < static_cast<double>(a.count)))
           return Error(name + ": sparse index " + std::to_string(idx[k]) + " out of range");
@@ -100,19 +102,21 @@ class Reader {
                    std::to_string(v.buffer) + ", which does not exist");
     const std::vector<unsigned char>& b = m_.buffers[v.buffer].data;
     if (v.byteOffset > b.size() || v.byteLength > b.size() - v.byteOffset)
-      return Error(name + ": bufferView " + std::to_string(view_index) + " (bytes " + std::to_string(v.byteOffset) +
-                   " + " + std::to_string(v.byteLength) + ") runs past its buffer of " + std::to_string(b.size()) +
+      return Error(name + ": bufferView " + std::to_string(view_index) + " (bytes " +
+                   std::to_string(v.byteOffset) + " + " + std::to_string(v.byteLength) +
+                   ") runs past its buffer of " + std::to_string(b.size()) +
                    " bytes (is the .bin missing or cut?)");
     const int cs = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(type));
     if (cs <= 0) return Error(name + ": unknown component type " + std::to_string(type));
     const std::size_t elem = static_cast<std::size_t>(cs) * nc;
     const std::size_t stride = v.byteStride ? v.byteStride : elem;
-    if (stride < elem) return Error(name + ": byteStride " + std::to_string(stride) + " is shorter than an element");
+    if (stride < elem)
+      return Error(name + ": byteStride " + std::to_string(stride) + " is shorter than an element");
     if (count > 0 && (offset > v.byteLength || (count - 1) > (v.byteLength - offset) / stride ||
                       offset + (count - 1) * stride + elem > v.byteLength))
       return Error(name + ": " + std::to_string(count) + " elements at offset " + std::to_string(offset) +
-                   " run past bufferView " + std::to_string(view_index) + " (" + std::to_string(v.byteLength) +
-                   " bytes)");
+                   " run past bufferView " + std::to_string(view_index) + " (" +
+                   std::to_string(v.byteLength) + " bytes)");
     const unsigned char* base = b.data() + v.byteOffset + offset;
     for (std::size_t i = 0; i < count; ++i)
       for (int c = 0; c < nc; ++c) out[i * nc + c] = Component(base + i * stride + c * cs, type, normalized);
@@ -175,7 +179,8 @@ const char* ModeName(int mode) {
   }
 }
 
-Status LoadMesh(const Reader& r, const tinygltf::Model& m, int index, Mesh* out, std::vector<std::string>* warnings) {
+Status LoadMesh(const Reader& r, const tinygltf::Model& m, int index, Mesh* out,
+                std::vector<std::string>* warnings) {
   const tinygltf::Mesh& gm = m.meshes[index];
   out->name = gm.name.empty() ? "mesh " + std::to_string(index) : gm.name;
   const std::string label = "mesh " + std::to_string(index) + Quote(gm.name);
@@ -196,7 +201,8 @@ Status LoadMesh(const Reader& r, const tinygltf::Model& m, int index, Mesh* out,
     std::size_t n = 0;
     REGARD_RETURN_IF_ERROR(r.ReadFloats(pos->second, 3, where + " POSITION", &xyz, &n));
     const auto base = static_cast<std::uint32_t>(out->positions.size());
-    for (std::size_t i = 0; i < n; ++i) out->positions.emplace_back(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    for (std::size_t i = 0; i < n; ++i)
+      out->positions.emplace_back(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
 
     Primitive prim;
     prim.material = gp.material;
@@ -211,7 +217,8 @@ Status LoadMesh(const Reader& r, const tinygltf::Model& m, int index, Mesh* out,
       }
       std::vector<float> st;
       std::size_t k = 0;
-      REGARD_RETURN_IF_ERROR(r.ReadFloats(tc->second, 2, where + " TEXCOORD_" + std::to_string(set), &st, &k));
+      REGARD_RETURN_IF_ERROR(
+          r.ReadFloats(tc->second, 2, where + " TEXCOORD_" + std::to_string(set), &st, &k));
       if (k != n)
         return r.Error(where + " TEXCOORD_" + std::to_string(set) + ": " + std::to_string(k) +
                        " elements, POSITION has " + std::to_string(n));
@@ -256,8 +263,10 @@ Status LoadMesh(const Reader& r, const tinygltf::Model& m, int index, Mesh* out,
       }
       std::vector<float> dv;
       std::size_t k = 0;
-      REGARD_RETURN_IF_ERROR(r.ReadFloats(tp->second, 3, where + " target " + std::to_string(t) + " POSITION", &dv, &k));
-      if (k != n) return r.Error(where + " target " + std::to_string(t) + ": POSITION count differs from the mesh's");
+      REGARD_RETURN_IF_ERROR(
+          r.ReadFloats(tp->second, 3, where + " target " + std::to_string(t) + " POSITION", &dv, &k));
+      if (k != n)
+        return r.Error(where + " target " + std::to_string(t) + ": POSITION count differs from the mesh's");
       for (std::size_t i = 0; i < k; ++i) d.emplace_back(dv[3 * i], dv[3 * i + 1], dv[3 * i + 2]);
     }
     // Indices, then triangles.
@@ -351,8 +360,8 @@ Status LoadAnimation(const Reader& r, const tinygltf::Model& m, const Scene& s, 
     int nc = 0;
     REGARD_RETURN_IF_ERROR(r.Read(gs.output, where + " output", &v, &nc));
     values = v.size();
-    const std::size_t per_key = static_cast<std::size_t>(ch.components) *
-                                (ch.interpolation == Interpolation::kCubicSpline ? 3 : 1);
+    const std::size_t per_key =
+        static_cast<std::size_t>(ch.components) * (ch.interpolation == Interpolation::kCubicSpline ? 3 : 1);
     if (keys == 0 || values != keys * per_key)
       return r.Error(where + ": " + std::to_string(keys) + " key times but " + std::to_string(values) +
                      " output values (expected " + std::to_string(keys * per_key) + ")");
@@ -361,7 +370,8 @@ Status LoadAnimation(const Reader& r, const tinygltf::Model& m, const Scene& s, 
         return r.Error(where + " input: key times must increase (key " + std::to_string(k) + ")");
     ch.values.resize(values);
     for (std::size_t i = 0; i < values; ++i) {
-      if (!std::isfinite(v[i])) return r.Error(where + " output: value " + std::to_string(i) + " is not finite");
+      if (!std::isfinite(v[i]))
+        return r.Error(where + " output: value " + std::to_string(i) + " is not finite");
       ch.values[i] = static_cast<float>(v[i]);
     }
     out->duration_s = std::max(out->duration_s, static_cast<double>(ch.times.back()));
@@ -429,8 +439,9 @@ Result<Scene> LoadScene(const std::string& path) {
       return r.Error(label + ": buffer " + std::to_string(v.buffer) + " does not exist");
     const std::size_t size = m.buffers[v.buffer].data.size();
     if (v.byteOffset > size || v.byteLength > size - v.byteOffset)
-      return r.Error(label + ": bytes " + std::to_string(v.byteOffset) + " + " + std::to_string(v.byteLength) +
-                     " run past buffer " + std::to_string(v.buffer) + " (" + std::to_string(size) + " bytes)");
+      return r.Error(label + ": bytes " + std::to_string(v.byteOffset) + " + " +
+                     std::to_string(v.byteLength) + " run past buffer " + std::to_string(v.buffer) + " (" +
+                     std::to_string(size) + " bytes)");
   }
   Scene s;
   s.source_file = path;
@@ -466,18 +477,21 @@ Result<Scene> LoadScene(const std::string& path) {
       node.scale = {glm::length(Vec3d(mat[0])), glm::length(Vec3d(mat[1])), glm::length(Vec3d(mat[2]))};
       if (glm::determinant(glm::dmat3(mat)) < 0) node.scale.x = -node.scale.x;
       if (!(node.scale.x != 0 && node.scale.y != 0 && node.scale.z != 0) ||
-          !std::isfinite(node.scale.x + node.scale.y + node.scale.z + node.translation.x + node.translation.y +
-                         node.translation.z))
+          !std::isfinite(node.scale.x + node.scale.y + node.scale.z + node.translation.x +
+                         node.translation.y + node.translation.z))
         return r.Error(label + ": matrix is singular or not finite");
-      const glm::dmat3 rot{Vec3d(mat[0]) / node.scale.x, Vec3d(mat[1]) / node.scale.y, Vec3d(mat[2]) / node.scale.z};
+      const glm::dmat3 rot{Vec3d(mat[0]) / node.scale.x, Vec3d(mat[1]) / node.scale.y,
+                           Vec3d(mat[2]) / node.scale.z};
       node.rotation = glm::normalize(glm::quat_cast(rot));
     } else {
-      if (g.translation.size() == 3) node.translation = {g.translation[0], g.translation[1], g.translation[2]};
+      if (g.translation.size() == 3)
+        node.translation = {g.translation[0], g.translation[1], g.translation[2]};
       if (g.rotation.size() == 4)
         node.rotation = glm::normalize(Quatd(g.rotation[3], g.rotation[0], g.rotation[1], g.rotation[2]));
       if (g.scale.size() == 3) node.scale = {g.scale[0], g.scale[1], g.scale[2]};
       const double sum = node.translation.x + node.translation.y + node.translation.z + node.rotation.w +
-                         node.rotation.x + node.rotation.y + node.rotation.z + node.scale.x + node.scale.y + node.scale.z;
+                         node.rotation.x + node.rotation.y + node.rotation.z + node.scale.x + node.scale.y +
+                         node.scale.z;
       if (!std::isfinite(sum)) return r.Error(label + ": translation, rotation or scale is not finite");
     }
     for (double w : g.weights) node.morph_weights.push_back(static_cast<float>(w));
@@ -506,7 +520,8 @@ Result<Scene> LoadScene(const std::string& path) {
   if (scene_index >= 0) {
     for (int root : m.scenes[scene_index].nodes) {
       if (root < 0 || root >= n)
-        return r.Error("scene " + std::to_string(scene_index) + ": node " + std::to_string(root) + " does not exist");
+        return r.Error("scene " + std::to_string(scene_index) + ": node " + std::to_string(root) +
+                       " does not exist");
       if (s.nodes[root].parent >= 0)
         return r.Error("scene " + std::to_string(scene_index) + ": node " + std::to_string(root) +
                        " is listed as a root but has a parent");
@@ -550,7 +565,8 @@ Result<Scene> LoadScene(const std::string& path) {
         if (j[k] >= s.skins[node.skin].joints.size())
           return r.Error("node " + std::to_string(i) + Quote(m.nodes[i].name) + ": mesh " +
                          std::to_string(node.mesh) + " names joint " + std::to_string(j[k]) + " but skin " +
-                         std::to_string(node.skin) + " has " + std::to_string(s.skins[node.skin].joints.size()));
+                         std::to_string(node.skin) + " has " +
+                         std::to_string(s.skins[node.skin].joints.size()));
   }
 
   s.animations.resize(m.animations.size());

@@ -92,7 +92,8 @@ Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, 
       REGARD_RETURN_IF_ERROR(vec("position", 3, p));
       REGARD_RETURN_IF_ERROR(vec("rotation", 4, q));
       REGARD_ASSIGN_OR_RETURN(Quatd rot, Quaternion(q[0], q[1], q[2], q[3], where));
-      REGARD_RETURN_IF_ERROR(Add(&out, e["node"].get<std::string>(), Align(seconds, o), Rigid3d{rot, Vec3d(p[0], p[1], p[2])}, where));
+      REGARD_RETURN_IF_ERROR(Add(&out, e["node"].get<std::string>(), Align(seconds, o),
+                                 Rigid3d{rot, Vec3d(p[0], p[1], p[2])}, where));
     }
     if (out.empty()) return ParseError(path + ": no poses");
     return out;
@@ -111,17 +112,19 @@ Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, 
         return ParseError(path + ":1: column " + std::to_string(c + 1) + ": expected '" + want[c] +
                           "' (Pupil's head_pose_tracker_poses.csv)");
     if (!(o.pupil_marker_size_m > 0))
-      return InvalidArgument(path + ": a Pupil head-pose export is in marker-size units: give the markers' edge "
-                                    "length in metres (--pupil-marker-size-m)");
+      return InvalidArgument(path +
+                             ": a Pupil head-pose export is in marker-size units: give the markers' edge "
+                             "length in metres (--pupil-marker-size-m)");
   } else {
     const std::vector<std::string> want = {"node", "px", "py", "pz", "qx", "qy", "qz", "qw"};
     if (header.size() != 9 || (header[0] != "time_s" && header[0] != "time_ns"))
-      return ParseError(path + ":1: expected the header time_s,node,px,py,pz,qx,qy,qz,qw (or time_ns,...), got '" +
+      return ParseError(path +
+                        ":1: expected the header time_s,node,px,py,pz,qx,qy,qz,qw (or time_ns,...), got '" +
                         line + "'");
     for (std::size_t c = 0; c < want.size(); ++c)
       if (header[c + 1] != want[c])
-        return ParseError(path + ":1: column " + std::to_string(c + 2) + ": expected '" + want[c] + "', got '" +
-                          header[c + 1] + "'");
+        return ParseError(path + ":1: column " + std::to_string(c + 2) + ": expected '" + want[c] +
+                          "', got '" + header[c + 1] + "'");
   }
   const bool ns = !pupil && header[0] == "time_ns";
   // OpenCV camera axes (x right, y down, z forward) to the head frame (x right, y up, -z forward).
@@ -134,24 +137,29 @@ Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, 
     const std::vector<std::string> c = Split(line);
     const std::string where = path + ":" + std::to_string(no) + ": ";
     const std::size_t need = pupil ? 7 : 9;
-    if (c.size() < need) return ParseError(where + "expected " + std::to_string(need) + " fields, got " + std::to_string(c.size()));
+    if (c.size() < need)
+      return ParseError(where + "expected " + std::to_string(need) + " fields, got " +
+                        std::to_string(c.size()));
     double v[8];
     const std::size_t first_number = pupil ? 0 : 0;
     for (std::size_t k = 0, col = first_number; k < (pupil ? 7u : 8u); ++k, ++col) {
       if (!pupil && col == 1) ++col;  // the node name
       if (!Number(c[col], &v[k]))
-        return ParseError(where + "column " + std::to_string(col + 1) + ": expected a number, got '" + c[col] + "'");
+        return ParseError(where + "column " + std::to_string(col + 1) + ": expected a number, got '" +
+                          c[col] + "'");
     }
     if (pupil) {
       const Vec3d rv(v[1], v[2], v[3]);
       const double angle = glm::length(rv);
       const Quatd model_from_cv = angle > 0 ? glm::angleAxis(angle, rv / angle) : Quatd(1, 0, 0, 0);
-      const Rigid3d pose{glm::normalize(model_from_cv * cv_from_head), Vec3d(v[4], v[5], v[6]) * o.pupil_marker_size_m};
+      const Rigid3d pose{glm::normalize(model_from_cv * cv_from_head),
+                         Vec3d(v[4], v[5], v[6]) * o.pupil_marker_size_m};
       REGARD_RETURN_IF_ERROR(Add(&out, "head", Align(v[0], o), pose, where));
     } else {
       REGARD_ASSIGN_OR_RETURN(Quatd rot, Quaternion(v[4], v[5], v[6], v[7], where));
       const double seconds = ns ? v[0] * 1e-9 : v[0];
-      REGARD_RETURN_IF_ERROR(Add(&out, c[1], Align(seconds, o), Rigid3d{rot, Vec3d(v[1], v[2], v[3])}, where));
+      REGARD_RETURN_IF_ERROR(
+          Add(&out, c[1], Align(seconds, o), Rigid3d{rot, Vec3d(v[1], v[2], v[3])}, where));
     }
   }
   if (out.empty()) return ParseError(path + ": no poses");

@@ -26,8 +26,9 @@ TEST(ReadPoseFile, CsvAndJsonWithOffsetAndDrift) {
   EXPECT_EQ(b.world_from_node[1].translation, Vec3d(0.5, 1, -2));
   EXPECT_NEAR(glm::angle(b.world_from_node[1].rotation), kPi / 2, 1e-6);
   EXPECT_DOUBLE_EQ(glm::length(p->at("Cart").world_from_node[0].rotation), 1.0);  // normalized
-  testing::WriteFile(dir / "p.json",
-                     "[{\"time_s\": 0.5, \"node\": \"head\", \"position\": [0, 1.6, 0], \"rotation\": [0, 0, 0, 1]}]");
+  testing::WriteFile(
+      dir / "p.json",
+      "[{\"time_s\": 0.5, \"node\": \"head\", \"position\": [0, 1.6, 0], \"rotation\": [0, 0, 0, 1]}]");
   auto j = ReadPoseFile((dir / "p.json").string(), {});
   ASSERT_TRUE(j.ok()) << j.status().message();
   EXPECT_EQ(j->at("head").time[0], FromSeconds(0.5));
@@ -37,9 +38,10 @@ TEST(ReadPoseFile, PupilHeadPoseExportTurnsCameraAxesIntoTheHeadFrame) {
   const auto dir = testing::TempDir();
   // Identity Rodrigues vector: the camera looks along the model's +Z with its y down; the head
   // frame's forward (-Z) is then the model's +Z and its up (+Y) the model's -Y.
-  testing::WriteFile(dir / "head_pose_tracker_poses.csv",
-                     "timestamp,rotation_x,rotation_y,rotation_z,translation_x,translation_y,translation_z,pitch,yaw,roll\n"
-                     "100.0,0,0,0,2,0,-10,0,0,0\n");
+  testing::WriteFile(
+      dir / "head_pose_tracker_poses.csv",
+      "timestamp,rotation_x,rotation_y,rotation_z,translation_x,translation_y,translation_z,pitch,yaw,roll\n"
+      "100.0,0,0,0,2,0,-10,0,0,0\n");
   PoseFileOptions o;
   auto missing = ReadPoseFile((dir / "head_pose_tracker_poses.csv").string(), o);
   ASSERT_FALSE(missing.ok());
@@ -62,11 +64,13 @@ TEST(ReadPoseFile, BadFilesNameTheLine) {
   } cases[] = {
       {"time,node,px,py,pz,qx,qy,qz,qw\n", "expected the header time_s,node"},
       {"time_s,node,x,py,pz,qx,qy,qz,qw\n", "column 3: expected 'px', got 'x'"},
-      {"time_s,node,px,py,pz,qx,qy,qz,qw\n1,A,0,0,zero,0,0,0,1\n", ":2: column 5: expected a number, got 'zero'"},
+      {"time_s,node,px,py,pz,qx,qy,qz,qw\n1,A,0,0,zero,0,0,0,1\n",
+       ":2: column 5: expected a number, got 'zero'"},
       {"time_s,node,px,py,pz,qx,qy,qz,qw\n1,A,0,0,0,0,0,0,0\n", ":2: the quaternion has zero length"},
       {"time_s,node,px,py,pz,qx,qy,qz,qw\n2,A,0,0,0,0,0,0,1\n1,A,0,0,0,0,0,0,1\n", ":3: time goes backward"},
       {"time_s,node,px,py,pz,qx,qy,qz,qw\n1,A,0,0\n", ":2: expected 9 fields, got 4"},
-      {"[{\"time_s\": 1, \"node\": \"A\", \"position\": [0, 0]}]", "[0]: position: expected an array of 3 numbers"},
+      {"[{\"time_s\": 1, \"node\": \"A\", \"position\": [0, 0]}]",
+       "[0]: position: expected an array of 3 numbers"},
   };
   for (const Case& c : cases) {
     testing::WriteFile(dir / "bad.csv", c.text);

@@ -20,10 +20,10 @@ struct RayCaster::Impl {
   const Scene* scene = nullptr;
   RTCDevice device = nullptr;
   RTCScene top = nullptr;
-  std::vector<RTCScene> mesh_scenes;     // per mesh (rigid use), null if unused
-  std::vector<int> geometry_node;        // top-level geometry id -> node
-  std::vector<char> geometry_instance;   // 1: an instance, 0: world-space triangles
-  std::vector<unsigned> node_geometry;   // node -> top-level geometry id (or RTC_INVALID_GEOMETRY_ID)
+  std::vector<RTCScene> mesh_scenes;    // per mesh (rigid use), null if unused
+  std::vector<int> geometry_node;       // top-level geometry id -> node
+  std::vector<char> geometry_instance;  // 1: an instance, 0: world-space triangles
+  std::vector<unsigned> node_geometry;  // node -> top-level geometry id (or RTC_INVALID_GEOMETRY_ID)
   std::vector<Mat4d> world_from_node;
   std::size_t triangles = 0;
   // Rigid nodes that have moved: taken out of the top level (so that moving them again costs no
@@ -37,7 +37,7 @@ struct RayCaster::Impl {
     double radius = 0;
   };
   std::vector<Moving> moving;
-  std::vector<int> moving_index;            // node -> index into moving, -1 if static
+  std::vector<int> moving_index;                      // node -> index into moving, -1 if static
   std::vector<std::pair<Vec3d, double>> mesh_bounds;  // per mesh: local bounding sphere
   std::string error;
 
@@ -82,7 +82,8 @@ struct RayCaster::Impl {
     rh.ray.dir_y = static_cast<float>(ray.direction.y);
     rh.ray.dir_z = static_cast<float>(ray.direction.z);
     rh.ray.tnear = 0.0f;
-    rh.ray.tfar = std::isfinite(max_distance) ? static_cast<float>(max_distance) : std::numeric_limits<float>::infinity();
+    rh.ray.tfar = std::isfinite(max_distance) ? static_cast<float>(max_distance)
+                                              : std::numeric_limits<float>::infinity();
     rh.ray.mask = 0xFFFFFFFFu;
     rh.ray.flags = 0;
     rh.ray.time = 0;
@@ -103,8 +104,10 @@ struct RayCaster::Impl {
       const Vec3d lo = Vec3d(mv.node_from_world * glm::dvec4(ray.origin, 1.0));
       const Vec3d ld = Vec3d(mv.node_from_world * glm::dvec4(d, 0.0));
       RTCRayHit lh = rh;
-      lh.ray.org_x = static_cast<float>(lo.x), lh.ray.org_y = static_cast<float>(lo.y), lh.ray.org_z = static_cast<float>(lo.z);
-      lh.ray.dir_x = static_cast<float>(ld.x), lh.ray.dir_y = static_cast<float>(ld.y), lh.ray.dir_z = static_cast<float>(ld.z);
+      lh.ray.org_x = static_cast<float>(lo.x), lh.ray.org_y = static_cast<float>(lo.y),
+      lh.ray.org_z = static_cast<float>(lo.z);
+      lh.ray.dir_x = static_cast<float>(ld.x), lh.ray.dir_y = static_cast<float>(ld.y),
+      lh.ray.dir_z = static_cast<float>(ld.z);
       lh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
       lh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
       rtcIntersect1(mv.mesh, &ctx, &lh);
@@ -120,10 +123,12 @@ struct RayCaster::Impl {
     h.barycentric = {rh.hit.u, rh.hit.v};
     h.distance = rh.ray.tfar;
     h.point = ray.origin + h.distance * ray.direction;
-    const Mesh& m = scene->meshes[static_cast<std::size_t>(scene->nodes[static_cast<std::size_t>(h.node)].mesh)];
+    const Mesh& m =
+        scene->meshes[static_cast<std::size_t>(scene->nodes[static_cast<std::size_t>(h.node)].mesh)];
     const std::uint32_t* t = &m.indices[3 * static_cast<std::size_t>(h.triangle)];
     const double u = rh.hit.u, v = rh.hit.v, w = 1.0 - u - v;
-    h.local_point = w * Vec3d(m.positions[t[0]]) + u * Vec3d(m.positions[t[1]]) + v * Vec3d(m.positions[t[2]]);
+    h.local_point =
+        w * Vec3d(m.positions[t[0]]) + u * Vec3d(m.positions[t[1]]) + v * Vec3d(m.positions[t[2]]);
     if (!m.uv[0].empty()) {
       const Vec2d uv = w * Vec2d(m.uv[0][t[0]]) + u * Vec2d(m.uv[0][t[1]]) + v * Vec2d(m.uv[0][t[2]]);
       h.uv = Vec2f(uv);
@@ -141,8 +146,9 @@ Result<RayCaster> RayCaster::Create(const Scene& scene) {
   auto impl = std::make_unique<Impl>();
   impl->scene = &scene;
   impl->device = rtcNewDevice("threads=1");
-  if (!impl->device) return Internal("ray casting: Embree could not create a device (error " +
-                                     std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  if (!impl->device)
+    return Internal("ray casting: Embree could not create a device (error " +
+                    std::to_string(rtcGetDeviceError(nullptr)) + ")");
   rtcSetDeviceErrorFunction(
       impl->device,
       [](void* user, RTCError, const char* str) { static_cast<Impl*>(user)->error = str ? str : "unknown"; },
@@ -230,7 +236,8 @@ void RayCaster::Update(const SceneState& state) {
       mv.node_from_world = glm::inverse(w);
       const auto& [c, r] = im.mesh_bounds[static_cast<std::size_t>(scene.nodes[i].mesh)];
       mv.centre = Vec3d(w * glm::dvec4(c, 1.0));
-      mv.radius = r * std::max({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
+      mv.radius =
+          r * std::max({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
       continue;
     } else {
       WorldPositions(scene, state, static_cast<int>(i), &world);

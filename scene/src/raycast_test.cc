@@ -123,7 +123,7 @@ TEST(RayCaster, ConePrefersTheSmallestAngleThenTheNearest) {
   ASSERT_FALSE(rc->Cast(ray).hit());
   Hit h = rc->CastCone(ray, cone, {});
   ASSERT_TRUE(h.hit());
-  EXPECT_EQ(h.node, 0);                      // its edge is 0.5° away, B's 0.8°
+  EXPECT_EQ(h.node, 0);                       // its edge is 0.5° away, B's 0.8°
   EXPECT_NEAR(h.angle_deg, 0.5, 0.1 + 1e-9);  // to the ring step
   // Only B accepted: A occludes nothing here, so B is found at its own angle.
   Hit b = rc->CastCone(ray, cone, {0, 1});

@@ -11,7 +11,18 @@ namespace {
 
 using json = nlohmann::json;
 
-enum class Kind { kString, kNumber, kBool, kIndex, kIndices, kNumbers, kStrings, kObject, kObjects, kIndexMap };
+enum class Kind {
+  kString,
+  kNumber,
+  kBool,
+  kIndex,
+  kIndices,
+  kNumbers,
+  kStrings,
+  kObject,
+  kObjects,
+  kIndexMap
+};
 struct Rule {
   Kind kind;
   const char* schema = nullptr;  // the schema of nested objects (kObject, kObjects)
@@ -38,7 +49,8 @@ const std::map<std::string, Schema>& Schemas() {
         {"cameras", {Kind::kObjects, "camera"}},
         {"extensionsUsed", {Kind::kStrings}},
         {"extensionsRequired", {Kind::kStrings}}}},
-      {"asset", {{"version", {Kind::kString}}, {"generator", {Kind::kString}}, {"minVersion", {Kind::kString}}}},
+      {"asset",
+       {{"version", {Kind::kString}}, {"generator", {Kind::kString}}, {"minVersion", {Kind::kString}}}},
       {"scene", {{"nodes", {Kind::kIndices}}}},
       {"node",
        {{"children", {Kind::kIndices}},
@@ -69,8 +81,11 @@ const std::map<std::string, Schema>& Schemas() {
         {"min", {Kind::kNumbers}},
         {"sparse", {Kind::kObject, "sparse"}}}},
       {"sparse",
-       {{"count", {Kind::kIndex}}, {"indices", {Kind::kObject, "sparseIndices"}}, {"values", {Kind::kObject, "sparseValues"}}}},
-      {"sparseIndices", {{"bufferView", {Kind::kIndex}}, {"byteOffset", {Kind::kIndex}}, {"componentType", {Kind::kIndex}}}},
+       {{"count", {Kind::kIndex}},
+        {"indices", {Kind::kObject, "sparseIndices"}},
+        {"values", {Kind::kObject, "sparseValues"}}}},
+      {"sparseIndices",
+       {{"bufferView", {Kind::kIndex}}, {"byteOffset", {Kind::kIndex}}, {"componentType", {Kind::kIndex}}}},
       {"sparseValues", {{"bufferView", {Kind::kIndex}}, {"byteOffset", {Kind::kIndex}}}},
       {"bufferView",
        {{"buffer", {Kind::kIndex}},
@@ -95,16 +110,25 @@ const std::map<std::string, Schema>& Schemas() {
         {"roughnessFactor", {Kind::kNumber}},
         {"metallicRoughnessTexture", {Kind::kObject, "textureInfo"}}}},
       {"textureInfo",
-       {{"index", {Kind::kIndex}}, {"texCoord", {Kind::kIndex}}, {"scale", {Kind::kNumber}}, {"strength", {Kind::kNumber}}}},
+       {{"index", {Kind::kIndex}},
+        {"texCoord", {Kind::kIndex}},
+        {"scale", {Kind::kNumber}},
+        {"strength", {Kind::kNumber}}}},
       {"texture", {{"sampler", {Kind::kIndex}}, {"source", {Kind::kIndex}}}},
       {"image", {{"uri", {Kind::kString}}, {"mimeType", {Kind::kString}}, {"bufferView", {Kind::kIndex}}}},
       {"sampler",
-       {{"magFilter", {Kind::kIndex}}, {"minFilter", {Kind::kIndex}}, {"wrapS", {Kind::kIndex}}, {"wrapT", {Kind::kIndex}}}},
-      {"skin", {{"inverseBindMatrices", {Kind::kIndex}}, {"skeleton", {Kind::kIndex}}, {"joints", {Kind::kIndices}}}},
-      {"animation", {{"channels", {Kind::kObjects, "channel"}}, {"samplers", {Kind::kObjects, "animationSampler"}}}},
+       {{"magFilter", {Kind::kIndex}},
+        {"minFilter", {Kind::kIndex}},
+        {"wrapS", {Kind::kIndex}},
+        {"wrapT", {Kind::kIndex}}}},
+      {"skin",
+       {{"inverseBindMatrices", {Kind::kIndex}}, {"skeleton", {Kind::kIndex}}, {"joints", {Kind::kIndices}}}},
+      {"animation",
+       {{"channels", {Kind::kObjects, "channel"}}, {"samplers", {Kind::kObjects, "animationSampler"}}}},
       {"channel", {{"sampler", {Kind::kIndex}}, {"target", {Kind::kObject, "channelTarget"}}}},
       {"channelTarget", {{"node", {Kind::kIndex}}, {"path", {Kind::kString}}}},
-      {"animationSampler", {{"input", {Kind::kIndex}}, {"output", {Kind::kIndex}}, {"interpolation", {Kind::kString}}}},
+      {"animationSampler",
+       {{"input", {Kind::kIndex}}, {"output", {Kind::kIndex}}, {"interpolation", {Kind::kString}}}},
       {"camera", {{"type", {Kind::kString}}}},
   };
   return s;
@@ -131,7 +155,8 @@ const char* Found(const json& v) {
 
 bool IsIndex(const json& v) {
   return v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0) ||
-         (v.is_number_float() && v.get<double>() >= 0 && v.get<double>() == static_cast<double>(static_cast<std::int64_t>(v.get<double>())));
+         (v.is_number_float() && v.get<double>() >= 0 &&
+          v.get<double>() == static_cast<double>(static_cast<std::int64_t>(v.get<double>())));
 }
 
 class Checker {

@@ -30,7 +30,9 @@ void Sample(const Channel& c, double t, double* out) {
   const std::size_t last = c.times.size() - 1;
   if (c.interpolation == Interpolation::kCubicSpline) {
     // Keys hold (in-tangent, value, out-tangent); Hermite with tangents scaled by the interval.
-    auto v = [&](std::size_t key, std::size_t part, std::size_t i) { return c.values[(3 * key + part) * n + i]; };
+    auto v = [&](std::size_t key, std::size_t part, std::size_t i) {
+      return c.values[(3 * key + part) * n + i];
+    };
     if (k >= last || f == 0) {
       for (std::size_t i = 0; i < n; ++i) out[i] = v(k, 1, i);
     } else {
@@ -48,7 +50,8 @@ void Sample(const Channel& c, double t, double* out) {
     out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
     return;
   } else {
-    for (std::size_t i = 0; i < n; ++i) out[i] = (1 - f) * c.values[k * n + i] + f * c.values[(k + 1) * n + i];
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = (1 - f) * c.values[k * n + i] + f * c.values[(k + 1) * n + i];
   }
   if (c.path == AnimatedPath::kRotation) {
     const Quatd q = glm::normalize(Quatd(out[3], out[0], out[1], out[2]));
@@ -89,7 +92,8 @@ void Evaluate(const Scene& scene, const Motion& motion, Timestamp t, SceneState*
     std::vector<float>& w = state->morph_weights[i];
     if (node.mesh >= 0 && !scene.meshes[node.mesh].morph_weights.empty()) {
       w = scene.meshes[node.mesh].morph_weights;
-      for (std::size_t k = 0; k < w.size() && k < node.morph_weights.size(); ++k) w[k] = node.morph_weights[k];
+      for (std::size_t k = 0; k < w.size() && k < node.morph_weights.size(); ++k)
+        w[k] = node.morph_weights[k];
     } else {
       w.clear();
     }

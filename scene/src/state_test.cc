@@ -87,13 +87,14 @@ TEST(Evaluate, TrackedPoseReplacesTheNodesPlaceAndIsInterpolated) {
   PoseTrack track;
   track.node = 0;  // the parent is picked up and carried from x = 0 to x = 2 over 1 s
   track.time = {FromSeconds(5), FromSeconds(6)};
-  track.world_from_node = {Rigid3d{Quatd(1, 0, 0, 0), Vec3d(0, 1, 0)}, Rigid3d{Quatd(1, 0, 0, 0), Vec3d(2, 1, 0)}};
+  track.world_from_node = {Rigid3d{Quatd(1, 0, 0, 0), Vec3d(0, 1, 0)},
+                           Rigid3d{Quatd(1, 0, 0, 0), Vec3d(2, 1, 0)}};
   m.tracks.push_back(track);
   SceneState st;
   Evaluate(s, m, FromSeconds(5.25), &st);
   EXPECT_NEAR(glm::distance(Origin(st, 0), Vec3d(0.5, 1, 0)), 0, 1e-9);
   EXPECT_NEAR(glm::distance(Origin(st, 1), Vec3d(0.5, 1, -2)), 0, 1e-9);  // the child follows
-  Evaluate(s, m, FromSeconds(1), &st);  // before the track: its first pose
+  Evaluate(s, m, FromSeconds(1), &st);                                    // before the track: its first pose
   EXPECT_NEAR(glm::distance(Origin(st, 0), Vec3d(0, 1, 0)), 0, 1e-9);
 }
 

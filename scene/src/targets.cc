@@ -32,9 +32,10 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
     }
     if (!mesh->HasUv(o.uv_set)) {
       if (explicit_choice)
-        return InvalidArgument(scene.source_file + ": target node '" + node.name + "' (mesh '" + mesh->name +
-                               "') has no " + uv + " on every primitive, so it cannot hold an Attention Texture " +
-                               "(unwrap it, e.g. Blender's Smart UV Project); left out of the targets it still occludes");
+        return InvalidArgument(
+            scene.source_file + ": target node '" + node.name + "' (mesh '" + mesh->name + "') has no " + uv +
+            " on every primitive, so it cannot hold an Attention Texture " +
+            "(unwrap it, e.g. Blender's Smart UV Project); left out of the targets it still occludes");
       no_uv.push_back("'" + node.name + "'");
       continue;
     }

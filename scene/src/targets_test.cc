@@ -56,7 +56,7 @@ TEST(CheckUvs, ImageShowsOverlapInRed) {
   EXPECT_EQ(at(5, 30)[0], 150);   // u < 0.25: one quad, grey
   EXPECT_EQ(at(20, 30)[0], 230);  // 0.25 < u < 0.5: both, red
   EXPECT_EQ(at(20, 30)[1], 20);
-  EXPECT_EQ(at(60, 30)[0], 0);    // u > 0.75: empty
+  EXPECT_EQ(at(60, 30)[0], 0);  // u > 0.75: empty
   const auto png = testing::TempDir() / "uv.png";
   ASSERT_TRUE(WritePng(png.string(), 64, 64, rgb).ok());
   EXPECT_GT(std::filesystem::file_size(png), 60u);

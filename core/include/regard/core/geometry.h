@@ -34,6 +34,9 @@ inline bool IsFinite(const Vec3f& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 inline bool IsFinite(const Vec2f& v) { return std::isfinite(v.x) && std::isfinite(v.y); }
+inline bool IsFinite(const Vec3d& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // Angle between two directions in radians, accurate for tiny and near-opposite angles
 // (atan2 of |a×b| and a·b); the inputs need not be unit length. NaN if either is zero or NaN.

@@ -24,9 +24,9 @@ namespace regard::gaze {
 
 struct CalibrationTarget {
   std::string name;
-  Vec3d position{kNaN};        // world frame, metres (head frame if the recording has no head pose)
+  Vec3d position{kNaN};          // world frame, metres (head frame if the recording has no head pose)
   Timestamp start = 0, end = 0;  // the span the participant looked at it, on the recording's clock
-  bool held_out = false;       // a validation target: not fitted, its residual reported
+  bool held_out = false;         // a validation target: not fitted, its residual reported
 };
 
 struct CalibrationOptions {
@@ -34,8 +34,8 @@ struct CalibrationOptions {
   bool fit_positions = false;
   double position_prior_m = 0.005;  // σ of the prior pulling position offsets to zero
   bool fit_depth = false;
-  double robust_loss_deg = 1.0;     // Huber loss scale on the angular residual
-  double skip_ms = 0.0;             // samples this long after a span's start are left out (saccade latency)
+  double robust_loss_deg = 1.0;  // Huber loss scale on the angular residual
+  double skip_ms = 0.0;          // samples this long after a span's start are left out (saccade latency)
   int max_iterations = 100;
   std::string Check() const;
 };
@@ -43,12 +43,12 @@ struct CalibrationOptions {
 // A correction of one eye's head-frame ray: direction' = R(rotation) · direction,
 // origin' = origin + position_offset_m.
 struct EyeCorrection {
-  Vec3d rotation{0.0};           // angle-axis, radians
+  Vec3d rotation{0.0};  // angle-axis, radians
   Vec3d position_offset_m{0.0};
 };
 
 struct Calibration {
-  std::array<EyeCorrection, 2> eyes;  // left, right
+  std::array<EyeCorrection, 2> eyes;           // left, right
   double depth_alpha = 1.0, depth_beta = 0.0;  // 1/Z' = α/Z + β (identity by default)
   bool has_depth_correction = false;
 
@@ -64,10 +64,10 @@ void ApplyCalibration(const Calibration& calibration, std::vector<ViewingEvent>*
 struct TargetResidual {
   std::string name;
   bool held_out = false;
-  std::size_t samples = 0;                 // samples used (both eyes valid where available)
+  std::size_t samples = 0;                     // samples used (both eyes valid where available)
   std::array<double, 2> mean_deg{kNaN, kNaN};  // mean angle of the corrected rays from the target, per eye
   std::array<double, 2> rms_deg{kNaN, kNaN};
-  double depth_error_m = kNaN;             // median vergence depth minus the true depth (after correction)
+  double depth_error_m = kNaN;  // median vergence depth minus the true depth (after correction)
 };
 
 struct CalibrationSummary {
@@ -79,7 +79,7 @@ struct CalibrationSummary {
   double held_out_mean_deg = kNaN;  // accuracy on the held-out targets (mean angle)
   int iterations = 0;
   bool converged = false;
-  std::string ceres_report;         // Ceres' BriefReport()
+  std::string ceres_report;  // Ceres' BriefReport()
 
   std::string BriefReport() const;
 };
@@ -91,7 +91,8 @@ struct CalibrationResult {
 
 // Errors: no fitted target, a target span without valid samples, a target position that is not
 // finite, options that break their rules.
-Result<CalibrationResult> FitCalibration(const Recording& recording, const std::vector<CalibrationTarget>& targets,
+Result<CalibrationResult> FitCalibration(const Recording& recording,
+                                         const std::vector<CalibrationTarget>& targets,
                                          const CalibrationOptions& options = {});
 
 // Calibration files (JSON): {"left": {"rotation_deg": [x, y, z], "position_offset_m": [x, y, z]},
@@ -101,6 +102,7 @@ Result<Calibration> ReadCalibration(const std::string& path);
 
 // Targets files (CSV with a header): name,x,y,z,start_s,end_s[,held_out] — times in seconds from
 // the recording's first sample, held_out 0 or 1.
-Result<std::vector<CalibrationTarget>> ReadCalibrationTargets(const std::string& path, Timestamp recording_start);
+Result<std::vector<CalibrationTarget>> ReadCalibrationTargets(const std::string& path,
+                                                              Timestamp recording_start);
 
 }  // namespace regard::gaze

@@ -27,9 +27,9 @@ struct PorOptions {
   PorMethod method = PorMethod::kRaycast;
   RayEye eye = RayEye::kCyclopean;
   VergenceOptions vergence;
-  bool use_cone = false;       // raycast/hybrid: assign misses within cone.tolerance_deg
+  bool use_cone = false;  // raycast/hybrid: assign misses within cone.tolerance_deg
   scene::ConeOptions cone;
-  double max_distance_m = 100.0;  // rays end here
+  double max_distance_m = 100.0;    // rays end here
   std::size_t hybrid_max_hits = 8;  // surfaces along the ray that hybrid considers
   // A depth correction of the vergence estimate (from a calibration): 1/Z' = alpha/Z + beta.
   bool correct_depth = false;
@@ -38,12 +38,13 @@ struct PorOptions {
 };
 
 struct PorSummary {
-  std::size_t events = 0;        // events considered (fixations, pursuits and dwell samples; not saccades or blinks)
-  std::size_t located = 0;       // with a point of regard
-  std::size_t on_object = 0;     // of those, on a scene object
-  std::size_t no_head_pose = 0;  // events without a head pose
-  std::size_t no_hit = 0;        // rays that hit nothing
-  std::size_t depth_flagged = 0; // vergence estimates flagged (parallel, divergent, behind, too far)
+  std::size_t events =
+      0;  // events considered (fixations, pursuits and dwell samples; not saccades or blinks)
+  std::size_t located = 0;        // with a point of regard
+  std::size_t on_object = 0;      // of those, on a scene object
+  std::size_t no_head_pose = 0;   // events without a head pose
+  std::size_t no_hit = 0;         // rays that hit nothing
+  std::size_t depth_flagged = 0;  // vergence estimates flagged (parallel, divergent, behind, too far)
 };
 
 // The scene side of the estimate: the scene, how it moves, its ray caster (updated per event),

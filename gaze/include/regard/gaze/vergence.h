@@ -33,19 +33,19 @@ const char* ToString(DepthStatus s);
 
 struct VergenceOptions {
   VergenceMethod method = VergenceMethod::kProjection;
-  double max_depth_m = 10.0;         // farther estimates are flagged kTooFar
-  double min_vergence_deg = 0.01;    // smaller vergence angles are flagged kParallel (~360 m at 63 mm)
-  double precision_deg = 0.5;        // per-eye angular precision (1 σ), for depth_sigma_m
-  std::string Check() const;         // "" or "field: rule"
+  double max_depth_m = 10.0;       // farther estimates are flagged kTooFar
+  double min_vergence_deg = 0.01;  // smaller vergence angles are flagged kParallel (~360 m at 63 mm)
+  double precision_deg = 0.5;      // per-eye angular precision (1 σ), for depth_sigma_m
+  std::string Check() const;       // "" or "field: rule"
 };
 
 struct VergenceEstimate {
   DepthStatus status = DepthStatus::kInvalid;
-  Vec3d point{kNaN};             // the point of regard, in the frame of the inputs (metres)
-  double depth_m = kNaN;         // distance from the midpoint of the eyes to `point`
-  double depth_sigma_m = kNaN;   // 1 σ from precision_deg and the baseline: Z² · √2 σ / IPD
-  double vergence_deg = kNaN;    // the angle between the (projected) rays
-  double baseline_m = kNaN;      // the distance between the eyes (IPD)
+  Vec3d point{kNaN};            // the point of regard, in the frame of the inputs (metres)
+  double depth_m = kNaN;        // distance from the midpoint of the eyes to `point`
+  double depth_sigma_m = kNaN;  // 1 σ from precision_deg and the baseline: Z² · √2 σ / IPD
+  double vergence_deg = kNaN;   // the angle between the (projected) rays
+  double baseline_m = kNaN;     // the distance between the eyes (IPD)
   bool ok() const { return status == DepthStatus::kOk; }
 };
 

@@ -26,9 +26,9 @@
 namespace regard::scene {
 
 struct PoseFileOptions {
-  double offset_ms = 0;             // added to every time after the drift
-  double drift_ppm = 0;             // clock-rate difference of the pose source, parts per million
-  double pupil_marker_size_m = 0;   // Pupil head-pose exports: the markers' edge length (required there)
+  double offset_ms = 0;            // added to every time after the drift
+  double drift_ppm = 0;            // clock-rate difference of the pose source, parts per million
+  double pupil_marker_size_m = 0;  // Pupil head-pose exports: the markers' edge length (required there)
   std::string Check() const;
 };
 
@@ -39,6 +39,7 @@ struct TimedPoses {
 
 // Poses by node name. Errors name the file, the line (or JSON element) and what was expected:
 // a missing column, a non-number, a quaternion of zero length, times that go backward for a node.
-Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, const PoseFileOptions& options);
+Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path,
+                                                       const PoseFileOptions& options);
 
 }  // namespace regard::scene

@@ -24,14 +24,14 @@ struct Ray {
 };
 
 struct Hit {
-  int node = -1;                    // the node hit; -1: nothing
-  std::uint32_t triangle = 0;       // index into the node's mesh's triangles
-  Vec2f barycentric{0.0f};          // (u, v): the point is (1-u-v)·v0 + u·v1 + v·v2
+  int node = -1;               // the node hit; -1: nothing
+  std::uint32_t triangle = 0;  // index into the node's mesh's triangles
+  Vec2f barycentric{0.0f};     // (u, v): the point is (1-u-v)·v0 + u·v1 + v·v2
   double distance = std::numeric_limits<double>::infinity();  // along the ray, metres
-  Vec3d point{kNaN};                // world
-  Vec3d local_point{kNaN};          // in the mesh's frame (rest shape), metres
-  Vec2f uv{kNaN2f};                 // TEXCOORD_0 at the point; NaN where the mesh has none
-  double angle_deg = 0;             // cone casts: angle between the gaze ray and the ray that hit
+  Vec3d point{kNaN};                                          // world
+  Vec3d local_point{kNaN};                                    // in the mesh's frame (rest shape), metres
+  Vec2f uv{kNaN2f};      // TEXCOORD_0 at the point; NaN where the mesh has none
+  double angle_deg = 0;  // cone casts: angle between the gaze ray and the ray that hit
 
   bool hit() const { return node >= 0; }
 };

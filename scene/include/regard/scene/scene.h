@@ -32,7 +32,7 @@ using Vec4f = glm::vec4;
 // A run of triangles of one glTF primitive.
 struct Primitive {
   std::uint32_t first_triangle = 0, triangle_count = 0;
-  int material = -1;        // index into Scene::materials; -1: glTF's default material
+  int material = -1;                // index into Scene::materials; -1: glTF's default material
   bool has_uv[2] = {false, false};  // TEXCOORD_0, TEXCOORD_1 present on this primitive
 };
 
@@ -68,7 +68,7 @@ struct Node {
 
 struct Skin {
   std::string name;
-  std::vector<int> joints;         // node indices
+  std::vector<int> joints;          // node indices
   std::vector<Mat4d> inverse_bind;  // one per joint (identity where the file gives none)
 };
 

@@ -23,7 +23,7 @@ struct TargetOptions {
 };
 
 struct Target {
-  std::string name;        // the node's name, or the mesh's name when instances share
+  std::string name;  // the node's name, or the mesh's name when instances share
   int mesh = -1;
   std::vector<int> nodes;  // the nodes whose attention goes into this target's texture
 };
@@ -40,8 +40,8 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& options
 
 struct UvCheckOptions {
   int uv_set = 0;
-  int resolution = 512;               // texels per side of the check raster
-  double warn_overlap_share = 0.01;   // warn above 1 % of the surface in overlapping UVs
+  int resolution = 512;              // texels per side of the check raster
+  double warn_overlap_share = 0.01;  // warn above 1 % of the surface in overlapping UVs
   std::string Check() const;
 };
 
