@@ -213,6 +213,7 @@ void AddCalibrate(CLI::App& app) {
     std::string targets, out, head_poses;
     scene::PoseFileOptions pose_options;
     gaze::CalibrationOptions options;
+    double prior_mm = 5.0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -237,6 +238,7 @@ void AddCalibrate(CLI::App& app) {
   cmd->add_option("--out", args->out, "the calibration file to write (JSON)");
   cmd->callback([args] {
     const char* name = "calibrate";
+    args->options.position_prior_m = args->prior_mm / 1000.0;
     auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
     if (!rec.ok()) return void(g_exit_code = Fail(name, rec.status()));
     if (!args->head_poses.empty()) {
