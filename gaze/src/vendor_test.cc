@@ -109,7 +109,7 @@ TEST(WorldRays, HtcVive360TrialHitsTheVideoSphere) {
   for (const PoseSample& p : rec->head_poses) centre += p.world_from_head.translation;
   centre /= static_cast<double>(rec->head_poses.size());
   scene::Scene sphere;
-  scene::AddNode(&sphere, scene::UvSphere(10.0), "video", centre);
+  scene::AddNode(&sphere, scene::UvSphere(10.0, 96, 48, /*inward=*/true), "video", centre);
   auto rc = scene::RayCaster::Create(sphere);
   ASSERT_TRUE(rc.ok());
   fixations::AngleOptions ao;

@@ -283,6 +283,12 @@ Hit RayCaster::CastCone(const Ray& ray, const ConeOptions& cone, const std::vect
   return Hit{};
 }
 
+bool RayCaster::Occluded(const Vec3d& from, const Vec3d& to, double margin) const {
+  const double length = glm::distance(from, to) - margin;
+  if (!(length > 0)) return false;
+  return impl_->Trace(Ray{from, glm::normalize(to - from)}, length).hit();
+}
+
 std::vector<Hit> RayCaster::CastAll(const Ray& ray, std::size_t max_hits, double max_distance) const {
   std::vector<Hit> hits;
   const Vec3d d = glm::normalize(ray.direction);

@@ -4,7 +4,7 @@
 
 namespace regard::scene {
 
-Mesh UvSphere(double radius, int slices, int stacks) {
+Mesh UvSphere(double radius, int slices, int stacks, bool inward) {
   Mesh m;
   m.name = "sphere";
   for (int i = 0; i <= stacks; ++i) {
@@ -20,8 +20,14 @@ Mesh UvSphere(double radius, int slices, int stacks) {
   auto at = [&](int i, int j) { return static_cast<std::uint32_t>(i * (slices + 1) + j); };
   for (int i = 0; i < stacks; ++i)
     for (int j = 0; j < slices; ++j) {
-      m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-      m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      // (θ, φ) → (θ + 1, φ) → (θ + 1, φ + 1) winds inward.
+      if (inward) {
+        m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+        m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      } else {
+        m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i + 1, j)});
+        m.indices.insert(m.indices.end(), {at(i, j), at(i, j + 1), at(i + 1, j + 1)});
+      }
     }
   m.primitives.push_back(Primitive{0, static_cast<std::uint32_t>(m.triangle_count()), -1, {true, false}});
   return m;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <map>
 
+#include "regard/scene/uv_raster.h"
+
 namespace regard::scene {
 
 Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
@@ -103,35 +105,6 @@ double AreaInsideUnitSquare(const Vec2d& a, const Vec2d& b, const Vec2d& c) {
   return std::abs(area) / 2;
 }
 
-double Cross(const Vec2d& a, const Vec2d& b) { return a.x * b.y - a.y * b.x; }
-
-// Calls f(x, y) for each texel whose centre lies in the triangle (pixel units, top-left rule).
-template <typename F>
-void Rasterize(Vec2d a, Vec2d b, Vec2d c, int res, F f) {
-  if (Cross(b - a, c - a) < 0) std::swap(b, c);  // counter-clockwise
-  const Vec2d v[3] = {a, b, c};
-  auto top_left = [](const Vec2d& p, const Vec2d& q) {
-    const Vec2d d = q - p;
-    return d.y < 0 || (d.y == 0 && d.x > 0);
-  };
-  bool bias[3];
-  for (int e = 0; e < 3; ++e) bias[e] = top_left(v[e], v[(e + 1) % 3]);
-  const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x, b.x, c.x}) - 0.5)));
-  const int x1 = std::min(res - 1, static_cast<int>(std::ceil(std::max({a.x, b.x, c.x}) - 0.5)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y, b.y, c.y}) - 0.5)));
-  const int y1 = std::min(res - 1, static_cast<int>(std::ceil(std::max({a.y, b.y, c.y}) - 0.5)));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const Vec2d p(x + 0.5, y + 0.5);
-      bool in = true;
-      for (int e = 0; e < 3 && in; ++e) {
-        const double w = Cross(v[(e + 1) % 3] - v[e], p - v[e]);
-        in = w > 0 || (w == 0 && bias[e]);
-      }
-      if (in) f(x, y);
-    }
-}
-
 }  // namespace
 
 UvReport CheckUvs(const Mesh& mesh, const UvCheckOptions& o, std::vector<std::uint8_t>* rgb) {
@@ -152,13 +125,13 @@ UvReport CheckUvs(const Mesh& mesh, const UvCheckOptions& o, std::vector<std::ui
     r.surface_m2 += area[t];
     if (uv.empty() || !IsFinite(uv[i[0]]) || !IsFinite(uv[i[1]]) || !IsFinite(uv[i[2]])) continue;
     const Vec2d a(uv[i[0]]), b(uv[i[1]]), c(uv[i[2]]);
-    const double uv_area = std::abs(Cross(b - a, c - a)) / 2;
+    const double uv_area = std::abs(Cross2(b - a, c - a)) / 2;
     if (uv_area == 0) {
       ++r.degenerate;
       continue;
     }
     outside += area[t] * (1 - std::min(1.0, AreaInsideUnitSquare(a, b, c) / uv_area));
-    Rasterize(px(i[0]), px(i[1]), px(i[2]), res, [&](int x, int y) {
+    RasterizeTriangle(px(i[0]), px(i[1]), px(i[2]), res, [&](int x, int y, const Vec3d&) {
       std::uint16_t& n = texel(x, y);
       if (n < 65535) ++n;
     });
@@ -170,7 +143,7 @@ UvReport CheckUvs(const Mesh& mesh, const UvCheckOptions& o, std::vector<std::ui
     const std::uint32_t* i = &mesh.indices[3 * t];
     if (uv.empty() || !IsFinite(uv[i[0]]) || !IsFinite(uv[i[1]]) || !IsFinite(uv[i[2]])) continue;
     std::size_t own = 0, shared = 0;
-    Rasterize(px(i[0]), px(i[1]), px(i[2]), res, [&](int x, int y) {
+    RasterizeTriangle(px(i[0]), px(i[1]), px(i[2]), res, [&](int x, int y, const Vec3d&) {
       ++own;
       shared += texel(x, y) > 1;
     });

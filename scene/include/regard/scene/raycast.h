@@ -64,6 +64,10 @@ class RayCaster {
   Hit CastCone(const Ray& ray, const ConeOptions& cone, const std::vector<char>& accept,
                double max_distance = std::numeric_limits<double>::infinity()) const;
 
+  // Whether any surface lies between `from` and `to` (world, metres), leaving out the last
+  // `margin` metres before `to` (the surface that `to` lies on).
+  bool Occluded(const Vec3d& from, const Vec3d& to, double margin = 1e-4) const;
+
   // Every hit along the ray, nearest first, up to max_hits (glass, fences, lattice windows: what
   // lies behind the first surface).
   std::vector<Hit> CastAll(const Ray& ray, std::size_t max_hits,

@@ -10,8 +10,10 @@
 namespace regard::scene {
 
 // A UV sphere of `radius` metres around its node's origin; u = azimuth / 360° starting at +X and
-// turning toward +Z, v = polar angle / 180° from +Y. Rays from inside hit it as well as from outside.
-Mesh UvSphere(double radius, int slices = 96, int stacks = 48);
+// turning toward +Z, v = polar angle / 180° from +Y. Its triangles face outward (an object), or
+// inward (`inward`: the surface a 360° video is shown on, seen from inside). Rays hit both sides;
+// the front side matters where back faces get no attention.
+Mesh UvSphere(double radius, int slices = 96, int stacks = 48, bool inward = false);
 
 // A w × h metre rectangle in the node's x-y plane, facing +Z, UVs from (0, 0) at the lower left.
 Mesh Rectangle(double width, double height);

@@ -1,0 +1,27 @@
+// The attention model of Pfeiffer & Memili (ETRA 2016): each viewing event spreads its duration
+// over the surface around its 3D point of regard p as a Gaussian in 3D,
+//   A(x) = d · exp(−|x − p|² / (2σ²)),  σ = |p − eye| · tan θ,
+// so that a look from farther away covers more surface (the flashlight effect: θ = 1° gives 8.7 mm at
+// 0.5 m, 17.5 mm at 1 m), cut off at k·σ. The angular (cone) kernel of the older projected maps,
+//   A(x) = d · exp(−α² / (2θ²)),  α = the angle at the eye between x and p,
+// is kept for comparison: it ignores depth, so it paints the background behind a near object too.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace regard::heatmap {
+
+enum class Kernel : std::uint8_t { kGaussian3d, kCone };
+
+struct AttentionModel {
+  Kernel kernel = Kernel::kGaussian3d;
+  double theta_deg = 1.0;      // the angular radius (1 σ) of the spread
+  double cutoff_sigmas = 3.0;  // k: nothing beyond k·σ (3: the Gaussian's 2D mass beyond is e^(−4.5) = 1.1 %)
+  std::string Check() const;   // "" or "field: rule"
+
+  // The share of a 2D Gaussian's mass that the cut-off drops: exp(−k²/2).
+  double DroppedMass() const;
+};
+
+}  // namespace regard::heatmap

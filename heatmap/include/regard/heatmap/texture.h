@@ -1,0 +1,45 @@
+// An Attention Texture: attention (seconds of looking, spread by the attention model) per texel of a
+// target's UV space, res × res, row 0 at v = 0. Storage comes in 32 × 32 tiles allocated on first
+// touch, so memory grows with the attended area, not with the number or size of targets. Values are
+// summed in double: ten million events on one texel keep 1e-15 relative precision (float32 textures
+// lose digits after about a million).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace regard::heatmap {
+
+class AttentionTexture {
+ public:
+  static constexpr int kTile = 32;
+
+  AttentionTexture() = default;
+  explicit AttentionTexture(int resolution);
+  AttentionTexture(const AttentionTexture& other);
+  AttentionTexture& operator=(const AttentionTexture& other);
+  AttentionTexture(AttentionTexture&&) noexcept = default;
+  AttentionTexture& operator=(AttentionTexture&&) noexcept = default;
+
+  int resolution() const { return resolution_; }
+  void Add(int x, int y, double value);
+  double At(int x, int y) const;
+  // Adds another texture of the same resolution (a sum over viewers or subgroups).
+  AttentionTexture& operator+=(const AttentionTexture& other);
+
+  double Sum() const;
+  double Max() const;
+  std::size_t tiles_allocated() const;
+  std::size_t bytes() const;  // memory held by the tiles
+  // The whole raster as float32, row-major from v = 0.
+  std::vector<float> ToFloat() const;
+
+ private:
+  using Tile = std::array<double, kTile * kTile>;
+  int resolution_ = 0, tiles_per_side_ = 0;
+  std::vector<std::unique_ptr<Tile>> tiles_;
+};
+
+}  // namespace regard::heatmap

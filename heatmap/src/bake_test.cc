@@ -1,0 +1,242 @@
+#include "regard/heatmap/bake.h"
+
+#include <gtest/gtest.h>
+
+#include "regard/scene/shapes.h"
+
+namespace regard::heatmap {
+namespace {
+
+// A fixation of `seconds` at world point p, the eyes at the head origin ± 31.5 mm, head at identity.
+ViewingEvent Look(const Vec3d& p, double seconds = 0.2, bool binocular = true) {
+  ViewingEvent e;
+  e.world_from_head = Rigid3d{};
+  if (binocular) e.eye_origin = {Vec3d(-0.0315, 0, 0), Vec3d(0.0315, 0, 0)};
+  e.point_of_regard = p;
+  e.duration = FromSeconds(seconds);
+  return e;
+}
+
+struct Bench {
+  scene::Scene scene;
+  scene::TargetSet targets;
+  std::optional<scene::RayCaster> caster;
+  void Finish(const std::vector<std::string>& target_names) {
+    scene::TargetOptions o;
+    o.patterns = target_names;
+    targets = *scene::SelectTargets(scene, o);
+    auto rc = scene::RayCaster::Create(scene);
+    caster.emplace(std::move(*rc));
+  }
+};
+
+TEST(CpuBaker, OneEventOnAPlaneMatchesTheClosedForm) {
+  // A 1 m square at z = -1 facing the viewer, UVs = (x + 0.5, y + 0.5): texel (i, j) at 512² lies at
+  // ((i + 0.5)/512 - 0.5, (j + 0.5)/512 - 0.5, -1). σ = |p - eye| · tan 1°.
+  Bench b;
+  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  b.Finish({"plane"});
+  BakeOptions o;
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
+  ASSERT_TRUE(baker.ok()) << baker.status().message();
+  const Vec3d p(0.1, -0.05, -1);
+  AttentionSet set;
+  BakeStats st = baker->Bake({Look(p, 0.25)}, &set);
+  EXPECT_EQ(st.baked, 1u);
+  const double sigma = glm::length(p) * std::tan(DegToRad(1.0));
+  const AttentionTexture& t = set.textures[0];
+  std::size_t nonzero = 0;
+  double worst = 0;
+  for (int j = 0; j < 512; ++j)
+    for (int i = 0; i < 512; ++i) {
+      const Vec3d x((i + 0.5) / 512 - 0.5, (j + 0.5) / 512 - 0.5, -1);
+      const double r2 = glm::dot(x - p, x - p);
+      const double want = r2 <= 9 * sigma * sigma ? 0.25 * std::exp(-r2 / (2 * sigma * sigma)) : 0.0;
+      const double got = t.At(i, j);
+      if (want == 0) {
+        ASSERT_EQ(got, 0.0) << i << "," << j;
+        continue;
+      }
+      ++nonzero;
+      worst = std::max(worst, std::abs(got - want) / want);
+    }
+  EXPECT_LT(worst, 1e-5);
+  // The disc of radius 3σ = 5.2 cm covers π·(3σ·512)² ≈ 2,270 texels.
+  EXPECT_NEAR(static_cast<double>(nonzero), kPi * std::pow(3 * sigma * 512, 2), 40);
+  EXPECT_NEAR(o.model.DroppedMass(), std::exp(-4.5), 1e-15);
+}
+
+TEST(CpuBaker, AWallBlocksEverythingABackFaceGetsNothing) {
+  Bench b;
+  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  scene::AddNode(&b.scene, scene::Rectangle(2, 2), "wall", Vec3d(0, 0, -0.5));
+  b.Finish({"plane"});
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, BakeOptions{});
+  AttentionSet set;
+  BakeStats st = baker->Bake({Look(Vec3d(0, 0, -1))}, &set);
+  EXPECT_EQ(st.texel_updates, 0u);
+  EXPECT_GT(st.visibility_rays, 1000u);
+  // Without the visibility test the same event paints through the wall.
+  BakeOptions none;
+  none.visibility = Visibility::kNone;
+  auto blind = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, none);
+  AttentionSet painted;
+  EXPECT_GT(blind->Bake({Look(Vec3d(0, 0, -1))}, &painted).texel_updates, 1000u);
+  // The plane turned away from the viewer: its front faces -Z, so the eyes see its back.
+  Bench back;
+  const int n = scene::AddNode(&back.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  back.scene.nodes[n].rotation = glm::angleAxis(kPi, Vec3d(0, 1, 0));
+  back.Finish({"plane"});
+  auto bb = CpuBaker::Create(back.scene, back.targets, &*back.caster, nullptr, BakeOptions{});
+  AttentionSet none_set;
+  EXPECT_EQ(bb->Bake({Look(Vec3d(0, 0, -1))}, &none_set).texel_updates, 0u);
+}
+
+TEST(CpuBaker, ALatticeLetsThroughWhatEitherEyeSees) {
+  // Thin vertical bars at z = -0.5, each on one eye's line of sight to p = (0, 0, -1): a bar before
+  // the left eye alone leaves the point seen by the right eye; bars before both hide it.
+  auto bake = [](bool left_bar, bool right_bar) {
+    Bench b;
+    scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+    if (left_bar) scene::AddNode(&b.scene, scene::Rectangle(0.004, 1), "bar L", Vec3d(-0.01575, 0, -0.5));
+    if (right_bar) scene::AddNode(&b.scene, scene::Rectangle(0.004, 1), "bar R", Vec3d(0.01575, 0, -0.5));
+    b.Finish({"plane"});
+    auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, BakeOptions{});
+    AttentionSet set;
+    baker->Bake({Look(Vec3d(0, 0, -1))}, &set);
+    return set.textures[0].At(256, 256);  // the texel at p
+  };
+  const double open = bake(false, false);
+  EXPECT_GT(open, 0.19);
+  EXPECT_DOUBLE_EQ(bake(true, false), open);
+  EXPECT_DOUBLE_EQ(bake(false, true), open);
+  EXPECT_EQ(bake(true, true), 0.0);
+}
+
+TEST(CpuBaker, DepthOfFocusTheGaussianSparesTheBackgroundTheConePaintsIt) {
+  // The paper's figure 3: a fixation on a 2 cm card at 0.5 m in front of a wall at 2 m.
+  Bench b;
+  scene::AddNode(&b.scene, scene::Rectangle(0.02, 0.02), "card", Vec3d(0, 0, -0.5));
+  scene::AddNode(&b.scene, scene::Rectangle(2, 2), "wall", Vec3d(0, 0, -2));
+  b.Finish({"card", "wall"});
+  const std::vector<ViewingEvent> events = {Look(Vec3d(0, 0, -0.5))};
+  auto gauss = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, BakeOptions{});
+  AttentionSet g;
+  gauss->Bake(events, &g);
+  ASSERT_EQ(g.names[1], "wall");
+  EXPECT_GT(g.textures[0].Sum(), 0.0);
+  EXPECT_EQ(g.textures[1].Sum(), 0.0);
+  BakeOptions cone;
+  cone.model.kernel = Kernel::kCone;
+  auto c = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, cone);
+  AttentionSet cs;
+  c->Bake(events, &cs);
+  EXPECT_GT(cs.textures[0].Sum(), 0.0);
+  EXPECT_GT(cs.textures[1].Sum(), 0.0);  // the ring of wall around the card's silhouette
+}
+
+TEST(CpuBaker, AttentionStaysOnTheSurfaceOfAMovingObject) {
+  // A box lid (a 0.3 m square) looked at 10 cm right of its centre; then carried 1 m to the left and
+  // turned 90° about the view axis, and looked at on the same spot of its surface: both events land
+  // on the same texels. A world-fixed accumulation (the first event's world point again) misses it.
+  Bench b;
+  const int lid = scene::AddNode(&b.scene, scene::Rectangle(0.3, 0.3), "lid", Vec3d(0, 0, -1));
+  b.Finish({"lid"});
+  scene::Motion m;
+  const Rigid3d a{Quatd(1, 0, 0, 0), Vec3d(0, 0, -1)};
+  const Rigid3d c{glm::angleAxis(kPi / 2, Vec3d(0, 0, 1)), Vec3d(-1, 0.2, -1.5)};
+  m.tracks.push_back(scene::PoseTrack{lid, {0, FromSeconds(1)}, {a, a}});
+  m.tracks.back().time = {0, FromSeconds(0.9), FromSeconds(1)};
+  m.tracks.back().world_from_node = {a, a, c};
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, &m, BakeOptions{});
+  const Vec3d spot(0.1, 0, 0);  // on the lid, in its own frame
+  ViewingEvent first = Look(a * spot), second = Look(c * spot), world_fixed = Look(a * spot);
+  first.start = 0;
+  second.start = world_fixed.start = FromSeconds(2);
+  AttentionSet one, both, fixed;
+  baker->Bake({first}, &one);
+  baker->Bake({first, second}, &both);
+  baker->Bake({world_fixed}, &fixed);
+  // The second event is seen from farther away (σ grows with distance), so compare where each peaks:
+  // the texel of the spot, (0.1 / 0.3 + 0.5) · 512 = 426.
+  auto peak = [](const AttentionTexture& t) {
+    int best = -1;
+    double v = -1;
+    for (int j = 0; j < 512; ++j)
+      for (int i = 0; i < 512; ++i)
+        if (t.At(i, j) > v) v = t.At(i, j), best = j * 512 + i;
+    return best;
+  };
+  AttentionSet second_only;
+  baker->Bake({second}, &second_only);
+  EXPECT_EQ(peak(one.textures[0]), peak(second_only.textures[0]));
+  EXPECT_EQ(peak(one.textures[0]) % 512, 426);
+  EXPECT_NEAR(both.textures[0].Sum(), one.textures[0].Sum() + second_only.textures[0].Sum(), 1e-9);
+  EXPECT_EQ(fixed.textures[0].Sum(), 0.0);  // the lid is no longer there
+}
+
+TEST(CpuBaker, PerViewerSetsSumToOneBakeOfAllEvents) {
+  Bench b;
+  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  scene::AddNode(&b.scene, scene::UvSphere(0.2), "ball", Vec3d(0.6, 0, -1.5));
+  b.Finish({"plane", "ball"});
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, BakeOptions{});
+  std::vector<ViewingEvent> viewer[3], all;
+  for (int v = 0; v < 3; ++v)
+    for (int i = 0; i < 20; ++i) {
+      const Vec3d p = i % 2 ? Vec3d(0.02 * i - 0.2, 0.01 * v, -1) : Vec3d(0.6, 0, -1.3);
+      viewer[v].push_back(Look(p, 0.1 + 0.01 * i));
+      all.push_back(viewer[v].back());
+    }
+  AttentionSet sum, one;
+  for (auto& ev : viewer) {
+    AttentionSet s;
+    baker->Bake(ev, &s);
+    sum += s;
+  }
+  baker->Bake(all, &one);
+  for (std::size_t t = 0; t < 2; ++t) {
+    EXPECT_GT(one.textures[t].Sum(), 0.0);
+    EXPECT_NEAR(sum.textures[t].Sum(), one.textures[t].Sum(), 1e-12 * one.textures[t].Sum());
+    for (int j = 0; j < 512; j += 7)
+      for (int i = 0; i < 512; i += 7)
+        ASSERT_NEAR(sum.textures[t].At(i, j), one.textures[t].At(i, j), 1e-12 * (1 + one.textures[t].At(i, j)));
+  }
+}
+
+TEST(CpuBaker, AnOutwardSphereIsPaintedOnTheSideFacingTheViewer) {
+  Bench b;
+  scene::AddNode(&b.scene, scene::UvSphere(0.2), "ball", Vec3d(0, 0, -1.5));
+  b.Finish({"ball"});
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, BakeOptions{});
+  AttentionSet s;
+  baker->Bake({Look(Vec3d(0, 0, -1.3))}, &s);
+  // The front pole faces +Z: u = azimuth/360° with the +Z direction at 90°, v = 0.5 at the equator.
+  const AttentionTexture& t = s.textures[0];
+  EXPECT_GT(t.At(128, 256), 0.15);
+  EXPECT_EQ(t.At(384, 256), 0.0);  // the far side
+  // The same sphere turned inward (a 360° surface) is seen from its back: nothing.
+  Bench in;
+  scene::AddNode(&in.scene, scene::UvSphere(0.2, 96, 48, true), "ball", Vec3d(0, 0, -1.5));
+  in.Finish({"ball"});
+  auto inward = CpuBaker::Create(in.scene, in.targets, &*in.caster, nullptr, BakeOptions{});
+  AttentionSet none;
+  EXPECT_EQ(inward->Bake({Look(Vec3d(0, 0, -1.3))}, &none).texel_updates, 0u);
+}
+
+TEST(AttentionTexture, TenMillionEventsOnOneTexelSumExactly) {
+  AttentionTexture t(512);
+  float as_float = 0;
+  for (int i = 0; i < 10000000; ++i) {
+    t.Add(100, 200, 0.016667);
+    as_float += 0.016667f;
+  }
+  const double want = 10000000 * 0.016667;
+  EXPECT_NEAR(t.At(100, 200), want, 1e-6 * want);
+  EXPECT_GT(std::abs(as_float - want), 1e-3 * want);  // what a float32 accumulator would have lost
+  EXPECT_EQ(t.tiles_allocated(), 1u);                 // storage only where attention landed
+  EXPECT_EQ(t.bytes(), 32u * 32u * sizeof(double));
+}
+
+}  // namespace
+}  // namespace regard::heatmap
