@@ -17,5 +17,6 @@ void AddAgreement(CLI::App& app);
 void AddScene(CLI::App& app);
 void AddGaze(CLI::App& app);
 void AddCalibrate(CLI::App& app);
+void AddBake(CLI::App& app);
 
 }  // namespace regard::app

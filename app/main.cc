@@ -1,6 +1,7 @@
 // regard — 3D eye-tracking studies and Attention Textures. `regard --help` lists the subcommands.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -19,8 +20,14 @@ namespace {
 // detectors up to 2-3x faster on large recordings (docs/performance.md). glibc enables this for
 // malloc with the tunable glibc.malloc.hugetlb=1, which it reads only at process start, so regard
 // re-executes itself once with it set — unless GLIBC_TUNABLES is already set or REGARD_HUGEPAGES=0.
-// If the re-execution fails, regard simply goes on without it.
-void ReexecWithHugePages(char** argv) {
+// If the re-execution fails, regard simply goes on without it. Only the subcommands that read whole
+// recordings do this: a start costs ~0.4 s of shared-library loading (OpenImageIO's dependencies),
+// and the others would pay it twice for nothing.
+void ReexecWithHugePages(int argc, char** argv) {
+  static const char* const kHeavy[] = {"inspect", "events", "agreement", "gaze", "calibrate"};
+  if (argc < 2 || std::none_of(std::begin(kHeavy), std::end(kHeavy),
+                               [&](const char* c) { return std::strcmp(argv[1], c) == 0; }))
+    return;
   const char* off = std::getenv("REGARD_HUGEPAGES");
   if ((off && std::strcmp(off, "0") == 0) || std::getenv("GLIBC_TUNABLES")) return;
   if (setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
@@ -31,10 +38,10 @@ void ReexecWithHugePages(char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ReexecWithHugePages(argv);
+  ReexecWithHugePages(argc, argv);
   CLI::App app{
       "regard: eye-tracking studies in 3D — read tracker logs, check their quality, detect fixations, "
-      "saccades, pursuit and blinks, and (in later versions) bake per-object Attention Textures.",
+      "saccades, pursuit and blinks, place each look in a 3D scene, and bake per-object Attention Textures.",
       "regard"};
   app.set_version_flag("-V,--version", std::string("regard ") + REGARD_VERSION);
   app.require_subcommand(1);
@@ -42,6 +49,7 @@ int main(int argc, char** argv) {
   regard::app::AddScene(app);
   regard::app::AddGaze(app);
   regard::app::AddCalibrate(app);
+  regard::app::AddBake(app);
   regard::app::AddSimulate(app);
   regard::app::AddFormats(app);
   regard::app::AddEvents(app);

@@ -11,6 +11,17 @@ find_package(nlohmann_json 3 REQUIRED)     # nlohmann-json3-dev    -> nlohmann_j
 find_package(TinyGLTF REQUIRED)            # libtinygltf-dev       -> TinyGLTF::TinyGLTF (a compiled library)
 find_package(embree 3 REQUIRED)            # libembree-dev         -> embree
 find_package(Ceres 2.1 REQUIRED)           # libceres-dev          -> Ceres::ceres
+find_package(OpenImageIO 2.4 REQUIRED)     # libopenimageio-dev    -> OpenImageIO::OpenImageIO
+# Debian's OpenImageIO target lists /usr/include/opencv4 among its include directories even when
+# OpenCV is not installed (it is optional for OIIO's headers); CMake refuses a missing one.
+get_target_property(_regard_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+set(_regard_oiio_kept)
+foreach(_dir IN LISTS _regard_oiio_inc)
+  if(EXISTS "${_dir}")
+    list(APPEND _regard_oiio_kept "${_dir}")
+  endif()
+endforeach()
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_regard_oiio_kept}")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # libstb-dev -> PkgConfig::STB (stb_image_write)
 find_package(Threads REQUIRED)

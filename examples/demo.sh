@@ -7,7 +7,8 @@
 #     number of planted fixations printed by step 1);
 #  5. the scene check of examples/room.gltf (a room with three posters and a shelf as targets);
 #  6. each fixation's 3D point of regard in that room, the head taken as fixed at the room's origin,
-#     by ray casting with the vergence depth choosing among the surfaces (hybrid).
+#     by ray casting with the vergence depth choosing among the surfaces (hybrid);
+#  7. Attention Textures of the posters and the shelf (raw EXR and viridis PNG per target).
 # Usage: examples/demo.sh PATH/TO/regard [OUT_DIR]
 set -euo pipefail
 regard=${1:?usage: demo.sh PATH/TO/regard [OUT_DIR]}
@@ -32,4 +33,8 @@ echo "== regard gaze: where in the room each fixation landed"
 "$regard" gaze "$out/events.tsv" --scene "$here/room.gltf" --targets 'Poster.*' --targets Shelf --head-fixed \
   --method hybrid --out "$out/por.tsv"
 echo
-echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/ and $out/por.tsv"
+echo "== regard bake: Attention Textures of the targets"
+"$regard" bake --scene "$here/room.gltf" --events "$out/por.tsv" --targets 'Poster.*' --targets Shelf \
+  --resolution 256 --out "$out/attention"
+echo
+echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv and $out/attention/"

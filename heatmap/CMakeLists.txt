@@ -1,7 +1,17 @@
+# The image exports' OpenImageIO code is a module loaded on first use (src/image_io.h), so that
+# OpenImageIO's shared libraries do not load with every start of the regard command.
+add_library(regard_image_io MODULE src/image_io_oiio.cc)
+target_link_libraries(regard_image_io PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(regard_image_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/app)
+regard_apply_flags(regard_image_io)
+
 regard_add_library(NAME heatmap
-  SOURCES src/texture.cc src/bake.cc
-  PUBLIC_DEPS regard_core regard_scene)
+  SOURCES src/texture.cc src/bake.cc src/export.cc
+  PUBLIC_DEPS regard_core regard_scene
+  PRIVATE_DEPS ${CMAKE_DL_LIBS})
+target_compile_definitions(regard_heatmap PRIVATE REGARD_IMAGE_IO_PATH="$<TARGET_FILE:regard_image_io>")
+add_dependencies(regard_heatmap regard_image_io)
 
 regard_add_test(NAME regard_heatmap_tests LABEL heatmap
-  SOURCES src/bake_test.cc
-  DEPS regard_heatmap)
+  SOURCES src/bake_test.cc src/export_test.cc
+  DEPS regard_heatmap OpenImageIO::OpenImageIO)

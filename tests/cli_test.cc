@@ -168,4 +168,29 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
   EXPECT_NE(r.out.find("events      1487 located of 1487 (1487 on an object"), std::string::npos) << r.out;
 }
 
+TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
+  // The demo's pipeline on its own room: simulate, detect, locate, bake.
+  const auto dir = regard::testing::TempDir();
+  const std::string room = std::string(REGARD_SOURCE_DIR) + "/examples/room.gltf";
+  const std::string rec = (dir / "gazedata.gz").string(), ev = (dir / "events.tsv").string(),
+                    por = (dir / "por.tsv").string(), out = (dir / "attention").string();
+  ASSERT_EQ(Regard("simulate " + rec + " --format tobii-g3 --duration 10 --seed 3").code, 0);
+  ASSERT_EQ(Regard("events " + rec + " --preset tobii-ivt --out " + ev).code, 0);
+  CliRun none = Regard("bake --scene " + room + " --events " + ev + " --out " + out);
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.out.find("no event has a point of regard (run regard gaze on it first)"), std::string::npos)
+      << none.out;
+  ASSERT_EQ(Regard("gaze " + ev + " --scene " + room + " --head-fixed --out " + por).code, 0);
+  CliRun b = Regard("bake --scene " + room + " --events " + por +
+                    " --targets 'Poster.*' --resolution 128 --out " + out);
+  ASSERT_EQ(b.code, 0) << b.out;
+  for (const char* t : {"Poster.A", "Poster.B", "Poster.C"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "attention" / (std::string(t) + ".exr"))) << t;
+    EXPECT_TRUE(std::filesystem::exists(dir / "attention" / (std::string(t) + ".png"))) << t;
+  }
+  CliRun typo = Regard("bake --scene " + room + " --events " + por + " --colormap virdis --out " + out);
+  EXPECT_EQ(typo.code, 1);
+  EXPECT_NE(typo.out.find("expected viridis"), std::string::npos) << typo.out;
+}
+
 }  // namespace

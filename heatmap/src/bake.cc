@@ -80,12 +80,14 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
   s.order.resize(s.point.size());
   std::vector<std::int32_t> fill(s.cell_start.begin(), s.cell_start.end() - 1);
   for (std::size_t p = 0; p < s.point.size(); ++p)
-    s.order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[p])]++)] = static_cast<std::int32_t>(p);
+    s.order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[p])]++)] =
+        static_cast<std::int32_t>(p);
   return s;
 }
 
-Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::TargetSet& targets, scene::RayCaster* caster,
-                                  const scene::Motion* motion, const BakeOptions& options) {
+Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::TargetSet& targets,
+                                  scene::RayCaster* caster, const scene::Motion* motion,
+                                  const BakeOptions& options) {
   if (std::string e = options.Check(); !e.empty()) return InvalidArgument("bake options: " + e);
   if (!caster && options.visibility == Visibility::kExact)
     return InvalidArgument("bake: exact visibility needs a ray caster");
@@ -127,7 +129,9 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
   const double tan_theta = std::tan(DegToRad(model.theta_deg));
   const double k = model.cutoff_sigmas;
   for (const ViewingEvent& e : events) {
-    if (e.type == EventKind::kSaccade || e.type == EventKind::kBlink || !e.point_of_regard || !e.world_from_head) continue;
+    if (e.type == EventKind::kSaccade || e.type == EventKind::kBlink || !e.point_of_regard ||
+        !e.world_from_head)
+      continue;
     ++stats.events;
     const Vec3d p = *e.point_of_regard;
     const double d = e.duration_s();
@@ -135,7 +139,8 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
     Vec3d eyes[2];
     int n_eyes = 0;
     for (int i = 0; i < 2; ++i)
-      if (IsFinite(e.eye_origin[static_cast<std::size_t>(i)])) eyes[n_eyes++] = *e.world_from_head * e.eye_origin[static_cast<std::size_t>(i)];
+      if (IsFinite(e.eye_origin[static_cast<std::size_t>(i)]))
+        eyes[n_eyes++] = *e.world_from_head * e.eye_origin[static_cast<std::size_t>(i)];
     if (n_eyes == 0) eyes[n_eyes++] = e.world_from_head->translation;
     const Vec3d centre = n_eyes == 2 ? 0.5 * (eyes[0] + eyes[1]) : eyes[0];
     const double dist = glm::distance(p, centre);
@@ -155,8 +160,10 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
       AttentionTexture& tex = out->textures[ti];
       for (int node : target.nodes) {
         const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
-        const double scale = std::max({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
-        const double min_scale = std::min({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
+        const double scale =
+            std::max({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
+        const double min_scale =
+            std::min({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
         const Vec3d wc = Vec3d(w * glm::dvec4(bc, 1.0));
         const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(w)));
         auto paint = [&](std::int32_t i, double weight) {
@@ -193,7 +200,8 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
           const Vec3d to_c = wc - centre;
           const double along = glm::dot(to_c, gaze);
           const double off = std::sqrt(std::max(0.0, glm::dot(to_c, to_c) - along * along));
-          if (along + br * scale < 0 || off - br * scale > std::max(0.0, along + br * scale) * std::tan(DegToRad(model.theta_deg * k)))
+          if (along + br * scale < 0 ||
+              off - br * scale > std::max(0.0, along + br * scale) * std::tan(DegToRad(model.theta_deg * k)))
             continue;
           const double inv2t2 = 1.0 / (2 * DegToRad(model.theta_deg) * DegToRad(model.theta_deg));
           for (std::size_t i = 0; i < surf.point.size(); ++i) {

@@ -200,7 +200,8 @@ TEST(CpuBaker, PerViewerSetsSumToOneBakeOfAllEvents) {
     EXPECT_NEAR(sum.textures[t].Sum(), one.textures[t].Sum(), 1e-12 * one.textures[t].Sum());
     for (int j = 0; j < 512; j += 7)
       for (int i = 0; i < 512; i += 7)
-        ASSERT_NEAR(sum.textures[t].At(i, j), one.textures[t].At(i, j), 1e-12 * (1 + one.textures[t].At(i, j)));
+        ASSERT_NEAR(sum.textures[t].At(i, j), one.textures[t].At(i, j),
+                    1e-12 * (1 + one.textures[t].At(i, j)));
   }
 }
 

@@ -35,7 +35,8 @@ void AttentionTexture::Add(int x, int y, double value) {
 }
 
 double AttentionTexture::At(int x, int y) const {
-  const std::unique_ptr<Tile>& tile = tiles_[static_cast<std::size_t>(y / kTile) * tiles_per_side_ + x / kTile];
+  const std::unique_ptr<Tile>& tile =
+      tiles_[static_cast<std::size_t>(y / kTile) * tiles_per_side_ + x / kTile];
   return tile ? (*tile)[static_cast<std::size_t>(y % kTile) * kTile + x % kTile] : 0.0;
 }
 
@@ -68,7 +69,8 @@ double AttentionTexture::Max() const {
 }
 
 std::size_t AttentionTexture::tiles_allocated() const {
-  return static_cast<std::size_t>(std::count_if(tiles_.begin(), tiles_.end(), [](const auto& t) { return t != nullptr; }));
+  return static_cast<std::size_t>(
+      std::count_if(tiles_.begin(), tiles_.end(), [](const auto& t) { return t != nullptr; }));
 }
 
 std::size_t AttentionTexture::bytes() const { return tiles_allocated() * sizeof(Tile); }
@@ -76,7 +78,8 @@ std::size_t AttentionTexture::bytes() const { return tiles_allocated() * sizeof(
 std::vector<float> AttentionTexture::ToFloat() const {
   std::vector<float> out(static_cast<std::size_t>(resolution_) * resolution_, 0.0f);
   for (int y = 0; y < resolution_; ++y)
-    for (int x = 0; x < resolution_; ++x) out[static_cast<std::size_t>(y) * resolution_ + x] = static_cast<float>(At(x, y));
+    for (int x = 0; x < resolution_; ++x)
+      out[static_cast<std::size_t>(y) * resolution_ + x] = static_cast<float>(At(x, y));
   return out;
 }
 

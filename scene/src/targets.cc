@@ -166,7 +166,7 @@ UvReport CheckUvs(const Mesh& mesh, const UvCheckOptions& o, std::vector<std::ui
     for (int y = 0; y < res; ++y)
       for (int x = 0; x < res; ++x) {
         const std::uint16_t n = texel(x, y);
-        std::uint8_t* p = &(*rgb)[(static_cast<std::size_t>(res - 1 - y) * res + x) * 3];
+        std::uint8_t* p = &(*rgb)[(static_cast<std::size_t>(y) * res + x) * 3];
         if (n == 1) p[0] = p[1] = p[2] = 150;
         if (n > 1) p[0] = 230, p[1] = 20, p[2] = 20;
       }

@@ -18,7 +18,7 @@ struct AttentionModel {
   Kernel kernel = Kernel::kGaussian3d;
   double theta_deg = 1.0;      // the angular radius (1 σ) of the spread
   double cutoff_sigmas = 3.0;  // k: nothing beyond k·σ (3: the Gaussian's 2D mass beyond is e^(−4.5) = 1.1 %)
-  std::string Check() const;   // "" or "field: rule"
+  std::string Check() const;  // "" or "field: rule"
 
   // The share of a 2D Gaussian's mass that the cut-off drops: exp(−k²/2).
   double DroppedMass() const;

@@ -69,8 +69,9 @@ struct AttentionSet {
 class CpuBaker {
  public:
   // The scene, its targets and ray caster must outlive the baker; motion may be null (a static scene).
-  static Result<CpuBaker> Create(const scene::Scene& scene, const scene::TargetSet& targets, scene::RayCaster* caster,
-                                 const scene::Motion* motion, const BakeOptions& options);
+  static Result<CpuBaker> Create(const scene::Scene& scene, const scene::TargetSet& targets,
+                                 scene::RayCaster* caster, const scene::Motion* motion,
+                                 const BakeOptions& options);
   // Bakes the events into `out` (created empty on first use).
   BakeStats Bake(const std::vector<ViewingEvent>& events, AttentionSet* out);
 
@@ -81,7 +82,7 @@ class CpuBaker {
   scene::RayCaster* caster_ = nullptr;
   const scene::Motion* motion_ = nullptr;
   BakeOptions options_;
-  std::vector<TexelSurface> surfaces_;  // per mesh index, built for meshes of targets
+  std::vector<TexelSurface> surfaces_;            // per mesh index, built for meshes of targets
   std::vector<std::pair<Vec3d, double>> bounds_;  // per mesh: local bounding sphere
 };
 

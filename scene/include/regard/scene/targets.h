@@ -55,7 +55,8 @@ struct UvReport {
 
 // Rasterizes the mesh's triangles into UV space (texel centres, top-left fill rule, so that shared
 // edges are covered once). If `rgb` is given, it receives a resolution² RGB image: the UV layout in
-// grey, overlapping texels in red, the rest black (row 0 is v = 1, as images are viewed).
+// grey, overlapping texels in red, the rest black. Row 0 is v = 0: glTF puts UV (0, 0) at an image's
+// first pixel, so the image lies over the target's own texture as it is.
 UvReport CheckUvs(const Mesh& mesh, const UvCheckOptions& options, std::vector<std::uint8_t>* rgb = nullptr);
 
 // Writes an 8-bit RGB image as PNG; an error names the path.

@@ -1,0 +1,52 @@
+// Writing Attention Textures out (OpenImageIO): the raw attention as single-channel float32
+// OpenEXR with its provenance in the header, and coloured heat maps as RGBA PNG through a perceptual
+// colour map. Images follow glTF's texture convention: UV (0, 0) is the first pixel, row 0 is v = 0.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "regard/core/status.h"
+#include "regard/heatmap/texture.h"
+
+namespace regard::heatmap {
+
+// Raw attention (seconds) as float32 EXR. `metadata` goes into the header as string attributes
+// named "regard:<key>" (units, the attention model and its parameters, viewer or subgroup, version).
+Status WriteAttentionExr(const AttentionTexture& texture, const std::string& path,
+                         const std::map<std::string, std::string>& metadata);
+
+struct ExrAttention {
+  int resolution = 0;
+  std::vector<float> values;  // row-major, row 0 = v = 0
+  std::map<std::string, std::string> metadata;  // the "regard:" attributes, without the prefix
+};
+// Reads back what WriteAttentionExr wrote (exactly: float32 in, float32 out).
+Result<ExrAttention> ReadAttentionExr(const std::string& path);
+
+enum class Scale : std::uint8_t {
+  kMax,         // the largest texel over all textures given maps to the top of the colour map
+  kPercentile,  // the given percentile of the attended texels, over all textures
+  kAbsolute,    // a fixed value in seconds, the same across subgroups that are to be compared
+};
+
+struct ColorOptions {
+  // viridis (default), inferno, magma, plasma, turbo; "rainbow" only on request (Duchowski et al.
+  // 2012 on why rainbow maps mislead).
+  std::string colormap = "viridis";
+  Scale scale = Scale::kMax;
+  double percentile = 99.0;
+  double absolute_s = 0.0;
+  std::string Check() const;
+};
+
+// The attention value that maps to the top of the colour map, over all the textures (a global
+// normalization, computed only here, when rendering).
+double TopValue(const std::vector<const AttentionTexture*>& textures, const ColorOptions& options);
+
+// RGBA PNG: colour = colormap(min(1, v / top)); alpha = min(1, 4 · v / top), 0 where no attention.
+Status WriteHeatmapPng(const AttentionTexture& texture, double top, const ColorOptions& options,
+                       const std::string& path);
+
+}  // namespace regard::heatmap

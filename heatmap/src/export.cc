@@ -1,0 +1,105 @@
+#include "regard/heatmap/export.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "image_io.h"
+
+namespace regard::heatmap {
+namespace {
+
+// The image module: next to the running program, or where the build put it.
+Result<detail::ImageIo*> Io() {
+  static detail::ImageIo* io = nullptr;
+  static std::string error;
+  if (io) return io;
+  if (!error.empty()) return Internal(error);
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("REGARD_IMAGE_IO")) candidates.push_back(env);
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) candidates.push_back((exe.parent_path() / "libregard_image_io.so").string());
+  candidates.push_back(REGARD_IMAGE_IO_PATH);
+  std::string tried;
+  for (const std::string& c : candidates) {
+    if (!std::filesystem::exists(c, ec)) {
+      tried += (tried.empty() ? "" : ", ") + c;
+      continue;
+    }
+    void* handle = dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      error = "image exports: cannot load " + c + ": " + dlerror();
+      return Internal(error);
+    }
+    auto entry = reinterpret_cast<detail::ImageIo* (*)()>(dlsym(handle, "regard_image_io"));
+    if (!entry) {
+      error = "image exports: " + c + " has no regard_image_io()";
+      return Internal(error);
+    }
+    return io = entry();
+  }
+  error = "image exports: libregard_image_io.so not found (looked for " + tried + "; set REGARD_IMAGE_IO)";
+  return Internal(error);
+}
+
+}  // namespace
+
+Status WriteAttentionExr(const AttentionTexture& t, const std::string& path,
+                         const std::map<std::string, std::string>& metadata) {
+  REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
+  const std::string e = io->WriteExr(path, t.resolution(), t.ToFloat(), metadata);
+  return e.empty() ? OkStatus() : IoError(path + ": " + e);
+}
+
+Result<ExrAttention> ReadAttentionExr(const std::string& path) {
+  REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
+  ExrAttention a;
+  const std::string e = io->ReadExr(path, &a.resolution, &a.values, &a.metadata);
+  if (!e.empty()) return ParseError(path + ": " + e);
+  return a;
+}
+std::string ColorOptions::Check() const {
+  static const char* maps[] = {"viridis", "inferno", "magma", "plasma", "turbo", "rainbow"};
+  if (std::find(std::begin(maps), std::end(maps), colormap) == std::end(maps))
+    return "colormap: expected viridis, inferno, magma, plasma, turbo or rainbow, got '" + colormap + "'";
+  if (!(percentile > 0 && percentile <= 100)) return "percentile: must be in (0, 100]";
+  if (scale == Scale::kAbsolute && !(absolute_s > 0)) return "absolute_s: must be > 0 for the absolute scale";
+  return "";
+}
+
+double TopValue(const std::vector<const AttentionTexture*>& textures, const ColorOptions& o) {
+  if (o.scale == Scale::kAbsolute) return o.absolute_s;
+  if (o.scale == Scale::kMax) {
+    double m = 0;
+    for (const AttentionTexture* t : textures) m = std::max(m, t->Max());
+    return m;
+  }
+  std::vector<float> attended;
+  for (const AttentionTexture* t : textures)
+    for (float v : t->ToFloat())
+      if (v > 0) attended.push_back(v);
+  if (attended.empty()) return 0;
+  const auto k = static_cast<std::size_t>(std::ceil(o.percentile / 100.0 * static_cast<double>(attended.size()))) - 1;
+  std::nth_element(attended.begin(), attended.begin() + static_cast<std::ptrdiff_t>(k), attended.end());
+  return attended[k];
+}
+
+Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path) {
+  REGARD_CHECK(o.Check().empty());
+  REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
+  const std::vector<float> v = t.ToFloat();
+  std::vector<float> unit(v.size()), alpha(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double s = top > 0 ? v[i] / top : 0.0;
+    unit[i] = static_cast<float>(std::min(1.0, s));
+    alpha[i] = static_cast<float>(std::min(1.0, 4 * s));
+  }
+  const std::string e =
+      io->WriteColouredPng(path, t.resolution(), unit, alpha, o.colormap == "rainbow" ? "spectrum" : o.colormap);
+  return e.empty() ? OkStatus() : IoError(path + ": " + e);
+}
+
+}  // namespace regard::heatmap

@@ -1,0 +1,72 @@
+#include "regard/heatmap/export.h"
+
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include "regard/testing/support.h"
+
+namespace regard::heatmap {
+namespace {
+
+AttentionTexture Blob() {
+  AttentionTexture t(64);
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      const double r2 = (i - 20.0) * (i - 20.0) + (j - 40.0) * (j - 40.0);
+      if (r2 < 100) t.Add(i, j, 0.3 * std::exp(-r2 / 20) + 1e-7 * i);
+    }
+  return t;
+}
+
+TEST(AttentionExr, RoundTripIsExactWithMetadata) {
+  const AttentionTexture t = Blob();
+  const auto path = (testing::TempDir() / "shelf.exr").string();
+  ASSERT_TRUE(WriteAttentionExr(t, path, {{"units", "seconds"}, {"theta_deg", "1"}, {"viewer", "P07"}}).ok());
+  auto back = ReadAttentionExr(path);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->resolution, 64);
+  EXPECT_EQ(back->values, t.ToFloat());
+  EXPECT_EQ(back->metadata.at("units"), "seconds");
+  EXPECT_EQ(back->metadata.at("viewer"), "P07");
+  EXPECT_FALSE(ReadAttentionExr("/nonexistent.exr").ok());
+  EXPECT_FALSE(WriteAttentionExr(t, "/nonexistent/dir/x.exr", {}).ok());
+}
+
+TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
+  const AttentionTexture t = Blob();
+  ColorOptions o;
+  ASSERT_EQ(o.Check(), "");
+  const double top = TopValue({&t}, o);
+  EXPECT_DOUBLE_EQ(top, t.Max());
+  const auto path = (testing::TempDir() / "shelf.png").string();
+  ASSERT_TRUE(WriteHeatmapPng(t, top, o, path).ok());
+  auto in = OIIO_NAMESPACE::ImageInput::open(path);
+  ASSERT_TRUE(in);
+  ASSERT_EQ(in->spec().nchannels, 4);
+  std::vector<unsigned char> px(64 * 64 * 4);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO_NAMESPACE::TypeDesc::UINT8, px.data()));
+  auto at = [&](int x, int y) { return &px[(static_cast<std::size_t>(y) * 64 + x) * 4]; };
+  // The peak (20, 40) is the top of viridis (yellow: R, G high, B low) and opaque; nothing at (60, 5).
+  EXPECT_GT(at(20, 40)[0], 200);
+  EXPECT_GT(at(20, 40)[1], 200);
+  EXPECT_LT(at(20, 40)[2], 80);
+  EXPECT_EQ(at(20, 40)[3], 255);
+  EXPECT_EQ(at(60, 5)[3], 0);
+  // Percentile and absolute scales; a colour map name with a typo is refused.
+  ColorOptions p;
+  p.scale = Scale::kPercentile;
+  p.percentile = 50;
+  EXPECT_LT(TopValue({&t}, p), top);
+  ColorOptions a;
+  a.scale = Scale::kAbsolute;
+  EXPECT_NE(a.Check().find("absolute_s"), std::string::npos);
+  a.absolute_s = 2.0;
+  EXPECT_DOUBLE_EQ(TopValue({&t}, a), 2.0);
+  ColorOptions bad;
+  bad.colormap = "virdis";
+  EXPECT_NE(bad.Check().find("expected viridis"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace regard::heatmap

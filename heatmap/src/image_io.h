@@ -1,0 +1,29 @@
+// The image files of the heat-map exports, behind an interface that lives in a module of its own
+// (libregard_image_io.so, loaded on first use): OpenImageIO and its ~270 shared libraries then load
+// only when a texture is written or read, instead of adding ~0.4 s to every start of `regard`.
+// Errors come back as strings ("" = ok), so the module needs nothing from regard's libraries.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace regard::heatmap::detail {
+
+class ImageIo {
+ public:
+  virtual ~ImageIo() = default;
+  // Single-channel float32 EXR with string attributes "regard:<key>".
+  virtual std::string WriteExr(const std::string& path, int resolution, const std::vector<float>& values,
+                               const std::map<std::string, std::string>& metadata) = 0;
+  virtual std::string ReadExr(const std::string& path, int* resolution, std::vector<float>* values,
+                              std::map<std::string, std::string>* metadata) = 0;
+  // Colours `unit` (values in [0, 1]) through the named map into RGB, appends `alpha`, writes PNG.
+  virtual std::string WriteColouredPng(const std::string& path, int resolution, const std::vector<float>& unit,
+                                       const std::vector<float>& alpha, const std::string& colormap) = 0;
+};
+
+}  // namespace regard::heatmap::detail
+
+// The module's one entry point.
+extern "C" regard::heatmap::detail::ImageIo* regard_image_io();

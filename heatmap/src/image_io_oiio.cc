@@ -1,0 +1,68 @@
+// The OpenImageIO side of the heat-map exports, built as a module of its own (see image_io.h).
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include "image_io.h"
+
+namespace regard::heatmap::detail {
+namespace {
+
+namespace OIIO = OIIO_NAMESPACE;
+
+class OiioImageIo final : public ImageIo {
+ public:
+  std::string WriteExr(const std::string& path, int res, const std::vector<float>& values,
+                       const std::map<std::string, std::string>& metadata) override {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) return "cannot write an image here (" + OIIO::geterror() + ")";
+    OIIO::ImageSpec spec(res, res, 1, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"Y"};
+    spec.attribute("compression", "zip");
+    for (const auto& [k, v] : metadata) spec.attribute("regard:" + k, v);
+    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, values.data()) || !out->close())
+      return out->geterror();
+    return "";
+  }
+
+  std::string ReadExr(const std::string& path, int* res, std::vector<float>* values,
+                      std::map<std::string, std::string>* metadata) override {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return "cannot read the image (" + OIIO::geterror() + ")";
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.nchannels != 1 || spec.width != spec.height)
+      return "expected a square single-channel attention image, found " + std::to_string(spec.width) + " x " +
+             std::to_string(spec.height) + " with " + std::to_string(spec.nchannels) + " channels";
+    *res = spec.width;
+    values->resize(static_cast<std::size_t>(spec.width) * spec.height);
+    if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, values->data())) return in->geterror();
+    for (const OIIO::ParamValue& p : spec.extra_attribs) {
+      const std::string name = p.name().string();
+      if (name.rfind("regard:", 0) == 0) (*metadata)[name.substr(7)] = p.get_string();
+    }
+    return "";
+  }
+
+  std::string WriteColouredPng(const std::string& path, int res, const std::vector<float>& unit,
+                               const std::vector<float>& alpha, const std::string& colormap) override {
+    OIIO::ImageBuf norm(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
+    norm.set_pixels(norm.roi(), OIIO::TypeDesc::FLOAT, unit.data());
+    OIIO::ImageBuf rgb = OIIO::ImageBufAlgo::color_map(norm, 0, colormap);
+    if (rgb.has_error()) return "colour map: " + rgb.geterror();
+    OIIO::ImageBuf a(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
+    a.set_pixels(a.roi(), OIIO::TypeDesc::FLOAT, alpha.data());
+    OIIO::ImageBuf rgba = OIIO::ImageBufAlgo::channel_append(rgb, a);
+    rgba.specmod().channelnames = {"R", "G", "B", "A"};
+    rgba.specmod().alpha_channel = 3;
+    if (!rgba.write(path, OIIO::TypeDesc::UINT8)) return rgba.geterror();
+    return "";
+  }
+};
+
+}  // namespace
+}  // namespace regard::heatmap::detail
+
+extern "C" regard::heatmap::detail::ImageIo* regard_image_io() {
+  static regard::heatmap::detail::OiioImageIo io;
+  return &io;
+}
