@@ -1,12 +1,13 @@
 // regard bake: viewing events with their points of regard (from `regard gaze`) into one Attention
 // Texture per target — raw float32 EXR and a coloured PNG for each.
+#include "regard/heatmap/bake.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "commands.h"
 #include "regard/fixations/events_tsv.h"
-#include "regard/heatmap/bake.h"
 #include "regard/heatmap/export.h"
 #include "regard/scene/poses.h"
 
@@ -22,26 +23,39 @@ void AddBake(CLI::App& app) {
     double animation_start_s = 0;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("bake", "Bake viewing events into per-target Attention Textures (EXR and PNG)");
+  CLI::App* cmd =
+      app.add_subcommand("bake", "Bake viewing events into per-target Attention Textures (EXR and PNG)");
   cmd->add_option("--scene", args->scene, "the scene (.gltf/.glb)")->required();
-  cmd->add_option("--events", args->events, "an events.tsv with points of regard (from regard gaze)")->required();
-  cmd->add_option("--targets", args->targets, "name patterns of the target nodes (default: every node with UVs)");
+  cmd->add_option("--events", args->events, "an events.tsv with points of regard (from regard gaze)")
+      ->required();
+  cmd->add_option("--targets", args->targets,
+                  "name patterns of the target nodes (default: every node with UVs)");
   cmd->add_flag("--share-instances", args->share_instances, "nodes showing the same mesh share one texture");
-  cmd->add_option("--resolution", args->options.resolution, "texels per side of each texture")->capture_default_str();
-  cmd->add_option("--theta-deg", args->options.model.theta_deg, "angular spread of the attention (1 σ)")->capture_default_str();
-  cmd->add_option("--cutoff-sigmas", args->options.model.cutoff_sigmas, "nothing beyond this many σ")->capture_default_str();
+  cmd->add_option("--resolution", args->options.resolution,
+                  "texels per side of each texture; 0: per target, from its area and --near-m")
+      ->capture_default_str();
+  cmd->add_option("--near-m", args->options.near_m, "automatic resolution: the nearest viewing distance")
+      ->capture_default_str();
+  cmd->add_option("--max-resolution", args->options.max_resolution, "automatic resolution: the cap")
+      ->capture_default_str();
+  cmd->add_option("--theta-deg", args->options.model.theta_deg, "angular spread of the attention (1 σ)")
+      ->capture_default_str();
+  cmd->add_option("--cutoff-sigmas", args->options.model.cutoff_sigmas, "nothing beyond this many σ")
+      ->capture_default_str();
   cmd->add_option("--kernel", args->kernel, "gaussian (3D, default) or cone (the older projected maps)")
       ->check(CLI::IsMember({"gaussian", "cone"}));
   cmd->add_option("--visibility", args->visibility, "exact (a ray per eye and texel) or none")
       ->check(CLI::IsMember({"exact", "none"}));
   cmd->add_option("--colormap", args->color.colormap, "viridis, inferno, magma, plasma, turbo (or rainbow)")
       ->capture_default_str();
-  cmd->add_option("--scale", args->scale, "max, percentile or absolute: what maps to the top of the colour map")
+  cmd->add_option("--scale", args->scale,
+                  "max, percentile or absolute: what maps to the top of the colour map")
       ->check(CLI::IsMember({"max", "percentile", "absolute"}));
   cmd->add_option("--percentile", args->color.percentile, "for --scale percentile")->capture_default_str();
   cmd->add_option("--absolute-s", args->color.absolute_s, "for --scale absolute: seconds at the top");
   cmd->add_option("--object-poses", args->object_poses, "tracked poses of scene nodes (a pose file)");
-  cmd->add_option("--animation-start-s", args->animation_start_s, "seconds from the first event at which the glTF animations start");
+  cmd->add_option("--animation-start-s", args->animation_start_s,
+                  "seconds from the first event at which the glTF animations start");
   cmd->add_flag("--loop", args->loop, "loop the glTF animations");
   cmd->add_option("--out", args->out, "the folder for <target>.exr and <target>.png")->required();
   cmd->callback([args] {
@@ -64,22 +78,26 @@ void AddBake(CLI::App& app) {
     to.share_instances = args->share_instances;
     auto targets = scene::SelectTargets(*s, to);
     if (!targets.ok()) return fail(targets.status());
-    if (targets->targets.empty()) return fail(InvalidArgument(args->scene + ": no target has UVs to bake into"));
+    if (targets->targets.empty())
+      return fail(InvalidArgument(args->scene + ": no target has UVs to bake into"));
     auto events = fixations::ReadEventsTsv(args->events);
     if (!events.ok()) return fail(events.status());
     std::size_t with_por = 0;
     for (const ViewingEvent& e : *events) with_por += e.point_of_regard.has_value();
     if (with_por == 0)
-      return fail(InvalidArgument(args->events + ": no event has a point of regard (run regard gaze on it first)"));
+      return fail(
+          InvalidArgument(args->events + ": no event has a point of regard (run regard gaze on it first)"));
     scene::Motion motion;
-    motion.animation_start = (events->empty() ? 0 : events->front().start) + FromSeconds(args->animation_start_s);
+    motion.animation_start =
+        (events->empty() ? 0 : events->front().start) + FromSeconds(args->animation_start_s);
     motion.loop = args->loop;
     if (!args->object_poses.empty()) {
       auto poses = scene::ReadPoseFile(args->object_poses, scene::PoseFileOptions{});
       if (!poses.ok()) return fail(poses.status());
       for (const auto& [node, p] : *poses) {
         const int n = s->FindNode(node);
-        if (n < 0) return fail(InvalidArgument(args->object_poses + ": node '" + node + "' is not in " + args->scene));
+        if (n < 0)
+          return fail(InvalidArgument(args->object_poses + ": node '" + node + "' is not in " + args->scene));
         motion.tracks.push_back(scene::PoseTrack{n, p.time, p.world_from_node});
       }
     }
@@ -96,8 +114,10 @@ void AddBake(CLI::App& app) {
     std::vector<const heatmap::AttentionTexture*> all;
     for (const auto& t : set.textures) all.push_back(&t);
     const double top = heatmap::TopValue(all, args->color);
-    std::printf("events      %zu with a point of regard of %zu; %zu painted (%zu texel updates, %zu visibility rays)\n",
-                st.events, events->size(), st.baked, st.texel_updates, st.visibility_rays);
+    std::printf(
+        "events      %zu with a point of regard of %zu; %zu painted (%zu texel updates, %zu visibility "
+        "rays)\n",
+        st.events, events->size(), st.baked, st.texel_updates, st.visibility_rays);
     for (std::size_t i = 0; i < set.textures.size(); ++i) {
       std::string file = set.names[i];
       for (char& c : file)
@@ -113,12 +133,15 @@ void AddBake(CLI::App& app) {
           {"events", args->events},
           {"scene", args->scene},
           {"version", REGARD_VERSION}};
-      if (Status w = heatmap::WriteAttentionExr(set.textures[i], base + ".exr", meta); !w.ok()) return fail(w);
-      if (Status w = heatmap::WriteHeatmapPng(set.textures[i], top, args->color, base + ".png"); !w.ok()) return fail(w);
+      if (Status w = heatmap::WriteAttentionExr(set.textures[i], base + ".exr", meta); !w.ok())
+        return fail(w);
+      if (Status w = heatmap::WriteHeatmapPng(set.textures[i], top, args->color, base + ".png"); !w.ok())
+        return fail(w);
       std::size_t attended = 0;
       for (float v : set.textures[i].ToFloat()) attended += v > 0;
       std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
-                  set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(), base.c_str());
+                  set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(),
+                  base.c_str());
     }
   });
 }

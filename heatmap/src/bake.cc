@@ -17,7 +17,9 @@ double AttentionModel::DroppedMass() const { return std::exp(-cutoff_sigmas * cu
 
 std::string BakeOptions::Check() const {
   if (std::string e = model.Check(); !e.empty()) return "model." + e;
-  if (!(resolution >= 1 && resolution <= 16384)) return "resolution: must be in [1, 16384]";
+  if (!(resolution >= 0 && resolution <= 16384)) return "resolution: must be in [0 (automatic), 16384]";
+  if (!(near_m > 0)) return "near_m: must be > 0";
+  if (!(max_resolution >= 16 && max_resolution <= 16384)) return "max_resolution: must be in [16, 16384]";
   if (uv_set != 0 && uv_set != 1) return "uv_set: must be 0 or 1";
   return "";
 }
@@ -27,6 +29,25 @@ AttentionSet& AttentionSet::operator+=(const AttentionSet& o) {
   REGARD_CHECK(o.textures.size() == textures.size() || o.textures.empty());
   for (std::size_t i = 0; i < o.textures.size(); ++i) textures[i] += o.textures[i];
   return *this;
+}
+
+int AutoResolution(const scene::Mesh& m, const BakeOptions& o) {
+  const std::vector<Vec2f>& uv = m.uv[o.uv_set];
+  double area = 0, uv_area = 0;
+  for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+    const std::uint32_t* i = &m.indices[3 * t];
+    area += 0.5 * glm::length(glm::cross(Vec3d(m.positions[i[1]]) - Vec3d(m.positions[i[0]]),
+                                         Vec3d(m.positions[i[2]]) - Vec3d(m.positions[i[0]])));
+    if (!uv.empty())
+      uv_area +=
+          0.5 * std::abs(scene::Cross2(Vec2d(uv[i[1]]) - Vec2d(uv[i[0]]), Vec2d(uv[i[2]]) - Vec2d(uv[i[0]])));
+  }
+  uv_area = std::clamp(uv_area, 1e-6, 1.0);
+  const double texel = 0.5 * o.near_m * std::tan(DegToRad(o.model.theta_deg));
+  const double need = std::sqrt(area / uv_area) / texel;
+  int res = 16;
+  while (res < o.max_resolution && res < need) res *= 2;
+  return std::min(res, o.max_resolution);
 }
 
 TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
@@ -102,7 +123,8 @@ Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::Target
   for (const scene::Target& t : targets.targets) {
     const auto m = static_cast<std::size_t>(t.mesh);
     if (b.surfaces_[m].resolution) continue;
-    b.surfaces_[m] = BuildTexelSurface(scene.meshes[m], options.resolution, options.uv_set);
+    const int res = options.resolution > 0 ? options.resolution : AutoResolution(scene.meshes[m], options);
+    b.surfaces_[m] = BuildTexelSurface(scene.meshes[m], res, options.uv_set);
     const TexelSurface& s = b.surfaces_[m];
     Vec3d c(0.0);
     for (const Vec3f& p : s.point) c += Vec3d(p);
@@ -119,7 +141,7 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
   if (out->textures.empty()) {
     for (const scene::Target& t : targets) {
       out->names.push_back(t.name);
-      out->textures.emplace_back(options_.resolution);
+      out->textures.emplace_back(surfaces_[static_cast<std::size_t>(t.mesh)].resolution);
     }
   }
   BakeStats stats;

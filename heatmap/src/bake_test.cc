@@ -225,6 +225,35 @@ TEST(CpuBaker, AnOutwardSphereIsPaintedOnTheSideFacingTheViewer) {
   EXPECT_EQ(inward->Bake({Look(Vec3d(0, 0, -1.3))}, &none).texel_updates, 0u);
 }
 
+TEST(AutoResolution, TexelsOfHalfTheNearestSigma) {
+  // θ = 1° at 0.5 m: σ = 8.73 mm, texels of 4.36 mm. A 1 m² plane filling its UV square needs
+  // 229 texels a side → 256; 4 m² → 458 → 512; 100 m² → 2,291, capped at 2,048. A plane using a
+  // quarter of its UV square needs twice the resolution.
+  BakeOptions o;
+  o.resolution = 0;
+  EXPECT_EQ(AutoResolution(scene::Rectangle(1, 1), o), 256);
+  EXPECT_EQ(AutoResolution(scene::Rectangle(2, 2), o), 512);
+  EXPECT_EQ(AutoResolution(scene::Rectangle(10, 10), o), 2048);
+  scene::Mesh quarter = scene::Rectangle(1, 1);
+  for (Vec2f& uv : quarter.uv[0]) uv *= 0.5f;
+  EXPECT_EQ(AutoResolution(quarter, o), 512);
+  o.near_m = 2.0;  // looked at from 2 m at the nearest: four times coarser
+  EXPECT_EQ(AutoResolution(scene::Rectangle(1, 1), o), 64);
+  // The baker gives each target its own.
+  Bench b;
+  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "small", Vec3d(0, 0, -1));
+  scene::AddNode(&b.scene, scene::Rectangle(2, 2), "large", Vec3d(0, 0, -3));
+  b.Finish({"small", "large"});
+  BakeOptions automatic;
+  automatic.resolution = 0;
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, automatic);
+  ASSERT_TRUE(baker.ok()) << baker.status().message();
+  AttentionSet set;
+  baker->Bake({Look(Vec3d(0, 0, -1))}, &set);
+  EXPECT_EQ(set.textures[0].resolution(), 256);
+  EXPECT_EQ(set.textures[1].resolution(), 512);
+}
+
 TEST(AttentionTexture, TenMillionEventsOnOneTexelSumExactly) {
   AttentionTexture t(512);
   float as_float = 0;

@@ -82,12 +82,14 @@ double TopValue(const std::vector<const AttentionTexture*>& textures, const Colo
     for (float v : t->ToFloat())
       if (v > 0) attended.push_back(v);
   if (attended.empty()) return 0;
-  const auto k = static_cast<std::size_t>(std::ceil(o.percentile / 100.0 * static_cast<double>(attended.size()))) - 1;
+  const auto k =
+      static_cast<std::size_t>(std::ceil(o.percentile / 100.0 * static_cast<double>(attended.size()))) - 1;
   std::nth_element(attended.begin(), attended.begin() + static_cast<std::ptrdiff_t>(k), attended.end());
   return attended[k];
 }
 
-Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path) {
+Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o,
+                       const std::string& path) {
   REGARD_CHECK(o.Check().empty());
   REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
   const std::vector<float> v = t.ToFloat();
@@ -97,8 +99,8 @@ Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions
     unit[i] = static_cast<float>(std::min(1.0, s));
     alpha[i] = static_cast<float>(std::min(1.0, 4 * s));
   }
-  const std::string e =
-      io->WriteColouredPng(path, t.resolution(), unit, alpha, o.colormap == "rainbow" ? "spectrum" : o.colormap);
+  const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha,
+                                             o.colormap == "rainbow" ? "spectrum" : o.colormap);
   return e.empty() ? OkStatus() : IoError(path + ": " + e);
 }
 

@@ -1,8 +1,7 @@
 #include "regard/heatmap/export.h"
 
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 
 #include "regard/testing/support.h"
 

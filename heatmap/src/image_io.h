@@ -19,8 +19,9 @@ class ImageIo {
   virtual std::string ReadExr(const std::string& path, int* resolution, std::vector<float>* values,
                               std::map<std::string, std::string>* metadata) = 0;
   // Colours `unit` (values in [0, 1]) through the named map into RGB, appends `alpha`, writes PNG.
-  virtual std::string WriteColouredPng(const std::string& path, int resolution, const std::vector<float>& unit,
-                                       const std::vector<float>& alpha, const std::string& colormap) = 0;
+  virtual std::string WriteColouredPng(const std::string& path, int resolution,
+                                       const std::vector<float>& unit, const std::vector<float>& alpha,
+                                       const std::string& colormap) = 0;
 };
 
 }  // namespace regard::heatmap::detail

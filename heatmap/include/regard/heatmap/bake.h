@@ -29,7 +29,12 @@ enum class Visibility : std::uint8_t {
 struct BakeOptions {
   AttentionModel model;
   Visibility visibility = Visibility::kExact;
-  int resolution = 512;  // texels per side of every target's texture
+  // Texels per side of every target's texture; 0: chosen per target from its surface area so that a
+  // texel is at most σ/2 for a look from `near_m` away (σ = near_m · tan θ), as a power of two in
+  // [16, max_resolution] — a scene is modelled no finer than its nearest look can resolve.
+  int resolution = 512;
+  double near_m = 0.5;
+  int max_resolution = 2048;
   int uv_set = 0;
   std::string Check() const;
 };
@@ -50,6 +55,10 @@ struct TexelSurface {
   template <typename F>
   void ForEachNear(const Vec3d& centre, double radius, F f) const;
 };
+
+// The automatic resolution (BakeOptions::resolution = 0) of a mesh: √(area / UV share) / (σ/2) with
+// σ = near_m · tan θ, rounded up to a power of two and clamped to [16, max_resolution].
+int AutoResolution(const scene::Mesh& mesh, const BakeOptions& options);
 
 // Every texel centre covered by the mesh's UV set; where UVs overlap, the first triangle wins.
 TexelSurface BuildTexelSurface(const scene::Mesh& mesh, int resolution, int uv_set = 0);

@@ -19,7 +19,7 @@ Status WriteAttentionExr(const AttentionTexture& texture, const std::string& pat
 
 struct ExrAttention {
   int resolution = 0;
-  std::vector<float> values;  // row-major, row 0 = v = 0
+  std::vector<float> values;                    // row-major, row 0 = v = 0
   std::map<std::string, std::string> metadata;  // the "regard:" attributes, without the prefix
 };
 // Reads back what WriteAttentionExr wrote (exactly: float32 in, float32 out).
