@@ -4,12 +4,15 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 
 #include "commands.h"
 #include "regard/fixations/events_tsv.h"
 #include "regard/heatmap/export.h"
 #include "regard/scene/poses.h"
+#include "regard/scene/write.h"
 
 namespace regard::app {
 
@@ -118,6 +121,7 @@ void AddBake(CLI::App& app) {
         "events      %zu with a point of regard of %zu; %zu painted (%zu texel updates, %zu visibility "
         "rays)\n",
         st.events, events->size(), st.baked, st.texel_updates, st.visibility_rays);
+    std::vector<scene::TextureOverlay> overlays;
     for (std::size_t i = 0; i < set.textures.size(); ++i) {
       std::string file = set.names[i];
       for (char& c : file)
@@ -137,12 +141,25 @@ void AddBake(CLI::App& app) {
         return fail(w);
       if (Status w = heatmap::WriteHeatmapPng(set.textures[i], top, args->color, base + ".png"); !w.ok())
         return fail(w);
+      if (Status w = heatmap::WriteEmissivePng(set.textures[i], top, args->color, base + ".emissive.png");
+          !w.ok())
+        return fail(w);
+      std::ifstream png(base + ".emissive.png", std::ios::binary);
+      overlays.push_back(
+          scene::TextureOverlay{targets->targets[i].nodes,
+                                {std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>()},
+                                "attention " + set.names[i],
+                                o.uv_set});
       std::size_t attended = 0;
       for (float v : set.textures[i].ToFloat()) attended += v > 0;
       std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
                   set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(),
                   base.c_str());
     }
+    const std::string glb = (std::filesystem::path(args->out) / "scene_attention.glb").string();
+    if (Status w = scene::WriteSceneWithOverlays(*s, overlays, glb); !w.ok()) return fail(w);
+    std::printf("scene       %s (each target's heat map as an emissive layer over its own material)\n",
+                glb.c_str());
   });
 }
 

@@ -188,6 +188,14 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
     EXPECT_TRUE(std::filesystem::exists(dir / "attention" / (std::string(t) + ".exr"))) << t;
     EXPECT_TRUE(std::filesystem::exists(dir / "attention" / (std::string(t) + ".png"))) << t;
   }
+  // The room written back with the three posters' heat maps as emissive layers.
+  CliRun glb = Regard("scene " + (dir / "attention" / "scene_attention.glb").string() + " --json");
+  ASSERT_EQ(glb.code, 0) << glb.out;
+  const auto j = nlohmann::json::parse(glb.out);
+  EXPECT_EQ(j["nodes"], 5);
+  EXPECT_EQ(j["meshes"], 5 + 3);  // a copy of each poster's mesh carries the new material
+  EXPECT_EQ(j["materials"], 3);   // the room had none: one per poster
+  EXPECT_EQ(j["triangles"], 30);
   CliRun typo = Regard("bake --scene " + room + " --events " + por + " --colormap virdis --out " + out);
   EXPECT_EQ(typo.code, 1);
   EXPECT_NE(typo.out.find("expected viridis"), std::string::npos) << typo.out;

@@ -88,8 +88,10 @@ double TopValue(const std::vector<const AttentionTexture*>& textures, const Colo
   return attended[k];
 }
 
-Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o,
-                       const std::string& path) {
+namespace {
+
+Status WritePng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path,
+                bool premultiply) {
   REGARD_CHECK(o.Check().empty());
   REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
   const std::vector<float> v = t.ToFloat();
@@ -100,8 +102,20 @@ Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions
     alpha[i] = static_cast<float>(std::min(1.0, 4 * s));
   }
   const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha,
-                                             o.colormap == "rainbow" ? "spectrum" : o.colormap);
+                                             o.colormap == "rainbow" ? "spectrum" : o.colormap, premultiply);
   return e.empty() ? OkStatus() : IoError(path + ": " + e);
+}
+
+}  // namespace
+
+Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o,
+                       const std::string& path) {
+  return WritePng(t, top, o, path, false);
+}
+
+Status WriteEmissivePng(const AttentionTexture& t, double top, const ColorOptions& o,
+                        const std::string& path) {
+  return WritePng(t, top, o, path, true);
 }
 
 }  // namespace regard::heatmap

@@ -52,6 +52,16 @@ TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
   EXPECT_LT(at(20, 40)[2], 80);
   EXPECT_EQ(at(20, 40)[3], 255);
   EXPECT_EQ(at(60, 5)[3], 0);
+  // The emissive variant: RGB premultiplied by that alpha, black where no one looked.
+  const auto glow = (testing::TempDir() / "shelf.emissive.png").string();
+  ASSERT_TRUE(WriteEmissivePng(t, top, o, glow).ok());
+  auto g = OIIO_NAMESPACE::ImageInput::open(glow);
+  ASSERT_TRUE(g);
+  ASSERT_EQ(g->spec().nchannels, 3);
+  std::vector<unsigned char> rgb(64 * 64 * 3);
+  ASSERT_TRUE(g->read_image(0, 0, 0, 3, OIIO_NAMESPACE::TypeDesc::UINT8, rgb.data()));
+  EXPECT_EQ(rgb[(5 * 64 + 60) * 3 + 0] + rgb[(5 * 64 + 60) * 3 + 1] + rgb[(5 * 64 + 60) * 3 + 2], 0);
+  EXPECT_EQ(rgb[(40 * 64 + 20) * 3 + 0], at(20, 40)[0]);  // opaque at the peak: the same colour
   // Percentile and absolute scales; a colour map name with a typo is refused.
   ColorOptions p;
   p.scale = Scale::kPercentile;

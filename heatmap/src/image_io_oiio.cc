@@ -44,13 +44,19 @@ class OiioImageIo final : public ImageIo {
   }
 
   std::string WriteColouredPng(const std::string& path, int res, const std::vector<float>& unit,
-                               const std::vector<float>& alpha, const std::string& colormap) override {
+                               const std::vector<float>& alpha, const std::string& colormap,
+                               bool premultiply) override {
     OIIO::ImageBuf norm(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
     norm.set_pixels(norm.roi(), OIIO::TypeDesc::FLOAT, unit.data());
     OIIO::ImageBuf rgb = OIIO::ImageBufAlgo::color_map(norm, 0, colormap);
     if (rgb.has_error()) return "colour map: " + rgb.geterror();
     OIIO::ImageBuf a(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
     a.set_pixels(a.roi(), OIIO::TypeDesc::FLOAT, alpha.data());
+    if (premultiply) {
+      OIIO::ImageBuf glow = OIIO::ImageBufAlgo::mul(rgb, OIIO::ImageBufAlgo::channels(a, 3, {0, 0, 0}));
+      if (!glow.write(path, OIIO::TypeDesc::UINT8)) return glow.geterror();
+      return "";
+    }
     OIIO::ImageBuf rgba = OIIO::ImageBufAlgo::channel_append(rgb, a);
     rgba.specmod().channelnames = {"R", "G", "B", "A"};
     rgba.specmod().alpha_channel = 3;

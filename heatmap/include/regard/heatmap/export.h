@@ -48,5 +48,9 @@ double TopValue(const std::vector<const AttentionTexture*>& textures, const Colo
 // RGBA PNG: colour = colormap(min(1, v / top)); alpha = min(1, 4 · v / top), 0 where no attention.
 Status WriteHeatmapPng(const AttentionTexture& texture, double top, const ColorOptions& options,
                        const std::string& path);
+// The same colours premultiplied by that alpha, as RGB without alpha: black where no attention, so
+// that as an emissive texture it glows only where people looked.
+Status WriteEmissivePng(const AttentionTexture& texture, double top, const ColorOptions& options,
+                        const std::string& path);
 
 }  // namespace regard::heatmap
