@@ -95,14 +95,9 @@ void AddBake(CLI::App& app) {
         (events->empty() ? 0 : events->front().start) + FromSeconds(args->animation_start_s);
     motion.loop = args->loop;
     if (!args->object_poses.empty()) {
-      auto poses = scene::ReadPoseFile(args->object_poses, scene::PoseFileOptions{});
-      if (!poses.ok()) return fail(poses.status());
-      for (const auto& [node, p] : *poses) {
-        const int n = s->FindNode(node);
-        if (n < 0)
-          return fail(InvalidArgument(args->object_poses + ": node '" + node + "' is not in " + args->scene));
-        motion.tracks.push_back(scene::PoseTrack{n, p.time, p.world_from_node});
-      }
+      auto tracks = scene::ReadNodeTracks(*s, args->object_poses);
+      if (!tracks.ok()) return fail(tracks.status());
+      motion.tracks = std::move(*tracks);
     }
     auto caster = scene::RayCaster::Create(*s);
     if (!caster.ok()) return fail(caster.status());

@@ -123,11 +123,9 @@ void AddGaze(CLI::App& app) {
       auto e = fixations::ReadEventsTsv(input);
       if (!e.ok()) return void(g_exit_code = Fail(name, e.status()));
       events = std::move(*e);
-      if (!events.empty()) start = events.front().start - FromSeconds(0);
+      if (!events.empty()) start = events.front().start;
       if (head) {
-        std::vector<PoseSample> track;
-        for (std::size_t i = 0; i < head->time.size(); ++i)
-          track.push_back({head->time[i], head->world_from_node[i]});
+        const std::vector<PoseSample> track = scene::ToPoseSamples(*head);
         for (ViewingEvent& ev : events) ev.world_from_head = HeadPoseAt(track, ev.start + ev.duration / 2);
       }
       if (args->head_fixed)
@@ -136,11 +134,7 @@ void AddGaze(CLI::App& app) {
     } else {
       auto rec = ingest::ReadRecording(input, args->reader.Build());
       if (!rec.ok()) return void(g_exit_code = Fail(name, rec.status()));
-      if (head) {
-        rec->head_poses.clear();
-        for (std::size_t i = 0; i < head->time.size(); ++i)
-          rec->head_poses.push_back({head->time[i], head->world_from_node[i]});
-      }
+      if (head) rec->head_poses = scene::ToPoseSamples(*head);
       if (rec->head_poses.empty() && !args->head_fixed)
         return void(g_exit_code = Fail(
                         name, InvalidArgument(
@@ -173,15 +167,9 @@ void AddGaze(CLI::App& app) {
       motion.animation_start = start + FromSeconds(args->animation_start_s);
       motion.loop = args->loop;
       if (!args->object_poses.empty()) {
-        auto poses = scene::ReadPoseFile(args->object_poses, scene::PoseFileOptions{});
-        if (!poses.ok()) return void(g_exit_code = Fail(name, poses.status()));
-        for (const auto& [node, p] : *poses) {
-          const int n = sc->FindNode(node);
-          if (n < 0)
-            return void(g_exit_code = Fail(name, InvalidArgument(args->object_poses + ": node '" + node +
-                                                                 "' is not in " + args->scene)));
-          motion.tracks.push_back(scene::PoseTrack{n, p.time, p.world_from_node});
-        }
+        auto tracks = scene::ReadNodeTracks(*sc, args->object_poses);
+        if (!tracks.ok()) return void(g_exit_code = Fail(name, tracks.status()));
+        motion.tracks = std::move(*tracks);
       }
       auto rc = scene::RayCaster::Create(*sc);
       if (!rc.ok()) return void(g_exit_code = Fail(name, rc.status()));
@@ -244,9 +232,7 @@ void AddCalibrate(CLI::App& app) {
     if (!args->head_poses.empty()) {
       auto h = HeadTrack(args->head_poses, args->pose_options);
       if (!h.ok()) return void(g_exit_code = Fail(name, h.status()));
-      rec->head_poses.clear();
-      for (std::size_t i = 0; i < h->time.size(); ++i)
-        rec->head_poses.push_back({h->time[i], h->world_from_node[i]});
+      rec->head_poses = scene::ToPoseSamples(*h);
     }
     if (rec->samples.time().empty())
       return void(g_exit_code = Fail(name, InvalidArgument(args->reader.file + ": no samples")));

@@ -166,4 +166,24 @@ Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, 
   return out;
 }
 
+Result<std::vector<PoseTrack>> ReadNodeTracks(const Scene& scene, const std::string& path,
+                                              const PoseFileOptions& options) {
+  REGARD_ASSIGN_OR_RETURN(auto poses, ReadPoseFile(path, options));
+  std::vector<PoseTrack> tracks;
+  for (const auto& [node, p] : poses) {
+    const int n = scene.FindNode(node);
+    if (n < 0) return InvalidArgument(path + ": node '" + node + "' is not in " + scene.source_file);
+    tracks.push_back(PoseTrack{n, p.time, p.world_from_node});
+  }
+  return tracks;
+}
+
+std::vector<PoseSample> ToPoseSamples(const TimedPoses& poses) {
+  std::vector<PoseSample> out;
+  out.reserve(poses.time.size());
+  for (std::size_t i = 0; i < poses.time.size(); ++i)
+    out.push_back({poses.time[i], poses.world_from_node[i]});
+  return out;
+}
+
 }  // namespace regard::scene

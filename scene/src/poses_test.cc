@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "regard/scene/shapes.h"
 #include "regard/testing/support.h"
 
 namespace regard::scene {
@@ -54,6 +55,26 @@ TEST(ReadPoseFile, PupilHeadPoseExportTurnsCameraAxesIntoTheHeadFrame) {
   EXPECT_NEAR(glm::distance(h.Rotate(Vec3d(0, 0, -1)), Vec3d(0, 0, 1)), 0, 1e-12);
   EXPECT_NEAR(glm::distance(h.Rotate(Vec3d(0, 1, 0)), Vec3d(0, -1, 0)), 0, 1e-12);
   EXPECT_EQ(p->at("head").time[0], FromSeconds(100.0));
+}
+
+TEST(ReadNodeTracks, MapsNamesToNodesAndNamesAStranger) {
+  Scene s;
+  s.source_file = "shop.glb";
+  AddNode(&s, Rectangle(1, 1), "Bottle", Vec3d(0.0));
+  const auto dir = testing::TempDir();
+  testing::WriteFile(dir / "t.csv", "time_s,node,px,py,pz,qx,qy,qz,qw\n1,Bottle,0,1,0,0,0,0,1\n");
+  auto t = ReadNodeTracks(s, (dir / "t.csv").string());
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  ASSERT_EQ(t->size(), 1u);
+  EXPECT_EQ((*t)[0].node, 0);
+  EXPECT_EQ(
+      ToPoseSamples(ReadPoseFile((dir / "t.csv").string(), {})->at("Bottle"))[0].world_from_head.translation,
+      Vec3d(0, 1, 0));
+  testing::WriteFile(dir / "u.csv", "time_s,node,px,py,pz,qx,qy,qz,qw\n1,Botle,0,1,0,0,0,0,1\n");
+  auto u = ReadNodeTracks(s, (dir / "u.csv").string());
+  ASSERT_FALSE(u.ok());
+  EXPECT_NE(u.status().message().find("node 'Botle' is not in shop.glb"), std::string::npos)
+      << u.status().message();
 }
 
 TEST(ReadPoseFile, BadFilesNameTheLine) {

@@ -31,8 +31,10 @@ int AppendView(tinygltf::Model* m, const std::vector<unsigned char>& bytes) {
 
 }  // namespace
 
-Status WriteSceneWithOverlays(const Scene& scene, const std::vector<TextureOverlay>& overlays, const std::string& path) {
-  if (!scene.document) return InvalidArgument(path + ": only a scene loaded from a glTF file can be written back");
+Status WriteSceneWithOverlays(const Scene& scene, const std::vector<TextureOverlay>& overlays,
+                              const std::string& path) {
+  if (!scene.document)
+    return InvalidArgument(path + ": only a scene loaded from a glTF file can be written back");
   tinygltf::Model m = scene.document->model;
   // Every image into the binary buffer, as the file's own bytes (no re-encoding, no external files).
   for (tinygltf::Image& image : m.images) {
@@ -56,12 +58,14 @@ Status WriteSceneWithOverlays(const Scene& scene, const std::vector<TextureOverl
     const int tex = static_cast<int>(m.textures.size()) - 1;
     for (int n : o.nodes) {
       if (n < 0 || n >= static_cast<int>(m.nodes.size()) || m.nodes[static_cast<std::size_t>(n)].mesh < 0)
-        return InvalidArgument(path + ": overlay '" + o.name + "': node " + std::to_string(n) + " has no mesh");
+        return InvalidArgument(path + ": overlay '" + o.name + "': node " + std::to_string(n) +
+                               " has no mesh");
       // A copy of the node's mesh whose primitives use copies of their materials with the overlay.
       tinygltf::Mesh mesh = m.meshes[static_cast<std::size_t>(m.nodes[static_cast<std::size_t>(n)].mesh)];
       mesh.name += " (attention)";
       for (tinygltf::Primitive& p : mesh.primitives) {
-        tinygltf::Material mat = p.material >= 0 ? m.materials[static_cast<std::size_t>(p.material)] : tinygltf::Material{};
+        tinygltf::Material mat =
+            p.material >= 0 ? m.materials[static_cast<std::size_t>(p.material)] : tinygltf::Material{};
         mat.name = (mat.name.empty() ? std::string("material") : mat.name) + " + " + o.name;
         mat.emissiveTexture.index = tex;
         mat.emissiveTexture.texCoord = o.uv_set;
@@ -78,7 +82,8 @@ Status WriteSceneWithOverlays(const Scene& scene, const std::vector<TextureOverl
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   tinygltf::TinyGLTF writer;
   const bool binary = ext == ".glb";
-  if (!writer.WriteGltfSceneToFile(&m, path, /*embedImages=*/true, /*embedBuffers=*/true, /*prettyPrint=*/!binary, binary))
+  if (!writer.WriteGltfSceneToFile(&m, path, /*embedImages=*/true, /*embedBuffers=*/true,
+                                   /*prettyPrint=*/!binary, binary))
     return IoError(path + ": cannot write the glTF file");
   return OkStatus();
 }

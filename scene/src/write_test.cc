@@ -21,14 +21,16 @@ TEST(WriteSceneWithOverlays, KeepsTheOriginalTextureAndAddsTheOverlayAsEmissive)
   const std::vector<std::uint8_t> png = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A, 1, 2, 3};
   for (const char* ext : {".glb", ".gltf"}) {
     const auto out = (testing::TempDir() / (std::string("box_attention") + ext)).string();
-    ASSERT_TRUE(WriteSceneWithOverlays(*s, {TextureOverlay{{node}, png, "attention Box", 0}}, out).ok()) << ext;
+    ASSERT_TRUE(WriteSceneWithOverlays(*s, {TextureOverlay{{node}, png, "attention Box", 0}}, out).ok())
+        << ext;
     auto back = LoadScene(out);
     ASSERT_TRUE(back.ok()) << back.status().message();
     const tinygltf::Model& m = back->document->model;
     ASSERT_EQ(m.images.size(), 2u);  // the Cesium logo, then the overlay
     EXPECT_EQ(m.images[1].image, std::vector<unsigned char>(png.begin(), png.end()));
     EXPECT_EQ(m.images[0].image, s->document->model.images[0].image);  // the original, byte for byte
-    const tinygltf::Mesh& mesh = m.meshes[static_cast<std::size_t>(m.nodes[static_cast<std::size_t>(node)].mesh)];
+    const tinygltf::Mesh& mesh =
+        m.meshes[static_cast<std::size_t>(m.nodes[static_cast<std::size_t>(node)].mesh)];
     const tinygltf::Material& mat = m.materials[static_cast<std::size_t>(mesh.primitives[0].material)];
     EXPECT_EQ(m.textures[static_cast<std::size_t>(mat.emissiveTexture.index)].source, 1);
     EXPECT_EQ(mat.pbrMetallicRoughness.baseColorTexture.index, 0);  // still the logo

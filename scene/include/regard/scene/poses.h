@@ -20,8 +20,10 @@
 #include <vector>
 
 #include "regard/core/geometry.h"
+#include "regard/core/recording.h"
 #include "regard/core/status.h"
 #include "regard/core/time.h"
+#include "regard/scene/state.h"
 
 namespace regard::scene {
 
@@ -41,5 +43,13 @@ struct TimedPoses {
 // a missing column, a non-number, a quaternion of zero length, times that go backward for a node.
 Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path,
                                                        const PoseFileOptions& options);
+
+// The tracks of a pose file for the scene's nodes (by name); a node the scene does not have is an
+// error naming it.
+Result<std::vector<PoseTrack>> ReadNodeTracks(const Scene& scene, const std::string& path,
+                                              const PoseFileOptions& options = {});
+
+// A track as the recording's head poses (world_from_head samples).
+std::vector<PoseSample> ToPoseSamples(const TimedPoses& poses);
 
 }  // namespace regard::scene

@@ -14,14 +14,15 @@
 namespace regard::scene {
 
 struct TextureOverlay {
-  std::vector<int> nodes;           // the nodes that show it
-  std::vector<std::uint8_t> png;    // the image file's bytes (PNG)
-  std::string name;                 // the image's name in the file
+  std::vector<int> nodes;         // the nodes that show it
+  std::vector<std::uint8_t> png;  // the image file's bytes (PNG)
+  std::string name;               // the image's name in the file
   int uv_set = 0;
 };
 
 // `path` ends in .glb (binary) or .gltf (JSON with data URIs). Errors: a scene not loaded from a
 // file (nothing to write back), a node index out of range, a write failure (naming the path).
-Status WriteSceneWithOverlays(const Scene& scene, const std::vector<TextureOverlay>& overlays, const std::string& path);
+Status WriteSceneWithOverlays(const Scene& scene, const std::vector<TextureOverlay>& overlays,
+                              const std::string& path);
 
 }  // namespace regard::scene
