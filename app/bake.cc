@@ -2,6 +2,7 @@
 // Texture per target — raw float32 EXR and a coloured PNG for each.
 #include "regard/heatmap/bake.h"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -105,7 +106,9 @@ void AddBake(CLI::App& app) {
     auto baker = heatmap::CpuBaker::Create(*s, *targets, &*caster, moves ? &motion : nullptr, o);
     if (!baker.ok()) return fail(baker.status());
     heatmap::AttentionSet set;
+    const auto t0 = std::chrono::steady_clock::now();
     const heatmap::BakeStats st = baker->Bake(*events, &set);
+    const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::error_code ec;
     std::filesystem::create_directories(args->out, ec);
     if (ec) return fail(IoError(args->out + ": cannot create the folder: " + ec.message()));
@@ -114,8 +117,8 @@ void AddBake(CLI::App& app) {
     const double top = heatmap::TopValue(all, args->color);
     std::printf(
         "events      %zu with a point of regard of %zu; %zu painted (%zu texel updates, %zu visibility "
-        "rays)\n",
-        st.events, events->size(), st.baked, st.texel_updates, st.visibility_rays);
+        "rays) in %.3f s\n",
+        st.events, events->size(), st.baked, st.texel_updates, st.visibility_rays, bake_s);
     std::vector<scene::TextureOverlay> overlays;
     for (std::size_t i = 0; i < set.textures.size(); ++i) {
       std::string file = set.names[i];

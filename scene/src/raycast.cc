@@ -286,7 +286,37 @@ Hit RayCaster::CastCone(const Ray& ray, const ConeOptions& cone, const std::vect
 bool RayCaster::Occluded(const Vec3d& from, const Vec3d& to, double margin) const {
   const double length = glm::distance(from, to) - margin;
   if (!(length > 0)) return false;
-  return impl_->Trace(Ray{from, glm::normalize(to - from)}, length).hit();
+  const Impl& im = *impl_;
+  const Vec3d d = glm::normalize(to - from);
+  // Any hit will do (Embree's occlusion query stops at the first), in the static top level and then
+  // in each moving node whose bounding sphere the segment meets.
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  auto occluded = [&](RTCScene scene, const Vec3d& o, const Vec3d& dir) {
+    RTCRay r;
+    r.org_x = static_cast<float>(o.x), r.org_y = static_cast<float>(o.y), r.org_z = static_cast<float>(o.z);
+    r.dir_x = static_cast<float>(dir.x), r.dir_y = static_cast<float>(dir.y),
+    r.dir_z = static_cast<float>(dir.z);
+    r.tnear = 0.0f;
+    r.tfar = static_cast<float>(length);
+    r.mask = 0xFFFFFFFFu;
+    r.flags = 0;
+    r.time = 0;
+    rtcOccluded1(scene, &ctx, &r);
+    return r.tfar < 0;  // Embree sets tfar to -inf on a hit
+  };
+  if (occluded(im.top, from, d)) return true;
+  for (const Impl::Moving& mv : im.moving) {
+    const Vec3d oc = mv.centre - from;
+    const double along = glm::dot(oc, d);
+    if (along + mv.radius < 0 || along - mv.radius > length ||
+        glm::dot(oc, oc) - along * along > mv.radius * mv.radius)
+      continue;
+    if (occluded(mv.mesh, Vec3d(mv.node_from_world * glm::dvec4(from, 1.0)),
+                 Vec3d(mv.node_from_world * glm::dvec4(d, 0.0))))
+      return true;
+  }
+  return false;
 }
 
 std::vector<Hit> RayCaster::CastAll(const Ray& ray, std::size_t max_hits, double max_distance) const {
