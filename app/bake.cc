@@ -63,10 +63,7 @@ void AddBake(CLI::App& app) {
   cmd->add_flag("--loop", args->loop, "loop the glTF animations");
   cmd->add_option("--out", args->out, "the folder for <target>.exr and <target>.png")->required();
   cmd->callback([args] {
-    auto fail = [](const Status& s) {
-      std::cerr << "regard bake: " << s.ToString() << "\n";
-      g_exit_code = 1;
-    };
+    auto fail = [](const Status& s) { g_exit_code = Fail("bake", s); };
     heatmap::BakeOptions& o = args->options;
     o.model.kernel = args->kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
     o.visibility = args->visibility == "none" ? heatmap::Visibility::kNone : heatmap::Visibility::kExact;
@@ -121,10 +118,7 @@ void AddBake(CLI::App& app) {
         st.events, events->size(), st.baked, st.texel_updates, st.visibility_rays, bake_s);
     std::vector<scene::TextureOverlay> overlays;
     for (std::size_t i = 0; i < set.textures.size(); ++i) {
-      std::string file = set.names[i];
-      for (char& c : file)
-        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
-      const std::string base = (std::filesystem::path(args->out) / file).string();
+      const std::string base = (std::filesystem::path(args->out) / FileName(set.names[i])).string();
       const std::map<std::string, std::string> meta = {
           {"units", "seconds of attention per texel"},
           {"target", set.names[i]},

@@ -3,11 +3,19 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
+
+#include "regard/core/status.h"
 
 namespace regard::app {
 
 // Set by a handler: the process exit status (0 ok, 1 bad input or failed work).
 extern int g_exit_code;
+
+// Prints "regard CMD: <status>" to stderr and returns 1, the exit status of failed work.
+int Fail(const char* cmd, const Status& status);
+// A name safe as a file name: every character but letters, digits, '-', '_' and '.' becomes '_'.
+std::string FileName(std::string name);
 
 void AddInspect(CLI::App& app);
 void AddSimulate(CLI::App& app);

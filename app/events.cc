@@ -134,11 +134,6 @@ Result<Detected> ReadAndDetect(const ReaderArgs& reader, const DetectorArgs& det
   return d;
 }
 
-int Fail(const char* cmd, const Status& s) {
-  std::cerr << "regard " << cmd << ": " << s.ToString() << "\n";
-  return 1;
-}
-
 }  // namespace
 
 void AddEvents(CLI::App& app) {

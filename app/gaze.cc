@@ -19,11 +19,6 @@
 namespace regard::app {
 namespace {
 
-int Fail(const char* cmd, const Status& s) {
-  std::cerr << "regard " << cmd << ": " << s.ToString() << "\n";
-  return 1;
-}
-
 bool IsEventsTsv(const std::string& path) {
   std::ifstream f(path);
   std::string line;

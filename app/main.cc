@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -11,7 +12,18 @@
 
 namespace regard::app {
 int g_exit_code = 0;
+
+int Fail(const char* cmd, const Status& s) {
+  std::cerr << "regard " << cmd << ": " << s.ToString() << "\n";
+  return 1;
 }
+
+std::string FileName(std::string name) {
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
+  return name;
+}
+}  // namespace regard::app
 
 namespace {
 

@@ -41,12 +41,6 @@ std::string Pct(double share) {
   return b;
 }
 
-std::string SafeName(std::string s) {
-  for (char& c : s)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
-  return s;
-}
-
 }  // namespace
 
 void AddScene(CLI::App& app) {
@@ -73,10 +67,7 @@ void AddScene(CLI::App& app) {
                   "write each target's UV check image (layout grey, overlaps red) into this folder");
   cmd->add_flag("--json", args->json, "print the report as JSON");
   cmd->callback([args] {
-    auto fail = [](const Status& s) {
-      std::cerr << "regard scene: " << s.ToString() << "\n";
-      g_exit_code = 1;
-    };
+    auto fail = [](const Status& s) { g_exit_code = Fail("scene", s); };
     Result<scene::Scene> s = scene::LoadScene(args->file);
     if (!s.ok()) return fail(s.status());
     scene::TargetOptions to;
@@ -100,7 +91,7 @@ void AddScene(CLI::App& app) {
       const scene::UvReport r = scene::CheckUvs(m, uo, args->uv_images.empty() ? nullptr : &rgb);
       std::string image;
       if (!args->uv_images.empty()) {
-        image = (std::filesystem::path(args->uv_images) / (SafeName(t.name) + ".uv.png")).string();
+        image = (std::filesystem::path(args->uv_images) / (FileName(t.name) + ".uv.png")).string();
         if (Status w = scene::WritePng(image, uo.resolution, uo.resolution, rgb); !w.ok()) return fail(w);
       }
       jt.push_back({{"name", t.name},
