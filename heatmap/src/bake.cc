@@ -182,15 +182,28 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
       AttentionTexture& tex = out->textures[ti];
       for (int node : target.nodes) {
         const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
-        const double scale =
-            std::max({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
-        const double min_scale =
-            std::min({glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])), glm::length(Vec3d(w[2]))});
+        const double lengths[3] = {glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])),
+                                   glm::length(Vec3d(w[2]))};
+        const double scale = std::max({lengths[0], lengths[1], lengths[2]});
         const Vec3d wc = Vec3d(w * glm::dvec4(bc, 1.0));
+        // Skip a node whose bounding sphere lies outside the kernel's support.
+        const bool gaussian = model.kernel == Kernel::kGaussian3d;
+        const double reach = k * sigma;
+        if (gaussian) {
+          if (glm::distance(wc, p) > br * scale + reach) continue;
+        } else {
+          const Vec3d to_c = wc - centre;
+          const double along = glm::dot(to_c, gaze);
+          const double off = std::sqrt(std::max(0.0, glm::dot(to_c, to_c) - along * along));
+          if (along + br * scale < 0 ||
+              off - br * scale > std::max(0.0, along + br * scale) * std::tan(DegToRad(model.theta_deg * k)))
+            continue;
+        }
         const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(w)));
-        auto paint = [&](std::int32_t i, double weight) {
-          const Vec3d x = Vec3d(w * glm::dvec4(Vec3d(surf.point[static_cast<std::size_t>(i)]), 1.0));
-          const Vec3d n = normal_matrix * Vec3d(surf.normal[static_cast<std::size_t>(i)]);
+        auto world = [&](std::size_t i) { return Vec3d(w * glm::dvec4(Vec3d(surf.point[i]), 1.0)); };
+        // Adds `weight` at texel point i (world position x) if it faces an eye that sees it.
+        auto paint = [&](std::size_t i, const Vec3d& x, double weight) {
+          const Vec3d n = normal_matrix * Vec3d(surf.normal[i]);
           bool seen = false;
           for (int j = 0; j < n_eyes && !seen; ++j) {
             if (glm::dot(n, eyes[j] - x) <= 0) continue;  // a back face for this eye
@@ -201,38 +214,31 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
             seen = true;
           }
           if (!seen) return;
-          const std::int32_t t = surf.texel[static_cast<std::size_t>(i)];
+          const std::int32_t t = surf.texel[i];
           tex.Add(t % surf.resolution, t / surf.resolution, weight);
           ++stats.texel_updates;
           painted = true;
         };
-        if (model.kernel == Kernel::kGaussian3d) {
-          const double reach = k * sigma;
-          if (glm::distance(wc, p) > br * scale + reach) continue;
+        if (gaussian) {
+          const double min_scale = std::min({lengths[0], lengths[1], lengths[2]});
           const Vec3d local = Vec3d(glm::inverse(w) * glm::dvec4(p, 1.0));
           const double inv2s2 = 1.0 / (2 * sigma * sigma);
           surf.ForEachNear(local, reach / min_scale, [&](std::int32_t i) {
-            const Vec3d x = Vec3d(w * glm::dvec4(Vec3d(surf.point[static_cast<std::size_t>(i)]), 1.0));
+            const auto pi = static_cast<std::size_t>(i);
+            const Vec3d x = world(pi);
             const double r2 = glm::dot(x - p, x - p);
             if (r2 > reach * reach) return;
-            paint(i, d * std::exp(-r2 * inv2s2));
+            paint(pi, x, d * std::exp(-r2 * inv2s2));
           });
         } else {
           // The angular kernel: every texel within k·θ of the gaze direction, at any depth.
-          const Vec3d to_c = wc - centre;
-          const double along = glm::dot(to_c, gaze);
-          const double off = std::sqrt(std::max(0.0, glm::dot(to_c, to_c) - along * along));
-          if (along + br * scale < 0 ||
-              off - br * scale > std::max(0.0, along + br * scale) * std::tan(DegToRad(model.theta_deg * k)))
-            continue;
           const double inv2t2 = 1.0 / (2 * DegToRad(model.theta_deg) * DegToRad(model.theta_deg));
           for (std::size_t i = 0; i < surf.point.size(); ++i) {
-            const Vec3d x = Vec3d(w * glm::dvec4(Vec3d(surf.point[i]), 1.0));
+            const Vec3d x = world(i);
             const Vec3d v = glm::normalize(x - centre);
-            const double c = glm::dot(v, gaze);
-            if (c < cos_cut) continue;
+            if (glm::dot(v, gaze) < cos_cut) continue;
             const double a = AngleBetween(v, gaze);
-            paint(static_cast<std::int32_t>(i), d * std::exp(-a * a * inv2t2));
+            paint(i, x, d * std::exp(-a * a * inv2t2));
           }
         }
       }
