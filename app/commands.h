@@ -26,5 +26,6 @@ void AddScene(CLI::App& app);
 void AddGaze(CLI::App& app);
 void AddCalibrate(CLI::App& app);
 void AddBake(CLI::App& app);
+void AddSynthScene(CLI::App& app);
 
 }  // namespace regard::app

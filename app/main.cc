@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   regard::app::AddGaze(app);
   regard::app::AddCalibrate(app);
   regard::app::AddBake(app);
+  regard::app::AddSynthScene(app);
   regard::app::AddSimulate(app);
   regard::app::AddFormats(app);
   regard::app::AddEvents(app);

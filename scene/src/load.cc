@@ -451,6 +451,14 @@ Result<Scene> LoadScene(const std::string& path) {
   for (std::size_t i = 0; i < m.materials.size(); ++i) {
     s.materials[i].name = m.materials[i].name;
     s.materials[i].base_color_texture = m.materials[i].pbrMetallicRoughness.baseColorTexture.index;
+    const tinygltf::Material& gm = m.materials[i];
+    const std::vector<double>& c = gm.pbrMetallicRoughness.baseColorFactor;
+    bool clear = gm.alphaMode == "BLEND" && c.size() == 4 && c[3] <= 0.5;
+    if (auto t = gm.extensions.find("KHR_materials_transmission"); t != gm.extensions.end()) {
+      const tinygltf::Value& f = t->second.Get("transmissionFactor");
+      clear = clear || (f.IsNumber() && f.GetNumberAsDouble() > 0);
+    }
+    s.materials[i].see_through = clear;
   }
   s.meshes.resize(m.meshes.size());
   for (std::size_t i = 0; i < m.meshes.size(); ++i)

@@ -55,6 +55,14 @@ struct RayCaster::Impl {
     auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                              3 * sizeof(unsigned), m.triangle_count()));
     std::memcpy(i, m.indices.data(), m.indices.size() * sizeof(unsigned));
+    // Triangles of see-through materials become degenerate (never hit), keeping triangle numbers.
+    for (const Primitive& p : m.primitives) {
+      if (p.material < 0 || p.material >= static_cast<int>(scene->materials.size()) ||
+          !scene->materials[static_cast<std::size_t>(p.material)].see_through)
+        continue;
+      for (std::uint32_t t = p.first_triangle; t < p.first_triangle + p.triangle_count; ++t)
+        i[3 * t + 1] = i[3 * t + 2] = i[3 * t];
+    }
   }
 
   static void SetTransform(RTCGeometry g, const Mat4d& m) {

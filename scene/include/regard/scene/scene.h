@@ -95,6 +95,10 @@ struct Animation {
 struct Material {
   std::string name;
   int base_color_texture = -1;  // glTF texture index, -1 if none
+  // Glass and other surfaces one looks through: alphaMode BLEND with a base-colour alpha of at most
+  // 0.5, or KHR_materials_transmission with a factor above 0. Rays pass through them (no point of
+  // regard on a shop window, no occlusion by it); they can still be targets.
+  bool see_through = false;
 };
 
 struct Document;  // the glTF document as loaded (opaque; see scene/src/document.h)
