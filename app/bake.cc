@@ -48,8 +48,13 @@ void AddBake(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--kernel", args->kernel, "gaussian (3D, default) or cone (the older projected maps)")
       ->check(CLI::IsMember({"gaussian", "cone"}));
-  cmd->add_option("--visibility", args->visibility, "exact (a ray per eye and texel) or none")
-      ->check(CLI::IsMember({"exact", "none"}));
+  cmd->add_option("--visibility", args->visibility,
+                  "exact (a ray per eye and texel), shadowmap (a depth map per eye and event) or none")
+      ->check(CLI::IsMember({"exact", "shadowmap", "none"}));
+  cmd->add_option("--shadow-map-resolution", args->options.shadow_map_resolution,
+                  "pixels per side of each eye's depth map")
+      ->capture_default_str();
+  cmd->add_option("--jobs", args->options.jobs, "threads (0: one per core)")->capture_default_str();
   cmd->add_option("--colormap", args->color.colormap, "viridis, inferno, magma, plasma, turbo (or rainbow)")
       ->capture_default_str();
   cmd->add_option("--scale", args->scale,
@@ -66,7 +71,7 @@ void AddBake(CLI::App& app) {
     auto fail = [](const Status& s) { g_exit_code = Fail("bake", s); };
     heatmap::BakeOptions& o = args->options;
     o.model.kernel = args->kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
-    o.visibility = args->visibility == "none" ? heatmap::Visibility::kNone : heatmap::Visibility::kExact;
+    heatmap::ParseVisibility(args->visibility, &o.visibility);
     args->color.scale = args->scale == "percentile" ? heatmap::Scale::kPercentile
                         : args->scale == "absolute" ? heatmap::Scale::kAbsolute
                                                     : heatmap::Scale::kMax;

@@ -1,11 +1,12 @@
 // regard synth-scene: a procedural supermarket shelf as GLB (deterministic from a seed), and
 // optionally simulated looks at its products as an events.tsv with points of regard, ready for
 // regard bake.
+#include "regard/scene/synth.h"
+
 #include <cstdio>
 
 #include "commands.h"
 #include "regard/fixations/events_tsv.h"
-#include "regard/scene/synth.h"
 #include "regard/scene/targets.h"
 
 namespace regard::app {
@@ -18,9 +19,11 @@ void AddSynthScene(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "synth-scene", "Write a procedural supermarket shelf (GLB) and, optionally, simulated looks at its products");
+      "synth-scene",
+      "Write a procedural supermarket shelf (GLB) and, optionally, simulated looks at its products");
   cmd->add_option("OUT", args->out, "the scene file (.glb or .gltf)")->required();
-  cmd->add_option("--seed", args->scene.seed, "random seed (the same seed writes the same file)")->capture_default_str();
+  cmd->add_option("--seed", args->scene.seed, "random seed (the same seed writes the same file)")
+      ->capture_default_str();
   cmd->add_option("--bays", args->scene.bays, "shelf sections, 1 m wide each")->capture_default_str();
   cmd->add_option("--shelves", args->scene.shelves, "boards per bay")->capture_default_str();
   cmd->add_option("--products", args->scene.products, "products over all boards")->capture_default_str();
@@ -42,9 +45,10 @@ void AddSynthScene(CLI::App& app) {
     args->looks.seed = args->scene.seed;
     auto info = scene::WriteSupermarket(args->scene, args->out);
     if (!info.ok()) return fail(info.status());
-    std::printf("scene       %s: %d products on %d bays × %d boards, %zu triangles (detail %d), occluder %s\n",
-                args->out.c_str(), info->products, args->scene.bays, args->scene.shelves, info->triangles,
-                info->detail, args->occluder.c_str());
+    std::printf(
+        "scene       %s: %d products on %d bays × %d boards, %zu triangles (detail %d), occluder %s\n",
+        args->out.c_str(), info->products, args->scene.bays, args->scene.shelves, info->triangles,
+        info->detail, args->occluder.c_str());
     if (args->looks_out.empty()) return;
     auto s = scene::LoadScene(args->out);
     if (!s.ok()) return fail(s.status());
@@ -58,7 +62,8 @@ void AddSynthScene(CLI::App& app) {
     if (!caster.ok()) return fail(caster.status());
     const std::vector<ViewingEvent> looks = scene::SimulateLooks(*s, *caster, nodes, args->looks);
     if (Status w = fixations::WriteEventsTsv(looks, 0, args->looks_out); !w.ok()) return fail(w);
-    std::printf("looks       %s: %zu fixations with points of regard\n", args->looks_out.c_str(), looks.size());
+    std::printf("looks       %s: %zu fixations with points of regard\n", args->looks_out.c_str(),
+                looks.size());
   });
 }
 

@@ -12,3 +12,7 @@ add_executable(scene_bench scene_bench.cc)
 target_link_libraries(scene_bench PRIVATE regard_scene regard_gaze benchmark::benchmark)
 target_compile_definitions(scene_bench PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 regard_apply_flags(scene_bench)
+
+add_executable(heatmap_bench heatmap_bench.cc)
+target_link_libraries(heatmap_bench PRIVATE regard_heatmap regard_scene benchmark::benchmark)
+regard_apply_flags(heatmap_bench)

@@ -1,7 +1,10 @@
 #include "regard/heatmap/bake.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <optional>
+#include <thread>
 
 #include "regard/scene/uv_raster.h"
 
@@ -21,6 +24,9 @@ std::string BakeOptions::Check() const {
   if (!(near_m > 0)) return "near_m: must be > 0";
   if (!(max_resolution >= 16 && max_resolution <= 16384)) return "max_resolution: must be in [16, 16384]";
   if (uv_set != 0 && uv_set != 1) return "uv_set: must be 0 or 1";
+  if (!(shadow_map_resolution >= 4 && shadow_map_resolution <= 4096))
+    return "shadow_map_resolution: must be in [4, 4096]";
+  if (jobs < 0 || jobs > 256) return "jobs: must be in [0 (one per core), 256]";
   return "";
 }
 
@@ -50,68 +56,166 @@ int AutoResolution(const scene::Mesh& m, const BakeOptions& o) {
   return std::min(res, o.max_resolution);
 }
 
+const char* ToString(Visibility v) {
+  switch (v) {
+    case Visibility::kExact:
+      return "exact";
+    case Visibility::kShadowMap:
+      return "shadowmap";
+    case Visibility::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+bool ParseVisibility(const std::string& s, Visibility* out) {
+  for (Visibility v : {Visibility::kExact, Visibility::kShadowMap, Visibility::kNone})
+    if (s == ToString(v)) return *out = v, true;
+  return false;
+}
+
+BakeStats& BakeStats::operator+=(const BakeStats& o) {
+  events += o.events, baked += o.baked, texel_updates += o.texel_updates;
+  visibility_rays += o.visibility_rays, shadow_maps += o.shadow_maps, exact_fallbacks += o.exact_fallbacks;
+  return *this;
+}
+
+std::size_t TexelSurface::bytes() const {
+  return size() * (6 * sizeof(float) + sizeof(std::uint32_t)) + cell_start.size() * sizeof(std::int32_t);
+}
+
 TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
   TexelSurface s;
   s.resolution = res;
   const std::vector<Vec2f>& uv = m.uv[uv_set];
   if (uv.empty()) return s;
   std::vector<char> taken(static_cast<std::size_t>(res) * res, 0);
+  std::vector<std::uint32_t> texel;
+  std::vector<Vec3f> point, normal;
   for (std::size_t t = 0; t < m.triangle_count(); ++t) {
     const std::uint32_t* i = &m.indices[3 * t];
     if (!IsFinite(uv[i[0]]) || !IsFinite(uv[i[1]]) || !IsFinite(uv[i[2]])) continue;
     const Vec3d p0(m.positions[i[0]]), p1(m.positions[i[1]]), p2(m.positions[i[2]]);
     const Vec3d n = glm::cross(p1 - p0, p2 - p0);
     if (!(glm::length(n) > 0)) continue;
-    const Vec3f normal(glm::normalize(n));
+    const Vec3f nf(glm::normalize(n));
     const double r = res;
-    scene::RasterizeTriangle(Vec2d(uv[i[0]]) * r, Vec2d(uv[i[1]]) * r, Vec2d(uv[i[2]]) * r, res,
-                             [&](int x, int y, const Vec3d& w) {
-                               const std::size_t k = static_cast<std::size_t>(y) * res + x;
-                               if (taken[k]) return;
-                               taken[k] = 1;
-                               s.texel.push_back(static_cast<std::int32_t>(k));
-                               s.point.push_back(Vec3f(w.x * p0 + w.y * p1 + w.z * p2));
-                               s.normal.push_back(normal);
-                             });
+    scene::RasterizeTriangle(
+        Vec2d(uv[i[0]]) * r, Vec2d(uv[i[1]]) * r, Vec2d(uv[i[2]]) * r, res,
+        [&](int x, int y, const Vec3d& w) {
+          const std::size_t k = static_cast<std::size_t>(y) * res + x;
+          if (taken[k]) return;
+          taken[k] = 1;
+          texel.push_back(static_cast<std::uint32_t>(y) << 16 | static_cast<std::uint32_t>(x));
+          point.emplace_back(w.x * p0 + w.y * p1 + w.z * p2);
+          normal.push_back(nf);
+        });
   }
-  if (s.point.empty()) return s;
-  Vec3d lo(s.point[0]), hi(s.point[0]);
-  for (const Vec3f& p : s.point) lo = glm::min(lo, Vec3d(p)), hi = glm::max(hi, Vec3d(p));
-  // About four points a cell.
+  if (point.empty()) return s;
+  Vec3d lo(point[0]), hi(point[0]);
+  for (const Vec3f& p : point) lo = glm::min(lo, Vec3d(p)), hi = glm::max(hi, Vec3d(p));
+  // About four points a cell of the bounding box's volume (more where the surface runs), at most 512
+  // cells an axis.
   const Vec3d ext = glm::max(hi - lo, Vec3d(1e-9));
-  const double volume_cells = static_cast<double>(s.point.size()) / 4.0;
-  double cell = std::cbrt(ext.x * ext.y * ext.z / volume_cells);
+  double cell = std::cbrt(ext.x * ext.y * ext.z / (static_cast<double>(point.size()) / 4.0));
   cell = std::max({cell, ext.x / 512, ext.y / 512, ext.z / 512, 1e-9});
   s.cell = cell;
   s.grid_origin = lo;
-  s.nx = std::max(1, static_cast<int>(std::ceil(ext.x / cell)));
-  s.ny = std::max(1, static_cast<int>(std::ceil(ext.y / cell)));
-  s.nz = std::max(1, static_cast<int>(std::ceil(ext.z / cell)));
-  const std::size_t cells = static_cast<std::size_t>(s.nx) * s.ny * s.nz;
-  std::vector<std::int32_t> cell_of(s.point.size());
+  s.gx = std::max(1, static_cast<int>(std::ceil(ext.x / cell)));
+  s.gy = std::max(1, static_cast<int>(std::ceil(ext.y / cell)));
+  s.gz = std::max(1, static_cast<int>(std::ceil(ext.z / cell)));
+  const std::size_t cells = static_cast<std::size_t>(s.gx) * s.gy * s.gz;
+  std::vector<std::int32_t> cell_of(point.size());
   s.cell_start.assign(cells + 1, 0);
-  for (std::size_t p = 0; p < s.point.size(); ++p) {
-    const Vec3d q = (Vec3d(s.point[p]) - lo) / cell;
-    const int i = std::min(s.nx - 1, static_cast<int>(q.x)), j = std::min(s.ny - 1, static_cast<int>(q.y)),
-              k = std::min(s.nz - 1, static_cast<int>(q.z));
-    cell_of[p] = static_cast<std::int32_t>((static_cast<std::size_t>(k) * s.ny + j) * s.nx + i);
+  for (std::size_t p = 0; p < point.size(); ++p) {
+    const Vec3d q = (Vec3d(point[p]) - lo) / cell;
+    const int i = std::min(s.gx - 1, static_cast<int>(q.x)), j = std::min(s.gy - 1, static_cast<int>(q.y)),
+              k = std::min(s.gz - 1, static_cast<int>(q.z));
+    cell_of[p] = static_cast<std::int32_t>((static_cast<std::size_t>(k) * s.gy + j) * s.gx + i);
     ++s.cell_start[static_cast<std::size_t>(cell_of[p]) + 1];
   }
   for (std::size_t c = 0; c < cells; ++c) s.cell_start[c + 1] += s.cell_start[c];
-  s.order.resize(s.point.size());
-  std::vector<std::int32_t> fill(s.cell_start.begin(), s.cell_start.end() - 1);
-  for (std::size_t p = 0; p < s.point.size(); ++p)
-    s.order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[p])]++)] =
-        static_cast<std::int32_t>(p);
+  const std::size_t n = point.size();
+  s.px.resize(n), s.py.resize(n), s.pz.resize(n), s.nx.resize(n), s.ny.resize(n), s.nz.resize(n),
+      s.texel.resize(n);
+  // By cell, and within a cell by the texel's tile and place in it: neighbours in a run then write
+  // to neighbouring memory.
+  auto tile_order = [&](std::size_t p) {
+    const std::uint32_t x = texel[p] & 0xFFFF, y = texel[p] >> 16;
+    const std::uint32_t tiles =
+        static_cast<std::uint32_t>(res + AttentionTexture::kTile - 1) / AttentionTexture::kTile;
+    return ((y / AttentionTexture::kTile) * tiles + x / AttentionTexture::kTile) << 10 |
+           (y % AttentionTexture::kTile) << 5 | (x % AttentionTexture::kTile);
+  };
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t p = 0; p < n; ++p) key[p] = static_cast<std::uint64_t>(cell_of[p]) << 32 | tile_order(p);
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t p = 0; p < n; ++p) order[p] = static_cast<std::uint32_t>(p);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  for (std::size_t o = 0; o < n; ++o) {
+    const std::size_t p = order[o];
+    s.px[o] = point[p].x, s.py[o] = point[p].y, s.pz[o] = point[p].z;
+    s.nx[o] = normal[p].x, s.ny[o] = normal[p].y, s.nz[o] = normal[p].z;
+    s.texel[o] = texel[p];
+  }
   return s;
 }
+
+namespace {
+
+// e^x for x ≤ 0 to 1e-10 relative, several times faster than std::exp: x = n ln 2 + r with
+// |r| ≤ ln 2 / 2, e^r by its Taylor series to r^9, 2^n put into the exponent bits.
+inline double ExpNonPositive(double x) {
+  if (x < -700) return 0;
+  const double n = std::nearbyint(x * 1.4426950408889634);
+  const double r = (x - n * 0.693145751953125) - n * 1.428606820309417e-06;
+  double p = 1.0 / 362880;
+  for (double c : {1.0 / 40320, 1.0 / 5040, 1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 0.5, 1.0, 1.0})
+    p = p * r + c;
+  return p * std::bit_cast<double>(static_cast<std::uint64_t>(static_cast<std::int64_t>(n) + 1023) << 52);
+}
+
+// One eye's depth map over the cone from the eye around the kernel's support (sphere of `reach`
+// about p): distances along each pixel's centre ray, cast with Embree's coherent 16-ray packets.
+struct DepthMap {
+  Vec3d eye{0.0}, right{0.0}, up{0.0}, axis{0.0};
+  double tan_half = 0;
+  int n = 0;
+  std::vector<float> depth;
+  std::vector<Vec3f> dirs;
+
+  // False where the eye lies (nearly) inside the support: no cone holds it.
+  bool Build(const scene::RayCaster& caster, const Vec3d& e, const Vec3d& p, double reach, int res) {
+    const double D = glm::distance(e, p);
+    if (!(reach < 0.95 * D)) return false;
+    eye = e, n = res;
+    axis = (p - e) / D;
+    const double sin_half = reach / D;
+    tan_half = sin_half / std::sqrt(1 - sin_half * sin_half);
+    const Vec3d helper = std::abs(axis.y) < 0.9 ? Vec3d(0, 1, 0) : Vec3d(1, 0, 0);
+    right = glm::normalize(glm::cross(axis, helper));
+    up = glm::cross(right, axis);
+    dirs.resize(static_cast<std::size_t>(n) * n);
+    depth.resize(dirs.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double a = (2.0 * (i + 0.5) / n - 1) * tan_half, b = (2.0 * (j + 0.5) / n - 1) * tan_half;
+        dirs[static_cast<std::size_t>(j) * n + i] = Vec3f(glm::normalize(axis + a * right + b * up));
+      }
+    caster.Distances(eye, dirs.data(), dirs.size(), D + reach + 1e-3, depth.data());
+    return true;
+  }
+};
+
+}  // namespace
 
 Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::TargetSet& targets,
                                   scene::RayCaster* caster, const scene::Motion* motion,
                                   const BakeOptions& options) {
   if (std::string e = options.Check(); !e.empty()) return InvalidArgument("bake options: " + e);
-  if (!caster && options.visibility == Visibility::kExact)
-    return InvalidArgument("bake: exact visibility needs a ray caster");
+  if (!caster && options.visibility != Visibility::kNone)
+    return InvalidArgument(std::string("bake: ") + ToString(options.visibility) +
+                           " visibility needs a ray caster");
   CpuBaker b;
   b.scene_ = &scene;
   b.targets_ = &targets;
@@ -120,40 +224,108 @@ Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::Target
   b.options_ = options;
   b.surfaces_.resize(scene.meshes.size());
   b.bounds_.resize(scene.meshes.size());
+  std::vector<std::size_t> built;  // meshes with a surface of their own
   for (const scene::Target& t : targets.targets) {
     const auto m = static_cast<std::size_t>(t.mesh);
-    if (b.surfaces_[m].resolution) continue;
-    const int res = options.resolution > 0 ? options.resolution : AutoResolution(scene.meshes[m], options);
-    b.surfaces_[m] = BuildTexelSurface(scene.meshes[m], res, options.uv_set);
-    const TexelSurface& s = b.surfaces_[m];
+    if (b.surfaces_[m]) continue;
+    const scene::Mesh& mesh = scene.meshes[m];
+    const int res = options.resolution > 0 ? options.resolution : AutoResolution(mesh, options);
+    // Meshes with the same triangles and UVs (one product in several colours) share a surface.
+    for (std::size_t o : built) {
+      const scene::Mesh& other = scene.meshes[o];
+      if (b.surfaces_[o]->resolution == res && other.indices == mesh.indices &&
+          other.positions == mesh.positions && other.uv[options.uv_set] == mesh.uv[options.uv_set]) {
+        b.surfaces_[m] = b.surfaces_[o];
+        b.bounds_[m] = b.bounds_[o];
+        break;
+      }
+    }
+    if (b.surfaces_[m]) continue;
+    auto s = std::make_shared<const TexelSurface>(BuildTexelSurface(mesh, res, options.uv_set));
     Vec3d c(0.0);
-    for (const Vec3f& p : s.point) c += Vec3d(p);
-    if (!s.point.empty()) c /= static_cast<double>(s.point.size());
+    for (std::size_t i = 0; i < s->size(); ++i) c += Vec3d(s->px[i], s->py[i], s->pz[i]);
+    if (s->size()) c /= static_cast<double>(s->size());
     double r = 0;
-    for (const Vec3f& p : s.point) r = std::max(r, glm::distance(Vec3d(p), c));
+    for (std::size_t i = 0; i < s->size(); ++i)
+      r = std::max(r, glm::distance(Vec3d(s->px[i], s->py[i], s->pz[i]), c));
     b.bounds_[m] = {c, r};
+    b.surfaces_[m] = std::move(s);
+    built.push_back(m);
   }
   return b;
 }
 
+std::size_t CpuBaker::surface_bytes() const {
+  std::vector<const TexelSurface*> seen;
+  std::size_t bytes = 0;
+  for (const auto& s : surfaces_)
+    if (s && std::find(seen.begin(), seen.end(), s.get()) == seen.end())
+      seen.push_back(s.get()), bytes += s->bytes();
+  return bytes;
+}
+
 BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* out) {
   const std::vector<scene::Target>& targets = targets_->targets;
-  if (out->textures.empty()) {
+  auto init = [&](AttentionSet* set) {
+    if (!set->textures.empty()) return;
     for (const scene::Target& t : targets) {
-      out->names.push_back(t.name);
-      out->textures.emplace_back(surfaces_[static_cast<std::size_t>(t.mesh)].resolution);
+      set->names.push_back(t.name);
+      set->textures.emplace_back(surfaces_[static_cast<std::size_t>(t.mesh)]->resolution);
     }
+  };
+  init(out);
+  std::vector<const ViewingEvent*> todo;
+  for (const ViewingEvent& e : events)
+    if (e.type != EventKind::kSaccade && e.type != EventKind::kBlink && e.point_of_regard &&
+        e.world_from_head)
+      todo.push_back(&e);
+  int jobs =
+      options_.jobs > 0 ? options_.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), todo.size() / 8 + 1));
+  // Moving scenes change the ray caster for every event: each further job needs its own.
+  std::vector<std::optional<scene::RayCaster>> casters(static_cast<std::size_t>(jobs));
+  if (jobs > 1 && motion_ && caster_)
+    for (std::size_t j = 1; j < casters.size(); ++j) {
+      auto c = scene::RayCaster::Create(*scene_);
+      if (!c.ok()) {
+        jobs = 1;
+        break;
+      }
+      casters[j].emplace(std::move(*c));
+    }
+  if (jobs == 1) return BakeRun(todo.data(), todo.size(), caster_, out);
+  std::vector<AttentionSet> parts(static_cast<std::size_t>(jobs));
+  std::vector<BakeStats> stats(parts.size());
+  std::vector<std::thread> threads;
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    init(&parts[j]);
+    const std::size_t first = todo.size() * j / parts.size(), last = todo.size() * (j + 1) / parts.size();
+    scene::RayCaster* c = j == 0 || !casters[j] ? caster_ : &*casters[j];
+    threads.emplace_back(
+        [&, j, first, last, c] { stats[j] = BakeRun(todo.data() + first, last - first, c, &parts[j]); });
   }
+  BakeStats total;
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    threads[j].join();
+    *out += parts[j];
+    total += stats[j];
+  }
+  return total;
+}
+
+BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count, scene::RayCaster* caster,
+                            AttentionSet* out) const {
+  const std::vector<scene::Target>& targets = targets_->targets;
   BakeStats stats;
   scene::SceneState state = scene::RestState(*scene_);
-  if (caster_) caster_->Update(state);
+  if (caster && motion_) caster->Update(state);
   const AttentionModel& model = options_.model;
   const double tan_theta = std::tan(DegToRad(model.theta_deg));
   const double k = model.cutoff_sigmas;
-  for (const ViewingEvent& e : events) {
-    if (e.type == EventKind::kSaccade || e.type == EventKind::kBlink || !e.point_of_regard ||
-        !e.world_from_head)
-      continue;
+  const bool gaussian = model.kernel == Kernel::kGaussian3d;
+  DepthMap maps[2];
+  for (std::size_t ei = 0; ei < count; ++ei) {
+    const ViewingEvent& e = *events[ei];
     ++stats.events;
     const Vec3d p = *e.point_of_regard;
     const double d = e.duration_s();
@@ -167,78 +339,172 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
     const Vec3d centre = n_eyes == 2 ? 0.5 * (eyes[0] + eyes[1]) : eyes[0];
     const double dist = glm::distance(p, centre);
     if (!(dist > 0)) continue;
-    const double sigma = dist * tan_theta;
+    const double sigma = dist * tan_theta, reach = k * sigma;
     if (motion_) {
       scene::Evaluate(*scene_, *motion_, e.start + e.duration / 2, &state);
-      if (caster_) caster_->Update(state);
+      if (caster) caster->Update(state);
     }
+    Visibility vis = options_.visibility;
+    bool maps_built = false;
     const Vec3d gaze = (p - centre) / dist;
     const double cos_cut = std::cos(DegToRad(model.theta_deg * k));
     bool painted = false;
     for (std::size_t ti = 0; ti < targets.size(); ++ti) {
       const scene::Target& target = targets[ti];
-      const TexelSurface& surf = surfaces_[static_cast<std::size_t>(target.mesh)];
+      const TexelSurface& surf = *surfaces_[static_cast<std::size_t>(target.mesh)];
+      if (!surf.size()) continue;
       const auto& [bc, br] = bounds_[static_cast<std::size_t>(target.mesh)];
       AttentionTexture& tex = out->textures[ti];
       for (int node : target.nodes) {
         const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
-        const double lengths[3] = {glm::length(Vec3d(w[0])), glm::length(Vec3d(w[1])),
-                                   glm::length(Vec3d(w[2]))};
-        const double scale = std::max({lengths[0], lengths[1], lengths[2]});
+        const glm::dmat3 lin(w);
+        const double max_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
         const Vec3d wc = Vec3d(w * glm::dvec4(bc, 1.0));
         // Skip a node whose bounding sphere lies outside the kernel's support.
-        const bool gaussian = model.kernel == Kernel::kGaussian3d;
-        const double reach = k * sigma;
         if (gaussian) {
-          if (glm::distance(wc, p) > br * scale + reach) continue;
+          if (glm::distance(wc, p) > br * max_scale + reach) continue;
         } else {
           const Vec3d to_c = wc - centre;
           const double along = glm::dot(to_c, gaze);
           const double off = std::sqrt(std::max(0.0, glm::dot(to_c, to_c) - along * along));
-          if (along + br * scale < 0 ||
-              off - br * scale > std::max(0.0, along + br * scale) * std::tan(DegToRad(model.theta_deg * k)))
+          if (along + br * max_scale < 0 ||
+              off - br * max_scale >
+                  std::max(0.0, along + br * max_scale) * std::tan(DegToRad(model.theta_deg * k)))
             continue;
         }
-        const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(w)));
-        auto world = [&](std::size_t i) { return Vec3d(w * glm::dvec4(Vec3d(surf.point[i]), 1.0)); };
-        // Adds `weight` at texel point i (world position x) if it faces an eye that sees it.
-        auto paint = [&](std::size_t i, const Vec3d& x, double weight) {
-          const Vec3d n = normal_matrix * Vec3d(surf.normal[i]);
+        if (vis == Visibility::kShadowMap && !maps_built) {
+          maps_built = true;
+          for (int j = 0; j < n_eyes; ++j)
+            if (!maps[j].Build(*caster, eyes[j], p, reach, options_.shadow_map_resolution))
+              vis = Visibility::kExact;
+          if (vis == Visibility::kExact)
+            ++stats.exact_fallbacks;
+          else
+            stats.shadow_maps += static_cast<std::size_t>(n_eyes);
+        }
+        const glm::dmat4 inv = glm::inverse(w);
+        const double det = glm::determinant(lin);
+        const double scale = std::cbrt(std::abs(det));
+        const double flip = det < 0 ? -1.0 : 1.0;  // a mirroring transform turns the winding round
+        const Vec3d pl = Vec3d(inv * glm::dvec4(p, 1.0));
+        Vec3d el[2];
+        for (int j = 0; j < n_eyes; ++j) el[j] = Vec3d(inv * glm::dvec4(eyes[j], 1.0));
+        // |x − p|² in the world from local differences: dᵀ G d with G = linᵀ lin.
+        const glm::dmat3 G = glm::transpose(lin) * lin;
+        const bool uniform =
+            std::abs(G[0][1]) + std::abs(G[0][2]) + std::abs(G[1][2]) < 1e-12 * scale * scale &&
+            std::abs(G[0][0] - G[1][1]) + std::abs(G[0][0] - G[2][2]) < 1e-12 * scale * scale;
+        const double frob = std::sqrt(glm::dot(glm::dmat3(inv)[0], glm::dmat3(inv)[0]) +
+                                      glm::dot(glm::dmat3(inv)[1], glm::dmat3(inv)[1]) +
+                                      glm::dot(glm::dmat3(inv)[2], glm::dmat3(inv)[2]));
+        const double local_reach = uniform ? reach / scale : reach * frob;
+        // Each eye's map frame from the node's frame: q = B x + c, in float for the texel loop.
+        struct EyeMap {
+          float b[9], c[3], e[3];
+          float to_px, half_n, footprint;
+          int n;
+          const float* depth;
+        } em[2];
+        for (int j = 0; j < n_eyes; ++j) {
+          em[j].e[0] = static_cast<float>(el[j].x), em[j].e[1] = static_cast<float>(el[j].y),
+          em[j].e[2] = static_cast<float>(el[j].z);
+          if (vis != Visibility::kShadowMap) continue;
+          const DepthMap& m = maps[j];
+          const glm::dmat3 R = glm::transpose(glm::dmat3(m.right, m.up, m.axis));
+          const glm::dmat3 B = R * lin;
+          const Vec3d c = R * (Vec3d(w[3]) - m.eye);
+          for (int r = 0; r < 3; ++r) {
+            for (int col = 0; col < 3; ++col) em[j].b[3 * r + col] = static_cast<float>(B[col][r]);
+            em[j].c[r] = static_cast<float>(c[r]);
+          }
+          em[j].to_px = static_cast<float>(0.5 * m.n / m.tan_half);
+          em[j].half_n = 0.5f * static_cast<float>(m.n);
+          em[j].footprint = static_cast<float>(2 * m.tan_half / m.n);
+          em[j].n = m.n;
+          em[j].depth = m.depth.data();
+        }
+        const auto fscale = static_cast<float>(scale), fflip = static_cast<float>(flip);
+        const double inv2s2 = 1.0 / (2 * sigma * sigma);
+        // Adds `weight` at point i if it faces an eye that sees it.
+        auto paint = [&](std::size_t i, double weight) {
+          const float x = surf.px[i], y = surf.py[i], z = surf.pz[i];
           bool seen = false;
           for (int j = 0; j < n_eyes && !seen; ++j) {
-            if (glm::dot(n, eyes[j] - x) <= 0) continue;  // a back face for this eye
-            if (options_.visibility == Visibility::kExact) {
+            const EyeMap& m = em[j];
+            const float facing =
+                fflip * (surf.nx[i] * (m.e[0] - x) + surf.ny[i] * (m.e[1] - y) + surf.nz[i] * (m.e[2] - z));
+            if (!(facing > 0)) continue;  // a back face for this eye
+            if (vis == Visibility::kExact) {
               ++stats.visibility_rays;
-              if (caster_->Occluded(eyes[j], x)) continue;
+              if (caster->Occluded(eyes[j], Vec3d(w * glm::dvec4(x, y, z, 1.0)))) continue;
+            } else if (vis == Visibility::kShadowMap) {
+              const float qx = m.b[0] * x + m.b[1] * y + m.b[2] * z + m.c[0];
+              const float qy = m.b[3] * x + m.b[4] * y + m.b[5] * z + m.c[1];
+              const float qz = m.b[6] * x + m.b[7] * y + m.b[8] * z + m.c[2];
+              if (!(qz > 0)) continue;
+              const float to_px = m.to_px / qz;
+              const int pi = std::clamp(static_cast<int>(qx * to_px + m.half_n), 0, m.n - 1);
+              const int pj = std::clamp(static_cast<int>(qy * to_px + m.half_n), 0, m.n - 1);
+              const float d2 = qx * qx + qy * qy + qz * qz, r = std::sqrt(d2);
+              // The bias grows with the pixel's footprint at x and the surface's slant there:
+              // footprint · (0.5 + 0.75 · (1 − cos²)/cos), cos = facing · scale / dist ≥ 0.1.
+              const float a = std::max(facing * fscale, 0.1f * r);
+              const float slant = (d2 - a * a) / (a * r);
+              const float bias = r * (1e-4f + m.footprint * (0.5f + 0.75f * slant));
+              if (r > m.depth[pj * m.n + pi] + bias) continue;
             }
             seen = true;
           }
           if (!seen) return;
-          const std::int32_t t = surf.texel[i];
-          tex.Add(t % surf.resolution, t / surf.resolution, weight);
+          const std::uint32_t t = surf.texel[i];
+          tex.Add(static_cast<int>(t & 0xFFFF), static_cast<int>(t >> 16), weight);
           ++stats.texel_updates;
           painted = true;
         };
         if (gaussian) {
-          const double min_scale = std::min({lengths[0], lengths[1], lengths[2]});
-          const Vec3d local = Vec3d(glm::inverse(w) * glm::dvec4(p, 1.0));
-          const double inv2s2 = 1.0 / (2 * sigma * sigma);
-          surf.ForEachNear(local, reach / min_scale, [&](std::int32_t i) {
-            const auto pi = static_cast<std::size_t>(i);
-            const Vec3d x = world(pi);
-            const double r2 = glm::dot(x - p, x - p);
-            if (r2 > reach * reach) return;
-            paint(pi, x, d * std::exp(-r2 * inv2s2));
-          });
+          const float R2 = static_cast<float>(reach * reach);
+          const auto gxx = static_cast<float>(G[0][0]), gyy = static_cast<float>(G[1][1]),
+                     gzz = static_cast<float>(G[2][2]), gxy = static_cast<float>(2 * G[0][1]),
+                     gxz = static_cast<float>(2 * G[0][2]), gyz = static_cast<float>(2 * G[1][2]);
+          const auto plx = static_cast<float>(pl.x), ply = static_cast<float>(pl.y),
+                     plz = static_cast<float>(pl.z);
+          auto run = [&](std::size_t first, std::size_t last) {
+            for (std::size_t i = first; i < last; ++i) {
+              const float dx = surf.px[i] - plx, dy = surf.py[i] - ply, dz = surf.pz[i] - plz;
+              const float r2 = gxx * dx * dx + gyy * dy * dy + gzz * dz * dz + gxy * dx * dy + gxz * dx * dz +
+                               gyz * dy * dz;
+              if (r2 > R2) continue;
+              paint(i, d * ExpNonPositive(-static_cast<double>(r2) * inv2s2));
+            }
+          };
+          if (options_.whole_uv_space) {
+            run(0, surf.size());
+            continue;
+          }
+          auto clampi = [](double v, int n) {
+            return std::max(0, std::min(n - 1, static_cast<int>(std::floor(v))));
+          };
+          const Vec3d lo = (pl - Vec3d(local_reach) - surf.grid_origin) / surf.cell,
+                      hi = (pl + Vec3d(local_reach) - surf.grid_origin) / surf.cell;
+          if (hi.x < 0 || hi.y < 0 || hi.z < 0 || lo.x >= surf.gx || lo.y >= surf.gy || lo.z >= surf.gz)
+            continue;
+          const int x0 = clampi(lo.x, surf.gx), x1 = clampi(hi.x, surf.gx), y0 = clampi(lo.y, surf.gy),
+                    y1 = clampi(hi.y, surf.gy), z0 = clampi(lo.z, surf.gz), z1 = clampi(hi.z, surf.gz);
+          for (int kz = z0; kz <= z1; ++kz)
+            for (int jy = y0; jy <= y1; ++jy) {
+              const std::size_t row = (static_cast<std::size_t>(kz) * surf.gy + jy) * surf.gx;
+              run(static_cast<std::size_t>(surf.cell_start[row + static_cast<std::size_t>(x0)]),
+                  static_cast<std::size_t>(surf.cell_start[row + static_cast<std::size_t>(x1) + 1]));
+            }
         } else {
           // The angular kernel: every texel within k·θ of the gaze direction, at any depth.
           const double inv2t2 = 1.0 / (2 * DegToRad(model.theta_deg) * DegToRad(model.theta_deg));
-          for (std::size_t i = 0; i < surf.point.size(); ++i) {
-            const Vec3d x = world(i);
+          for (std::size_t i = 0; i < surf.size(); ++i) {
+            const Vec3d x = Vec3d(w * glm::dvec4(surf.px[i], surf.py[i], surf.pz[i], 1.0));
             const Vec3d v = glm::normalize(x - centre);
             if (glm::dot(v, gaze) < cos_cut) continue;
             const double a = AngleBetween(v, gaze);
-            paint(i, x, d * std::exp(-a * a * inv2t2));
+            paint(i, d * std::exp(-a * a * inv2t2));
           }
         }
       }

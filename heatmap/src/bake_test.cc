@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "regard/scene/shapes.h"
+#include "regard/scene/synth.h"
+#include "regard/testing/support.h"
 
 namespace regard::heatmap {
 namespace {
@@ -66,16 +68,29 @@ TEST(CpuBaker, OneEventOnAPlaneMatchesTheClosedForm) {
   EXPECT_NEAR(o.model.DroppedMass(), std::exp(-4.5), 1e-15);
 }
 
-TEST(CpuBaker, AWallBlocksEverythingABackFaceGetsNothing) {
+class Visibilities : public ::testing::TestWithParam<Visibility> {
+ protected:
+  BakeOptions Options() const {
+    BakeOptions o;
+    o.visibility = GetParam();
+    return o;
+  }
+};
+
+TEST_P(Visibilities, AWallBlocksEverythingABackFaceGetsNothing) {
   Bench b;
   scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
   scene::AddNode(&b.scene, scene::Rectangle(2, 2), "wall", Vec3d(0, 0, -0.5));
   b.Finish({"plane"});
-  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, BakeOptions{});
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, Options());
   AttentionSet set;
   BakeStats st = baker->Bake({Look(Vec3d(0, 0, -1))}, &set);
   EXPECT_EQ(st.texel_updates, 0u);
-  EXPECT_GT(st.visibility_rays, 1000u);
+  if (GetParam() == Visibility::kExact) {
+    EXPECT_GT(st.visibility_rays, 1000u);
+  } else {
+    EXPECT_EQ(st.shadow_maps, 2u);  // one per eye
+  }
   // Without the visibility test the same event paints through the wall.
   BakeOptions none;
   none.visibility = Visibility::kNone;
@@ -87,21 +102,21 @@ TEST(CpuBaker, AWallBlocksEverythingABackFaceGetsNothing) {
   const int n = scene::AddNode(&back.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
   back.scene.nodes[n].rotation = glm::angleAxis(kPi, Vec3d(0, 1, 0));
   back.Finish({"plane"});
-  auto bb = CpuBaker::Create(back.scene, back.targets, &*back.caster, nullptr, BakeOptions{});
+  auto bb = CpuBaker::Create(back.scene, back.targets, &*back.caster, nullptr, Options());
   AttentionSet none_set;
   EXPECT_EQ(bb->Bake({Look(Vec3d(0, 0, -1))}, &none_set).texel_updates, 0u);
 }
 
-TEST(CpuBaker, ALatticeLetsThroughWhatEitherEyeSees) {
+TEST_P(Visibilities, ALatticeLetsThroughWhatEitherEyeSees) {
   // Thin vertical bars at z = -0.5, each on one eye's line of sight to p = (0, 0, -1): a bar before
   // the left eye alone leaves the point seen by the right eye; bars before both hide it.
-  auto bake = [](bool left_bar, bool right_bar) {
+  auto bake = [&](bool left_bar, bool right_bar) {
     Bench b;
     scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
     if (left_bar) scene::AddNode(&b.scene, scene::Rectangle(0.004, 1), "bar L", Vec3d(-0.01575, 0, -0.5));
     if (right_bar) scene::AddNode(&b.scene, scene::Rectangle(0.004, 1), "bar R", Vec3d(0.01575, 0, -0.5));
     b.Finish({"plane"});
-    auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, BakeOptions{});
+    auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, Options());
     AttentionSet set;
     baker->Bake({Look(Vec3d(0, 0, -1))}, &set);
     return set.textures[0].At(256, 256);  // the texel at p
@@ -111,6 +126,71 @@ TEST(CpuBaker, ALatticeLetsThroughWhatEitherEyeSees) {
   EXPECT_DOUBLE_EQ(bake(true, false), open);
   EXPECT_DOUBLE_EQ(bake(false, true), open);
   EXPECT_EQ(bake(true, true), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(ExactAndShadowMap, Visibilities,
+                         ::testing::Values(Visibility::kExact, Visibility::kShadowMap),
+                         [](const ::testing::TestParamInfo<Visibility>& i) {
+                           return std::string(ToString(i.param));
+                         });
+
+// Per-texel relative L1 difference Σ|a − b| / Σ a over all targets.
+double RelativeL1(const AttentionSet& a, const AttentionSet& b) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < a.textures.size(); ++i) {
+    const std::vector<float> fa = a.textures[i].ToFloat(), fb = b.textures[i].ToFloat();
+    for (std::size_t k = 0; k < fa.size(); ++k) num += std::abs(fa[k] - fb[k]), den += fa[k];
+  }
+  return num / den;
+}
+
+TEST(CpuBaker, ShadowMapsAgreeWithExactRaysOnTheSupermarket) {
+  // 300 looks at 60 products (128² each) of a synthetic shelf, with and without a fence or a
+  // lattice 25 cm in front: the shadow maps (64², 128² for the lattice of 2 cm bars 15 cm apart)
+  // stay within 1% of the exact rays; leaving out visibility does not (the test can fail).
+  for (scene::Occluder occ : {scene::Occluder::kNone, scene::Occluder::kFence, scene::Occluder::kLattice}) {
+    scene::SupermarketOptions so;
+    so.bays = 2;
+    so.products = 60;
+    so.triangles = 100'000;
+    so.occluder = occ;
+    const std::string path = (testing::TempDir() / "shelf_vis.glb").string();
+    ASSERT_TRUE(scene::WriteSupermarket(so, path).ok());
+    auto s = scene::LoadScene(path);
+    ASSERT_TRUE(s.ok());
+    scene::TargetOptions to;
+    to.patterns = {"product_*"};
+    auto targets = scene::SelectTargets(*s, to);
+    auto rc = scene::RayCaster::Create(*s);
+    ASSERT_TRUE(targets.ok() && rc.ok());
+    std::vector<int> nodes;
+    for (const scene::Target& t : targets->targets) nodes.push_back(t.nodes[0]);
+    scene::LookOptions lo;
+    lo.count = 300;
+    const std::vector<ViewingEvent> looks = scene::SimulateLooks(*s, *rc, nodes, lo);
+    auto bake = [&](Visibility v, int map, int jobs = 0) {
+      BakeOptions o;
+      o.resolution = 128;
+      o.visibility = v;
+      o.shadow_map_resolution = map;
+      o.jobs = jobs;
+      auto baker = CpuBaker::Create(*s, *targets, &*rc, nullptr, o);
+      AttentionSet set;
+      baker->Bake(looks, &set);
+      return set;
+    };
+    const AttentionSet exact = bake(Visibility::kExact, 64);
+    const AttentionSet maps = bake(Visibility::kShadowMap, occ == scene::Occluder::kLattice ? 128 : 64);
+    const double l1 = RelativeL1(exact, maps);
+    EXPECT_LT(l1, 0.01) << scene::ToString(occ);
+    EXPECT_GT(l1, 0.0) << scene::ToString(occ);  // not the same computation
+    if (occ != scene::Occluder::kNone) {
+      EXPECT_GT(RelativeL1(exact, bake(Visibility::kNone, 64)), 0.05) << scene::ToString(occ);
+    } else {
+      // One thread or two: the same sums to round-off.
+      EXPECT_LT(RelativeL1(bake(Visibility::kShadowMap, 64, 1), maps), 1e-6);
+    }
+  }
 }
 
 TEST(CpuBaker, DepthOfFocusTheGaussianSparesTheBackgroundTheConePaintsIt) {
@@ -173,6 +253,49 @@ TEST(CpuBaker, AttentionStaysOnTheSurfaceOfAMovingObject) {
   EXPECT_EQ(peak(one.textures[0]) % 512, 426);
   EXPECT_NEAR(both.textures[0].Sum(), one.textures[0].Sum() + second_only.textures[0].Sum(), 1e-9);
   EXPECT_EQ(fixed.textures[0].Sum(), 0.0);  // the lid is no longer there
+}
+
+TEST(CpuBaker, AMovingSceneBakesTheSameOnOneThreadAsOnTwo) {
+  // 40 looks at a lid that moves and turns while a wall slides in front of it now and then; the
+  // second thread has a ray caster of its own, posed for its own events.
+  Bench b;
+  const int lid = scene::AddNode(&b.scene, scene::Rectangle(0.3, 0.3), "lid", Vec3d(0, 0, -1));
+  const int wall = scene::AddNode(&b.scene, scene::Rectangle(0.1, 0.5), "wall", Vec3d(0, 0, -0.6));
+  b.Finish({"lid"});
+  scene::Motion m;
+  std::vector<ViewingEvent> looks;
+  scene::PoseTrack lid_track{lid, {}, {}}, wall_track{wall, {}, {}};
+  for (int i = 0; i < 40; ++i) {
+    const Timestamp t = FromSeconds(0.5 * i);
+    const Rigid3d pose{glm::angleAxis(0.1 * i, Vec3d(0, 0, 1)), Vec3d(0.02 * i - 0.4, 0, -1)};
+    lid_track.time.push_back(t), lid_track.world_from_node.push_back(pose);
+    wall_track.time.push_back(t);
+    wall_track.world_from_node.push_back(
+        Rigid3d{Quatd(1, 0, 0, 0), Vec3d(i % 3 ? 2.0 : 0.6 * (0.02 * i - 0.4), 0, -0.6)});
+    ViewingEvent e = Look(pose * Vec3d(0.05, 0.02, 0));
+    e.start = t - FromSeconds(0.1);
+    looks.push_back(e);
+  }
+  m.tracks = {lid_track, wall_track};
+  AttentionSet sets[2];
+  BakeStats stats[2];
+  for (int jobs = 1; jobs <= 2; ++jobs) {
+    BakeOptions o;
+    o.visibility = Visibility::kShadowMap;
+    o.jobs = jobs;
+    auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, &m, o);
+    stats[jobs - 1] = baker->Bake(looks, &sets[jobs - 1]);
+  }
+  EXPECT_EQ(stats[0].texel_updates, stats[1].texel_updates);
+  EXPECT_GT(stats[0].texel_updates, 1000u);
+  EXPECT_NEAR(sets[0].textures[0].Sum(), sets[1].textures[0].Sum(), 1e-12 * sets[0].textures[0].Sum());
+  // The wall, on the line of sight of every third look, hid most of those.
+  AttentionSet open;
+  BakeOptions none;
+  none.visibility = Visibility::kNone;
+  CpuBaker::Create(b.scene, b.targets, &*b.caster, &m, none)->Bake(looks, &open);
+  EXPECT_LT(sets[0].textures[0].Sum(), 0.8 * open.textures[0].Sum());
+  EXPECT_GT(sets[0].textures[0].Sum(), 0.6 * open.textures[0].Sum());
 }
 
 TEST(CpuBaker, PerViewerSetsSumToOneBakeOfAllEvents) {

@@ -24,14 +24,10 @@ AttentionTexture& AttentionTexture::operator=(const AttentionTexture& o) {
   return *this;
 }
 
-void AttentionTexture::Add(int x, int y, double value) {
-  const std::size_t t = static_cast<std::size_t>(y / kTile) * tiles_per_side_ + x / kTile;
-  std::unique_ptr<Tile>& tile = tiles_[t];
-  if (!tile) {
-    tile = std::make_unique<Tile>();
-    tile->fill(0.0);
-  }
-  (*tile)[static_cast<std::size_t>(y % kTile) * kTile + x % kTile] += value;
+std::unique_ptr<AttentionTexture::Tile> AttentionTexture::NewTile() {
+  auto tile = std::make_unique<Tile>();
+  tile->fill(0.0);
+  return tile;
 }
 
 double AttentionTexture::At(int x, int y) const {

@@ -291,6 +291,50 @@ Hit RayCaster::CastCone(const Ray& ray, const ConeOptions& cone, const std::vect
   return Hit{};
 }
 
+void RayCaster::Distances(const Vec3d& origin, const Vec3f* dirs, std::size_t n, double max_distance,
+                          float* out) const {
+  const Impl& im = *impl_;
+  const float far =
+      std::isfinite(max_distance) ? static_cast<float>(max_distance) : std::numeric_limits<float>::infinity();
+  if (!im.moving.empty()) {  // moving nodes are tested ray by ray
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] =
+          std::min(far, static_cast<float>(im.Trace(Ray{origin, Vec3d(dirs[i])}, max_distance).distance));
+    return;
+  }
+  thread_local bool ftz = [] {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    return true;
+  }();
+  (void)ftz;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  for (std::size_t first = 0; first < n; first += 16) {
+    const std::size_t count = std::min<std::size_t>(16, n - first);
+    for (std::size_t k = 0; k < 16; ++k) {
+      const Vec3f& d = dirs[first + std::min(k, count - 1)];
+      valid[k] = k < count ? -1 : 0;
+      rh.ray.org_x[k] = static_cast<float>(origin.x);
+      rh.ray.org_y[k] = static_cast<float>(origin.y);
+      rh.ray.org_z[k] = static_cast<float>(origin.z);
+      rh.ray.dir_x[k] = d.x, rh.ray.dir_y[k] = d.y, rh.ray.dir_z[k] = d.z;
+      rh.ray.tnear[k] = 0.0f;
+      rh.ray.tfar[k] = far;
+      rh.ray.mask[k] = 0xFFFFFFFFu;
+      rh.ray.flags[k] = 0;
+      rh.ray.time[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, im.top, &ctx, &rh);
+    for (std::size_t k = 0; k < count; ++k) out[first + k] = rh.ray.tfar[k];
+  }
+}
+
 bool RayCaster::Occluded(const Vec3d& from, const Vec3d& to, double margin) const {
   const double length = glm::distance(from, to) - margin;
   if (!(length > 0)) return false;

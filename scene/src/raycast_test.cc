@@ -81,6 +81,40 @@ TEST(RayCaster, APoseChangeMovesTheInstance) {
   EXPECT_NEAR(glm::length(h.local_point), 0.1, 1e-4);  // on the sphere, in its own frame
 }
 
+TEST(RayCaster, ADepthMapIsTheDistanceOfEachRaysFirstHit) {
+  // Two spheres, one in front of the other's edge; 37 × 37 rays over a 12° square (not a multiple of
+  // the 16-ray packets), before and after one sphere moves (ray by ray then).
+  Scene s = SpheresAt({{Vec3d(0, 0, -2), 0.1}, {Vec3d(0.08, 0.02, -1.5), 0.05}});
+  auto rc = RayCaster::Create(s);
+  ASSERT_TRUE(rc.ok());
+  std::vector<Vec3f> dirs;
+  for (int j = 0; j < 37; ++j)
+    for (int i = 0; i < 37; ++i) {
+      const double x = std::tan(DegToRad(-6 + 12.0 * i / 36)), y = std::tan(DegToRad(-6 + 12.0 * j / 36));
+      dirs.emplace_back(glm::normalize(Vec3d(x, y, -1)));
+    }
+  for (int moved = 0; moved < 2; ++moved) {
+    if (moved) {
+      Motion m;
+      m.tracks.push_back(PoseTrack{1, {0}, {Rigid3d{Quatd(1, 0, 0, 0), Vec3d(-0.05, 0, -1.5)}}});
+      SceneState st;
+      Evaluate(s, m, 0, &st);
+      rc->Update(st);
+    }
+    std::vector<float> depth(dirs.size());
+    rc->Distances(Vec3d(0.0), dirs.data(), dirs.size(), 3.0, depth.data());
+    int hits = 0, near_hits = 0;
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      const Hit h = rc->Cast(Ray{Vec3d(0.0), Vec3d(dirs[i])}, 3.0);
+      EXPECT_NEAR(depth[i], h.hit() ? h.distance : 3.0, 1e-5) << i;
+      hits += h.hit();
+      near_hits += h.hit() && h.distance < 1.6;
+    }
+    EXPECT_GT(hits, 40);
+    EXPECT_GT(near_hits, 10);
+  }
+}
+
 TEST(RayCaster, ASmallSphereAtTwoMetresWithOneDegreeNoiseWithAndWithoutTolerance) {
   // A 5 cm sphere (angular radius 1.43°) at 2 m with 1° gaze noise per axis: a single ray hits it
   // with probability 1 - exp(-1.43² / 2) = 64 %; a 1° tolerance widens that to

@@ -30,8 +30,8 @@ struct Geometry {
 
 // A grid of nu × nv quads from `corner` along U and V (front side U × V), UVs from uv0 along
 // uv_u and uv_v.
-void AddGrid(Geometry* g, const Vec3d& corner, const Vec3d& U, const Vec3d& V, int nu, int nv, const Vec2d& uv0,
-             const Vec2d& uv_u, const Vec2d& uv_v) {
+void AddGrid(Geometry* g, const Vec3d& corner, const Vec3d& U, const Vec3d& V, int nu, int nv,
+             const Vec2d& uv0, const Vec2d& uv_u, const Vec2d& uv_v) {
   const auto base = static_cast<std::uint32_t>(g->p.size());
   const Vec3f normal(glm::normalize(glm::cross(U, V)));
   for (int j = 0; j <= nv; ++j)
@@ -44,7 +44,8 @@ void AddGrid(Geometry* g, const Vec3d& corner, const Vec3d& U, const Vec3d& V, i
   auto at = [&](int i, int j) { return base + static_cast<std::uint32_t>(j * (nu + 1) + i); };
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i)
-      g->idx.insert(g->idx.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      g->idx.insert(g->idx.end(),
+                    {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i, j + 1)});
 }
 
 // A box w × h × d standing on y = 0, centred in x and z; n × n quads a face. The six faces are laid
@@ -56,14 +57,16 @@ Geometry Box(double w, double h, double d, int n) {
   Geometry out;
   const double row1 = (2 * g + d) * s, row0 = g * s;
   auto face = [&](const Vec3d& corner, const Vec3d& U, const Vec3d& V, double u0, double v0, double uw,
-                  double vh) { AddGrid(&out, corner, U, V, n, n, {u0 * s, v0}, {uw * s, 0}, {0, vh * s}); };
+                  double vh) {
+    AddGrid(&out, corner, U, V, n, n, {u0 * s, v0}, {uw * s, 0}, {0, vh * s});
+  };
   const double x = w / 2, z = d / 2;
-  face({-x, 0, z}, {w, 0, 0}, {0, h, 0}, g, row1, w, h);                            // front +z
-  face({x, 0, z}, {0, 0, -d}, {0, h, 0}, 2 * g + w, row1, d, h);                     // right +x
-  face({x, 0, -z}, {-w, 0, 0}, {0, h, 0}, 3 * g + w + d, row1, w, h);                // back -z
-  face({-x, 0, -z}, {0, 0, d}, {0, h, 0}, 4 * g + 2 * w + d, row1, d, h);            // left -x
-  face({-x, h, z}, {w, 0, 0}, {0, 0, -d}, g, row0, w, d);                            // top +y
-  face({-x, 0, -z}, {w, 0, 0}, {0, 0, d}, 2 * g + w, row0, w, d);                    // bottom -y
+  face({-x, 0, z}, {w, 0, 0}, {0, h, 0}, g, row1, w, h);                   // front +z
+  face({x, 0, z}, {0, 0, -d}, {0, h, 0}, 2 * g + w, row1, d, h);           // right +x
+  face({x, 0, -z}, {-w, 0, 0}, {0, h, 0}, 3 * g + w + d, row1, w, h);      // back -z
+  face({-x, 0, -z}, {0, 0, d}, {0, h, 0}, 4 * g + 2 * w + d, row1, d, h);  // left -x
+  face({-x, h, z}, {w, 0, 0}, {0, 0, -d}, g, row0, w, d);                  // top +y
+  face({-x, 0, -z}, {w, 0, 0}, {0, 0, d}, 2 * g + w, row0, w, d);          // bottom -y
   return out;
 }
 
@@ -84,7 +87,8 @@ Geometry Cylinder(double r, double h, int segments, int rings) {
   auto at = [&](int i, int j) { return static_cast<std::uint32_t>(j * (segments + 1) + i); };
   for (int j = 0; j < rings; ++j)
     for (int i = 0; i < segments; ++i)
-      out.idx.insert(out.idx.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      out.idx.insert(out.idx.end(),
+                     {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i, j + 1)});
   // Caps: the top faces +y, the bottom −y.
   for (int cap = 0; cap < 2; ++cap) {
     const double y = cap == 0 ? h : 0, cu = (cap == 0 ? g + r : 2 * g + 3 * r) * s, cv = (g + r) * s;
@@ -116,8 +120,9 @@ struct Kind {
   double w, h, d;  // box: width, height, depth; cylinder: w = d = diameter
 };
 constexpr Kind kKinds[] = {
-    {"cereal", false, 0.19, 0.28, 0.07}, {"tea", false, 0.08, 0.13, 0.06}, {"can", true, 0.066, 0.115, 0.066},
-    {"jar", true, 0.09, 0.12, 0.09},     {"bottle", true, 0.08, 0.30, 0.08},
+    {"cereal", false, 0.19, 0.28, 0.07}, {"tea", false, 0.08, 0.13, 0.06},
+    {"can", true, 0.066, 0.115, 0.066},  {"jar", true, 0.09, 0.12, 0.09},
+    {"bottle", true, 0.08, 0.30, 0.08},
 };
 constexpr int kBrands = 3;
 
@@ -165,7 +170,8 @@ class Writer {
     m_.defaultScene = 0;
   }
 
-  int Material(const std::string& name, const std::vector<double>& rgba, int texture = -1, bool blend = false) {
+  int Material(const std::string& name, const std::vector<double>& rgba, int texture = -1,
+               bool blend = false) {
     tinygltf::Material mat;
     mat.name = name;
     mat.pbrMetallicRoughness.baseColorFactor = rgba;
@@ -204,8 +210,8 @@ class Writer {
                           {hi.x, hi.y, hi.z});
     a.normal = Accessor(View(g.n.data(), g.n.size() * sizeof(Vec3f), TINYGLTF_TARGET_ARRAY_BUFFER),
                         TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, g.n.size());
-    a.uv = Accessor(View(g.uv.data(), g.uv.size() * sizeof(Vec2f), TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_TYPE_VEC2,
-                    TINYGLTF_COMPONENT_TYPE_FLOAT, g.uv.size());
+    a.uv = Accessor(View(g.uv.data(), g.uv.size() * sizeof(Vec2f), TINYGLTF_TARGET_ARRAY_BUFFER),
+                    TINYGLTF_TYPE_VEC2, TINYGLTF_COMPONENT_TYPE_FLOAT, g.uv.size());
     a.indices = Accessor(View(g.idx.data(), g.idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
                          TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, g.idx.size());
     a.triangles = g.triangles();
@@ -242,7 +248,8 @@ class Writer {
   Status Write(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext != ".glb" && ext != ".gltf") return InvalidArgument(path + ": expected a .glb or .gltf file name");
+    if (ext != ".glb" && ext != ".gltf")
+      return InvalidArgument(path + ": expected a .glb or .gltf file name");
     const bool binary = ext == ".glb";
     // Written next to the destination, then renamed: an interrupted write leaves no half file.
     const std::string tmp = path + ".part" + ext;
@@ -321,7 +328,8 @@ std::vector<Placement> Place(const SupermarketOptions& o) {
       };
       // Too wide: the widest product gives way to a can until the board holds them.
       while (width() > room) {
-        auto widest = std::max_element(kinds.begin(), kinds.end(), [](int a, int c) { return kKinds[a].w < kKinds[c].w; });
+        auto widest = std::max_element(kinds.begin(), kinds.end(),
+                                       [](int a, int c) { return kKinds[a].w < kKinds[c].w; });
         if (*widest == 2) break;
         *widest = 2;
       }
@@ -335,7 +343,8 @@ std::vector<Placement> Place(const SupermarketOptions& o) {
         p.brand = Below(g, kBrands);
         p.yaw = k.cylinder ? 0 : DegToRad(Uniform(g, -4, 4));
         p.at = {x + k.w / 2, y, -0.01 - k.d / 2};
-        p.name = "product_" + std::to_string(b) + "_" + std::to_string(s) + "_" + std::to_string(i) + "_" + k.name;
+        p.name =
+            "product_" + std::to_string(b) + "_" + std::to_string(s) + "_" + std::to_string(i) + "_" + k.name;
         out.push_back(p);
         x += k.w + gap + 0.005;
       }
@@ -345,7 +354,8 @@ std::vector<Placement> Place(const SupermarketOptions& o) {
 
 std::size_t ProductTriangles(const std::vector<Placement>& placed, int detail) {
   std::size_t per_kind[std::size(kKinds)];
-  for (std::size_t k = 0; k < std::size(kKinds); ++k) per_kind[k] = KindGeometry(kKinds[k], detail).triangles();
+  for (std::size_t k = 0; k < std::size(kKinds); ++k)
+    per_kind[k] = KindGeometry(kKinds[k], detail).triangles();
   std::size_t sum = 0;
   for (const Placement& p : placed) sum += per_kind[static_cast<std::size_t>(p.kind)];
   return sum;
@@ -355,10 +365,14 @@ std::size_t ProductTriangles(const std::vector<Placement>& placed, int detail) {
 
 const char* ToString(Occluder o) {
   switch (o) {
-    case Occluder::kNone: return "none";
-    case Occluder::kFence: return "fence";
-    case Occluder::kLattice: return "lattice";
-    case Occluder::kGlass: return "glass";
+    case Occluder::kNone:
+      return "none";
+    case Occluder::kFence:
+      return "fence";
+    case Occluder::kLattice:
+      return "lattice";
+    case Occluder::kGlass:
+      return "glass";
   }
   return "?";
 }
@@ -374,7 +388,8 @@ std::string SupermarketOptions::Check() const {
   if (shelves < 1 || shelves > 12) return "shelves: must be in [1, 12] (boards 15 cm apart or more)";
   if (products < 0 || products > bays * shelves * 13)
     return "products: must be in [0, " + std::to_string(bays * shelves * 13) + "] (13 cans fill a board)";
-  if (!(occluder_distance_m > 0.02 && occluder_distance_m < 5)) return "occluder_distance_m: must be in (0.02, 5)";
+  if (!(occluder_distance_m > 0.02 && occluder_distance_m < 5))
+    return "occluder_distance_m: must be in (0.02, 5)";
   if (label_resolution < 4 || label_resolution > 4096) return "label_resolution: must be in [4, 4096]";
   if (triangles > 50'000'000) return "triangles: at most 50,000,000";
   return "";
@@ -406,10 +421,12 @@ Result<SupermarketInfo> WriteSupermarket(const SupermarketOptions& o, const std:
   const auto upright = w.Upload(Box(kBoard, kHeight, kDepth + 0.02, 1));
   const auto back = w.Upload(Box(kBayWidth, kHeight, 0.02, 1));
   const auto base = w.Upload(Box(kBayWidth - kBoard, kBase, kDepth, 1));
-  const int board_mesh = w.Mesh("shelf board", board, grey), upright_mesh = w.Mesh("shelf upright", upright, grey);
+  const int board_mesh = w.Mesh("shelf board", board, grey),
+            upright_mesh = w.Mesh("shelf upright", upright, grey);
   const int back_mesh = w.Mesh("shelf back", back, grey), base_mesh = w.Mesh("shelf base", base, grey);
   const double spacing = (kHeight - kBase) / o.shelves;
-  for (int b = 0; b <= o.bays; ++b) w.Node("shelf_upright_" + std::to_string(b), upright_mesh, {b * kBayWidth, 0, -kDepth / 2});
+  for (int b = 0; b <= o.bays; ++b)
+    w.Node("shelf_upright_" + std::to_string(b), upright_mesh, {b * kBayWidth, 0, -kDepth / 2});
   for (int b = 0; b < o.bays; ++b) {
     const double x = (b + 0.5) * kBayWidth;
     w.Node("shelf_back_" + std::to_string(b), back_mesh, {x, 0, -kDepth - 0.01});
@@ -431,11 +448,13 @@ Result<SupermarketInfo> WriteSupermarket(const SupermarketOptions& o, const std:
     kind_geometry.push_back(w.Upload(KindGeometry(kKinds[k], detail)));
     for (int b = 0; b < kBrands; ++b) {
       const std::string name = std::string(kKinds[k].name) + " " + static_cast<char>('A' + b);
-      const int tex = w.Texture(name + " label", LabelPng(static_cast<int>(k), b, o.label_resolution, o.seed));
+      const int tex =
+          w.Texture(name + " label", LabelPng(static_cast<int>(k), b, o.label_resolution, o.seed));
       meshes.push_back(w.Mesh(name, kind_geometry.back(), w.Material(name, {1, 1, 1, 1}, tex)));
     }
   }
-  for (const Placement& p : placed) w.Node(p.name, meshes[static_cast<std::size_t>(p.kind * kBrands + p.brand)], p.at, p.yaw);
+  for (const Placement& p : placed)
+    w.Node(p.name, meshes[static_cast<std::size_t>(p.kind * kBrands + p.brand)], p.at, p.yaw);
   // Occluders in front of the shelf.
   const double z = o.occluder_distance_m, W = info.width_m;
   if (o.occluder == Occluder::kFence || o.occluder == Occluder::kLattice) {
@@ -444,13 +463,16 @@ Result<SupermarketInfo> WriteSupermarket(const SupermarketOptions& o, const std:
     const int vertical = w.Mesh("bar vertical", w.Upload(Box(bar, kHeight, bar, 1)), dark);
     const std::string kind = o.occluder == Occluder::kFence ? "fence" : "lattice";
     int i = 0;
-    for (double x = step / 2; x < W; x += step) w.Node(kind + "_v" + std::to_string(i++), vertical, {x, 0, z});
+    for (double x = step / 2; x < W; x += step)
+      w.Node(kind + "_v" + std::to_string(i++), vertical, {x, 0, z});
     const int horizontal = w.Mesh("bar horizontal", w.Upload(Box(W, bar, bar, 1)), dark);
     i = 0;
     if (o.occluder == Occluder::kFence) {
-      for (double y : {0.05, kHeight - bar}) w.Node(kind + "_h" + std::to_string(i++), horizontal, {W / 2, y, z});
+      for (double y : {0.05, kHeight - bar})
+        w.Node(kind + "_h" + std::to_string(i++), horizontal, {W / 2, y, z});
     } else {
-      for (double y = step / 2; y < kHeight; y += step) w.Node(kind + "_h" + std::to_string(i++), horizontal, {W / 2, y, z});
+      for (double y = step / 2; y < kHeight; y += step)
+        w.Node(kind + "_h" + std::to_string(i++), horizontal, {W / 2, y, z});
     }
   } else if (o.occluder == Occluder::kGlass) {
     const int glass = w.Material("glass", {0.85, 0.92, 1.0, 0.2}, -1, /*blend=*/true);
@@ -461,15 +483,16 @@ Result<SupermarketInfo> WriteSupermarket(const SupermarketOptions& o, const std:
   return info;
 }
 
-std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& caster, const std::vector<int>& nodes,
-                                        const LookOptions& o) {
+std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& caster,
+                                        const std::vector<int>& nodes, const LookOptions& o) {
   std::vector<ViewingEvent> out;
   if (nodes.empty()) return out;
   const SceneState state = RestState(scene);
   // Each node's local bounding box.
   std::vector<std::pair<Vec3d, Vec3d>> box(nodes.size());
   for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const Mesh& m = scene.meshes[static_cast<std::size_t>(scene.nodes[static_cast<std::size_t>(nodes[i])].mesh)];
+    const Mesh& m =
+        scene.meshes[static_cast<std::size_t>(scene.nodes[static_cast<std::size_t>(nodes[i])].mesh)];
     Vec3d lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
     for (const Vec3f& p : m.positions) lo = glm::min(lo, Vec3d(p)), hi = glm::max(hi, Vec3d(p));
     box[i] = {lo, hi};
@@ -483,7 +506,8 @@ std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& cas
     const Vec3d local = c + o.spread * half * Vec3d(Uniform(g, -1, 1), Uniform(g, -1, 1), Uniform(g, -1, 1));
     const Mat4d& w = state.world_from_node[static_cast<std::size_t>(nodes[i])];
     const Vec3d q = Vec3d(w * glm::dvec4(local, 1.0));
-    const Vec3d head(q.x + Uniform(g, -o.lateral_m, o.lateral_m), Uniform(g, o.eye_height_m[0], o.eye_height_m[1]),
+    const Vec3d head(q.x + Uniform(g, -o.lateral_m, o.lateral_m),
+                     Uniform(g, o.eye_height_m[0], o.eye_height_m[1]),
                      Uniform(g, o.distance_m[0], o.distance_m[1]));
     const double seconds = Uniform(g, o.duration_s[0], o.duration_s[1]);
     const Vec3d f = glm::normalize(q - head);

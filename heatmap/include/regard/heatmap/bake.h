@@ -8,6 +8,7 @@
 // on the surface of an object that moves.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,9 +23,12 @@
 namespace regard::heatmap {
 
 enum class Visibility : std::uint8_t {
-  kExact,  // a ray from each eye to each texel point
-  kNone,   // no occlusion test (for comparison: what a baker without occlusion paints)
+  kExact,      // a ray from each eye to each texel point (Embree): the reference
+  kShadowMap,  // a depth map per eye over the Gaussian's support (the paper's section 6.2)
+  kNone,       // no occlusion test (for comparison: what a baker without occlusion paints)
 };
+const char* ToString(Visibility v);
+bool ParseVisibility(const std::string& s, Visibility* out);
 
 struct BakeOptions {
   AttentionModel model;
@@ -36,24 +40,35 @@ struct BakeOptions {
   double near_m = 0.5;
   int max_resolution = 2048;
   int uv_set = 0;
+  // Shadow maps: pixels per side of each eye's depth map. The map spans the cone from the eye
+  // around the sphere of k·σ about the point of regard (about 2·k·θ wide) and reaches to its far
+  // side; a texel point is seen if it lies no farther than the map's depth at its pixel plus a
+  // bias that grows with the pixel's footprint and the surface's slant.
+  int shadow_map_resolution = 64;
+  // Threads; 0: one per core. Events are split into `jobs` runs baked side by side and summed in
+  // order, so a given job count always gives the same result (and any two agree to round-off).
+  int jobs = 0;
+  // The paper's per-event procedure, for comparison: every texel of each target that the support
+  // reaches is evaluated (as a GPU pass over the target's whole UV space does), not only the texels
+  // the grid finds near the point of regard. Same result, more work.
+  bool whole_uv_space = false;
   std::string Check() const;
 };
 
-// The surface points behind a target mesh's texels, in the mesh's own frame.
+// The surface points behind a target mesh's texels, in the mesh's own frame, as flat arrays sorted
+// by the cells of a uniform grid over them (x fastest), so that a row of cells is one run.
 struct TexelSurface {
   int resolution = 0;
-  std::vector<std::int32_t> texel;  // y · resolution + x, one per point
-  std::vector<Vec3f> point;         // the texel centre's surface point (mesh frame, metres)
-  std::vector<Vec3f> normal;        // the triangle's unit normal there (mesh frame; counter-clockwise front)
-  // A uniform grid over the points: cell (i, j, k) holds points[cell_start[c] .. cell_start[c + 1]).
+  std::vector<float> px, py, pz;     // the texel centre's surface point (mesh frame, metres)
+  std::vector<float> nx, ny, nz;     // the triangle's unit normal there (mesh frame; counter-clockwise front)
+  std::vector<std::uint32_t> texel;  // the texel: y << 16 | x
+  // Cell (i, j, k) holds points [cell_start[c], cell_start[c + 1]) with c = (k · ny + j) · nx + i.
   Vec3d grid_origin{0.0};
   double cell = 1.0;
-  int nx = 1, ny = 1, nz = 1;
-  std::vector<std::int32_t> cell_start, order;
-
-  // Calls f(index) for each point within `radius` of `centre` (mesh frame).
-  template <typename F>
-  void ForEachNear(const Vec3d& centre, double radius, F f) const;
+  int gx = 1, gy = 1, gz = 1;
+  std::vector<std::int32_t> cell_start;
+  std::size_t size() const { return texel.size(); }
+  std::size_t bytes() const;
 };
 
 // The automatic resolution (BakeOptions::resolution = 0) of a mesh: √(area / UV share) / (σ/2) with
@@ -66,6 +81,9 @@ TexelSurface BuildTexelSurface(const scene::Mesh& mesh, int resolution, int uv_s
 struct BakeStats {
   std::size_t events = 0, baked = 0;  // events considered, events that painted at least one texel
   std::size_t texel_updates = 0, visibility_rays = 0;
+  std::size_t shadow_maps = 0;      // depth maps cast (visibility kShadowMap)
+  std::size_t exact_fallbacks = 0;  // events too close to their point of regard for a depth map: exact rays
+  BakeStats& operator+=(const BakeStats& o);
 };
 
 // One texture per target (in the order of targets.targets).
@@ -84,36 +102,20 @@ class CpuBaker {
   // Bakes the events into `out` (created empty on first use).
   BakeStats Bake(const std::vector<ViewingEvent>& events, AttentionSet* out);
 
+  // Memory held by the texel surfaces (shared by meshes with the same triangles and UVs).
+  std::size_t surface_bytes() const;
+
  private:
   CpuBaker() = default;
+  BakeStats BakeRun(const ViewingEvent* const* events, std::size_t n, scene::RayCaster* caster,
+                    AttentionSet* out) const;
   const scene::Scene* scene_ = nullptr;
   const scene::TargetSet* targets_ = nullptr;
   scene::RayCaster* caster_ = nullptr;
   const scene::Motion* motion_ = nullptr;
   BakeOptions options_;
-  std::vector<TexelSurface> surfaces_;            // per mesh index, built for meshes of targets
-  std::vector<std::pair<Vec3d, double>> bounds_;  // per mesh: local bounding sphere
+  std::vector<std::shared_ptr<const TexelSurface>> surfaces_;  // per mesh index, for meshes of targets
+  std::vector<std::pair<Vec3d, double>> bounds_;               // per mesh: local bounding sphere
 };
-
-template <typename F>
-void TexelSurface::ForEachNear(const Vec3d& c, double r, F f) const {
-  if (point.empty()) return;
-  auto clampi = [](double v, int n) { return std::max(0, std::min(n - 1, static_cast<int>(std::floor(v)))); };
-  const Vec3d lo = (c - Vec3d(r) - grid_origin) / cell, hi = (c + Vec3d(r) - grid_origin) / cell;
-  if (hi.x < 0 || hi.y < 0 || hi.z < 0 || lo.x >= nx || lo.y >= ny || lo.z >= nz) return;
-  const int x0 = clampi(lo.x, nx), x1 = clampi(hi.x, nx), y0 = clampi(lo.y, ny), y1 = clampi(hi.y, ny);
-  const int z0 = clampi(lo.z, nz), z1 = clampi(hi.z, nz);
-  const double r2 = r * r;
-  for (int k = z0; k <= z1; ++k)
-    for (int j = y0; j <= y1; ++j)
-      for (int i = x0; i <= x1; ++i) {
-        const std::size_t cidx = (static_cast<std::size_t>(k) * ny + j) * nx + i;
-        for (std::int32_t o = cell_start[cidx]; o < cell_start[cidx + 1]; ++o) {
-          const std::int32_t p = order[static_cast<std::size_t>(o)];
-          const Vec3d d = Vec3d(point[static_cast<std::size_t>(p)]) - c;
-          if (glm::dot(d, d) <= r2) f(p);
-        }
-      }
-}
 
 }  // namespace regard::heatmap

@@ -24,7 +24,11 @@ class AttentionTexture {
   AttentionTexture& operator=(AttentionTexture&&) noexcept = default;
 
   int resolution() const { return resolution_; }
-  void Add(int x, int y, double value);
+  void Add(int x, int y, double value) {
+    std::unique_ptr<Tile>& tile = tiles_[static_cast<std::size_t>(y / kTile) * tiles_per_side_ + x / kTile];
+    if (!tile) tile = NewTile();
+    (*tile)[static_cast<std::size_t>(y % kTile) * kTile + x % kTile] += value;
+  }
   double At(int x, int y) const;
   // Adds another texture of the same resolution (a sum over viewers or subgroups).
   AttentionTexture& operator+=(const AttentionTexture& other);
@@ -38,6 +42,7 @@ class AttentionTexture {
 
  private:
   using Tile = std::array<double, kTile * kTile>;
+  static std::unique_ptr<Tile> NewTile();
   int resolution_ = 0, tiles_per_side_ = 0;
   std::vector<std::unique_ptr<Tile>> tiles_;
 };

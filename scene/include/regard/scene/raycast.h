@@ -68,6 +68,11 @@ class RayCaster {
   // `margin` metres before `to` (the surface that `to` lies on).
   bool Occluded(const Vec3d& from, const Vec3d& to, double margin = 1e-4) const;
 
+  // A depth map: the distance from `origin` to the first surface along each of `n` directions (world,
+  // unit length), or max_distance where none lies nearer. Cast 16 coherent rays at a time.
+  void Distances(const Vec3d& origin, const Vec3f* directions, std::size_t n, double max_distance,
+                 float* out) const;
+
   // Every hit along the ray, nearest first, up to max_hits (glass, fences, lattice windows: what
   // lies behind the first surface).
   std::vector<Hit> CastAll(const Ray& ray, std::size_t max_hits,

@@ -71,7 +71,7 @@ struct LookOptions {
 };
 
 // `nodes`: the nodes to look at (each must have a mesh). Looks whose ray hits nothing are left out.
-std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& caster, const std::vector<int>& nodes,
-                                        const LookOptions& options);
+std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& caster,
+                                        const std::vector<int>& nodes, const LookOptions& options);
 
 }  // namespace regard::scene

@@ -1,0 +1,133 @@
+// Attention Texture baking on the CPU:
+//   build/bench/heatmap_bench
+// The scene: a supermarket shelf from regard synth-scene with 200 products and ~850,000
+// triangles, every product a target at 512² texels, 6,000 simulated fixations from 0.8–1.6 m.
+//  - BM_Bake/<visibility>/<jobs>/<resolution>: events per second (exact on the first 600 looks: it
+//    is the slow reference); resolution 0 is the automatic policy (a texel of σ/2 at 0.5 m);
+//  - BM_BakeAgainstPaperBaseline: the same 600 looks baked twice in one run, by the grid (only
+//    texels near the point of regard) and by the paper's per-event procedure (every texel of each
+//    target the support reaches), shadow maps, one thread; `ratio` = paper time / ours.
+// Counters: events/s, texel updates per event, the textures' and surfaces' memory, peak RSS.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "regard/heatmap/bake.h"
+#include "regard/scene/synth.h"
+#include "regard/scene/targets.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace sc = regard::scene;
+namespace hm = regard::heatmap;
+
+struct Shelf {
+  sc::Scene scene;
+  sc::TargetSet targets;
+  std::optional<sc::RayCaster> caster;
+  std::vector<regard::ViewingEvent> looks;
+  std::size_t triangles = 0;
+};
+
+const Shelf& TheShelf() {
+  static Shelf s = [] {
+    Shelf out;
+    const fs::path dir = fs::temp_directory_path() / "regard_heatmap_bench";
+    fs::create_directories(dir);
+    sc::SupermarketOptions o;
+    o.triangles = 800'000;
+    const std::string path = (dir / "shelf.glb").string();
+    auto info = sc::WriteSupermarket(o, path);
+    out.scene = *sc::LoadScene(path);
+    out.triangles = info->triangles;
+    sc::TargetOptions to;
+    to.patterns = {"product_*"};
+    out.targets = *sc::SelectTargets(out.scene, to);
+    auto rc = sc::RayCaster::Create(out.scene);
+    out.caster.emplace(std::move(*rc));
+    std::vector<int> nodes;
+    for (const sc::Target& t : out.targets.targets) nodes.push_back(t.nodes[0]);
+    sc::LookOptions lo;
+    lo.count = 6000;
+    out.looks = sc::SimulateLooks(out.scene, *out.caster, nodes, lo);
+    return out;
+  }();
+  return s;
+}
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+void BM_Bake(benchmark::State& state) {
+  const Shelf& s = TheShelf();
+  hm::BakeOptions o;
+  o.visibility = static_cast<hm::Visibility>(state.range(0));
+  o.jobs = static_cast<int>(state.range(1));
+  o.resolution = static_cast<int>(state.range(2));
+  std::vector<regard::ViewingEvent> looks = s.looks;
+  if (o.visibility == hm::Visibility::kExact) looks.resize(600);
+  auto baker = hm::CpuBaker::Create(s.scene, s.targets, const_cast<sc::RayCaster*>(&*s.caster), nullptr, o);
+  hm::BakeStats st;
+  std::size_t set_bytes = 0;
+  for (auto _ : state) {
+    hm::AttentionSet set;
+    st = baker->Bake(looks, &set);
+    set_bytes = 0;
+    for (const auto& t : set.textures) set_bytes += t.bytes();
+    benchmark::DoNotOptimize(set.textures.data());
+  }
+  state.SetLabel(std::string(hm::ToString(o.visibility)) + ", " +
+                 (o.resolution ? std::to_string(o.resolution) + "²" : std::string("automatic resolution")) + ", " +
+                 std::to_string(s.triangles) + " triangles, " +
+                 std::to_string(s.targets.targets.size()) + " targets");
+  state.counters["events_per_s"] = benchmark::Counter(static_cast<double>(looks.size()), benchmark::Counter::kIsRate);
+  state.counters["texels_per_event"] = static_cast<double>(st.texel_updates) / static_cast<double>(looks.size());
+  state.counters["textures_MB"] = static_cast<double>(set_bytes) / 1e6;
+  state.counters["surfaces_MB"] = static_cast<double>(baker->surface_bytes()) / 1e6;
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+BENCHMARK(BM_Bake)
+    ->ArgsProduct({{static_cast<long>(hm::Visibility::kShadowMap), static_cast<long>(hm::Visibility::kNone),
+                    static_cast<long>(hm::Visibility::kExact)},
+                   {1, 2},
+                   {512}})
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 0})
+    ->Args({static_cast<long>(hm::Visibility::kExact), 2, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+void BM_BakeAgainstPaperBaseline(benchmark::State& state) {
+  const Shelf& s = TheShelf();
+  std::vector<regard::ViewingEvent> looks(s.looks.begin(), s.looks.begin() + 600);
+  auto time = [&](bool whole) {
+    hm::BakeOptions o;
+    o.visibility = hm::Visibility::kShadowMap;
+    o.jobs = 1;
+    o.whole_uv_space = whole;
+    auto baker = hm::CpuBaker::Create(s.scene, s.targets, const_cast<sc::RayCaster*>(&*s.caster), nullptr, o);
+    hm::AttentionSet set;
+    const auto t0 = std::chrono::steady_clock::now();
+    baker->Bake(looks, &set);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  double ours = 0, paper = 0;
+  for (auto _ : state) {
+    ours = time(false);
+    paper = time(true);
+  }
+  state.counters["ours_events_per_s"] = static_cast<double>(looks.size()) / ours;
+  state.counters["paper_events_per_s"] = static_cast<double>(looks.size()) / paper;
+  state.counters["ratio"] = paper / ours;
+}
+BENCHMARK(BM_BakeAgainstPaperBaseline)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
