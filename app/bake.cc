@@ -2,14 +2,18 @@
 // Texture per target — raw float32 EXR and a coloured PNG for each.
 #include "regard/heatmap/bake.h"
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <limits>
 
 #include "commands.h"
+#include "regard/core/hash.h"
 #include "regard/fixations/events_tsv.h"
 #include "regard/heatmap/export.h"
 #include "regard/scene/poses.h"
@@ -19,9 +23,9 @@ namespace regard::app {
 
 void AddBake(CLI::App& app) {
   struct Args {
-    std::string scene, events, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses;
-    std::vector<std::string> targets;
-    bool share_instances = false, loop = false;
+    std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses;
+    std::vector<std::string> targets, events;
+    bool share_instances = false, loop = false, per_viewer = false;
     heatmap::BakeOptions options;
     heatmap::ColorOptions color;
     double animation_start_s = 0;
@@ -30,8 +34,12 @@ void AddBake(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("bake", "Bake viewing events into per-target Attention Textures (EXR and PNG)");
   cmd->add_option("--scene", args->scene, "the scene (.gltf/.glb)")->required();
-  cmd->add_option("--events", args->events, "an events.tsv with points of regard (from regard gaze)")
+  cmd->add_option("--events", args->events,
+                  "events.tsv files with points of regard (from regard gaze), one per viewer; all are summed")
       ->required();
+  cmd->add_flag("--per-viewer", args->per_viewer,
+                "also write each events file's own textures under OUT/viewers/<name>/ (the name: the file's "
+                "stem, or its folder's for events.tsv)");
   cmd->add_option("--targets", args->targets,
                   "name patterns of the target nodes (default: every node with UVs)");
   cmd->add_flag("--share-instances", args->share_instances, "nodes showing the same mesh share one texture");
@@ -86,16 +94,31 @@ void AddBake(CLI::App& app) {
     if (!targets.ok()) return fail(targets.status());
     if (targets->targets.empty())
       return fail(InvalidArgument(args->scene + ": no target has UVs to bake into"));
-    auto events = fixations::ReadEventsTsv(args->events);
-    if (!events.ok()) return fail(events.status());
-    std::size_t with_por = 0;
-    for (const ViewingEvent& e : *events) with_por += e.point_of_regard.has_value();
-    if (with_por == 0)
-      return fail(
-          InvalidArgument(args->events + ": no event has a point of regard (run regard gaze on it first)"));
+    // One set of events per file: a viewer (or a session) each.
+    std::vector<std::vector<ViewingEvent>> viewers;
+    std::vector<std::string> names;
+    std::size_t total_events = 0;
+    for (const std::string& file : args->events) {
+      auto events = fixations::ReadEventsTsv(file);
+      if (!events.ok()) return fail(events.status());
+      std::size_t with_por = 0;
+      for (const ViewingEvent& e : *events) with_por += e.point_of_regard.has_value();
+      if (with_por == 0)
+        return fail(InvalidArgument(file + ": no event has a point of regard (run regard gaze on it first)"));
+      total_events += events->size();
+      const std::filesystem::path path(file);
+      std::string name = path.stem().string();
+      if (name.rfind("events", 0) == 0 && path.has_parent_path())
+        name = path.parent_path().filename().string();
+      names.push_back(FileName(name));
+      viewers.push_back(std::move(*events));
+    }
     scene::Motion motion;
+    Timestamp first = std::numeric_limits<Timestamp>::max();
+    for (const auto& v : viewers)
+      if (!v.empty()) first = std::min(first, v.front().start);
     motion.animation_start =
-        (events->empty() ? 0 : events->front().start) + FromSeconds(args->animation_start_s);
+        (first == std::numeric_limits<Timestamp>::max() ? 0 : first) + FromSeconds(args->animation_start_s);
     motion.loop = args->loop;
     if (!args->object_poses.empty()) {
       auto tracks = scene::ReadNodeTracks(*s, args->object_poses);
@@ -107,56 +130,109 @@ void AddBake(CLI::App& app) {
     const bool moves = !s->animations.empty() || !motion.tracks.empty();
     auto baker = heatmap::CpuBaker::Create(*s, *targets, &*caster, moves ? &motion : nullptr, o);
     if (!baker.ok()) return fail(baker.status());
-    heatmap::AttentionSet set;
+    // Provenance: the scene's and events' bytes and every setting that shapes the textures.
+    Hasher inputs;
+    if (Status h = inputs.AddFile(args->scene); !h.ok()) return fail(h);
+    for (const std::string& file : args->events)
+      if (Status h = inputs.AddFile(file); !h.ok()) return fail(h);
+    const std::string settings =
+        "kernel=" + args->kernel + " theta_deg=" + std::to_string(o.model.theta_deg) +
+        " cutoff_sigmas=" + std::to_string(o.model.cutoff_sigmas) + " visibility=" + args->visibility +
+        " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution) +
+        " resolution=" + std::to_string(o.resolution) + " near_m=" + std::to_string(o.near_m) +
+        " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
+    inputs.Add(settings);
+    heatmap::AttentionSet sum;
+    std::vector<heatmap::AttentionSet> sets(viewers.size());
+    heatmap::BakeStats st;
     const auto t0 = std::chrono::steady_clock::now();
-    const heatmap::BakeStats st = baker->Bake(*events, &set);
-    const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::error_code ec;
-    std::filesystem::create_directories(args->out, ec);
-    if (ec) return fail(IoError(args->out + ": cannot create the folder: " + ec.message()));
-    std::vector<const heatmap::AttentionTexture*> all;
-    for (const auto& t : set.textures) all.push_back(&t);
-    const double top = heatmap::TopValue(all, args->color);
-    std::printf(
-        "events      %zu with a point of regard of %zu; %zu painted (%zu texel updates, %zu visibility "
-        "rays) in %.3f s\n",
-        st.events, events->size(), st.baked, st.texel_updates, st.visibility_rays, bake_s);
-    std::vector<scene::TextureOverlay> overlays;
-    for (std::size_t i = 0; i < set.textures.size(); ++i) {
-      const std::string base = (std::filesystem::path(args->out) / FileName(set.names[i])).string();
-      const std::map<std::string, std::string> meta = {
-          {"units", "seconds of attention per texel"},
-          {"target", set.names[i]},
-          {"kernel", args->kernel},
-          {"theta_deg", std::to_string(o.model.theta_deg)},
-          {"cutoff_sigmas", std::to_string(o.model.cutoff_sigmas)},
-          {"visibility", args->visibility},
-          {"events", args->events},
-          {"scene", args->scene},
-          {"version", REGARD_VERSION}};
-      if (Status w = heatmap::WriteAttentionExr(set.textures[i], base + ".exr", meta); !w.ok())
-        return fail(w);
-      if (Status w = heatmap::WriteHeatmapPng(set.textures[i], top, args->color, base + ".png"); !w.ok())
-        return fail(w);
-      if (Status w = heatmap::WriteEmissivePng(set.textures[i], top, args->color, base + ".emissive.png");
-          !w.ok())
-        return fail(w);
-      std::ifstream png(base + ".emissive.png", std::ios::binary);
-      overlays.push_back(
-          scene::TextureOverlay{targets->targets[i].nodes,
-                                {std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>()},
-                                "attention " + set.names[i],
-                                o.uv_set});
-      std::size_t attended = 0;
-      for (float v : set.textures[i].ToFloat()) attended += v > 0;
-      std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
-                  set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(),
-                  base.c_str());
+    for (std::size_t v = 0; v < viewers.size(); ++v) {
+      st += baker->Bake(viewers[v], &sets[v]);
+      sum += sets[v];
     }
+    const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf(
+        "events      %zu with a point of regard of %zu in %zu file(s); %zu painted (%zu texel updates, %zu "
+        "visibility rays, %zu shadow maps) in %.3f s\n",
+        st.events, total_events, viewers.size(), st.baked, st.texel_updates, st.visibility_rays,
+        st.shadow_maps, bake_s);
+    std::vector<std::vector<std::uint8_t>> coverage;
+    for (std::size_t i = 0; i < sum.textures.size(); ++i) coverage.push_back(baker->Coverage(i));
+    // Writes one set's EXR and PNGs into `dir`; `overlays`, if given, receives the emissive layers.
+    auto write_set = [&](const heatmap::AttentionSet& set, const std::filesystem::path& dir,
+                         const std::string& who, std::vector<scene::TextureOverlay>* overlays,
+                         bool verbose) -> Status {
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+      std::vector<const heatmap::AttentionTexture*> all;
+      for (const auto& t : set.textures) all.push_back(&t);
+      const double top = heatmap::TopValue(all, args->color);
+      for (std::size_t i = 0; i < set.textures.size(); ++i) {
+        const std::string base = (dir / FileName(set.names[i])).string();
+        const std::map<std::string, std::string> meta = {
+            {"units", "seconds of attention per texel"},
+            {"target", set.names[i]},
+            {"viewers", who},
+            {"kernel", args->kernel},
+            {"theta_deg", std::to_string(o.model.theta_deg)},
+            {"cutoff_sigmas", std::to_string(o.model.cutoff_sigmas)},
+            {"visibility", args->visibility},
+            {"settings", settings},
+            {"inputs_hash", inputs.Hex()},
+            {"scene", args->scene},
+            {"version", REGARD_VERSION}};
+        REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionExr(set.textures[i], base + ".exr", meta));
+        REGARD_RETURN_IF_ERROR(
+            heatmap::WriteHeatmapPng(set.textures[i], top, args->color, base + ".png", coverage[i]));
+        if (!overlays) continue;
+        REGARD_RETURN_IF_ERROR(heatmap::WriteEmissivePng(set.textures[i], top, args->color,
+                                                         base + ".emissive.png", coverage[i]));
+        std::ifstream png(base + ".emissive.png", std::ios::binary);
+        overlays->push_back(
+            scene::TextureOverlay{targets->targets[i].nodes,
+                                  {std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>()},
+                                  "attention " + set.names[i],
+                                  o.uv_set});
+        if (!verbose) continue;
+        std::size_t attended = 0;
+        for (float x : set.textures[i].ToFloat()) attended += x > 0;
+        std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
+                    set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(),
+                    base.c_str());
+      }
+      return OkStatus();
+    };
+    std::string everyone;
+    for (const std::string& n : names) everyone += (everyone.empty() ? "" : ",") + n;
+    std::vector<scene::TextureOverlay> overlays;
+    const bool verbose = sum.textures.size() <= 24;
+    if (Status w = write_set(sum, args->out, everyone, &overlays, verbose); !w.ok()) return fail(w);
+    if (!verbose)
+      std::printf("targets     %zu textures -> %s/<target>.exr, .png\n", sum.textures.size(),
+                  args->out.c_str());
+    if (args->per_viewer)
+      for (std::size_t v = 0; v < sets.size(); ++v) {
+        const auto dir = std::filesystem::path(args->out) / "viewers" / names[v];
+        if (Status w = write_set(sets[v], dir, names[v], nullptr, false); !w.ok()) return fail(w);
+        std::printf("viewer      %-24s %zu events -> %s/\n", names[v].c_str(), viewers[v].size(),
+                    dir.string().c_str());
+      }
     const std::string glb = (std::filesystem::path(args->out) / "scene_attention.glb").string();
     if (Status w = scene::WriteSceneWithOverlays(*s, overlays, glb); !w.ok()) return fail(w);
     std::printf("scene       %s (each target's heat map as an emissive layer over its own material)\n",
                 glb.c_str());
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    std::printf(
+        "memory      %.0f MB peak (textures %.1f MB, texel surfaces %.1f MB)\n",
+        static_cast<double>(usage.ru_maxrss) / 1024.0,
+        [&] {
+          std::size_t b = 0;
+          for (const auto& t : sum.textures) b += t.bytes();
+          return static_cast<double>(b) / 1e6;
+        }(),
+        static_cast<double>(baker->surface_bytes()) / 1e6);
   });
 }
 

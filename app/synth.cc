@@ -4,6 +4,7 @@
 #include "regard/scene/synth.h"
 
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.h"
 #include "regard/fixations/events_tsv.h"
@@ -61,6 +62,10 @@ void AddSynthScene(CLI::App& app) {
     auto caster = scene::RayCaster::Create(*s);
     if (!caster.ok()) return fail(caster.status());
     const std::vector<ViewingEvent> looks = scene::SimulateLooks(*s, *caster, nodes, args->looks);
+    const std::filesystem::path parent = std::filesystem::path(args->looks_out).parent_path();
+    std::error_code ec;
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+    if (ec) return fail(IoError(parent.string() + ": cannot create the folder: " + ec.message()));
     if (Status w = fixations::WriteEventsTsv(looks, 0, args->looks_out); !w.ok()) return fail(w);
     std::printf("looks       %s: %zu fixations with points of regard\n", args->looks_out.c_str(),
                 looks.size());

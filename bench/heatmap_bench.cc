@@ -83,11 +83,13 @@ void BM_Bake(benchmark::State& state) {
     benchmark::DoNotOptimize(set.textures.data());
   }
   state.SetLabel(std::string(hm::ToString(o.visibility)) + ", " +
-                 (o.resolution ? std::to_string(o.resolution) + "²" : std::string("automatic resolution")) + ", " +
-                 std::to_string(s.triangles) + " triangles, " +
+                 (o.resolution ? std::to_string(o.resolution) + "²" : std::string("automatic resolution")) +
+                 ", " + std::to_string(s.triangles) + " triangles, " +
                  std::to_string(s.targets.targets.size()) + " targets");
-  state.counters["events_per_s"] = benchmark::Counter(static_cast<double>(looks.size()), benchmark::Counter::kIsRate);
-  state.counters["texels_per_event"] = static_cast<double>(st.texel_updates) / static_cast<double>(looks.size());
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(looks.size()), benchmark::Counter::kIsRate);
+  state.counters["texels_per_event"] =
+      static_cast<double>(st.texel_updates) / static_cast<double>(looks.size());
   state.counters["textures_MB"] = static_cast<double>(set_bytes) / 1e6;
   state.counters["surfaces_MB"] = static_cast<double>(baker->surface_bytes()) / 1e6;
   state.counters["peak_rss_MB"] = PeakRssMb();

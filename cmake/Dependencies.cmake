@@ -22,7 +22,16 @@ foreach(_dir IN LISTS _regard_oiio_inc)
   endif()
 endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_regard_oiio_kept}")
+# OpenCV's imgproc only (libopencv-imgproc-dev, which brings libopencv-core-dev): the split Debian
+# packages carry no CMake or pkg-config file (those come with the 80-package libopencv-dev).
+find_path(REGARD_OPENCV_INCLUDE opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(REGARD_OPENCV_CORE opencv_core REQUIRED)
+find_library(REGARD_OPENCV_IMGPROC opencv_imgproc REQUIRED)
+add_library(regard_opencv INTERFACE IMPORTED)
+set_target_properties(regard_opencv PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${REGARD_OPENCV_INCLUDE}"
+  INTERFACE_LINK_LIBRARIES "${REGARD_OPENCV_IMGPROC};${REGARD_OPENCV_CORE}")
 find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # libxxhash-dev -> content hashes
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # libstb-dev -> PkgConfig::STB (stb_image_write)
 find_package(Threads REQUIRED)
 

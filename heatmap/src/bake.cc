@@ -255,6 +255,13 @@ Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::Target
   return b;
 }
 
+std::vector<std::uint8_t> CpuBaker::Coverage(std::size_t i) const {
+  const TexelSurface& s = *surfaces_[static_cast<std::size_t>(targets_->targets[i].mesh)];
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(s.resolution) * s.resolution, 0);
+  for (std::uint32_t t : s.texel) out[static_cast<std::size_t>(t >> 16) * s.resolution + (t & 0xFFFF)] = 1;
+  return out;
+}
+
 std::size_t CpuBaker::surface_bytes() const {
   std::vector<const TexelSurface*> seen;
   std::size_t bytes = 0;
@@ -447,10 +454,11 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               const int pj = std::clamp(static_cast<int>(qy * to_px + m.half_n), 0, m.n - 1);
               const float d2 = qx * qx + qy * qy + qz * qz, r = std::sqrt(d2);
               // The bias grows with the pixel's footprint at x and the surface's slant there:
-              // footprint · (0.5 + 0.75 · (1 − cos²)/cos), cos = facing · scale / dist ≥ 0.1.
-              const float a = std::max(facing * fscale, 0.1f * r);
+              // footprint · (0.5 + (1 − cos²)/cos), cos = facing · scale / dist ≥ 0.03 (at 0.1 and
+              // a factor of 0.75, grazing box sides showed streaks of false shadow).
+              const float a = std::max(facing * fscale, 0.03f * r);
               const float slant = (d2 - a * a) / (a * r);
-              const float bias = r * (1e-4f + m.footprint * (0.5f + 0.75f * slant));
+              const float bias = r * (1e-4f + m.footprint * (0.5f + slant));
               if (r > m.depth[pj * m.n + pi] + bias) continue;
             }
             seen = true;

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "image_io.h"
+#include "regard/heatmap/seams.h"
 
 namespace regard::heatmap {
 namespace {
@@ -67,6 +68,7 @@ std::string ColorOptions::Check() const {
     return "colormap: expected viridis, inferno, magma, plasma, turbo or rainbow, got '" + colormap + "'";
   if (!(percentile > 0 && percentile <= 100)) return "percentile: must be in (0, 100]";
   if (scale == Scale::kAbsolute && !(absolute_s > 0)) return "absolute_s: must be > 0 for the absolute scale";
+  if (dilate_texels < 0 || dilate_texels > 64) return "dilate_texels: must be in [0, 64]";
   return "";
 }
 
@@ -91,10 +93,15 @@ double TopValue(const std::vector<const AttentionTexture*>& textures, const Colo
 namespace {
 
 Status WritePng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path,
-                bool premultiply) {
+                bool premultiply, const std::vector<std::uint8_t>& covered) {
   REGARD_CHECK(o.Check().empty());
   REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
-  const std::vector<float> v = t.ToFloat();
+  std::vector<float> v = t.ToFloat();
+  if (!covered.empty()) {
+    if (covered.size() != v.size())
+      return InvalidArgument(path + ": the coverage mask does not match the texture's resolution");
+    DilateIntoGutters(&v, t.resolution(), covered, o.dilate_texels);
+  }
   std::vector<float> unit(v.size()), alpha(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) {
     const double s = top > 0 ? v[i] / top : 0.0;
@@ -108,14 +115,14 @@ Status WritePng(const AttentionTexture& t, double top, const ColorOptions& o, co
 
 }  // namespace
 
-Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o,
-                       const std::string& path) {
-  return WritePng(t, top, o, path, false);
+Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path,
+                       const std::vector<std::uint8_t>& covered) {
+  return WritePng(t, top, o, path, false, covered);
 }
 
-Status WriteEmissivePng(const AttentionTexture& t, double top, const ColorOptions& o,
-                        const std::string& path) {
-  return WritePng(t, top, o, path, true);
+Status WriteEmissivePng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path,
+                        const std::vector<std::uint8_t>& covered) {
+  return WritePng(t, top, o, path, true, covered);
 }
 
 }  // namespace regard::heatmap

@@ -102,6 +102,10 @@ class CpuBaker {
   // Bakes the events into `out` (created empty on first use).
   BakeStats Bake(const std::vector<ViewingEvent>& events, AttentionSet* out);
 
+  // The texels of target `i`'s texture that its UV charts cover (1) or that lie in gutters (0),
+  // resolution², row-major: the mask for seam dilation.
+  std::vector<std::uint8_t> Coverage(std::size_t i) const;
+
   // Memory held by the texel surfaces (shared by meshes with the same triangles and UVs).
   std::size_t surface_bytes() const;
 

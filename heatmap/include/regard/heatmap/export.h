@@ -38,6 +38,8 @@ struct ColorOptions {
   Scale scale = Scale::kMax;
   double percentile = 99.0;
   double absolute_s = 0.0;
+  // Gutter texels filled from the nearest chart (see seams.h), when the writers get a coverage mask.
+  int dilate_texels = 4;
   std::string Check() const;
 };
 
@@ -46,11 +48,13 @@ struct ColorOptions {
 double TopValue(const std::vector<const AttentionTexture*>& textures, const ColorOptions& options);
 
 // RGBA PNG: colour = colormap(min(1, v / top)); alpha = min(1, 4 · v / top), 0 where no attention.
+// With `covered` (the texels the target's UV charts cover, resolution², e.g. CpuBaker::Coverage),
+// values are first dilated `options.dilate_texels` into the gutters, so viewers show no dark seams.
 Status WriteHeatmapPng(const AttentionTexture& texture, double top, const ColorOptions& options,
-                       const std::string& path);
+                       const std::string& path, const std::vector<std::uint8_t>& covered = {});
 // The same colours premultiplied by that alpha, as RGB without alpha: black where no attention, so
 // that as an emissive texture it glows only where people looked.
 Status WriteEmissivePng(const AttentionTexture& texture, double top, const ColorOptions& options,
-                        const std::string& path);
+                        const std::string& path, const std::vector<std::uint8_t>& covered = {});
 
 }  // namespace regard::heatmap
