@@ -90,6 +90,13 @@ void BM_Bake(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(looks.size()), benchmark::Counter::kIsRate);
   state.counters["texels_per_event"] =
       static_cast<double>(st.texel_updates) / static_cast<double>(looks.size());
+  state.counters["blocks_whole"] =
+      static_cast<double>(st.blocks_whole) / static_cast<double>(st.blocks_whole + st.blocks_per_texel);
+  state.counters["rays_per_event"] =
+      static_cast<double>(st.visibility_rays + st.shadow_rays) / static_cast<double>(looks.size());
+  if (st.shadow_maps)
+    state.counters["rays_per_map"] =
+        static_cast<double>(st.shadow_rays) / static_cast<double>(st.shadow_maps);
   state.counters["textures_MB"] = static_cast<double>(set_bytes) / 1e6;
   state.counters["surfaces_MB"] = static_cast<double>(baker->surface_bytes()) / 1e6;
   state.counters["peak_rss_MB"] = PeakRssMb();

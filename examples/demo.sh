@@ -8,7 +8,9 @@
 #  5. the scene check of examples/room.gltf (a room with three posters and a shelf as targets);
 #  6. each fixation's 3D point of regard in that room, the head taken as fixed at the room's origin,
 #     by ray casting with the vergence depth choosing among the surfaces (hybrid);
-#  7. Attention Textures of the posters and the shelf (raw EXR and viridis PNG per target).
+#  7. Attention Textures of the posters and the shelf (raw EXR and viridis PNG per target);
+#  8. a procedural supermarket shelf behind a fence with simulated looks at its products, and
+#  9. its products' Attention Textures with shadow-map visibility (one eye may see past a bar).
 # Usage: examples/demo.sh PATH/TO/regard [OUT_DIR]
 set -euo pipefail
 regard=${1:?usage: demo.sh PATH/TO/regard [OUT_DIR]}
@@ -37,4 +39,12 @@ echo "== regard bake: Attention Textures of the targets"
 "$regard" bake --scene "$here/room.gltf" --events "$out/por.tsv" --targets 'Poster.*' --targets Shelf \
   --resolution 256 --out "$out/attention"
 echo
-echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv and $out/attention/"
+echo "== regard synth-scene: a supermarket shelf behind a fence, and 1,000 simulated looks at its products"
+"$regard" synth-scene "$out/shelf.glb" --bays 2 --products 40 --triangles 100000 --occluder fence \
+  --looks 1000 --looks-out "$out/shelf_looks.tsv"
+echo
+echo "== regard bake: the products' Attention Textures, through the fence, with shadow maps"
+"$regard" bake --scene "$out/shelf.glb" --events "$out/shelf_looks.tsv" --targets 'product_*' \
+  --visibility shadowmap --resolution 0 --out "$out/shelf_attention"
+echo
+echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv, $out/attention/, $out/shelf.glb and $out/shelf_attention/"

@@ -1,7 +1,6 @@
 #include "regard/heatmap/bake.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <optional>
 #include <thread>
@@ -24,6 +23,7 @@ std::string BakeOptions::Check() const {
   if (!(near_m > 0)) return "near_m: must be > 0";
   if (!(max_resolution >= 16 && max_resolution <= 16384)) return "max_resolution: must be in [16, 16384]";
   if (uv_set != 0 && uv_set != 1) return "uv_set: must be 0 or 1";
+  if (shadow_map_stride < 1 || shadow_map_stride > 64) return "shadow_map_stride: must be in [1, 64]";
   if (!(shadow_map_resolution >= 4 && shadow_map_resolution <= 4096))
     return "shadow_map_resolution: must be in [4, 4096]";
   if (jobs < 0 || jobs > 256) return "jobs: must be in [0 (one per core), 256]";
@@ -77,11 +77,13 @@ bool ParseVisibility(const std::string& s, Visibility* out) {
 BakeStats& BakeStats::operator+=(const BakeStats& o) {
   events += o.events, baked += o.baked, texel_updates += o.texel_updates;
   visibility_rays += o.visibility_rays, shadow_maps += o.shadow_maps, exact_fallbacks += o.exact_fallbacks;
+  blocks_whole += o.blocks_whole, blocks_per_texel += o.blocks_per_texel, shadow_rays += o.shadow_rays;
   return *this;
 }
 
 std::size_t TexelSurface::bytes() const {
-  return size() * (6 * sizeof(float) + sizeof(std::uint32_t)) + cell_start.size() * sizeof(std::int32_t);
+  return size() * (6 * sizeof(float) + sizeof(std::uint32_t)) + blocks.size() * sizeof(Block) +
+         tiles.size() * sizeof(Tile);
 }
 
 TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
@@ -112,80 +114,138 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
         });
   }
   if (point.empty()) return s;
-  Vec3d lo(point[0]), hi(point[0]);
-  for (const Vec3f& p : point) lo = glm::min(lo, Vec3d(p)), hi = glm::max(hi, Vec3d(p));
-  // About four points a cell of the bounding box's volume (more where the surface runs), at most 512
-  // cells an axis.
-  const Vec3d ext = glm::max(hi - lo, Vec3d(1e-9));
-  double cell = std::cbrt(ext.x * ext.y * ext.z / (static_cast<double>(point.size()) / 4.0));
-  cell = std::max({cell, ext.x / 512, ext.y / 512, ext.z / 512, 1e-9});
-  s.cell = cell;
-  s.grid_origin = lo;
-  s.gx = std::max(1, static_cast<int>(std::ceil(ext.x / cell)));
-  s.gy = std::max(1, static_cast<int>(std::ceil(ext.y / cell)));
-  s.gz = std::max(1, static_cast<int>(std::ceil(ext.z / cell)));
-  const std::size_t cells = static_cast<std::size_t>(s.gx) * s.gy * s.gz;
-  std::vector<std::int32_t> cell_of(point.size());
-  s.cell_start.assign(cells + 1, 0);
-  for (std::size_t p = 0; p < point.size(); ++p) {
-    const Vec3d q = (Vec3d(point[p]) - lo) / cell;
-    const int i = std::min(s.gx - 1, static_cast<int>(q.x)), j = std::min(s.gy - 1, static_cast<int>(q.y)),
-              k = std::min(s.gz - 1, static_cast<int>(q.z));
-    cell_of[p] = static_cast<std::int32_t>((static_cast<std::size_t>(k) * s.gy + j) * s.gx + i);
-    ++s.cell_start[static_cast<std::size_t>(cell_of[p]) + 1];
-  }
-  for (std::size_t c = 0; c < cells; ++c) s.cell_start[c + 1] += s.cell_start[c];
+  // Tile by tile (row-major), 8 × 8 blocks within a tile, texels row-major within a block: a block's
+  // points are one run that writes to 8 rows of one tile.
+  constexpr int kTile = AttentionTexture::kTile, kBlock = TexelSurface::kBlock;
+  s.tiles_per_side = (res + kTile - 1) / kTile;
   const std::size_t n = point.size();
-  s.px.resize(n), s.py.resize(n), s.pz.resize(n), s.nx.resize(n), s.ny.resize(n), s.nz.resize(n),
-      s.texel.resize(n);
-  // By cell, and within a cell by the texel's tile and place in it: neighbours in a run then write
-  // to neighbouring memory.
-  auto tile_order = [&](std::size_t p) {
-    const std::uint32_t x = texel[p] & 0xFFFF, y = texel[p] >> 16;
-    const std::uint32_t tiles =
-        static_cast<std::uint32_t>(res + AttentionTexture::kTile - 1) / AttentionTexture::kTile;
-    return ((y / AttentionTexture::kTile) * tiles + x / AttentionTexture::kTile) << 10 |
-           (y % AttentionTexture::kTile) << 5 | (x % AttentionTexture::kTile);
+  auto key = [&](std::size_t p) {
+    const std::uint32_t x = texel[p] & 0xFFFF, y = texel[p] >> 16, tx = x % kTile, ty = y % kTile;
+    const std::uint64_t tile = static_cast<std::uint64_t>(y / kTile) * s.tiles_per_side + x / kTile;
+    return tile << 10 | ((ty / kBlock) * (kTile / kBlock) + tx / kBlock) << 6 |
+           ((ty % kBlock) * kBlock + tx % kBlock);
   };
-  std::vector<std::uint64_t> key(n);
-  for (std::size_t p = 0; p < n; ++p) key[p] = static_cast<std::uint64_t>(cell_of[p]) << 32 | tile_order(p);
+  std::vector<std::uint64_t> keys(n);
+  for (std::size_t p = 0; p < n; ++p) keys[p] = key(p);
   std::vector<std::uint32_t> order(n);
   for (std::size_t p = 0; p < n; ++p) order[p] = static_cast<std::uint32_t>(p);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  s.px.resize(n), s.py.resize(n), s.pz.resize(n), s.nx.resize(n), s.ny.resize(n), s.nz.resize(n),
+      s.texel.resize(n);
   for (std::size_t o = 0; o < n; ++o) {
     const std::size_t p = order[o];
     s.px[o] = point[p].x, s.py[o] = point[p].y, s.pz[o] = point[p].z;
     s.nx[o] = normal[p].x, s.ny[o] = normal[p].y, s.nz[o] = normal[p].z;
     s.texel[o] = texel[p];
   }
+  // A bounding sphere per block (about the mean point) and per tile (around its blocks' spheres).
+  auto sphere = [&](std::size_t first, std::size_t last, Vec3d* c) {
+    *c = Vec3d(0.0);
+    for (std::size_t i = first; i < last; ++i) *c += Vec3d(s.px[i], s.py[i], s.pz[i]);
+    *c /= static_cast<double>(last - first);
+    double r = 0;
+    for (std::size_t i = first; i < last; ++i)
+      r = std::max(r, glm::distance(*c, Vec3d(s.px[i], s.py[i], s.pz[i])));
+    return r;
+  };
+  for (std::size_t first = 0; first < n;) {
+    const std::uint64_t tile = keys[order[first]] >> 10;
+    TexelSurface::Tile t;
+    t.index = static_cast<std::uint32_t>(tile);
+    t.first_block = static_cast<std::uint32_t>(s.blocks.size());
+    std::size_t end = first;
+    while (end < n && keys[order[end]] >> 10 == tile) {
+      const std::uint64_t block = keys[order[end]] >> 6;
+      std::size_t last = end;
+      while (last < n && keys[order[last]] >> 6 == block) ++last;
+      Vec3d c;
+      const double r = sphere(end, last, &c);
+      Vec3d axis(0.0);
+      for (std::size_t i = end; i < last; ++i) axis += Vec3d(s.nx[i], s.ny[i], s.nz[i]);
+      double spread = kPi;
+      if (glm::length(axis) > 1e-6) {
+        axis = glm::normalize(axis);
+        spread = 0;
+        for (std::size_t i = end; i < last; ++i)
+          spread = std::max(spread, AngleBetween(axis, Vec3d(s.nx[i], s.ny[i], s.nz[i])));
+      }
+      s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, static_cast<std::uint32_t>(end),
+                          static_cast<std::uint32_t>(last), Vec3f(axis), static_cast<float>(spread) + 1e-5f});
+      end = last;
+    }
+    t.block_end = static_cast<std::uint32_t>(s.blocks.size());
+    Vec3d c;
+    sphere(first, end, &c);
+    double r = 0;
+    for (std::uint32_t b = t.first_block; b < t.block_end; ++b)
+      r = std::max(r, glm::distance(c, Vec3d(s.blocks[b].centre)) + s.blocks[b].radius);
+    t.centre = Vec3f(c);
+    t.radius = static_cast<float>(r) * 1.0001f + 1e-7f;
+    s.tiles.push_back(t);
+    first = end;
+  }
   return s;
 }
 
 namespace {
 
-// e^x for x ≤ 0 to 1e-10 relative, several times faster than std::exp: x = n ln 2 + r with
-// |r| ≤ ln 2 / 2, e^r by its Taylor series to r^9, 2^n put into the exponent bits.
-inline double ExpNonPositive(double x) {
-  if (x < -700) return 0;
-  const double n = std::nearbyint(x * 1.4426950408889634);
-  const double r = (x - n * 0.693145751953125) - n * 1.428606820309417e-06;
-  double p = 1.0 / 362880;
-  for (double c : {1.0 / 40320, 1.0 / 5040, 1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 0.5, 1.0, 1.0})
-    p = p * r + c;
-  return p * std::bit_cast<double>(static_cast<std::uint64_t>(static_cast<std::int64_t>(n) + 1023) << 52);
-}
+// e^(−t) for t in [0, t_max] from a table with 1,024 samples per unit of t, linear in between:
+// within 2e-7 relative (h²/8 with h = 1/1024, and float rounding) and free of dependent chains, so
+// that successive texels overlap. k = 3 needs 4,610 floats (18 KB).
+class ExpTable {
+ public:
+  explicit ExpTable(double t_max) : v_(static_cast<std::size_t>(std::ceil(t_max * kPerUnit)) + 2) {
+    for (std::size_t i = 0; i < v_.size(); ++i)
+      v_[i] = static_cast<float>(std::exp(-static_cast<double>(i) / kPerUnit));
+  }
+  float operator()(float t) const {
+    const float f = t * static_cast<float>(kPerUnit);
+    const std::size_t i = std::min(static_cast<std::size_t>(f), v_.size() - 2);
+    const float a = f - static_cast<float>(i);
+    return v_[i] + a * (v_[i + 1] - v_[i]);
+  }
+
+ private:
+  static constexpr int kPerUnit = 1024;
+  std::vector<float> v_;
+};
 
 // One eye's depth map over the cone from the eye around the kernel's support (sphere of `reach`
 // about p): distances along each pixel's centre ray, cast with Embree's coherent 16-ray packets.
+// With stride S > 1, rays are cast first on every S-th pixel of each axis; a cell of S × S pixels
+// whose four corners agree (all see nothing within range, or all hit within S · 3 pixel
+// footprints of each other, as one surface slanted up to 70° does) is filled in bilinearly, and
+// only the others are cast pixel by pixel. Depth edges are thus found at full resolution; an
+// occluder that fits between the corners of a smooth cell (thinner than S pixels) is missed.
 struct DepthMap {
   Vec3d eye{0.0}, right{0.0}, up{0.0}, axis{0.0};
   double tan_half = 0;
   int n = 0;
   std::vector<float> depth;
   std::vector<Vec3f> dirs;
+  std::vector<std::uint32_t> pixels;
+  std::vector<float> cast;
+  std::size_t rays = 0;
+
+  Vec3f Dir(int i, int j) const {
+    const double a = (2.0 * (i + 0.5) / n - 1) * tan_half, b = (2.0 * (j + 0.5) / n - 1) * tan_half;
+    return Vec3f(glm::normalize(axis + a * right + b * up));
+  }
+  // Casts the rays of `pixels` into depth.
+  void Cast(const scene::RayCaster& caster, double far) {
+    dirs.resize(pixels.size());
+    cast.resize(pixels.size());
+    for (std::size_t k = 0; k < pixels.size(); ++k)
+      dirs[k] = Dir(static_cast<int>(pixels[k] % static_cast<std::uint32_t>(n)),
+                    static_cast<int>(pixels[k] / static_cast<std::uint32_t>(n)));
+    caster.Distances(eye, dirs.data(), dirs.size(), far, cast.data());
+    for (std::size_t k = 0; k < pixels.size(); ++k) depth[pixels[k]] = cast[k];
+    rays += pixels.size();
+  }
 
   // False where the eye lies (nearly) inside the support: no cone holds it.
-  bool Build(const scene::RayCaster& caster, const Vec3d& e, const Vec3d& p, double reach, int res) {
+  bool Build(const scene::RayCaster& caster, const Vec3d& e, const Vec3d& p, double reach, int res,
+             int stride) {
     const double D = glm::distance(e, p);
     if (!(reach < 0.95 * D)) return false;
     eye = e, n = res;
@@ -195,17 +255,106 @@ struct DepthMap {
     const Vec3d helper = std::abs(axis.y) < 0.9 ? Vec3d(0, 1, 0) : Vec3d(1, 0, 0);
     right = glm::normalize(glm::cross(axis, helper));
     up = glm::cross(right, axis);
-    dirs.resize(static_cast<std::size_t>(n) * n);
-    depth.resize(dirs.size());
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const double a = (2.0 * (i + 0.5) / n - 1) * tan_half, b = (2.0 * (j + 0.5) / n - 1) * tan_half;
-        dirs[static_cast<std::size_t>(j) * n + i] = Vec3f(glm::normalize(axis + a * right + b * up));
+    depth.assign(static_cast<std::size_t>(n) * n, 0.0f);
+    const double far = D + reach + 1e-3;
+    const int S = std::max(1, std::min(stride, n - 1));
+    // The lattice: pixels 0, S, 2S, ... and the last one on each axis.
+    std::vector<int> at;
+    for (int k = 0; k < n - 1; k += S) at.push_back(k);
+    at.push_back(n - 1);
+    pixels.clear();
+    auto px = [&](int i, int j) { return static_cast<std::uint32_t>(j * n + i); };
+    if (S == 1) {
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) pixels.push_back(px(i, j));
+      Cast(caster, far);
+      return true;
+    }
+    for (int j : at)
+      for (int i : at) pixels.push_back(px(i, j));
+    Cast(caster, far);
+    const auto ffar = static_cast<float>(far);
+    const double footprint = 2 * tan_half / n;
+    pixels.clear();
+    for (std::size_t b = 0; b + 1 < at.size(); ++b)
+      for (std::size_t a = 0; a + 1 < at.size(); ++a) {
+        const int i0 = at[a], i1 = at[a + 1], j0 = at[b], j1 = at[b + 1];
+        const float d00 = depth[px(i0, j0)], d10 = depth[px(i1, j0)], d01 = depth[px(i0, j1)],
+                    d11 = depth[px(i1, j1)];
+        const float lo = std::min({d00, d10, d01, d11}), hi = std::max({d00, d10, d01, d11});
+        const bool empty = lo >= ffar;
+        const bool surface = hi < ffar && hi - lo <= static_cast<float>(3 * S * footprint * lo);
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const bool corner = (i == i0 || i == i1) && (j == j0 || j == j1);
+            if (corner) continue;
+            if (!empty && !surface) {
+              // Cast after the loop, over whatever a smooth neighbour filled in on a shared edge.
+              pixels.push_back(px(i, j));
+              continue;
+            }
+            const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
+                        v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
+            depth[px(i, j)] =
+                empty ? ffar : (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
+          }
       }
-    caster.Distances(eye, dirs.data(), dirs.size(), D + reach + 1e-3, depth.data());
+    std::sort(pixels.begin(), pixels.end());
+    pixels.erase(std::unique(pixels.begin(), pixels.end()), pixels.end());
+    Cast(caster, far);
     return true;
   }
 };
+
+enum class Facing : std::uint8_t { kAwayAll, kTowardAll, kMixed };
+
+// Whether every texel of a block faces the eye at `e` (the node's frame), or none does: with c, r
+// the block's sphere, for a normal n within `spread` of the axis and a point x in the sphere,
+// n·(e − x) ≥ n·(e − c) − r ≥ |e − c| cos(α + spread) − r, α the angle between axis and e − c;
+// and at most |e − c| cos(α − spread) + r. `flip` turns the winding round for mirroring nodes.
+Facing FacingOf(const TexelSurface::Block& b, const Vec3d& e, double flip) {
+  if (b.spread >= kPi / 2) return Facing::kMixed;
+  const Vec3d to_eye = e - Vec3d(b.centre);
+  const double dist = glm::length(to_eye);
+  if (!(dist > b.radius)) return Facing::kMixed;
+  const double alpha = AngleBetween(flip * Vec3d(b.axis), to_eye);
+  if (alpha + b.spread < kPi / 2 && dist * std::cos(alpha + b.spread) > b.radius) return Facing::kTowardAll;
+  if (alpha - b.spread > kPi / 2 && dist * std::cos(alpha - b.spread) + b.radius < 0) return Facing::kAwayAll;
+  return Facing::kMixed;
+}
+
+// Whether nothing in the depth map lies in front of the block's sphere: every pixel ray through
+// the sphere's image reaches at least its centre's distance less its diameter (the slack lets the
+// block's own surface, slanted, be met just before the sphere). Then each texel of the block that
+// faces the eye counts as seen (a front-facing patch this small cannot hide itself). B, C: the map
+// frame from the node's frame (q = B x + C), row-major. Blocks whose image spans more than 8 × 8
+// pixels, or holds no pixel centre, are left to the per-texel test.
+bool Unoccluded(const DepthMap& m, const float* B, const float* C, const TexelSurface::Block& b) {
+  const Vec3f& x = b.centre;
+  const double qx = B[0] * x.x + B[1] * x.y + B[2] * x.z + C[0];
+  const double qy = B[3] * x.x + B[4] * x.y + B[5] * x.z + C[1];
+  const double qz = B[6] * x.x + B[7] * x.y + B[8] * x.z + C[2];
+  const double r = b.radius;
+  if (!(qz > 2 * r)) return false;
+  const double to_px = 0.5 * m.n / m.tan_half, half = 0.5 * m.n;
+  const double disc = r / (qz - r) * to_px;  // the sphere's image radius in pixels
+  const double u = qx / qz * to_px + half, v = qy / qz * to_px + half;
+  const int i0 = std::max(0, static_cast<int>(std::ceil(u - disc - 0.5))),
+            i1 = std::min(m.n - 1, static_cast<int>(std::floor(u + disc - 0.5)));
+  const int j0 = std::max(0, static_cast<int>(std::ceil(v - disc - 0.5))),
+            j1 = std::min(m.n - 1, static_cast<int>(std::floor(v + disc - 0.5)));
+  if (i1 - i0 > 8 || j1 - j0 > 8) return false;
+  const auto near_side = static_cast<float>(std::sqrt(qx * qx + qy * qy + qz * qz) - 2 * r);
+  int rays = 0;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const double du = i + 0.5 - u, dv = j + 0.5 - v;
+      if (du * du + dv * dv > disc * disc) continue;
+      if (m.depth[static_cast<std::size_t>(j) * m.n + i] < near_side) return false;
+      ++rays;
+    }
+  return rays > 0;
+}
 
 }  // namespace
 
@@ -331,6 +480,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
   const double k = model.cutoff_sigmas;
   const bool gaussian = model.kernel == Kernel::kGaussian3d;
   DepthMap maps[2];
+  const ExpTable expt(k * k / 2);
   for (std::size_t ei = 0; ei < count; ++ei) {
     const ViewingEvent& e = *events[ei];
     ++stats.events;
@@ -382,8 +532,10 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         if (vis == Visibility::kShadowMap && !maps_built) {
           maps_built = true;
           for (int j = 0; j < n_eyes; ++j)
-            if (!maps[j].Build(*caster, eyes[j], p, reach, options_.shadow_map_resolution))
+            if (!maps[j].Build(*caster, eyes[j], p, reach, options_.shadow_map_resolution,
+                               options_.shadow_map_stride))
               vis = Visibility::kExact;
+          for (int j = 0; j < n_eyes; ++j) stats.shadow_rays += maps[j].rays, maps[j].rays = 0;
           if (vis == Visibility::kExact)
             ++stats.exact_fallbacks;
           else
@@ -431,9 +583,9 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
           em[j].depth = m.depth.data();
         }
         const auto fscale = static_cast<float>(scale), fflip = static_cast<float>(flip);
-        const double inv2s2 = 1.0 / (2 * sigma * sigma);
-        // Adds `weight` at point i if it faces an eye that sees it.
-        auto paint = [&](std::size_t i, double weight) {
+        const auto finv2s2 = static_cast<float>(1.0 / (2 * sigma * sigma));
+        // Whether point i faces an eye that sees it.
+        auto visible = [&](std::size_t i) __attribute__((always_inline)) {
           const float x = surf.px[i], y = surf.py[i], z = surf.pz[i];
           bool seen = false;
           for (int j = 0; j < n_eyes && !seen; ++j) {
@@ -463,9 +615,12 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
             }
             seen = true;
           }
-          if (!seen) return;
+          return seen;
+        };
+        // Adds `weight` at point i of a tile's data.
+        auto add = [&](double* data, std::size_t i, double weight) __attribute__((always_inline)) {
           const std::uint32_t t = surf.texel[i];
-          tex.Add(static_cast<int>(t & 0xFFFF), static_cast<int>(t >> 16), weight);
+          data[(t >> 16 & 31) << 5 | (t & 31)] += weight;
           ++stats.texel_updates;
           painted = true;
         };
@@ -476,34 +631,39 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                      gxz = static_cast<float>(2 * G[0][2]), gyz = static_cast<float>(2 * G[1][2]);
           const auto plx = static_cast<float>(pl.x), ply = static_cast<float>(pl.y),
                      plz = static_cast<float>(pl.z);
-          auto run = [&](std::size_t first, std::size_t last) {
-            for (std::size_t i = first; i < last; ++i) {
-              const float dx = surf.px[i] - plx, dy = surf.py[i] - ply, dz = surf.pz[i] - plz;
-              const float r2 = gxx * dx * dx + gyy * dy * dy + gzz * dz * dz + gxy * dx * dy + gxz * dx * dz +
-                               gyz * dy * dz;
-              if (r2 > R2) continue;
-              paint(i, d * ExpNonPositive(-static_cast<double>(r2) * inv2s2));
-            }
+          const auto rl = static_cast<float>(local_reach);
+          auto near = [&](const Vec3f& c, float radius) {
+            const float dx = c.x - plx, dy = c.y - ply, dz = c.z - plz, r = radius + rl;
+            return dx * dx + dy * dy + dz * dz <= r * r;
           };
-          if (options_.whole_uv_space) {
-            run(0, surf.size());
-            continue;
+          for (const TexelSurface::Tile& tile : surf.tiles) {
+            if (!options_.whole_uv_space && !near(tile.centre, tile.radius)) continue;
+            double* data = nullptr;
+            for (std::uint32_t bi = tile.first_block; bi < tile.block_end; ++bi) {
+              const TexelSurface::Block& block = surf.blocks[bi];
+              if (!options_.whole_uv_space && !near(block.centre, block.radius)) continue;
+              // Whole blocks first: turned away from every eye, nothing; facing an eye that sees
+              // all of it, no texel needs a test of its own.
+              bool all_back = !options_.whole_uv_space, all_seen = false;
+              for (int j = 0; j < n_eyes && !all_seen && !options_.whole_uv_space; ++j) {
+                const Facing f = FacingOf(block, el[j], flip);
+                all_back = all_back && f == Facing::kAwayAll;
+                if (f != Facing::kTowardAll) continue;
+                all_seen = vis == Visibility::kNone ||
+                           (vis == Visibility::kShadowMap && Unoccluded(maps[j], em[j].b, em[j].c, block));
+              }
+              ++(all_back || all_seen ? stats.blocks_whole : stats.blocks_per_texel);
+              if (all_back) continue;
+              for (std::size_t i = block.first; i < block.last; ++i) {
+                const float dx = surf.px[i] - plx, dy = surf.py[i] - ply, dz = surf.pz[i] - plz;
+                const float r2 = gxx * dx * dx + gyy * dy * dy + gzz * dz * dz + gxy * dx * dy +
+                                 gxz * dx * dz + gyz * dy * dz;
+                if (r2 > R2 || !(all_seen || visible(i))) continue;
+                if (!data) data = tex.TileData(tile.index);
+                add(data, i, d * static_cast<double>(expt(r2 * finv2s2)));
+              }
+            }
           }
-          auto clampi = [](double v, int n) {
-            return std::max(0, std::min(n - 1, static_cast<int>(std::floor(v))));
-          };
-          const Vec3d lo = (pl - Vec3d(local_reach) - surf.grid_origin) / surf.cell,
-                      hi = (pl + Vec3d(local_reach) - surf.grid_origin) / surf.cell;
-          if (hi.x < 0 || hi.y < 0 || hi.z < 0 || lo.x >= surf.gx || lo.y >= surf.gy || lo.z >= surf.gz)
-            continue;
-          const int x0 = clampi(lo.x, surf.gx), x1 = clampi(hi.x, surf.gx), y0 = clampi(lo.y, surf.gy),
-                    y1 = clampi(hi.y, surf.gy), z0 = clampi(lo.z, surf.gz), z1 = clampi(hi.z, surf.gz);
-          for (int kz = z0; kz <= z1; ++kz)
-            for (int jy = y0; jy <= y1; ++jy) {
-              const std::size_t row = (static_cast<std::size_t>(kz) * surf.gy + jy) * surf.gx;
-              run(static_cast<std::size_t>(surf.cell_start[row + static_cast<std::size_t>(x0)]),
-                  static_cast<std::size_t>(surf.cell_start[row + static_cast<std::size_t>(x1) + 1]));
-            }
         } else {
           // The angular kernel: every texel within k·θ of the gaze direction, at any depth.
           const double inv2t2 = 1.0 / (2 * DegToRad(model.theta_deg) * DegToRad(model.theta_deg));
@@ -511,8 +671,12 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
             const Vec3d x = Vec3d(w * glm::dvec4(surf.px[i], surf.py[i], surf.pz[i], 1.0));
             const Vec3d v = glm::normalize(x - centre);
             if (glm::dot(v, gaze) < cos_cut) continue;
+            if (!visible(i)) continue;
             const double a = AngleBetween(v, gaze);
-            paint(i, d * std::exp(-a * a * inv2t2));
+            const std::uint32_t t = surf.texel[i];
+            add(tex.TileData((t >> 16) / 32 * static_cast<std::uint32_t>(surf.tiles_per_side) +
+                             (t & 0xFFFF) / 32),
+                i, d * std::exp(-a * a * inv2t2));
           }
         }
       }

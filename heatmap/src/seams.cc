@@ -6,7 +6,8 @@
 
 namespace regard::heatmap {
 
-void DilateIntoGutters(std::vector<float>* values, int res, const std::vector<std::uint8_t>& covered, int margin) {
+void DilateIntoGutters(std::vector<float>* values, int res, const std::vector<std::uint8_t>& covered,
+                       int margin) {
   const std::size_t n = static_cast<std::size_t>(res) * res;
   REGARD_CHECK(values->size() == n && covered.size() == n);
   if (margin <= 0 || res <= 0) return;
@@ -27,7 +28,8 @@ void DilateIntoGutters(std::vector<float>* values, int res, const std::vector<st
     if (covered[i]) of_label[static_cast<std::size_t>(lab[i])] = (*values)[i];
   const auto* d = dist.ptr<float>();
   for (std::size_t i = 0; i < n; ++i)
-    if (!covered[i] && d[i] <= static_cast<float>(margin)) (*values)[i] = of_label[static_cast<std::size_t>(lab[i])];
+    if (!covered[i] && d[i] <= static_cast<float>(margin))
+      (*values)[i] = of_label[static_cast<std::size_t>(lab[i])];
 }
 
 }  // namespace regard::heatmap

@@ -25,7 +25,8 @@ TEST(DilateIntoGutters, EachGutterTexelTakesItsNearestChartAndChartsStayAsTheyWe
       if (covered[i]) {
         EXPECT_EQ(v[i], before[i]);
       } else if (x <= 11) {
-        EXPECT_FLOAT_EQ(v[i], 1.0f + static_cast<float>(y) / 100.0f) << x << "," << y;  // the edge texel of its own row
+        EXPECT_FLOAT_EQ(v[i], 1.0f + static_cast<float>(y) / 100.0f)
+            << x << "," << y;  // the edge texel of its own row
       } else if (x >= 14) {
         EXPECT_EQ(v[i], 5.0f) << x << "," << y;
       } else {

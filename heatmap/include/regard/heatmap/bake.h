@@ -45,6 +45,10 @@ struct BakeOptions {
   // side; a texel point is seen if it lies no farther than the map's depth at its pixel plus a
   // bias that grows with the pixel's footprint and the surface's slant.
   int shadow_map_resolution = 64;
+  // Rays are cast on every `shadow_map_stride`-th pixel first; cells of that size whose corners
+  // agree on one smooth surface (or on nothing) are filled in, the rest cast pixel by pixel. 1: cast
+  // every pixel. Occluders thinner than the stride (in pixels) can slip between the corners.
+  int shadow_map_stride = 4;
   // Threads; 0: one per core. Events are split into `jobs` runs baked side by side and summed in
   // order, so a given job count always gives the same result (and any two agree to round-off).
   int jobs = 0;
@@ -55,18 +59,31 @@ struct BakeOptions {
   std::string Check() const;
 };
 
-// The surface points behind a target mesh's texels, in the mesh's own frame, as flat arrays sorted
-// by the cells of a uniform grid over them (x fastest), so that a row of cells is one run.
+// The surface points behind a target mesh's texels, in the mesh's own frame, as flat arrays in
+// texture memory order: tile by tile, 8 × 8 blocks within a tile, each block with a bounding
+// sphere (and each tile one around its blocks), so that a bake visits only blocks within reach of
+// the point of regard and writes each block's texels to consecutive memory of one tile.
 struct TexelSurface {
-  int resolution = 0;
+  static constexpr int kBlock = 8;
+  int resolution = 0, tiles_per_side = 0;
   std::vector<float> px, py, pz;     // the texel centre's surface point (mesh frame, metres)
   std::vector<float> nx, ny, nz;     // the triangle's unit normal there (mesh frame; counter-clockwise front)
   std::vector<std::uint32_t> texel;  // the texel: y << 16 | x
-  // Cell (i, j, k) holds points [cell_start[c], cell_start[c + 1]) with c = (k · ny + j) · nx + i.
-  Vec3d grid_origin{0.0};
-  double cell = 1.0;
-  int gx = 1, gy = 1, gz = 1;
-  std::vector<std::int32_t> cell_start;
+  struct Block {
+    Vec3f centre;
+    float radius;
+    std::uint32_t first, last;  // points [first, last)
+    Vec3f axis;                 // the mean normal, and the largest angle (radians) of a normal from it
+    float spread;
+  };
+  struct Tile {
+    Vec3f centre;
+    float radius;
+    std::uint32_t index;  // y / 32 · tiles_per_side + x / 32
+    std::uint32_t first_block, block_end;
+  };
+  std::vector<Block> blocks;  // the non-empty blocks, tile by tile
+  std::vector<Tile> tiles;    // the non-empty tiles
   std::size_t size() const { return texel.size(); }
   std::size_t bytes() const;
 };
@@ -81,7 +98,11 @@ TexelSurface BuildTexelSurface(const scene::Mesh& mesh, int resolution, int uv_s
 struct BakeStats {
   std::size_t events = 0, baked = 0;  // events considered, events that painted at least one texel
   std::size_t texel_updates = 0, visibility_rays = 0;
-  std::size_t shadow_maps = 0;      // depth maps cast (visibility kShadowMap)
+  std::size_t shadow_maps = 0;  // depth maps cast (visibility kShadowMap)
+  std::size_t shadow_rays = 0;  // rays those maps took
+  // Blocks of 8 × 8 texels within reach: settled whole (turned away, or facing an eye that sees all
+  // of it), or tested texel by texel.
+  std::size_t blocks_whole = 0, blocks_per_texel = 0;
   std::size_t exact_fallbacks = 0;  // events too close to their point of regard for a depth map: exact rays
   BakeStats& operator+=(const BakeStats& o);
 };

@@ -30,6 +30,13 @@ class AttentionTexture {
     (*tile)[static_cast<std::size_t>(y % kTile) * kTile + x % kTile] += value;
   }
   double At(int x, int y) const;
+  // Tile t (row-major, tiles_per_side() a row) as 32 × 32 values row-major, allocated on first use.
+  double* TileData(std::size_t t) {
+    std::unique_ptr<Tile>& tile = tiles_[t];
+    if (!tile) tile = NewTile();
+    return tile->data();
+  }
+  int tiles_per_side() const { return tiles_per_side_; }
   // Adds another texture of the same resolution (a sum over viewers or subgroups).
   AttentionTexture& operator+=(const AttentionTexture& other);
 
