@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "regard/heatmap/export.h"
 #include "regard/testing/support.h"
 
 namespace {
@@ -199,6 +200,70 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
   CliRun typo = Regard("bake --scene " + room + " --events " + por + " --colormap virdis --out " + out);
   EXPECT_EQ(typo.code, 1);
   EXPECT_NE(typo.out.find("expected viridis"), std::string::npos) << typo.out;
+}
+
+TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
+  const auto dir = regard::testing::TempDir() / "per_viewer";
+  std::filesystem::create_directories(dir);
+  const std::string shelf = (dir / "shelf.glb").string();
+  const std::string a = (dir / "anna" / "events.tsv").string(), b = (dir / "ben.tsv").string();
+  CliRun s1 = Regard("synth-scene " + shelf +
+                     " --bays 1 --products 12 --occluder lattice --looks 60 --seed 5 "
+                     "--looks-out " +
+                     a);
+  ASSERT_EQ(s1.code, 0) << s1.out;
+  EXPECT_NE(s1.out.find("12 products"), std::string::npos) << s1.out;
+  EXPECT_NE(s1.out.find("60 fixations"), std::string::npos) << s1.out;
+  // The same seed writes the same scene: the second viewer's looks (another seed) fit it.
+  ASSERT_EQ(Regard("synth-scene " + shelf +
+                   " --bays 1 --products 12 --occluder lattice --looks 40 --seed 5 "
+                   "--looks-out " +
+                   b)
+                .code,
+            0);
+  const std::string out = (dir / "attention").string();
+  CliRun bake =
+      Regard("bake --scene " + shelf + " --events " + a + " " + b +
+             " --per-viewer --targets 'product_*' --visibility shadowmap --resolution 64 --out " + out);
+  ASSERT_EQ(bake.code, 0) << bake.out;
+  EXPECT_NE(bake.out.find("in 2 file(s)"), std::string::npos) << bake.out;
+  // The first product: the sum's raw values are anna's plus ben's.
+  std::string target;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "attention"))
+    if (e.path().extension() == ".exr") target = std::max(target, e.path().filename().string());
+  ASSERT_FALSE(target.empty());
+  auto sum = regard::heatmap::ReadAttentionExr((dir / "attention" / target).string());
+  auto anna = regard::heatmap::ReadAttentionExr((dir / "attention" / "viewers" / "anna" / target).string());
+  auto ben = regard::heatmap::ReadAttentionExr((dir / "attention" / "viewers" / "ben" / target).string());
+  ASSERT_TRUE(sum.ok() && anna.ok() && ben.ok());
+  double total = 0;
+  for (std::size_t i = 0; i < sum->values.size(); ++i) {
+    EXPECT_NEAR(sum->values[i], anna->values[i] + ben->values[i], 1e-6 * (1 + sum->values[i]));
+    total += sum->values[i];
+  }
+  EXPECT_GT(total, 0.0);
+  EXPECT_EQ(sum->metadata["viewers"], "anna,ben");
+  EXPECT_EQ(anna->metadata["viewers"], "anna");
+  EXPECT_EQ(sum->metadata["visibility"], "shadowmap");
+  const std::string hash = sum->metadata["inputs_hash"];
+  EXPECT_EQ(hash.size(), 16u);
+  EXPECT_NE(sum->metadata["settings"].find("resolution=64"), std::string::npos);
+  // Another setting, another hash.
+  ASSERT_EQ(Regard("bake --scene " + shelf + " --events " + a + " " + b +
+                   " --targets 'product_*' --visibility shadowmap --resolution 32 --out " + out)
+                .code,
+            0);
+  auto again = regard::heatmap::ReadAttentionExr((dir / "attention" / target).string());
+  ASSERT_TRUE(again.ok());
+  EXPECT_NE(again->metadata["inputs_hash"], hash);
+  // A missing events file and an impossible shelf are named.
+  CliRun missing = Regard("bake --scene " + shelf + " --events " + a + " " + (dir / "nobody.tsv").string() +
+                          " --out " + out);
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.out.find("nobody.tsv"), std::string::npos) << missing.out;
+  CliRun crowded = Regard("synth-scene " + (dir / "x.glb").string() + " --bays 1 --products 500");
+  EXPECT_EQ(crowded.code, 1);
+  EXPECT_NE(crowded.out.find("products: must be in [0, 65]"), std::string::npos) << crowded.out;
 }
 
 }  // namespace
