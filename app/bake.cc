@@ -54,6 +54,8 @@ void AddBake(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--cutoff-sigmas", args->options.model.cutoff_sigmas, "nothing beyond this many σ")
       ->capture_default_str();
+  cmd->add_flag("--along-depth", args->options.model.along_depth,
+                "stretch the Gaussian along the line of sight by each event's depth σ (vergence estimates)");
   cmd->add_option("--kernel", args->kernel, "gaussian (3D, default) or cone (the older projected maps)")
       ->check(CLI::IsMember({"gaussian", "cone"}));
   cmd->add_option("--visibility", args->visibility,

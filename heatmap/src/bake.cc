@@ -496,7 +496,13 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
     const Vec3d centre = n_eyes == 2 ? 0.5 * (eyes[0] + eyes[1]) : eyes[0];
     const double dist = glm::distance(p, centre);
     if (!(dist > 0)) continue;
-    const double sigma = dist * tan_theta, reach = k * sigma;
+    const double sigma = dist * tan_theta;
+    // Along the line of sight, the depth uncertainty widens the kernel (AttentionModel::along_depth).
+    const double sigma_along = model.along_depth && e.depth_sigma_m > 0 && std::isfinite(e.depth_sigma_m)
+                                   ? std::sqrt(sigma * sigma + e.depth_sigma_m * e.depth_sigma_m)
+                                   : sigma;
+    const double along_coef = 1 - (sigma * sigma) / (sigma_along * sigma_along);
+    const double reach = k * sigma_along;  // the support's radius (across the line of sight: k·σ)
     if (motion_) {
       scene::Evaluate(*scene_, *motion_, e.start + e.duration / 2, &state);
       if (caster) caster->Update(state);
@@ -625,7 +631,12 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
           painted = true;
         };
         if (gaussian) {
-          const float R2 = static_cast<float>(reach * reach);
+          const float R2 = static_cast<float>(k * k * sigma * sigma);
+          // The line of sight in the node's frame: Δ_world · g = Δ_local · (linᵀ g).
+          const Vec3d hl = glm::transpose(lin) * gaze;
+          const auto hx = static_cast<float>(hl.x), hy = static_cast<float>(hl.y),
+                     hz = static_cast<float>(hl.z);
+          const auto fcoef = static_cast<float>(along_coef);
           const auto gxx = static_cast<float>(G[0][0]), gyy = static_cast<float>(G[1][1]),
                      gzz = static_cast<float>(G[2][2]), gxy = static_cast<float>(2 * G[0][1]),
                      gxz = static_cast<float>(2 * G[0][2]), gyz = static_cast<float>(2 * G[1][2]);
@@ -656,8 +667,9 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               if (all_back) continue;
               for (std::size_t i = block.first; i < block.last; ++i) {
                 const float dx = surf.px[i] - plx, dy = surf.py[i] - ply, dz = surf.pz[i] - plz;
+                const float along = hx * dx + hy * dy + hz * dz;
                 const float r2 = gxx * dx * dx + gyy * dy * dy + gzz * dz * dz + gxy * dx * dy +
-                                 gxz * dx * dz + gyz * dy * dz;
+                                 gxz * dx * dz + gyz * dy * dz - fcoef * along * along;
                 if (r2 > R2 || !(all_seen || visible(i))) continue;
                 if (!data) data = tex.TileData(tile.index);
                 add(data, i, d * static_cast<double>(expt(r2 * finv2s2)));

@@ -193,6 +193,51 @@ TEST(CpuBaker, ShadowMapsAgreeWithExactRaysOnTheSupermarket) {
   }
 }
 
+TEST(CpuBaker, ADepthUncertaintyStretchesTheGaussianAlongTheLineOfSight) {
+  // A 1 m square tilted 45° about x at z = -1, looked at in its centre along -z with a vergence depth
+  // σ of 2σ: σ∥² = 5σ², so the kernel's exponent loses 80 % of (Δ·g)², which on this plane is y²/2
+  // for the plane's own y. Closed form per texel, as for the untilted plane; without the option the
+  // same event is isotropic.
+  Bench b;
+  const int n = scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  const Quatd tilt = glm::angleAxis(kPi / 4, Vec3d(1, 0, 0));
+  b.scene.nodes[n].rotation = tilt;
+  b.Finish({"plane"});
+  const Vec3d p(0, 0, -1), g(0, 0, -1);
+  const double sigma = std::tan(DegToRad(1.0));
+  ViewingEvent e = Look(p, 0.25);
+  e.depth_sigma_m = 2 * sigma;
+  for (bool along : {true, false}) {
+    BakeOptions o;
+    o.model.along_depth = along;
+    auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
+    AttentionSet set;
+    baker->Bake({e}, &set);
+    const double c = along ? 0.8 : 0.0, rim = 9 * sigma * sigma;
+    double worst = 0;
+    std::size_t nonzero = 0;
+    for (int j = 0; j < 512; ++j)
+      for (int i = 0; i < 512; ++i) {
+        const Vec3d x = tilt * Vec3d((i + 0.5) / 512 - 0.5, (j + 0.5) / 512 - 0.5, 0) + Vec3d(0, 0, -1);
+        const double a = glm::dot(x - p, g), q = glm::dot(x - p, x - p) - c * a * a;
+        const double got = set.textures[0].At(i, j);
+        if (std::abs(q - rim) < 1e-5 * rim) continue;  // on the rim, float and double may differ
+        if (q > rim) {
+          ASSERT_EQ(got, 0.0) << i << "," << j;
+          continue;
+        }
+        const double want = 0.25 * std::exp(-q / (2 * sigma * sigma));
+        ++nonzero;
+        worst = std::max(worst, std::abs(got - want) / want);
+      }
+    EXPECT_LT(worst, 1e-5) << along;
+    // The support on the plane: a disc of radius 3σ, or with the depth σ an ellipse 3σ across and
+    // 3σ / √(1 − 0.8 / 2) = 3.87σ along the tilt; 512² texels per m².
+    const double area = kPi * 9 * sigma * sigma / (along ? std::sqrt(0.6) : 1.0);
+    EXPECT_NEAR(static_cast<double>(nonzero), area * 512 * 512, 0.02 * area * 512 * 512) << along;
+  }
+}
+
 TEST(CpuBaker, DepthOfFocusTheGaussianSparesTheBackgroundTheConePaintsIt) {
   // The paper's figure 3: a fixation on a 2 cm card at 0.5 m in front of a wall at 2 m.
   Bench b;
