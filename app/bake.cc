@@ -4,6 +4,7 @@
 
 #include <sys/resource.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <iostream>
 #include <iterator>
 #include <limits>
+#include <thread>
 
 #include "commands.h"
 #include "regard/core/hash.h"
@@ -170,7 +172,12 @@ void AddBake(CLI::App& app) {
       std::vector<const heatmap::AttentionTexture*> all;
       for (const auto& t : set.textures) all.push_back(&t);
       const double top = heatmap::TopValue(all, args->color);
-      for (std::size_t i = 0; i < set.textures.size(); ++i) {
+      // One target's files; targets are written side by side (the compression is the slow part).
+      const std::size_t n = set.textures.size();
+      std::vector<Status> status(n);
+      std::vector<std::string> lines(n);
+      if (overlays) overlays->assign(n, scene::TextureOverlay{});
+      auto write_one = [&](std::size_t i) -> Status {
         const std::string base = (dir / FileName(set.names[i])).string();
         const std::map<std::string, std::string> meta = {
             {"units", "seconds of attention per texel"},
@@ -187,21 +194,39 @@ void AddBake(CLI::App& app) {
         REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionExr(set.textures[i], base + ".exr", meta));
         REGARD_RETURN_IF_ERROR(
             heatmap::WriteHeatmapPng(set.textures[i], top, args->color, base + ".png", coverage[i]));
-        if (!overlays) continue;
+        if (!overlays) return OkStatus();
         REGARD_RETURN_IF_ERROR(heatmap::WriteEmissivePng(set.textures[i], top, args->color,
                                                          base + ".emissive.png", coverage[i]));
         std::ifstream png(base + ".emissive.png", std::ios::binary);
-        overlays->push_back(
+        (*overlays)[i] =
             scene::TextureOverlay{targets->targets[i].nodes,
                                   {std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>()},
                                   "attention " + set.names[i],
-                                  o.uv_set});
-        if (!verbose) continue;
+                                  o.uv_set};
+        if (!verbose) return OkStatus();
         std::size_t attended = 0;
         for (float x : set.textures[i].ToFloat()) attended += x > 0;
-        std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
-                    set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(),
-                    base.c_str());
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
+                      set.names[i].c_str(), set.textures[i].Max(), attended,
+                      set.textures[i].tiles_allocated(), base.c_str());
+        lines[i] = line;
+        return OkStatus();
+      };
+      std::atomic<std::size_t> next{0};
+      auto worker = [&] {
+        for (std::size_t i; (i = next++) < n;) status[i] = write_one(i);
+      };
+      const unsigned jobs =
+          o.jobs > 0 ? static_cast<unsigned>(o.jobs) : std::max(1u, std::thread::hardware_concurrency());
+      std::vector<std::thread> threads;
+      for (unsigned j = 1; j < jobs && j < n; ++j) threads.emplace_back(worker);
+      worker();
+      for (std::thread& t : threads) t.join();
+      for (std::size_t i = 0; i < n; ++i) {
+        REGARD_RETURN_IF_ERROR(status[i]);
+        std::fputs(lines[i].c_str(), stdout);
       }
       return OkStatus();
     };

@@ -1,4 +1,5 @@
 // regard — 3D eye-tracking studies and Attention Textures. `regard --help` lists the subcommands.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -51,6 +52,11 @@ void ReexecWithHugePages(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   ReexecWithHugePages(argc, argv);
+  // Image exports allocate and free buffers of a few MB per file; left to mmap, each one is
+  // returned to the system on free and faulted in page by page again for the next file (a third
+  // of regard bake's writing time). Keep them in the heap instead.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{
       "regard: eye-tracking studies in 3D — read tracker logs, check their quality, detect fixations, "
       "saccades, pursuit and blinks, place each look in a 3D scene, and bake per-object Attention Textures.",
