@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(regard VERSION 0.1.0 LANGUAGES CXX
+project(regard VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "3D eye-tracking studies and Attention Textures")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -13,6 +13,7 @@ endif()
 option(REGARD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(REGARD_BUILD_TESTS "Build the unit and integration tests" ON)
 option(REGARD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(REGARD_WITH_GL "Build the OpenGL side of heatmap/ (headless EGL; a loader generated with glad)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)

@@ -41,3 +41,22 @@ endif()
 if(REGARD_BUILD_BENCH)
   find_package(benchmark REQUIRED)         # libbenchmark-dev      -> benchmark::benchmark
 endif()
+
+# OpenGL on headless EGL: entry points from a loader that glad2 (python3-glad) generates at build time,
+# offline (--reproducible), so nothing links libEGL/libGL at build time; at run time the loader opens
+# libEGL.so.1 (libegl1) and Mesa's llvmpipe (libegl-mesa0, libgl1-mesa-dri) or a GPU's driver.
+if(REGARD_WITH_GL)
+  find_program(REGARD_GLAD glad REQUIRED)  # python3-glad
+  set(_glad_dir ${PROJECT_BINARY_DIR}/glad)
+  set(_glad_ext "GL_NV_shader_atomic_float,EGL_EXT_platform_base,EGL_MESA_platform_surfaceless,EGL_EXT_platform_device,EGL_EXT_device_base,EGL_EXT_device_enumeration,EGL_EXT_device_query,EGL_KHR_surfaceless_context,EGL_KHR_create_context,EGL_KHR_no_config_context")
+  add_custom_command(
+    OUTPUT ${_glad_dir}/src/gl.c ${_glad_dir}/src/egl.c ${_glad_dir}/include/glad/gl.h ${_glad_dir}/include/glad/egl.h
+    COMMAND ${REGARD_GLAD} --quiet --reproducible --api "gl:core=4.5,egl=1.5" --extensions "${_glad_ext}"
+            --out-path ${_glad_dir} c --loader
+    COMMENT "Generating the OpenGL 4.5 core and EGL 1.5 loader with glad"
+    VERBATIM)
+  add_library(regard_glad STATIC ${_glad_dir}/src/gl.c ${_glad_dir}/src/egl.c)
+  target_include_directories(regard_glad SYSTEM PUBLIC ${_glad_dir}/include)
+  set_target_properties(regard_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(regard_glad PUBLIC ${CMAKE_DL_LIBS})
+endif()

@@ -15,3 +15,12 @@ add_dependencies(regard_heatmap regard_image_io)
 regard_add_test(NAME regard_heatmap_tests LABEL heatmap
   SOURCES src/bake_test.cc src/export_test.cc src/seams_test.cc
   DEPS regard_heatmap OpenImageIO::OpenImageIO)
+
+# The OpenGL side (headless EGL): built unless REGARD_WITH_GL is off.
+if(REGARD_WITH_GL)
+  target_sources(regard_heatmap PRIVATE src/gl/context.cc)
+  target_link_libraries(regard_heatmap PRIVATE regard_glad)
+  target_compile_definitions(regard_heatmap PUBLIC REGARD_WITH_GL=1)
+  target_sources(regard_heatmap_tests PRIVATE src/gl/context_test.cc)
+  target_link_libraries(regard_heatmap_tests PRIVATE regard_glad)
+endif()
