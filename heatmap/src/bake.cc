@@ -327,7 +327,7 @@ Facing FacingOf(const TexelSurface::Block& b, const Vec3d& e, double flip) {
 // the sphere's image reaches at least its centre's distance less its diameter (the slack lets the
 // block's own surface, slanted, be met just before the sphere). Then each texel of the block that
 // faces the eye counts as seen (a front-facing patch this small cannot hide itself). B, C: the map
-// frame from the node's frame (q = B x + C), row-major. Blocks whose image spans more than 8 × 8
+// frame from the node's frame (q = B x + C), row-major. Blocks whose image spans more than 16 × 16
 // pixels, or holds no pixel centre, are left to the per-texel test.
 bool Unoccluded(const DepthMap& m, const float* B, const float* C, const TexelSurface::Block& b) {
   const Vec3f& x = b.centre;
@@ -343,7 +343,7 @@ bool Unoccluded(const DepthMap& m, const float* B, const float* C, const TexelSu
             i1 = std::min(m.n - 1, static_cast<int>(std::floor(u + disc - 0.5)));
   const int j0 = std::max(0, static_cast<int>(std::ceil(v - disc - 0.5))),
             j1 = std::min(m.n - 1, static_cast<int>(std::floor(v + disc - 0.5)));
-  if (i1 - i0 > 8 || j1 - j0 > 8) return false;
+  if (i1 - i0 > 16 || j1 - j0 > 16) return false;
   const auto near_side = static_cast<float>(std::sqrt(qx * qx + qy * qy + qz * qz) - 2 * r);
   int rays = 0;
   for (int j = j0; j <= j1; ++j)

@@ -35,37 +35,46 @@ struct Bench {
 TEST(CpuBaker, OneEventOnAPlaneMatchesTheClosedForm) {
   // A 1 m square at z = -1 facing the viewer, UVs = (x + 0.5, y + 0.5): texel (i, j) at 512² lies at
   // ((i + 0.5)/512 - 0.5, (j + 0.5)/512 - 0.5, -1). σ = |p - eye| · tan 1°.
-  Bench b;
-  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
-  b.Finish({"plane"});
-  BakeOptions o;
-  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
-  ASSERT_TRUE(baker.ok()) << baker.status().message();
-  const Vec3d p(0.1, -0.05, -1);
-  AttentionSet set;
-  BakeStats st = baker->Bake({Look(p, 0.25)}, &set);
-  EXPECT_EQ(st.baked, 1u);
-  const double sigma = glm::length(p) * std::tan(DegToRad(1.0));
-  const AttentionTexture& t = set.textures[0];
-  std::size_t nonzero = 0;
-  double worst = 0;
-  for (int j = 0; j < 512; ++j)
-    for (int i = 0; i < 512; ++i) {
-      const Vec3d x((i + 0.5) / 512 - 0.5, (j + 0.5) / 512 - 0.5, -1);
-      const double r2 = glm::dot(x - p, x - p);
-      const double want = r2 <= 9 * sigma * sigma ? 0.25 * std::exp(-r2 / (2 * sigma * sigma)) : 0.0;
-      const double got = t.At(i, j);
-      if (want == 0) {
-        ASSERT_EQ(got, 0.0) << i << "," << j;
-        continue;
-      }
-      ++nonzero;
-      worst = std::max(worst, std::abs(got - want) / want);
+  // Each visibility mode (texels settled block by block with none and shadow maps, one by one with
+  // exact rays) gives the same closed form here: nothing hides any part of the plane.
+  for (Visibility v : {Visibility::kExact, Visibility::kNone, Visibility::kShadowMap}) {
+    SCOPED_TRACE(ToString(v));
+    Bench b;
+    scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+    b.Finish({"plane"});
+    BakeOptions o;
+    o.visibility = v;
+    auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
+    ASSERT_TRUE(baker.ok()) << baker.status().message();
+    const Vec3d p(0.1, -0.05, -1);
+    AttentionSet set;
+    BakeStats st = baker->Bake({Look(p, 0.25)}, &set);
+    EXPECT_EQ(st.baked, 1u);
+    if (v != Visibility::kExact) {
+      EXPECT_GT(st.blocks_whole, st.blocks_per_texel);
     }
-  EXPECT_LT(worst, 1e-5);
-  // The disc of radius 3σ = 5.2 cm covers π·(3σ·512)² ≈ 2,270 texels.
-  EXPECT_NEAR(static_cast<double>(nonzero), kPi * std::pow(3 * sigma * 512, 2), 40);
-  EXPECT_NEAR(o.model.DroppedMass(), std::exp(-4.5), 1e-15);
+    const double sigma = glm::length(p) * std::tan(DegToRad(1.0));
+    const AttentionTexture& t = set.textures[0];
+    std::size_t nonzero = 0;
+    double worst = 0;
+    for (int j = 0; j < 512; ++j)
+      for (int i = 0; i < 512; ++i) {
+        const Vec3d x((i + 0.5) / 512 - 0.5, (j + 0.5) / 512 - 0.5, -1);
+        const double r2 = glm::dot(x - p, x - p);
+        const double want = r2 <= 9 * sigma * sigma ? 0.25 * std::exp(-r2 / (2 * sigma * sigma)) : 0.0;
+        const double got = t.At(i, j);
+        if (want == 0) {
+          ASSERT_EQ(got, 0.0) << i << "," << j;
+          continue;
+        }
+        ++nonzero;
+        worst = std::max(worst, std::abs(got - want) / want);
+      }
+    EXPECT_LT(worst, 1e-5);
+    // The disc of radius 3σ = 5.2 cm covers π·(3σ·512)² ≈ 2,270 texels.
+    EXPECT_NEAR(static_cast<double>(nonzero), kPi * std::pow(3 * sigma * 512, 2), 40);
+    EXPECT_NEAR(o.model.DroppedMass(), std::exp(-4.5), 1e-15);
+  }
 }
 
 class Visibilities : public ::testing::TestWithParam<Visibility> {

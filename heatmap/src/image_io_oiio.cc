@@ -5,10 +5,10 @@
 
 #include "image_io.h"
 
+namespace OIIO = OIIO_NAMESPACE;
+
 namespace regard::heatmap::detail {
 namespace {
-
-namespace OIIO = OIIO_NAMESPACE;
 
 class OiioImageIo final : public ImageIo {
  public:
@@ -69,6 +69,14 @@ class OiioImageIo final : public ImageIo {
 }  // namespace regard::heatmap::detail
 
 extern "C" regard::heatmap::detail::ImageIo* regard_image_io() {
+  // Callers write several files side by side, one per thread; OpenImageIO's and OpenEXR's own thread
+  // pools would only add threads (and keep them alive at exit, where leak checkers stop the world).
+  static const bool single = [] {
+    OIIO::attribute("threads", 1);
+    OIIO::attribute("exr_threads", -1);
+    return true;
+  }();
+  (void)single;
   static regard::heatmap::detail::OiioImageIo io;
   return &io;
 }

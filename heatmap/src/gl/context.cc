@@ -9,17 +9,28 @@ namespace {
 
 std::string EglErrorName(EGLint e) {
   switch (e) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    default: break;
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    default:
+      break;
   }
   char buf[32];
   std::snprintf(buf, sizeof buf, "EGL error 0x%04x", static_cast<unsigned>(e));
@@ -32,7 +43,8 @@ Status Unavailable(const std::string& why) { return Unsupported("OpenGL on headl
 
 Result<std::unique_ptr<Context>> Context::Create() {
   if (!gladLoaderLoadEGL(EGL_NO_DISPLAY))
-    return Unavailable("libEGL.so.1 cannot be loaded (Debian: libegl1 with libegl-mesa0 and libgl1-mesa-dri)");
+    return Unavailable(
+        "libEGL.so.1 cannot be loaded (Debian: libegl1 with libegl-mesa0 and libgl1-mesa-dri)");
   std::unique_ptr<Context> c(new Context());
   std::string tried;
   auto init = [&](EGLDisplay d, const std::string& name) {
@@ -50,36 +62,49 @@ Result<std::unique_ptr<Context>> Context::Create() {
     return true;
   };
   if (GLAD_EGL_EXT_platform_base && GLAD_EGL_MESA_platform_surfaceless)
-    init(eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr), "surfaceless");
+    init(eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr),
+         "surfaceless");
   if (c->display_ == EGL_NO_DISPLAY && GLAD_EGL_EXT_platform_base && GLAD_EGL_EXT_device_enumeration) {
     EGLDeviceEXT devices[16];
     EGLint n = 0;
     if (eglQueryDevicesEXT(16, devices, &n))
       for (EGLint i = 0; i < n && c->display_ == EGL_NO_DISPLAY; ++i)
-        init(eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr), "device " + std::to_string(i));
+        init(eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr),
+             "device " + std::to_string(i));
   }
   if (c->display_ == EGL_NO_DISPLAY)
-    return Unavailable("no EGL display without a window system:" + (tried.empty() ? std::string(" none offered") : tried));
+    return Unavailable("no EGL display without a window system:" +
+                       (tried.empty() ? std::string(" none offered") : tried));
   // The display's own extensions and entry points.
-  if (!gladLoaderLoadEGL(c->display_)) return Unavailable("cannot load EGL's entry points for " + c->platform_);
-  if (!eglBindAPI(EGL_OPENGL_API)) return Unavailable("desktop OpenGL is not offered (" + EglErrorName(eglGetError()) + ")");
+  if (!gladLoaderLoadEGL(c->display_))
+    return Unavailable("cannot load EGL's entry points for " + c->platform_);
+  if (!eglBindAPI(EGL_OPENGL_API))
+    return Unavailable("desktop OpenGL is not offered (" + EglErrorName(eglGetError()) + ")");
   // No window, so no window configs (eglChooseConfig's default): a pbuffer-capable one, or none
   // at all where the display allows contexts without a config.
-  const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+                                   EGL_NONE};
   EGLConfig config = nullptr;
   EGLint configs = 0;
   if (!eglChooseConfig(c->display_, config_attribs, &config, 1, &configs) || configs < 1) {
-    if (!GLAD_EGL_KHR_no_config_context) return Unavailable("no EGL config for desktop OpenGL on " + c->platform_);
+    if (!GLAD_EGL_KHR_no_config_context)
+      return Unavailable("no EGL config for desktop OpenGL on " + c->platform_);
     config = EGL_NO_CONFIG_KHR;
   }
-  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                    EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                    4,
+                                    EGL_CONTEXT_MINOR_VERSION,
+                                    5,
+                                    EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                     EGL_NONE};
   c->context_ = eglCreateContext(c->display_, config, EGL_NO_CONTEXT, context_attribs);
   if (c->context_ == EGL_NO_CONTEXT)
-    return Unavailable("no OpenGL 4.5 core context on " + c->platform_ + " (" + EglErrorName(eglGetError()) + ")");
+    return Unavailable("no OpenGL 4.5 core context on " + c->platform_ + " (" + EglErrorName(eglGetError()) +
+                       ")");
   if (!eglMakeCurrent(c->display_, EGL_NO_SURFACE, EGL_NO_SURFACE, c->context_))
-    return Unavailable("the context cannot be made current without a surface (" + EglErrorName(eglGetError()) + ")");
+    return Unavailable("the context cannot be made current without a surface (" +
+                       EglErrorName(eglGetError()) + ")");
   if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(eglGetProcAddress)))
     return Unavailable("cannot load OpenGL's entry points");
   auto str = [](GLenum e) {

@@ -29,8 +29,10 @@ class Context {
   Context& operator=(const Context&) = delete;
 
   const std::string& platform() const { return platform_; }  // "surfaceless" or "device N"
-  const std::string& renderer() const { return renderer_; }  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
-  const std::string& version() const { return version_; }    // GL_VERSION
+  const std::string& renderer() const {
+    return renderer_;
+  }  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  const std::string& version() const { return version_; }  // GL_VERSION
   bool HasExtension(const std::string& name) const;
 
  private:

@@ -38,7 +38,8 @@ void main() { uint i = gl_GlobalInvocationID.x; v[i] = exp(-float(i) / 256.0); }
   glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, 1024 * sizeof(float), v.data());
   ASSERT_TRUE(CheckGl("exp.comp").ok());
   double worst = 0;
-  for (int i = 0; i < 1024; ++i) worst = std::max(worst, std::abs(v[i] - std::exp(-i / 256.0)) / std::exp(-i / 256.0));
+  for (int i = 0; i < 1024; ++i)
+    worst = std::max(worst, std::abs(v[i] - std::exp(-i / 256.0)) / std::exp(-i / 256.0));
   EXPECT_LT(worst, 1e-5);  // GLSL's exp is allowed 3 + 2|x| ulp; float has 6e-8 a ulp
   glDeleteBuffers(1, &buffer);
   glDeleteProgram(*program);
@@ -92,7 +93,8 @@ void main() {
   glBufferData(GL_SHADER_STORAGE_BUFFER, 16, nullptr, GL_STATIC_DRAW);  // no buffer bound
   const Status s = CheckGl("uploading the attention buffer");
   EXPECT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("uploading the attention buffer: GL_INVALID_OPERATION"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("uploading the attention buffer: GL_INVALID_OPERATION"), std::string::npos)
+      << s.message();
   EXPECT_TRUE(CheckGl("after").ok());  // the error was taken
 }
 
