@@ -16,6 +16,20 @@ std::string ConeOptions::Check() const {
   return "";
 }
 
+namespace {
+
+// Embree wants flush-to-zero and denormals-are-zero on each thread that traces; set once a thread.
+void FlushDenormalsOnThisThread() {
+  thread_local bool set = [] {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    return true;
+  }();
+  (void)set;
+}
+
+}  // namespace
+
 struct RayCaster::Impl {
   const Scene* scene = nullptr;
   RTCDevice device = nullptr;
@@ -73,13 +87,7 @@ struct RayCaster::Impl {
   }
 
   Hit Trace(const Ray& ray, double max_distance) const {
-    // Embree wants flush-to-zero and denormals-are-zero on the tracing thread.
-    thread_local bool ftz = [] {
-      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-      return true;
-    }();
-    (void)ftz;
+    FlushDenormalsOnThisThread();
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
@@ -302,12 +310,7 @@ void RayCaster::Distances(const Vec3d& origin, const Vec3f* dirs, std::size_t n,
           std::min(far, static_cast<float>(im.Trace(Ray{origin, Vec3d(dirs[i])}, max_distance).distance));
     return;
   }
-  thread_local bool ftz = [] {
-    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-    return true;
-  }();
-  (void)ftz;
+  FlushDenormalsOnThisThread();
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -339,6 +342,7 @@ bool RayCaster::Occluded(const Vec3d& from, const Vec3d& to, double margin) cons
   const double length = glm::distance(from, to) - margin;
   if (!(length > 0)) return false;
   const Impl& im = *impl_;
+  FlushDenormalsOnThisThread();
   const Vec3d d = glm::normalize(to - from);
   // Any hit will do (Embree's occlusion query stops at the first), in the static top level and then
   // in each moving node whose bounding sphere the segment meets.
