@@ -17,7 +17,7 @@ struct CliRun {
   std::string out;  // stdout and stderr
 };
 
-CliRun Regard(const std::string& args) {
+CliRun RegardOnce(const std::string& args) {
   std::string cmd = std::string(REGARD_CLI) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   CliRun r{-1, ""};
@@ -26,6 +26,19 @@ CliRun Regard(const std::string& args) {
   while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
   int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// In the sanitizer build, LeakSanitizer's own stop-the-world tracer now and then crashes at a
+// process's exit under load ("Tracer caught signal 11" then "LeakSanitizer has encountered a fatal
+// error", google/sanitizers#1353) after the command did all its work. That is the checker failing,
+// not a leak (a leak is reported as "detected memory leaks" and fails as before): run it again,
+// twice at most.
+CliRun Regard(const std::string& args) {
+  CliRun r = RegardOnce(args);
+  for (int retry = 0;
+       retry < 2 && r.out.find("LeakSanitizer has encountered a fatal error") != std::string::npos; ++retry)
+    r = RegardOnce(args);
   return r;
 }
 
