@@ -225,6 +225,7 @@ struct DepthMap {
   std::vector<Vec3f> dirs;
   std::vector<std::uint32_t> pixels;
   std::vector<float> cast;
+  std::vector<int> lattice;  // scratch, kept between events
   std::size_t rays = 0;
 
   Vec3f Dir(int i, int j) const {
@@ -259,7 +260,8 @@ struct DepthMap {
     const double far = D + reach + 1e-3;
     const int S = std::max(1, std::min(stride, n - 1));
     // The lattice: pixels 0, S, 2S, ... and the last one on each axis.
-    std::vector<int> at;
+    std::vector<int>& at = lattice;
+    at.clear();
     for (int k = 0; k < n - 1; k += S) at.push_back(k);
     at.push_back(n - 1);
     pixels.clear();
@@ -626,7 +628,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         // Adds `weight` at point i of a tile's data.
         auto add = [&](double* data, std::size_t i, double weight) __attribute__((always_inline)) {
           const std::uint32_t t = surf.texel[i];
-          data[(t >> 16 & 31) << 5 | (t & 31)] += weight;
+          data[AttentionTexture::PlaceInTile(static_cast<int>(t & 0xFFFF), static_cast<int>(t >> 16))] +=
+              weight;
           ++stats.texel_updates;
           painted = true;
         };
@@ -686,9 +689,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
             if (!visible(i)) continue;
             const double a = AngleBetween(v, gaze);
             const std::uint32_t t = surf.texel[i];
-            add(tex.TileData((t >> 16) / 32 * static_cast<std::uint32_t>(surf.tiles_per_side) +
-                             (t & 0xFFFF) / 32),
-                i, d * std::exp(-a * a * inv2t2));
+            add(tex.TileData(tex.TileOf(static_cast<int>(t & 0xFFFF), static_cast<int>(t >> 16))), i,
+                d * std::exp(-a * a * inv2t2));
           }
         }
       }

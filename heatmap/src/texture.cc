@@ -31,9 +31,8 @@ std::unique_ptr<AttentionTexture::Tile> AttentionTexture::NewTile() {
 }
 
 double AttentionTexture::At(int x, int y) const {
-  const std::unique_ptr<Tile>& tile =
-      tiles_[static_cast<std::size_t>(y / kTile) * tiles_per_side_ + x / kTile];
-  return tile ? (*tile)[static_cast<std::size_t>(y % kTile) * kTile + x % kTile] : 0.0;
+  const std::unique_ptr<Tile>& tile = tiles_[TileOf(x, y)];
+  return tile ? (*tile)[PlaceInTile(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))] : 0.0;
 }
 
 AttentionTexture& AttentionTexture::operator+=(const AttentionTexture& o) {

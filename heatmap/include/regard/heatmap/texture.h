@@ -25,9 +25,17 @@ class AttentionTexture {
 
   int resolution() const { return resolution_; }
   void Add(int x, int y, double value) {
-    std::unique_ptr<Tile>& tile = tiles_[static_cast<std::size_t>(y / kTile) * tiles_per_side_ + x / kTile];
-    if (!tile) tile = NewTile();
-    (*tile)[static_cast<std::size_t>(y % kTile) * kTile + x % kTile] += value;
+    TileData(TileOf(x, y))[PlaceInTile(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))] +=
+        value;
+  }
+  // The tile holding texel (x, y), and the texel's place in it.
+  std::size_t TileOf(int x, int y) const {
+    return static_cast<std::size_t>(y / kTile) * static_cast<std::size_t>(tiles_per_side_) +
+           static_cast<std::size_t>(x / kTile);
+  }
+  static std::size_t PlaceInTile(std::uint32_t x, std::uint32_t y) {
+    constexpr auto t = static_cast<std::uint32_t>(kTile);
+    return (y % t) * t + x % t;  // unsigned: masks and shifts
   }
   double At(int x, int y) const;
   // Tile t (row-major, tiles_per_side() a row) as 32 × 32 values row-major, allocated on first use.
