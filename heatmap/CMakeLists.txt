@@ -6,14 +6,14 @@ set_target_properties(regard_image_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJ
 regard_apply_flags(regard_image_io)
 
 regard_add_library(NAME heatmap
-  SOURCES src/texture.cc src/bake.cc src/export.cc src/seams.cc
+  SOURCES src/texture.cc src/bake.cc src/block_kernel.cc src/export.cc src/seams.cc
   PUBLIC_DEPS regard_core regard_scene
   PRIVATE_DEPS ${CMAKE_DL_LIBS} regard_opencv)
 target_compile_definitions(regard_heatmap PRIVATE REGARD_IMAGE_IO_PATH="$<TARGET_FILE:regard_image_io>")
 add_dependencies(regard_heatmap regard_image_io)
 
 regard_add_test(NAME regard_heatmap_tests LABEL heatmap
-  SOURCES src/bake_test.cc src/export_test.cc src/seams_test.cc
+  SOURCES src/bake_test.cc src/block_kernel_test.cc src/export_test.cc src/seams_test.cc
   DEPS regard_heatmap OpenImageIO::OpenImageIO)
 
 # The OpenGL side (headless EGL): built unless REGARD_WITH_GL is off.

@@ -5,6 +5,7 @@
 #include <optional>
 #include <thread>
 
+#include "block_kernel.h"
 #include "regard/scene/uv_raster.h"
 
 namespace regard::heatmap {
@@ -116,14 +117,14 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
   if (point.empty()) return s;
   // Tile by tile (row-major), 8 × 8 blocks within a tile, texels row-major within a block: a block's
   // points are one run that writes to 8 rows of one tile.
-  constexpr int kTile = AttentionTexture::kTile, kBlock = TexelSurface::kBlock;
+  constexpr int kTile = AttentionTexture::kTile;
   s.tiles_per_side = (res + kTile - 1) / kTile;
   const std::size_t n = point.size();
+  // The tile, then the place in it (block, then row-major in the block): texture memory order.
   auto key = [&](std::size_t p) {
-    const std::uint32_t x = texel[p] & 0xFFFF, y = texel[p] >> 16, tx = x % kTile, ty = y % kTile;
+    const std::uint32_t x = texel[p] & 0xFFFF, y = texel[p] >> 16;
     const std::uint64_t tile = static_cast<std::uint64_t>(y / kTile) * s.tiles_per_side + x / kTile;
-    return tile << 10 | ((ty / kBlock) * (kTile / kBlock) + tx / kBlock) << 6 |
-           ((ty % kBlock) * kBlock + tx % kBlock);
+    return tile << 10 | AttentionTexture::PlaceInTile(x, y);
   };
   std::vector<std::uint64_t> keys(n);
   for (std::size_t p = 0; p < n; ++p) keys[p] = key(p);
@@ -169,8 +170,10 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
         for (std::size_t i = end; i < last; ++i)
           spread = std::max(spread, AngleBetween(axis, Vec3d(s.nx[i], s.ny[i], s.nz[i])));
       }
+      spread = std::min(spread + 1e-5, kPi);
       s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, static_cast<std::uint32_t>(end),
-                          static_cast<std::uint32_t>(last), Vec3f(axis), static_cast<float>(spread) + 1e-5f});
+                          static_cast<std::uint32_t>(last), Vec3f(axis), static_cast<float>(std::cos(spread)),
+                          static_cast<float>(std::sin(spread))});
       end = last;
     }
     t.block_end = static_cast<std::uint32_t>(s.blocks.size());
@@ -189,27 +192,6 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
 
 namespace {
 
-// e^(−t) for t in [0, t_max] from a table with 1,024 samples per unit of t, linear in between:
-// within 2e-7 relative (h²/8 with h = 1/1024, and float rounding) and free of dependent chains, so
-// that successive texels overlap. k = 3 needs 4,610 floats (18 KB).
-class ExpTable {
- public:
-  explicit ExpTable(double t_max) : v_(static_cast<std::size_t>(std::ceil(t_max * kPerUnit)) + 2) {
-    for (std::size_t i = 0; i < v_.size(); ++i)
-      v_[i] = static_cast<float>(std::exp(-static_cast<double>(i) / kPerUnit));
-  }
-  float operator()(float t) const {
-    const float f = t * static_cast<float>(kPerUnit);
-    const std::size_t i = std::min(static_cast<std::size_t>(f), v_.size() - 2);
-    const float a = f - static_cast<float>(i);
-    return v_[i] + a * (v_[i + 1] - v_[i]);
-  }
-
- private:
-  static constexpr int kPerUnit = 1024;
-  std::vector<float> v_;
-};
-
 // One eye's depth map over the cone from the eye around the kernel's support (sphere of `reach`
 // about p): distances along each pixel's centre ray, cast with Embree's coherent 16-ray packets.
 // With stride S > 1, rays are cast first on every S-th pixel of each axis; a cell of S × S pixels
@@ -225,7 +207,8 @@ struct DepthMap {
   std::vector<Vec3f> dirs;
   std::vector<std::uint32_t> pixels;
   std::vector<float> cast;
-  std::vector<int> lattice;  // scratch, kept between events
+  std::vector<int> lattice;          // scratch, kept between events
+  std::vector<std::uint8_t> queued;  // scratch: pixels already in `pixels`
   std::size_t rays = 0;
 
   Vec3f Dir(int i, int j) const {
@@ -257,6 +240,7 @@ struct DepthMap {
     right = glm::normalize(glm::cross(axis, helper));
     up = glm::cross(right, axis);
     depth.assign(static_cast<std::size_t>(n) * n, 0.0f);
+    queued.resize(depth.size(), 0);
     const double far = D + reach + 1e-3;
     const int S = std::max(1, std::min(stride, n - 1));
     // The lattice: pixels 0, S, 2S, ... and the last one on each axis.
@@ -292,7 +276,7 @@ struct DepthMap {
             if (corner) continue;
             if (!empty && !surface) {
               // Cast after the loop, over whatever a smooth neighbour filled in on a shared edge.
-              pixels.push_back(px(i, j));
+              if (!queued[px(i, j)]) queued[px(i, j)] = 1, pixels.push_back(px(i, j));
               continue;
             }
             const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
@@ -301,8 +285,7 @@ struct DepthMap {
                 empty ? ffar : (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
           }
       }
-    std::sort(pixels.begin(), pixels.end());
-    pixels.erase(std::unique(pixels.begin(), pixels.end()), pixels.end());
+    for (std::uint32_t q : pixels) queued[q] = 0;
     Cast(caster, far);
     return true;
   }
@@ -314,14 +297,18 @@ enum class Facing : std::uint8_t { kAwayAll, kTowardAll, kMixed };
 // the block's sphere, for a normal n within `spread` of the axis and a point x in the sphere,
 // n·(e − x) ≥ n·(e − c) − r ≥ |e − c| cos(α + spread) − r, α the angle between axis and e − c;
 // and at most |e − c| cos(α − spread) + r. `flip` turns the winding round for mirroring nodes.
+// (With spread < π/2 and α ≤ π, cos(α + spread) > 0 means α + spread < π/2, and cos(α − spread) < 0
+// means α − spread > π/2.)
 Facing FacingOf(const TexelSurface::Block& b, const Vec3d& e, double flip) {
-  if (b.spread >= kPi / 2) return Facing::kMixed;
+  if (!(b.cos_spread > 0)) return Facing::kMixed;
   const Vec3d to_eye = e - Vec3d(b.centre);
   const double dist = glm::length(to_eye);
   if (!(dist > b.radius)) return Facing::kMixed;
-  const double alpha = AngleBetween(flip * Vec3d(b.axis), to_eye);
-  if (alpha + b.spread < kPi / 2 && dist * std::cos(alpha + b.spread) > b.radius) return Facing::kTowardAll;
-  if (alpha - b.spread > kPi / 2 && dist * std::cos(alpha - b.spread) + b.radius < 0) return Facing::kAwayAll;
+  const double ca = std::clamp(flip * glm::dot(Vec3d(b.axis), to_eye) / dist, -1.0, 1.0);
+  const double sa = std::sqrt(1 - ca * ca);
+  const double cs = b.cos_spread, ss = b.sin_spread;
+  if (dist * (ca * cs - sa * ss) > b.radius) return Facing::kTowardAll;
+  if (dist * (ca * cs + sa * ss) + b.radius < 0) return Facing::kAwayAll;
   return Facing::kMixed;
 }
 
@@ -482,7 +469,6 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
   const double k = model.cutoff_sigmas;
   const bool gaussian = model.kernel == Kernel::kGaussian3d;
   DepthMap maps[2];
-  const ExpTable expt(k * k / 2);
   for (std::size_t ei = 0; ei < count; ++ei) {
     const ViewingEvent& e = *events[ei];
     ++stats.events;
@@ -628,28 +614,28 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         // Adds `weight` at point i of a tile's data.
         auto add = [&](double* data, std::size_t i, double weight) __attribute__((always_inline)) {
           const std::uint32_t t = surf.texel[i];
-          data[AttentionTexture::PlaceInTile(static_cast<int>(t & 0xFFFF), static_cast<int>(t >> 16))] +=
-              weight;
+          data[AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16)] += weight;
           ++stats.texel_updates;
           painted = true;
         };
         if (gaussian) {
-          const float R2 = static_cast<float>(k * k * sigma * sigma);
           // The line of sight in the node's frame: Δ_world · g = Δ_local · (linᵀ g).
           const Vec3d hl = glm::transpose(lin) * gaze;
-          const auto hx = static_cast<float>(hl.x), hy = static_cast<float>(hl.y),
-                     hz = static_cast<float>(hl.z);
-          const auto fcoef = static_cast<float>(along_coef);
-          const auto gxx = static_cast<float>(G[0][0]), gyy = static_cast<float>(G[1][1]),
-                     gzz = static_cast<float>(G[2][2]), gxy = static_cast<float>(2 * G[0][1]),
-                     gxz = static_cast<float>(2 * G[0][2]), gyz = static_cast<float>(2 * G[1][2]);
-          const auto plx = static_cast<float>(pl.x), ply = static_cast<float>(pl.y),
-                     plz = static_cast<float>(pl.z);
+          internal::Gaussian g;
+          g.px = static_cast<float>(pl.x), g.py = static_cast<float>(pl.y), g.pz = static_cast<float>(pl.z);
+          g.gxx = static_cast<float>(G[0][0]), g.gyy = static_cast<float>(G[1][1]),
+          g.gzz = static_cast<float>(G[2][2]), g.gxy = static_cast<float>(2 * G[0][1]),
+          g.gxz = static_cast<float>(2 * G[0][2]), g.gyz = static_cast<float>(2 * G[1][2]);
+          g.hx = static_cast<float>(hl.x), g.hy = static_cast<float>(hl.y), g.hz = static_cast<float>(hl.z);
+          g.coef = static_cast<float>(along_coef);
+          g.cut2 = static_cast<float>(k * k * sigma * sigma);
+          g.inv2s2 = finv2s2;
           const auto rl = static_cast<float>(local_reach);
           auto near = [&](const Vec3f& c, float radius) {
-            const float dx = c.x - plx, dy = c.y - ply, dz = c.z - plz, r = radius + rl;
+            const float dx = c.x - g.px, dy = c.y - g.py, dz = c.z - g.pz, r = radius + rl;
             return dx * dx + dy * dy + dz * dz <= r * r;
           };
+          alignas(64) float weights[internal::kBlockTexels];
           for (const TexelSurface::Tile& tile : surf.tiles) {
             if (!options_.whole_uv_space && !near(tile.centre, tile.radius)) continue;
             double* data = nullptr;
@@ -668,14 +654,24 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               }
               ++(all_back || all_seen ? stats.blocks_whole : stats.blocks_per_texel);
               if (all_back) continue;
-              for (std::size_t i = block.first; i < block.last; ++i) {
-                const float dx = surf.px[i] - plx, dy = surf.py[i] - ply, dz = surf.pz[i] - plz;
-                const float along = hx * dx + hy * dy + hz * dz;
-                const float r2 = gxx * dx * dx + gyy * dy * dy + gzz * dz * dz + gxy * dx * dy +
-                                 gxz * dx * dz + gyz * dy * dz - fcoef * along * along;
-                if (r2 > R2 || !(all_seen || visible(i))) continue;
+              // A full block seen whole: its 64 texels are 64 consecutive values of the tile.
+              if (all_seen && block.last - block.first == internal::kBlockTexels) {
+                const int in = internal::GaussianWeights(&surf.px[block.first], &surf.py[block.first],
+                                                         &surf.pz[block.first], g, weights);
+                if (in == 0) continue;
                 if (!data) data = tex.TileData(tile.index);
-                add(data, i, d * static_cast<double>(expt(r2 * finv2s2)));
+                const std::uint32_t t = surf.texel[block.first];
+                internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16));
+                stats.texel_updates += static_cast<std::size_t>(in);
+                painted = true;
+                continue;
+              }
+              for (std::size_t i = block.first; i < block.last; ++i) {
+                const float r2 =
+                    internal::Radius2(g, surf.px[i] - g.px, surf.py[i] - g.py, surf.pz[i] - g.pz);
+                if (r2 > g.cut2 || !(all_seen || visible(i))) continue;
+                if (!data) data = tex.TileData(tile.index);
+                add(data, i, d * static_cast<double>(internal::ExpNeg(r2 * g.inv2s2)));
               }
             }
           }

@@ -64,7 +64,7 @@ struct BakeOptions {
 // sphere (and each tile one around its blocks), so that a bake visits only blocks within reach of
 // the point of regard and writes each block's texels to consecutive memory of one tile.
 struct TexelSurface {
-  static constexpr int kBlock = 8;
+  static constexpr int kBlock = AttentionTexture::kBlock;
   int resolution = 0, tiles_per_side = 0;
   std::vector<float> px, py, pz;     // the texel centre's surface point (mesh frame, metres)
   std::vector<float> nx, ny, nz;     // the triangle's unit normal there (mesh frame; counter-clockwise front)
@@ -73,8 +73,9 @@ struct TexelSurface {
     Vec3f centre;
     float radius;
     std::uint32_t first, last;  // points [first, last)
-    Vec3f axis;                 // the mean normal, and the largest angle (radians) of a normal from it
-    float spread;
+    Vec3f axis;                 // the mean normal
+    // The cosine and sine of the largest angle of a normal from the axis (cosine ≤ 0: π/2 or more).
+    float cos_spread, sin_spread;
   };
   struct Tile {
     Vec3f centre;

@@ -1,6 +1,8 @@
 // An Attention Texture: attention (seconds of looking, spread by the attention model) per texel of a
 // target's UV space, res × res, row 0 at v = 0. Storage comes in 32 × 32 tiles allocated on first
-// touch, so memory grows with the attended area, not with the number or size of targets. Values are
+// touch, so memory grows with the attended area, not with the number or size of targets. Within a
+// tile, texels lie in 8 × 8 blocks (16 blocks row-major, each 64 values row-major), so that the 64
+// texels of a block are one run of memory (a baker writes them with vector adds). Values are
 // summed in double: ten million events on one texel keep 1e-15 relative precision (float32 textures
 // lose digits after about a million).
 #pragma once
@@ -14,7 +16,7 @@ namespace regard::heatmap {
 
 class AttentionTexture {
  public:
-  static constexpr int kTile = 32;
+  static constexpr int kTile = 32, kBlock = 8;
 
   AttentionTexture() = default;
   explicit AttentionTexture(int resolution);
@@ -34,11 +36,13 @@ class AttentionTexture {
            static_cast<std::size_t>(x / kTile);
   }
   static std::size_t PlaceInTile(std::uint32_t x, std::uint32_t y) {
-    constexpr auto t = static_cast<std::uint32_t>(kTile);
-    return (y % t) * t + x % t;  // unsigned: masks and shifts
+    constexpr auto t = static_cast<std::uint32_t>(kTile), b = static_cast<std::uint32_t>(kBlock);
+    // Unsigned: masks and shifts.
+    return ((y % t / b) * (t / b) + x % t / b) * (b * b) + (y % b) * b + x % b;
   }
   double At(int x, int y) const;
-  // Tile t (row-major, tiles_per_side() a row) as 32 × 32 values row-major, allocated on first use.
+  // Tile t (row-major, tiles_per_side() a row): 32 × 32 values in blocks (PlaceInTile), allocated on
+  // first use.
   double* TileData(std::size_t t) {
     std::unique_ptr<Tile>& tile = tiles_[t];
     if (!tile) tile = NewTile();

@@ -1,0 +1,77 @@
+// The baker's innermost loop over one full 8 × 8 block of texels (64 points in a row of the texel
+// surface, whose values are 64 consecutive doubles of a tile): the 3D Gaussian's weight at each
+// point, and the weighted add into the tile. Built twice, for AVX2 + FMA (8 floats a step) and for
+// plain x86-64 (the same arithmetic one value at a time), and chosen once by what the processor has.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+namespace regard::heatmap::internal {
+
+inline constexpr int kBlockTexels = 64;
+
+// The event's Gaussian in a node's frame: for a local difference Δ = x − p,
+//   r² = Δᵀ G Δ − coef · (h · Δ)²,   weight = e^(−r² · inv2s2)   where r² ≤ cut2, else 0,
+// with G = linᵀ lin (the node's scale), h the line of sight in the node's frame and coef the share
+// of the depth uncertainty (0 for the isotropic kernel). gxy, gxz, gyz are already doubled.
+struct Gaussian {
+  float px, py, pz;
+  float gxx, gyy, gzz, gxy, gxz, gyz;
+  float hx, hy, hz, coef;
+  float cut2, inv2s2;
+};
+
+// The two builds; Best() is the fastest this processor runs (checked once).
+enum class Isa : std::uint8_t { kPortable, kAvx2 };
+Isa BestIsa();
+const char* ToString(Isa isa);
+
+// r² at a local difference (dx, dy, dz), on one value (F = float) or several (a vector of floats).
+template <class F>
+__attribute__((always_inline)) inline F Radius2(const Gaussian& g, F dx, F dy, F dz) {
+  const F along = g.hx * dx + g.hy * dy + g.hz * dz;
+  return g.gxx * dx * dx + g.gyy * dy * dy + g.gzz * dz * dz + g.gxy * dx * dy + g.gxz * dx * dz +
+         g.gyz * dy * dz - g.coef * along * along;
+}
+
+inline constexpr float kLog2e = 1.44269504088896341f;
+inline constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;  // ln 2 in two parts
+inline constexpr float kMaxT = 80.0f;
+
+// e^r for |r| ≤ ln 2 / 2 (Cephes' single-precision polynomial), on one value (F = float) or
+// several (a vector of floats).
+template <class F>
+__attribute__((always_inline)) inline F ExpSmall(F r) {
+  F p = F{} + 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  return p * r * r + r + 1.0f;
+}
+
+// e^(−t) for 0 ≤ t ≤ 80 (larger t is taken as 80): e^r times the power of two 2ⁿ written into the
+// exponent bits, −t = n ln 2 + r; within 2e-7 relative.
+inline float ExpNeg(float t) {
+  const float x = -std::min(t, kMaxT);
+  const float n = std::floor(x * kLog2e + 0.5f);
+  const float e = ExpSmall(x - n * kLn2Hi - n * kLn2Lo);
+  const std::int32_t bits = (static_cast<std::int32_t>(n) + 127) * (1 << 23);
+  float scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return e * scale;
+}
+
+// The weights of the 64 points x, y, z (mesh frame) into w (0 beyond the cut); returns how many
+// lie within the cut.
+int GaussianWeights(const float* x, const float* y, const float* z, const Gaussian& g, float* w,
+                    Isa isa = BestIsa());
+
+// out[i] += scale · w[i] for i < 64.
+void AddScaled(const float* w, double scale, double* out, Isa isa = BestIsa());
+
+}  // namespace regard::heatmap::internal
