@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "regard/core/files.h"
 #include "regard/core/hash.h"
 #include "regard/fixations/events_tsv.h"
 #include "regard/heatmap/export.h"
@@ -166,67 +167,35 @@ void AddBake(CLI::App& app) {
     auto write_set = [&](const heatmap::AttentionSet& set, const std::filesystem::path& dir,
                          const std::string& who, std::vector<scene::TextureOverlay>* overlays,
                          bool verbose) -> Status {
-      std::error_code ec;
-      std::filesystem::create_directories(dir, ec);
-      if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
-      std::vector<const heatmap::AttentionTexture*> all;
-      for (const auto& t : set.textures) all.push_back(&t);
-      const double top = heatmap::TopValue(all, args->color);
-      // One target's files; targets are written side by side (the compression is the slow part).
-      const std::size_t n = set.textures.size();
-      std::vector<Status> status(n);
-      std::vector<std::string> lines(n);
-      if (overlays) overlays->assign(n, scene::TextureOverlay{});
-      auto write_one = [&](std::size_t i) -> Status {
+      heatmap::SetWriteOptions wo;
+      wo.color = args->color;
+      wo.emissive = overlays != nullptr;
+      wo.jobs = o.jobs;
+      wo.metadata = {{"units", "seconds of attention per texel"},
+                     {"viewers", who},
+                     {"kernel", args->kernel},
+                     {"theta_deg", std::to_string(o.model.theta_deg)},
+                     {"cutoff_sigmas", std::to_string(o.model.cutoff_sigmas)},
+                     {"visibility", args->visibility},
+                     {"settings", settings},
+                     {"inputs_hash", inputs.Hex()},
+                     {"scene", args->scene},
+                     {"version", REGARD_VERSION}};
+      REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(set, coverage, dir, wo));
+      for (std::size_t i = 0; i < set.textures.size(); ++i) {
         const std::string base = (dir / FileName(set.names[i])).string();
-        const std::map<std::string, std::string> meta = {
-            {"units", "seconds of attention per texel"},
-            {"target", set.names[i]},
-            {"viewers", who},
-            {"kernel", args->kernel},
-            {"theta_deg", std::to_string(o.model.theta_deg)},
-            {"cutoff_sigmas", std::to_string(o.model.cutoff_sigmas)},
-            {"visibility", args->visibility},
-            {"settings", settings},
-            {"inputs_hash", inputs.Hex()},
-            {"scene", args->scene},
-            {"version", REGARD_VERSION}};
-        REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionExr(set.textures[i], base + ".exr", meta));
-        REGARD_RETURN_IF_ERROR(
-            heatmap::WriteHeatmapPng(set.textures[i], top, args->color, base + ".png", coverage[i]));
-        if (!overlays) return OkStatus();
-        REGARD_RETURN_IF_ERROR(heatmap::WriteEmissivePng(set.textures[i], top, args->color,
-                                                         base + ".emissive.png", coverage[i]));
-        std::ifstream png(base + ".emissive.png", std::ios::binary);
-        (*overlays)[i] =
-            scene::TextureOverlay{targets->targets[i].nodes,
-                                  {std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>()},
-                                  "attention " + set.names[i],
-                                  o.uv_set};
-        if (!verbose) return OkStatus();
+        if (overlays) {
+          auto png = ReadWholeFile(base + ".emissive.png");
+          if (!png.ok()) return png.status();
+          overlays->push_back(scene::TextureOverlay{
+              targets->targets[i].nodes, {png->begin(), png->end()}, "attention " + set.names[i], o.uv_set});
+        }
+        if (!verbose) continue;
         std::size_t attended = 0;
         for (float x : set.textures[i].ToFloat()) attended += x > 0;
-        char line[512];
-        std::snprintf(line, sizeof line,
-                      "target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
-                      set.names[i].c_str(), set.textures[i].Max(), attended,
-                      set.textures[i].tiles_allocated(), base.c_str());
-        lines[i] = line;
-        return OkStatus();
-      };
-      std::atomic<std::size_t> next{0};
-      auto worker = [&] {
-        for (std::size_t i; (i = next++) < n;) status[i] = write_one(i);
-      };
-      const unsigned jobs =
-          o.jobs > 0 ? static_cast<unsigned>(o.jobs) : std::max(1u, std::thread::hardware_concurrency());
-      std::vector<std::thread> threads;
-      for (unsigned j = 1; j < jobs && j < n; ++j) threads.emplace_back(worker);
-      worker();
-      for (std::thread& t : threads) t.join();
-      for (std::size_t i = 0; i < n; ++i) {
-        REGARD_RETURN_IF_ERROR(status[i]);
-        std::fputs(lines[i].c_str(), stdout);
+        std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
+                    set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(),
+                    base.c_str());
       }
       return OkStatus();
     };

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "reader_options.h"
+#include "regard/core/files.h"
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
 #include "regard/fixations/events_tsv.h"
@@ -107,16 +108,7 @@ json OptionsJson(const fx::DetectorConfig& c) {
 }
 
 Status WriteTextAtomically(const std::string& text, const std::string& path) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f) return IoError(path + ": cannot write");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return IoError(path + ": cannot rename into place: " + ec.message());
-  return OkStatus();
+  return WriteFileAtomically(path, text);
 }
 
 // What both commands start with: the detector setting, the recording, and its detection.

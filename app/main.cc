@@ -10,6 +10,7 @@
 #include <string>
 
 #include "commands.h"
+#include "regard/core/files.h"
 
 namespace regard::app {
 int g_exit_code = 0;
@@ -19,11 +20,7 @@ int Fail(const char* cmd, const Status& s) {
   return 1;
 }
 
-std::string FileName(std::string name) {
-  for (char& c : name)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
-  return name;
-}
+std::string FileName(std::string name) { return SafeFileName(std::move(name)); }
 }  // namespace regard::app
 
 namespace {

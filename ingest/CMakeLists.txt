@@ -4,7 +4,7 @@ regard_add_library(NAME ingest
     src/pupil_core.cc src/pupil_cloud.cc src/tobii.cc src/vr_unity.cc src/eyelink.cc src/delimited.cc
     src/synthetic.cc
   PUBLIC_DEPS regard_core
-  PRIVATE_DEPS ZLIB::ZLIB simdjson::simdjson FastFloat::fast_float yaml-cpp)
+  PRIVATE_DEPS ZLIB::ZLIB simdjson::simdjson FastFloat::fast_float yaml-cpp nlohmann_json::nlohmann_json)
 
 regard_add_test(NAME regard_ingest_tests LABEL ingest
   SOURCES

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <string_view>
 
+#include "regard/core/files.h"
+
 namespace regard::fixations {
 namespace {
 
@@ -133,21 +135,7 @@ Status WriteEventsTsv(const std::vector<ViewingEvent>& events, Timestamp recordi
     out += Cell(e.por_status);
     out += '\n';
   }
-  const std::filesystem::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) return IoError(path.string() + ": cannot write (" + tmp.string() + ")");
-    f.write(out.data(), static_cast<std::streamsize>(out.size()));
-    f.close();
-    if (!f) {
-      std::filesystem::remove(tmp);
-      return IoError(path.string() + ": write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return IoError(path.string() + ": cannot rename the finished file into place: " + ec.message());
-  return OkStatus();
+  return WriteFileAtomically(path, out);
 }
 
 Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& path) {

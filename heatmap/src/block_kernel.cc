@@ -41,15 +41,15 @@ __attribute__((target("avx2,fma"), always_inline)) inline V8f Load8(const float*
 __attribute__((target("avx2,fma"), always_inline)) inline V8f ExpNeg8(V8f t) {
   const V8f x = -(t < kMaxT ? t : kMaxT);
   const V8f y = x * kLog2e + 0.5f;
-  V8i n = __builtin_convertvector(y, V8i);      // toward zero
-  n += __builtin_convertvector(n, V8f) > y;     // −1 where that rounded up: the floor
+  V8i n = __builtin_convertvector(y, V8i);   // toward zero
+  n += __builtin_convertvector(n, V8f) > y;  // −1 where that rounded up: the floor
   const V8f nf = __builtin_convertvector(n, V8f);
   const V8f e = ExpSmall(x - nf * kLn2Hi - nf * kLn2Lo);
   return e * reinterpret_cast<V8f>((n + 127) << 23);
 }
 
 __attribute__((target("avx2,fma"))) int WeightsAvx2(const float* x, const float* y, const float* z,
-                                                     const Gaussian& g, float* w) {
+                                                    const Gaussian& g, float* w) {
   V8i in = {};
   for (int i = 0; i < kBlockTexels; i += 8) {
     const V8f r2 = Radius2(g, Load8(x + i) - g.px, Load8(y + i) - g.py, Load8(z + i) - g.pz);

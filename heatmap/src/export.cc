@@ -3,10 +3,13 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <thread>
 
 #include "image_io.h"
+#include "regard/core/files.h"
 #include "regard/heatmap/seams.h"
 
 namespace regard::heatmap {
@@ -123,6 +126,45 @@ Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions
 Status WriteEmissivePng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path,
                         const std::vector<std::uint8_t>& covered) {
   return WritePng(t, top, o, path, true, covered);
+}
+
+Status WriteAttentionSet(const AttentionSet& set, const std::vector<std::vector<std::uint8_t>>& coverage,
+                         const std::filesystem::path& dir, const SetWriteOptions& o) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+  double top = o.top;
+  if (!(top > 0)) {
+    std::vector<const AttentionTexture*> all;
+    for (const AttentionTexture& t : set.textures) all.push_back(&t);
+    top = TopValue(all, o.color);
+  }
+  static const std::vector<std::uint8_t> kNoMask;
+  const std::size_t n = set.textures.size();
+  std::vector<Status> status(n);
+  auto write_one = [&](std::size_t i) -> Status {
+    const std::string base = (dir / SafeFileName(set.names[i])).string();
+    std::map<std::string, std::string> meta = o.metadata;
+    meta["target"] = set.names[i];
+    const std::vector<std::uint8_t>& mask = i < coverage.size() ? coverage[i] : kNoMask;
+    REGARD_RETURN_IF_ERROR(WriteAttentionExr(set.textures[i], base + ".exr", meta));
+    REGARD_RETURN_IF_ERROR(WriteHeatmapPng(set.textures[i], top, o.color, base + ".png", mask));
+    if (o.emissive)
+      REGARD_RETURN_IF_ERROR(WriteEmissivePng(set.textures[i], top, o.color, base + ".emissive.png", mask));
+    return OkStatus();
+  };
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < n;) status[i] = write_one(i);
+  };
+  const unsigned jobs =
+      o.jobs > 0 ? static_cast<unsigned>(o.jobs) : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> threads;
+  for (unsigned j = 1; j < jobs && j < n; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  for (const Status& st : status) REGARD_RETURN_IF_ERROR(st);
+  return OkStatus();
 }
 
 }  // namespace regard::heatmap

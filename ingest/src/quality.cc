@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 namespace regard::ingest {
@@ -105,6 +106,71 @@ QualityReport MeasureQuality(const Recording& rec, const QualityOptions& o) {
   r.markers = static_cast<std::int64_t>(rec.markers.size());
   for (const VendorEvent& ev : rec.events) ++r.vendor_events[static_cast<std::size_t>(ev.kind)];
   return r;
+}
+
+namespace {
+using nlohmann::json;
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+}  // namespace
+
+std::string QualityJson(const Recording& rec, const QualityReport& q, int indent) {
+  const RecordingInfo& i = rec.info;
+  json eyes = json::object();
+  for (int e = 0; e < kNumEyes; ++e) {
+    const EyeQuality& eq = q.eyes[static_cast<std::size_t>(e)];
+    if (!eq.present) continue;
+    json status = json::object();
+    for (int s = 0; s < 9; ++s)
+      if (eq.by_status[static_cast<std::size_t>(s)] > 0)
+        status[ToString(static_cast<SampleStatus>(s))] = eq.by_status[static_cast<std::size_t>(s)];
+    eyes[ToString(static_cast<Eye>(e))] = {{"valid", eq.valid},
+                                           {"loss_share", eq.loss_share},
+                                           {"status", status},
+                                           {"precision_rms_s2s_deg", Number(eq.precision_rms_s2s_deg)},
+                                           {"precision_std_deg", Number(eq.precision_std_deg)},
+                                           {"precision_windows", eq.precision_windows}};
+  }
+  const TimestampReport& t = q.timestamps;
+  const json out = {
+      {"file", i.source_file},
+      {"format", i.format},
+      {"device", i.device},
+      {"clock", i.clock},
+      {"head_frame", i.head_frame},
+      {"plane", ToString(i.plane)},
+      {"pupil_unit", i.pupil_unit},
+      {"samples", q.samples},
+      {"duration_s", q.duration_s},
+      {"declared_rate_hz", Number(i.declared_rate_hz)},
+      {"measured_rate_hz", t.measured_rate_hz},
+      {"step_ms",
+       {{"median", ToMilliseconds(t.median_step)},
+        {"iqr", t.step_iqr_ms},
+        {"p05", t.step_p05_ms},
+        {"p95", t.step_p95_ms}}},
+      {"timestamps",
+       {{"non_monotonic", t.non_monotonic},
+        {"duplicates", t.duplicates},
+        {"clock_jumps", t.clock_jumps},
+        {"gaps", t.gaps},
+        {"longest_step_ms", ToMilliseconds(t.longest_step)}}},
+      {"eyes", eyes},
+      {"binocular_loss_share", Number(q.binocular_loss_share)},
+      {"head_poses", q.head_poses},
+      {"imu_samples", q.imu_samples},
+      {"markers", q.markers},
+      {"vendor_events",
+       {{"fixations", q.vendor_events[0]}, {"saccades", q.vendor_events[1]}, {"blinks", q.vendor_events[2]}}},
+      {"labels",
+       [&] {
+         json l = json::array();
+         for (const SampleLabels& s : rec.labels)
+           l.push_back({{"name", s.name}, {"values", s.dictionary.size() - 1}});
+         return l;
+       }()},
+      {"conversions", i.conversions},
+      {"warnings", i.warnings}};
+  return out.dump(indent);
 }
 
 }  // namespace regard::ingest

@@ -3,11 +3,13 @@
 // colour map. Images follow glTF's texture convention: UV (0, 0) is the first pixel, row 0 is v = 0.
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "regard/core/status.h"
+#include "regard/heatmap/bake.h"
 #include "regard/heatmap/texture.h"
 
 namespace regard::heatmap {
@@ -56,5 +58,22 @@ Status WriteHeatmapPng(const AttentionTexture& texture, double top, const ColorO
 // that as an emissive texture it glows only where people looked.
 Status WriteEmissivePng(const AttentionTexture& texture, double top, const ColorOptions& options,
                         const std::string& path, const std::vector<std::uint8_t>& covered = {});
+
+struct SetWriteOptions {
+  ColorOptions color;
+  // The attention that maps to the top of the colour map (TopValue over every set that is to share
+  // one scale, e.g. all subgroups); 0: this set's own TopValue.
+  double top = 0;
+  std::map<std::string, std::string> metadata;  // into every EXR; "target" is added per file
+  bool emissive = false;                        // also <target>.emissive.png (the glTF layer)
+  int jobs = 0;                                 // files written side by side; 0: one per core
+};
+
+// For each target i of `set`: <dir>/<name>.exr (raw), <name>.png (coloured) and, if asked,
+// <name>.emissive.png, with <name> the target's name made safe for file systems; coverage[i] (may
+// be empty) is the texel mask for seam dilation. Creates `dir`. The first error (naming its file)
+// is returned after every file was tried.
+Status WriteAttentionSet(const AttentionSet& set, const std::vector<std::vector<std::uint8_t>>& coverage,
+                         const std::filesystem::path& dir, const SetWriteOptions& options);
 
 }  // namespace regard::heatmap

@@ -51,4 +51,8 @@ struct QualityReport {
 
 QualityReport MeasureQuality(const Recording& recording, const QualityOptions& options = {});
 
+// The report with the recording's description (file, format, device, rates, eyes, warnings) as
+// JSON text (`regard inspect --json`); unknown numbers are null.
+std::string QualityJson(const Recording& recording, const QualityReport& report, int indent = 2);
+
 }  // namespace regard::ingest

@@ -1,0 +1,498 @@
+#include "regard/studies/study.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace regard::studies {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Levenshtein distance, for "did you mean" on unknown keys and names.
+std::size_t Distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string Suggest(const std::string& word, const std::vector<std::string>& choices) {
+  std::string best;
+  std::size_t best_d = 3;  // at most two edits away
+  for (const std::string& c : choices)
+    if (const std::size_t d = Distance(word, c); d < best_d) best_d = d, best = c;
+  // A word cut short ("shadow" for "shadowmap").
+  for (const std::string& c : choices)
+    if (best.empty() && word.size() >= 3 && c.rfind(word, 0) == 0) best = c;
+  return best.empty() ? "" : "; did you mean '" + best + "'?";
+}
+
+std::string Join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+// Walks the YAML tree and collects every problem with its place.
+class Checker {
+ public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+
+  void Error(const YAML::Node& at, const std::string& key, const std::string& what) {
+    const YAML::Mark m = at.Mark();
+    std::string where = file_;
+    if (!m.is_null()) where += ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+    errors_.push_back(where + ": " + key + ": " + what);
+  }
+  void ErrorAtLine(int line, const std::string& key, const std::string& what) {
+    errors_.push_back(file_ + ":" + std::to_string(line) + ": " + key + ": " + what);
+  }
+  bool ok() const { return errors_.empty(); }
+  const std::vector<std::string>& errors() const { return errors_; }
+
+  // A map whose keys are among `allowed`; false (with an error) if it is not a map.
+  bool Map(const YAML::Node& n, const std::string& key, const std::vector<std::string>& allowed) {
+    if (!n.IsMap()) {
+      Error(n, key, "expected a map of " + Join(allowed) + ", got " + Kind(n));
+      return false;
+    }
+    for (const auto& kv : n) {
+      const std::string k = kv.first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+        Error(kv.first, Path(key, k), "unknown key (expected one of: " + Join(allowed) + ")" + Suggest(k, allowed));
+    }
+    return true;
+  }
+  static std::string Path(const std::string& parent, const std::string& k) {
+    return parent.empty() ? k : parent + "." + k;
+  }
+  static std::string Kind(const YAML::Node& n) {
+    switch (n.Type()) {
+      case YAML::NodeType::Map:
+        return "a map";
+      case YAML::NodeType::Sequence:
+        return "a list";
+      case YAML::NodeType::Null:
+        return "nothing";
+      case YAML::NodeType::Scalar:
+        return "'" + n.Scalar() + "'";
+      default:
+        return "nothing";
+    }
+  }
+  // Scalars of a map by key; a missing key leaves *out as it is (unless required).
+  bool Text(const YAML::Node& map, const std::string& parent, const char* k, std::string* out,
+            bool required = false) {
+    const YAML::Node n = map[k];
+    if (!n) {
+      if (required) Error(map, Path(parent, k), "missing (required)");
+      return !required;
+    }
+    if (!n.IsScalar()) {
+      Error(n, Path(parent, k), "expected a text, got " + Kind(n));
+      return false;
+    }
+    *out = n.Scalar();
+    return true;
+  }
+  bool Number(const YAML::Node& map, const std::string& parent, const char* k, double* out) {
+    const YAML::Node n = map[k];
+    if (!n) return true;
+    double v = 0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
+      Error(n, Path(parent, k), "expected a number, got " + Kind(n));
+      return false;
+    }
+    *out = v;
+    return true;
+  }
+  bool Int(const YAML::Node& map, const std::string& parent, const char* k, int* out) {
+    const YAML::Node n = map[k];
+    if (!n) return true;
+    long long v = 0;
+    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v) || v < -(1LL << 31) || v >= (1LL << 31)) {
+      Error(n, Path(parent, k), "expected a whole number, got " + Kind(n));
+      return false;
+    }
+    *out = static_cast<int>(v);
+    return true;
+  }
+  bool Bool(const YAML::Node& map, const std::string& parent, const char* k, bool* out) {
+    const YAML::Node n = map[k];
+    if (!n) return true;
+    bool v = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
+      Error(n, Path(parent, k), "expected true or false, got " + Kind(n));
+      return false;
+    }
+    *out = v;
+    return true;
+  }
+  // One of `choices`.
+  bool Choice(const YAML::Node& map, const std::string& parent, const char* k, const std::vector<std::string>& choices,
+              std::string* out) {
+    std::string v = *out;
+    if (!Text(map, parent, k, &v)) return false;
+    if (std::find(choices.begin(), choices.end(), v) == choices.end()) {
+      Error(map[k], Path(parent, k), "expected one of " + Join(choices) + ", got '" + v + "'" + Suggest(v, choices));
+      return false;
+    }
+    *out = v;
+    return true;
+  }
+
+ private:
+  std::string file_;
+  std::vector<std::string> errors_;
+};
+
+bool ValidId(const std::string& id) {
+  return !id.empty() && std::all_of(id.begin(), id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+  });
+}
+
+// A path from the study file, relative to its folder.
+std::string Resolve(const std::string& dir, const std::string& p) {
+  const fs::path path(p);
+  return (path.is_absolute() ? path : fs::path(dir) / path).lexically_normal().string();
+}
+
+void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
+  p->gaze.method = gaze::PorMethod::kRaycast;
+  p->bake.resolution = 0;  // a study models each target no finer than its nearest look resolves
+  const YAML::Node n = root["pipeline"];
+  if (n && !c.Map(n, "pipeline", {"fixations", "gaze", "attention", "textures", "baker", "colors"})) return;
+  if (!n) {
+    p->detector = *fixations::MakeDetectorConfig(p->fixation_method, p->fixation_preset, {});
+    return;
+  }
+  if (const YAML::Node f = n["fixations"]; f && c.Map(f, "pipeline.fixations", {"method", "preset", "options"})) {
+    c.Text(f, "pipeline.fixations", "method", &p->fixation_method);
+    c.Text(f, "pipeline.fixations", "preset", &p->fixation_preset);
+    if (f["method"] && !f["preset"]) p->fixation_preset.clear();
+    if (const YAML::Node o = f["options"]) {
+      if (!o.IsMap()) {
+        c.Error(o, "pipeline.fixations.options", "expected a map of option: value, got " + Checker::Kind(o));
+      } else {
+        for (const auto& kv : o) {
+          if (!kv.second.IsScalar()) {
+            c.Error(kv.second, "pipeline.fixations.options." + kv.first.Scalar(),
+                    "expected a number or true/false, got " + Checker::Kind(kv.second));
+            continue;
+          }
+          p->fixation_options.push_back(kv.first.Scalar() + "=" + kv.second.Scalar());
+        }
+      }
+    }
+  }
+  auto detector = fixations::MakeDetectorConfig(p->fixation_method, p->fixation_preset, p->fixation_options);
+  if (!detector.ok()) {
+    std::string m = detector.status().message();
+    if (m.rfind("--set ", 0) == 0) m = "options." + m.substr(6);  // the command line's wording
+    c.Error(n["fixations"] ? n["fixations"] : n, "pipeline.fixations", m);
+  }
+  else
+    p->detector = *detector;
+  if (const YAML::Node g = n["gaze"];
+      g && c.Map(g, "pipeline.gaze", {"method", "eye", "cone_deg", "max_depth_m", "precision_deg"})) {
+    std::string method = gaze::ToString(p->gaze.method), eye = "cyclopean";
+    if (c.Choice(g, "pipeline.gaze", "method", {"raycast", "vergence", "hybrid"}, &method))
+      gaze::ParsePorMethod(method, &p->gaze.method);
+    if (c.Choice(g, "pipeline.gaze", "eye", {"cyclopean", "left", "right"}, &eye))
+      p->gaze.eye = eye == "left" ? gaze::RayEye::kLeft : eye == "right" ? gaze::RayEye::kRight : gaze::RayEye::kCyclopean;
+    double cone = 0;
+    c.Number(g, "pipeline.gaze", "cone_deg", &cone);
+    p->gaze.use_cone = cone > 0, p->gaze.cone.tolerance_deg = cone > 0 ? cone : p->gaze.cone.tolerance_deg;
+    c.Number(g, "pipeline.gaze", "max_depth_m", &p->gaze.vergence.max_depth_m);
+    c.Number(g, "pipeline.gaze", "precision_deg", &p->gaze.vergence.precision_deg);
+    if (std::string e = p->gaze.Check(); !e.empty()) c.Error(g, "pipeline.gaze", e);
+  }
+  heatmap::BakeOptions& b = p->bake;
+  if (const YAML::Node a = n["attention"];
+      a && c.Map(a, "pipeline.attention", {"kernel", "theta_deg", "cutoff_sigmas", "along_depth"})) {
+    std::string kernel = "gaussian";
+    if (c.Choice(a, "pipeline.attention", "kernel", {"gaussian", "cone"}, &kernel))
+      b.model.kernel = kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
+    c.Number(a, "pipeline.attention", "theta_deg", &b.model.theta_deg);
+    c.Number(a, "pipeline.attention", "cutoff_sigmas", &b.model.cutoff_sigmas);
+    c.Bool(a, "pipeline.attention", "along_depth", &b.model.along_depth);
+    if (std::string e = b.model.Check(); !e.empty()) c.Error(a, "pipeline.attention", e);
+  }
+  if (const YAML::Node t = n["textures"];
+      t && c.Map(t, "pipeline.textures", {"resolution", "near_m", "max_resolution", "uv_set"})) {
+    c.Int(t, "pipeline.textures", "resolution", &b.resolution);
+    c.Number(t, "pipeline.textures", "near_m", &b.near_m);
+    c.Int(t, "pipeline.textures", "max_resolution", &b.max_resolution);
+    c.Int(t, "pipeline.textures", "uv_set", &b.uv_set);
+  }
+  if (const YAML::Node k = n["baker"];
+      k && c.Map(k, "pipeline.baker", {"visibility", "shadow_map_resolution"})) {
+    std::string vis = heatmap::ToString(b.visibility);
+    if (c.Choice(k, "pipeline.baker", "visibility", {"exact", "shadowmap", "none"}, &vis))
+      heatmap::ParseVisibility(vis, &b.visibility);
+    c.Int(k, "pipeline.baker", "shadow_map_resolution", &b.shadow_map_resolution);
+  }
+  if (std::string e = b.Check(); !e.empty() && e.rfind("model.", 0) != 0)
+    c.Error(n, "pipeline", e);
+  heatmap::ColorOptions& col = p->color;
+  if (const YAML::Node k = n["colors"];
+      k && c.Map(k, "pipeline.colors", {"colormap", "scale", "percentile", "absolute_s"})) {
+    c.Text(k, "pipeline.colors", "colormap", &col.colormap);
+    std::string scale = "max";
+    if (c.Choice(k, "pipeline.colors", "scale", {"max", "percentile", "absolute"}, &scale))
+      col.scale = scale == "percentile" ? heatmap::Scale::kPercentile
+                  : scale == "absolute" ? heatmap::Scale::kAbsolute
+                                        : heatmap::Scale::kMax;
+    c.Number(k, "pipeline.colors", "percentile", &col.percentile);
+    c.Number(k, "pipeline.colors", "absolute_s", &col.absolute_s);
+    if (std::string e = col.Check(); !e.empty()) c.Error(k, "pipeline.colors", e);
+  }
+}
+
+void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c, Study* s) {
+  const YAML::Node ps = root["participants"];
+  if (!ps) return c.Error(root, "participants", "missing (required): a list of participants");
+  if (!ps.IsSequence() || ps.size() == 0)
+    return c.Error(ps, "participants", "expected a list of participants, got " + Checker::Kind(ps));
+  std::vector<std::string> formats;
+  for (const ingest::FormatInfo& f : ingest::ListFormats()) formats.push_back(f.name);
+  std::map<std::string, int> first_line;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const YAML::Node p = ps[i];
+    const std::string key = "participants[" + std::to_string(i) + "]";
+    if (!c.Map(p, key,
+               {"id", "attributes", "recording", "format", "head_poses", "head_fixed", "calibration",
+                "animation_start_s"}))
+      continue;
+    Participant part;
+    part.line = static_cast<int>(p.Mark().line) + 1;
+    if (c.Text(p, key, "id", &part.id, true) && !part.id.empty()) {
+      if (!ValidId(part.id)) {
+        c.Error(p["id"], key + ".id", "'" + part.id + "': use letters, digits, '-', '_' and '.' only (it names folders)");
+      } else if (auto [it, fresh] = first_line.emplace(part.id, part.line); !fresh) {
+        c.Error(p["id"], key + ".id", "'" + part.id + "' is used twice (first at line " + std::to_string(it->second) + ")");
+      }
+    }
+    if (const YAML::Node a = p["attributes"]) {
+      if (!a.IsMap()) {
+        c.Error(a, key + ".attributes", "expected a map of name: value, got " + Checker::Kind(a));
+      } else {
+        for (const auto& kv : a) {
+          if (!kv.second.IsScalar()) {
+            c.Error(kv.second, key + ".attributes." + kv.first.Scalar(),
+                    "expected a text or a number, got " + Checker::Kind(kv.second));
+            continue;
+          }
+          Attribute at{kv.second.Scalar(), std::nullopt};
+          double v = 0;
+          if (YAML::convert<double>::decode(kv.second, v) && std::isfinite(v)) at.number = v;
+          part.attributes[kv.first.Scalar()] = at;
+        }
+      }
+    }
+    part.attributes["id"] = Attribute{part.id, std::nullopt};
+    std::string rec;
+    if (c.Text(p, key, "recording", &rec, true) && !rec.empty()) {
+      part.recording = Resolve(dir, rec);
+      std::error_code ec;
+      if (!fs::exists(part.recording, ec))
+        c.Error(p["recording"], key + ".recording", "no such file or folder: " + part.recording);
+    }
+    if (c.Text(p, key, "format", &part.format) && !part.format.empty() &&
+        std::find(formats.begin(), formats.end(), part.format) == formats.end())
+      c.Error(p["format"], key + ".format",
+              "unknown format '" + part.format + "' (expected one of: " + Join(formats) + ")" + Suggest(part.format, formats));
+    std::string file;
+    if (c.Text(p, key, "head_poses", &file) && !file.empty()) {
+      part.head_poses = Resolve(dir, file);
+      std::error_code ec;
+      if (!fs::is_regular_file(part.head_poses, ec))
+        c.Error(p["head_poses"], key + ".head_poses", "no such file: " + part.head_poses);
+    }
+    file.clear();
+    if (c.Text(p, key, "calibration", &file) && !file.empty()) {
+      part.calibration = Resolve(dir, file);
+      std::error_code ec;
+      if (!fs::is_regular_file(part.calibration, ec))
+        c.Error(p["calibration"], key + ".calibration", "no such file: " + part.calibration);
+    }
+    c.Bool(p, key, "head_fixed", &part.head_fixed);
+    if (part.head_fixed && !part.head_poses.empty())
+      c.Error(p["head_fixed"], key + ".head_fixed", "give head_poses or head_fixed, not both");
+    c.Number(p, key, "animation_start_s", &part.animation_start_s);
+    s->participants.push_back(std::move(part));
+  }
+}
+
+void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
+  std::set<std::string> known;
+  for (const Participant& p : s->participants)
+    for (const auto& [k, v] : p.attributes) known.insert(k);
+  std::set<std::string> failed;  // subgroups with an error: comparisons naming them add none
+  auto add = [&](const std::string& name, const std::string& expr, const YAML::Node& at) {
+    failed.insert(name);
+    auto f = Filter::Parse(expr);
+    if (!f.ok()) return c.Error(at, "subgroups." + name, "'" + expr + "': " + f.status().message());
+    for (const std::string& a : f->names())
+      if (!known.count(a)) {
+        const std::vector<std::string> names(known.begin(), known.end());
+        return c.Error(at, "subgroups." + name,
+                       "no participant has the attribute '" + a + "' (they have: " + Join(names) + ")" + Suggest(a, names));
+      }
+    failed.erase(name);
+    Subgroup g{name, std::move(*f), {}};
+    for (std::size_t i = 0; i < s->participants.size(); ++i)
+      if (g.filter.Matches(s->participants[i].attributes)) g.members.push_back(i);
+    s->subgroups.push_back(std::move(g));
+  };
+  const YAML::Node n = root["subgroups"];
+  if (n && !n.IsMap()) c.Error(n, "subgroups", "expected a map of name: filter, got " + Checker::Kind(n));
+  const bool has_all = n && n.IsMap() && n["all"];
+  if (!has_all) add("all", "true", root);
+  if (n && n.IsMap())
+    for (const auto& kv : n) {
+      const std::string name = kv.first.Scalar();
+      if (!ValidId(name)) {
+        failed.insert(name);
+        c.Error(kv.first, "subgroups." + name, "use letters, digits, '-', '_' and '.' only (it names folders)");
+        continue;
+      }
+      if (!kv.second.IsScalar()) {
+        failed.insert(name);
+        c.Error(kv.second, "subgroups." + name, "expected a filter such as group == \"expert\", got " + Checker::Kind(kv.second));
+        continue;
+      }
+      add(name, kv.second.Scalar(), kv.second);
+    }
+  const YAML::Node cmp = root["comparisons"];
+  if (!cmp) return;
+  if (!cmp.IsSequence()) return c.Error(cmp, "comparisons", "expected a list of [subgroup, subgroup] pairs, got " + Checker::Kind(cmp));
+  std::vector<std::string> names;
+  for (const Subgroup& g : s->subgroups) names.push_back(g.name);
+  for (std::size_t i = 0; i < cmp.size(); ++i) {
+    const YAML::Node pair = cmp[i];
+    const std::string key = "comparisons[" + std::to_string(i) + "]";
+    if (!pair.IsSequence() || pair.size() != 2 || !pair[0].IsScalar() || !pair[1].IsScalar()) {
+      c.Error(pair, key, "expected a pair of subgroup names, [a, b], got " + Checker::Kind(pair));
+      continue;
+    }
+    Comparison comp;
+    bool ok = true;
+    for (int side = 0; side < 2; ++side) {
+      const std::string g = pair[side].Scalar();
+      const auto it = std::find(names.begin(), names.end(), g);
+      if (it == names.end()) {
+        if (!failed.count(g))
+          c.Error(pair[side], key, "no subgroup named '" + g + "' (subgroups: " + Join(names) + ")" + Suggest(g, names));
+        ok = false;
+        continue;
+      }
+      (side == 0 ? comp.a : comp.b) = static_cast<std::size_t>(it - names.begin());
+    }
+    if (!ok) continue;
+    if (comp.a == comp.b) {
+      c.Error(pair, key, "compares '" + names[comp.a] + "' with itself");
+      continue;
+    }
+    for (std::size_t g : {comp.a, comp.b})
+      if (s->subgroups[g].members.empty())
+        c.Error(pair, key, "subgroup '" + names[g] + "' (" + s->subgroups[g].filter.expression() + ") holds no participant");
+    s->comparisons.push_back(comp);
+  }
+}
+
+}  // namespace
+
+Result<Study> ParseStudy(const std::string& text, const std::string& path) {
+  Checker c(path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": not valid YAML: " + e.msg);
+  }
+  Study s;
+  s.path = path;
+  s.dir = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
+  if (!root.IsMap())
+    return ParseError(path + ": expected a study (a map with scene, participants, pipeline, subgroups, ...), got " +
+                      Checker::Kind(root));
+  c.Map(root, "", {"study", "scene", "participants", "pipeline", "subgroups", "comparisons", "statistics", "outputs"});
+  s.name = fs::path(path).stem().string();
+  c.Text(root, "", "study", &s.name);
+  if (!ValidId(s.name)) c.Error(root["study"], "study", "'" + s.name + "': use letters, digits, '-', '_' and '.' only");
+  if (const YAML::Node sc = root["scene"]; !sc) {
+    c.Error(root, "scene", "missing (required): the scene file and its targets");
+  } else if (c.Map(sc, "scene", {"file", "targets", "loop_animations"})) {
+    std::string file;
+    if (c.Text(sc, "scene", "file", &file, true) && !file.empty()) {
+      s.scene = Resolve(s.dir, file);
+      std::error_code ec;
+      if (!fs::is_regular_file(s.scene, ec)) c.Error(sc["file"], "scene.file", "no such file: " + s.scene);
+    }
+    if (const YAML::Node t = sc["targets"]) {
+      if (t.IsScalar()) {
+        s.targets.push_back(t.Scalar());
+      } else if (t.IsSequence()) {
+        for (const auto& x : t)
+          if (x.IsScalar())
+            s.targets.push_back(x.Scalar());
+          else
+            c.Error(x, "scene.targets", "expected a node name pattern, got " + Checker::Kind(x));
+      } else {
+        c.Error(t, "scene.targets", "expected a pattern or a list of patterns, got " + Checker::Kind(t));
+      }
+    }
+    c.Bool(sc, "scene", "loop_animations", &s.loop_animations);
+  }
+  ReadParticipants(root, s.dir, c, &s);
+  ReadPipeline(root, c, &s.pipeline);
+  ReadSubgroups(root, c, &s);
+  if (const YAML::Node st = root["statistics"]; st && c.Map(st, "statistics", {"permutations", "seed"})) {
+    c.Int(st, "statistics", "permutations", &s.permutations);
+    if (s.permutations < 0 || s.permutations > 1'000'000)
+      c.Error(st["permutations"], "statistics.permutations", "must be in [0, 1000000]");
+    int seed = static_cast<int>(s.seed);
+    c.Int(st, "statistics", "seed", &seed);
+    s.seed = static_cast<std::uint32_t>(seed);
+  }
+  s.out = (fs::path(s.dir) / (s.name + "-results")).string();
+  if (const YAML::Node o = root["outputs"]; o && c.Map(o, "outputs", {"dir"})) {
+    std::string dir;
+    if (c.Text(o, "outputs", "dir", &dir) && !dir.empty()) s.out = Resolve(s.dir, dir);
+  }
+  if (!c.ok()) {
+    std::string all;
+    for (const std::string& e : c.errors()) all += (all.empty() ? "" : "\n") + e;
+    return InvalidArgument(all);
+  }
+  return s;
+}
+
+Result<Study> LoadStudy(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return NotFound(path + ": cannot open the study file");
+  std::stringstream buf;
+  buf << f.rdbuf();
+  return ParseStudy(buf.str(), path);
+}
+
+}  // namespace regard::studies

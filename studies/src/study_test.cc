@@ -1,0 +1,191 @@
+#include "regard/studies/study.h"
+
+#include <gtest/gtest.h>
+
+#include "regard/testing/support.h"
+
+namespace regard::studies {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A study folder with a scene file and three recordings (their content does not matter here).
+fs::path StudyDir() {
+  const fs::path dir = regard::testing::TempDir();
+  regard::testing::WriteFile(dir / "shelf.glb", "glTF");
+  for (const char* p : {"p01", "p02", "p03"}) {
+    fs::create_directories(dir / p);
+    regard::testing::WriteFile(dir / p / "gazedata.gz", "x");
+    regard::testing::WriteFile(dir / p / "head.csv", "time_s,node,px,py,pz,qx,qy,qz,qw\n");
+  }
+  return dir;
+}
+
+constexpr char kGood[] = R"(study: shelf-test
+scene:
+  file: shelf.glb
+  targets: ["product_*", shelf]
+participants:
+  - id: p01
+    attributes: {group: expert, age: 34}
+    recording: p01/gazedata.gz
+    format: tobii-g3
+    head_poses: p01/head.csv
+  - id: p02
+    attributes: {group: novice, age: 22}
+    recording: p02/gazedata.gz
+    head_poses: p02/head.csv
+  - id: p03
+    attributes: {group: novice, age: 41}
+    recording: p03/gazedata.gz
+    head_fixed: true
+pipeline:
+  fixations: {preset: tobii-glasses, options: {threshold_deg_s: 80}}
+  gaze: {method: hybrid}
+  attention: {theta_deg: 1.5}
+  textures: {resolution: 128}
+  baker: {visibility: shadowmap}
+  colors: {colormap: inferno, scale: percentile, percentile: 95}
+subgroups:
+  experts: group == "expert"
+  novices: group == "novice"
+  young: age < 30
+comparisons:
+  - [experts, novices]
+statistics: {permutations: 200, seed: 7}
+outputs: {dir: results}
+)";
+
+TEST(Study, ReadsACompleteFile) {
+  const fs::path dir = StudyDir();
+  auto s = ParseStudy(kGood, (dir / "study.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->name, "shelf-test");
+  EXPECT_EQ(s->scene, (dir / "shelf.glb").string());
+  EXPECT_EQ(s->targets, (std::vector<std::string>{"product_*", "shelf"}));
+  ASSERT_EQ(s->participants.size(), 3u);
+  const Participant& p1 = s->participants[0];
+  EXPECT_EQ(p1.id, "p01");
+  EXPECT_EQ(p1.line, 6);
+  EXPECT_EQ(p1.recording, (dir / "p01" / "gazedata.gz").string());
+  EXPECT_EQ(p1.format, "tobii-g3");
+  EXPECT_EQ(p1.head_poses, (dir / "p01" / "head.csv").string());
+  EXPECT_EQ(p1.attributes.at("group").text, "expert");
+  EXPECT_EQ(*p1.attributes.at("age").number, 34.0);
+  EXPECT_FALSE(p1.attributes.at("group").number.has_value());
+  EXPECT_TRUE(s->participants[2].head_fixed);
+  // Subgroups: "all" first, then the file's, each with its members.
+  ASSERT_EQ(s->subgroups.size(), 4u);
+  EXPECT_EQ(s->subgroups[0].name, "all");
+  EXPECT_EQ(s->subgroups[0].members, (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(s->subgroups[1].members, (std::vector<std::size_t>{0}));
+  EXPECT_EQ(s->subgroups[2].members, (std::vector<std::size_t>{1, 2}));
+  EXPECT_EQ(s->subgroups[3].members, (std::vector<std::size_t>{1}));
+  ASSERT_EQ(s->comparisons.size(), 1u);
+  EXPECT_EQ(s->comparisons[0].a, 1u);
+  EXPECT_EQ(s->comparisons[0].b, 2u);
+  // The pipeline: the preset with its override, and the baker's settings.
+  const Pipeline& p = s->pipeline;
+  EXPECT_EQ(p.detector.method, "ivt");
+  EXPECT_EQ(p.detector.ivt.threshold_deg_s, 80.0);
+  EXPECT_EQ(p.gaze.method, gaze::PorMethod::kHybrid);
+  EXPECT_EQ(p.bake.model.theta_deg, 1.5);
+  EXPECT_EQ(p.bake.resolution, 128);
+  EXPECT_EQ(p.bake.visibility, heatmap::Visibility::kShadowMap);
+  EXPECT_EQ(p.color.colormap, "inferno");
+  EXPECT_EQ(p.color.scale, heatmap::Scale::kPercentile);
+  EXPECT_EQ(p.color.percentile, 95.0);
+  EXPECT_EQ(s->permutations, 200);
+  EXPECT_EQ(s->seed, 7u);
+  EXPECT_EQ(s->out, (dir / "results").string());
+}
+
+TEST(Study, DefaultsAreThoseOfAStudy) {
+  const fs::path dir = StudyDir();
+  auto s = ParseStudy("scene: {file: shelf.glb}\nparticipants:\n  - {id: a, recording: p01/gazedata.gz}\n",
+                      (dir / "minimal.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->name, "minimal");
+  EXPECT_EQ(s->out, (dir / "minimal-results").string());
+  EXPECT_EQ(s->pipeline.detector.preset, "tobii-glasses");
+  EXPECT_EQ(s->pipeline.bake.resolution, 0);  // automatic
+  EXPECT_EQ(s->pipeline.bake.visibility, heatmap::Visibility::kExact);
+  EXPECT_EQ(s->pipeline.gaze.method, gaze::PorMethod::kRaycast);
+  ASSERT_EQ(s->subgroups.size(), 1u);
+  EXPECT_EQ(s->subgroups[0].name, "all");
+  EXPECT_EQ(s->permutations, 1000);
+}
+
+// Every mistake of the file at once, each with its line, column and key.
+TEST(Study, ReportsEveryErrorOfTheFileAtOnce) {
+  const fs::path dir = StudyDir();
+  const std::string path = (dir / "bad.yaml").string();
+  const std::string text = R"(scene:
+  fille: shelf.glb
+participants:
+  - id: p01
+    attributes: {group: expert, age: 34}
+    recording: p01/gazedata.gz
+    format: tobi-g3
+  - id: p01
+    recording: p09/gazedata.gz
+    head_fixed: maybe
+pipeline:
+  baker: {visibility: shadow}
+  attention: {theta_deg: fast}
+  fixations: {preset: tobii-glasses, options: {treshold_deg_s: 80}}
+subgroups:
+  experts: grup == "expert"
+  novices: group == novice
+comparisons:
+  - [experts, beginners]
+)";
+  auto s = ParseStudy(text, path);
+  ASSERT_FALSE(s.ok());
+  std::vector<std::string> lines;
+  std::stringstream in(s.status().message());
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  const std::vector<std::string> want = {
+      path + ":2:3: scene.fille: unknown key (expected one of: file, targets, loop_animations); did you mean 'file'?",
+      path + ":2:3: scene.file: missing (required)",
+      path + ":7:13: participants[0].format: unknown format 'tobi-g3' (expected one of: ",
+      path + ":8:9: participants[1].id: 'p01' is used twice (first at line 4)",
+      path + ":9:16: participants[1].recording: no such file or folder: " + (dir / "p09" / "gazedata.gz").string(),
+      path + ":10:17: participants[1].head_fixed: expected true or false, got 'maybe'",
+      path + ":14:14: pipeline.fixations: options.treshold_deg_s: unknown option for ivt (expected one of: ",
+      path + ":13:26: pipeline.attention.theta_deg: expected a number, got 'fast'",
+      path + ":12:23: pipeline.baker.visibility: expected one of exact, shadowmap, none, got 'shadow'; did you mean "
+             "'shadowmap'?",
+      path + ":16:12: subgroups.experts: no participant has the attribute 'grup' (they have: age, group, id); did you "
+             "mean 'group'?",
+      path + ":17:12: subgroups.novices: 'group == novice': column 10: expected a value (a quoted text or a number) "
+             "after the comparison, got 'novice' (quote text: \"novice\")",
+      path + ":19:15: comparisons[0]: no subgroup named 'beginners' (subgroups: all)",
+  };
+  ASSERT_EQ(lines.size(), want.size()) << s.status().message();
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(lines[i].substr(0, want[i].size()), want[i]) << i;
+}
+
+TEST(Study, NotYamlNamesTheLine) {
+  auto s = ParseStudy("scene: {file: a.glb\nparticipants: [\n", "broken.yaml");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), StatusCode::kParseError);
+  EXPECT_EQ(s.status().message().rfind("broken.yaml:", 0), 0u) << s.status().message();
+  EXPECT_NE(s.status().message().find("not valid YAML"), std::string::npos);
+  auto list = ParseStudy("- a\n- b\n", "list.yaml");
+  ASSERT_FALSE(list.ok());
+  EXPECT_NE(list.status().message().find("expected a study"), std::string::npos);
+  auto none = LoadStudy((regard::testing::TempDir() / "absent.yaml").string());
+  EXPECT_EQ(none.status().code(), StatusCode::kNotFound);
+}
+
+TEST(Study, MissingPartsAreNamed) {
+  auto s = ParseStudy("study: x\n", "empty.yaml");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.status().message().find("empty.yaml:1:1: scene: missing (required)"), std::string::npos)
+      << s.status().message();
+  EXPECT_NE(s.status().message().find("participants: missing (required)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace regard::studies
