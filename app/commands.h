@@ -27,5 +27,7 @@ void AddGaze(CLI::App& app);
 void AddCalibrate(CLI::App& app);
 void AddBake(CLI::App& app);
 void AddSynthScene(CLI::App& app);
+void AddRun(CLI::App& app);
+void AddSimulateStudy(CLI::App& app);
 
 }  // namespace regard::app

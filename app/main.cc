@@ -60,6 +60,8 @@ int main(int argc, char** argv) {
       "regard"};
   app.set_version_flag("-V,--version", std::string("regard ") + REGARD_VERSION);
   app.require_subcommand(1);
+  regard::app::AddRun(app);
+  regard::app::AddSimulateStudy(app);
   regard::app::AddInspect(app);
   regard::app::AddScene(app);
   regard::app::AddGaze(app);

@@ -44,6 +44,11 @@ void AddSynthScene(CLI::App& app) {
     auto fail = [](const Status& s) { g_exit_code = Fail("synth-scene", s); };
     scene::ParseOccluder(args->occluder, &args->scene.occluder);
     args->looks.seed = args->scene.seed;
+    if (const auto parent = std::filesystem::path(args->out).parent_path(); !parent.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(parent, ec);
+      if (ec) return fail(IoError(parent.string() + ": cannot create the folder: " + ec.message()));
+    }
     auto info = scene::WriteSupermarket(args->scene, args->out);
     if (!info.ok()) return fail(info.status());
     std::printf(

@@ -10,7 +10,11 @@
 #     by ray casting with the vergence depth choosing among the surfaces (hybrid);
 #  7. Attention Textures of the posters and the shelf (raw EXR and viridis PNG per target);
 #  8. a procedural supermarket shelf behind a fence with simulated looks at its products, and
-#  9. its products' Attention Textures with shadow-map visibility (one eye may see past a bar).
+#  9. its products' Attention Textures with shadow-map visibility (one eye may see past a bar);
+# 10. the bundled study (examples/supermarket): a shelf, twelve simulated shoppers in two groups
+#     that prefer different products (Tobii Glasses 3 recordings with head poses), and
+# 11. regard run on its study file: per-participant reports, subgroup heat maps on one scale, the
+#     comparison with its permutation test, and tidy tables for R or pandas.
 # Usage: examples/demo.sh PATH/TO/regard [OUT_DIR]
 set -euo pipefail
 regard=${1:?usage: demo.sh PATH/TO/regard [OUT_DIR]}
@@ -47,4 +51,13 @@ echo "== regard bake: the products' Attention Textures, through the fence, with 
 "$regard" bake --scene "$out/shelf.glb" --events "$out/shelf_looks.tsv" --targets 'product_*' \
   --visibility shadowmap --resolution 0 --out "$out/shelf_attention"
 echo
-echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv, $out/attention/, $out/shelf.glb and $out/shelf_attention/"
+echo
+echo "== the bundled study (examples/supermarket): a shelf and twelve simulated shoppers in two groups"
+"$regard" synth-scene "$out/supermarket/shelf.glb" --bays 2 --products 40 --seed 7
+"$regard" simulate-study --scene "$out/supermarket/shelf.glb" --out "$out/supermarket/study" --per-group 6 \
+  --duration 30 --seed 7
+echo
+echo "== regard run: every participant, then the subgroups, their comparison, tables and reports"
+"$regard" run "$out/supermarket/study/study.yaml" --out "$out/supermarket/results"
+echo
+echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv, $out/attention/, $out/shelf.glb, $out/shelf_attention/ and the study's results in $out/supermarket/results/ (open index.html)"

@@ -1,8 +1,9 @@
 regard_add_library(NAME studies
-  SOURCES src/filter.cc src/study.cc
+  SOURCES src/filter.cc src/study.cc src/stats.cc src/simulate.cc src/run.cc src/summary.cc src/report.cc
   PUBLIC_DEPS regard_core regard_ingest regard_fixations regard_scene regard_gaze regard_heatmap
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
 regard_add_test(NAME regard_studies_tests LABEL studies
-  SOURCES src/filter_test.cc src/study_test.cc
+  SOURCES src/filter_test.cc src/study_test.cc src/stats_test.cc src/run_test.cc
   DEPS regard_studies)
+target_compile_definitions(regard_studies PRIVATE REGARD_VERSION="${PROJECT_VERSION}")

@@ -280,3 +280,35 @@ TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
 }
 
 }  // namespace
+
+TEST(Cli, RunAStudyThenRunItAgainAndReportATypoWithItsLine) {
+  auto dir = regard::testing::TempDir();
+  const std::string shelf = (dir / "shop" / "shelf.glb").string();  // the folder is created
+  ASSERT_EQ(Regard("synth-scene " + shelf + " --bays 1 --products 12 --label-resolution 32").code, 0);
+  CliRun sim = Regard("simulate-study --scene " + shelf + " --out " + (dir / "study").string() +
+                      " --per-group 2 --duration 8 --seed 4");
+  ASSERT_EQ(sim.code, 0) << sim.out;
+  EXPECT_NE(sim.out.find("participant expert-02"), std::string::npos) << sim.out;
+  const std::string study = (dir / "study" / "study.yaml").string(), out = (dir / "results").string();
+  CliRun run = Regard("run " + study + " --out " + out);
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_NE(run.out.find("4 of 4 participants done (0 unchanged), 0 failed"), std::string::npos) << run.out;
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "index.html"));
+  CliRun again = Regard("run " + study + " --out " + out);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("4 of 4 participants done (4 unchanged)"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("index.html (unchanged)"), std::string::npos) << again.out;
+  // A typo in the study file: exit 1, the file, line and key, nothing run.
+  auto text = regard::testing::ReadGunzip(study);
+  const std::size_t at = text.find("baker: {visibility: exact}");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 26, "baker: {visibilty: exact}");
+  regard::testing::WriteFile(dir / "study" / "typo.yaml", text);
+  CliRun typo = Regard("run " + (dir / "study" / "typo.yaml").string() + " --out " + out);
+  EXPECT_EQ(typo.code, 1);
+  const auto line = std::count(text.begin(), text.begin() + static_cast<long>(at), '\n') + 1;
+  EXPECT_NE(typo.out.find("typo.yaml:" + std::to_string(line) + ":11: pipeline.baker.visibilty: unknown key"),
+            std::string::npos)
+      << typo.out;
+  EXPECT_NE(typo.out.find("did you mean 'visibility'?"), std::string::npos) << typo.out;
+}

@@ -9,16 +9,11 @@
 #include <filesystem>
 #include <random>
 
+#include "regard/core/random.h"
 #include "regard/scene/state.h"
 
 namespace regard::scene {
 namespace {
-
-// Uniform in [0, 1) from the 53 high bits: the same numbers on every platform (std::mt19937_64's
-// output is fixed by the standard; its distributions are not).
-double U01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
-double Uniform(std::mt19937_64& g, double lo, double hi) { return lo + (hi - lo) * U01(g); }
-int Below(std::mt19937_64& g, int n) { return static_cast<int>(U01(g) * n); }
 
 // A mesh being built: positions, normals, one UV set, triangles.
 struct Geometry {
@@ -251,6 +246,10 @@ class Writer {
     if (ext != ".glb" && ext != ".gltf")
       return InvalidArgument(path + ": expected a .glb or .gltf file name");
     const bool binary = ext == ".glb";
+    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    std::error_code ec;
+    if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+      return IoError(path + ": cannot write: the folder " + parent.string() + " does not exist");
     // Written next to the destination, then renamed: an interrupted write leaves no half file.
     const std::string tmp = path + ".part" + ext;
     tinygltf::TinyGLTF w;
@@ -258,7 +257,6 @@ class Writer {
       std::filesystem::remove(tmp);
       return IoError(path + ": cannot write the glTF file");
     }
-    std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
     if (ec) return IoError(path + ": cannot move the written file into place: " + ec.message());
     return OkStatus();

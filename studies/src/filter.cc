@@ -129,7 +129,8 @@ struct Parser {
     const std::string word = s.substr(from, i - from);
     double v = 0;
     if (word.empty() || !ParseNumber(word, &v))
-      return i = from, Fail("expected a value (a quoted text or a number) after the comparison" +
+      return i = from,
+             Fail("expected a value (a quoted text or a number) after the comparison" +
                   (word.empty() ? std::string() : ", got '" + word + "' (quote text: \"" + word + "\")")),
              nullptr;
     n->value = {word, v};

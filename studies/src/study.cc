@@ -75,7 +75,8 @@ class Checker {
     for (const auto& kv : n) {
       const std::string k = kv.first.Scalar();
       if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
-        Error(kv.first, Path(key, k), "unknown key (expected one of: " + Join(allowed) + ")" + Suggest(k, allowed));
+        Error(kv.first, Path(key, k),
+              "unknown key (expected one of: " + Join(allowed) + ")" + Suggest(k, allowed));
     }
     return true;
   }
@@ -145,12 +146,13 @@ class Checker {
     return true;
   }
   // One of `choices`.
-  bool Choice(const YAML::Node& map, const std::string& parent, const char* k, const std::vector<std::string>& choices,
-              std::string* out) {
+  bool Choice(const YAML::Node& map, const std::string& parent, const char* k,
+              const std::vector<std::string>& choices, std::string* out) {
     std::string v = *out;
     if (!Text(map, parent, k, &v)) return false;
     if (std::find(choices.begin(), choices.end(), v) == choices.end()) {
-      Error(map[k], Path(parent, k), "expected one of " + Join(choices) + ", got '" + v + "'" + Suggest(v, choices));
+      Error(map[k], Path(parent, k),
+            "expected one of " + Join(choices) + ", got '" + v + "'" + Suggest(v, choices));
       return false;
     }
     *out = v;
@@ -183,7 +185,8 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     p->detector = *fixations::MakeDetectorConfig(p->fixation_method, p->fixation_preset, {});
     return;
   }
-  if (const YAML::Node f = n["fixations"]; f && c.Map(f, "pipeline.fixations", {"method", "preset", "options"})) {
+  if (const YAML::Node f = n["fixations"];
+      f && c.Map(f, "pipeline.fixations", {"method", "preset", "options"})) {
     c.Text(f, "pipeline.fixations", "method", &p->fixation_method);
     c.Text(f, "pipeline.fixations", "preset", &p->fixation_preset);
     if (f["method"] && !f["preset"]) p->fixation_preset.clear();
@@ -207,8 +210,7 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     std::string m = detector.status().message();
     if (m.rfind("--set ", 0) == 0) m = "options." + m.substr(6);  // the command line's wording
     c.Error(n["fixations"] ? n["fixations"] : n, "pipeline.fixations", m);
-  }
-  else
+  } else
     p->detector = *detector;
   if (const YAML::Node g = n["gaze"];
       g && c.Map(g, "pipeline.gaze", {"method", "eye", "cone_deg", "max_depth_m", "precision_deg"})) {
@@ -216,7 +218,9 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     if (c.Choice(g, "pipeline.gaze", "method", {"raycast", "vergence", "hybrid"}, &method))
       gaze::ParsePorMethod(method, &p->gaze.method);
     if (c.Choice(g, "pipeline.gaze", "eye", {"cyclopean", "left", "right"}, &eye))
-      p->gaze.eye = eye == "left" ? gaze::RayEye::kLeft : eye == "right" ? gaze::RayEye::kRight : gaze::RayEye::kCyclopean;
+      p->gaze.eye = eye == "left"    ? gaze::RayEye::kLeft
+                    : eye == "right" ? gaze::RayEye::kRight
+                                     : gaze::RayEye::kCyclopean;
     double cone = 0;
     c.Number(g, "pipeline.gaze", "cone_deg", &cone);
     p->gaze.use_cone = cone > 0, p->gaze.cone.tolerance_deg = cone > 0 ? cone : p->gaze.cone.tolerance_deg;
@@ -249,8 +253,7 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
       heatmap::ParseVisibility(vis, &b.visibility);
     c.Int(k, "pipeline.baker", "shadow_map_resolution", &b.shadow_map_resolution);
   }
-  if (std::string e = b.Check(); !e.empty() && e.rfind("model.", 0) != 0)
-    c.Error(n, "pipeline", e);
+  if (std::string e = b.Check(); !e.empty() && e.rfind("model.", 0) != 0) c.Error(n, "pipeline", e);
   heatmap::ColorOptions& col = p->color;
   if (const YAML::Node k = n["colors"];
       k && c.Map(k, "pipeline.colors", {"colormap", "scale", "percentile", "absolute_s"})) {
@@ -285,9 +288,11 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
     part.line = static_cast<int>(p.Mark().line) + 1;
     if (c.Text(p, key, "id", &part.id, true) && !part.id.empty()) {
       if (!ValidId(part.id)) {
-        c.Error(p["id"], key + ".id", "'" + part.id + "': use letters, digits, '-', '_' and '.' only (it names folders)");
+        c.Error(p["id"], key + ".id",
+                "'" + part.id + "': use letters, digits, '-', '_' and '.' only (it names folders)");
       } else if (auto [it, fresh] = first_line.emplace(part.id, part.line); !fresh) {
-        c.Error(p["id"], key + ".id", "'" + part.id + "' is used twice (first at line " + std::to_string(it->second) + ")");
+        c.Error(p["id"], key + ".id",
+                "'" + part.id + "' is used twice (first at line " + std::to_string(it->second) + ")");
       }
     }
     if (const YAML::Node a = p["attributes"]) {
@@ -318,7 +323,8 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
     if (c.Text(p, key, "format", &part.format) && !part.format.empty() &&
         std::find(formats.begin(), formats.end(), part.format) == formats.end())
       c.Error(p["format"], key + ".format",
-              "unknown format '" + part.format + "' (expected one of: " + Join(formats) + ")" + Suggest(part.format, formats));
+              "unknown format '" + part.format + "' (expected one of: " + Join(formats) + ")" +
+                  Suggest(part.format, formats));
     std::string file;
     if (c.Text(p, key, "head_poses", &file) && !file.empty()) {
       part.head_poses = Resolve(dir, file);
@@ -354,7 +360,8 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
       if (!known.count(a)) {
         const std::vector<std::string> names(known.begin(), known.end());
         return c.Error(at, "subgroups." + name,
-                       "no participant has the attribute '" + a + "' (they have: " + Join(names) + ")" + Suggest(a, names));
+                       "no participant has the attribute '" + a + "' (they have: " + Join(names) + ")" +
+                           Suggest(a, names));
       }
     failed.erase(name);
     Subgroup g{name, std::move(*f), {}};
@@ -371,19 +378,23 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
       const std::string name = kv.first.Scalar();
       if (!ValidId(name)) {
         failed.insert(name);
-        c.Error(kv.first, "subgroups." + name, "use letters, digits, '-', '_' and '.' only (it names folders)");
+        c.Error(kv.first, "subgroups." + name,
+                "use letters, digits, '-', '_' and '.' only (it names folders)");
         continue;
       }
       if (!kv.second.IsScalar()) {
         failed.insert(name);
-        c.Error(kv.second, "subgroups." + name, "expected a filter such as group == \"expert\", got " + Checker::Kind(kv.second));
+        c.Error(kv.second, "subgroups." + name,
+                "expected a filter such as group == \"expert\", got " + Checker::Kind(kv.second));
         continue;
       }
       add(name, kv.second.Scalar(), kv.second);
     }
   const YAML::Node cmp = root["comparisons"];
   if (!cmp) return;
-  if (!cmp.IsSequence()) return c.Error(cmp, "comparisons", "expected a list of [subgroup, subgroup] pairs, got " + Checker::Kind(cmp));
+  if (!cmp.IsSequence())
+    return c.Error(cmp, "comparisons",
+                   "expected a list of [subgroup, subgroup] pairs, got " + Checker::Kind(cmp));
   std::vector<std::string> names;
   for (const Subgroup& g : s->subgroups) names.push_back(g.name);
   for (std::size_t i = 0; i < cmp.size(); ++i) {
@@ -400,7 +411,8 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
       const auto it = std::find(names.begin(), names.end(), g);
       if (it == names.end()) {
         if (!failed.count(g))
-          c.Error(pair[side], key, "no subgroup named '" + g + "' (subgroups: " + Join(names) + ")" + Suggest(g, names));
+          c.Error(pair[side], key,
+                  "no subgroup named '" + g + "' (subgroups: " + Join(names) + ")" + Suggest(g, names));
         ok = false;
         continue;
       }
@@ -413,7 +425,9 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
     }
     for (std::size_t g : {comp.a, comp.b})
       if (s->subgroups[g].members.empty())
-        c.Error(pair, key, "subgroup '" + names[g] + "' (" + s->subgroups[g].filter.expression() + ") holds no participant");
+        c.Error(
+            pair, key,
+            "subgroup '" + names[g] + "' (" + s->subgroups[g].filter.expression() + ") holds no participant");
     s->comparisons.push_back(comp);
   }
 }
@@ -433,12 +447,15 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
   s.path = path;
   s.dir = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
   if (!root.IsMap())
-    return ParseError(path + ": expected a study (a map with scene, participants, pipeline, subgroups, ...), got " +
+    return ParseError(path +
+                      ": expected a study (a map with scene, participants, pipeline, subgroups, ...), got " +
                       Checker::Kind(root));
-  c.Map(root, "", {"study", "scene", "participants", "pipeline", "subgroups", "comparisons", "statistics", "outputs"});
+  c.Map(root, "",
+        {"study", "scene", "participants", "pipeline", "subgroups", "comparisons", "statistics", "outputs"});
   s.name = fs::path(path).stem().string();
   c.Text(root, "", "study", &s.name);
-  if (!ValidId(s.name)) c.Error(root["study"], "study", "'" + s.name + "': use letters, digits, '-', '_' and '.' only");
+  if (!ValidId(s.name))
+    c.Error(root["study"], "study", "'" + s.name + "': use letters, digits, '-', '_' and '.' only");
   if (const YAML::Node sc = root["scene"]; !sc) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
   } else if (c.Map(sc, "scene", {"file", "targets", "loop_animations"})) {

@@ -146,20 +146,29 @@ comparisons:
   std::stringstream in(s.status().message());
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   const std::vector<std::string> want = {
-      path + ":2:3: scene.fille: unknown key (expected one of: file, targets, loop_animations); did you mean 'file'?",
+      path +
+          ":2:3: scene.fille: unknown key (expected one of: file, targets, loop_animations); did you mean "
+          "'file'?",
       path + ":2:3: scene.file: missing (required)",
       path + ":7:13: participants[0].format: unknown format 'tobi-g3' (expected one of: ",
       path + ":8:9: participants[1].id: 'p01' is used twice (first at line 4)",
-      path + ":9:16: participants[1].recording: no such file or folder: " + (dir / "p09" / "gazedata.gz").string(),
+      path + ":9:16: participants[1].recording: no such file or folder: " +
+          (dir / "p09" / "gazedata.gz").string(),
       path + ":10:17: participants[1].head_fixed: expected true or false, got 'maybe'",
       path + ":14:14: pipeline.fixations: options.treshold_deg_s: unknown option for ivt (expected one of: ",
       path + ":13:26: pipeline.attention.theta_deg: expected a number, got 'fast'",
-      path + ":12:23: pipeline.baker.visibility: expected one of exact, shadowmap, none, got 'shadow'; did you mean "
-             "'shadowmap'?",
-      path + ":16:12: subgroups.experts: no participant has the attribute 'grup' (they have: age, group, id); did you "
-             "mean 'group'?",
-      path + ":17:12: subgroups.novices: 'group == novice': column 10: expected a value (a quoted text or a number) "
-             "after the comparison, got 'novice' (quote text: \"novice\")",
+      path +
+          ":12:23: pipeline.baker.visibility: expected one of exact, shadowmap, none, got 'shadow'; did you "
+          "mean "
+          "'shadowmap'?",
+      path +
+          ":16:12: subgroups.experts: no participant has the attribute 'grup' (they have: age, group, id); "
+          "did you "
+          "mean 'group'?",
+      path +
+          ":17:12: subgroups.novices: 'group == novice': column 10: expected a value (a quoted text or a "
+          "number) "
+          "after the comparison, got 'novice' (quote text: \"novice\")",
       path + ":19:15: comparisons[0]: no subgroup named 'beginners' (subgroups: all)",
   };
   ASSERT_EQ(lines.size(), want.size()) << s.status().message();

@@ -1,0 +1,57 @@
+// A study simulator with planted truth: participants in groups walk along a shelf scene (from
+// `regard synth-scene`) and look at its products, each group preferring one kind of product, with
+// realistic noise, blinks and data loss. Each participant's recording is written as a Tobii Pro
+// Glasses 3 gazedata.gz (eye-in-head gaze) with a head-pose file beside it, and a study file ties
+// them together — the input of `regard run`, deterministic from a seed.
+//
+// The wearer: the head 0.9–1.4 m in front of the shelf, drifting along it over the recording,
+// turning about halfway toward each new target (the eyes do the rest); fixations of 180–600 ms on
+// a point of a product that the head's eye line reaches unoccluded, main-sequence saccades between
+// them, white angular noise per eye, a blink every 2–6 s, and short losses of one eye.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "regard/core/status.h"
+
+namespace regard::studies {
+
+struct SimulatedGroup {
+  std::string name;            // the participants' "group" attribute
+  std::string preferred_kind;  // product kind (the last part of its node name: can, cereal, ...)
+  double preference = 4.0;     // how much likelier a product of that kind is chosen than another
+  int participants = 3;
+};
+
+struct StudySimulationOptions {
+  std::uint32_t seed = 1;
+  std::vector<SimulatedGroup> groups = {{"expert", "can", 4.0, 3}, {"novice", "cereal", 4.0, 3}};
+  double duration_s = 30.0;
+  double rate_hz = 100.0;    // Tobii Pro Glasses 3
+  double noise_deg = 0.25;   // per axis, per eye
+  double loss_share = 0.02;  // share of samples lost on one eye (short bursts)
+  std::string node_prefix = "product_";
+  std::string Check() const;  // "" or "field: rule"
+};
+
+struct SimulatedParticipant {
+  std::string id, group;
+  int age = 0;
+  std::size_t fixations = 0;
+  std::map<std::string, double> dwell_s;  // planted fixation time per product node
+};
+
+struct SimulatedStudy {
+  std::string study_file;
+  std::vector<SimulatedParticipant> participants;
+};
+
+// Writes <dir>/<id>/gazedata.gz and <dir>/<id>/head_poses.csv for each participant and
+// <dir>/study.yaml (scene given relative to it; subgroups per group and their comparison).
+Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::string& dir,
+                                     const StudySimulationOptions& options);
+
+}  // namespace regard::studies

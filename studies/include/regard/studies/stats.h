@@ -1,0 +1,45 @@
+// Study statistics: what each participant did with each object (from located viewing events), and
+// how similar two attention maps are.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "regard/core/geometry.h"
+#include "regard/core/viewing_event.h"
+
+namespace regard::studies {
+
+// One participant's looking at one object (a scene node), from fixations that landed on it.
+struct ObjectMeasures {
+  double dwell_s = 0;                // total duration of the fixations on the object
+  int fixations = 0;                 // how many
+  double time_to_first_s = kNaN;     // from the recording's start to the first one's onset
+  double first_fixation_s = kNaN;    // the first one's duration
+  int visits = 0;                    // runs of consecutive fixations on the object (revisits: visits − 1)
+  double share = 0;                  // dwell / the dwell on all objects
+};
+
+// Fixations (and pursuits) with an object, in time order; other events are skipped.
+std::map<std::string, ObjectMeasures> MeasureObjects(const std::vector<ViewingEvent>& events,
+                                                     Timestamp recording_start);
+
+// The measures by name, in the order of the tables: dwell_s, fixations, time_to_first_s,
+// first_fixation_s, visits, revisits, share.
+std::vector<std::pair<std::string, double>> MeasureList(const ObjectMeasures& m);
+
+// Two attention maps over the same texels compared as distributions (each divided by its sum),
+// after Bylinskii et al. (2019, "What do different evaluation metrics tell us about saliency
+// models?"): CC, Pearson's correlation of the values; SIM, Σ min(P, Q) (1: identical, 0: disjoint);
+// KL(P‖Q) = Σ P ln(ε + P / (Q + ε)) with ε = 1e-12 and KL(Q‖P); JS, the Jensen–Shannon divergence
+// in bits (0 identical … 1 disjoint). All NaN where either map is zero everywhere.
+struct Similarity {
+  double cc = kNaN, sim = kNaN, kl_ab = kNaN, kl_ba = kNaN, js = kNaN;
+};
+Similarity CompareMaps(const std::vector<double>& a, const std::vector<double>& b);
+// Only the Jensen–Shannon divergence (the permutation test's statistic).
+double JensenShannon(const std::vector<double>& a, const std::vector<double>& b);
+
+}  // namespace regard::studies

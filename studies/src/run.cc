@@ -1,0 +1,410 @@
+#include "regard/studies/run.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <numeric>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "regard/core/files.h"
+#include "regard/core/hash.h"
+#include "regard/fixations/events_tsv.h"
+#include "regard/gaze/calibration.h"
+#include "regard/ingest/quality.h"
+#include "regard/scene/poses.h"
+#include "regard/scene/write.h"
+#include "regard/studies/stats.h"
+#include "summary.h"
+
+namespace regard::studies {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string ReadKey(const fs::path& p) {
+  auto s = ReadWholeFile(p);
+  return s.ok() ? *s : std::string();
+}
+
+bool AllExist(const std::vector<fs::path>& paths) {
+  std::error_code ec;
+  return std::all_of(paths.begin(), paths.end(), [&](const fs::path& p) { return fs::exists(p, ec); });
+}
+
+// The settings of each stage as text, for its key and for provenance.
+std::string FixationSettings(const Pipeline& p) {
+  std::string s = "method=" + p.fixation_method + " preset=" + p.fixation_preset;
+  for (const std::string& o : p.fixation_options) s += " " + o;
+  return s;
+}
+std::string GazeSettings(const Pipeline& p) {
+  const gaze::PorOptions& g = p.gaze;
+  return std::string("method=") + gaze::ToString(g.method) + " eye=" + std::to_string(static_cast<int>(g.eye)) +
+         " cone=" + (g.use_cone ? std::to_string(g.cone.tolerance_deg) : "off") +
+         " max_depth_m=" + std::to_string(g.vergence.max_depth_m) +
+         " precision_deg=" + std::to_string(g.vergence.precision_deg);
+}
+std::string BakeSettings(const Pipeline& p) {
+  const heatmap::BakeOptions& o = p.bake;
+  return std::string("kernel=") + (o.model.kernel == heatmap::Kernel::kCone ? "cone" : "gaussian") +
+         " theta_deg=" + std::to_string(o.model.theta_deg) + " cutoff_sigmas=" + std::to_string(o.model.cutoff_sigmas) +
+         " along_depth=" + std::to_string(o.model.along_depth) + " visibility=" + heatmap::ToString(o.visibility) +
+         " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution) +
+         " resolution=" + std::to_string(o.resolution) + " near_m=" + std::to_string(o.near_m) +
+         " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
+}
+std::string ColorSettings(const heatmap::ColorOptions& c) {
+  return "colormap=" + c.colormap + " scale=" + std::to_string(static_cast<int>(c.scale)) +
+         " percentile=" + std::to_string(c.percentile) + " absolute_s=" + std::to_string(c.absolute_s);
+}
+
+// What every participant's stages share.
+struct Context {
+  const Study* study = nullptr;
+  fs::path out;
+  std::string study_hash, scene_hash;
+  scene::Scene scene;
+  scene::TargetSet targets;
+  std::optional<scene::RayCaster> caster;  // shared where nothing moves
+  bool moves = false;
+  std::vector<char> accept;  // target nodes, for the point of regard
+};
+
+struct Worker {
+  std::optional<scene::RayCaster> own_caster;
+  std::optional<heatmap::CpuBaker> baker;  // static scenes: built once per worker
+};
+
+struct ParticipantData {
+  std::string key_events, key_gaze, key_bake;
+  std::vector<ViewingEvent> events;  // with points of regard
+  Timestamp start = 0;
+  json quality;
+};
+
+Status Stage(const char* stage, Status s) {
+  if (s.ok()) return s;
+  return Status(s.code(), std::string(stage) + ": " + s.message());
+}
+
+class Runner {
+ public:
+  Runner(Context* c, const RunOptions& o) : c_(*c), o_(o) {}
+
+  Status Participant(std::size_t i, Worker* w, ParticipantOutcome* out, ParticipantData* data) {
+    const Study& study = *c_.study;
+    const studies::Participant& p = study.participants[i];
+    out->id = p.id;
+    const fs::path dir = c_.out / "participants" / p.id;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+    REGARD_RETURN_IF_ERROR(Stage("events", Events(p, dir, out, data)));
+    Progress("events", p.id, out->events_cached);
+    REGARD_RETURN_IF_ERROR(Stage("gaze", Gaze(p, dir, w, out, data)));
+    Progress("gaze", p.id, out->gaze_cached);
+    REGARD_RETURN_IF_ERROR(Stage("bake", Bake(p, dir, w, out, data)));
+    Progress("bake", p.id, out->bake_cached);
+    return OkStatus();
+  }
+
+  void Progress(const std::string& stage, const std::string& who, bool cached) {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++done_;
+    if (o_.progress) o_.progress(stage, who, done_, total_, cached);
+  }
+  void SetTotal(std::size_t t) { total_ = t; }
+
+ private:
+  Status Events(const studies::Participant& p, const fs::path& dir, ParticipantOutcome* out, ParticipantData* data) {
+    const Study& study = *c_.study;
+    REGARD_ASSIGN_OR_RETURN(fs::path recording, ingest::ResolveRecordingPath(p.recording));
+    Hasher h;
+    h.Add("regard " REGARD_VERSION " events\n");
+    REGARD_RETURN_IF_ERROR(h.AddFile(recording));
+    h.Add("format=" + p.format + " head_fixed=" + std::to_string(p.head_fixed) + "\n");
+    if (!p.head_poses.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.head_poses));
+    if (!p.calibration.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.calibration));
+    h.Add(FixationSettings(study.pipeline));
+    data->key_events = h.Hex();
+    const fs::path events = dir / "events.tsv", info = dir / "events.json", quality = dir / "quality.json";
+    if (ReadKey(dir / "events.key") == data->key_events && AllExist({events, info, quality})) {
+      auto j = ReadWholeFile(info);
+      auto q = ReadWholeFile(quality);
+      if (j.ok() && q.ok()) {
+        const json ji = json::parse(*j, nullptr, false);
+        data->quality = json::parse(*q, nullptr, false);
+        if (!ji.is_discarded() && !data->quality.is_discarded()) {
+          data->start = ji.value("recording_start_ns", Timestamp{0});
+          out->samples = ji.value("samples", std::size_t{0});
+          out->duration_s = ji.value("duration_s", 0.0);
+          out->events_cached = true;
+          return OkStatus();
+        }
+      }
+    }
+    ingest::IngestOptions io;
+    io.format = p.format;
+    REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, io));
+    if (!p.head_poses.empty()) {
+      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, {}));
+      if (!poses.count("head") && poses.size() != 1)
+        return InvalidArgument(p.head_poses + ": no node named 'head' (the head track must be called head)");
+      rec.head_poses = scene::ToPoseSamples(poses.count("head") ? poses.at("head") : poses.begin()->second);
+    }
+    if (!p.calibration.empty()) {
+      REGARD_ASSIGN_OR_RETURN(gaze::Calibration cal, gaze::ReadCalibration(p.calibration));
+      gaze::ApplyCalibration(cal, &rec);
+    }
+    const ingest::QualityReport q = ingest::MeasureQuality(rec);
+    REGARD_ASSIGN_OR_RETURN(fixations::Detection d, fixations::Detect(rec, study.pipeline.detector));
+    data->start = rec.samples.time().empty() ? 0 : rec.samples.time().front();
+    out->samples = static_cast<std::size_t>(q.samples);
+    out->duration_s = q.duration_s;
+    REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(d.events, data->start, events));
+    const std::string qj = ingest::QualityJson(rec, q);
+    data->quality = json::parse(qj);
+    REGARD_RETURN_IF_ERROR(WriteFileAtomically(quality, qj));
+    const json ji = {{"recording_start_ns", data->start},
+                     {"samples", q.samples},
+                     {"duration_s", q.duration_s},
+                     {"detector", d.method},
+                     {"settings", FixationSettings(study.pipeline)},
+                     {"version", REGARD_VERSION},
+                     {"study_hash", c_.study_hash}};
+    REGARD_RETURN_IF_ERROR(WriteFileAtomically(info, ji.dump(2)));
+    return WriteFileAtomically(dir / "events.key", data->key_events);
+  }
+
+  Status Gaze(const studies::Participant& p, const fs::path& dir, Worker* w, ParticipantOutcome* out,
+              ParticipantData* data) {
+    const Study& study = *c_.study;
+    Hasher h;
+    h.Add("regard " REGARD_VERSION " gaze\n" + data->key_events + "\n" + c_.scene_hash + "\n");
+    for (const std::string& t : study.targets) h.Add("target=" + t + "\n");
+    h.Add(GazeSettings(study.pipeline) + " animation_start_s=" + std::to_string(p.animation_start_s) +
+          " loop=" + std::to_string(study.loop_animations) + " head_fixed=" + std::to_string(p.head_fixed));
+    data->key_gaze = h.Hex();
+    const fs::path por = dir / "por.tsv";
+    if (ReadKey(dir / "gaze.key") == data->key_gaze && AllExist({por})) {
+      REGARD_ASSIGN_OR_RETURN(data->events, fixations::ReadEventsTsv(por));
+      out->gaze_cached = true;
+    } else {
+      REGARD_ASSIGN_OR_RETURN(data->events, fixations::ReadEventsTsv(dir / "events.tsv"));
+      if (p.head_fixed)
+        for (ViewingEvent& e : data->events) e.world_from_head = Rigid3d{};
+      scene::Motion motion;
+      motion.animation_start = data->start + FromSeconds(p.animation_start_s);
+      motion.loop = study.loop_animations;
+      gaze::SceneView view;
+      view.scene = &c_.scene;
+      view.caster = Caster(w);
+      view.motion = c_.moves ? &motion : nullptr;
+      view.accept = c_.accept;
+      gaze::LocateEvents(&data->events, &view, study.pipeline.gaze);
+      REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(data->events, data->start, por));
+      REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "gaze.key", data->key_gaze));
+    }
+    for (const ViewingEvent& e : data->events) {
+      if (e.type != EventKind::kFixation && e.type != EventKind::kPursuit) continue;
+      ++out->fixations;
+      out->located += e.point_of_regard.has_value();
+      out->on_object += !e.object.empty();
+    }
+    return OkStatus();
+  }
+
+  Status Bake(const studies::Participant& p, const fs::path& dir, Worker* w, ParticipantOutcome* out,
+              ParticipantData* data) {
+    const Study& study = *c_.study;
+    Hasher h;
+    h.Add("regard " REGARD_VERSION " bake\n" + data->key_gaze + "\n" + BakeSettings(study.pipeline));
+    data->key_bake = h.Hex();
+    const fs::path att = dir / "attention";
+    if (ReadKey(dir / "bake.key") == data->key_bake && AllExist({att})) {
+      out->bake_cached = true;
+      return OkStatus();
+    }
+    scene::Motion motion;
+    motion.animation_start = data->start + FromSeconds(p.animation_start_s);
+    motion.loop = study.loop_animations;
+    heatmap::BakeOptions bo = study.pipeline.bake;
+    bo.jobs = jobs_per_bake_;
+    std::optional<heatmap::CpuBaker> local;
+    heatmap::CpuBaker* baker = nullptr;
+    if (c_.moves) {
+      REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker b,
+                              heatmap::CpuBaker::Create(c_.scene, c_.targets, Caster(w), &motion, bo));
+      local.emplace(std::move(b));
+      baker = &*local;
+    } else {
+      if (!w->baker) {
+        REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker b,
+                                heatmap::CpuBaker::Create(c_.scene, c_.targets, Caster(w), nullptr, bo));
+        w->baker.emplace(std::move(b));
+      }
+      baker = &*w->baker;
+    }
+    heatmap::AttentionSet set;
+    baker->Bake(data->events, &set);
+    // Only the targets this participant attended: an absent file is zero attention.
+    heatmap::AttentionSet attended;
+    std::vector<std::vector<std::uint8_t>> coverage;
+    for (std::size_t t = 0; t < set.textures.size(); ++t)
+      if (set.textures[t].Max() > 0) {
+        attended.names.push_back(set.names[t]);
+        attended.textures.push_back(std::move(set.textures[t]));
+        coverage.push_back(baker->Coverage(t));
+      }
+    heatmap::SetWriteOptions wo;
+    wo.color = study.pipeline.color;
+    wo.jobs = 1;
+    wo.metadata = {{"units", "seconds of attention per texel"},
+                   {"viewers", p.id},
+                   {"settings", BakeSettings(study.pipeline)},
+                   {"inputs_hash", data->key_bake},
+                   {"study_hash", c_.study_hash},
+                   {"version", REGARD_VERSION}};
+    // Into a fresh folder, then swapped in: the attention folder is always one whole bake.
+    const fs::path tmp = dir / "attention.partial";
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(attended, coverage, tmp, wo));
+    fs::remove_all(att, ec);
+    fs::rename(tmp, att, ec);
+    if (ec) return IoError(att.string() + ": cannot move the finished textures into place: " + ec.message());
+    return WriteFileAtomically(dir / "bake.key", data->key_bake);
+  }
+
+  scene::RayCaster* Caster(Worker* w) {
+    if (!c_.moves) return &*c_.caster;
+    if (!w->own_caster) {
+      auto rc = scene::RayCaster::Create(c_.scene);
+      if (rc.ok()) w->own_caster.emplace(std::move(*rc));
+    }
+    return w->own_caster ? &*w->own_caster : &*c_.caster;
+  }
+
+ public:
+  int jobs_per_bake_ = 1;
+
+ private:
+  Context& c_;
+  const RunOptions& o_;
+  std::mutex mu_;
+  std::size_t done_ = 0, total_ = 0;
+};
+
+}  // namespace
+
+std::string RunSummary::BriefReport() const {
+  std::size_t cached = 0;
+  for (const ParticipantOutcome& p : participants) cached += p.events_cached && p.gaze_cached && p.bake_cached;
+  std::string s = std::to_string(participants.size() - failed) + " of " + std::to_string(participants.size()) +
+                  " participants done (" + std::to_string(cached) + " unchanged), " + std::to_string(failed) +
+                  " failed; results in " + out;
+  for (const ParticipantOutcome& p : participants)
+    if (!p.status.ok()) s += "\n  " + p.id + " failed: " + p.status.message();
+  return s;
+}
+
+Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
+  Context c;
+  c.study = &study;
+  c.out = fs::path(o.out.empty() ? study.out : o.out);
+  std::error_code ec;
+  fs::create_directories(c.out, ec);
+  if (ec) return IoError(c.out.string() + ": cannot create the output folder: " + ec.message());
+  RunSummary summary;
+  summary.out = c.out.string();
+  {
+    Hasher h;
+    REGARD_RETURN_IF_ERROR(h.AddFile(study.path));
+    summary.study_hash = c.study_hash = h.Hex();
+    Hasher sh;
+    REGARD_RETURN_IF_ERROR(sh.AddFile(study.scene));
+    c.scene_hash = sh.Hex();
+  }
+  REGARD_ASSIGN_OR_RETURN(c.scene, scene::LoadScene(study.scene));
+  scene::TargetOptions to;
+  to.patterns = study.targets;
+  to.uv_set = study.pipeline.bake.uv_set;
+  REGARD_ASSIGN_OR_RETURN(c.targets, scene::SelectTargets(c.scene, to));
+  if (c.targets.targets.empty())
+    return InvalidArgument(study.scene + ": no target node has UVs to bake into (scene.targets in " + study.path + ")");
+  for (int t : c.targets.target_of_node) c.accept.push_back(t >= 0);
+  c.moves = !c.scene.animations.empty();
+  REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(c.scene));
+  c.caster.emplace(std::move(rc));
+
+  // The participants, side by side.
+  const std::size_t n = study.participants.size();
+  summary.participants.resize(n);
+  std::vector<ParticipantData> data(n);
+  Runner runner(&c, o);
+  runner.SetTotal(3 * n);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned jobs = std::min<unsigned>(o.jobs > 0 ? static_cast<unsigned>(o.jobs) : cores,
+                                           static_cast<unsigned>(std::max<std::size_t>(1, n)));
+  runner.jobs_per_bake_ = static_cast<int>(std::max(1u, cores / jobs));
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  auto work = [&] {
+    Worker w;
+    for (std::size_t i; !stop && (i = next++) < n;) {
+      ParticipantOutcome& out = summary.participants[i];
+      try {
+        out.status = runner.Participant(i, &w, &out, &data[i]);
+      } catch (const std::exception& e) {
+        out.status = Internal(std::string("unexpected error: ") + e.what());
+      }
+      out.id = study.participants[i].id;
+      if (!out.status.ok() && o.strict) stop = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned j = 1; j < jobs; ++j) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  std::vector<std::size_t> ok;
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticipantOutcome& p = summary.participants[i];
+    if (p.id.empty()) p.id = study.participants[i].id, p.status = Status(StatusCode::kInternal, "not run (strict: an earlier participant failed)");
+    if (p.status.ok())
+      ok.push_back(i);
+    else
+      ++summary.failed;
+  }
+  if (o.strict && summary.failed > 0) {
+    for (const ParticipantOutcome& p : summary.participants)
+      if (!p.status.ok()) return Status(p.status.code(), p.id + ": " + p.status.message());
+  }
+
+  // Everything after the participants depends on their keys and the study's summary settings.
+  Hasher hs;
+  hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + ColorSettings(study.pipeline.color) + "\n");
+  for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_bake + "\n");
+  const std::string summary_key = hs.Hex();
+  if (ReadKey(c.out / "summary.key") == summary_key && AllExist({c.out / "index.html", c.out / "run.json"})) {
+    summary.summary_cached = true;
+    for (std::size_t i : ok) runner.Progress("report", study.participants[i].id, true);
+    return summary;
+  }
+  REGARD_RETURN_IF_ERROR(internal::WriteSummary(study, c.scene, c.targets, *c.caster, c.out, ok, summary, [&] {
+    std::vector<internal::ParticipantInput> in;
+    for (std::size_t i = 0; i < n; ++i)
+      in.push_back({&study.participants[i], &data[i].events, data[i].start, &data[i].quality});
+    return in;
+  }(), [&](const std::string& who) { runner.Progress("report", who, false); }));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(c.out / "summary.key", summary_key));
+  return summary;
+}
+
+}  // namespace regard::studies

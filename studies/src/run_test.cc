@@ -1,0 +1,242 @@
+#include "regard/studies/run.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "regard/core/files.h"
+#include "regard/core/geometry.h"
+#include "regard/heatmap/export.h"
+#include "regard/scene/synth.h"
+#include "regard/studies/simulate.h"
+#include "regard/testing/support.h"
+
+namespace regard::studies {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small shelf and a simulated study on it: `per_group` experts (prefer cans) and novices (prefer
+// cereal boxes), `seconds` each.
+struct Fixture {
+  fs::path dir;
+  SimulatedStudy sim;
+};
+
+Fixture MakeStudy(int per_group, double seconds, std::uint32_t seed = 3, const std::string& novices_prefer = "cereal") {
+  Fixture f;
+  f.dir = regard::testing::TempDir();
+  scene::SupermarketOptions so;
+  so.bays = 1;
+  so.products = 20;
+  so.label_resolution = 32;
+  EXPECT_TRUE(scene::WriteSupermarket(so, (f.dir / "shelf.glb").string()).ok());
+  StudySimulationOptions o;
+  o.seed = seed;
+  o.duration_s = seconds;
+  for (SimulatedGroup& g : o.groups) g.participants = per_group;
+  o.groups[1].preferred_kind = novices_prefer;
+  auto sim = SimulateStudy((f.dir / "shelf.glb").string(), (f.dir / "study").string(), o);
+  EXPECT_TRUE(sim.ok()) << sim.status().ToString();
+  if (sim.ok()) f.sim = *sim;
+  return f;
+}
+
+// The share of `kind` in the dwell of `per_object` (object name -> seconds).
+double ShareOf(const std::map<std::string, double>& per_object, const std::string& kind) {
+  double all = 0, k = 0;
+  for (const auto& [name, s] : per_object) {
+    all += s;
+    if (name.size() > kind.size() && name.compare(name.size() - kind.size(), kind.size(), kind) == 0) k += s;
+  }
+  return all > 0 ? k / all : 0;
+}
+
+// tables/objects.csv as participant -> object -> dwell_s.
+std::map<std::string, std::map<std::string, double>> DwellTable(const fs::path& out) {
+  std::map<std::string, std::map<std::string, double>> t;
+  std::ifstream in(out / "tables" / "objects.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "participant,object,measure,value");
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string p, o, m, v;
+    std::getline(ss, p, ','), std::getline(ss, o, ','), std::getline(ss, m, ','), std::getline(ss, v, ',');
+    if (m == "dwell_s") t[p][o] = std::stod(v);
+  }
+  return t;
+}
+
+TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
+  const Fixture f = MakeStudy(3, 20);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  ASSERT_EQ(study->participants.size(), 6u);
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  auto r = RunStudy(*study, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->failed, 0u) << r->BriefReport();
+  const fs::path out = o.out;
+  for (const char* p : {"index.html", "run.json", "tables/participants.csv", "tables/objects.csv",
+                        "tables/subgroup_objects.csv", "tables/similarity.csv", "subgroups/experts/scene_attention.glb",
+                        "subgroups/novices/scene_attention.glb", "comparisons/experts-vs-novices/report.html",
+                        "participants/expert-01/report.html", "participants/novice-03/participant.json"})
+    EXPECT_TRUE(fs::exists(out / p)) << p;
+  // Each participant's measured dwell shares follow the planted ones (the detector splits and
+  // merges some fixations, and a few land on a neighbour: within 0.12).
+  const auto dwell = DwellTable(out);
+  double experts_cans = 0, novices_cans = 0, experts_cereal = 0, novices_cereal = 0;
+  for (const SimulatedParticipant& p : f.sim.participants) {
+    ASSERT_TRUE(dwell.count(p.id)) << p.id;
+    for (const char* kind : {"can", "cereal"})
+      EXPECT_NEAR(ShareOf(dwell.at(p.id), kind), ShareOf(p.dwell_s, kind), 0.12) << p.id << " " << kind;
+    (p.group == "expert" ? experts_cans : novices_cans) += ShareOf(dwell.at(p.id), "can") / 3;
+    (p.group == "expert" ? experts_cereal : novices_cereal) += ShareOf(dwell.at(p.id), "cereal") / 3;
+  }
+  // The planted difference: experts look at cans, novices at cereal, each about half their time.
+  EXPECT_GT(experts_cans, novices_cans + 0.2);
+  EXPECT_GT(novices_cereal, experts_cereal + 0.2);
+  // A subgroup's EXR is its members' sum: check one target texel by texel.
+  const std::string target = "product_0_0_0_cereal";
+  auto sum = heatmap::ReadAttentionExr((out / "subgroups" / "all" / (target + ".exr")).string());
+  ASSERT_TRUE(sum.ok()) << sum.status().ToString();
+  std::vector<double> want(sum->values.size(), 0.0);
+  int attended = 0;
+  for (const Participant& p : study->participants) {
+    auto e = heatmap::ReadAttentionExr((out / "participants" / p.id / "attention" / (target + ".exr")).string());
+    if (!e.ok()) continue;
+    ++attended;
+    for (std::size_t k = 0; k < want.size(); ++k) want[k] += e->values[k];
+  }
+  ASSERT_GT(attended, 0);
+  double peak = 0;
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    EXPECT_NEAR(sum->values[k], want[k], 1e-6 * std::max(1.0, want[k])) << k;
+    peak = std::max(peak, want[k]);
+  }
+  EXPECT_GT(peak, 0);
+  EXPECT_EQ(sum->metadata.at("members"), "6");
+  EXPECT_EQ(sum->metadata.at("study_hash"), r->study_hash);
+}
+
+// similarity.csv's value of `measure` for `object`.
+double Similarity(const fs::path& out, const std::string& object, const std::string& measure) {
+  std::ifstream in(out / "tables" / "similarity.csv");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.find("," + object + "," + measure + ",") != std::string::npos) return std::stod(line.substr(line.rfind(',') + 1));
+  ADD_FAILURE() << "no " << object << " " << measure;
+  return kNaN;
+}
+
+// Five viewers a group: the permutation test over the whole shelf finds the planted preference,
+// and finds nothing where both groups were simulated alike.
+TEST(RunStudy, ThePermutationTestFindsThePlantedDifferenceAndNoneWhereThereIsNone) {
+  for (const std::string& novices : {std::string("cereal"), std::string("can")}) {
+    SCOPED_TRACE("novices prefer " + novices);
+    const Fixture f = MakeStudy(5, 25, 11, novices);
+    auto study = LoadStudy(f.sim.study_file);
+    ASSERT_TRUE(study.ok()) << study.status().ToString();
+    RunOptions o;
+    o.out = (f.dir / "results").string();
+    auto r = RunStudy(*study, o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_EQ(r->failed, 0u) << r->BriefReport();
+    const double p = Similarity(o.out, "objects", "p_js"), js = Similarity(o.out, "objects", "js");
+    std::printf("novices prefer %s: JS over the objects %.3f, p %.3f; over the texels %.3f, p %.3f\n", novices.c_str(), js,
+                p, Similarity(o.out, "scene", "js"), Similarity(o.out, "scene", "p_js"));
+    if (novices == "cereal") {
+      EXPECT_LE(p, 0.02) << "JS " << js;
+    } else {
+      EXPECT_GT(p, 0.1) << "JS " << js;
+    }
+  }
+}
+
+TEST(RunStudy, ASecondRunDoesNothingAndAChangedSettingRerunsOnlyWhatDependsOnIt) {
+  const Fixture f = MakeStudy(2, 10);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  std::map<std::string, int> cached, ran;
+  o.progress = [&](const std::string& stage, const std::string&, std::size_t, std::size_t, bool c) {
+    ++(c ? cached : ran)[stage];
+  };
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  EXPECT_EQ(ran["events"], 4);
+  EXPECT_EQ(ran["bake"], 4);
+  cached.clear(), ran.clear();
+  auto again = RunStudy(*study, o);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->summary_cached);
+  EXPECT_EQ(cached["events"], 4);
+  EXPECT_EQ(cached["gaze"], 4);
+  EXPECT_EQ(cached["bake"], 4);
+  EXPECT_EQ(ran.size(), 0u);
+  // A wider attention spread: only the bakes (and the summary) run again.
+  cached.clear(), ran.clear();
+  study->pipeline.bake.model.theta_deg = 1.5;
+  auto wider = RunStudy(*study, o);
+  ASSERT_TRUE(wider.ok());
+  EXPECT_FALSE(wider->summary_cached);
+  EXPECT_EQ(cached["events"], 4);
+  EXPECT_EQ(cached["gaze"], 4);
+  EXPECT_EQ(ran["bake"], 4);
+  EXPECT_EQ(ran["report"], 4);
+  // An interrupted bake (its key gone, a half-written folder left): only that participant's bake
+  // runs again, and its textures are whole afterwards.
+  const fs::path p1 = fs::path(o.out) / "participants" / "expert-01";
+  fs::remove(p1 / "bake.key");
+  fs::create_directories(p1 / "attention.partial");
+  regard::testing::WriteFile(p1 / "attention.partial" / "half.exr", "not an image");
+  cached.clear(), ran.clear();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  EXPECT_EQ(ran["bake"], 1);
+  EXPECT_EQ(cached["bake"], 3);
+  EXPECT_FALSE(fs::exists(p1 / "attention.partial"));
+  EXPECT_FALSE(fs::exists(p1 / "attention" / "half.exr"));
+}
+
+TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
+  const Fixture f = MakeStudy(2, 10);
+  const fs::path rec = f.dir / "study" / "novice-01" / "gazedata.gz";
+  auto bytes = ReadWholeFile(rec);
+  ASSERT_TRUE(bytes.ok());
+  ASSERT_TRUE(WriteFileAtomically(rec, bytes->substr(0, bytes->size() / 2)).ok());  // truncated
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok());
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  auto r = RunStudy(*study, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->failed, 1u);
+  for (const ParticipantOutcome& p : r->participants) {
+    if (p.id == "novice-01") {
+      EXPECT_FALSE(p.status.ok());
+      EXPECT_EQ(p.status.message().rfind("events: " + rec.string() + ":", 0), 0u) << p.status.message();
+    } else {
+      EXPECT_TRUE(p.status.ok()) << p.id << ": " << p.status.ToString();
+    }
+  }
+  // The others' sums are there, the failed participant is in the table as failed.
+  EXPECT_TRUE(fs::exists(fs::path(o.out) / "subgroups" / "novices" / "scene_attention.glb"));
+  auto table = ReadWholeFile(fs::path(o.out) / "tables" / "participants.csv");
+  ASSERT_TRUE(table.ok());
+  EXPECT_NE(table->find("novice-01,"), std::string::npos);
+  EXPECT_NE(table->find(",failed,"), std::string::npos);
+  // Strict: the run fails, naming the participant.
+  o.strict = true;
+  o.jobs = 1;
+  auto strict = RunStudy(*study, o);
+  ASSERT_FALSE(strict.ok());
+  EXPECT_EQ(strict.status().message().rfind("novice-01: events: ", 0), 0u) << strict.status().message();
+}
+
+}  // namespace
+}  // namespace regard::studies
