@@ -21,11 +21,13 @@ void AddRun(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "run", "Run a study: every participant's recording to fixations, 3D gaze and Attention Textures, then "
-             "subgroup sums, comparisons, tables and reports (docs/study-file.md)");
+      "run",
+      "Run a study: every participant's recording to fixations, 3D gaze and Attention Textures, then "
+      "subgroup sums, comparisons, tables and reports (docs/study-file.md)");
   cmd->add_option("STUDY", args->study, "the study file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", args->options.out, "the output folder (default: the study file's outputs.dir)");
-  cmd->add_option("--jobs", args->options.jobs, "participants side by side (0: one per core)")->capture_default_str();
+  cmd->add_option("--jobs", args->options.jobs, "participants side by side (0: one per core)")
+      ->capture_default_str();
   cmd->add_flag("--strict", args->options.strict, "stop at the first participant that fails");
   cmd->callback([args] {
     auto study = studies::LoadStudy(args->study);
@@ -34,19 +36,21 @@ void AddRun(CLI::App& app) {
       g_exit_code = 1;
       return;
     }
-    std::printf("study       %s: %zu participants, %zu subgroups, %zu comparisons -> %s\n", study->name.c_str(),
-                study->participants.size(), study->subgroups.size(), study->comparisons.size(),
+    std::printf("study       %s: %zu participants, %zu subgroups, %zu comparisons -> %s\n",
+                study->name.c_str(), study->participants.size(), study->subgroups.size(),
+                study->comparisons.size(),
                 (args->options.out.empty() ? study->out : args->options.out).c_str());
     std::fflush(stdout);
     // On a terminal, one line of counters per stage, redrawn; otherwise a line per stage done.
     const bool tty = ::isatty(STDOUT_FILENO) != 0;
     std::map<std::string, int> counts;
     const std::size_t n = study->participants.size();
-    args->options.progress = [&, tty, n](const std::string& stage, const std::string& who, std::size_t, std::size_t,
-                                         bool cached) {
+    args->options.progress = [&, tty, n](const std::string& stage, const std::string& who, std::size_t,
+                                         std::size_t, bool cached) {
       ++counts[stage];
       if (!tty) {
-        std::printf("%-11s %2d/%zu %s%s\n", stage.c_str(), counts[stage], n, who.c_str(), cached ? " (unchanged)" : "");
+        std::printf("%-11s %2d/%zu %s%s\n", stage.c_str(), counts[stage], n, who.c_str(),
+                    cached ? " (unchanged)" : "");
         std::fflush(stdout);
         return;
       }
@@ -81,16 +85,18 @@ void AddSimulateStudy(CLI::App& app) {
     int per_group = 3;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "simulate-study",
-      "Write a simulated study on a shelf scene (from synth-scene): per participant a Tobii Glasses 3 recording "
-      "and head poses, two groups that prefer different products, and the study file");
+  CLI::App* cmd =
+      app.add_subcommand("simulate-study",
+                         "Write a simulated study on a shelf scene (from synth-scene): per participant a "
+                         "Tobii Glasses 3 recording "
+                         "and head poses, two groups that prefer different products, and the study file");
   cmd->add_option("--scene", args->scene, "the shelf scene (.glb)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "the folder for the recordings and study.yaml")->required();
   cmd->add_option("--seed", args->options.seed, "random seed")->capture_default_str();
   cmd->add_option("--per-group", args->per_group, "participants per group")->capture_default_str();
   cmd->add_option("--duration", args->options.duration_s, "seconds per recording")->capture_default_str();
-  cmd->add_option("--noise-deg", args->options.noise_deg, "per-axis angular noise per eye")->capture_default_str();
+  cmd->add_option("--noise-deg", args->options.noise_deg, "per-axis angular noise per eye")
+      ->capture_default_str();
   cmd->callback([args] {
     for (studies::SimulatedGroup& g : args->options.groups) g.participants = args->per_group;
     auto sim = studies::SimulateStudy(args->scene, args->out, args->options);
@@ -100,15 +106,17 @@ void AddSimulateStudy(CLI::App& app) {
     }
     for (const studies::SimulatedParticipant& p : sim->participants) {
       double total = 0, preferred = 0;
-      const std::string kind = p.group == args->options.groups[0].name ? args->options.groups[0].preferred_kind
-                                                                       : args->options.groups[1].preferred_kind;
+      const std::string kind = p.group == args->options.groups[0].name
+                                   ? args->options.groups[0].preferred_kind
+                                   : args->options.groups[1].preferred_kind;
       for (const auto& [node, s] : p.dwell_s) {
         total += s;
         if (node.size() > kind.size() && node.compare(node.size() - kind.size(), kind.size(), kind) == 0)
           preferred += s;
       }
-      std::printf("participant %-10s %-7s %3zu fixations, %5.1f s on products, %4.1f %% on %s\n", p.id.c_str(),
-                  p.group.c_str(), p.fixations, total, total > 0 ? 100 * preferred / total : 0.0, kind.c_str());
+      std::printf("participant %-10s %-7s %3zu fixations, %5.1f s on products, %4.1f %% on %s\n",
+                  p.id.c_str(), p.group.c_str(), p.fixations, total,
+                  total > 0 ? 100 * preferred / total : 0.0, kind.c_str());
     }
     std::printf("study       %s\n", sim->study_file.c_str());
   });

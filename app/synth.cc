@@ -17,6 +17,8 @@ void AddSynthScene(CLI::App& app) {
     std::string out, occluder = "none", looks_out;
     scene::SupermarketOptions scene;
     scene::LookOptions looks;
+    double video_sphere_m = 0;
+    std::vector<double> centre;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -40,6 +42,12 @@ void AddSynthScene(CLI::App& app) {
   cmd->add_option("--looks", args->looks.count, "simulated looks at the products (with --looks-out)")
       ->capture_default_str();
   cmd->add_option("--looks-out", args->looks_out, "write the looks as events.tsv with points of regard here");
+  cmd->add_option(
+      "--video-sphere", args->video_sphere_m,
+      "instead of a shelf: the sphere a 360° video is shown on, this radius in metres (node 'video', "
+      "equirectangular UVs, seen from inside)");
+  cmd->add_option("--centre", args->centre, "the video sphere's centre X Y Z (where the viewer's head is)")
+      ->expected(3);
   cmd->callback([args] {
     auto fail = [](const Status& s) { g_exit_code = Fail("synth-scene", s); };
     scene::ParseOccluder(args->occluder, &args->scene.occluder);
@@ -48,6 +56,16 @@ void AddSynthScene(CLI::App& app) {
       std::error_code ec;
       std::filesystem::create_directories(parent, ec);
       if (ec) return fail(IoError(parent.string() + ": cannot create the folder: " + ec.message()));
+    }
+    if (args->video_sphere_m > 0) {
+      scene::VideoSphereOptions vo;
+      vo.radius_m = args->video_sphere_m;
+      if (!args->centre.empty()) vo.centre = Vec3d(args->centre[0], args->centre[1], args->centre[2]);
+      auto tris = scene::WriteVideoSphere(vo, args->out);
+      if (!tris.ok()) return fail(tris.status());
+      std::printf("scene       %s: a %.1f m video sphere at (%.3f, %.3f, %.3f), %zu triangles\n",
+                  args->out.c_str(), vo.radius_m, vo.centre.x, vo.centre.y, vo.centre.z, *tris);
+      return;
     }
     auto info = scene::WriteSupermarket(args->scene, args->out);
     if (!info.ok()) return fail(info.status());

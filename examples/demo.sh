@@ -14,7 +14,10 @@
 # 10. the bundled study (examples/supermarket): a shelf, twelve simulated shoppers in two groups
 #     that prefer different products (Tobii Glasses 3 recordings with head poses), and
 # 11. regard run on its study file: per-participant reports, subgroup heat maps on one scale, the
-#     comparison with its permutation test, and tidy tables for R or pandas.
+#     comparison with its permutation test, and tidy tables for R or pandas;
+# 12. where the shared data is present ($REGARD_DATA_DIR, default ../shared/data): the real HTC Vive
+#     Pro Eye trials of EyeDentify3D (one in a 360° video, two with a 2D video) as a study on the
+#     sphere the video is shown on.
 # Usage: examples/demo.sh PATH/TO/regard [OUT_DIR]
 set -euo pipefail
 regard=${1:?usage: demo.sh PATH/TO/regard [OUT_DIR]}
@@ -60,4 +63,38 @@ echo
 echo "== regard run: every participant, then the subgroups, their comparison, tables and reports"
 "$regard" run "$out/supermarket/study/study.yaml" --out "$out/supermarket/results"
 echo
-echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv, $out/attention/, $out/shelf.glb, $out/shelf_attention/ and the study's results in $out/supermarket/results/ (open index.html)"
+data=${REGARD_DATA_DIR:-$here/../../shared/data}
+vive="$data/eyedentify3d/HTC_Vive_Pro"
+if [ -f "$vive/TESTNA01_360VR_Fist3.csv" ]; then
+  vive=$(cd "$vive" && pwd)
+  echo "== real data: HTC Vive Pro Eye trials in a 360° video and with a 2D video, on the video's sphere"
+  "$regard" synth-scene "$out/vive360/sphere.glb" --video-sphere 10 --centre 1.0 1.2 -0.5
+  cat > "$out/vive360/study.yaml" <<EOF
+# The EyeDentify3D HTC Vive Pro Eye trials (SRanipal logs with head poses), gaze on a 10 m sphere.
+study: vive360
+scene: {file: sphere.glb, targets: [video]}
+participants:
+  - id: TESTNA01-360VR
+    attributes: {subject: TESTNA01, condition: 360VR}
+    recording: $vive/TESTNA01_360VR_Fist3.csv
+  - id: TESTNA01-2D
+    attributes: {subject: TESTNA01, condition: 2D}
+    recording: $vive/TESTNA01_2D_Fist3.csv
+  - id: TESTNA05-2D
+    attributes: {subject: TESTNA05, condition: 2D}
+    recording: $vive/TESTNA05_2D_Spread7.csv
+pipeline:
+  fixations: {preset: vr-idt}
+  textures: {resolution: 1024}
+subgroups:
+  video360: condition == "360VR"
+  video2d: condition == "2D"
+comparisons:
+  - [video360, video2d]
+EOF
+  "$regard" run "$out/vive360/study.yaml" --out "$out/vive360/results"
+else
+  echo "(the real-data study is left out: no $vive/TESTNA01_360VR_Fist3.csv; set REGARD_DATA_DIR)"
+fi
+echo
+echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv, $out/attention/, $out/shelf.glb, $out/shelf_attention/ the study's results in $out/supermarket/results/ (open index.html) and, with the shared data, $out/vive360/results/"

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "regard/core/random.h"
+#include "regard/scene/shapes.h"
 #include "regard/scene/state.h"
 
 namespace regard::scene {
@@ -126,6 +127,17 @@ Geometry KindGeometry(const Kind& k, int detail) {
   return Cylinder(k.w / 2, k.h, 8 * detail + 8, detail);
 }
 
+std::vector<unsigned char> EncodePng(const std::vector<unsigned char>& rgb, int w, int h) {
+  std::vector<unsigned char> png;
+  stbi_write_png_to_func(
+      [](void* ctx, void* data, int size) {
+        auto* out = static_cast<std::vector<unsigned char>*>(ctx);
+        out->insert(out->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
+      },
+      &png, w, h, 3, rgb.data(), w * 3);
+  return png;
+}
+
 // A label: a background colour, a band with stripes and a disc, per kind and brand.
 std::vector<unsigned char> LabelPng(int kind, int brand, int res, std::uint64_t seed) {
   std::mt19937_64 g(seed * 1000003u + static_cast<std::uint64_t>(kind * 17 + brand));
@@ -144,14 +156,23 @@ std::vector<unsigned char> LabelPng(int kind, int brand, int res, std::uint64_t 
       for (int i = 0; i < 3; ++i)
         rgb[3 * (static_cast<std::size_t>(y) * res + x) + i] = static_cast<unsigned char>(255 * c[i]);
     }
-  std::vector<unsigned char> png;
-  stbi_write_png_to_func(
-      [](void* ctx, void* data, int size) {
-        auto* out = static_cast<std::vector<unsigned char>*>(ctx);
-        out->insert(out->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
-      },
-      &png, res, res, 3, rgb.data(), res * 3);
-  return png;
+  return EncodePng(rgb, res, res);
+}
+
+// A latitude-longitude grid on light grey, every 30° (the equator and the 0° meridian darker): the
+// video sphere's stand-in picture, so that heat maps on it can be placed by eye.
+std::vector<unsigned char> GridPng(int w, int h) {
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(w) * h * 3, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double az = 360.0 * (x + 0.5) / w, pol = 180.0 * (y + 0.5) / h;
+      const double px = 360.0 / w, py = 180.0 / h;  // degrees per pixel
+      const bool major = std::abs(pol - 90) < py || std::min(az, 360 - az) < px;
+      const bool minor = std::fmod(az + px / 2, 30.0) < px || std::fmod(pol + py / 2, 30.0) < py;
+      const unsigned char v = major ? 60 : minor ? 130 : 205;
+      for (int i = 0; i < 3; ++i) rgb[3 * (static_cast<std::size_t>(y) * w + x) + i] = v;
+    }
+  return EncodePng(rgb, w, h);
 }
 
 // The glTF document being written.
@@ -479,6 +500,29 @@ Result<SupermarketInfo> WriteSupermarket(const SupermarketOptions& o, const std:
   info.triangles = w.triangles();
   if (Status s = w.Write(path); !s.ok()) return s;
   return info;
+}
+
+std::string VideoSphereOptions::Check() const {
+  if (!(radius_m > 0.1 && radius_m < 1000)) return "radius_m: must be in (0.1, 1000)";
+  if (slices < 8 || slices > 2048 || stacks < 4 || stacks > 1024)
+    return "slices, stacks: must be in [8, 2048] and [4, 1024]";
+  if (!IsFinite(centre)) return "centre: must be finite";
+  return "";
+}
+
+Result<std::size_t> WriteVideoSphere(const VideoSphereOptions& o, const std::string& path) {
+  if (std::string e = o.Check(); !e.empty()) return InvalidArgument("video sphere: " + e);
+  const scene::Mesh m = UvSphere(o.radius_m, o.slices, o.stacks, /*inward=*/true);
+  Geometry g;
+  g.p = m.positions;
+  g.uv = m.uv[0];
+  g.idx = m.indices;
+  for (const Vec3f& p : m.positions) g.n.push_back(-glm::normalize(p));  // toward the viewer inside
+  Writer w;
+  const int tex = w.Texture("latitude-longitude grid", GridPng(512, 256));
+  w.Node("video", w.Mesh("video sphere", w.Upload(g), w.Material("video", {1, 1, 1, 1}, tex)), o.centre);
+  if (Status s = w.Write(path); !s.ok()) return s;
+  return g.triangles();
 }
 
 std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& caster,

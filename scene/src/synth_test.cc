@@ -113,6 +113,37 @@ TEST(Supermarket, BadOptionsAreRefusedByName) {
   EXPECT_NE(r.status().message().find(".glb"), std::string::npos);
 }
 
+TEST(VideoSphere, ASphereAroundTheViewerWithEquirectangularUvs) {
+  const auto dir = regard::testing::TempDir();
+  VideoSphereOptions o;
+  o.radius_m = 10;
+  o.centre = Vec3d(1, 1.5, -2);
+  auto tris = WriteVideoSphere(o, (dir / "sphere.glb").string());
+  ASSERT_TRUE(tris.ok()) << tris.status().ToString();
+  EXPECT_EQ(*tris, 2u * 96 * 48);  // two triangles per quad (at the poles one of them has no area)
+  auto s = LoadScene((dir / "sphere.glb").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->nodes.size(), 1u);
+  EXPECT_EQ(s->nodes[0].name, "video");
+  ASSERT_TRUE(s->meshes[0].HasUv(0));
+  EXPECT_EQ(s->materials.size(), 1u);
+  auto rc = RayCaster::Create(*s);
+  ASSERT_TRUE(rc.ok());
+  // From the centre, straight ahead (−Z): 10 m away less the facets' sag, at u = 3/4 (azimuth 270°
+  // from +X toward +Z), v = 1/2 (the equator), on the sphere's front side.
+  const Hit h = rc->Cast(Ray{o.centre, Vec3d(0, 0, -1)});
+  ASSERT_TRUE(h.hit());
+  EXPECT_NEAR(h.distance, 10.0, 10.0 * (1 - std::cos(kPi / 96) * std::cos(kPi / 96)) + 1e-6);
+  EXPECT_NEAR(h.uv.x, 0.75, 0.01);
+  EXPECT_NEAR(h.uv.y, 0.5, 0.01);
+  o.radius_m = 0;
+  EXPECT_EQ(WriteVideoSphere(o, (dir / "bad.glb").string()).status().message(),
+            "video sphere: radius_m: must be in (0.1, 1000)");
+  o.radius_m = 5;
+  EXPECT_EQ(WriteVideoSphere(o, (dir / "no" / "such" / "dir.glb").string()).status().code(),
+            StatusCode::kIoError);
+}
+
 TEST(SimulateLooks, LooksLandOnTheShelfFromInFrontWithConvergingEyes) {
   SupermarketOptions o;
   o.bays = 2;

@@ -54,12 +54,15 @@ std::string Escape(std::string_view s) {
 std::string Page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + Escape(title) +
          "</title>\n<style>\n"
-         "body{font:15px/1.45 system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 1em}\n"
+         "body{font:15px/1.45 system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 "
+         "1em}\n"
          "h1{font-size:1.6em}h2{font-size:1.2em;margin-top:2em;border-bottom:1px solid #ddd}\n"
          "table{border-collapse:collapse;margin:.5em 0}td,th{padding:.2em .6em;border-bottom:1px solid #eee;"
          "text-align:right}td:first-child,th:first-child{text-align:left}\n"
-         ".maps{display:flex;flex-wrap:wrap;gap:12px}.maps figure{margin:0;text-align:center;font-size:.85em}\n"
-         ".maps img{background:#333;image-rendering:pixelated}.bad{color:#b00}.note{color:#666;font-size:.9em}\n"
+         ".maps{display:flex;flex-wrap:wrap;gap:12px}.maps "
+         "figure{margin:0;text-align:center;font-size:.85em}\n"
+         ".maps "
+         "img{background:#333;image-rendering:pixelated}.bad{color:#b00}.note{color:#666;font-size:.9em}\n"
          "svg text{font:12px system-ui,sans-serif}\n"
          "</style></head><body>\n" +
          body + "\n</body></html>\n";
@@ -106,20 +109,21 @@ std::string Histogram(const std::vector<double>& values, double bin, const std::
   for (double v : values) ++count[std::min(bins - 1, static_cast<std::size_t>(std::max(0.0, v / bin)))];
   const int top = *std::max_element(count.begin(), count.end());
   const int w = 640, h = 160, bw = w / static_cast<int>(bins);
-  std::string s = "<svg width=\"" + std::to_string(w + 40) + "\" height=\"" + std::to_string(h + 40) + "\" role=\"img\">";
+  std::string s =
+      "<svg width=\"" + std::to_string(w + 40) + "\" height=\"" + std::to_string(h + 40) + "\" role=\"img\">";
   for (std::size_t b = 0; b < bins; ++b) {
     const int bh = top > 0 ? h * count[b] / top : 0;
-    s += "<rect x=\"" + std::to_string(20 + static_cast<int>(b) * bw) + "\" y=\"" + std::to_string(h - bh + 5) +
-         "\" width=\"" + std::to_string(std::max(1, bw - 1)) + "\" height=\"" + std::to_string(bh) +
-         "\" fill=\"#21918c\"><title>" + Cell(static_cast<double>(b) * bin, 0) + "–" +
+    s += "<rect x=\"" + std::to_string(20 + static_cast<int>(b) * bw) + "\" y=\"" +
+         std::to_string(h - bh + 5) + "\" width=\"" + std::to_string(std::max(1, bw - 1)) + "\" height=\"" +
+         std::to_string(bh) + "\" fill=\"#21918c\"><title>" + Cell(static_cast<double>(b) * bin, 0) + "–" +
          Cell(static_cast<double>(b + 1) * bin, 0) + " " + Escape(unit) + ": " + std::to_string(count[b]) +
          "</title></rect>";
   }
   for (std::size_t b = 0; b <= bins; b += std::max<std::size_t>(1, bins / 8))
     s += "<text x=\"" + std::to_string(20 + static_cast<int>(b) * bw) + "\" y=\"" + std::to_string(h + 22) +
          "\" text-anchor=\"middle\">" + Cell(static_cast<double>(b) * bin, 0) + "</text>";
-  s += "<text x=\"" + std::to_string(w + 20) + "\" y=\"" + std::to_string(h + 36) + "\" text-anchor=\"end\">" +
-       Escape(unit) + " (highest bar: " + std::to_string(top) + ")</text>";
+  s += "<text x=\"" + std::to_string(w + 20) + "\" y=\"" + std::to_string(h + 36) +
+       "\" text-anchor=\"end\">" + Escape(unit) + " (highest bar: " + std::to_string(top) + ")</text>";
   return s + "</svg>";
 }
 
@@ -130,11 +134,13 @@ std::string Timeline(const std::vector<ViewingEvent>& events, Timestamp start, d
   for (std::size_t i = 0; i < rows.size(); ++i) row_of[rows[i]] = static_cast<int>(i);
   const int label = 260, plot = 640, row = 18;
   const int h = row * static_cast<int>(rows.size()) + 24;
-  std::string s = "<svg width=\"" + std::to_string(label + plot + 20) + "\" height=\"" + std::to_string(h) + "\" role=\"img\">";
+  std::string s = "<svg width=\"" + std::to_string(label + plot + 20) + "\" height=\"" + std::to_string(h) +
+                  "\" role=\"img\">";
   for (std::size_t i = 0; i < rows.size(); ++i)
-    s += "<text x=\"" + std::to_string(label - 6) + "\" y=\"" + std::to_string(static_cast<int>(i) * row + 13) +
-         "\" text-anchor=\"end\">" + Escape(rows[i]) + "</text><line x1=\"" + std::to_string(label) + "\" x2=\"" +
-         std::to_string(label + plot) + "\" y1=\"" + std::to_string(static_cast<int>(i) * row + 9) + "\" y2=\"" +
+    s += "<text x=\"" + std::to_string(label - 6) + "\" y=\"" +
+         std::to_string(static_cast<int>(i) * row + 13) + "\" text-anchor=\"end\">" + Escape(rows[i]) +
+         "</text><line x1=\"" + std::to_string(label) + "\" x2=\"" + std::to_string(label + plot) +
+         "\" y1=\"" + std::to_string(static_cast<int>(i) * row + 9) + "\" y2=\"" +
          std::to_string(static_cast<int>(i) * row + 9) + "\" stroke=\"#eee\"/>";
   for (const ViewingEvent& e : events) {
     if (e.type != EventKind::kFixation || e.object.empty()) continue;
@@ -142,8 +148,8 @@ std::string Timeline(const std::vector<ViewingEvent>& events, Timestamp start, d
     if (it == row_of.end()) continue;
     const double x0 = ToSeconds(e.start - start) / duration_s * plot;
     const double w = std::max(1.0, e.duration_s() / duration_s * plot);
-    s += "<rect x=\"" + Cell(label + x0, 1) + "\" y=\"" + std::to_string(it->second * row + 2) + "\" width=\"" +
-         Cell(w, 1) + "\" height=\"" + std::to_string(row - 4) + "\" fill=\"#440154\"/>";
+    s += "<rect x=\"" + Cell(label + x0, 1) + "\" y=\"" + std::to_string(it->second * row + 2) +
+         "\" width=\"" + Cell(w, 1) + "\" height=\"" + std::to_string(row - 4) + "\" fill=\"#440154\"/>";
   }
   for (int k = 0; k <= 10; ++k)
     s += "<text x=\"" + std::to_string(label + plot * k / 10) + "\" y=\"" + std::to_string(h - 4) +

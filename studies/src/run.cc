@@ -1,12 +1,12 @@
 #include "regard/studies/run.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <optional>
 #include <random>
@@ -28,6 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
 std::string ReadKey(const fs::path& p) {
   auto s = ReadWholeFile(p);
   return s.ok() ? *s : std::string();
@@ -46,7 +48,8 @@ std::string FixationSettings(const Pipeline& p) {
 }
 std::string GazeSettings(const Pipeline& p) {
   const gaze::PorOptions& g = p.gaze;
-  return std::string("method=") + gaze::ToString(g.method) + " eye=" + std::to_string(static_cast<int>(g.eye)) +
+  return std::string("method=") + gaze::ToString(g.method) +
+         " eye=" + std::to_string(static_cast<int>(g.eye)) +
          " cone=" + (g.use_cone ? std::to_string(g.cone.tolerance_deg) : "off") +
          " max_depth_m=" + std::to_string(g.vergence.max_depth_m) +
          " precision_deg=" + std::to_string(g.vergence.precision_deg);
@@ -54,8 +57,10 @@ std::string GazeSettings(const Pipeline& p) {
 std::string BakeSettings(const Pipeline& p) {
   const heatmap::BakeOptions& o = p.bake;
   return std::string("kernel=") + (o.model.kernel == heatmap::Kernel::kCone ? "cone" : "gaussian") +
-         " theta_deg=" + std::to_string(o.model.theta_deg) + " cutoff_sigmas=" + std::to_string(o.model.cutoff_sigmas) +
-         " along_depth=" + std::to_string(o.model.along_depth) + " visibility=" + heatmap::ToString(o.visibility) +
+         " theta_deg=" + std::to_string(o.model.theta_deg) +
+         " cutoff_sigmas=" + std::to_string(o.model.cutoff_sigmas) +
+         " along_depth=" + std::to_string(o.model.along_depth) +
+         " visibility=" + heatmap::ToString(o.visibility) +
          " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution) +
          " resolution=" + std::to_string(o.resolution) + " near_m=" + std::to_string(o.near_m) +
          " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
@@ -86,7 +91,7 @@ struct ParticipantData {
   std::string key_events, key_gaze, key_bake;
   std::vector<ViewingEvent> events;  // with points of regard
   Timestamp start = 0;
-  json quality;
+  json quality, calibration;
 };
 
 Status Stage(const char* stage, Status s) {
@@ -123,7 +128,8 @@ class Runner {
   void SetTotal(std::size_t t) { total_ = t; }
 
  private:
-  Status Events(const studies::Participant& p, const fs::path& dir, ParticipantOutcome* out, ParticipantData* data) {
+  Status Events(const studies::Participant& p, const fs::path& dir, ParticipantOutcome* out,
+                ParticipantData* data) {
     const Study& study = *c_.study;
     REGARD_ASSIGN_OR_RETURN(fs::path recording, ingest::ResolveRecordingPath(p.recording));
     Hasher h;
@@ -132,6 +138,7 @@ class Runner {
     h.Add("format=" + p.format + " head_fixed=" + std::to_string(p.head_fixed) + "\n");
     if (!p.head_poses.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.head_poses));
     if (!p.calibration.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.calibration));
+    if (!p.calibration_targets.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.calibration_targets));
     h.Add(FixationSettings(study.pipeline));
     data->key_events = h.Hex();
     const fs::path events = dir / "events.tsv", info = dir / "events.json", quality = dir / "quality.json";
@@ -143,6 +150,7 @@ class Runner {
         data->quality = json::parse(*q, nullptr, false);
         if (!ji.is_discarded() && !data->quality.is_discarded()) {
           data->start = ji.value("recording_start_ns", Timestamp{0});
+          data->calibration = ji.value("calibration", json(nullptr));
           out->samples = ji.value("samples", std::size_t{0});
           out->duration_s = ji.value("duration_s", 0.0);
           out->events_cached = true;
@@ -163,6 +171,31 @@ class Runner {
       REGARD_ASSIGN_OR_RETURN(gaze::Calibration cal, gaze::ReadCalibration(p.calibration));
       gaze::ApplyCalibration(cal, &rec);
     }
+    data->calibration = nullptr;
+    if (!p.calibration_targets.empty()) {
+      // Fitted on this recording's own calibration segment; held-out targets validate it.
+      const Timestamp first = rec.samples.time().empty() ? 0 : rec.samples.time().front();
+      REGARD_ASSIGN_OR_RETURN(auto targets, gaze::ReadCalibrationTargets(p.calibration_targets, first));
+      REGARD_ASSIGN_OR_RETURN(gaze::CalibrationResult fit, gaze::FitCalibration(rec, targets));
+      gaze::ApplyCalibration(fit.calibration, &rec);
+      REGARD_RETURN_IF_ERROR(gaze::WriteCalibration(fit.calibration, (dir / "calibration.json").string()));
+      const gaze::CalibrationSummary& cs = fit.summary;
+      json jt = json::array();
+      for (const gaze::TargetResidual& r : cs.targets)
+        jt.push_back({{"name", r.name},
+                      {"held_out", r.held_out},
+                      {"samples", r.samples},
+                      {"mean_deg", {Number(r.mean_deg[0]), Number(r.mean_deg[1])}},
+                      {"rms_deg", {Number(r.rms_deg[0]), Number(r.rms_deg[1])}}});
+      data->calibration = {{"targets_file", p.calibration_targets},
+                           {"fitted", cs.fitted},
+                           {"frozen", cs.frozen},
+                           {"fit_rms_deg", Number(cs.fit_rms_deg)},
+                           {"held_out_rms_deg", Number(cs.held_out_rms_deg)},
+                           {"held_out_mean_deg", Number(cs.held_out_mean_deg)},
+                           {"targets", jt},
+                           {"ceres", cs.ceres_report}};
+    }
     const ingest::QualityReport q = ingest::MeasureQuality(rec);
     REGARD_ASSIGN_OR_RETURN(fixations::Detection d, fixations::Detect(rec, study.pipeline.detector));
     data->start = rec.samples.time().empty() ? 0 : rec.samples.time().front();
@@ -172,13 +205,10 @@ class Runner {
     const std::string qj = ingest::QualityJson(rec, q);
     data->quality = json::parse(qj);
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(quality, qj));
-    const json ji = {{"recording_start_ns", data->start},
-                     {"samples", q.samples},
-                     {"duration_s", q.duration_s},
-                     {"detector", d.method},
-                     {"settings", FixationSettings(study.pipeline)},
-                     {"version", REGARD_VERSION},
-                     {"study_hash", c_.study_hash}};
+    const json ji = {{"recording_start_ns", data->start}, {"samples", q.samples},
+                     {"duration_s", q.duration_s},        {"detector", d.method},
+                     {"calibration", data->calibration},  {"settings", FixationSettings(study.pipeline)},
+                     {"version", REGARD_VERSION},         {"study_hash", c_.study_hash}};
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(info, ji.dump(2)));
     return WriteFileAtomically(dir / "events.key", data->key_events);
   }
@@ -189,7 +219,8 @@ class Runner {
     Hasher h;
     h.Add("regard " REGARD_VERSION " gaze\n" + data->key_events + "\n" + c_.scene_hash + "\n");
     for (const std::string& t : study.targets) h.Add("target=" + t + "\n");
-    h.Add(GazeSettings(study.pipeline) + " animation_start_s=" + std::to_string(p.animation_start_s) +
+    h.Add(GazeSettings(study.pipeline) + " analysis_s=" + std::to_string(p.analysis_start_s) + "-" +
+          std::to_string(p.analysis_end_s) + " animation_start_s=" + std::to_string(p.animation_start_s) +
           " loop=" + std::to_string(study.loop_animations) + " head_fixed=" + std::to_string(p.head_fixed));
     data->key_gaze = h.Hex();
     const fs::path por = dir / "por.tsv";
@@ -198,6 +229,11 @@ class Runner {
       out->gaze_cached = true;
     } else {
       REGARD_ASSIGN_OR_RETURN(data->events, fixations::ReadEventsTsv(dir / "events.tsv"));
+      // Only the analysed part of the recording (not its calibration, say).
+      const Timestamp from = data->start + FromSeconds(p.analysis_start_s),
+                      to = p.analysis_end_s > 0 ? data->start + FromSeconds(p.analysis_end_s)
+                                                : std::numeric_limits<Timestamp>::max();
+      std::erase_if(data->events, [&](const ViewingEvent& e) { return e.start < from || e.start >= to; });
       if (p.head_fixed)
         for (ViewingEvent& e : data->events) e.world_from_head = Rigid3d{};
       scene::Motion motion;
@@ -306,10 +342,11 @@ class Runner {
 
 std::string RunSummary::BriefReport() const {
   std::size_t cached = 0;
-  for (const ParticipantOutcome& p : participants) cached += p.events_cached && p.gaze_cached && p.bake_cached;
-  std::string s = std::to_string(participants.size() - failed) + " of " + std::to_string(participants.size()) +
-                  " participants done (" + std::to_string(cached) + " unchanged), " + std::to_string(failed) +
-                  " failed; results in " + out;
+  for (const ParticipantOutcome& p : participants)
+    cached += p.events_cached && p.gaze_cached && p.bake_cached;
+  std::string s = std::to_string(participants.size() - failed) + " of " +
+                  std::to_string(participants.size()) + " participants done (" + std::to_string(cached) +
+                  " unchanged), " + std::to_string(failed) + " failed; results in " + out;
   for (const ParticipantOutcome& p : participants)
     if (!p.status.ok()) s += "\n  " + p.id + " failed: " + p.status.message();
   return s;
@@ -338,7 +375,8 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   to.uv_set = study.pipeline.bake.uv_set;
   REGARD_ASSIGN_OR_RETURN(c.targets, scene::SelectTargets(c.scene, to));
   if (c.targets.targets.empty())
-    return InvalidArgument(study.scene + ": no target node has UVs to bake into (scene.targets in " + study.path + ")");
+    return InvalidArgument(study.scene + ": no target node has UVs to bake into (scene.targets in " +
+                           study.path + ")");
   for (int t : c.targets.target_of_node) c.accept.push_back(t >= 0);
   c.moves = !c.scene.animations.empty();
   REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(c.scene));
@@ -376,7 +414,9 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   std::vector<std::size_t> ok;
   for (std::size_t i = 0; i < n; ++i) {
     ParticipantOutcome& p = summary.participants[i];
-    if (p.id.empty()) p.id = study.participants[i].id, p.status = Status(StatusCode::kInternal, "not run (strict: an earlier participant failed)");
+    if (p.id.empty())
+      p.id = study.participants[i].id,
+      p.status = Status(StatusCode::kInternal, "not run (strict: an earlier participant failed)");
     if (p.status.ok())
       ok.push_back(i);
     else
@@ -389,7 +429,8 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
 
   // Everything after the participants depends on their keys and the study's summary settings.
   Hasher hs;
-  hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + ColorSettings(study.pipeline.color) + "\n");
+  hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + ColorSettings(study.pipeline.color) +
+         "\n");
   for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_bake + "\n");
   const std::string summary_key = hs.Hex();
   if (ReadKey(c.out / "summary.key") == summary_key && AllExist({c.out / "index.html", c.out / "run.json"})) {
@@ -397,12 +438,16 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
     for (std::size_t i : ok) runner.Progress("report", study.participants[i].id, true);
     return summary;
   }
-  REGARD_RETURN_IF_ERROR(internal::WriteSummary(study, c.scene, c.targets, *c.caster, c.out, ok, summary, [&] {
-    std::vector<internal::ParticipantInput> in;
-    for (std::size_t i = 0; i < n; ++i)
-      in.push_back({&study.participants[i], &data[i].events, data[i].start, &data[i].quality});
-    return in;
-  }(), [&](const std::string& who) { runner.Progress("report", who, false); }));
+  REGARD_RETURN_IF_ERROR(internal::WriteSummary(
+      study, c.scene, c.targets, *c.caster, c.out, ok, summary,
+      [&] {
+        std::vector<internal::ParticipantInput> in;
+        for (std::size_t i = 0; i < n; ++i)
+          in.push_back({&study.participants[i], &data[i].events, data[i].start, &data[i].quality,
+                        &data[i].calibration});
+        return in;
+      }(),
+      [&](const std::string& who) { runner.Progress("report", who, false); }));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(c.out / "summary.key", summary_key));
   return summary;
 }

@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "regard/core/files.h"
 #include "regard/core/geometry.h"
+#include "regard/fixations/events_tsv.h"
 #include "regard/heatmap/export.h"
 #include "regard/scene/synth.h"
 #include "regard/studies/simulate.h"
@@ -26,7 +28,8 @@ struct Fixture {
   SimulatedStudy sim;
 };
 
-Fixture MakeStudy(int per_group, double seconds, std::uint32_t seed = 3, const std::string& novices_prefer = "cereal") {
+Fixture MakeStudy(int per_group, double seconds, std::uint32_t seed = 3,
+                  const std::string& novices_prefer = "cereal") {
   Fixture f;
   f.dir = regard::testing::TempDir();
   scene::SupermarketOptions so;
@@ -82,10 +85,11 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->failed, 0u) << r->BriefReport();
   const fs::path out = o.out;
-  for (const char* p : {"index.html", "run.json", "tables/participants.csv", "tables/objects.csv",
-                        "tables/subgroup_objects.csv", "tables/similarity.csv", "subgroups/experts/scene_attention.glb",
-                        "subgroups/novices/scene_attention.glb", "comparisons/experts-vs-novices/report.html",
-                        "participants/expert-01/report.html", "participants/novice-03/participant.json"})
+  for (const char* p :
+       {"index.html", "run.json", "tables/participants.csv", "tables/objects.csv",
+        "tables/subgroup_objects.csv", "tables/similarity.csv", "subgroups/experts/scene_attention.glb",
+        "subgroups/novices/scene_attention.glb", "comparisons/experts-vs-novices/report.html",
+        "participants/expert-01/report.html", "participants/novice-03/participant.json"})
     EXPECT_TRUE(fs::exists(out / p)) << p;
   // Each participant's measured dwell shares follow the planted ones (the detector splits and
   // merges some fixations, and a few land on a neighbour: within 0.12).
@@ -101,6 +105,24 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   // The planted difference: experts look at cans, novices at cereal, each about half their time.
   EXPECT_GT(experts_cans, novices_cans + 0.2);
   EXPECT_GT(novices_cereal, experts_cereal + 0.2);
+  // Each recording's calibration segment finds the planted tracker error (1° yaw, opposite ways for
+  // the eyes, 0.5° pitch): the fitted correction's angle-axis within 0.1°, and the held-out targets'
+  // accuracy at the noise's mean angle (0.25° per axis: 0.25 · √(π/2) = 0.31°).
+  for (const SimulatedParticipant& p : f.sim.participants) {
+    auto cal = ReadWholeFile(out / "participants" / p.id / "calibration.json");
+    ASSERT_TRUE(cal.ok()) << p.id;
+    const nlohmann::json c = nlohmann::json::parse(*cal);
+    for (const char* eye : {"left", "right"}) {
+      const double sign = std::string(eye) == "left" ? 1.0 : -1.0;
+      EXPECT_NEAR(c[eye]["rotation_deg"][0].get<double>(), 0.5, 0.1) << p.id << " " << eye;
+      EXPECT_NEAR(c[eye]["rotation_deg"][1].get<double>(), sign * 1.0, 0.1) << p.id << " " << eye;
+      EXPECT_NEAR(c[eye]["rotation_deg"][2].get<double>(), 0.0, 0.1) << p.id << " " << eye;
+    }
+    auto events = ReadWholeFile(out / "participants" / p.id / "events.json");
+    ASSERT_TRUE(events.ok());
+    const double held_out = nlohmann::json::parse(*events)["calibration"]["held_out_mean_deg"].get<double>();
+    EXPECT_NEAR(held_out, 0.31, 0.08) << p.id;
+  }
   // A subgroup's EXR is its members' sum: check one target texel by texel.
   const std::string target = "product_0_0_0_cereal";
   auto sum = heatmap::ReadAttentionExr((out / "subgroups" / "all" / (target + ".exr")).string());
@@ -108,7 +130,8 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   std::vector<double> want(sum->values.size(), 0.0);
   int attended = 0;
   for (const Participant& p : study->participants) {
-    auto e = heatmap::ReadAttentionExr((out / "participants" / p.id / "attention" / (target + ".exr")).string());
+    auto e =
+        heatmap::ReadAttentionExr((out / "participants" / p.id / "attention" / (target + ".exr")).string());
     if (!e.ok()) continue;
     ++attended;
     for (std::size_t k = 0; k < want.size(); ++k) want[k] += e->values[k];
@@ -129,7 +152,8 @@ double Similarity(const fs::path& out, const std::string& object, const std::str
   std::ifstream in(out / "tables" / "similarity.csv");
   std::string line;
   while (std::getline(in, line))
-    if (line.find("," + object + "," + measure + ",") != std::string::npos) return std::stod(line.substr(line.rfind(',') + 1));
+    if (line.find("," + object + "," + measure + ",") != std::string::npos)
+      return std::stod(line.substr(line.rfind(',') + 1));
   ADD_FAILURE() << "no " << object << " " << measure;
   return kNaN;
 }
@@ -148,8 +172,8 @@ TEST(RunStudy, ThePermutationTestFindsThePlantedDifferenceAndNoneWhereThereIsNon
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     ASSERT_EQ(r->failed, 0u) << r->BriefReport();
     const double p = Similarity(o.out, "objects", "p_js"), js = Similarity(o.out, "objects", "js");
-    std::printf("novices prefer %s: JS over the objects %.3f, p %.3f; over the texels %.3f, p %.3f\n", novices.c_str(), js,
-                p, Similarity(o.out, "scene", "js"), Similarity(o.out, "scene", "p_js"));
+    std::printf("novices prefer %s: JS over the objects %.3f, p %.3f; over the texels %.3f, p %.3f\n",
+                novices.c_str(), js, p, Similarity(o.out, "scene", "js"), Similarity(o.out, "scene", "p_js"));
     if (novices == "cereal") {
       EXPECT_LE(p, 0.02) << "JS " << js;
     } else {
@@ -236,6 +260,67 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   auto strict = RunStudy(*study, o);
   ASSERT_FALSE(strict.ok());
   EXPECT_EQ(strict.status().message().rfind("novice-01: events: ", 0), 0u) << strict.status().message();
+}
+
+// The real HTC Vive Pro Eye trials of EyeDentify3D (SRanipal logs with head poses; one trial in a
+// 360° video, two with a 2D video) as a study on the sphere the video is shown on.
+TEST(RunStudy, RealViveTrialsOnAVideoSphere) {
+  REGARD_DATA_OR_SKIP(vr, "eyedentify3d/HTC_Vive_Pro/TESTNA01_360VR_Fist3.csv");
+  const fs::path dir = regard::testing::TempDir(), data = vr.parent_path();
+  scene::VideoSphereOptions vo;
+  vo.radius_m = 10;
+  vo.centre = Vec3d(1.0, 1.2, -0.5);  // about the trials' mean head position
+  ASSERT_TRUE(scene::WriteVideoSphere(vo, (dir / "sphere.glb").string()).ok());
+  std::string y = "scene: {file: sphere.glb, targets: [video]}\nparticipants:\n";
+  const std::vector<std::pair<std::string, std::string>> trials = {
+      {"TESTNA01-360VR", "TESTNA01_360VR_Fist3.csv"},
+      {"TESTNA01-2D", "TESTNA01_2D_Fist3.csv"},
+      {"TESTNA05-2D", "TESTNA05_2D_Spread7.csv"}};
+  for (const auto& [id, file] : trials)
+    y += "  - {id: " + id +
+         ", attributes: {condition: " + (id.find("360") != std::string::npos ? "360VR" : "2D") +
+         "}, recording: " + (data / file).string() + "}\n";
+  y += "pipeline: {fixations: {preset: vr-idt}, textures: {resolution: 256}}\n"
+       "subgroups: {video360: condition == \"360VR\", video2d: condition == \"2D\"}\n"
+       "comparisons: [[video360, video2d]]\nstatistics: {permutations: 20}\n";
+  regard::testing::WriteFile(dir / "vive.yaml", y);
+  auto study = LoadStudy((dir / "vive.yaml").string());
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  RunOptions o;
+  o.out = (dir / "results").string();
+  auto r = RunStudy(*study, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->failed, 0u) << r->BriefReport();
+  // The sphere surrounds the viewer: every fixation lands on it, 10 m out (less the facets' sag,
+  // 10 · cos²(π/96), and the head's offset from the centre, under 0.5 m).
+  std::vector<double> mean_azimuth;
+  for (const ParticipantOutcome& p : r->participants) {
+    EXPECT_GE(p.fixations, 5u) << p.id;
+    EXPECT_EQ(p.located, p.fixations) << p.id;
+    EXPECT_EQ(p.on_object, p.fixations) << p.id;
+    auto events = fixations::ReadEventsTsv(fs::path(o.out) / "participants" / p.id / "por.tsv");
+    ASSERT_TRUE(events.ok());
+    double s = 0, c = 0;
+    for (const ViewingEvent& e : *events) {
+      if (e.type != EventKind::kFixation) continue;
+      ASSERT_TRUE(e.point_of_regard.has_value());
+      const Vec3d d = *e.point_of_regard - vo.centre;
+      EXPECT_NEAR(glm::length(d), 10.0, 0.55) << p.id;
+      const double az = std::atan2(d.x, -d.z);
+      s += std::sin(az), c += std::cos(az);
+    }
+    mean_azimuth.push_back(RadToDeg(std::atan2(s, c)));
+  }
+  // What the trials show: both 2D trials look the same way (the video's screen), within 3° (measured:
+  // −10.3° and −9.9°), and the 360° trial elsewhere (−40.0°).
+  EXPECT_NEAR(mean_azimuth[1], mean_azimuth[2], 3.0);
+  EXPECT_GT(std::abs(mean_azimuth[0] - mean_azimuth[1]), 20.0);
+  // The comparison ran, with 1 against 2 viewers: only 3 splits, so the test is exact and p is a
+  // third, two thirds or 1.
+  const double p = Similarity(o.out, "scene", "p_js");
+  EXPECT_GE(p, 1.0 / 3.0 - 1e-9);
+  EXPECT_NEAR(3 * p, std::round(3 * p), 1e-9) << p;
+  EXPECT_TRUE(fs::exists(fs::path(o.out) / "subgroups" / "video2d" / "video.exr"));
 }
 
 }  // namespace

@@ -46,6 +46,7 @@ std::string StudySimulationOptions::Check() const {
   if (!(rate_hz >= 10 && rate_hz <= 2000)) return "rate_hz: must be in [10, 2000]";
   if (!(noise_deg >= 0 && noise_deg < 5)) return "noise_deg: must be in [0, 5)";
   if (!(loss_share >= 0 && loss_share < 0.5)) return "loss_share: must be in [0, 0.5)";
+  if (!(tracker_error_deg >= 0 && tracker_error_deg < 10)) return "tracker_error_deg: must be in [0, 10)";
   return "";
 }
 
@@ -83,7 +84,8 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
   int index = 0;
   for (const SimulatedGroup& group : o.groups) {
     for (int k = 0; k < group.participants; ++k, ++index) {
-      std::mt19937_64 g(static_cast<std::uint64_t>(o.seed) * 1'000'003ULL + static_cast<std::uint64_t>(index));
+      std::mt19937_64 g(static_cast<std::uint64_t>(o.seed) * 1'000'003ULL +
+                        static_cast<std::uint64_t>(index));
       SimulatedParticipant part;
       char id[64];
       std::snprintf(id, sizeof id, "%s-%02d", group.name.c_str(), k + 1);
@@ -93,11 +95,17 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
       // The walk: along the shelf (either way), at one distance and eye height, with a slow sway.
       const bool leftward = U01(g) < 0.5;
       const double x0 = leftward ? xmax + 0.1 : xmin - 0.1, x1 = leftward ? xmin - 0.1 : xmax + 0.1;
-      const double dist = Uniform(g, 0.9, 1.4), height = Uniform(g, 1.5, 1.75), phase = Uniform(g, 0, 2 * kPi);
+      const double dist = Uniform(g, 0.9, 1.4), height = Uniform(g, 1.5, 1.75),
+                   phase = Uniform(g, 0, 2 * kPi);
+      // First, when asked, a calibration: 9 targets on a grid 1 m ahead (±12°) and 2 held out for
+      // validation, 0.8 s each; then the walk along the shelf.
+      const double cal_s = o.calibrate ? 11 * 1.05 + 0.2 : 0.0;
+      const double total_s = cal_s + o.duration_s;
       auto head_at = [&](double t) {
-        const double u = t / o.duration_s;
+        const double u = std::max(0.0, t - cal_s) / o.duration_s;
         return Vec3d(x0 + (x1 - x0) * u + 0.03 * std::sin(2 * kPi * 0.4 * t + phase),
-                     height + 0.01 * std::sin(2 * kPi * 1.8 * t), zfront + dist + 0.05 * std::sin(0.3 * t + phase));
+                     height + 0.01 * std::sin(2 * kPi * 1.8 * t),
+                     zfront + dist + 0.05 * std::sin(0.3 * t + phase));
       };
       // The plan: fixations on visible product points, saccades between them.
       std::vector<double> weight(products.size());
@@ -111,7 +119,24 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
       };
       std::vector<Fixation> plan;
       Vec3d aim = head_at(0) + Vec3d(0, -0.3, -dist);
-      for (double t = 0.2; t < o.duration_s;) {
+      std::string targets_csv = "name,x,y,z,start_s,end_s,held_out\n";
+      if (o.calibrate) {
+        const Vec3d c = head_at(0) + Vec3d(0, -0.1, -1.0);
+        const double deg[11][2] = {{-12, -12}, {0, -12}, {12, -12}, {-12, 0}, {0, 0}, {12, 0},
+                                   {-12, 12},  {0, 12},  {12, 12},  {-6, 6},  {6, -6}};
+        double t = 0.2;
+        for (int j = 0; j < 11; ++j) {
+          const Vec3d q = c + Vec3d(std::tan(DegToRad(deg[j][0])), std::tan(DegToRad(deg[j][1])), 0.0);
+          plan.push_back({t, t + 0.8, q, c, ""});
+          char row[160];
+          std::snprintf(row, sizeof row, "%s%d,%.6f,%.6f,%.6f,%.3f,%.3f,%d\n", j < 9 ? "grid" : "check",
+                        j + 1, q.x, q.y, q.z, t, t + 0.8, j < 9 ? 0 : 1);
+          targets_csv += row;
+          t += 1.05;
+        }
+        aim = c;
+      }
+      for (double t = cal_s + 0.2; t < total_s;) {
         const Vec3d h = head_at(t);
         // A product by preference, then a point on it that the eye line reaches.
         std::optional<scene::Hit> hit;
@@ -123,7 +148,8 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
           const Product& p = products[chosen];
           const Vec3d c = 0.5 * (p.lo + p.hi), half = 0.5 * (p.hi - p.lo);
           const Vec3d local = c + 0.7 * half * Vec3d(Uniform(g, -1, 1), Uniform(g, -1, 1), Uniform(g, -1, 1));
-          const Vec3d q = Vec3d(state.world_from_node[static_cast<std::size_t>(p.node)] * glm::dvec4(local, 1.0));
+          const Vec3d q =
+              Vec3d(state.world_from_node[static_cast<std::size_t>(p.node)] * glm::dvec4(local, 1.0));
           const scene::Hit hh = caster.Cast(scene::Ray{h, glm::normalize(q - h)});
           if (hh.hit() && hh.node == p.node && hh.distance < 3.0) hit = hh;
         }
@@ -133,18 +159,18 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
         }
         const double dur = Uniform(g, 0.18, 0.6);
         const Vec3d new_aim = aim + 0.5 * (hit->point - aim);
-        const double amp = plan.empty() ? 10.0
-                                        : RadToDeg(AngleBetween(plan.back().point - h, hit->point - h));
+        const double amp =
+            plan.empty() ? 10.0 : RadToDeg(AngleBetween(plan.back().point - h, hit->point - h));
         const double saccade = (2.2 * amp + 21.0) / 1e3;
         const double start = (plan.empty() ? t : plan.back().end + saccade);
-        if (start + dur > o.duration_s) break;
+        if (start + dur > total_s) break;
         plan.push_back({start, start + dur, hit->point, new_aim, products[chosen].name});
         aim = new_aim;
         t = start + dur;
       }
       // Blinks: every 2–6 s, 100–250 ms.
       std::vector<std::pair<double, double>> blinks;
-      for (double t = Uniform(g, 1, 4); t < o.duration_s; t += Uniform(g, 2, 6))
+      for (double t = Uniform(g, 1, 4); t < total_s; t += Uniform(g, 2, 6))
         blinks.push_back({t, t + Uniform(g, 0.1, 0.25)});
       Recording rec;
       rec.info.format = "synthetic";
@@ -152,7 +178,12 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
       rec.samples.Configure(Eye::kRight, field::kRay | field::kPupil);
       rec.samples.ConfigureExtras(/*point_of_regard=*/true, /*confidence=*/false);
       std::string poses = "time_s,node,px,py,pz,qx,qy,qz,qw\n";
-      const auto n = static_cast<std::int64_t>(std::floor(o.duration_s * o.rate_hz));
+      const auto n = static_cast<std::int64_t>(std::floor(total_s * o.rate_hz));
+      // The tracker's own error, which the calibration is to find: a rotation per eye.
+      const Quatd error[2] = {glm::angleAxis(DegToRad(o.tracker_error_deg), Vec3d(0, 1, 0)) *
+                                  glm::angleAxis(DegToRad(0.5 * o.tracker_error_deg), Vec3d(1, 0, 0)),
+                              glm::angleAxis(DegToRad(-o.tracker_error_deg), Vec3d(0, 1, 0)) *
+                                  glm::angleAxis(DegToRad(0.5 * o.tracker_error_deg), Vec3d(1, 0, 0))};
       std::size_t f = 0, b = 0;
       int lost_eye = -1, lost_left = 0;
       for (std::int64_t i = 0; i < n; ++i) {
@@ -169,7 +200,8 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
           target = plan[f].point, head_aim = plan[f].aim, fixating = true;
         } else {
           const Fixation& next = plan[f];
-          const Vec3d from = f > 0 ? plan[f - 1].point : next.point, from_aim = f > 0 ? plan[f - 1].aim : next.aim;
+          const Vec3d from = f > 0 ? plan[f - 1].point : next.point,
+                      from_aim = f > 0 ? plan[f - 1].aim : next.aim;
           const double since = f > 0 ? plan[f - 1].end : 0.0;
           const double u = Smooth((t - since) / std::max(1e-6, next.start - since));
           target = from + u * (next.point - from), head_aim = from_aim + u * (next.aim - from_aim);
@@ -179,11 +211,11 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
         head.rotation = LookAlong(glm::normalize(head_aim - head.translation));
         const Rigid3d head_from_world = head.Inverse();
         char line[256];
-        std::snprintf(line, sizeof line, "%.6f,head,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f\n", t, head.translation.x,
-                      head.translation.y, head.translation.z, head.rotation.x, head.rotation.y, head.rotation.z,
-                      head.rotation.w);
+        std::snprintf(line, sizeof line, "%.6f,head,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f\n", t,
+                      head.translation.x, head.translation.y, head.translation.z, head.rotation.x,
+                      head.rotation.y, head.rotation.z, head.rotation.w);
         poses += line;
-        if (fixating && !blink) part.dwell_s[plan[f].node] += dt;
+        if (fixating && !blink && !plan[f].node.empty()) part.dwell_s[plan[f].node] += dt;
         if (lost_left == 0 && U01(g) < o.loss_share / 4) lost_eye = Below(g, 2), lost_left = 2 + Below(g, 5);
         GazeSample s;
         s.time = FromSeconds(t);
@@ -202,19 +234,23 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
           }
           const Quatd q = glm::angleAxis(DegToRad(Normal(g, o.noise_deg)), Vec3d(0, 1, 0)) *
                           glm::angleAxis(DegToRad(Normal(g, o.noise_deg)), Vec3d(1, 0, 0));
-          es.direction = Vec3f(glm::normalize(q * glm::normalize(local_target - eye_pos[e])));
+          es.direction =
+              Vec3f(glm::inverse(error[e]) * glm::normalize(q * glm::normalize(local_target - eye_pos[e])));
           es.status = SampleStatus::kValid;
         }
         if (lost_left > 0) --lost_left;
         if (!blink) s.point_of_regard = Vec3f(local_target);
         rec.samples.Append(s);
       }
-      part.fixations = plan.size();
+      for (const Fixation& x : plan) part.fixations += !x.node.empty();
+      part.calibration_s = cal_s;
       const fs::path pdir = fs::path(dir) / part.id;
       fs::create_directories(pdir, ec);
       if (ec) return IoError(pdir.string() + ": cannot create the folder: " + ec.message());
       REGARD_RETURN_IF_ERROR(ingest::WriteTobiiG3(rec, pdir / "gazedata.gz"));
       REGARD_RETURN_IF_ERROR(WriteFileAtomically(pdir / "head_poses.csv", poses));
+      if (o.calibrate)
+        REGARD_RETURN_IF_ERROR(WriteFileAtomically(pdir / "calibration_targets.csv", targets_csv));
       out.participants.push_back(std::move(part));
     }
   }
@@ -222,7 +258,8 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
   std::string scene_rel = fs::relative(fs::absolute(scene_path), fs::absolute(dir), ec).string();
   if (ec || scene_rel.empty()) scene_rel = fs::absolute(scene_path).string();
   std::string y;
-  y += "# A simulated study (regard simulate-study, seed " + std::to_string(o.seed) + "): groups prefer one kind of product each.\n";
+  y += "# A simulated study (regard simulate-study, seed " + std::to_string(o.seed) +
+       "): groups prefer one kind of product each.\n";
   y += "study: supermarket\n";
   y += "scene:\n  file: " + scene_rel + "\n  targets: [\"" + o.node_prefix + "*\"]\n";
   y += "participants:\n";
@@ -231,8 +268,15 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
     y += "    attributes: {group: " + p.group + ", age: " + std::to_string(p.age) + "}\n";
     y += "    recording: " + p.id + "/gazedata.gz\n    format: tobii-g3\n";
     y += "    head_poses: " + p.id + "/head_poses.csv\n";
+    if (o.calibrate) {
+      char a[64];
+      std::snprintf(a, sizeof a, "%.2f", p.calibration_s);
+      y += "    calibration_targets: " + p.id + "/calibration_targets.csv\n";
+      y += "    analysis_start_s: " + std::string(a) + "   # after the calibration\n";
+    }
   }
-  y += "pipeline:\n  fixations: {preset: tobii-glasses}\n  gaze: {method: raycast}\n  baker: {visibility: exact}\n";
+  y += "pipeline:\n  fixations: {preset: tobii-glasses}\n  gaze: {method: raycast}\n  baker: {visibility: "
+       "exact}\n";
   y += "subgroups:\n";
   for (const SimulatedGroup& g : o.groups) y += "  " + g.name + "s: group == \"" + g.name + "\"\n";
   if (o.groups.size() >= 2) y += "comparisons:\n  - [" + o.groups[0].name + "s, " + o.groups[1].name + "s]\n";

@@ -1,5 +1,6 @@
 #include "regard/studies/stats.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "regard/core/status.h"
@@ -81,7 +82,8 @@ Similarity CompareMaps(const std::vector<double>& a, const std::vector<double>& 
     if (q > 0) kl_ba += q * std::log(kEps + q / (p + kEps));
   }
   s.cc = va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : kNaN;
-  s.sim = sim, s.kl_ab = kl_ab, s.kl_ba = kl_ba;
+  // ε makes KL of two equal maps a hair below 0 (about −ε per texel): clamp, as KL ≥ 0.
+  s.sim = sim, s.kl_ab = std::max(0.0, kl_ab), s.kl_ba = std::max(0.0, kl_ba);
   s.js = JensenShannon(a, b);
   return s;
 }

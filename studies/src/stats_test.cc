@@ -7,7 +7,8 @@
 namespace regard::studies {
 namespace {
 
-ViewingEvent Fix(double onset_s, double dur_s, const std::string& object, EventKind k = EventKind::kFixation) {
+ViewingEvent Fix(double onset_s, double dur_s, const std::string& object,
+                 EventKind k = EventKind::kFixation) {
   ViewingEvent e;
   e.type = k;
   e.start = FromSeconds(10.0 + onset_s);  // the recording starts at 10 s
@@ -17,9 +18,14 @@ ViewingEvent Fix(double onset_s, double dur_s, const std::string& object, EventK
 }
 
 TEST(MeasureObjects, CountsDwellVisitsAndFirstFixations) {
-  const std::vector<ViewingEvent> events = {
-      Fix(1.0, 0.2, "a"), Fix(1.3, 0.3, "a"), Fix(1.7, 0.1, "", EventKind::kSaccade), Fix(1.8, 0.25, "b"),
-      Fix(2.2, 0.5, "a"), Fix(2.8, 0.1, ""),  Fix(3.0, 0.4, "a"),  Fix(3.5, 0.2, "x", EventKind::kBlink)};
+  const std::vector<ViewingEvent> events = {Fix(1.0, 0.2, "a"),
+                                            Fix(1.3, 0.3, "a"),
+                                            Fix(1.7, 0.1, "", EventKind::kSaccade),
+                                            Fix(1.8, 0.25, "b"),
+                                            Fix(2.2, 0.5, "a"),
+                                            Fix(2.8, 0.1, ""),
+                                            Fix(3.0, 0.4, "a"),
+                                            Fix(3.5, 0.2, "x", EventKind::kBlink)};
   const auto m = MeasureObjects(events, FromSeconds(10.0));
   ASSERT_EQ(m.size(), 2u);
   const ObjectMeasures& a = m.at("a");

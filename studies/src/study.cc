@@ -282,7 +282,7 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
     const std::string key = "participants[" + std::to_string(i) + "]";
     if (!c.Map(p, key,
                {"id", "attributes", "recording", "format", "head_poses", "head_fixed", "calibration",
-                "animation_start_s"}))
+                "calibration_targets", "analysis_start_s", "analysis_end_s", "animation_start_s"}))
       continue;
     Participant part;
     part.line = static_cast<int>(p.Mark().line) + 1;
@@ -339,6 +339,24 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
       if (!fs::is_regular_file(part.calibration, ec))
         c.Error(p["calibration"], key + ".calibration", "no such file: " + part.calibration);
     }
+    file.clear();
+    if (c.Text(p, key, "calibration_targets", &file) && !file.empty()) {
+      part.calibration_targets = Resolve(dir, file);
+      std::error_code ec;
+      if (!fs::is_regular_file(part.calibration_targets, ec))
+        c.Error(p["calibration_targets"], key + ".calibration_targets",
+                "no such file: " + part.calibration_targets);
+      else if (!part.calibration.empty())
+        c.Error(p["calibration_targets"], key + ".calibration_targets",
+                "give calibration (a fitted file) or calibration_targets (fit it here), not both");
+    }
+    c.Number(p, key, "analysis_start_s", &part.analysis_start_s);
+    c.Number(p, key, "analysis_end_s", &part.analysis_end_s);
+    if (part.analysis_start_s < 0)
+      c.Error(p["analysis_start_s"], key + ".analysis_start_s",
+              "must be ≥ 0 (seconds from the recording's start)");
+    if (p["analysis_end_s"] && !(part.analysis_end_s > part.analysis_start_s))
+      c.Error(p["analysis_end_s"], key + ".analysis_end_s", "must be after analysis_start_s");
     c.Bool(p, key, "head_fixed", &part.head_fixed);
     if (part.head_fixed && !part.head_poses.empty())
       c.Error(p["head_fixed"], key + ".head_fixed", "give head_poses or head_fixed, not both");

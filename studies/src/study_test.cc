@@ -175,6 +175,35 @@ comparisons:
   for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(lines[i].substr(0, want[i].size()), want[i]) << i;
 }
 
+TEST(Study, CalibrationTargetsAndTheAnalysedPart) {
+  const fs::path dir = StudyDir();
+  regard::testing::WriteFile(dir / "p01" / "targets.csv", "name,x,y,z,start_s,end_s,held_out\n");
+  regard::testing::WriteFile(dir / "p01" / "cal.json", "{}");
+  auto s = ParseStudy(
+      "scene: {file: shelf.glb}\nparticipants:\n"
+      "  - {id: a, recording: p01/gazedata.gz, calibration_targets: p01/targets.csv,"
+      " analysis_start_s: 12.5, analysis_end_s: 60}\n",
+      (dir / "cal.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->participants[0].calibration_targets, (dir / "p01" / "targets.csv").string());
+  EXPECT_EQ(s->participants[0].analysis_start_s, 12.5);
+  EXPECT_EQ(s->participants[0].analysis_end_s, 60.0);
+  auto both = ParseStudy(
+      "scene: {file: shelf.glb}\nparticipants:\n"
+      "  - {id: a, recording: p01/gazedata.gz, calibration: p01/cal.json,\n"
+      "     calibration_targets: p01/targets.csv, analysis_start_s: 30, analysis_end_s: 20}\n",
+      (dir / "both.yaml").string());
+  ASSERT_FALSE(both.ok());
+  EXPECT_NE(
+      both.status().message().find("both.yaml:4:27: participants[0].calibration_targets: give calibration (a "
+                                   "fitted file) or calibration_targets (fit it here), not both"),
+      std::string::npos)
+      << both.status().message();
+  EXPECT_NE(both.status().message().find("participants[0].analysis_end_s: must be after analysis_start_s"),
+            std::string::npos)
+      << both.status().message();
+}
+
 TEST(Study, NotYamlNamesTheLine) {
   auto s = ParseStudy("scene: {file: a.glb\nparticipants: [\n", "broken.yaml");
   ASSERT_FALSE(s.ok());

@@ -126,8 +126,8 @@ std::vector<double> MeanOf(const Sparse& s, const std::vector<std::size_t>& who,
 }
 
 // Mean map of `who` on the covered texels of target t (for CC, which counts the zeros too).
-std::vector<double> DenseMean(const std::vector<std::size_t>& who, const std::vector<Maps>& maps, std::size_t t,
-                              const std::vector<std::uint8_t>& covered) {
+std::vector<double> DenseMean(const std::vector<std::size_t>& who, const std::vector<Maps>& maps,
+                              std::size_t t, const std::vector<std::uint8_t>& covered) {
   std::vector<double> out;
   for (std::size_t k = 0; k < covered.size(); ++k)
     if (covered[k]) {
@@ -153,7 +153,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
   const std::size_t T = targets.targets.size();
   // The targets' resolutions and chart masks, from a baker over no events.
   heatmap::BakeOptions bo = study.pipeline.bake;
-  REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker baker, heatmap::CpuBaker::Create(scene, targets, &caster, nullptr, bo));
+  REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker baker,
+                          heatmap::CpuBaker::Create(scene, targets, &caster, nullptr, bo));
   heatmap::AttentionSet empty;
   baker.Bake({}, &empty);
   std::vector<std::vector<std::uint8_t>> coverage;
@@ -175,7 +176,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       REGARD_ASSIGN_OR_RETURN(heatmap::ExrAttention e, heatmap::ReadAttentionExr(f.string()));
       if (e.resolution != empty.textures[t].resolution())
         return InvalidArgument(f.string() + ": " + std::to_string(e.resolution) + "² texels, expected " +
-                               std::to_string(empty.textures[t].resolution()) + "² (a stale file: delete the participant's folder)");
+                               std::to_string(empty.textures[t].resolution()) +
+                               "² (a stale file: delete the participant's folder)");
       maps[i][t] = std::move(e.values);
     }
   }
@@ -191,14 +193,20 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     for (const auto& [k, v] : p.attributes)
       if (k != "id") attrs += (attrs.empty() ? "" : ", ") + k + " " + v.text;
     if (!o.status.ok()) {
-      index_rows += "<tr><td>" + Escape(p.id) + "</td><td>" + Escape(attrs) + "</td><td class=\"bad\" colspan=\"4\">failed: " +
-                    Escape(o.status.message()) + "</td></tr>";
+      index_rows += "<tr><td>" + Escape(p.id) + "</td><td>" + Escape(attrs) +
+                    "</td><td class=\"bad\" colspan=\"4\">failed: " + Escape(o.status.message()) +
+                    "</td></tr>";
       continue;
     }
     const std::vector<ViewingEvent>& events = *in[i].events;
-    measures[i] = MeasureObjects(events, in[i].start);
+    // Times from the start of the analysed part.
+    const Timestamp from = in[i].start + FromSeconds(p.analysis_start_s);
+    const double analysed_s =
+        (p.analysis_end_s > 0 ? std::min(p.analysis_end_s, o.duration_s) : o.duration_s) - p.analysis_start_s;
+    measures[i] = MeasureObjects(events, from);
     std::vector<std::pair<std::string, ObjectMeasures>> by_dwell(measures[i].begin(), measures[i].end());
-    std::sort(by_dwell.begin(), by_dwell.end(), [](const auto& a, const auto& b) { return a.second.dwell_s > b.second.dwell_s; });
+    std::sort(by_dwell.begin(), by_dwell.end(),
+              [](const auto& a, const auto& b) { return a.second.dwell_s > b.second.dwell_s; });
     for (const auto& [name, m] : by_dwell) object_rows.push_back({p.id, name, m});
     std::vector<double> durations_ms;
     for (const ViewingEvent& e : events)
@@ -206,7 +214,9 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     std::vector<double> sorted = durations_ms;
     std::sort(sorted.begin(), sorted.end());
     const double median = sorted.empty() ? kNaN : sorted[sorted.size() / 2];
-    const double mean = sorted.empty() ? kNaN : std::accumulate(sorted.begin(), sorted.end(), 0.0) / static_cast<double>(sorted.size());
+    const double mean = sorted.empty() ? kNaN
+                                       : std::accumulate(sorted.begin(), sorted.end(), 0.0) /
+                                             static_cast<double>(sorted.size());
     json objects = json::array();
     for (const auto& [name, m] : by_dwell) {
       json jo = {{"object", name}};
@@ -220,6 +230,7 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
                          {"attributes", attributes},
                          {"provenance", provenance},
                          {"recording", in[i].quality ? *in[i].quality : json(nullptr)},
+                         {"calibration", in[i].calibration ? *in[i].calibration : json(nullptr)},
                          {"fixations",
                           {{"count", durations_ms.size()},
                            {"mean_ms", Number(mean)},
@@ -233,50 +244,88 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     const json& q = report["recording"];
     std::string body = "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(attrs) + "</p>";
     body += "<h2>Recording and data quality</h2><table>";
-    auto row = [&](const std::string& k, const std::string& v) { body += "<tr><td>" + Escape(k) + "</td><td>" + Escape(v) + "</td></tr>"; };
+    auto row = [&](const std::string& k, const std::string& v) {
+      body += "<tr><td>" + Escape(k) + "</td><td>" + Escape(v) + "</td></tr>";
+    };
     if (q.is_object()) {
       row("device / format", q.value("device", std::string()) + " / " + q.value("format", std::string()));
-      row("duration", Cell(q.value("duration_s", 0.0), 1) + " s, " + std::to_string(q.value("samples", 0)) + " samples");
+      row("duration",
+          Cell(q.value("duration_s", 0.0), 1) + " s, " + std::to_string(q.value("samples", 0)) + " samples");
       row("measured rate", Cell(q.value("measured_rate_hz", kNaN), 1) + " Hz");
       if (q.contains("eyes"))
         for (const auto& [eye, e] : q["eyes"].items()) {
-          const double s2s = e["precision_rms_s2s_deg"].is_number() ? e["precision_rms_s2s_deg"].get<double>() : kNaN;
+          const double s2s =
+              e["precision_rms_s2s_deg"].is_number() ? e["precision_rms_s2s_deg"].get<double>() : kNaN;
           const double sd = e["precision_std_deg"].is_number() ? e["precision_std_deg"].get<double>() : kNaN;
-          row(eye + " eye", "data loss " + Cell(100 * e.value("loss_share", 0.0), 1) + " %, precision RMS-S2S " +
-                                Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
+          row(eye + " eye", "data loss " + Cell(100 * e.value("loss_share", 0.0), 1) +
+                                " %, precision RMS-S2S " + Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
         }
     }
     if (!p.calibration.empty()) row("calibration", p.calibration);
+    if (p.analysis_start_s > 0 || p.analysis_end_s > 0)
+      row("analysed", Cell(p.analysis_start_s, 1) + " s to " +
+                          (p.analysis_end_s > 0 ? Cell(p.analysis_end_s, 1) + " s" : "the end"));
     body += "</table>";
-    body += "<h2>Fixations</h2><p>" + std::to_string(durations_ms.size()) + " fixations, mean " + Cell(mean, 0) +
-            " ms, median " + Cell(median, 0) + " ms; " + std::to_string(o.located) + " placed in the scene, " +
-            std::to_string(o.on_object) + " on an object.</p>" + Histogram(durations_ms, 50, "ms");
+    const json* cal = in[i].calibration;
+    if (cal && cal->is_object()) {
+      auto num = [&](const char* k) { return (*cal)[k].is_number() ? (*cal)[k].get<double>() : kNaN; };
+      body += "<h2>Calibration and validation</h2><p>Fitted on the recording's calibration targets (" +
+              Escape(cal->value("targets_file", std::string())) + "): RMS " + Cell(num("fit_rms_deg"), 2) +
+              "° on the fitted targets; held out: accuracy " + Cell(num("held_out_mean_deg"), 2) + "°, RMS " +
+              Cell(num("held_out_rms_deg"), 2) +
+              "°.</p><table><tr><th>target</th><th>use</th><th>samples</th><th>left "
+              "mean °</th><th>right mean °</th><th>left RMS °</th><th>right RMS °</th></tr>";
+      for (const json& t : (*cal)["targets"]) {
+        auto eye = [&](const char* k, int e) { return t[k][e].is_number() ? t[k][e].get<double>() : kNaN; };
+        body += "<tr><td>" + Escape(t.value("name", std::string())) + "</td><td>" +
+                (t.value("held_out", false) ? "validation" : "fit") + "</td><td>" +
+                std::to_string(t.value("samples", 0)) + "</td><td>" + Cell(eye("mean_deg", 0), 2) +
+                "</td><td>" + Cell(eye("mean_deg", 1), 2) + "</td><td>" + Cell(eye("rms_deg", 0), 2) +
+                "</td><td>" + Cell(eye("rms_deg", 1), 2) + "</td></tr>";
+      }
+      std::string fitted, frozen;
+      for (const json& f : (*cal)["fitted"]) fitted += (fitted.empty() ? "" : "; ") + f.get<std::string>();
+      for (const json& f : (*cal)["frozen"]) frozen += (frozen.empty() ? "" : "; ") + f.get<std::string>();
+      body += "</table><p class=\"note\">Fitted: " + Escape(fitted) +
+              (frozen.empty() ? "" : ". Held fixed: " + Escape(frozen)) + ". " +
+              Escape(cal->value("ceres", std::string())) + "</p>";
+    }
+    body += "<h2>Fixations</h2><p>" + std::to_string(durations_ms.size()) + " fixations, mean " +
+            Cell(mean, 0) + " ms, median " + Cell(median, 0) + " ms; " + std::to_string(o.located) +
+            " placed in the scene, " + std::to_string(o.on_object) + " on an object.</p>" +
+            Histogram(durations_ms, 50, "ms");
     std::vector<std::pair<std::string, double>> bars;
     std::vector<std::string> rows;
     for (const auto& [name, m] : by_dwell)
       if (bars.size() < 20) bars.push_back({name, m.dwell_s}), rows.push_back(name);
     body += "<h2>Dwell time per object</h2>" + BarChart(bars, "s");
     body += "<h2>Timeline</h2><p class=\"note\">Fixations on the 20 objects looked at longest.</p>" +
-            Timeline(events, in[i].start, o.duration_s, rows);
-    body += "<h2>Objects</h2><table><tr><th>object</th><th>dwell s</th><th>fixations</th><th>first after s</th><th>first "
-            "fixation s</th><th>revisits</th><th>share</th></tr>";
+            Timeline(events, from, analysed_s, rows);
+    body +=
+        "<h2>Objects</h2><table><tr><th>object</th><th>dwell s</th><th>fixations</th><th>first after "
+        "s</th><th>first "
+        "fixation s</th><th>revisits</th><th>share</th></tr>";
     for (const auto& [name, m] : by_dwell)
-      body += "<tr><td>" + Escape(name) + "</td><td>" + Cell(m.dwell_s, 2) + "</td><td>" + std::to_string(m.fixations) +
-              "</td><td>" + Cell(m.time_to_first_s, 2) + "</td><td>" + Cell(m.first_fixation_s, 3) + "</td><td>" +
-              std::to_string(std::max(0, m.visits - 1)) + "</td><td>" + Cell(100 * m.share, 1) + " %</td></tr>";
+      body += "<tr><td>" + Escape(name) + "</td><td>" + Cell(m.dwell_s, 2) + "</td><td>" +
+              std::to_string(m.fixations) + "</td><td>" + Cell(m.time_to_first_s, 2) + "</td><td>" +
+              Cell(m.first_fixation_s, 3) + "</td><td>" + std::to_string(std::max(0, m.visits - 1)) +
+              "</td><td>" + Cell(100 * m.share, 1) + " %</td></tr>";
     body += "</table><h2>Attention on each attended target</h2><div class=\"maps\">";
     for (std::size_t t = 0; t < T; ++t) {
       if (maps[i][t].empty()) continue;
       auto png = ReadWholeFile(dir / "attention" / (SafeFileName(empty.names[t]) + ".png"));
       if (!png.ok()) continue;
-      body += "<figure>" + PngImage(*png, empty.names[t], 160) + "<figcaption>" + Escape(empty.names[t]) + "</figcaption></figure>";
+      body += "<figure>" + PngImage(*png, empty.names[t], 160) + "<figcaption>" + Escape(empty.names[t]) +
+              "</figcaption></figure>";
     }
     body += "</div><p class=\"note\">Colours: " + Escape(study.pipeline.color.colormap) +
-            ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " + summary.study_hash + ".</p>";
+            ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " +
+            summary.study_hash + ".</p>";
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + p.id, body)));
-    index_rows += "<tr><td><a href=\"participants/" + Escape(p.id) + "/report.html\">" + Escape(p.id) + "</a></td><td>" +
-                  Escape(attrs) + "</td><td>" + Cell(o.duration_s, 1) + " s</td><td>" + std::to_string(durations_ms.size()) +
-                  "</td><td>" + std::to_string(o.on_object) + "</td><td>" + std::to_string(measures[i].size()) + "</td></tr>";
+    index_rows += "<tr><td><a href=\"participants/" + Escape(p.id) + "/report.html\">" + Escape(p.id) +
+                  "</a></td><td>" + Escape(attrs) + "</td><td>" + Cell(o.duration_s, 1) + " s</td><td>" +
+                  std::to_string(durations_ms.size()) + "</td><td>" + std::to_string(o.on_object) +
+                  "</td><td>" + std::to_string(measures[i].size()) + "</td></tr>";
     if (progress) progress(p.id);
   }
 
@@ -322,13 +371,16 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(sums[g], coverage, dir, wo));
     std::vector<scene::TextureOverlay> overlays;
     for (std::size_t t = 0; t < T; ++t) {
-      REGARD_ASSIGN_OR_RETURN(std::string png, ReadWholeFile(dir / (SafeFileName(empty.names[t]) + ".emissive.png")));
-      overlays.push_back({targets.targets[t].nodes, {png.begin(), png.end()}, "attention " + empty.names[t], bo.uv_set});
+      REGARD_ASSIGN_OR_RETURN(std::string png,
+                              ReadWholeFile(dir / (SafeFileName(empty.names[t]) + ".emissive.png")));
+      overlays.push_back(
+          {targets.targets[t].nodes, {png.begin(), png.end()}, "attention " + empty.names[t], bo.uv_set});
     }
-    REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene, overlays, (dir / "scene_attention.glb").string()));
-    subgroup_rows += "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) + "</td><td>" +
-                     std::to_string(members[g].size()) + "</td><td><a href=\"subgroups/" + Escape(sg.name) +
-                     "/scene_attention.glb\">scene_attention.glb</a></td></tr>";
+    REGARD_RETURN_IF_ERROR(
+        scene::WriteSceneWithOverlays(scene, overlays, (dir / "scene_attention.glb").string()));
+    subgroup_rows += "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) +
+                     "</td><td>" + std::to_string(members[g].size()) + "</td><td><a href=\"subgroups/" +
+                     Escape(sg.name) + "/scene_attention.glb\">scene_attention.glb</a></td></tr>";
   }
 
   // Tables: per participant, per participant × object × measure, per subgroup × object × measure.
@@ -347,10 +399,12 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       const auto it = p.attributes.find(a);
       participants_csv += "," + (it == p.attributes.end() ? std::string("NA") : Csv(it->second.text));
     }
-    participants_csv += "," + std::string(o.status.ok() ? "ok" : "failed") + "," + Csv(static_cast<double>(o.samples)) + "," +
-                        Csv(o.duration_s) + "," + Csv(static_cast<double>(o.fixations)) + "," +
-                        Csv(static_cast<double>(o.located)) + "," + Csv(static_cast<double>(o.on_object)) + "," +
-                        Csv(static_cast<double>(measures[i].size())) + "," + Csv(o.status.ok() ? "" : o.status.message()) + "\n";
+    participants_csv += "," + std::string(o.status.ok() ? "ok" : "failed") + "," +
+                        Csv(static_cast<double>(o.samples)) + "," + Csv(o.duration_s) + "," +
+                        Csv(static_cast<double>(o.fixations)) + "," + Csv(static_cast<double>(o.located)) +
+                        "," + Csv(static_cast<double>(o.on_object)) + "," +
+                        Csv(static_cast<double>(measures[i].size())) + "," +
+                        Csv(o.status.ok() ? "" : o.status.message()) + "\n";
   }
   std::string objects_csv = "participant,object,measure,value\n";
   for (const ObjectRow& r : object_rows)
@@ -377,8 +431,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
         const double mean = v.empty() ? kNaN : std::accumulate(v.begin(), v.end(), 0.0) / n;
         double ss = 0;
         for (double x : v) ss += (x - mean) * (x - mean);
-        subgroup_csv += Csv(study.subgroups[g].name) + "," + Csv(obj) + "," + k + "," + Csv(n) + "," + Csv(mean) + "," +
-                        Csv(v.size() > 1 ? std::sqrt(ss / (n - 1)) : kNaN) + "\n";
+        subgroup_csv += Csv(study.subgroups[g].name) + "," + Csv(obj) + "," + k + "," + Csv(n) + "," +
+                        Csv(mean) + "," + Csv(v.size() > 1 ? std::sqrt(ss / (n - 1)) : kNaN) + "\n";
       }
     }
 
@@ -409,22 +463,47 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     std::vector<double> observed(rows.size()), exceed(rows.size(), 0);
     for (std::size_t r = 0; r < rows.size(); ++r)
       observed[r] = JensenShannon(MeanOf(sparse, a, rows[r]), MeanOf(sparse, b, rows[r]));
+    // p = (1 + shuffles at least as different) / (1 + shuffles); where there are no more distinct
+    // splits of the viewers than shuffles asked for, every split once instead: p = (splits at least
+    // as different, the observed one included) / splits, exact.
+    double p_add = 1, p_den = 1.0 + study.permutations, splits = 1;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      splits = splits * static_cast<double>(both.size() - k) / static_cast<double>(k + 1);
+    const bool exact = testable && splits <= study.permutations;
     if (testable) {
-      std::mt19937_64 rng(study.seed);
-      std::vector<std::size_t> pool = both;
-      for (int k = 0; k < study.permutations; ++k) {
-        for (std::size_t i = pool.size() - 1; i > 0; --i)  // Fisher–Yates, from the generator's bits
-          std::swap(pool[i], pool[static_cast<std::size_t>(rng() % (i + 1))]);
-        const std::vector<std::size_t> pa(pool.begin(), pool.begin() + static_cast<long>(a.size())),
-            pb(pool.begin() + static_cast<long>(a.size()), pool.end());
+      auto tally = [&](const std::vector<std::size_t>& pa, const std::vector<std::size_t>& pb) {
         for (std::size_t r = 0; r < rows.size(); ++r) {
           const double js = JensenShannon(MeanOf(sparse, pa, rows[r]), MeanOf(sparse, pb, rows[r]));
-          // A shuffle that leaves one side without attention here is counted as at least as
+          // A split that leaves one side without attention here is counted as at least as
           // different as observed (conservative: JS is undefined for an empty map).
           exceed[r] += !std::isfinite(js) || js >= observed[r] - 1e-12;
         }
+      };
+      std::vector<std::size_t> pa, pb;
+      if (exact) {
+        std::vector<char> pick(both.size(), 0);
+        std::fill(pick.begin(), pick.begin() + static_cast<long>(a.size()), 1);
+        do {  // every subset of |a| viewers, once
+          pa.clear(), pb.clear();
+          for (std::size_t i = 0; i < both.size(); ++i) (pick[i] ? pa : pb).push_back(both[i]);
+          tally(pa, pb);
+        } while (std::prev_permutation(pick.begin(), pick.end()));
+        p_add = 0, p_den = splits;
+      } else {
+        std::mt19937_64 rng(study.seed);
+        std::vector<std::size_t> pool = both;
+        for (int k = 0; k < study.permutations; ++k) {
+          for (std::size_t i = pool.size() - 1; i > 0; --i)  // Fisher–Yates, from the generator's bits
+            std::swap(pool[i], pool[static_cast<std::size_t>(rng() % (i + 1))]);
+          pa.assign(pool.begin(), pool.begin() + static_cast<long>(a.size()));
+          pb.assign(pool.begin() + static_cast<long>(a.size()), pool.end());
+          tally(pa, pb);
+        }
       }
     }
+    auto p_of = [&](std::size_t r) {
+      return testable && std::isfinite(observed[r]) ? (p_add + exceed[r]) / p_den : kNaN;
+    };
     std::string table;
     json jrows = json::array();
     for (std::size_t r = 0; r < rows.size(); ++r) {
@@ -436,12 +515,22 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       } else {
         s = CompareMaps(DenseMean(a, maps, t, coverage[t]), DenseMean(b, maps, t, coverage[t]));
       }
-      const double p = testable && std::isfinite(observed[r]) ? (1 + exceed[r]) / (1.0 + study.permutations) : kNaN;
-      for (const auto& [k, v] : std::vector<std::pair<std::string, double>>{
-               {"cc", s.cc}, {"sim", s.sim}, {"kl_ab", s.kl_ab}, {"kl_ba", s.kl_ba}, {"js", s.js}, {"p_js", p}})
-        similarity_csv += Csv(name) + "," + Csv(A.name) + "," + Csv(B.name) + "," + Csv(object) + "," + k + "," + Csv(v) + "\n";
-      jrows.push_back({{"object", object}, {"cc", Number(s.cc)}, {"sim", Number(s.sim)}, {"kl_ab", Number(s.kl_ab)},
-                       {"kl_ba", Number(s.kl_ba)}, {"js", Number(s.js)}, {"p_js", Number(p)}});
+      const double p = p_of(r);
+      for (const auto& [k, v] : std::vector<std::pair<std::string, double>>{{"cc", s.cc},
+                                                                            {"sim", s.sim},
+                                                                            {"kl_ab", s.kl_ab},
+                                                                            {"kl_ba", s.kl_ba},
+                                                                            {"js", s.js},
+                                                                            {"p_js", p}})
+        similarity_csv += Csv(name) + "," + Csv(A.name) + "," + Csv(B.name) + "," + Csv(object) + "," + k +
+                          "," + Csv(v) + "\n";
+      jrows.push_back({{"object", object},
+                       {"cc", Number(s.cc)},
+                       {"sim", Number(s.sim)},
+                       {"kl_ab", Number(s.kl_ab)},
+                       {"kl_ba", Number(s.kl_ba)},
+                       {"js", Number(s.js)},
+                       {"p_js", Number(p)}});
       std::string images;
       if (t != kScene && t != kObjects) {
         // The difference of the means, raw.
@@ -449,43 +538,64 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
         const int res = diff.resolution();
         for (int y = 0; y < res; ++y)
           for (int x = 0; x < res; ++x)
-            if (const double v = means[cmp.a].textures[t].At(x, y) - means[cmp.b].textures[t].At(x, y); v != 0) diff.Add(x, y, v);
+            if (const double v = means[cmp.a].textures[t].At(x, y) - means[cmp.b].textures[t].At(x, y);
+                v != 0)
+              diff.Add(x, y, v);
         REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionExr(
             diff, (dir / (SafeFileName(object) + ".diff.exr")).string(),
-            {{"units", "seconds of attention per texel per viewer: mean of " + A.name + " minus mean of " + B.name},
-             {"target", object}, {"study_hash", summary.study_hash}, {"version", REGARD_VERSION}}));
+            {{"units",
+              "seconds of attention per texel per viewer: mean of " + A.name + " minus mean of " + B.name},
+             {"target", object},
+             {"study_hash", summary.study_hash},
+             {"version", REGARD_VERSION}}));
         for (const Subgroup* sg : {&A, &B}) {
           auto png = ReadWholeFile(out / "subgroups" / sg->name / (SafeFileName(object) + ".png"));
-          images += "<td>" + (png.ok() ? PngImage(*png, sg->name + " " + object, 96) : std::string()) + "</td>";
+          images +=
+              "<td>" + (png.ok() ? PngImage(*png, sg->name + " " + object, 96) : std::string()) + "</td>";
         }
       } else {
         images = "<td></td><td></td>";
       }
-      table += "<tr><td>" + Escape(object) + "</td>" + images + "<td>" + Cell(s.cc) + "</td><td>" + Cell(s.sim) + "</td><td>" +
-               Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" + Cell(s.js) + "</td><td>" + Cell(p, 3) + "</td></tr>";
+      table += "<tr><td>" + Escape(object) + "</td>" + images + "<td>" + Cell(s.cc) + "</td><td>" +
+               Cell(s.sim) + "</td><td>" + Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" +
+               Cell(s.js) + "</td><td>" + Cell(p, 3) + "</td></tr>";
     }
-    std::string note = testable ? std::to_string(study.permutations) + " permutations of the " + std::to_string(both.size()) +
-                                      " viewers between the subgroups (seed " + std::to_string(study.seed) +
-                                      "); p is the share of permutations whose JS is at least the observed one."
-                                : std::string(disjoint ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
-                                                       : "No permutation test: the subgroups share members.");
-    const std::string body = "<h1>" + Escape(A.name) + " vs " + Escape(B.name) + "</h1><p>" + Escape(A.name) + ": " +
-                             Escape(A.filter.expression()) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B.name) +
-                             ": " + Escape(B.filter.expression()) + " (" + std::to_string(b.size()) + " viewers).</p><p class=\"note\">" +
-                             Escape(note) + " Maps: the mean per viewer, one colour scale for all subgroups.</p>"
-                             "<table><tr><th>target</th><th>" + Escape(A.name) + "</th><th>" + Escape(B.name) +
-                             "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th></tr>" +
-                             table + "</table>";
+    std::string note =
+        exact ? "Exact permutation test: all " + Cell(splits, 0) + " splits of the " +
+                    std::to_string(both.size()) +
+                    " viewers between the subgroups; p is the share of splits whose JS is at least the "
+                    "observed one."
+        : testable
+            ? std::to_string(study.permutations) + " random splits of the " + std::to_string(both.size()) +
+                  " viewers between the subgroups (seed " + std::to_string(study.seed) +
+                  "); p = (1 + splits whose JS is at least the observed one) / (1 + splits)."
+            : std::string(disjoint
+                              ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
+                              : "No permutation test: the subgroups share members.");
+    const std::string body =
+        "<h1>" + Escape(A.name) + " vs " + Escape(B.name) + "</h1><p>" + Escape(A.name) + ": " +
+        Escape(A.filter.expression()) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B.name) +
+        ": " + Escape(B.filter.expression()) + " (" + std::to_string(b.size()) +
+        " viewers).</p><p class=\"note\">" + Escape(note) +
+        " Maps: the mean per viewer, one colour scale for all subgroups.</p>"
+        "<table><tr><th>target</th><th>" +
+        Escape(A.name) + "</th><th>" + Escape(B.name) +
+        "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th></tr>" + table +
+        "</table>";
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + name, body)));
-    comparisons.push_back({{"comparison", name}, {"a", A.name}, {"b", B.name}, {"viewers_a", a.size()},
-                           {"viewers_b", b.size()}, {"permutations", testable ? study.permutations : 0}, {"objects", jrows}});
-    auto p_of = [&](std::size_t r) {
-      return testable && std::isfinite(observed[r]) ? (1 + exceed[r]) / (1.0 + study.permutations) : kNaN;
-    };
+    comparisons.push_back({{"comparison", name},
+                           {"a", A.name},
+                           {"b", B.name},
+                           {"viewers_a", a.size()},
+                           {"viewers_b", b.size()},
+                           {"permutations", testable ? (exact ? splits : study.permutations) : 0},
+                           {"exact", exact},
+                           {"objects", jrows}});
     const std::size_t ro = rows.size() - 2, rs = rows.size() - 1;
-    comparison_rows += "<tr><td><a href=\"comparisons/" + Escape(name) + "/report.html\">" + Escape(A.name) + " vs " +
-                       Escape(B.name) + "</a></td><td>" + Cell(observed[ro]) + "</td><td>" + Cell(p_of(ro)) + "</td><td>" +
-                       Cell(observed[rs]) + "</td><td>" + Cell(p_of(rs)) + "</td></tr>";
+    comparison_rows += "<tr><td><a href=\"comparisons/" + Escape(name) + "/report.html\">" + Escape(A.name) +
+                       " vs " + Escape(B.name) + "</a></td><td>" + Cell(observed[ro]) + "</td><td>" +
+                       Cell(p_of(ro)) + "</td><td>" + Cell(observed[rs]) + "</td><td>" + Cell(p_of(rs)) +
+                       "</td></tr>";
   }
   const fs::path tables = out / "tables";
   std::error_code ec;
@@ -500,25 +610,40 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
   // The index page and run.json.
   std::string body = "<h1>Study " + Escape(study.name) + "</h1><p>" + std::to_string(ok.size()) + " of " +
                      std::to_string(N) + " participants done. Scene: " + Escape(study.scene) + ".</p>";
-  body += "<h2>Participants</h2><table><tr><th>participant</th><th>attributes</th><th>recording</th><th>fixations</th><th>on "
-          "an object</th><th>objects</th></tr>" + index_rows + "</table>";
-  body += "<h2>Subgroups</h2><table><tr><th>subgroup</th><th>filter</th><th>viewers</th><th>heat-mapped scene</th></tr>" +
-          subgroup_rows + "</table>";
+  body +=
+      "<h2>Participants</h2><table><tr><th>participant</th><th>attributes</th><th>recording</"
+      "th><th>fixations</th><th>on "
+      "an object</th><th>objects</th></tr>" +
+      index_rows + "</table>";
+  body +=
+      "<h2>Subgroups</h2><table><tr><th>subgroup</th><th>filter</th><th>viewers</th><th>heat-mapped "
+      "scene</th></tr>" +
+      subgroup_rows + "</table>";
   if (!comparison_rows.empty())
-    body += "<h2>Comparisons</h2><p class=\"note\">JS between the subgroups' mean attention: over the objects (each "
-            "target's total: where in the scene) and over every texel (where on each object), with permutation p-values."
-            "</p><table><tr><th>comparison</th><th>JS objects</th><th>p</th><th>JS texels</th><th>p</th></tr>" +
-            comparison_rows + "</table>";
-  body += "<h2>Tables</h2><p><a href=\"tables/participants.csv\">participants.csv</a>, <a href=\"tables/objects.csv\">objects.csv</a>, "
-          "<a href=\"tables/subgroup_objects.csv\">subgroup_objects.csv</a>, <a href=\"tables/similarity.csv\">similarity.csv</a> "
-          "(long format: read.csv or pandas.read_csv).</p><p class=\"note\">regard " REGARD_VERSION ", study file " +
-          Escape(study.path) + " (" + summary.study_hash + ").</p>";
+    body +=
+        "<h2>Comparisons</h2><p class=\"note\">JS between the subgroups' mean attention: over the objects "
+        "(each "
+        "target's total: where in the scene) and over every texel (where on each object), with permutation "
+        "p-values."
+        "</p><table><tr><th>comparison</th><th>JS objects</th><th>p</th><th>JS texels</th><th>p</th></tr>" +
+        comparison_rows + "</table>";
+  body +=
+      "<h2>Tables</h2><p><a href=\"tables/participants.csv\">participants.csv</a>, <a "
+      "href=\"tables/objects.csv\">objects.csv</a>, "
+      "<a href=\"tables/subgroup_objects.csv\">subgroup_objects.csv</a>, <a "
+      "href=\"tables/similarity.csv\">similarity.csv</a> "
+      "(long format: read.csv or pandas.read_csv).</p><p class=\"note\">regard " REGARD_VERSION
+      ", study file " +
+      Escape(study.path) + " (" + summary.study_hash + ").</p>";
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(out / "index.html", Page("regard: " + study.name, body)));
   json run = {{"provenance", provenance}, {"participants", json::array()}, {"comparisons", comparisons}};
   for (const ParticipantOutcome& o : summary.participants)
-    run["participants"].push_back({{"id", o.id}, {"status", o.status.ok() ? "ok" : "failed"},
-                                   {"error", o.status.ok() ? "" : o.status.message()}, {"samples", o.samples},
-                                   {"fixations", o.fixations}, {"on_object", o.on_object}});
+    run["participants"].push_back({{"id", o.id},
+                                   {"status", o.status.ok() ? "ok" : "failed"},
+                                   {"error", o.status.ok() ? "" : o.status.message()},
+                                   {"samples", o.samples},
+                                   {"fixations", o.fixations},
+                                   {"on_object", o.on_object}});
   return WriteFileAtomically(out / "run.json", run.dump(2));
 }
 

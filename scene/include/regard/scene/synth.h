@@ -52,6 +52,18 @@ struct SupermarketInfo {
 // Writes the scene as .glb (or .gltf with embedded data). Errors: bad options, a failed write.
 Result<SupermarketInfo> WriteSupermarket(const SupermarketOptions& options, const std::string& path);
 
+// The sphere a 360° video is shown on, seen from inside: one node "video" (UvSphere, inward, u
+// around from +X toward +Z, v from the top: equirectangular) with a latitude-longitude grid as its
+// picture, centred where the viewer's head is. The target for VR studies in 360° video.
+struct VideoSphereOptions {
+  double radius_m = 10.0;
+  Vec3d centre{0.0};
+  int slices = 96, stacks = 48;
+  std::string Check() const;
+};
+// Writes it as .glb or .gltf; returns the triangle count.
+Result<std::size_t> WriteVideoSphere(const VideoSphereOptions& options, const std::string& path);
+
 // Viewers looking at targets: each look picks a target node at random, a point on it near its
 // bounding box's centre (within `spread` of its half size), and a head standing `distance_m` in
 // front of the shelf (z), at eye height, within `lateral_m` of the target's x; the head turns to

@@ -29,10 +29,16 @@ struct SimulatedGroup {
 struct StudySimulationOptions {
   std::uint32_t seed = 1;
   std::vector<SimulatedGroup> groups = {{"expert", "can", 4.0, 3}, {"novice", "cereal", 4.0, 3}};
-  double duration_s = 30.0;
+  double duration_s = 30.0;  // the walk along the shelf (after the calibration, if any)
   double rate_hz = 100.0;    // Tobii Pro Glasses 3
   double noise_deg = 0.25;   // per axis, per eye
   double loss_share = 0.02;  // share of samples lost on one eye (short bursts)
+  // The tracker's error: each eye's recorded ray is turned by this much in yaw (opposite ways for
+  // the two eyes) and half of it in pitch. With `calibrate`, each recording starts with an 11.75 s
+  // calibration (9 targets 1 m ahead on a ±12° grid, 2 held out for validation, 0.8 s each) written
+  // as calibration_targets.csv, and the study file fits it and analyses only what follows.
+  double tracker_error_deg = 1.0;
+  bool calibrate = true;
   std::string node_prefix = "product_";
   std::string Check() const;  // "" or "field: rule"
 };
@@ -40,7 +46,8 @@ struct StudySimulationOptions {
 struct SimulatedParticipant {
   std::string id, group;
   int age = 0;
-  std::size_t fixations = 0;
+  std::size_t fixations = 0;              // on products (after the calibration)
+  double calibration_s = 0;               // the calibration's length at the start of the recording
   std::map<std::string, double> dwell_s;  // planted fixation time per product node
 };
 

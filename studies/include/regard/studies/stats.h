@@ -14,12 +14,12 @@ namespace regard::studies {
 
 // One participant's looking at one object (a scene node), from fixations that landed on it.
 struct ObjectMeasures {
-  double dwell_s = 0;                // total duration of the fixations on the object
-  int fixations = 0;                 // how many
-  double time_to_first_s = kNaN;     // from the recording's start to the first one's onset
-  double first_fixation_s = kNaN;    // the first one's duration
-  int visits = 0;                    // runs of consecutive fixations on the object (revisits: visits − 1)
-  double share = 0;                  // dwell / the dwell on all objects
+  double dwell_s = 0;              // total duration of the fixations on the object
+  int fixations = 0;               // how many
+  double time_to_first_s = kNaN;   // from the recording's start to the first one's onset
+  double first_fixation_s = kNaN;  // the first one's duration
+  int visits = 0;                  // runs of consecutive fixations on the object (revisits: visits − 1)
+  double share = 0;                // dwell / the dwell on all objects
 };
 
 // Fixations (and pursuits) with an object, in time order; other events are skipped.
@@ -33,8 +33,8 @@ std::vector<std::pair<std::string, double>> MeasureList(const ObjectMeasures& m)
 // Two attention maps over the same texels compared as distributions (each divided by its sum),
 // after Bylinskii et al. (2019, "What do different evaluation metrics tell us about saliency
 // models?"): CC, Pearson's correlation of the values; SIM, Σ min(P, Q) (1: identical, 0: disjoint);
-// KL(P‖Q) = Σ P ln(ε + P / (Q + ε)) with ε = 1e-12 and KL(Q‖P); JS, the Jensen–Shannon divergence
-// in bits (0 identical … 1 disjoint). All NaN where either map is zero everywhere.
+// KL(P‖Q) = Σ P ln(ε + P / (Q + ε)) with ε = 1e-12 (clamped at 0) and KL(Q‖P); JS, the Jensen–Shannon
+// divergence in bits (0 identical … 1 disjoint). All NaN where either map is zero everywhere.
 struct Similarity {
   double cc = kNaN, sim = kNaN, kl_ab = kNaN, kl_ba = kNaN, js = kNaN;
 };

@@ -24,11 +24,17 @@ namespace regard::studies {
 struct Participant {
   std::string id;  // unique in the study; letters, digits, '-', '_', '.'
   Attributes attributes;
-  std::string recording;         // the recording file or export folder (resolved)
-  std::string format;            // reader name; empty: detected from the file
-  std::string head_poses;        // a pose file with the node "head" (resolved); empty with head_fixed
-  bool head_fixed = false;       // the head frame is the world frame (VR logs in world, a chin rest)
-  std::string calibration;       // per-eye corrections from `regard calibrate` (resolved), optional
+  std::string recording;    // the recording file or export folder (resolved)
+  std::string format;       // reader name; empty: detected from the file
+  std::string head_poses;   // a pose file with the node "head" (resolved); empty with head_fixed
+  bool head_fixed = false;  // the head frame is the world frame (VR logs in world, a chin rest)
+  std::string calibration;  // per-eye corrections from `regard calibrate` (resolved), optional
+  // Or the calibration (and validation) targets looked at during the recording, to fit the
+  // corrections here: a targets CSV as `regard calibrate --targets` reads (held-out rows validate).
+  std::string calibration_targets;
+  // The part of the recording to analyse, seconds from its first sample (the rest, e.g. the
+  // calibration, gets no point of regard and no attention); end 0: to the end.
+  double analysis_start_s = 0, analysis_end_s = 0;
   double animation_start_s = 0;  // seconds from the recording's first sample to the scene's t = 0
   int line = 0;                  // where the participant starts in the study file (1-based)
 };
