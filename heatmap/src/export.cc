@@ -118,6 +118,25 @@ Status WritePng(const AttentionTexture& t, double top, const ColorOptions& o, co
 
 }  // namespace
 
+Status WriteDifferencePng(const AttentionTexture& t, double top, const std::string& path,
+                          const std::vector<std::uint8_t>& covered) {
+  REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
+  std::vector<float> v = t.ToFloat();
+  if (!covered.empty()) {
+    if (covered.size() != v.size())
+      return InvalidArgument(path + ": the coverage mask does not match the texture's resolution");
+    DilateIntoGutters(&v, t.resolution(), covered, ColorOptions{}.dilate_texels);
+  }
+  std::vector<float> unit(v.size()), alpha(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double s = top > 0 ? std::clamp(v[i] / top, -1.0, 1.0) : 0.0;
+    unit[i] = static_cast<float>(0.5 + 0.5 * s);
+    alpha[i] = static_cast<float>(std::min(1.0, 4 * std::abs(s)));
+  }
+  const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha, "coolwarm", false);
+  return e.empty() ? OkStatus() : IoError(path + ": " + e);
+}
+
 Status WriteHeatmapPng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path,
                        const std::vector<std::uint8_t>& covered) {
   return WritePng(t, top, o, path, false, covered);

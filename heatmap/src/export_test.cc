@@ -32,6 +32,35 @@ TEST(AttentionExr, RoundTripIsExactWithMetadata) {
   EXPECT_FALSE(WriteAttentionExr(t, "/nonexistent/dir/x.exr", {}).ok());
 }
 
+TEST(DifferencePng, RedWhereAHoldsMoreBlueWhereBDoesClearWhereEqual) {
+  AttentionTexture d(32);
+  d.Add(4, 4, 0.2);     // a − b > 0, at full colour
+  d.Add(20, 20, -0.2);  // b more
+  d.Add(10, 10, 0.02);  // a tenth of the top: pale, and 40 % opaque
+  const auto path = (testing::TempDir() / "diff.png").string();
+  ASSERT_TRUE(WriteDifferencePng(d, 0.2, path).ok());
+  OIIO_NAMESPACE::ImageSpec raw;  // the file's colours as written, not multiplied by alpha on reading
+  raw.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO_NAMESPACE::ImageInput::open(path, &raw);
+  ASSERT_TRUE(in);
+  ASSERT_EQ(in->spec().nchannels, 4);
+  std::vector<unsigned char> px(32 * 32 * 4);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO_NAMESPACE::TypeDesc::UINT8, px.data()));
+  auto at = [&](int x, int y) { return &px[(static_cast<std::size_t>(y) * 32 + x) * 4]; };
+  // The ends of the cool-warm map: (0.706, 0.016, 0.150) and (0.230, 0.299, 0.754).
+  EXPECT_NEAR(at(4, 4)[0], 180, 2);
+  EXPECT_NEAR(at(4, 4)[2], 38, 2);
+  EXPECT_EQ(at(4, 4)[3], 255);
+  EXPECT_NEAR(at(20, 20)[0], 59, 2);
+  EXPECT_NEAR(at(20, 20)[2], 192, 2);
+  EXPECT_EQ(at(20, 20)[3], 255);
+  EXPECT_NEAR(at(10, 10)[3], 102, 1);
+  // A tenth of the top: 0.55 along the map, (0.883, 0.813, 0.789), as written (not divided by alpha).
+  EXPECT_NEAR(at(10, 10)[0], 225, 2);
+  EXPECT_NEAR(at(10, 10)[2], 201, 2);
+  EXPECT_EQ(at(0, 31)[3], 0);  // no difference: clear
+}
+
 TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
   const AttentionTexture t = Blob();
   ColorOptions o;
@@ -40,7 +69,9 @@ TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
   EXPECT_DOUBLE_EQ(top, t.Max());
   const auto path = (testing::TempDir() / "shelf.png").string();
   ASSERT_TRUE(WriteHeatmapPng(t, top, o, path).ok());
-  auto in = OIIO_NAMESPACE::ImageInput::open(path);
+  OIIO_NAMESPACE::ImageSpec raw;  // the colours as written, not multiplied by alpha on reading
+  raw.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO_NAMESPACE::ImageInput::open(path, &raw);
   ASSERT_TRUE(in);
   ASSERT_EQ(in->spec().nchannels, 4);
   std::vector<unsigned char> px(64 * 64 * 4);
@@ -52,6 +83,15 @@ TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
   EXPECT_LT(at(20, 40)[2], 80);
   EXPECT_EQ(at(20, 40)[3], 255);
   EXPECT_EQ(at(60, 5)[3], 0);
+  // A faint texel shows viridis' sRGB blue-violet (0.135 of the top: about (71, 38, 118)) under its
+  // partial alpha, not a colour divided by that alpha and washed out toward white.
+  const double s = t.At(26, 42) / top;
+  ASSERT_NEAR(s, 0.135, 0.005);
+  EXPECT_NEAR(at(26, 42)[3], 4 * s * 255, 1.5);
+  EXPECT_LT(at(26, 42)[0], 90);
+  EXPECT_LT(at(26, 42)[1], 60);
+  EXPECT_GT(at(26, 42)[2], 100);  // (as linear values, unencoded, it was (16, 8, 52))
+  EXPECT_LT(at(26, 42)[2], 135);
   // The emissive variant: RGB premultiplied by that alpha, black where no one looked.
   const auto glow = (testing::TempDir() / "shelf.emissive.png").string();
   ASSERT_TRUE(WriteEmissivePng(t, top, o, glow).ok());

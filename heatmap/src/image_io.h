@@ -18,8 +18,9 @@ class ImageIo {
                                const std::map<std::string, std::string>& metadata) = 0;
   virtual std::string ReadExr(const std::string& path, int* resolution, std::vector<float>* values,
                               std::map<std::string, std::string>* metadata) = 0;
-  // Colours `unit` (values in [0, 1]) through the named map into RGB and writes PNG: RGBA with
-  // `alpha`, or (premultiply) RGB · alpha without an alpha channel, for an emissive texture.
+  // Colours `unit` (values in [0, 1]) through the named map (OpenImageIO's, or "coolwarm") into RGB and
+  // writes PNG: RGBA with `alpha`, or (premultiply) RGB · alpha without an alpha channel, for an emissive
+  // texture.
   virtual std::string WriteColouredPng(const std::string& path, int resolution,
                                        const std::vector<float>& unit, const std::vector<float>& alpha,
                                        const std::string& colormap, bool premultiply) = 0;

@@ -48,18 +48,37 @@ class OiioImageIo final : public ImageIo {
                                bool premultiply) override {
     OIIO::ImageBuf norm(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
     norm.set_pixels(norm.roi(), OIIO::TypeDesc::FLOAT, unit.data());
-    OIIO::ImageBuf rgb = OIIO::ImageBufAlgo::color_map(norm, 0, colormap);
+    // "coolwarm": Moreland's diverging map (blue, grey, red), for differences around 0.5.
+    static const float kCoolWarm[] = {0.230f, 0.299f, 0.754f, 0.552f, 0.690f, 0.996f, 0.865f, 0.865f,
+                                      0.865f, 0.956f, 0.604f, 0.486f, 0.706f, 0.016f, 0.150f};
+    // OpenImageIO's named maps give linear values, PNG (and glTF's colour textures) hold sRGB:
+    // encode them, or every colour shows darker than the map (viridis' middle as a dark teal).
+    // Moreland's knots are sRGB already.
+    const bool srgb_knots = colormap == "coolwarm";
+    OIIO::ImageBuf rgb = srgb_knots ? OIIO::ImageBufAlgo::color_map(norm, 0, 5, 3, kCoolWarm)
+                                    : OIIO::ImageBufAlgo::color_map(norm, 0, colormap);
     if (rgb.has_error()) return "colour map: " + rgb.geterror();
     OIIO::ImageBuf a(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
     a.set_pixels(a.roi(), OIIO::TypeDesc::FLOAT, alpha.data());
-    if (premultiply) {
-      OIIO::ImageBuf glow = OIIO::ImageBufAlgo::mul(rgb, OIIO::ImageBufAlgo::channels(a, 3, {0, 0, 0}));
+    auto encode = [&](const OIIO::ImageBuf& linear) {
+      return srgb_knots ? linear : OIIO::ImageBufAlgo::colorconvert(linear, "linear", "sRGB");
+    };
+    if (premultiply) {  // the product in linear light, then encoded
+      if (srgb_knots) rgb = OIIO::ImageBufAlgo::colorconvert(rgb, "sRGB", "linear");
+      OIIO::ImageBuf glow = OIIO::ImageBufAlgo::colorconvert(
+          OIIO::ImageBufAlgo::mul(rgb, OIIO::ImageBufAlgo::channels(a, 3, {0, 0, 0})), "linear", "sRGB");
+      if (glow.has_error()) return "colour conversion: " + glow.geterror();
       if (!glow.write(path, OIIO::TypeDesc::UINT8)) return glow.geterror();
       return "";
     }
+    rgb = encode(rgb);
+    if (rgb.has_error()) return "colour conversion: " + rgb.geterror();
     OIIO::ImageBuf rgba = OIIO::ImageBufAlgo::channel_append(rgb, a);
     rgba.specmod().channelnames = {"R", "G", "B", "A"};
     rgba.specmod().alpha_channel = 3;
+    // The colours are not multiplied by alpha: say so, or the PNG writer divides them by it (and
+    // faint texels turn white).
+    rgba.specmod().attribute("oiio:UnassociatedAlpha", 1);
     if (!rgba.write(path, OIIO::TypeDesc::UINT8)) return rgba.geterror();
     return "";
   }

@@ -504,6 +504,16 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     auto p_of = [&](std::size_t r) {
       return testable && std::isfinite(observed[r]) ? (p_add + exceed[r]) / p_den : kNaN;
     };
+    // The largest |mean a − mean b| over the compared targets: full colour in every difference map.
+    double diff_top = 0;
+    for (std::size_t t : rows) {
+      if (t == kScene || t == kObjects) continue;
+      const int res = empty.textures[t].resolution();
+      for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x)
+          diff_top = std::max(
+              diff_top, std::abs(means[cmp.a].textures[t].At(x, y) - means[cmp.b].textures[t].At(x, y)));
+    }
     std::string table;
     json jrows = json::array();
     for (std::size_t r = 0; r < rows.size(); ++r) {
@@ -548,13 +558,15 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
              {"target", object},
              {"study_hash", summary.study_hash},
              {"version", REGARD_VERSION}}));
-        for (const Subgroup* sg : {&A, &B}) {
-          auto png = ReadWholeFile(out / "subgroups" / sg->name / (SafeFileName(object) + ".png"));
-          images +=
-              "<td>" + (png.ok() ? PngImage(*png, sg->name + " " + object, 96) : std::string()) + "</td>";
+        const fs::path diff_png = dir / (SafeFileName(object) + ".diff.png");
+        REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, diff_top, diff_png.string(), coverage[t]));
+        for (const fs::path& f : {out / "subgroups" / A.name / (SafeFileName(object) + ".png"),
+                                  out / "subgroups" / B.name / (SafeFileName(object) + ".png"), diff_png}) {
+          auto png = ReadWholeFile(f);
+          images += "<td>" + (png.ok() ? PngImage(*png, f.filename().string(), 96) : std::string()) + "</td>";
         }
       } else {
-        images = "<td></td><td></td>";
+        images = "<td></td><td></td><td></td>";
       }
       table += "<tr><td>" + Escape(object) + "</td>" + images + "<td>" + Cell(s.cc) + "</td><td>" +
                Cell(s.sim) + "</td><td>" + Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" +
@@ -577,9 +589,13 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
         Escape(A.filter.expression()) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B.name) +
         ": " + Escape(B.filter.expression()) + " (" + std::to_string(b.size()) +
         " viewers).</p><p class=\"note\">" + Escape(note) +
-        " Maps: the mean per viewer, one colour scale for all subgroups.</p>"
+        " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " +
+        Escape(A.name) + " looked more, blue where " + Escape(B.name) +
+        " did (full colour: " + Cell(diff_top, 4) +
+        " s per texel and viewer).</p>"
         "<table><tr><th>target</th><th>" +
-        Escape(A.name) + "</th><th>" + Escape(B.name) +
+        Escape(A.name) + "</th><th>" + Escape(B.name) + "</th><th>" + Escape(A.name) + " − " +
+        Escape(B.name) +
         "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th></tr>" + table +
         "</table>";
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + name, body)));

@@ -59,6 +59,12 @@ Status WriteHeatmapPng(const AttentionTexture& texture, double top, const ColorO
 Status WriteEmissivePng(const AttentionTexture& texture, double top, const ColorOptions& options,
                         const std::string& path, const std::vector<std::uint8_t>& covered = {});
 
+// A difference of two maps (a − b, e.g. two subgroups' means) as RGBA PNG through a diverging map
+// (Moreland's cool-warm): red where a holds more attention, blue where b does, transparent where
+// they agree; `top` is the |difference| at full colour (the same over all targets compared).
+Status WriteDifferencePng(const AttentionTexture& difference, double top, const std::string& path,
+                          const std::vector<std::uint8_t>& covered = {});
+
 struct SetWriteOptions {
   ColorOptions color;
   // The attention that maps to the top of the colour map (TopValue over every set that is to share
