@@ -26,7 +26,8 @@ namespace regard::app {
 
 void AddBake(CLI::App& app) {
   struct Args {
-    std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses;
+    std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses,
+                            backend = "cpu";
     std::vector<std::string> targets, events;
     bool share_instances = false, loop = false, per_viewer = false;
     heatmap::BakeOptions options;
@@ -61,6 +62,11 @@ void AddBake(CLI::App& app) {
                 "stretch the Gaussian along the line of sight by each event's depth σ (vergence estimates)");
   cmd->add_option("--kernel", args->kernel, "gaussian (3D, default) or cone (the older projected maps)")
       ->check(CLI::IsMember({"gaussian", "cone"}));
+  cmd->add_option(
+         "--backend", args->backend,
+         "cpu (the reference), gl (OpenGL on headless EGL: shadow-map visibility), or auto (gl where it "
+         "can, else cpu, and says which)")
+      ->check(CLI::IsMember({"cpu", "gl", "auto"}));
   cmd->add_option("--visibility", args->visibility,
                   "exact (a ray per eye and texel), shadowmap (a depth map per eye and event) or none")
       ->check(CLI::IsMember({"exact", "shadowmap", "none"}));
@@ -133,8 +139,13 @@ void AddBake(CLI::App& app) {
     auto caster = scene::RayCaster::Create(*s);
     if (!caster.ok()) return fail(caster.status());
     const bool moves = !s->animations.empty() || !motion.tracks.empty();
-    auto baker = heatmap::CpuBaker::Create(*s, *targets, &*caster, moves ? &motion : nullptr, o);
-    if (!baker.ok()) return fail(baker.status());
+    heatmap::Backend backend = heatmap::Backend::kCpu;
+    heatmap::ParseBackend(args->backend, &backend);
+    std::string note;
+    auto made = heatmap::MakeBaker(backend, *s, *targets, &*caster, moves ? &motion : nullptr, o, &note);
+    if (!made.ok()) return fail(made.status());
+    const std::unique_ptr<heatmap::Baker>& baker = *made;
+    if (!note.empty()) std::printf("backend     %s\n", note.c_str());
     // Provenance: the scene's and events' bytes and every setting that shapes the textures.
     Hasher inputs;
     if (Status h = inputs.AddFile(args->scene); !h.ok()) return fail(h);
@@ -221,14 +232,18 @@ void AddBake(CLI::App& app) {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     std::printf(
-        "memory      %.0f MB peak (textures %.1f MB, texel surfaces %.1f MB)\n",
+        "memory      %.0f MB peak (textures %.1f MB, texel surfaces %.1f MB; %s baker)\n",
         static_cast<double>(usage.ru_maxrss) / 1024.0,
         [&] {
           std::size_t b = 0;
           for (const auto& t : sum.textures) b += t.bytes();
           return static_cast<double>(b) / 1e6;
         }(),
-        static_cast<double>(baker->surface_bytes()) / 1e6);
+        [&] {
+          const auto* cpu = dynamic_cast<const heatmap::CpuBaker*>(baker.get());
+          return cpu ? static_cast<double>(cpu->surface_bytes()) / 1e6 : 0.0;
+        }(),
+        baker->backend().c_str());
   });
 }
 

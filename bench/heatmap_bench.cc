@@ -6,7 +6,9 @@
 //    is the slow reference); resolution 0 is the automatic policy (a texel of σ/2 at 0.5 m);
 //  - BM_BakeAgainstPaperBaseline: the same 600 looks baked twice in one run, by the grid (only
 //    texels near the point of regard) and by the paper's per-event procedure (every texel of each
-//    target the support reaches), shadow maps, one thread; `ratio` = paper time / ours.
+//    target the support reaches), shadow maps, one thread; `ratio` = paper time / ours;
+//  - BM_BakeGlAgainstCpu: 300 looks, shadow maps, automatic resolution, on the gl baker (the GL
+//    renderer in the label) and the cpu baker (one thread) in one run; `gl_over_cpu` = cpu time / gl.
 // Counters: events/s, texel updates per event, the textures' and surfaces' memory, peak RSS.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -136,6 +138,41 @@ void BM_BakeAgainstPaperBaseline(benchmark::State& state) {
   state.counters["ratio"] = paper / ours;
 }
 BENCHMARK(BM_BakeAgainstPaperBaseline)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+// The gl baker against the cpu baker in one run: the same 300 looks, shadow maps, automatic
+// resolution. Prints the GL renderer (llvmpipe on a machine without a GPU).
+void BM_BakeGlAgainstCpu(benchmark::State& state) {
+  const Shelf& s = TheShelf();
+  std::vector<regard::ViewingEvent> looks(s.looks.begin(), s.looks.begin() + 300);
+  hm::BakeOptions o;
+  o.visibility = hm::Visibility::kShadowMap;
+  o.resolution = 0;
+  o.jobs = 1;
+  std::string renderer;
+  auto time = [&](hm::Backend b) {
+    auto baker = hm::MakeBaker(b, s.scene, s.targets, const_cast<sc::RayCaster*>(&*s.caster), nullptr, o);
+    if (!baker.ok()) {
+      state.SkipWithError(baker.status().ToString().c_str());
+      return 0.0;
+    }
+    if (b == hm::Backend::kGl) renderer = (*baker)->backend();
+    hm::AttentionSet set;
+    const auto t0 = std::chrono::steady_clock::now();
+    (*baker)->Bake(looks, &set);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  double cpu = 0, gl = 0;
+  for (auto _ : state) {
+    cpu = time(hm::Backend::kCpu);
+    gl = time(hm::Backend::kGl);
+  }
+  if (gl <= 0) return;
+  state.SetLabel(renderer + ", one cpu thread");
+  state.counters["cpu_events_per_s"] = static_cast<double>(looks.size()) / cpu;
+  state.counters["gl_events_per_s"] = static_cast<double>(looks.size()) / gl;
+  state.counters["gl_over_cpu"] = cpu / gl;
+}
+BENCHMARK(BM_BakeGlAgainstCpu)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 

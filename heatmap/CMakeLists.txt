@@ -18,9 +18,9 @@ regard_add_test(NAME regard_heatmap_tests LABEL heatmap
 
 # The OpenGL side (headless EGL): built unless REGARD_WITH_GL is off.
 if(REGARD_WITH_GL)
-  target_sources(regard_heatmap PRIVATE src/gl/context.cc)
+  target_sources(regard_heatmap PRIVATE src/gl/context.cc src/gl/baker.cc)
   target_link_libraries(regard_heatmap PRIVATE regard_glad)
   target_compile_definitions(regard_heatmap PUBLIC REGARD_WITH_GL=1)
-  target_sources(regard_heatmap_tests PRIVATE src/gl/context_test.cc)
+  target_sources(regard_heatmap_tests PRIVATE src/gl/context_test.cc src/gl/baker_test.cc)
   target_link_libraries(regard_heatmap_tests PRIVATE regard_glad)
 endif()

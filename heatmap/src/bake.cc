@@ -6,6 +6,10 @@
 #include <thread>
 
 #include "block_kernel.h"
+#include "event_kernel.h"
+#if REGARD_WITH_GL
+#include "gl/baker.h"
+#endif
 #include "regard/scene/uv_raster.h"
 
 namespace regard::heatmap {
@@ -67,6 +71,48 @@ const char* ToString(Visibility v) {
       return "none";
   }
   return "?";
+}
+
+const char* ToString(Backend b) {
+  switch (b) {
+    case Backend::kCpu:
+      return "cpu";
+    case Backend::kGl:
+      return "gl";
+    case Backend::kAuto:
+      return "auto";
+  }
+  return "?";
+}
+
+bool ParseBackend(const std::string& s, Backend* out) {
+  for (Backend b : {Backend::kCpu, Backend::kGl, Backend::kAuto})
+    if (s == ToString(b)) return *out = b, true;
+  return false;
+}
+
+Result<std::unique_ptr<Baker>> MakeBaker(Backend backend, const scene::Scene& scene,
+                                         const scene::TargetSet& targets, scene::RayCaster* caster,
+                                         const scene::Motion* motion, const BakeOptions& options,
+                                         std::string* note) {
+  auto cpu = [&]() -> Result<std::unique_ptr<Baker>> {
+    REGARD_ASSIGN_OR_RETURN(CpuBaker b, CpuBaker::Create(scene, targets, caster, motion, options));
+    return std::unique_ptr<Baker>(std::make_unique<CpuBaker>(std::move(b)));
+  };
+  if (backend == Backend::kCpu) return cpu();
+#if REGARD_WITH_GL
+  auto gl = gl::MakeGlBaker(scene, targets, motion, options);
+  if (gl.ok() || backend == Backend::kGl) {
+    if (gl.ok() && note) *note = "baking on " + (*gl)->backend();
+    return gl;
+  }
+  if (note) *note = "baking on the cpu: " + gl.status().message();
+#else
+  if (backend == Backend::kGl)
+    return Unsupported("this build has no gl baker (built with -DREGARD_WITH_GL=OFF)");
+  if (note) *note = "baking on the cpu: this build has no gl baker";
+#endif
+  return cpu();
 }
 
 bool ParseVisibility(const std::string& s, Visibility* out) {
@@ -421,9 +467,7 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
   init(out);
   std::vector<const ViewingEvent*> todo;
   for (const ViewingEvent& e : events)
-    if (e.type != EventKind::kSaccade && e.type != EventKind::kBlink && e.point_of_regard &&
-        e.world_from_head)
-      todo.push_back(&e);
+    if (internal::Bakeable(e)) todo.push_back(&e);
   int jobs =
       options_.jobs > 0 ? options_.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), todo.size() / 8 + 1));
@@ -465,39 +509,24 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
   scene::SceneState state = scene::RestState(*scene_);
   if (caster && motion_) caster->Update(state);
   const AttentionModel& model = options_.model;
-  const double tan_theta = std::tan(DegToRad(model.theta_deg));
   const double k = model.cutoff_sigmas;
   const bool gaussian = model.kernel == Kernel::kGaussian3d;
   DepthMap maps[2];
   for (std::size_t ei = 0; ei < count; ++ei) {
     const ViewingEvent& e = *events[ei];
     ++stats.events;
-    const Vec3d p = *e.point_of_regard;
-    const double d = e.duration_s();
-    // The eyes in the world; without eye origins, the head frame's origin.
-    Vec3d eyes[2];
-    int n_eyes = 0;
-    for (int i = 0; i < 2; ++i)
-      if (IsFinite(e.eye_origin[static_cast<std::size_t>(i)]))
-        eyes[n_eyes++] = *e.world_from_head * e.eye_origin[static_cast<std::size_t>(i)];
-    if (n_eyes == 0) eyes[n_eyes++] = e.world_from_head->translation;
-    const Vec3d centre = n_eyes == 2 ? 0.5 * (eyes[0] + eyes[1]) : eyes[0];
-    const double dist = glm::distance(p, centre);
-    if (!(dist > 0)) continue;
-    const double sigma = dist * tan_theta;
-    // Along the line of sight, the depth uncertainty widens the kernel (AttentionModel::along_depth).
-    const double sigma_along = model.along_depth && e.depth_sigma_m > 0 && std::isfinite(e.depth_sigma_m)
-                                   ? std::sqrt(sigma * sigma + e.depth_sigma_m * e.depth_sigma_m)
-                                   : sigma;
-    const double along_coef = 1 - (sigma * sigma) / (sigma_along * sigma_along);
-    const double reach = k * sigma_along;  // the support's radius (across the line of sight: k·σ)
+    internal::EventKernel ek;
+    if (!internal::KernelOf(e, model, &ek)) continue;
+    const Vec3d p = ek.p, centre = ek.centre, gaze = ek.gaze;
+    const Vec3d* eyes = ek.eyes;
+    const int n_eyes = ek.n_eyes;
+    const double d = e.duration_s(), sigma = ek.sigma, along_coef = ek.along_coef, reach = ek.reach;
     if (motion_) {
       scene::Evaluate(*scene_, *motion_, e.start + e.duration / 2, &state);
       if (caster) caster->Update(state);
     }
     Visibility vis = options_.visibility;
     bool maps_built = false;
-    const Vec3d gaze = (p - centre) / dist;
     const double cos_cut = std::cos(DegToRad(model.theta_deg * k));
     bool painted = false;
     for (std::size_t ti = 0; ti < targets.size(); ++ti) {

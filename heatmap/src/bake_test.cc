@@ -5,32 +5,14 @@
 #include "regard/scene/shapes.h"
 #include "regard/scene/synth.h"
 #include "regard/testing/support.h"
+#include "test_scenes.h"
 
 namespace regard::heatmap {
 namespace {
 
-// A fixation of `seconds` at world point p, the eyes at the head origin ± 31.5 mm, head at identity.
-ViewingEvent Look(const Vec3d& p, double seconds = 0.2, bool binocular = true) {
-  ViewingEvent e;
-  e.world_from_head = Rigid3d{};
-  if (binocular) e.eye_origin = {Vec3d(-0.0315, 0, 0), Vec3d(0.0315, 0, 0)};
-  e.point_of_regard = p;
-  e.duration = FromSeconds(seconds);
-  return e;
-}
-
-struct Bench {
-  scene::Scene scene;
-  scene::TargetSet targets;
-  std::optional<scene::RayCaster> caster;
-  void Finish(const std::vector<std::string>& target_names) {
-    scene::TargetOptions o;
-    o.patterns = target_names;
-    targets = *scene::SelectTargets(scene, o);
-    auto rc = scene::RayCaster::Create(scene);
-    caster.emplace(std::move(*rc));
-  }
-};
+using test_scenes::Bench;
+using test_scenes::Look;
+using test_scenes::RelativeL1;
 
 TEST(CpuBaker, OneEventOnAPlaneMatchesTheClosedForm) {
   // A 1 m square at z = -1 facing the viewer, UVs = (x + 0.5, y + 0.5): texel (i, j) at 512² lies at
@@ -142,16 +124,6 @@ INSTANTIATE_TEST_SUITE_P(ExactAndShadowMap, Visibilities,
                          [](const ::testing::TestParamInfo<Visibility>& i) {
                            return std::string(ToString(i.param));
                          });
-
-// Per-texel relative L1 difference Σ|a − b| / Σ a over all targets.
-double RelativeL1(const AttentionSet& a, const AttentionSet& b) {
-  double num = 0, den = 0;
-  for (std::size_t i = 0; i < a.textures.size(); ++i) {
-    const std::vector<float> fa = a.textures[i].ToFloat(), fb = b.textures[i].ToFloat();
-    for (std::size_t k = 0; k < fa.size(); ++k) num += std::abs(fa[k] - fb[k]), den += fa[k];
-  }
-  return num / den;
-}
 
 TEST(CpuBaker, ShadowMapsAgreeWithExactRaysOnTheSupermarket) {
   // 300 looks at 60 products (128² each) of a synthetic shelf, with and without a fence or a

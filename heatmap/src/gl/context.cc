@@ -121,6 +121,23 @@ Result<std::unique_ptr<Context>> Context::Create() {
   return c;
 }
 
+Result<Context*> Context::ForThisThread() {
+  thread_local Context* context = nullptr;  // never destroyed: see the header
+  thread_local std::string error;
+  if (context) {
+    eglMakeCurrent(context->display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context->context_);
+    return context;
+  }
+  if (!error.empty()) return Unsupported(error);
+  auto made = Create();
+  if (!made.ok()) {
+    error = made.status().message();
+    return made.status();
+  }
+  context = made->release();
+  return context;
+}
+
 Context::~Context() {
   if (display_ == EGL_NO_DISPLAY) return;
   eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);

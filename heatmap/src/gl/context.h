@@ -24,6 +24,10 @@ namespace regard::heatmap::gl {
 class Context {
  public:
   static Result<std::unique_ptr<Context>> Create();
+  // This thread's context, made on first use and kept until the process ends (bakers come and go;
+  // Mesa's llvmpipe keeps compiled shader variants per context, and tearing contexts down and up
+  // again only repeats that work). Current on this thread whenever it returns.
+  static Result<Context*> ForThisThread();
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;

@@ -115,18 +115,45 @@ struct AttentionSet {
   AttentionSet& operator+=(const AttentionSet& other);  // same targets, same resolutions
 };
 
-class CpuBaker {
+// What a baker does, whichever backend runs it: the CPU baker below, or the OpenGL one (the paper's
+// GPU procedure on a headless context, MakeBaker). The rest of the program does not care which.
+class Baker {
+ public:
+  virtual ~Baker() = default;
+  // Bakes the events into `out` (created empty on first use, one texture per target).
+  virtual BakeStats Bake(const std::vector<ViewingEvent>& events, AttentionSet* out) = 0;
+  // The texels of target `i`'s texture that its UV charts cover (1) or not (0), resolution².
+  virtual std::vector<std::uint8_t> Coverage(std::size_t i) const = 0;
+  virtual std::string backend() const = 0;  // "cpu", or "gl (<the GL renderer>)"
+};
+
+enum class Backend : std::uint8_t {
+  kCpu,   // the reference baker (CpuBaker)
+  kGl,    // OpenGL 4.5 on headless EGL; an error says why where there is none
+  kAuto,  // gl where a context comes up and the options are ones it bakes, else cpu
+};
+const char* ToString(Backend b);
+bool ParseBackend(const std::string& s, Backend* out);
+
+// The baker for `backend`. With kAuto, `*note` (if given) says which one runs and why.
+Result<std::unique_ptr<Baker>> MakeBaker(Backend backend, const scene::Scene& scene,
+                                         const scene::TargetSet& targets, scene::RayCaster* caster,
+                                         const scene::Motion* motion, const BakeOptions& options,
+                                         std::string* note = nullptr);
+
+class CpuBaker : public Baker {
  public:
   // The scene, its targets and ray caster must outlive the baker; motion may be null (a static scene).
   static Result<CpuBaker> Create(const scene::Scene& scene, const scene::TargetSet& targets,
                                  scene::RayCaster* caster, const scene::Motion* motion,
                                  const BakeOptions& options);
   // Bakes the events into `out` (created empty on first use).
-  BakeStats Bake(const std::vector<ViewingEvent>& events, AttentionSet* out);
+  BakeStats Bake(const std::vector<ViewingEvent>& events, AttentionSet* out) override;
 
   // The texels of target `i`'s texture that its UV charts cover (1) or that lie in gutters (0),
   // resolution², row-major: the mask for seam dilation.
-  std::vector<std::uint8_t> Coverage(std::size_t i) const;
+  std::vector<std::uint8_t> Coverage(std::size_t i) const override;
+  std::string backend() const override { return "cpu"; }
 
   // Memory held by the texel surfaces (shared by meshes with the same triangles and UVs).
   std::size_t surface_bytes() const;
