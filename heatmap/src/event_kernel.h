@@ -12,20 +12,21 @@ namespace regard::heatmap::internal {
 // Fixations, pursuits and dwell samples with a point of regard and a head pose; not saccades or
 // blinks.
 inline bool Bakeable(const ViewingEvent& e) {
-  return e.type != EventKind::kSaccade && e.type != EventKind::kBlink && e.point_of_regard && e.world_from_head;
+  return e.type != EventKind::kSaccade && e.type != EventKind::kBlink && e.point_of_regard &&
+         e.world_from_head;
 }
 
 struct EventKernel {
-  Vec3d p{0.0};                   // the point of regard, world
+  Vec3d p{0.0};  // the point of regard, world
   Vec3d eyes[2] = {Vec3d(0.0), Vec3d(0.0)};
-  int n_eyes = 0;                 // 2, or 1 (one eye's origin, or the head's origin without eyes)
-  Vec3d centre{0.0};              // between the eyes
-  Vec3d gaze{0.0};                // unit, from centre to p
-  double dist = 0;                // |p − centre|
-  double sigma = 0;               // across the line of sight: dist · tan θ
-  double sigma_along = 0;         // along it: √(σ² + σ_depth²) with along_depth, else σ
-  double along_coef = 0;          // 1 − σ²/σ∥²
-  double reach = 0;               // the support's radius, k · σ∥
+  int n_eyes = 0;          // 2, or 1 (one eye's origin, or the head's origin without eyes)
+  Vec3d centre{0.0};       // between the eyes
+  Vec3d gaze{0.0};         // unit, from centre to p
+  double dist = 0;         // |p − centre|
+  double sigma = 0;        // across the line of sight: dist · tan θ
+  double sigma_along = 0;  // along it: √(σ² + σ_depth²) with along_depth, else σ
+  double along_coef = 0;   // 1 − σ²/σ∥²
+  double reach = 0;        // the support's radius, k · σ∥
 };
 
 // False where the point of regard lies at the eyes (nothing to spread). `e` must be Bakeable.

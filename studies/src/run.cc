@@ -56,7 +56,8 @@ std::string GazeSettings(const Pipeline& p) {
 }
 std::string BakeSettings(const Pipeline& p) {
   const heatmap::BakeOptions& o = p.bake;
-  return std::string("kernel=") + (o.model.kernel == heatmap::Kernel::kCone ? "cone" : "gaussian") +
+  return std::string("backend=") + heatmap::ToString(p.backend) +
+         " kernel=" + (o.model.kernel == heatmap::Kernel::kCone ? "cone" : "gaussian") +
          " theta_deg=" + std::to_string(o.model.theta_deg) +
          " cutoff_sigmas=" + std::to_string(o.model.cutoff_sigmas) +
          " along_depth=" + std::to_string(o.model.along_depth) +
@@ -84,7 +85,7 @@ struct Context {
 
 struct Worker {
   std::optional<scene::RayCaster> own_caster;
-  std::optional<heatmap::CpuBaker> baker;  // static scenes: built once per worker
+  std::unique_ptr<heatmap::Baker> baker;  // static scenes: built once per worker (a gl one on its thread)
 };
 
 struct ParticipantData {
@@ -273,20 +274,19 @@ class Runner {
     motion.loop = study.loop_animations;
     heatmap::BakeOptions bo = study.pipeline.bake;
     bo.jobs = jobs_per_bake_;
-    std::optional<heatmap::CpuBaker> local;
-    heatmap::CpuBaker* baker = nullptr;
+    const heatmap::Backend backend = study.pipeline.backend;
+    std::unique_ptr<heatmap::Baker> local;
+    heatmap::Baker* baker = nullptr;
     if (c_.moves) {
-      REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker b,
-                              heatmap::CpuBaker::Create(c_.scene, c_.targets, Caster(w), &motion, bo));
-      local.emplace(std::move(b));
-      baker = &*local;
+      REGARD_ASSIGN_OR_RETURN(local,
+                              heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w), &motion, bo));
+      baker = local.get();
     } else {
       if (!w->baker) {
-        REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker b,
-                                heatmap::CpuBaker::Create(c_.scene, c_.targets, Caster(w), nullptr, bo));
-        w->baker.emplace(std::move(b));
+        REGARD_ASSIGN_OR_RETURN(w->baker,
+                                heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w), nullptr, bo));
       }
-      baker = &*w->baker;
+      baker = w->baker.get();
     }
     heatmap::AttentionSet set;
     baker->Bake(data->events, &set);
@@ -305,6 +305,7 @@ class Runner {
     wo.metadata = {{"units", "seconds of attention per texel"},
                    {"viewers", p.id},
                    {"settings", BakeSettings(study.pipeline)},
+                   {"baker", baker->backend()},
                    {"inputs_hash", data->key_bake},
                    {"study_hash", c_.study_hash},
                    {"version", REGARD_VERSION}};

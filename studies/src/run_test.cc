@@ -262,6 +262,45 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   EXPECT_EQ(strict.status().message().rfind("novice-01: events: ", 0), 0u) << strict.status().message();
 }
 
+// The same study on the gl baker: the subgroups' sums agree with the cpu baker's (both with depth
+// maps) texel by texel, to the 1 % that depth maps keep against exact rays.
+TEST(RunStudy, TheGlBakerGivesTheSameSums) {
+  const Fixture f = MakeStudy(1, 8);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  study->pipeline.bake.visibility = heatmap::Visibility::kShadowMap;
+  RunOptions o;
+  o.out = (f.dir / "cpu").string();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  study->pipeline.backend = heatmap::Backend::kGl;
+  o.out = (f.dir / "gl").string();
+  auto r = RunStudy(*study, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->failed, 0u) << r->BriefReport();
+  double num = 0, den = 0;
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(f.dir) / "cpu" / "subgroups" / "all")) {
+    if (entry.path().extension() != ".exr") continue;
+    auto a = heatmap::ReadAttentionExr(entry.path().string());
+    auto b = heatmap::ReadAttentionExr(
+        (fs::path(f.dir) / "gl" / "subgroups" / "all" / entry.path().filename()).string());
+    ASSERT_TRUE(a.ok() && b.ok()) << entry.path();
+    for (std::size_t k = 0; k < a->values.size(); ++k)
+      num += std::abs(a->values[k] - b->values[k]), den += a->values[k];
+    ++files;
+  }
+  EXPECT_EQ(files, 20);
+  ASSERT_GT(den, 0);
+  EXPECT_LT(num / den, 0.01);
+  fs::path exr;
+  for (const auto& entry :
+       fs::directory_iterator(fs::path(f.dir) / "gl" / "participants" / "expert-01" / "attention"))
+    if (entry.path().extension() == ".exr") exr = entry.path();
+  auto e = heatmap::ReadAttentionExr(exr.string());
+  ASSERT_TRUE(e.ok()) << exr;
+  EXPECT_EQ(e->metadata.at("baker").rfind("gl (", 0), 0u);
+}
+
 // The real HTC Vive Pro Eye trials of EyeDentify3D (SRanipal logs with head poses; one trial in a
 // 360° video, two with a 2D video) as a study on the sphere the video is shown on.
 TEST(RunStudy, RealViveTrialsOnAVideoSphere) {

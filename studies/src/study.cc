@@ -247,11 +247,17 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     c.Int(t, "pipeline.textures", "uv_set", &b.uv_set);
   }
   if (const YAML::Node k = n["baker"];
-      k && c.Map(k, "pipeline.baker", {"visibility", "shadow_map_resolution"})) {
+      k && c.Map(k, "pipeline.baker", {"backend", "visibility", "shadow_map_resolution"})) {
+    std::string backend = heatmap::ToString(p->backend);
+    if (c.Choice(k, "pipeline.baker", "backend", {"cpu", "gl", "auto"}, &backend))
+      heatmap::ParseBackend(backend, &p->backend);
     std::string vis = heatmap::ToString(b.visibility);
     if (c.Choice(k, "pipeline.baker", "visibility", {"exact", "shadowmap", "none"}, &vis))
       heatmap::ParseVisibility(vis, &b.visibility);
     c.Int(k, "pipeline.baker", "shadow_map_resolution", &b.shadow_map_resolution);
+    if (p->backend == heatmap::Backend::kGl && b.visibility == heatmap::Visibility::kExact)
+      c.Error(k, "pipeline.baker",
+              "the gl backend has depth maps, not exact rays: give visibility: shadowmap (or none)");
   }
   if (std::string e = b.Check(); !e.empty() && e.rfind("model.", 0) != 0) c.Error(n, "pipeline", e);
   heatmap::ColorOptions& col = p->color;

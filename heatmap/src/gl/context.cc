@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <mutex>
 
 namespace regard::heatmap::gl {
 namespace {
@@ -135,6 +136,11 @@ Result<Context*> Context::ForThisThread() {
     return made.status();
   }
   context = made->release();
+  // Kept reachable after its thread ends too (a worker's): contexts are made once per thread, few.
+  static std::mutex mu;
+  static std::vector<Context*>* all = new std::vector<Context*>;
+  std::lock_guard<std::mutex> lock(mu);
+  all->push_back(context);
   return context;
 }
 

@@ -46,7 +46,8 @@ struct Pipeline {
   fixations::DetectorConfig detector;  // what those make
   gaze::PorOptions gaze;               // method hybrid by default in a study (vergence picks the surface)
   heatmap::BakeOptions bake;           // attention model, texture policy, baker and visibility
-  heatmap::ColorOptions color;         // normalization and colour map of the pictures
+  heatmap::Backend backend = heatmap::Backend::kCpu;  // which baker: cpu, gl or auto
+  heatmap::ColorOptions color;                        // normalization and colour map of the pictures
 };
 
 struct Subgroup {
