@@ -386,11 +386,21 @@ class GlBaker : public Baker {
     glUniform3f(glGetUniformLocation(depth_, "eye"), static_cast<float>(eye.x), static_cast<float>(eye.y),
                 static_cast<float>(eye.z));
     const GLint model = glGetUniformLocation(depth_, "world_from_node");
+    // View-frustum culling (the paper's section 6.1): only nodes whose bounding sphere meets the
+    // cone, in front of the eye and nearer than its far end.
+    const double cos_half = std::sqrt(1 - sin_half * sin_half);
     for (std::size_t node = 0; node < scene_->nodes.size(); ++node) {
       const int mi = scene_->nodes[node].mesh;
       if (mi < 0) continue;
       const Mesh& mesh = meshes_[static_cast<std::size_t>(mi)];
       if (!mesh.depth_indices) continue;
+      const scene::Mat4d& w = state.world_from_node[node];
+      const glm::dmat3 lin(w);
+      const double r =
+          mesh.radius * std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
+      const Vec3d v = Vec3d(w * glm::dvec4(mesh.centre, 1.0)) - eye;
+      const double along = glm::dot(v, axis), off = std::sqrt(std::max(0.0, glm::dot(v, v) - along * along));
+      if (along + r < 0 || glm::length(v) - r > far || off * cos_half - along * sin_half > r) continue;
       glUniformMatrix4fv(model, 1, GL_FALSE, glm::value_ptr(ToFloat(state.world_from_node[node])));
       glBindVertexArray(mesh.depth_vao);
       glDrawElements(GL_TRIANGLES, mesh.depth_indices, GL_UNSIGNED_INT, nullptr);
