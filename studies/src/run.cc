@@ -388,7 +388,7 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   summary.participants.resize(n);
   std::vector<ParticipantData> data(n);
   Runner runner(&c, o);
-  runner.SetTotal(3 * n);
+  runner.SetTotal(4 * n);  // events, gaze, bake and report
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const unsigned jobs = std::min<unsigned>(o.jobs > 0 ? static_cast<unsigned>(o.jobs) : cores,
                                            static_cast<unsigned>(std::max<std::size_t>(1, n)));

@@ -49,6 +49,12 @@ std::string Join(const std::vector<std::string>& v, const char* sep = ", ") {
   return s;
 }
 
+// A path from the study file, relative to its folder.
+std::string Resolve(const std::string& dir, const std::string& p) {
+  const fs::path path(p);
+  return (path.is_absolute() ? path : fs::path(dir) / path).lexically_normal().string();
+}
+
 // Walks the YAML tree and collects every problem with its place.
 class Checker {
  public:
@@ -112,6 +118,22 @@ class Checker {
     *out = n.Scalar();
     return true;
   }
+  // A path (relative to `dir`) that must name an existing file, or with `folder` a file or folder;
+  // *out gets it resolved. A missing key leaves *out as it is (unless required).
+  bool FilePath(const YAML::Node& map, const std::string& parent, const char* k, const std::string& dir,
+                std::string* out, bool required = false, bool folder = false) {
+    std::string text;
+    if (!Text(map, parent, k, &text, required) || text.empty()) return text.empty() && !required;
+    const std::string path = Resolve(dir, text);
+    std::error_code ec;
+    if (folder ? !fs::exists(path, ec) : !fs::is_regular_file(path, ec)) {
+      Error(map[k], Path(parent, k),
+            std::string(folder ? "no such file or folder: " : "no such file: ") + path);
+      return false;
+    }
+    *out = path;
+    return true;
+  }
   bool Number(const YAML::Node& map, const std::string& parent, const char* k, double* out) {
     const YAML::Node n = map[k];
     if (!n) return true;
@@ -168,12 +190,6 @@ bool ValidId(const std::string& id) {
   return !id.empty() && std::all_of(id.begin(), id.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
   });
-}
-
-// A path from the study file, relative to its folder.
-std::string Resolve(const std::string& dir, const std::string& p) {
-  const fs::path path(p);
-  return (path.is_absolute() ? path : fs::path(dir) / path).lexically_normal().string();
 }
 
 void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
@@ -319,43 +335,18 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
       }
     }
     part.attributes["id"] = Attribute{part.id, std::nullopt};
-    std::string rec;
-    if (c.Text(p, key, "recording", &rec, true) && !rec.empty()) {
-      part.recording = Resolve(dir, rec);
-      std::error_code ec;
-      if (!fs::exists(part.recording, ec))
-        c.Error(p["recording"], key + ".recording", "no such file or folder: " + part.recording);
-    }
+    c.FilePath(p, key, "recording", dir, &part.recording, true, /*folder=*/true);
     if (c.Text(p, key, "format", &part.format) && !part.format.empty() &&
         std::find(formats.begin(), formats.end(), part.format) == formats.end())
       c.Error(p["format"], key + ".format",
               "unknown format '" + part.format + "' (expected one of: " + Join(formats) + ")" +
                   Suggest(part.format, formats));
-    std::string file;
-    if (c.Text(p, key, "head_poses", &file) && !file.empty()) {
-      part.head_poses = Resolve(dir, file);
-      std::error_code ec;
-      if (!fs::is_regular_file(part.head_poses, ec))
-        c.Error(p["head_poses"], key + ".head_poses", "no such file: " + part.head_poses);
-    }
-    file.clear();
-    if (c.Text(p, key, "calibration", &file) && !file.empty()) {
-      part.calibration = Resolve(dir, file);
-      std::error_code ec;
-      if (!fs::is_regular_file(part.calibration, ec))
-        c.Error(p["calibration"], key + ".calibration", "no such file: " + part.calibration);
-    }
-    file.clear();
-    if (c.Text(p, key, "calibration_targets", &file) && !file.empty()) {
-      part.calibration_targets = Resolve(dir, file);
-      std::error_code ec;
-      if (!fs::is_regular_file(part.calibration_targets, ec))
-        c.Error(p["calibration_targets"], key + ".calibration_targets",
-                "no such file: " + part.calibration_targets);
-      else if (!part.calibration.empty())
-        c.Error(p["calibration_targets"], key + ".calibration_targets",
-                "give calibration (a fitted file) or calibration_targets (fit it here), not both");
-    }
+    c.FilePath(p, key, "head_poses", dir, &part.head_poses);
+    c.FilePath(p, key, "calibration", dir, &part.calibration);
+    if (c.FilePath(p, key, "calibration_targets", dir, &part.calibration_targets) &&
+        !part.calibration.empty() && !part.calibration_targets.empty())
+      c.Error(p["calibration_targets"], key + ".calibration_targets",
+              "give calibration (a fitted file) or calibration_targets (fit it here), not both");
     c.Number(p, key, "analysis_start_s", &part.analysis_start_s);
     c.Number(p, key, "analysis_end_s", &part.analysis_end_s);
     if (part.analysis_start_s < 0)
@@ -483,12 +474,7 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
   if (const YAML::Node sc = root["scene"]; !sc) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
   } else if (c.Map(sc, "scene", {"file", "targets", "loop_animations"})) {
-    std::string file;
-    if (c.Text(sc, "scene", "file", &file, true) && !file.empty()) {
-      s.scene = Resolve(s.dir, file);
-      std::error_code ec;
-      if (!fs::is_regular_file(s.scene, ec)) c.Error(sc["file"], "scene.file", "no such file: " + s.scene);
-    }
+    c.FilePath(sc, "scene", "file", s.dir, &s.scene, true);
     if (const YAML::Node t = sc["targets"]) {
       if (t.IsScalar()) {
         s.targets.push_back(t.Scalar());
