@@ -91,20 +91,13 @@ void AddBake(CLI::App& app) {
     heatmap::BakeOptions& o = args->options;
     o.model.kernel = args->kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
     heatmap::ParseVisibility(args->visibility, &o.visibility);
-    args->color.scale = args->scale == "percentile" ? heatmap::Scale::kPercentile
-                        : args->scale == "absolute" ? heatmap::Scale::kAbsolute
-                                                    : heatmap::Scale::kMax;
+    args->color.scale = ParseScale(args->scale);
     if (std::string e = o.Check(); !e.empty()) return fail(InvalidArgument("options: " + e));
     if (std::string e = args->color.Check(); !e.empty()) return fail(InvalidArgument("--" + e));
-    auto s = scene::LoadScene(args->scene);
-    if (!s.ok()) return fail(s.status());
-    scene::TargetOptions to;
-    to.patterns = args->targets;
-    to.share_instances = args->share_instances;
-    auto targets = scene::SelectTargets(*s, to);
-    if (!targets.ok()) return fail(targets.status());
-    if (targets->targets.empty())
-      return fail(InvalidArgument(args->scene + ": no target has UVs to bake into"));
+    auto loaded = LoadSceneTargets(args->scene, args->targets, args->share_instances, "to bake into");
+    if (!loaded.ok()) return fail(loaded.status());
+    const scene::Scene* s = &loaded->scene;
+    const scene::TargetSet* targets = &loaded->targets;
     // One set of events per file: a viewer (or a session) each.
     std::vector<std::vector<ViewingEvent>> viewers;
     std::vector<std::string> names;

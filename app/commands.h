@@ -6,6 +6,8 @@
 #include <string>
 
 #include "regard/core/status.h"
+#include "regard/heatmap/export.h"
+#include "regard/scene/targets.h"
 
 namespace regard::app {
 
@@ -17,6 +19,17 @@ int Fail(const char* cmd, const Status& status);
 // A name safe as a file name: every character but letters, digits, '-', '_' and '.' becomes '_'.
 std::string FileName(std::string name);
 
+// The scene and its targets, as regard bake and regard render select them. `what` ends the error
+// where no target has UVs ("to bake into").
+struct SceneTargets {
+  scene::Scene scene;
+  scene::TargetSet targets;
+};
+Result<SceneTargets> LoadSceneTargets(const std::string& path, const std::vector<std::string>& patterns,
+                                      bool share_instances, const std::string& what);
+// --scale's text (max, percentile, absolute; CLI11 checks the choice).
+heatmap::Scale ParseScale(const std::string& text);
+
 void AddInspect(CLI::App& app);
 void AddSimulate(CLI::App& app);
 void AddFormats(CLI::App& app);
@@ -26,6 +39,7 @@ void AddScene(CLI::App& app);
 void AddGaze(CLI::App& app);
 void AddCalibrate(CLI::App& app);
 void AddBake(CLI::App& app);
+void AddRender(CLI::App& app);
 void AddSynthScene(CLI::App& app);
 void AddRun(CLI::App& app);
 void AddSimulateStudy(CLI::App& app);

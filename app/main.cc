@@ -21,6 +21,24 @@ int Fail(const char* cmd, const Status& s) {
 }
 
 std::string FileName(std::string name) { return SafeFileName(std::move(name)); }
+
+Result<SceneTargets> LoadSceneTargets(const std::string& path, const std::vector<std::string>& patterns,
+                                      bool share_instances, const std::string& what) {
+  SceneTargets st;
+  REGARD_ASSIGN_OR_RETURN(st.scene, scene::LoadScene(path));
+  scene::TargetOptions to;
+  to.patterns = patterns;
+  to.share_instances = share_instances;
+  REGARD_ASSIGN_OR_RETURN(st.targets, scene::SelectTargets(st.scene, to));
+  if (st.targets.targets.empty()) return InvalidArgument(path + ": no target has UVs " + what);
+  return st;
+}
+
+heatmap::Scale ParseScale(const std::string& text) {
+  return text == "percentile" ? heatmap::Scale::kPercentile
+         : text == "absolute" ? heatmap::Scale::kAbsolute
+                              : heatmap::Scale::kMax;
+}
 }  // namespace regard::app
 
 namespace {
@@ -67,6 +85,7 @@ int main(int argc, char** argv) {
   regard::app::AddGaze(app);
   regard::app::AddCalibrate(app);
   regard::app::AddBake(app);
+  regard::app::AddRender(app);
   regard::app::AddSynthScene(app);
   regard::app::AddSimulate(app);
   regard::app::AddFormats(app);

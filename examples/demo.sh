@@ -10,7 +10,8 @@
 #     by ray casting with the vergence depth choosing among the surfaces (hybrid);
 #  7. Attention Textures of the posters and the shelf (raw EXR and viridis PNG per target);
 #  8. a procedural supermarket shelf behind a fence with simulated looks at its products, and
-#  9. its products' Attention Textures with shadow-map visibility (one eye may see past a bar);
+#  9. its products' Attention Textures with shadow-map visibility (one eye may see past a bar), and
+#     pictures of the heat-mapped shelf (regard render; OpenGL on headless EGL);
 # 10. the bundled study (examples/supermarket): a shelf, twelve simulated shoppers in two groups
 #     that prefer different products (Tobii Glasses 3 recordings with head poses), and
 # 11. regard run on its study file: per-participant reports, subgroup heat maps on one scale, the
@@ -53,6 +54,10 @@ echo
 echo "== regard bake: the products' Attention Textures, through the fence, with shadow maps"
 "$regard" bake --scene "$out/shelf.glb" --events "$out/shelf_looks.tsv" --targets 'product_*' \
   --visibility shadowmap --resolution 0 --out "$out/shelf_attention"
+echo
+echo "== regard render: pictures of the heat-mapped shelf, from cameras chosen from the attention"
+"$regard" render --scene "$out/shelf.glb" --attention "$out/shelf_attention" --targets 'product_*' \
+  --out "$out/shelf_renders" || echo "(no pictures here: regard render needs OpenGL; the demo goes on)"
 echo
 echo
 echo "== the bundled study (examples/supermarket): a shelf and twelve simulated shoppers in two groups"
@@ -97,4 +102,4 @@ else
   echo "(the real-data study is left out: no $vive/TESTNA01_360VR_Fist3.csv; set REGARD_DATA_DIR)"
 fi
 echo
-echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv, $out/attention/, $out/shelf.glb, $out/shelf_attention/ the study's results in $out/supermarket/results/ (open index.html) and, with the shared data, $out/vive360/results/"
+echo "wrote $out/gazedata.gz, $out/quality.json, $out/events.tsv, $out/events.json, $out/uv/, $out/por.tsv, $out/attention/, $out/shelf.glb, $out/shelf_attention/, $out/shelf_renders/, the study's results in $out/supermarket/results/ (open index.html) and, with the shared data, $out/vive360/results/"

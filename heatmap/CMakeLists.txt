@@ -6,21 +6,22 @@ set_target_properties(regard_image_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJ
 regard_apply_flags(regard_image_io)
 
 regard_add_library(NAME heatmap
-  SOURCES src/texture.cc src/bake.cc src/block_kernel.cc src/export.cc src/seams.cc
+  SOURCES src/texture.cc src/bake.cc src/block_kernel.cc src/export.cc src/seams.cc src/render.cc
   PUBLIC_DEPS regard_core regard_scene
   PRIVATE_DEPS ${CMAKE_DL_LIBS} regard_opencv)
 target_compile_definitions(regard_heatmap PRIVATE REGARD_IMAGE_IO_PATH="$<TARGET_FILE:regard_image_io>")
 add_dependencies(regard_heatmap regard_image_io)
 
 regard_add_test(NAME regard_heatmap_tests LABEL heatmap
-  SOURCES src/bake_test.cc src/block_kernel_test.cc src/export_test.cc src/seams_test.cc
+  SOURCES src/bake_test.cc src/block_kernel_test.cc src/export_test.cc src/seams_test.cc src/render_test.cc
   DEPS regard_heatmap OpenImageIO::OpenImageIO)
 
 # The OpenGL side (headless EGL): built unless REGARD_WITH_GL is off.
 if(REGARD_WITH_GL)
-  target_sources(regard_heatmap PRIVATE src/gl/context.cc src/gl/baker.cc)
+  target_sources(regard_heatmap PRIVATE src/gl/context.cc src/gl/baker.cc src/gl/renderer.cc)
   target_link_libraries(regard_heatmap PRIVATE regard_glad)
   target_compile_definitions(regard_heatmap PUBLIC REGARD_WITH_GL=1)
-  target_sources(regard_heatmap_tests PRIVATE src/gl/context_test.cc src/gl/baker_test.cc)
+  target_sources(regard_heatmap_tests PRIVATE src/gl/context_test.cc src/gl/baker_test.cc src/gl/renderer_test.cc)
+  target_compile_definitions(regard_heatmap_tests PRIVATE REGARD_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
   target_link_libraries(regard_heatmap_tests PRIVATE regard_glad)
 endif()

@@ -1,5 +1,5 @@
 regard_add_library(NAME scene
-  SOURCES src/load.cc src/schema.cc src/state.cc src/raycast.cc src/targets.cc src/poses.cc src/shapes.cc src/write.cc src/synth.cc
+  SOURCES src/load.cc src/image.cc src/schema.cc src/state.cc src/raycast.cc src/targets.cc src/poses.cc src/shapes.cc src/write.cc src/synth.cc
   PUBLIC_DEPS regard_core
   PRIVATE_DEPS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json embree PkgConfig::STB)
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "regard/heatmap/export.h"
+#include "regard/heatmap/render.h"
 #include "regard/testing/support.h"
 
 namespace {
@@ -277,6 +278,34 @@ TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
   CliRun crowded = Regard("synth-scene " + (dir / "x.glb").string() + " --bays 1 --products 500");
   EXPECT_EQ(crowded.code, 1);
   EXPECT_NE(crowded.out.find("products: must be in [0, 65]"), std::string::npos) << crowded.out;
+  // Pictures of the last bake: the scene and the two most attended products; a camera that is not
+  // six numbers and a folder without the textures are named.
+  const std::string pics = (dir / "pics").string();
+  CliRun bad_camera = Regard("render --scene " + shelf + " --attention " + out +
+                             " --targets 'product_*' --camera 1,2,x,0,0,0 --out " + pics);
+  EXPECT_EQ(bad_camera.code, 1);
+  EXPECT_NE(bad_camera.out.find("--camera '1,2,x,0,0,0': 'x' is not a number"), std::string::npos)
+      << bad_camera.out;
+  CliRun no_textures = Regard("render --scene " + shelf + " --attention " + (dir / "nothing").string() +
+                              " --targets 'product_*' --out " + pics);
+  EXPECT_EQ(no_textures.code, 1);
+  EXPECT_NE(no_textures.out.find(": no attention texture for target product_"), std::string::npos)
+      << no_textures.out;
+#if REGARD_WITH_GL
+  CliRun render = Regard("render --scene " + shelf + " --attention " + out +
+                         " --targets 'product_*' --per-target 2 --width 320 --height 200 --out " + pics);
+  ASSERT_EQ(render.code, 0) << render.out;
+  std::size_t pictures = 0;
+  for (const auto& e : std::filesystem::directory_iterator(pics)) {
+    auto im = regard::heatmap::ReadRenderPng(e.path().string());
+    ASSERT_TRUE(im.ok()) << im.status().ToString();
+    EXPECT_EQ(im->width, 320);
+    EXPECT_EQ(im->height, 200);
+    ++pictures;
+  }
+  EXPECT_EQ(pictures, 3u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "pics" / "scene.png"));
+#endif
 }
 
 }  // namespace

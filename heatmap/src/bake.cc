@@ -439,11 +439,14 @@ Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::Target
   return b;
 }
 
-std::vector<std::uint8_t> CpuBaker::Coverage(std::size_t i) const {
-  const TexelSurface& s = *surfaces_[static_cast<std::size_t>(targets_->targets[i].mesh)];
+std::vector<std::uint8_t> CoverageOf(const TexelSurface& s) {
   std::vector<std::uint8_t> out(static_cast<std::size_t>(s.resolution) * s.resolution, 0);
   for (std::uint32_t t : s.texel) out[static_cast<std::size_t>(t >> 16) * s.resolution + (t & 0xFFFF)] = 1;
   return out;
+}
+
+std::vector<std::uint8_t> CpuBaker::Coverage(std::size_t i) const {
+  return CoverageOf(*surfaces_[static_cast<std::size_t>(targets_->targets[i].mesh)]);
 }
 
 std::size_t CpuBaker::surface_bytes() const {

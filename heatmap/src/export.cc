@@ -8,15 +8,15 @@
 #include <filesystem>
 #include <thread>
 
-#include "image_io.h"
+#include "image_io_module.h"
 #include "regard/core/files.h"
 #include "regard/heatmap/seams.h"
 
 namespace regard::heatmap {
-namespace {
+namespace detail {
 
 // The image module: next to the running program, or where the build put it.
-Result<detail::ImageIo*> Io() {
+Result<ImageIo*> ImageIoModule() {
   static detail::ImageIo* io = nullptr;
   static std::string error;
   if (io) return io;
@@ -49,6 +49,11 @@ Result<detail::ImageIo*> Io() {
   return Internal(error);
 }
 
+}  // namespace detail
+namespace {
+
+Result<detail::ImageIo*> Io() { return detail::ImageIoModule(); }
+
 }  // namespace
 
 Status WriteAttentionExr(const AttentionTexture& t, const std::string& path,
@@ -65,6 +70,30 @@ Result<ExrAttention> ReadAttentionExr(const std::string& path) {
   if (!e.empty()) return ParseError(path + ": " + e);
   return a;
 }
+Result<AttentionSet> ReadAttentionSet(const std::filesystem::path& dir, const std::vector<std::string>& names,
+                                      int missing_resolution) {
+  AttentionSet set;
+  for (const std::string& name : names) {
+    const std::filesystem::path f = dir / (SafeFileName(name) + ".exr");
+    set.names.push_back(name);
+    std::error_code ec;
+    if (!std::filesystem::exists(f, ec)) {
+      if (missing_resolution <= 0) return NotFound(f.string() + ": no attention texture for target " + name);
+      set.textures.emplace_back(missing_resolution);
+      continue;
+    }
+    REGARD_ASSIGN_OR_RETURN(ExrAttention e, ReadAttentionExr(f.string()));
+    if (e.resolution <= 0 || e.values.size() != static_cast<std::size_t>(e.resolution) * e.resolution)
+      return ParseError(f.string() + ": not a square attention image");
+    AttentionTexture t(e.resolution);
+    for (int y = 0; y < e.resolution; ++y)
+      for (int x = 0; x < e.resolution; ++x)
+        if (const float v = e.values[static_cast<std::size_t>(y) * e.resolution + x]; v != 0) t.Add(x, y, v);
+    set.textures.push_back(std::move(t));
+  }
+  return set;
+}
+
 std::string ColorOptions::Check() const {
   static const char* maps[] = {"viridis", "inferno", "magma", "plasma", "turbo", "rainbow"};
   if (std::find(std::begin(maps), std::end(maps), colormap) == std::end(maps))

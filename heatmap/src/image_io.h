@@ -24,6 +24,15 @@ class ImageIo {
   virtual std::string WriteColouredPng(const std::string& path, int resolution,
                                        const std::vector<float>& unit, const std::vector<float>& alpha,
                                        const std::string& colormap, bool premultiply) = 0;
+  // The named map sampled at n evenly spaced points of [0, 1], as linear RGB (3 · n floats): the
+  // colours WriteColouredPng gives, for a renderer that colours in its shader.
+  virtual std::string ColormapTable(const std::string& colormap, int n, std::vector<float>* rgb) = 0;
+  // 8-bit RGBA (sRGB colour, unassociated alpha), row 0 at the top, as PNG; and read back (any PNG,
+  // converted to RGBA).
+  virtual std::string WriteRgbaPng(const std::string& path, int width, int height,
+                                   const std::vector<unsigned char>& rgba) = 0;
+  virtual std::string ReadRgbaPng(const std::string& path, int* width, int* height,
+                                  std::vector<unsigned char>* rgba) = 0;
 };
 
 }  // namespace regard::heatmap::detail

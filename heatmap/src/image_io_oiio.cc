@@ -10,6 +10,10 @@ namespace OIIO = OIIO_NAMESPACE;
 namespace regard::heatmap::detail {
 namespace {
 
+// "coolwarm": Moreland's diverging map (blue, grey, red), for differences around 0.5; sRGB knots.
+constexpr float kCoolWarm[] = {0.230f, 0.299f, 0.754f, 0.552f, 0.690f, 0.996f, 0.865f, 0.865f,
+                               0.865f, 0.956f, 0.604f, 0.486f, 0.706f, 0.016f, 0.150f};
+
 class OiioImageIo final : public ImageIo {
  public:
   std::string WriteExr(const std::string& path, int res, const std::vector<float>& values,
@@ -48,9 +52,6 @@ class OiioImageIo final : public ImageIo {
                                bool premultiply) override {
     OIIO::ImageBuf norm(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
     norm.set_pixels(norm.roi(), OIIO::TypeDesc::FLOAT, unit.data());
-    // "coolwarm": Moreland's diverging map (blue, grey, red), for differences around 0.5.
-    static const float kCoolWarm[] = {0.230f, 0.299f, 0.754f, 0.552f, 0.690f, 0.996f, 0.865f, 0.865f,
-                                      0.865f, 0.956f, 0.604f, 0.486f, 0.706f, 0.016f, 0.150f};
     // OpenImageIO's named maps give linear values, PNG (and glTF's colour textures) hold sRGB:
     // encode them, or every colour shows darker than the map (viridis' middle as a dark teal).
     // Moreland's knots are sRGB already.
@@ -80,6 +81,51 @@ class OiioImageIo final : public ImageIo {
     // faint texels turn white).
     rgba.specmod().attribute("oiio:UnassociatedAlpha", 1);
     if (!rgba.write(path, OIIO::TypeDesc::UINT8)) return rgba.geterror();
+    return "";
+  }
+
+  std::string ColormapTable(const std::string& colormap, int n, std::vector<float>* rgb) override {
+    if (n < 2) return "a colour table needs at least 2 entries";
+    OIIO::ImageBuf ramp(OIIO::ImageSpec(n, 1, 1, OIIO::TypeDesc::FLOAT));
+    std::vector<float> u(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i)
+      u[static_cast<std::size_t>(i)] = static_cast<float>(i) / static_cast<float>(n - 1);
+    ramp.set_pixels(ramp.roi(), OIIO::TypeDesc::FLOAT, u.data());
+    OIIO::ImageBuf c = colormap == "coolwarm"
+                           ? OIIO::ImageBufAlgo::colorconvert(
+                                 OIIO::ImageBufAlgo::color_map(ramp, 0, 5, 3, kCoolWarm), "sRGB", "linear")
+                           : OIIO::ImageBufAlgo::color_map(ramp, 0, colormap);
+    if (c.has_error()) return "colour map: " + c.geterror();
+    rgb->resize(3 * static_cast<std::size_t>(n));
+    if (!c.get_pixels(c.roi(), OIIO::TypeDesc::FLOAT, rgb->data())) return c.geterror();
+    return "";
+  }
+
+  std::string WriteRgbaPng(const std::string& path, int width, int height,
+                           const std::vector<unsigned char>& rgba) override {
+    OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) return "cannot write an image here (" + OIIO::geterror() + ")";
+    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgba.data()) || !out->close())
+      return out->geterror();
+    return "";
+  }
+
+  std::string ReadRgbaPng(const std::string& path, int* width, int* height,
+                          std::vector<unsigned char>* rgba) override {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return "cannot read the image (" + OIIO::geterror() + ")";
+    const OIIO::ImageSpec& spec = in->spec();
+    *width = spec.width, *height = spec.height;
+    std::vector<unsigned char> px(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data())) return in->geterror();
+    const int nc = spec.nchannels;
+    rgba->assign(static_cast<std::size_t>(spec.width) * spec.height * 4, 255);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(spec.width) * spec.height; ++i)
+      for (int c = 0; c < 4; ++c)
+        if (c < 3 || nc == 4 || nc == 2)
+          (*rgba)[4 * i + c] = px[i * nc + (nc < 3 ? (c < 3 ? 0 : 1) : (c < nc ? c : 0))];
     return "";
   }
 };

@@ -452,7 +452,11 @@ Result<Scene> LoadScene(const std::string& path) {
     s.materials[i].name = m.materials[i].name;
     s.materials[i].base_color_texture = m.materials[i].pbrMetallicRoughness.baseColorTexture.index;
     const tinygltf::Material& gm = m.materials[i];
+    s.materials[i].base_color_uv = gm.pbrMetallicRoughness.baseColorTexture.texCoord == 1 ? 1 : 0;
     const std::vector<double>& c = gm.pbrMetallicRoughness.baseColorFactor;
+    if (c.size() == 4)
+      s.materials[i].base_color = Vec4f(static_cast<float>(c[0]), static_cast<float>(c[1]),
+                                        static_cast<float>(c[2]), static_cast<float>(c[3]));
     bool clear = gm.alphaMode == "BLEND" && c.size() == 4 && c[3] <= 0.5;
     if (auto t = gm.extensions.find("KHR_materials_transmission"); t != gm.extensions.end()) {
       const tinygltf::Value& f = t->second.Get("transmissionFactor");

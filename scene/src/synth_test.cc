@@ -6,6 +6,7 @@
 #include <iterator>
 #include <set>
 
+#include "document.h"
 #include "regard/scene/targets.h"
 #include "regard/testing/support.h"
 
@@ -142,6 +143,47 @@ TEST(VideoSphere, ASphereAroundTheViewerWithEquirectangularUvs) {
   o.radius_m = 5;
   EXPECT_EQ(WriteVideoSphere(o, (dir / "no" / "such" / "dir.glb").string()).status().code(),
             StatusCode::kIoError);
+}
+
+TEST(DecodeTexture, TheSpheresGridDecodesToItsPixels) {
+  const std::string path = (testing::TempDir() / "grid_sphere.glb").string();
+  ASSERT_TRUE(WriteVideoSphere(VideoSphereOptions{}, path).ok());
+  auto s = LoadScene(path);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->materials.size(), 1u);
+  const int tex = s->materials[0].base_color_texture;
+  ASSERT_GE(tex, 0);
+  auto im = DecodeTexture(*s, tex);
+  ASSERT_TRUE(im.ok()) << im.status().ToString();
+  ASSERT_EQ(im->width, 512);
+  ASSERT_EQ(im->height, 256);
+  ASSERT_EQ(im->rgba.size(), 512u * 256u * 4u);
+  auto px = [&](int x, int y, int c) {
+    return int{im->rgba[4 * (static_cast<std::size_t>(y) * 512 + x) + c]};
+  };
+  // 15° into a 30° cell: the light background; the 0° meridian (x = 0) and the equator (row 128)
+  // the dark major lines; opaque everywhere.
+  const int x15 = 512 * 15 / 360, y15 = 256 * 15 / 180;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(px(x15, y15, c), 205);
+    EXPECT_EQ(px(0, y15, c), 60);
+    EXPECT_EQ(px(x15, 128, c), 60);
+  }
+  EXPECT_EQ(px(x15, y15, 3), 255);
+  // A texture the file does not have, and image bytes that are not an image.
+  auto missing = DecodeTexture(*s, 7);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("texture 7 does not exist (the file has 1)"), std::string::npos)
+      << missing.status().ToString();
+  Scene broken = *s;
+  auto doc = std::make_shared<Document>(*s->document);
+  doc->model.images[0].image.assign(100, 7);
+  broken.document = doc;
+  auto bad = DecodeTexture(broken, tex);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("image 0 (latitude-longitude grid): does not decode"),
+            std::string::npos)
+      << bad.status().ToString();
 }
 
 TEST(SimulateLooks, LooksLandOnTheShelfFromInFrontWithConvergingEyes) {

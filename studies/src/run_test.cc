@@ -12,6 +12,7 @@
 #include "regard/core/geometry.h"
 #include "regard/fixations/events_tsv.h"
 #include "regard/heatmap/export.h"
+#include "regard/heatmap/render.h"
 #include "regard/scene/synth.h"
 #include "regard/studies/simulate.h"
 #include "regard/testing/support.h"
@@ -145,6 +146,24 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   EXPECT_GT(peak, 0);
   EXPECT_EQ(sum->metadata.at("members"), "6");
   EXPECT_EQ(sum->metadata.at("study_hash"), r->study_hash);
+#if REGARD_WITH_GL
+  // Reviewer renders: the same views of both subgroups (most of the picture, shelf and floor, is
+  // the same; the heat maps are not), of their difference, and of each participant.
+  auto experts = heatmap::ReadRenderPng((out / "subgroups/experts/renders/scene.png").string());
+  auto novices = heatmap::ReadRenderPng((out / "subgroups/novices/renders/scene.png").string());
+  ASSERT_TRUE(experts.ok() && novices.ok()) << experts.status().ToString();
+  EXPECT_EQ(experts->width, 960);
+  EXPECT_EQ(experts->height, 600);
+  auto d = heatmap::CompareImages(*experts, *novices, 24);
+  ASSERT_TRUE(d.ok());
+  EXPECT_GT(d->share_over, 0.005);
+  EXPECT_LT(d->share_over, 0.3);
+  EXPECT_TRUE(fs::exists(out / "comparisons/experts-vs-novices/renders/scene.diff.png"));
+  EXPECT_TRUE(fs::exists(out / "participants/expert-01/renders/scene.png"));
+  auto index = ReadWholeFile(out / "index.html");
+  ASSERT_TRUE(index.ok());
+  EXPECT_NE(index->find("<figcaption>scene</figcaption>"), std::string::npos);
+#endif
 }
 
 // similarity.csv's value of `measure` for `object`.

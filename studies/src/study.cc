@@ -502,9 +502,18 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
     s.seed = static_cast<std::uint32_t>(seed);
   }
   s.out = (fs::path(s.dir) / (s.name + "-results")).string();
-  if (const YAML::Node o = root["outputs"]; o && c.Map(o, "outputs", {"dir"})) {
+  if (const YAML::Node o = root["outputs"];
+      o && c.Map(o, "outputs", {"dir", "renders", "render_width", "render_height", "render_targets"})) {
     std::string dir;
     if (c.Text(o, "outputs", "dir", &dir) && !dir.empty()) s.out = Resolve(s.dir, dir);
+    c.Bool(o, "outputs", "renders", &s.renders);
+    for (auto [k, v] :
+         {std::pair<const char*, int*>{"render_width", &s.render_width}, {"render_height", &s.render_height}})
+      if (c.Int(o, "outputs", k, v) && (*v < 16 || *v > 8192))
+        c.Error(o[k], std::string("outputs.") + k, "must be 16 to 8192 pixels");
+    if (c.Int(o, "outputs", "render_targets", &s.render_targets) &&
+        (s.render_targets < 0 || s.render_targets > 100))
+      c.Error(o["render_targets"], "outputs.render_targets", "must be in [0, 100]");
   }
   if (!c.ok()) {
     std::string all;

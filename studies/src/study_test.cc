@@ -53,7 +53,7 @@ subgroups:
 comparisons:
   - [experts, novices]
 statistics: {permutations: 200, seed: 7}
-outputs: {dir: results}
+outputs: {dir: results, renders: true, render_width: 640, render_height: 400, render_targets: 5}
 )";
 
 TEST(Study, ReadsACompleteFile) {
@@ -98,6 +98,28 @@ TEST(Study, ReadsACompleteFile) {
   EXPECT_EQ(s->permutations, 200);
   EXPECT_EQ(s->seed, 7u);
   EXPECT_EQ(s->out, (dir / "results").string());
+  EXPECT_TRUE(s->renders);
+  EXPECT_EQ(s->render_width, 640);
+  EXPECT_EQ(s->render_height, 400);
+  EXPECT_EQ(s->render_targets, 5);
+}
+
+TEST(Study, RenderSettingsOutOfRangeAreNamed) {
+  const fs::path dir = StudyDir();
+  auto s = ParseStudy(
+      "scene: {file: shelf.glb}\nparticipants:\n  - {id: a, recording: p01/gazedata.gz}\n"
+      "outputs: {renders: maybe, render_width: 8, render_targets: -1, render_size: 3}\n",
+      (dir / "r.yaml").string());
+  ASSERT_FALSE(s.ok());
+  const std::string& m = s.status().message();
+  EXPECT_NE(m.find("r.yaml:4:20: outputs.renders: expected true or false, got 'maybe'"), std::string::npos)
+      << m;
+  EXPECT_NE(m.find("outputs.render_width: must be 16 to 8192 pixels"), std::string::npos) << m;
+  EXPECT_NE(m.find("outputs.render_targets: must be in [0, 100]"), std::string::npos) << m;
+  EXPECT_NE(m.find("outputs.render_size: unknown key (expected one of: dir, renders, render_width, "
+                   "render_height, render_targets)"),
+            std::string::npos)
+      << m;
 }
 
 TEST(Study, DefaultsAreThoseOfAStudy) {

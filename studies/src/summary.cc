@@ -11,6 +11,7 @@
 #include "regard/core/files.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/export.h"
+#include "regard/heatmap/render.h"
 #include "regard/scene/write.h"
 #include "regard/studies/stats.h"
 #include "report.h"
@@ -139,6 +140,71 @@ std::vector<double> DenseMean(const std::vector<std::size_t>& who, const std::ve
   return out;
 }
 
+// Reviewer renders where OpenGL is available: every map of the study from the same cameras, chosen
+// from everyone's attention, so that the pictures of two subgroups show the same views.
+class Renders {
+ public:
+  Renders(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
+          const heatmap::AttentionSet& everyone, const std::vector<std::vector<std::uint8_t>>& coverage)
+      : coverage_(coverage) {
+    if (!study.renders) {
+      why_ = "off (outputs.renders: false)";
+      return;
+    }
+    heatmap::RenderOptions o;
+    o.width = study.render_width, o.height = study.render_height;
+    o.color = study.pipeline.color;
+    o.uv_set = study.pipeline.bake.uv_set;
+    auto r = heatmap::Renderer::Create(scene, targets, o);
+    if (!r.ok()) {
+      why_ = r.status().message();
+      return;
+    }
+    renderer_ = std::move(*r);
+    rest_ = scene::RestState(scene);
+    cameras_ = heatmap::AutoCameras(scene, targets, rest_, &everyone, static_cast<double>(o.width) / o.height,
+                                    study.render_targets, o.uv_set);
+  }
+  const std::string& why() const { return why_; }  // why there are none ("" where there are)
+
+  // `set` (or a signed difference) from every camera into dir/<camera>.png; top as the
+  // Renderer's. Returns the pictures' files, the scene's first; none where renders are off.
+  Result<std::vector<fs::path>> Write(const heatmap::AttentionSet& set, double top, bool difference,
+                                      const fs::path& dir) {
+    std::vector<fs::path> files;
+    if (!renderer_ || cameras_.empty()) return files;
+    REGARD_RETURN_IF_ERROR(difference ? renderer_->SetDifference(set, top, coverage_)
+                                      : renderer_->SetAttention(&set, top, coverage_));
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    for (const heatmap::Camera& c : cameras_) {
+      REGARD_ASSIGN_OR_RETURN(heatmap::RenderImage image, renderer_->Render(c, rest_));
+      files.push_back(dir / (SafeFileName(c.name) + (difference ? ".diff.png" : ".png")));
+      REGARD_RETURN_IF_ERROR(heatmap::WriteRenderPng(image, files.back().string()));
+    }
+    return files;
+  }
+
+  // The pictures as figures for a page, each `width` pixels wide, captioned with the cameras' names.
+  std::string Figures(const std::vector<fs::path>& files, int width) const {
+    std::string html;
+    for (std::size_t i = 0; i < files.size() && i < cameras_.size(); ++i) {
+      auto png = ReadWholeFile(files[i]);
+      if (!png.ok()) continue;
+      html += "<figure>" + PngImage(*png, cameras_[i].name, width) + "<figcaption>" +
+              Escape(cameras_[i].name) + "</figcaption></figure>";
+    }
+    return html;
+  }
+
+ private:
+  std::unique_ptr<heatmap::Renderer> renderer_;
+  std::vector<heatmap::Camera> cameras_;
+  scene::SceneState rest_;
+  const std::vector<std::vector<std::uint8_t>>& coverage_;
+  std::string why_;
+};
+
 struct ObjectRow {
   std::string participant, object;
   ObjectMeasures m;
@@ -181,6 +247,31 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       maps[i][t] = std::move(e.values);
     }
   }
+
+  // Subgroups: sums, and the mean per member on one colour scale over all of them.
+  std::vector<std::vector<std::size_t>> members(study.subgroups.size());
+  std::vector<heatmap::AttentionSet> sums, means;
+  for (std::size_t g = 0; g < study.subgroups.size(); ++g) {
+    for (std::size_t i : study.subgroups[g].members)
+      if (std::find(ok.begin(), ok.end(), i) != ok.end()) members[g].push_back(i);
+    sums.push_back(SumOf(members[g], maps, empty));
+    heatmap::AttentionSet mean = empty;
+    for (std::size_t t = 0; t < T && !members[g].empty(); ++t) {
+      const int r = mean.textures[t].resolution();
+      for (int y = 0; y < r; ++y)
+        for (int x = 0; x < r; ++x)
+          if (const double v = sums[g].textures[t].At(x, y); v != 0)
+            mean.textures[t].Add(x, y, v / static_cast<double>(members[g].size()));
+    }
+    means.push_back(std::move(mean));
+  }
+  std::vector<const heatmap::AttentionTexture*> all_means;
+  for (const auto& m : means)
+    for (const auto& t : m.textures) all_means.push_back(&t);
+  const double top_mean = heatmap::TopValue(all_means, study.pipeline.color);
+  Renders renders(study, scene, targets, SumOf(ok, maps, empty), coverage);
+  const std::string renders_note =
+      renders.why().empty() ? "" : "<p class=\"note\">Reviewer renders: " + Escape(renders.why()) + ".</p>";
 
   // Per participant: the objects' measures, participant.json and report.html.
   std::vector<ObjectRow> object_rows;
@@ -318,7 +409,11 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       body += "<figure>" + PngImage(*png, empty.names[t], 160) + "<figcaption>" + Escape(empty.names[t]) +
               "</figcaption></figure>";
     }
-    body += "</div><p class=\"note\">Colours: " + Escape(study.pipeline.color.colormap) +
+    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures,
+                            renders.Write(SumOf({i}, maps, empty), 0, false, dir / "renders"));
+    if (!pictures.empty())
+      body += "</div><h2>The scene</h2><div class=\"maps\">" + renders.Figures(pictures, 480);
+    body += "</div>" + renders_note + "<p class=\"note\">Colours: " + Escape(study.pipeline.color.colormap) +
             ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " +
             summary.study_hash + ".</p>";
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + p.id, body)));
@@ -329,27 +424,6 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     if (progress) progress(p.id);
   }
 
-  // Subgroups: sums, and the mean per member on one colour scale over all of them.
-  std::vector<std::vector<std::size_t>> members(study.subgroups.size());
-  std::vector<heatmap::AttentionSet> sums, means;
-  for (std::size_t g = 0; g < study.subgroups.size(); ++g) {
-    for (std::size_t i : study.subgroups[g].members)
-      if (std::find(ok.begin(), ok.end(), i) != ok.end()) members[g].push_back(i);
-    sums.push_back(SumOf(members[g], maps, empty));
-    heatmap::AttentionSet mean = empty;
-    for (std::size_t t = 0; t < T && !members[g].empty(); ++t) {
-      const int r = mean.textures[t].resolution();
-      for (int y = 0; y < r; ++y)
-        for (int x = 0; x < r; ++x)
-          if (const double v = sums[g].textures[t].At(x, y); v != 0)
-            mean.textures[t].Add(x, y, v / static_cast<double>(members[g].size()));
-    }
-    means.push_back(std::move(mean));
-  }
-  std::vector<const heatmap::AttentionTexture*> all_means;
-  for (const auto& m : means)
-    for (const auto& t : m.textures) all_means.push_back(&t);
-  const double top_mean = heatmap::TopValue(all_means, study.pipeline.color);
   std::string subgroup_rows;
   for (std::size_t g = 0; g < study.subgroups.size(); ++g) {
     const Subgroup& sg = study.subgroups[g];
@@ -378,9 +452,16 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     }
     REGARD_RETURN_IF_ERROR(
         scene::WriteSceneWithOverlays(scene, overlays, (dir / "scene_attention.glb").string()));
-    subgroup_rows += "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) +
-                     "</td><td>" + std::to_string(members[g].size()) + "</td><td><a href=\"subgroups/" +
-                     Escape(sg.name) + "/scene_attention.glb\">scene_attention.glb</a></td></tr>";
+    // Pictures of the mean per member, on the shared scale.
+    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures,
+                            renders.Write(means[g], top_mean, false, dir / "renders"));
+    subgroup_rows +=
+        "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) + "</td><td>" +
+        std::to_string(members[g].size()) + "</td><td><a href=\"subgroups/" + Escape(sg.name) +
+        "/scene_attention.glb\">scene_attention.glb</a></td><td>" +
+        renders.Figures(
+            {pictures.begin(), pictures.begin() + std::min<std::ptrdiff_t>(1, std::ssize(pictures))}, 320) +
+        "</td></tr>";
   }
 
   // Tables: per participant, per participant × object × measure, per subgroup × object × measure.
@@ -516,6 +597,7 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     }
     std::string table;
     json jrows = json::array();
+    heatmap::AttentionSet diff_set = empty;  // mean a − mean b per compared target
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const std::size_t t = rows[r];
       const std::string object = t == kScene ? "scene" : t == kObjects ? "objects" : empty.names[t];
@@ -558,6 +640,7 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
              {"target", object},
              {"study_hash", summary.study_hash},
              {"version", REGARD_VERSION}}));
+        diff_set.textures[t] = diff;
         const fs::path diff_png = dir / (SafeFileName(object) + ".diff.png");
         REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, diff_top, diff_png.string(), coverage[t]));
         for (const fs::path& f : {out / "subgroups" / A.name / (SafeFileName(object) + ".png"),
@@ -584,6 +667,24 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
             : std::string(disjoint
                               ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
                               : "No permutation test: the subgroups share members.");
+    // The same views of both subgroups and of their difference.
+    std::string pictures_html;
+    if (diff_top > 0) {
+      REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pa,
+                              renders.Write(means[cmp.a], top_mean, false, dir / "renders" / A.name));
+      REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pb,
+                              renders.Write(means[cmp.b], top_mean, false, dir / "renders" / B.name));
+      REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd,
+                              renders.Write(diff_set, diff_top, true, dir / "renders"));
+      for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
+        pictures_html += "<tr><td>" + renders.Figures({pa[k]}, 320) + "</td><td>" +
+                         renders.Figures({pb[k]}, 320) + "</td><td>" + renders.Figures({pd[k]}, 320) +
+                         "</td></tr>";
+      if (!pictures_html.empty())
+        pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A.name) + "</th><th>" + Escape(B.name) +
+                        "</th><th>" + Escape(A.name) + " − " + Escape(B.name) + "</th></tr>" + pictures_html +
+                        "</table>";
+    }
     const std::string body =
         "<h1>" + Escape(A.name) + " vs " + Escape(B.name) + "</h1><p>" + Escape(A.name) + ": " +
         Escape(A.filter.expression()) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B.name) +
@@ -597,7 +698,7 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
         Escape(A.name) + "</th><th>" + Escape(B.name) + "</th><th>" + Escape(A.name) + " − " +
         Escape(B.name) +
         "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th></tr>" + table +
-        "</table>";
+        "</table>" + pictures_html + renders_note;
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + name, body)));
     comparisons.push_back({{"comparison", name},
                            {"a", A.name},
@@ -633,8 +734,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       index_rows + "</table>";
   body +=
       "<h2>Subgroups</h2><table><tr><th>subgroup</th><th>filter</th><th>viewers</th><th>heat-mapped "
-      "scene</th></tr>" +
-      subgroup_rows + "</table>";
+      "scene</th><th>mean per viewer</th></tr>" +
+      subgroup_rows + "</table>" + renders_note;
   if (!comparison_rows.empty())
     body +=
         "<h2>Comparisons</h2><p class=\"note\">JS between the subgroups' mean attention: over the objects "

@@ -320,10 +320,7 @@ class GlBaker : public Baker {
     }
     Target tg;
     tg.resolution = options_.resolution > 0 ? options_.resolution : AutoResolution(mesh, options_);
-    const TexelSurface surface = BuildTexelSurface(mesh, tg.resolution, uv_set);
-    tg.coverage.assign(static_cast<std::size_t>(tg.resolution) * tg.resolution, 0);
-    for (std::uint32_t x : surface.texel)
-      tg.coverage[static_cast<std::size_t>(x >> 16) * tg.resolution + (x & 0xFFFF)] = 1;
+    tg.coverage = CoverageOf(BuildTexelSurface(mesh, tg.resolution, uv_set));
     glGenTextures(1, &tg.texture);
     glBindTexture(GL_TEXTURE_2D, tg.texture);
     glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32F, tg.resolution, tg.resolution);

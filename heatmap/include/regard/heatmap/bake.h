@@ -95,6 +95,9 @@ int AutoResolution(const scene::Mesh& mesh, const BakeOptions& options);
 
 // Every texel centre covered by the mesh's UV set; where UVs overlap, the first triangle wins.
 TexelSurface BuildTexelSurface(const scene::Mesh& mesh, int resolution, int uv_set = 0);
+// The surface's texels as a mask, resolution², row-major: 1 where a chart covers the texel, 0 in
+// the gutters (the mask of seam dilation).
+std::vector<std::uint8_t> CoverageOf(const TexelSurface& surface);
 
 struct BakeStats {
   std::size_t events = 0, baked = 0;  // events considered, events that painted at least one texel

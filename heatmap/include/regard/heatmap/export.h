@@ -27,6 +27,12 @@ struct ExrAttention {
 // Reads back what WriteAttentionExr wrote (exactly: float32 in, float32 out).
 Result<ExrAttention> ReadAttentionExr(const std::string& path);
 
+// The set WriteAttentionSet wrote into `dir`: <dir>/<name>.exr for each name (made safe for file
+// systems as there), in the order given. A missing file is an empty texture of `resolution`
+// (0: the error names the file). Errors: a file that does not read or is not a square attention image.
+Result<AttentionSet> ReadAttentionSet(const std::filesystem::path& dir, const std::vector<std::string>& names,
+                                      int missing_resolution = 0);
+
 enum class Scale : std::uint8_t {
   kMax,         // the largest texel over all textures given maps to the top of the colour map
   kPercentile,  // the given percentile of the attended texels, over all textures

@@ -95,6 +95,8 @@ struct Animation {
 struct Material {
   std::string name;
   int base_color_texture = -1;  // glTF texture index, -1 if none
+  int base_color_uv = 0;        // the UV set that texture uses (its texCoord)
+  Vec4f base_color{1.0f};       // baseColorFactor: linear RGB and alpha, times the texture's
   // Glass and other surfaces one looks through: alphaMode BLEND with a base-colour alpha of at most
   // 0.5, or KHR_materials_transmission with a factor above 0. Rays pass through them (no point of
   // regard on a shop window, no occlusion by it); they can still be targets.
@@ -119,6 +121,16 @@ struct Scene {
 };
 
 Result<Scene> LoadScene(const std::string& path);
+
+// A decoded image: 8-bit RGBA as the file holds it (colour textures: sRGB), row 0 at the top
+// (glTF's UV (0, 0) is its first pixel).
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgba;  // width · height · 4
+};
+// The image behind glTF texture `texture` of a loaded scene (PNG or JPEG, decoded with stb_image).
+// Errors: no such texture or image, bytes that do not decode (naming the image).
+Result<Image> DecodeTexture(const Scene& scene, int texture);
 
 // The rest transform of a node as a matrix, parent_from_node = T · R · S.
 Mat4d LocalMatrix(const Vec3d& translation, const Quatd& rotation, const Vec3d& scale);

@@ -74,6 +74,10 @@ struct Study {
   int permutations = 1000;  // permutation test over viewers
   std::uint32_t seed = 1;
   std::string out;  // the output folder (resolved); default <dir>/<name>-results
+  // Reviewer renders of every subgroup, comparison and participant (where OpenGL is available):
+  // the scene and the `render_targets` most attended targets, the same cameras for every map.
+  bool renders = true;
+  int render_width = 960, render_height = 600, render_targets = 3;
 };
 
 // Reads and validates; every error of the file is reported at once, one per line.
