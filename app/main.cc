@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("-V,--version", std::string("regard ") + REGARD_VERSION);
   app.require_subcommand(1);
   regard::app::AddRun(app);
+  regard::app::AddView(app);
   regard::app::AddSimulateStudy(app);
   regard::app::AddInspect(app);
   regard::app::AddScene(app);

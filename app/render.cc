@@ -30,7 +30,8 @@ Result<heatmap::Camera> ParseCamera(const std::string& text, int index) {
     }
   }
   if (v.size() != 6 && v.size() != 7)
-    return InvalidArgument("--camera '" + text + "': expected ex,ey,ez,tx,ty,tz[,fov_deg] (6 or 7 numbers), got " +
+    return InvalidArgument("--camera '" + text +
+                           "': expected ex,ey,ez,tx,ty,tz[,fov_deg] (6 or 7 numbers), got " +
                            std::to_string(v.size()));
   heatmap::Camera c;
   c.name = "camera_" + std::to_string(index + 1);
@@ -66,11 +67,14 @@ void AddRender(CLI::App& app) {
   cmd->add_option("--width", args->options.width, "pixels")->capture_default_str();
   cmd->add_option("--height", args->options.height, "pixels")->capture_default_str();
   cmd->add_option("--samples", args->options.samples, "multisampling per pixel")->capture_default_str();
-  cmd->add_option("--colormap", args->options.color.colormap, "viridis, inferno, magma, plasma, turbo (or rainbow)")
+  cmd->add_option("--colormap", args->options.color.colormap,
+                  "viridis, inferno, magma, plasma, turbo (or rainbow)")
       ->capture_default_str();
-  cmd->add_option("--scale", args->scale, "max, percentile or absolute: what maps to the top of the colour map")
+  cmd->add_option("--scale", args->scale,
+                  "max, percentile or absolute: what maps to the top of the colour map")
       ->check(CLI::IsMember({"max", "percentile", "absolute"}));
-  cmd->add_option("--percentile", args->options.color.percentile, "for --scale percentile")->capture_default_str();
+  cmd->add_option("--percentile", args->options.color.percentile, "for --scale percentile")
+      ->capture_default_str();
   cmd->add_option("--absolute-s", args->options.color.absolute_s, "for --scale absolute: seconds at the top");
   cmd->add_option("--opacity", args->options.opacity, "the heat map's cover over the surface")
       ->capture_default_str();
@@ -103,7 +107,8 @@ void AddRender(CLI::App& app) {
     if (cameras.empty())
       cameras = heatmap::AutoCameras(*s, *targets, rest, &*set, static_cast<double>(o.width) / o.height,
                                      args->per_target);
-    if (cameras.empty()) return fail(InvalidArgument(args->scene + ": nothing to frame (no target has triangles)"));
+    if (cameras.empty())
+      return fail(InvalidArgument(args->scene + ": nothing to frame (no target has triangles)"));
     std::error_code ec;
     std::filesystem::create_directories(args->out, ec);
     if (ec) return fail(IoError(args->out + ": cannot create the folder (" + ec.message() + ")"));
@@ -116,8 +121,9 @@ void AddRender(CLI::App& app) {
       const std::string path = (std::filesystem::path(args->out) / (SafeFileName(c.name) + ".png")).string();
       if (Status w = heatmap::WriteRenderPng(*image, path); !w.ok()) return fail(w);
       std::printf("picture     %-24s eye (%.2f, %.2f, %.2f) -> (%.2f, %.2f, %.2f), %.0f°, %.2f s -> %s\n",
-                  c.name.c_str(), c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z, c.fov_y_deg,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), path.c_str());
+                  c.name.c_str(), c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z,
+                  c.fov_y_deg, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  path.c_str());
     }
   });
 }

@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "regard/studies/simulate.h"
 #include "regard/studies/study.h"
+#include "regard/studies/viewer.h"
 
 namespace regard::app {
 
@@ -75,6 +76,22 @@ void AddRun(CLI::App& app) {
     std::printf("report      %s/index.html%s\n", summary->out.c_str(),
                 summary->summary_cached ? " (unchanged)" : "");
     if (summary->failed > 0) g_exit_code = 1;
+  });
+}
+
+void AddView(CLI::App& app) {
+  auto dir = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(
+      "view",
+      "(Re)write the web viewer of a study's results: viewer.html and a page per subgroup, "
+      "comparison and participant, for any browser, offline");
+  cmd->add_option("RESULTS", *dir, "the results folder regard run wrote")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->callback([dir] {
+    if (Status s = studies::WriteViewer(*dir); !s.ok()) return void(g_exit_code = Fail("view", s));
+    std::printf("viewer      %s/viewer.html (open it in a browser; the pages need no web server)\n",
+                dir->c_str());
   });
 }
 

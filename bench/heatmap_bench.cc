@@ -9,6 +9,7 @@
 //    target the support reaches), shadow maps, one thread; `ratio` = paper time / ours;
 //  - BM_BakeGlAgainstCpu: 300 looks, shadow maps, automatic resolution, on the gl baker (the GL
 //    renderer in the label) and the cpu baker (one thread) in one run; `gl_over_cpu` = cpu time / gl.
+//  - BM_Render: reviewer renders of the shelf (1280 × 800, 4 samples) after one upload of the set.
 // Counters: events/s, texel updates per event, the textures' and surfaces' memory, peak RSS.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -17,6 +18,7 @@
 #include <filesystem>
 
 #include "regard/heatmap/bake.h"
+#include "regard/heatmap/render.h"
 #include "regard/scene/synth.h"
 #include "regard/scene/targets.h"
 
@@ -173,6 +175,34 @@ void BM_BakeGlAgainstCpu(benchmark::State& state) {
   state.counters["gl_over_cpu"] = cpu / gl;
 }
 BENCHMARK(BM_BakeGlAgainstCpu)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+// Reviewer renders of the shelf: the set uploaded once (SetAttention: 200 textures, seam-dilated),
+// then pictures from the automatic scene camera at 1280 × 800, 4 samples; `upload_s` beside
+// `pictures_per_s`.
+void BM_Render(benchmark::State& state) {
+  const Shelf& s = TheShelf();
+  std::vector<regard::ViewingEvent> looks(s.looks.begin(), s.looks.begin() + 600);
+  hm::BakeOptions o;
+  o.visibility = hm::Visibility::kNone;
+  o.resolution = 0;
+  auto baker = hm::CpuBaker::Create(s.scene, s.targets, const_cast<sc::RayCaster*>(&*s.caster), nullptr, o);
+  hm::AttentionSet set;
+  baker->Bake(looks, &set);
+  auto r = hm::Renderer::Create(s.scene, s.targets, hm::RenderOptions{});
+  if (!r.ok()) return state.SkipWithError(r.status().ToString().c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  if (regard::Status a = (*r)->SetAttention(&set, 0); !a.ok())
+    return state.SkipWithError(a.ToString().c_str());
+  const double upload = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const sc::SceneState rest = sc::RestState(s.scene);
+  const hm::Camera cam = hm::AutoCameras(s.scene, s.targets, rest, &set, 1.6, 0).at(0);
+  for (auto _ : state) benchmark::DoNotOptimize((*r)->Render(cam, rest));
+  state.SetLabel((*r)->renderer());
+  state.counters["upload_s"] = upload;
+  state.counters["pictures_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 }  // namespace
 

@@ -147,8 +147,23 @@ Status WritePng(const AttentionTexture& t, double top, const ColorOptions& o, co
 
 }  // namespace
 
+Result<std::vector<std::array<std::uint8_t, 3>>> ColormapColours(const std::string& colormap, int n) {
+  REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
+  std::vector<float> linear;
+  if (std::string e = io->ColormapTable(colormap, n, &linear); !e.empty())
+    return InvalidArgument("colour map '" + colormap + "': " + e);
+  std::vector<std::array<std::uint8_t, 3>> out(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double l = std::clamp(static_cast<double>(linear[3 * i + c]), 0.0, 1.0);
+      const double v = l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055;
+      out[i][c] = static_cast<std::uint8_t>(std::lround(255 * v));
+    }
+  return out;
+}
+
 Status WriteDifferencePng(const AttentionTexture& t, double top, const std::string& path,
-                          const std::vector<std::uint8_t>& covered) {
+                          const std::vector<std::uint8_t>& covered, bool emissive) {
   REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
   std::vector<float> v = t.ToFloat();
   if (!covered.empty()) {
@@ -162,7 +177,7 @@ Status WriteDifferencePng(const AttentionTexture& t, double top, const std::stri
     unit[i] = static_cast<float>(0.5 + 0.5 * s);
     alpha[i] = static_cast<float>(std::min(1.0, 4 * std::abs(s)));
   }
-  const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha, "coolwarm", false);
+  const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha, "coolwarm", emissive);
   return e.empty() ? OkStatus() : IoError(path + ": " + e);
 }
 

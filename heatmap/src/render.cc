@@ -33,7 +33,8 @@ Result<std::unique_ptr<Renderer>> Renderer::Create(const scene::Scene& scene, co
   return gl::MakeGlRenderer(scene, targets, options);
 #else
   (void)scene, (void)targets;
-  return Unsupported("renders need OpenGL, and this build of regard was made without it (REGARD_WITH_GL=OFF)");
+  return Unsupported(
+      "renders need OpenGL, and this build of regard was made without it (REGARD_WITH_GL=OFF)");
 #endif
 }
 
@@ -87,7 +88,8 @@ bool Frame(const std::vector<Sample>& samples, double share, double aspect, bool
   const Vec3d up = glm::normalize(c->up);
   Vec3d d = glm::length(n) > 1e-9 * top ? glm::normalize(n) : Vec3d(0, 0, 1);
   const double sin15 = std::sin(glm::radians(15.0)), cos15 = std::cos(glm::radians(15.0));
-  if (raise && std::abs(glm::dot(d, up)) < sin15) d = cos15 * glm::normalize(d - glm::dot(d, up) * up) + sin15 * up;
+  if (raise && std::abs(glm::dot(d, up)) < sin15)
+    d = cos15 * glm::normalize(d - glm::dot(d, up) * up) + sin15 * up;
   const Vec3d size = hi - lo, centre = 0.5 * (lo + hi);
   const double grow = 0.01 + 0.06 * std::max({size.x, size.y, size.z});
   lo -= Vec3d(grow), hi += Vec3d(grow);

@@ -21,7 +21,8 @@ Result<Image> DecodeTexture(const Scene& scene, int texture) {
   if (source < 0 || source >= static_cast<int>(m.images.size()))
     return NotFound(file + ": texture " + std::to_string(texture) + " has no image");
   const tinygltf::Image& im = m.images[static_cast<std::size_t>(source)];
-  const std::string label = file + ": image " + std::to_string(source) + (im.name.empty() ? "" : " (" + im.name + ")");
+  const std::string label =
+      file + ": image " + std::to_string(source) + (im.name.empty() ? "" : " (" + im.name + ")");
   if (im.image.empty()) return InvalidArgument(label + ": no image bytes were loaded");
   int w = 0, h = 0, channels = 0;
   std::unique_ptr<stbi_uc, void (*)(void*)> pixels(

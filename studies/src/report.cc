@@ -68,9 +68,10 @@ std::string Page(const std::string& title, const std::string& body) {
          body + "\n</body></html>\n";
 }
 
-std::string PngImage(std::string_view png, const std::string& alt, int width) {
-  return "<img alt=\"" + Escape(alt) + "\" width=\"" + std::to_string(width) + "\" height=\"" +
-         std::to_string(width) + "\" src=\"data:image/png;base64," + Base64(png) + "\">";
+std::string PngImage(std::string_view png, const std::string& alt, int width, bool square) {
+  return "<img alt=\"" + Escape(alt) + "\" width=\"" + std::to_string(width) + "\"" +
+         (square ? " height=\"" + std::to_string(width) + "\"" : std::string()) +
+         " src=\"data:image/png;base64," + Base64(png) + "\">";
 }
 
 std::string Cell(double v, int digits) {

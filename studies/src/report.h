@@ -16,8 +16,8 @@ std::string Escape(std::string_view text);  // for HTML text and attribute value
 
 // A whole page: title, a short stylesheet, the body.
 std::string Page(const std::string& title, const std::string& body);
-// <img> of PNG bytes, `width` CSS pixels wide.
-std::string PngImage(std::string_view png, const std::string& alt, int width);
+// <img> of PNG bytes, `width` CSS pixels wide; square (a texture), or at the picture's own aspect.
+std::string PngImage(std::string_view png, const std::string& alt, int width, bool square = true);
 // Horizontal bars, one per (label, value), longest first as given; values printed with `unit`.
 std::string BarChart(const std::vector<std::pair<std::string, double>>& bars, const std::string& unit);
 // A histogram of `values` in bins of `bin` from 0.

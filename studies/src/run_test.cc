@@ -15,6 +15,7 @@
 #include "regard/heatmap/render.h"
 #include "regard/scene/synth.h"
 #include "regard/studies/simulate.h"
+#include "regard/studies/viewer.h"
 #include "regard/testing/support.h"
 
 namespace regard::studies {
@@ -160,10 +161,40 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   EXPECT_LT(d->share_over, 0.3);
   EXPECT_TRUE(fs::exists(out / "comparisons/experts-vs-novices/renders/scene.diff.png"));
   EXPECT_TRUE(fs::exists(out / "participants/expert-01/renders/scene.png"));
+#endif
   auto index = ReadWholeFile(out / "index.html");
   ASSERT_TRUE(index.ok());
+#if REGARD_WITH_GL
   EXPECT_NE(index->find("<figcaption>scene</figcaption>"), std::string::npos);
 #endif
+  // The web viewer's views: three subgroups, one difference, six participants, each with its scene
+  // and its objects' figures (the browser test, Browser.TheViewerShowsTheStudy, looks at the pages).
+  auto run = ReadWholeFile(out / "run.json");
+  ASSERT_TRUE(run.ok());
+  const nlohmann::json views = nlohmann::json::parse(*run)["viewer"]["views"];
+  ASSERT_EQ(views.size(), 10u);
+  EXPECT_EQ(views[0]["key"], "subgroup:all");
+  EXPECT_EQ(views[3]["key"], "difference:experts-vs-novices");
+  EXPECT_EQ(views[3]["signed"], true);
+  EXPECT_EQ(views[4]["kind"], "participant");
+  for (const auto& v : views) {
+    EXPECT_TRUE(fs::exists(out / v["glb"].get<std::string>())) << v["key"];
+    if (v["kind"] == "difference")  // a click shows both subgroups' figures
+      EXPECT_EQ(v["stats_from"], nlohmann::json::array({"subgroup:experts", "subgroup:novices"}));
+    else
+      EXPECT_FALSE(v["stats"].empty()) << v["key"];
+  }
+  // An expert's figures for a can they looked at: the dwell in objects.csv.
+  const nlohmann::json& e1 = views[4];
+  const std::string who = e1["key"].get<std::string>().substr(std::string("participant:").size());
+  for (const auto& [object, rows] : e1["stats"].items())
+    EXPECT_NEAR(rows[0][1].get<double>(), dwell.at(who).at(object), 1e-9) << object;
+  if (FindViewerScript().ok()) {
+    EXPECT_TRUE(fs::exists(out / "viewer.html"));
+    EXPECT_TRUE(fs::exists(out / "subgroups/experts/viewer.html"));
+    EXPECT_TRUE(fs::exists(out / "viewer/data/9.js"));
+    EXPECT_NE(index->find("href=\"viewer.html\""), std::string::npos);
+  }
 }
 
 // similarity.csv's value of `measure` for `object`.

@@ -14,6 +14,7 @@
 #include "regard/heatmap/render.h"
 #include "regard/scene/write.h"
 #include "regard/studies/stats.h"
+#include "regard/studies/viewer.h"
 #include "report.h"
 
 namespace regard::studies::internal {
@@ -191,7 +192,7 @@ class Renders {
     for (std::size_t i = 0; i < files.size() && i < cameras_.size(); ++i) {
       auto png = ReadWholeFile(files[i]);
       if (!png.ok()) continue;
-      html += "<figure>" + PngImage(*png, cameras_[i].name, width) + "<figcaption>" +
+      html += "<figure>" + PngImage(*png, cameras_[i].name, width, false) + "<figcaption>" +
               Escape(cameras_[i].name) + "</figcaption></figure>";
     }
     return html;
@@ -272,6 +273,18 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
   Renders renders(study, scene, targets, SumOf(ok, maps, empty), coverage);
   const std::string renders_note =
       renders.why().empty() ? "" : "<p class=\"note\">Reviewer renders: " + Escape(renders.why()) + ".</p>";
+  // The web viewer's views (run.json's "viewer" section; see viewer.h), filled in below.
+  json views = json::array();
+  std::map<std::string, json> view_stats;  // view key -> object -> [[label, value, digits, unit]]
+  const auto viewer_script = FindViewerScript();
+  auto viewer_frame = [&](const std::string& page) {
+    return viewer_script.ok()
+               ? "<h2>In 3D</h2><iframe src=\"" + page +
+                     "\" style=\"width:100%;height:560px;border:1px solid #ddd\"></iframe><p><a "
+                     "href=\"" +
+                     page + "\">Open the viewer on its own</a></p>"
+               : std::string();
+  };
 
   // Per participant: the objects' measures, participant.json and report.html.
   std::vector<ObjectRow> object_rows;
@@ -409,11 +422,48 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       body += "<figure>" + PngImage(*png, empty.names[t], 160) + "<figcaption>" + Escape(empty.names[t]) +
               "</figcaption></figure>";
     }
-    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures,
-                            renders.Write(SumOf({i}, maps, empty), 0, false, dir / "renders"));
+    const heatmap::AttentionSet own = SumOf({i}, maps, empty);
+    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures, renders.Write(own, 0, false, dir / "renders"));
+    {
+      // The participant's heat-mapped scene: its attended targets' emissive layers, on its own scale.
+      std::vector<const heatmap::AttentionTexture*> all;
+      for (const auto& t : own.textures) all.push_back(&t);
+      const double own_top = heatmap::TopValue(all, study.pipeline.color);
+      std::vector<scene::TextureOverlay> overlays;
+      for (std::size_t t = 0; t < T; ++t) {
+        if (maps[i][t].empty()) continue;
+        const fs::path f = dir / "attention" / (SafeFileName(empty.names[t]) + ".emissive.png");
+        REGARD_RETURN_IF_ERROR(heatmap::WriteEmissivePng(own.textures[t], own_top, study.pipeline.color,
+                                                         f.string(), coverage[t]));
+        REGARD_ASSIGN_OR_RETURN(std::string png, ReadWholeFile(f));
+        overlays.push_back(
+            {targets.targets[t].nodes, {png.begin(), png.end()}, "attention " + empty.names[t], bo.uv_set});
+      }
+      REGARD_RETURN_IF_ERROR(
+          scene::WriteSceneWithOverlays(scene, overlays, (dir / "scene_attention.glb").string()));
+      const std::string key = "participant:" + p.id;
+      views.push_back({{"key", key},
+                       {"kind", "participant"},
+                       {"label", p.id},
+                       {"glb", "participants/" + p.id + "/scene_attention.glb"},
+                       {"page", "participants/" + p.id + "/viewer.html"},
+                       {"top", Number(own_top)},
+                       {"units", "seconds of attention per texel, this participant's own maximum at the top"},
+                       {"units_short", "s"},
+                       {"signed", false}});
+      json st = json::object();
+      for (const auto& [name, m] : by_dwell)
+        st[name] = json::array({json::array({"dwell time", Number(m.dwell_s), 2, "s"}),
+                                json::array({"fixations", m.fixations, 0, ""}),
+                                json::array({"first fixation after", Number(m.time_to_first_s), 2, "s"}),
+                                json::array({"revisits", std::max(0, m.visits - 1), 0, ""}),
+                                json::array({"share of dwell", Number(100 * m.share), 1, "%"})});
+      view_stats[key] = st;
+    }
     if (!pictures.empty())
       body += "</div><h2>The scene</h2><div class=\"maps\">" + renders.Figures(pictures, 480);
-    body += "</div>" + renders_note + "<p class=\"note\">Colours: " + Escape(study.pipeline.color.colormap) +
+    body += "</div>" + renders_note + viewer_frame("viewer.html") +
+            "<p class=\"note\">Colours: " + Escape(study.pipeline.color.colormap) +
             ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " +
             summary.study_hash + ".</p>";
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + p.id, body)));
@@ -455,6 +505,16 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     // Pictures of the mean per member, on the shared scale.
     REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures,
                             renders.Write(means[g], top_mean, false, dir / "renders"));
+    views.push_back(
+        {{"key", "subgroup:" + sg.name},
+         {"kind", "subgroup"},
+         {"label", sg.name + " (" + std::to_string(members[g].size()) + " viewers)"},
+         {"glb", "subgroups/" + sg.name + "/scene_attention.glb"},
+         {"page", "subgroups/" + sg.name + "/viewer.html"},
+         {"top", Number(top_mean)},
+         {"units", "seconds of attention per texel, mean per viewer (one scale for every subgroup)"},
+         {"units_short", "s"},
+         {"signed", false}});
     subgroup_rows +=
         "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) + "</td><td>" +
         std::to_string(members[g].size()) + "</td><td><a href=\"subgroups/" + Escape(sg.name) +
@@ -506,15 +566,27 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
         for (const auto& [k, v] : MeasureList(m))
           if (std::isfinite(v)) values[k].push_back(v);
       }
+      std::map<std::string, double> means_of;
       for (const auto& [k, zero] : MeasureList(ObjectMeasures{})) {
         const std::vector<double>& v = values[k];
         const double n = static_cast<double>(v.size());
         const double mean = v.empty() ? kNaN : std::accumulate(v.begin(), v.end(), 0.0) / n;
+        means_of[k] = mean;
         double ss = 0;
         for (double x : v) ss += (x - mean) * (x - mean);
         subgroup_csv += Csv(study.subgroups[g].name) + "," + Csv(obj) + "," + k + "," + Csv(n) + "," +
                         Csv(mean) + "," + Csv(v.size() > 1 ? std::sqrt(ss / (n - 1)) : kNaN) + "\n";
       }
+      std::size_t lookers = 0;
+      for (std::size_t i : members[g]) lookers += measures[i].count(obj) && measures[i].at(obj).dwell_s > 0;
+      if (lookers == 0) continue;
+      view_stats["subgroup:" + study.subgroups[g].name][obj] = json::array(
+          {json::array({"dwell time, mean per viewer", Number(means_of["dwell_s"]), 2, "s"}),
+           json::array({"fixations, mean per viewer", Number(means_of["fixations"]), 1, ""}),
+           json::array(
+               {"first fixation after (those who looked)", Number(means_of["time_to_first_s"]), 2, "s"}),
+           json::array({"share of dwell, mean", Number(100 * means_of["share"]), 1, "%"}),
+           json::array({"viewers who looked", lookers, 0, "of " + std::to_string(members[g].size())})});
     }
 
   // Comparisons: per target and over the whole scene, the similarity of the two subgroups' mean
@@ -598,6 +670,7 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     std::string table;
     json jrows = json::array();
     heatmap::AttentionSet diff_set = empty;  // mean a − mean b per compared target
+    std::vector<scene::TextureOverlay> diff_overlays;
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const std::size_t t = rows[r];
       const std::string object = t == kScene ? "scene" : t == kObjects ? "objects" : empty.names[t];
@@ -643,6 +716,14 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
         diff_set.textures[t] = diff;
         const fs::path diff_png = dir / (SafeFileName(object) + ".diff.png");
         REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, diff_top, diff_png.string(), coverage[t]));
+        const fs::path diff_emissive = dir / (SafeFileName(object) + ".diff.emissive.png");
+        REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, diff_top, diff_emissive.string(),
+                                                           coverage[t], /*emissive=*/true));
+        REGARD_ASSIGN_OR_RETURN(std::string diff_bytes, ReadWholeFile(diff_emissive));
+        diff_overlays.push_back({targets.targets[t].nodes,
+                                 {diff_bytes.begin(), diff_bytes.end()},
+                                 "difference " + object,
+                                 bo.uv_set});
         for (const fs::path& f : {out / "subgroups" / A.name / (SafeFileName(object) + ".png"),
                                   out / "subgroups" / B.name / (SafeFileName(object) + ".png"), diff_png}) {
           auto png = ReadWholeFile(f);
@@ -667,6 +748,20 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
             : std::string(disjoint
                               ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
                               : "No permutation test: the subgroups share members.");
+    REGARD_RETURN_IF_ERROR(
+        scene::WriteSceneWithOverlays(scene, diff_overlays, (dir / "scene_difference.glb").string()));
+    if (diff_top > 0)
+      views.push_back({{"key", "difference:" + name},
+                       {"kind", "difference"},
+                       {"label", A.name + " − " + B.name},
+                       {"glb", "comparisons/" + name + "/scene_difference.glb"},
+                       {"page", "comparisons/" + name + "/viewer.html"},
+                       {"top", Number(diff_top)},
+                       {"units", "seconds per texel and viewer: red where " + A.name +
+                                     " looked more, blue where " + B.name + " did"},
+                       {"units_short", "s"},
+                       {"signed", true},
+                       {"stats_from", {"subgroup:" + A.name, "subgroup:" + B.name}}});
     // The same views of both subgroups and of their difference.
     std::string pictures_html;
     if (diff_top > 0) {
@@ -698,7 +793,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
         Escape(A.name) + "</th><th>" + Escape(B.name) + "</th><th>" + Escape(A.name) + " − " +
         Escape(B.name) +
         "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th></tr>" + table +
-        "</table>" + pictures_html + renders_note;
+        "</table>" + pictures_html + renders_note +
+        (diff_top > 0 ? viewer_frame("viewer.html") : std::string());
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + name, body)));
     comparisons.push_back({{"comparison", name},
                            {"a", A.name},
@@ -752,7 +848,6 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       "(long format: read.csv or pandas.read_csv).</p><p class=\"note\">regard " REGARD_VERSION
       ", study file " +
       Escape(study.path) + " (" + summary.study_hash + ").</p>";
-  REGARD_RETURN_IF_ERROR(WriteFileAtomically(out / "index.html", Page("regard: " + study.name, body)));
   json run = {{"provenance", provenance}, {"participants", json::array()}, {"comparisons", comparisons}};
   for (const ParticipantOutcome& o : summary.participants)
     run["participants"].push_back({{"id", o.id},
@@ -761,7 +856,34 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
                                    {"samples", o.samples},
                                    {"fixations", o.fixations},
                                    {"on_object", o.on_object}});
-  return WriteFileAtomically(out / "run.json", run.dump(2));
+  // The web viewer: subgroups first, then differences, then participants.
+  std::stable_sort(views.begin(), views.end(), [](const json& a, const json& b) {
+    auto rank = [](const json& v) {
+      const std::string k = v["kind"];
+      return k == "subgroup" ? 0 : k == "difference" ? 1 : 2;
+    };
+    return rank(a) < rank(b);
+  });
+  for (json& v : views) v["stats"] = view_stats.count(v["key"]) ? view_stats[v["key"]] : json::object();
+  auto css = [](const std::string& map) {
+    json stops = json::array();
+    auto colours = heatmap::ColormapColours(map, 16);
+    if (!colours.ok()) return stops;
+    for (const auto& c : *colours) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "#%02x%02x%02x", c[0], c[1], c[2]);
+      stops.push_back(hex);
+    }
+    return stops;
+  };
+  run["viewer"] = {
+      {"colormap", css(study.pipeline.color.colormap)}, {"diverging", css("coolwarm")}, {"views", views}};
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(out / "run.json", run.dump(2)));
+  const Status viewer = viewer_script.ok() ? WriteViewer(out) : viewer_script.status();
+  body += viewer.ok() ? "<h2>In 3D</h2><p><a href=\"viewer.html\">Open the web viewer</a>: every subgroup, "
+                        "difference and participant on the heat-mapped scene, in any browser.</p>"
+                      : "<p class=\"note\">No web viewer: " + Escape(viewer.message()) + ".</p>";
+  return WriteFileAtomically(out / "index.html", Page("regard: " + study.name, body));
 }
 
 }  // namespace regard::studies::internal

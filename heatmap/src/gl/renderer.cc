@@ -102,7 +102,8 @@ class GlRenderer final : public Renderer {
     ClearHeat();
     glDeleteTextures(1, &colormap_), glDeleteTextures(1, &diverging_);
     glDeleteFramebuffers(1, &ms_fbo_), glDeleteFramebuffers(1, &fbo_);
-    glDeleteRenderbuffers(1, &ms_colour_), glDeleteRenderbuffers(1, &ms_depth_), glDeleteRenderbuffers(1, &colour_);
+    glDeleteRenderbuffers(1, &ms_colour_), glDeleteRenderbuffers(1, &ms_depth_),
+        glDeleteRenderbuffers(1, &colour_);
     glDeleteProgram(program_);
   }
 
@@ -111,8 +112,9 @@ class GlRenderer final : public Renderer {
     REGARD_ASSIGN_OR_RETURN(Context * context, Context::ForThisThread());
     std::unique_ptr<GlRenderer> r(new GlRenderer);
     r->context_ = context, r->scene_ = &scene, r->targets_ = &targets, r->options_ = o;
-    REGARD_ASSIGN_OR_RETURN(r->program_, BuildProgram("shade", {{GL_VERTEX_SHADER, "shade.vert", kShadeVs},
-                                                                {GL_FRAGMENT_SHADER, "shade.frag", kShadeFs}}));
+    REGARD_ASSIGN_OR_RETURN(r->program_,
+                            BuildProgram("shade", {{GL_VERTEX_SHADER, "shade.vert", kShadeVs},
+                                                   {GL_FRAGMENT_SHADER, "shade.frag", kShadeFs}}));
     r->meshes_.resize(scene.meshes.size());
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) r->Upload(m);
     REGARD_RETURN_IF_ERROR(r->MakeColormap());
@@ -160,8 +162,8 @@ class GlRenderer final : public Renderer {
       std::vector<float> v = tex.ToFloat();
       std::vector<std::uint8_t> mask = t < coverage.size() ? coverage[t] : std::vector<std::uint8_t>{};
       if (mask.size() != v.size())
-        mask = CoverageOf(BuildTexelSurface(scene_->meshes[static_cast<std::size_t>(targets_->targets[t].mesh)],
-                                            res, options_.uv_set));
+        mask = CoverageOf(BuildTexelSurface(
+            scene_->meshes[static_cast<std::size_t>(targets_->targets[t].mesh)], res, options_.uv_set));
       DilateIntoGutters(&v, res, mask, options_.color.dilate_texels);
       glGenTextures(1, &heat_[t]);
       glBindTexture(GL_TEXTURE_2D, heat_[t]);
@@ -235,7 +237,8 @@ class GlRenderer final : public Renderer {
         glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
         glDepthMask(GL_FALSE);
       }
-      for (std::size_t node = 0; node < scene_->nodes.size(); ++node) DrawNode(node, state, pass == 1, &world);
+      for (std::size_t node = 0; node < scene_->nodes.size(); ++node)
+        DrawNode(node, state, pass == 1, &world);
     }
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
@@ -291,25 +294,28 @@ class GlRenderer final : public Renderer {
     for (int set = 0; set < 2; ++set)
       for (std::size_t v = 0; v < mesh.uv[set].size() && v < mesh.positions.size(); ++v) {
         const Vec2f t = IsFinite(mesh.uv[set][v]) ? mesh.uv[set][v] : Vec2f(0.0f);
-        uv[4 * v + 2 * static_cast<std::size_t>(set)] = t.x, uv[4 * v + 2 * static_cast<std::size_t>(set) + 1] = t.y;
+        uv[4 * v + 2 * static_cast<std::size_t>(set)] = t.x,
+                       uv[4 * v + 2 * static_cast<std::size_t>(set) + 1] = t.y;
       }
     glGenBuffers(1, &m.uv);
     glBindBuffer(GL_ARRAY_BUFFER, m.uv);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(uv.size() * sizeof(float)), uv.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(uv.size() * sizeof(float)), uv.data(),
+                 GL_STATIC_DRAW);
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
     glEnableVertexAttribArray(3);
-    glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float), reinterpret_cast<void*>(2 * sizeof(float)));
+    glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+                          reinterpret_cast<void*>(2 * sizeof(float)));
     glGenBuffers(1, &m.index);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.index);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * 4), mesh.indices.data(),
-                 GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * 4),
+                 mesh.indices.data(), GL_STATIC_DRAW);
     glBindVertexArray(0);
   }
 
   // Positions and their vertex normals, interleaved, into `buffer`.
-  static void UploadGeometry(GLuint buffer, const std::vector<Vec3f>& p, const std::vector<std::uint32_t>& idx,
-                             GLenum usage) {
+  static void UploadGeometry(GLuint buffer, const std::vector<Vec3f>& p,
+                             const std::vector<std::uint32_t>& idx, GLenum usage) {
     const std::vector<Vec3f> n = VertexNormals(p, idx);
     std::vector<Vec3f> v;
     v.reserve(2 * p.size());
@@ -322,7 +328,8 @@ class GlRenderer final : public Renderer {
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 2 * sizeof(Vec3f), nullptr);
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 2 * sizeof(Vec3f), reinterpret_cast<void*>(sizeof(Vec3f)));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 2 * sizeof(Vec3f),
+                          reinterpret_cast<void*>(sizeof(Vec3f)));
   }
 
   Status MakeColormap() {
@@ -404,7 +411,8 @@ class GlRenderer final : public Renderer {
     return CheckGl("render: material textures");
   }
 
-  void DrawNode(std::size_t node, const scene::SceneState& state, bool see_through_pass, std::vector<Vec3f>* world) {
+  void DrawNode(std::size_t node, const scene::SceneState& state, bool see_through_pass,
+                std::vector<Vec3f>* world) {
     const int mi = scene_->nodes[node].mesh;
     if (mi < 0) return;
     const scene::Mesh& mesh = scene_->meshes[static_cast<std::size_t>(mi)];

@@ -254,7 +254,7 @@ TEST(Renderer, TheSupermarketLooksAsItsReferencePicture) {
   std::size_t coloured = 0;
   for (std::size_t i = 0; i < im->rgba.size(); i += 4)
     coloured += std::abs(im->rgba[i] - im->rgba[i + 2]) > 40;  // viridis and the labels, not grey
-  EXPECT_GT(coloured, im->rgba.size() / 4 * 3 / 100);  // 4.9 % when the reference was made
+  EXPECT_GT(coloured, im->rgba.size() / 4 * 3 / 100);          // 4.9 % when the reference was made
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // colour map. Images follow glTF's texture convention: UV (0, 0) is the first pixel, row 0 is v = 0.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -68,8 +69,14 @@ Status WriteEmissivePng(const AttentionTexture& texture, double top, const Color
 // A difference of two maps (a − b, e.g. two subgroups' means) as RGBA PNG through a diverging map
 // (Moreland's cool-warm): red where a holds more attention, blue where b does, transparent where
 // they agree; `top` is the |difference| at full colour (the same over all targets compared).
+// With `emissive`, RGB premultiplied by that alpha without an alpha channel (the glTF layer: dark
+// where the two agree), as WriteEmissivePng.
 Status WriteDifferencePng(const AttentionTexture& difference, double top, const std::string& path,
-                          const std::vector<std::uint8_t>& covered = {});
+                          const std::vector<std::uint8_t>& covered = {}, bool emissive = false);
+
+// The named colour map (as the PNGs use it; also "coolwarm") at n evenly spaced points from 0 to 1,
+// as 8-bit sRGB: for legends.
+Result<std::vector<std::array<std::uint8_t, 3>>> ColormapColours(const std::string& colormap, int n);
 
 struct SetWriteOptions {
   ColorOptions color;

@@ -1,0 +1,136 @@
+// The web viewer in a real browser: Debian's Chromium, headless, driven by Playwright (playwright-core,
+// no browser download), WebGL on Chromium's software renderer.
+//   node browser_test.mjs RESULTS_DIR [SCREENSHOT.png]
+// RESULTS_DIR is what regard run wrote (viewer.html at its root). Checks: the page loads without
+// console errors; the canvas is not blank (pixel statistics); switching the heat map off changes the
+// picture; clicking the most looked-at product shows its name and dwell time; the difference view and
+// a participant's page load too. Exit 0 when every check holds, 1 with the failures listed.
+import { chromium } from 'playwright-core';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+const [results, screenshot] = process.argv.slice(2);
+if (!results) {
+  console.error('usage: node browser_test.mjs RESULTS_DIR [SCREENSHOT.png]');
+  process.exit(2);
+}
+const executablePath = process.env.REGARD_CHROMIUM || '/usr/bin/chromium';
+if (!existsSync(executablePath)) {
+  console.error('no Chromium at ' + executablePath + ' (apt install chromium, or set REGARD_CHROMIUM)');
+  process.exit(77); // ctest: skipped
+}
+
+const failures = [];
+function check(ok, what) {
+  console.log((ok ? 'ok     ' : 'FAILED ') + what);
+  if (!ok) failures.push(what);
+}
+
+// Pixel statistics of the canvas as drawn: the share of pixels that are not the background, the
+// number of distinct colours (to 4 bits a channel), and the pixels themselves (RGBA, for differences).
+async function canvasStats(page) {
+  return page.evaluate(() => {
+    const c = document.getElementById('scene');
+    const w = c.width, h = c.height;
+    const copy = document.createElement('canvas');
+    copy.width = w;
+    copy.height = h;
+    const g = copy.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const px = g.getImageData(0, 0, w, h).data;
+    let notBackground = 0;
+    const colours = new Set();
+    for (let i = 0; i < px.length; i += 4) {
+      if (Math.abs(px[i] - 0xf4) + Math.abs(px[i + 1] - 0xf4) + Math.abs(px[i + 2] - 0xf4) > 12) notBackground++;
+      colours.add((px[i] >> 4) * 256 + (px[i + 1] >> 4) * 16 + (px[i + 2] >> 4));
+    }
+    return { w, h, covered: notBackground / (w * h), colours: colours.size, pixels: Array.from(px) };
+  });
+}
+function meanDifference(a, b) {
+  let sum = 0;
+  for (let i = 0; i < a.pixels.length; i += 4)
+    sum += Math.abs(a.pixels[i] - b.pixels[i]) + Math.abs(a.pixels[i + 1] - b.pixels[i + 1]) + Math.abs(a.pixels[i + 2] - b.pixels[i + 2]);
+  return sum / (3 * (a.pixels.length / 4));
+}
+async function waitReady(page, what) {
+  await page.waitForFunction(() => window.regardViewer && window.regardViewer.state !== 'loading', null, { timeout: 60000 });
+  const state = await page.evaluate(() => ({ state: window.regardViewer.state, errors: window.regardViewer.errors }));
+  check(state.state === 'ready', what + ' is ready' + (state.errors.length ? ' (' + state.errors.join('; ') + ')' : ''));
+}
+
+const profile = mkdtempSync(join(tmpdir(), 'regard-chromium-'));
+const browser = await chromium.launchPersistentContext(profile, {
+  executablePath,
+  headless: true,
+  viewport: { width: 1100, height: 700 },
+  args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+         '--disable-sync', '--enable-unsafe-swiftshader', '--use-angle=swiftshader'],
+});
+try {
+  const page = browser.pages()[0] || (await browser.newPage());
+  const consoleErrors = [];
+  page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await page.goto(pathToFileURL(resolve(results, 'viewer.html')).href);
+  await waitReady(page, 'viewer.html');
+  const config = await page.evaluate(() => window.REGARD_VIEWER);
+  const first = config.views.find((v) => v.key === config.initial);
+  check(first && first.kind === 'subgroup', 'the page opens on a subgroup (' + config.initial + ')');
+  // Not blank: the shelf and its products fill much of the canvas in many colours.
+  const heat = await canvasStats(page);
+  check(heat.covered > 0.2, 'the canvas is not blank: ' + (100 * heat.covered).toFixed(1) + ' % of pixels are not background');
+  check(heat.colours > 100, 'the picture has ' + heat.colours + ' distinct colours');
+  // The heat map off: the original materials, another picture.
+  await page.click('#heat');
+  const plain = await canvasStats(page);
+  const off = meanDifference(heat, plain);
+  check(off > 1.0, 'switching the heat map off changes the picture (mean difference ' + off.toFixed(2) + ' levels)');
+  await page.click('#heat');
+  const back = await canvasStats(page);
+  check(meanDifference(heat, back) < 0.5, 'switching it on again gives the first picture back');
+  // Clicking the most looked-at product shows its figures.
+  const stats = first.stats;
+  const byDwell = Object.entries(stats).sort((a, b) => b[1][0][1] - a[1][0][1]);
+  let clicked = false;
+  for (const [name, rows] of byDwell.slice(0, 5)) {
+    const at = await page.evaluate((n) => window.regardViewer.screenOf(n), name);
+    if (!at || at.x < 0 || at.y < 0 || at.x > 1100 - 300 || at.y > 700) continue;
+    await page.mouse.click(at.x, at.y);
+    const shown = await page.textContent('#info');
+    if (!shown.includes(name)) continue;
+    const dwell = Number(rows[0][1]).toFixed(rows[0][2]);
+    check(shown.includes('dwell time') && shown.includes(dwell + ' s'), 'clicking ' + name + ' shows its dwell time (' + dwell + ' s): "' + shown.slice(0, 120) + '"');
+    clicked = true;
+    break;
+  }
+  check(clicked, 'one of the five most looked-at products can be clicked');
+  if (screenshot) await page.screenshot({ path: screenshot });
+  // The difference view, through the view switch.
+  const diff = config.views.find((v) => v.kind === 'difference');
+  if (diff) {
+    await page.selectOption('#view', diff.key);
+    await waitReady(page, 'the difference view ' + diff.key);
+    const d = await canvasStats(page);
+    check(meanDifference(heat, d) > 1.0, 'the difference view shows another picture');
+    const legend = await page.textContent('#legend');
+    check(legend.includes('−') && legend.includes('+'), 'its colour scale runs from − to +: "' + legend.trim() + '"');
+  }
+  // A participant's own page.
+  const participant = config.views.find((v) => v.kind === 'participant');
+  if (participant) {
+    await page.goto(pathToFileURL(resolve(results, participant.page)).href);
+    await waitReady(page, participant.page);
+    check((await page.evaluate(() => window.regardViewer.view)) === participant.key, 'it opens on ' + participant.key);
+  }
+  check(consoleErrors.length === 0, 'no console errors' + (consoleErrors.length ? ': ' + consoleErrors.join(' | ') : ''));
+} finally {
+  await browser.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+if (failures.length) {
+  console.error(failures.length + ' check(s) failed');
+  process.exit(1);
+}
