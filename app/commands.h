@@ -42,6 +42,7 @@ void AddBake(CLI::App& app);
 void AddRender(CLI::App& app);
 void AddSynthScene(CLI::App& app);
 void AddRun(CLI::App& app);
+void AddBenchCommand(CLI::App& app);
 void AddView(CLI::App& app);
 void AddSimulateStudy(CLI::App& app);
 

@@ -310,6 +310,21 @@ TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
 
 }  // namespace
 
+TEST(Cli, BenchWritesTablesAndNamesAnUnknownTradeOff) {
+  const std::string out = (regard::testing::TempDir() / "bench").string();
+  CliRun unknown = Regard("bench --quick --only cutof --out " + out);
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_NE(unknown.out.find("no trade-off 'cutof' (expected one of: resolution, visibility, cutoff, baker)"),
+            std::string::npos)
+      << unknown.out;
+  CliRun quick = Regard("bench --quick --only cutoff --out " + out);
+  ASSERT_EQ(quick.code, 0) << quick.out;
+  EXPECT_NE(quick.out.find("k = 3"), std::string::npos) << quick.out;
+  EXPECT_NE(quick.out.find("machine     "), std::string::npos) << quick.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/cutoff.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/bench.json"));
+}
+
 TEST(Cli, RunAStudyThenRunItAgainAndReportATypoWithItsLine) {
   auto dir = regard::testing::TempDir();
   const std::string shelf = (dir / "shop" / "shelf.glb").string();  // the folder is created

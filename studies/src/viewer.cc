@@ -9,9 +9,9 @@ namespace regard::studies {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 using internal::Base64;
 using internal::Escape;
+using nlohmann::json;
 
 // JSON inside a <script>: "</" would end the script.
 std::string ScriptJson(const json& j) {
@@ -60,13 +60,15 @@ std::string PageHtml(const std::string& title, const std::string& up, const std:
          up +
          "index.html\">report</a></header>\n"
          "<div id=\"message\" hidden></div>\n"
-         "<main><canvas id=\"scene\"></canvas><aside><h2>Object</h2><div id=\"info\"><p class=\"hint\">Click an "
+         "<main><canvas id=\"scene\"></canvas><aside><h2>Object</h2><div id=\"info\"><p class=\"hint\">Click "
+         "an "
          "object for its figures.</p></div><p class=\"hint\">Drag to orbit, wheel to zoom, right-drag to "
          "pan.</p></aside></main>\n"
          "<script src=\"" +
          up + "viewer/views.js\"></script>\n<script>window.REGARD_VIEWER = Object.assign({}, " +
-         "window.REGARD_VIEWER_CONFIG, {base: " + ScriptJson(up + "viewer/") + ", initial: " + ScriptJson(initial) +
-         "});</script>\n<script src=\"" + up + "viewer/regard-viewer.js\"></script>\n</body></html>\n";
+         "window.REGARD_VIEWER_CONFIG, {base: " + ScriptJson(up + "viewer/") +
+         ", initial: " + ScriptJson(initial) + "});</script>\n<script src=\"" + up +
+         "viewer/regard-viewer.js\"></script>\n</body></html>\n";
 }
 
 }  // namespace
@@ -116,27 +118,27 @@ Status WriteViewer(const fs::path& results) {
     const std::string key = v.value("key", std::string());
     const fs::path glb = results / v.value("glb", std::string());
     auto bytes = ReadWholeFile(glb);
-    if (!bytes.ok())
-      return NotFound(run_file.string() + ": view '" + key + "': " + bytes.status().message());
+    if (!bytes.ok()) return NotFound(run_file.string() + ": view '" + key + "': " + bytes.status().message());
     const std::string data = std::to_string(n++);
     v["data"] = data;
-    REGARD_RETURN_IF_ERROR(WriteFileAtomically(
-        dir / "data" / (data + ".js"),
-        "regardViewerData(" + ScriptJson(key) + ", \"" + Base64(*bytes) + "\");\n"));
+    REGARD_RETURN_IF_ERROR(
+        WriteFileAtomically(dir / "data" / (data + ".js"),
+                            "regardViewerData(" + ScriptJson(key) + ", \"" + Base64(*bytes) + "\");\n"));
   }
   REGARD_RETURN_IF_ERROR(
       WriteFileAtomically(dir / "views.js", "window.REGARD_VIEWER_CONFIG = " + ScriptJson(config) + ";\n"));
   const std::string study = run.contains("provenance") ? run["provenance"].value("study", std::string()) : "";
-  const std::string title = "regard: " + (study.empty() ? std::string("study") : fs::path(study).stem().string());
+  const std::string title =
+      "regard: " + (study.empty() ? std::string("study") : fs::path(study).stem().string());
   const json& views = config["views"];
   const std::string first = views.empty() ? "" : views[0].value("key", std::string());
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(results / "viewer.html", PageHtml(title, "", first)));
   for (const json& v : views) {
     const std::string page = v.value("page", std::string());
     if (page.empty()) continue;
-    REGARD_RETURN_IF_ERROR(WriteFileAtomically(
-        results / page, PageHtml(title + " — " + v.value("label", std::string()), UpTo(page),
-                                 v.value("key", std::string()))));
+    REGARD_RETURN_IF_ERROR(
+        WriteFileAtomically(results / page, PageHtml(title + " — " + v.value("label", std::string()),
+                                                     UpTo(page), v.value("key", std::string()))));
   }
   return OkStatus();
 }

@@ -1,0 +1,424 @@
+// The trade-offs of the Attention Texture bakers, measured on a synthetic supermarket shelf.
+#include "regard/tradeoffs/tradeoffs.h"
+
+#include <sys/utsname.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+#include "regard/heatmap/bake.h"
+#include "regard/heatmap/export.h"
+#include "regard/heatmap/seams.h"
+#include "regard/scene/shapes.h"
+#include "regard/scene/synth.h"
+
+namespace regard::tradeoffs {
+namespace {
+
+namespace fs = std::filesystem;
+namespace hm = heatmap;
+
+// A shelf with its targets, ray caster and simulated looks.
+struct Shelf {
+  scene::Scene scene;
+  scene::TargetSet targets;
+  std::optional<scene::RayCaster> caster;
+  std::vector<ViewingEvent> looks;
+  std::string description;
+};
+
+Result<Shelf> MakeShelf(bool quick, scene::Occluder occluder, const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "regard_tradeoffs";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+  scene::SupermarketOptions o;
+  o.bays = quick ? 1 : 2;
+  o.products = quick ? 12 : 40;
+  o.triangles = quick ? 0 : 100'000;
+  o.occluder = occluder;
+  o.label_resolution = 32;
+  const std::string path = (dir / (name + (quick ? "_quick" : "") + ".glb")).string();
+  REGARD_ASSIGN_OR_RETURN(scene::SupermarketInfo info, scene::WriteSupermarket(o, path));
+  Shelf s;
+  REGARD_ASSIGN_OR_RETURN(s.scene, scene::LoadScene(path));
+  scene::TargetOptions to;
+  to.patterns = {"product_*"};
+  REGARD_ASSIGN_OR_RETURN(s.targets, scene::SelectTargets(s.scene, to));
+  REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(s.scene));
+  s.caster.emplace(std::move(rc));
+  std::vector<int> nodes;
+  for (const scene::Target& t : s.targets.targets) nodes.push_back(t.nodes[0]);
+  scene::LookOptions lo;
+  lo.count = quick ? 60 : 400;
+  s.looks = scene::SimulateLooks(s.scene, *s.caster, nodes, lo);
+  s.description = "synthetic shelf: " + std::to_string(info.products) + " products, " +
+                  std::to_string(info.triangles) + " triangles" +
+                  (occluder == scene::Occluder::kFence ? ", behind a fence" : "") + "; " +
+                  std::to_string(s.looks.size()) + " simulated fixations from 0.8–1.6 m";
+  return s;
+}
+
+struct Baked {
+  hm::AttentionSet set;
+  std::vector<std::vector<std::uint8_t>> coverage;
+  hm::BakeStats stats;
+  double seconds = 0;  // the bake alone
+  std::size_t surface_bytes = 0;
+  std::string backend;
+};
+
+Result<Baked> Bake(Shelf& s, const hm::BakeOptions& o, hm::Backend backend = hm::Backend::kCpu) {
+  REGARD_ASSIGN_OR_RETURN(std::unique_ptr<hm::Baker> baker,
+                          hm::MakeBaker(backend, s.scene, s.targets, &*s.caster, nullptr, o));
+  Baked b;
+  // The fastest of three bakes of the same events (the first one's set and counts are kept).
+  for (int rep = 0; rep < 3; ++rep) {
+    hm::AttentionSet set;
+    const auto t0 = std::chrono::steady_clock::now();
+    const hm::BakeStats stats = baker->Bake(s.looks, &set);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (rep == 0) b.set = std::move(set), b.stats = stats, b.seconds = seconds;
+    b.seconds = std::min(b.seconds, seconds);
+  }
+  for (std::size_t i = 0; i < b.set.textures.size(); ++i) b.coverage.push_back(baker->Coverage(i));
+  if (const auto* cpu = dynamic_cast<const hm::CpuBaker*>(baker.get())) b.surface_bytes = cpu->surface_bytes();
+  b.backend = baker->backend();
+  return b;
+}
+
+double PerEvent(const Baked& b, const Shelf& s) {
+  return b.seconds / static_cast<double>(std::max<std::size_t>(1, s.looks.size()));
+}
+
+double TextureMb(const hm::AttentionSet& set) {
+  std::size_t bytes = 0;
+  for (const auto& t : set.textures) bytes += t.bytes();
+  return static_cast<double>(bytes) / 1e6;
+}
+
+// Σ|a − b| / Σ a over every texel of every target (same resolutions).
+double RelativeL1(const hm::AttentionSet& reference, const hm::AttentionSet& other) {
+  double num = 0, den = 0;
+  for (std::size_t t = 0; t < reference.textures.size(); ++t) {
+    const std::vector<float> a = reference.textures[t].ToFloat(), b = other.textures[t].ToFloat();
+    for (std::size_t i = 0; i < a.size(); ++i) num += std::abs(a[i] - b[i]), den += a[i];
+  }
+  return den > 0 ? num / den : 0;
+}
+
+// How well `low` reproduces `high` where a viewer looks it up: each of high's texels against low
+// sampled bilinearly at the same UV (low's seams dilated first, as the exports do), Σ|·| / Σ high.
+double ReconstructionL1(const Baked& high, const Baked& low) {
+  double num = 0, den = 0;
+  for (std::size_t t = 0; t < high.set.textures.size(); ++t) {
+    const int R = high.set.textures[t].resolution(), r = low.set.textures[t].resolution();
+    const std::vector<float> hi = high.set.textures[t].ToFloat();
+    std::vector<float> lo = low.set.textures[t].ToFloat();
+    hm::DilateIntoGutters(&lo, r, low.coverage[t], hm::ColorOptions{}.dilate_texels);
+    auto at = [&](int x, int y) {
+      x = std::clamp(x, 0, r - 1), y = std::clamp(y, 0, r - 1);
+      return static_cast<double>(lo[static_cast<std::size_t>(y) * r + x]);
+    };
+    for (int y = 0; y < R; ++y)
+      for (int x = 0; x < R; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * R + x;
+        if (!high.coverage[t][i]) continue;
+        const double u = (x + 0.5) / R * r - 0.5, v = (y + 0.5) / R * r - 0.5;
+        const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
+        const double fx = u - x0, fy = v - y0;
+        const double s = (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+                         fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+        num += std::abs(hi[i] - s), den += hi[i];
+      }
+  }
+  return den > 0 ? num / den : 0;
+}
+
+void Say(const Options& o, const std::string& line) {
+  if (o.progress) o.progress(line);
+}
+
+Result<TradeOff> Resolution(const Options& opt) {
+  REGARD_ASSIGN_OR_RETURN(Shelf s, MakeShelf(opt.quick, scene::Occluder::kNone, "shelf"));
+  TradeOff t;
+  t.name = "resolution";
+  t.title = "Attention Texture resolution";
+  t.cost_unit = "event";
+  const int reference = opt.quick ? 512 : 2048;
+  t.reference = std::to_string(reference) + "² texels per target";
+  t.error_label = "relative L1 of the texture looked up bilinearly, against " + t.reference;
+  t.scene = s.description + "; visibility none (the resolution's own effect), one thread";
+  t.note =
+      "Coarser textures are cheaper to bake and hold, and blur the attention; the automatic policy (the "
+      "default in studies) sizes each target so a texel is σ/2 at 0.5 m.";
+  hm::BakeOptions o;
+  o.visibility = hm::Visibility::kNone;
+  o.jobs = 1;
+  o.resolution = reference;
+  Say(opt, "resolution  reference " + std::to_string(reference) + "²");
+  REGARD_ASSIGN_OR_RETURN(Baked ref, Bake(s, o));
+  std::vector<int> settings = opt.quick ? std::vector<int>{32, 64, 128, 256, 0}
+                                        : std::vector<int>{64, 128, 256, 512, 1024, 0};
+  for (int r : settings) {
+    o.resolution = r;
+    REGARD_ASSIGN_OR_RETURN(Baked b, Bake(s, o));
+    Point p;
+    p.setting = r ? std::to_string(r) + "²" : "automatic";
+    p.seconds = PerEvent(b, s);
+    p.error = ReconstructionL1(ref, b);
+    p.is_default = r == 0;
+    p.extra["texture_mb"] = TextureMb(b.set);
+    p.extra["surface_mb"] = static_cast<double>(b.surface_bytes) / 1e6;
+    p.extra["texel_updates_per_event"] =
+        static_cast<double>(b.stats.texel_updates) / static_cast<double>(std::max<std::size_t>(1, s.looks.size()));
+    if (r == 0) {
+      int lo = 1 << 30, hi = 0;
+      for (const auto& tex : b.set.textures) lo = std::min(lo, tex.resolution()), hi = std::max(hi, tex.resolution());
+      p.extra["auto_min_resolution"] = lo, p.extra["auto_max_resolution"] = hi;
+    }
+    Say(opt, "resolution  " + p.setting);
+    t.points.push_back(p);
+  }
+  return t;
+}
+
+Result<TradeOff> VisibilityTradeOff(const Options& opt) {
+  REGARD_ASSIGN_OR_RETURN(Shelf s, MakeShelf(opt.quick, scene::Occluder::kFence, "fenced_shelf"));
+  TradeOff t;
+  t.name = "visibility";
+  t.title = "Visibility: exact rays against shadow maps";
+  t.cost_unit = "event";
+  t.reference = "exact visibility (a ray per eye and texel)";
+  t.error_label = "per-texel relative L1 against exact rays";
+  t.scene = s.description + "; 256² textures, one thread";
+  t.note =
+      "Behind a fence most of the error sits at the bars' silhouettes. Shadow maps trade it for speed; "
+      "exact rays are the default of regard bake (the reference), shadowmap 64² of the speed-minded "
+      "settings; none shows what ignoring occlusion costs in accuracy.";
+  hm::BakeOptions o;
+  o.resolution = 256;
+  o.jobs = 1;
+  o.visibility = hm::Visibility::kExact;
+  Say(opt, "visibility  exact (reference)");
+  REGARD_ASSIGN_OR_RETURN(Baked ref, Bake(s, o));
+  Point e;
+  e.setting = "exact";
+  e.seconds = PerEvent(ref, s);
+  e.error = 0;
+  e.is_default = true;
+  e.extra["rays_per_event"] = static_cast<double>(ref.stats.visibility_rays) / static_cast<double>(s.looks.size());
+  t.points.push_back(e);
+  std::vector<int> maps = opt.quick ? std::vector<int>{16, 32, 64} : std::vector<int>{16, 32, 64, 128};
+  for (int m : maps) {
+    o.visibility = hm::Visibility::kShadowMap;
+    o.shadow_map_resolution = m;
+    REGARD_ASSIGN_OR_RETURN(Baked b, Bake(s, o));
+    Point p;
+    p.setting = "shadowmap " + std::to_string(m) + "²";
+    p.seconds = PerEvent(b, s);
+    p.error = RelativeL1(ref.set, b.set);
+    p.extra["rays_per_event"] =
+        static_cast<double>(b.stats.shadow_rays + b.stats.visibility_rays) / static_cast<double>(s.looks.size());
+    Say(opt, "visibility  " + p.setting);
+    t.points.push_back(p);
+  }
+  o.visibility = hm::Visibility::kNone;
+  REGARD_ASSIGN_OR_RETURN(Baked none, Bake(s, o));
+  Point n;
+  n.setting = "none";
+  n.seconds = PerEvent(none, s);
+  n.error = RelativeL1(ref.set, none.set);
+  Say(opt, "visibility  none");
+  t.points.push_back(n);
+  t.log_error = false;  // exact's error is 0
+  return t;
+}
+
+Result<TradeOff> Cutoff(const Options& opt) {
+  REGARD_ASSIGN_OR_RETURN(Shelf s, MakeShelf(opt.quick, scene::Occluder::kNone, "shelf"));
+  TradeOff t;
+  t.name = "cutoff";
+  t.title = "The Gaussian's cut-off k·σ";
+  t.cost_unit = "event";
+  t.reference = "k = 5 (mass beyond: e^(−12.5) = 4e-6)";
+  t.error_label = "share of the attention dropped, against k = 5";
+  t.scene = s.description + "; 256² textures, visibility none, one thread";
+  t.note =
+      "Nothing is painted beyond k·σ: the work grows with k², the mass dropped falls as e^(−k²/2) on a flat "
+      "surface. The default k = 3 drops 1.1 %.";
+  hm::BakeOptions o;
+  o.resolution = 256;
+  o.jobs = 1;
+  o.visibility = hm::Visibility::kNone;
+  o.model.cutoff_sigmas = 5;
+  REGARD_ASSIGN_OR_RETURN(Baked ref, Bake(s, o));
+  double total_ref = 0;
+  for (const auto& tex : ref.set.textures) total_ref += tex.Sum();
+  for (double k : {1.5, 2.0, 2.5, 3.0, 4.0}) {
+    o.model.cutoff_sigmas = k;
+    REGARD_ASSIGN_OR_RETURN(Baked b, Bake(s, o));
+    double total = 0;
+    for (const auto& tex : b.set.textures) total += tex.Sum();
+    Point p;
+    char label[32];
+    std::snprintf(label, sizeof label, "k = %g", k);
+    p.setting = label;
+    p.seconds = PerEvent(b, s);
+    p.error = total_ref > 0 ? 1 - total / total_ref : 0;
+    p.extra["planar_dropped"] = o.model.DroppedMass();
+    p.is_default = k == 3.0;
+    Say(opt, "cutoff      " + p.setting);
+    t.points.push_back(p);
+  }
+  return t;
+}
+
+Result<TradeOff> Baker(const Options& opt) {
+  REGARD_ASSIGN_OR_RETURN(Shelf s, MakeShelf(opt.quick, scene::Occluder::kFence, "fenced_shelf"));
+  TradeOff t;
+  t.name = "baker";
+  t.title = "Baker: cpu against gl";
+  t.cost_unit = "event";
+  t.reference = "the cpu baker with exact visibility";
+  t.error_label = "per-texel relative L1 against the cpu baker's exact rays";
+  t.scene = s.description + "; 256² textures, one cpu thread";
+  t.note =
+      "The same events on the same scene through both bakers (gl: the paper's GPU procedure on headless "
+      "EGL; here on whatever renderer the machine has). cpu is the default: the reference, and the faster "
+      "one without a GPU.";
+  hm::BakeOptions o;
+  o.resolution = 256;
+  o.jobs = 1;
+  o.visibility = hm::Visibility::kExact;
+  REGARD_ASSIGN_OR_RETURN(Baked ref, Bake(s, o));
+  Point e;
+  e.setting = "cpu exact";
+  e.seconds = PerEvent(ref, s);
+  e.is_default = true;
+  t.points.push_back(e);
+  o.visibility = hm::Visibility::kShadowMap;
+  REGARD_ASSIGN_OR_RETURN(Baked cs, Bake(s, o));
+  Point c;
+  c.setting = "cpu shadowmap 64²";
+  c.seconds = PerEvent(cs, s);
+  c.error = RelativeL1(ref.set, cs.set);
+  t.points.push_back(c);
+  Say(opt, "baker       cpu");
+  auto gl = Bake(s, o, hm::Backend::kGl);
+  if (gl.ok()) {
+    Point g;
+    g.setting = "gl shadowmap 64²";
+    g.seconds = PerEvent(*gl, s);
+    g.error = RelativeL1(ref.set, gl->set);
+    t.points.push_back(g);
+    t.scene += "; gl: " + gl->backend;
+    Say(opt, "baker       " + gl->backend);
+  } else {
+    t.scene += "; no gl baker here: " + gl.status().message();
+  }
+  t.log_error = false;
+  return t;
+}
+
+std::string Trim(std::string s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\n' || s.back() == '\t')) s.pop_back();
+  std::size_t i = 0;
+  while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
+  return s.substr(i);
+}
+
+}  // namespace
+
+std::string Machine::Describe() const {
+  char mem[32];
+  std::snprintf(mem, sizeof mem, "%.0f GB", memory_gb);
+  return cpu + ", " + std::to_string(cores) + " cores, " + mem + ", " + os +
+         (gl_renderer.empty() ? "" : "; OpenGL: " + gl_renderer);
+}
+
+Machine DescribeMachine() {
+  Machine m;
+  m.cores = static_cast<int>(std::thread::hardware_concurrency());
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line))
+    if (line.rfind("model name", 0) == 0) {
+      m.cpu = Trim(line.substr(line.find(':') + 1));
+      break;
+    }
+  std::ifstream mem("/proc/meminfo");
+  while (std::getline(mem, line))
+    if (line.rfind("MemTotal:", 0) == 0) {
+      m.memory_gb = std::stod(line.substr(9)) / 1024.0 / 1024.0;
+      break;
+    }
+  utsname u{};
+  if (uname(&u) == 0) m.os = std::string(u.sysname) + " " + u.release;
+  std::ifstream os("/etc/os-release");
+  while (std::getline(os, line))
+    if (line.rfind("PRETTY_NAME=", 0) == 0) {
+      std::string name = line.substr(12);
+      name.erase(std::remove(name.begin(), name.end(), '"'), name.end());
+      m.os = name;
+    }
+  // The OpenGL renderer: a gl baker over a one-rectangle scene says which.
+  scene::Scene s;
+  scene::AddNode(&s, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  scene::TargetOptions to;
+  auto targets = scene::SelectTargets(s, to);
+  hm::BakeOptions o;
+  o.visibility = hm::Visibility::kShadowMap;
+  if (targets.ok())
+    if (auto b = hm::MakeBaker(hm::Backend::kGl, s, *targets, nullptr, nullptr, o); b.ok()) {
+      m.gl_renderer = (*b)->backend();
+      if (m.gl_renderer.rfind("gl (", 0) == 0) m.gl_renderer = m.gl_renderer.substr(4, m.gl_renderer.size() - 5);
+    }
+  return m;
+}
+
+std::vector<std::string> Names() { return {"resolution", "visibility", "cutoff", "baker"}; }
+
+void MarkPareto(TradeOff* t) {
+  for (Point& p : t->points) {
+    p.pareto = true;
+    for (const Point& q : t->points)
+      if (&q != &p && q.seconds <= p.seconds && q.error <= p.error && (q.seconds < p.seconds || q.error < p.error))
+        p.pareto = false;
+  }
+}
+
+Result<std::vector<TradeOff>> RunTradeOffs(const Options& options) {
+  const std::vector<std::string> names = Names();
+  for (const std::string& n : options.only)
+    if (std::find(names.begin(), names.end(), n) == names.end()) {
+      std::string all;
+      for (const std::string& k : names) all += (all.empty() ? "" : ", ") + k;
+      return InvalidArgument("no trade-off '" + n + "' (expected one of: " + all + ")");
+    }
+  auto wanted = [&](const std::string& n) {
+    return options.only.empty() || std::find(options.only.begin(), options.only.end(), n) != options.only.end();
+  };
+  std::vector<TradeOff> out;
+  using Fn = Result<TradeOff> (*)(const Options&);
+  const std::pair<const char*, Fn> all[] = {
+      {"resolution", &Resolution}, {"visibility", &VisibilityTradeOff}, {"cutoff", &Cutoff}, {"baker", &Baker}};
+  for (const auto& [name, fn] : all) {
+    if (!wanted(name)) continue;
+    REGARD_ASSIGN_OR_RETURN(TradeOff t, fn(options));
+    const auto d = std::find_if(t.points.begin(), t.points.end(), [](const Point& p) { return p.is_default; });
+    const double base = d != t.points.end() ? d->seconds : t.points.front().seconds;
+    for (Point& p : t.points) p.relative_cost = base > 0 ? p.seconds / base : 0;
+    if (t.log_error)
+      t.log_error = std::all_of(t.points.begin(), t.points.end(), [](const Point& p) { return p.error > 0; });
+    MarkPareto(&t);
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+}  // namespace regard::tradeoffs

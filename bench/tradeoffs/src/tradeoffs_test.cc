@@ -1,0 +1,104 @@
+#include "regard/tradeoffs/tradeoffs.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "regard/core/files.h"
+#include "regard/testing/support.h"
+
+namespace regard::tradeoffs {
+namespace {
+
+TEST(MarkPareto, KeepsThePointsNoOtherBeats) {
+  TradeOff t;
+  // (cost, error): b is beaten by a (cheaper and better), d ties c on error but costs more.
+  for (auto [name, cost, error] : {std::tuple{"a", 1.0, 0.1}, {"b", 2.0, 0.2}, {"c", 3.0, 0.01}, {"d", 4.0, 0.01},
+                                   {"e", 0.5, 0.5}})
+    t.points.push_back(Point{name, cost, cost, error, {}, false, false});
+  MarkPareto(&t);
+  std::string front;
+  for (const Point& p : t.points)
+    if (p.pareto) front += p.setting;
+  EXPECT_EQ(front, "ace");
+}
+
+TEST(TradeOffs, UnknownNamesAreRefusedWithTheKnownOnes) {
+  Options o;
+  o.only = {"resolutoin"};
+  auto r = RunTradeOffs(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker)");
+}
+
+// The quick run of two trade-offs, with properties that can fail: finer textures reproduce the
+// reference better; a larger cut-off drops less, about as the flat-surface closed form says.
+TEST(TradeOffs, QuickRunMeasuresWhatTheTheorySays) {
+  Options o;
+  o.quick = true;
+  o.only = {"resolution", "cutoff"};
+  auto r = RunTradeOffs(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 2u);
+  const TradeOff& res = (*r)[0];
+  ASSERT_EQ(res.points.size(), 5u);  // 32², 64², 128², 256², automatic
+  for (std::size_t i = 1; i < 4; ++i)
+    EXPECT_LT(res.points[i].error, res.points[i - 1].error) << res.points[i].setting;
+  EXPECT_GT(res.points[0].error, 10 * res.points[3].error);  // 32² against 256²: far coarser
+  EXPECT_TRUE(res.points[4].is_default);
+  EXPECT_DOUBLE_EQ(res.points[4].relative_cost, 1.0);
+  const TradeOff& cut = (*r)[1];
+  ASSERT_EQ(cut.points.size(), 5u);  // k = 1.5, 2, 2.5, 3, 4
+  for (std::size_t i = 0; i < cut.points.size(); ++i) {
+    const Point& p = cut.points[i];
+    if (i > 0) {
+      EXPECT_LT(p.error, cut.points[i - 1].error) << p.setting;
+    }
+    // On an unbounded flat surface e^(−k²/2); a product's edges end the surface within a few σ,
+    // taking more of the far tail than of the middle, so the cut itself drops less, never more
+    // (within the reference's own 4e-6).
+    EXPECT_LT(p.error, p.extra.at("planar_dropped") + 1e-5) << p.setting;
+    EXPECT_GT(p.error, 0.0) << p.setting;
+  }
+  EXPECT_TRUE(cut.points[3].is_default);
+  EXPECT_EQ(cut.points[3].setting, "k = 3");
+
+  // The files: a CSV row per point, bench.json with the machine, charts where gnuplot runs.
+  const auto dir = regard::testing::TempDir() / "bench";
+  const Machine m = DescribeMachine();
+  EXPECT_GT(m.cores, 0);
+  EXPECT_FALSE(m.cpu.empty());
+  int charts = 0;
+  std::string why;
+  ASSERT_TRUE(Write(*r, m, true, dir, &charts, &why).ok());
+  auto csv = ReadWholeFile(dir / "cutoff.csv");
+  ASSERT_TRUE(csv.ok());
+  std::stringstream lines(*csv);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "setting,seconds_per_event,relative_cost,error,default,pareto,planar_dropped");
+  int rows = 0;
+  while (std::getline(lines, line)) ++rows;
+  EXPECT_EQ(rows, 5);
+  auto json = ReadWholeFile(dir / "bench.json");
+  ASSERT_TRUE(json.ok());
+  const nlohmann::json j = nlohmann::json::parse(*json);
+  EXPECT_EQ(j["machine"]["cores"], m.cores);
+  EXPECT_EQ(j["tradeoffs"][0]["points"].size(), 5u);
+  if (why.empty()) {
+    EXPECT_EQ(charts, 2);
+    auto svg = ReadWholeFile(dir / "resolution.svg");
+    ASSERT_TRUE(svg.ok());
+    EXPECT_NE(svg->find("<svg"), std::string::npos);
+    EXPECT_NE(svg->find("Pareto front"), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(dir / "cutoff.png"));
+  } else {
+    GTEST_LOG_(INFO) << "no charts: " << why;
+  }
+}
+
+}  // namespace
+}  // namespace regard::tradeoffs
