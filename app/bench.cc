@@ -14,8 +14,9 @@ void AddBenchCommand(CLI::App& app) {
     std::vector<std::string> only;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "bench", "Measure every speed-against-accuracy trade-off on this machine: tables and charts (docs/performance.md)");
+  CLI::App* cmd = app.add_subcommand("bench",
+                                     "Measure every speed-against-accuracy trade-off on this machine: tables "
+                                     "and charts (docs/performance.md)");
   cmd->add_option("--out", args->out, "the folder for bench.json, <trade-off>.csv, .svg and .png")
       ->capture_default_str();
   cmd->add_flag("--quick", args->quick, "smaller scenes and fewer settings (about a minute)");
@@ -43,8 +44,8 @@ void AddBenchCommand(CLI::App& app) {
                   t.error_label.c_str());
       std::printf("  %-22s %14s %10s %12s\n", "setting", ("s/" + t.cost_unit).c_str(), "relative", "error");
       for (const tradeoffs::Point& p : t.points)
-        std::printf("  %-22s %14.3g %10.3f %12.4g %s%s\n", p.setting.c_str(), p.seconds, p.relative_cost, p.error,
-                    p.is_default ? " default" : "", p.pareto ? " pareto" : "");
+        std::printf("  %-22s %14.3g %10.3f %12.4g %s%s\n", p.setting.c_str(), p.seconds, p.relative_cost,
+                    p.error, p.is_default ? " default" : "", p.pareto ? " pareto" : "");
     }
     std::printf("\nwrote       %s/bench.json, <trade-off>.csv", args->out.c_str());
     if (why.empty())

@@ -10,9 +10,12 @@
 #include <optional>
 #include <thread>
 
+#include "regard/fixations/agreement.h"
+#include "regard/fixations/detect.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/seams.h"
+#include "regard/ingest/ingest.h"
 #include "regard/scene/shapes.h"
 #include "regard/scene/synth.h"
 
@@ -86,7 +89,8 @@ Result<Baked> Bake(Shelf& s, const hm::BakeOptions& o, hm::Backend backend = hm:
     b.seconds = std::min(b.seconds, seconds);
   }
   for (std::size_t i = 0; i < b.set.textures.size(); ++i) b.coverage.push_back(baker->Coverage(i));
-  if (const auto* cpu = dynamic_cast<const hm::CpuBaker*>(baker.get())) b.surface_bytes = cpu->surface_bytes();
+  if (const auto* cpu = dynamic_cast<const hm::CpuBaker*>(baker.get()))
+    b.surface_bytes = cpu->surface_bytes();
   b.backend = baker->backend();
   return b;
 }
@@ -162,8 +166,8 @@ Result<TradeOff> Resolution(const Options& opt) {
   o.resolution = reference;
   Say(opt, "resolution  reference " + std::to_string(reference) + "²");
   REGARD_ASSIGN_OR_RETURN(Baked ref, Bake(s, o));
-  std::vector<int> settings = opt.quick ? std::vector<int>{32, 64, 128, 256, 0}
-                                        : std::vector<int>{64, 128, 256, 512, 1024, 0};
+  std::vector<int> settings =
+      opt.quick ? std::vector<int>{32, 64, 128, 256, 0} : std::vector<int>{64, 128, 256, 512, 1024, 0};
   for (int r : settings) {
     o.resolution = r;
     REGARD_ASSIGN_OR_RETURN(Baked b, Bake(s, o));
@@ -174,11 +178,12 @@ Result<TradeOff> Resolution(const Options& opt) {
     p.is_default = r == 0;
     p.extra["texture_mb"] = TextureMb(b.set);
     p.extra["surface_mb"] = static_cast<double>(b.surface_bytes) / 1e6;
-    p.extra["texel_updates_per_event"] =
-        static_cast<double>(b.stats.texel_updates) / static_cast<double>(std::max<std::size_t>(1, s.looks.size()));
+    p.extra["texel_updates_per_event"] = static_cast<double>(b.stats.texel_updates) /
+                                         static_cast<double>(std::max<std::size_t>(1, s.looks.size()));
     if (r == 0) {
       int lo = 1 << 30, hi = 0;
-      for (const auto& tex : b.set.textures) lo = std::min(lo, tex.resolution()), hi = std::max(hi, tex.resolution());
+      for (const auto& tex : b.set.textures)
+        lo = std::min(lo, tex.resolution()), hi = std::max(hi, tex.resolution());
       p.extra["auto_min_resolution"] = lo, p.extra["auto_max_resolution"] = hi;
     }
     Say(opt, "resolution  " + p.setting);
@@ -211,7 +216,8 @@ Result<TradeOff> VisibilityTradeOff(const Options& opt) {
   e.seconds = PerEvent(ref, s);
   e.error = 0;
   e.is_default = true;
-  e.extra["rays_per_event"] = static_cast<double>(ref.stats.visibility_rays) / static_cast<double>(s.looks.size());
+  e.extra["rays_per_event"] =
+      static_cast<double>(ref.stats.visibility_rays) / static_cast<double>(s.looks.size());
   t.points.push_back(e);
   std::vector<int> maps = opt.quick ? std::vector<int>{16, 32, 64} : std::vector<int>{16, 32, 64, 128};
   for (int m : maps) {
@@ -222,8 +228,8 @@ Result<TradeOff> VisibilityTradeOff(const Options& opt) {
     p.setting = "shadowmap " + std::to_string(m) + "²";
     p.seconds = PerEvent(b, s);
     p.error = RelativeL1(ref.set, b.set);
-    p.extra["rays_per_event"] =
-        static_cast<double>(b.stats.shadow_rays + b.stats.visibility_rays) / static_cast<double>(s.looks.size());
+    p.extra["rays_per_event"] = static_cast<double>(b.stats.shadow_rays + b.stats.visibility_rays) /
+                                static_cast<double>(s.looks.size());
     Say(opt, "visibility  " + p.setting);
     t.points.push_back(p);
   }
@@ -325,6 +331,93 @@ Result<TradeOff> Baker(const Options& opt) {
   return t;
 }
 
+// The detectors' presets against the human coders of the Andersson et al. (2017) benchmark: the
+// mean fixation kappa over every file and both coders, and the time per sample.
+Result<TradeOff> Detectors(const Options& opt) {
+  TradeOff t;
+  t.name = "detectors";
+  t.title = "Fixation detectors and presets against human coders";
+  t.cost_unit = "sample";
+  t.reference = "the per-sample labels of two human coders (Andersson et al. 2017)";
+  t.error_label = "1 − fixation kappa against the coders (pictures and dots weighted alike)";
+  t.note =
+      "Each preset of regard events on the benchmark's hand-labelled recordings (SMI, 500 Hz; static "
+      "pictures and moving dots). tobii-glasses is the studies' default (mobile glasses); on screen "
+      "recordings tobii-ivt (pictures) and ivdt-pursuit (moving targets) agree best with the coders.";
+  const fs::path root = opt.data_dir / "andersson2017";
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const char* kind : {"img", "dots"}) {
+    std::vector<fs::path> of_kind;
+    for (const auto& e : fs::directory_iterator(root / kind, ec))
+      if (e.path().extension() == ".tsv") of_kind.push_back(e.path());
+    std::sort(of_kind.begin(), of_kind.end());
+    files.insert(files.end(), of_kind.begin(), of_kind.end());  // all of them, quick or not: ~1 s
+  }
+  if (files.empty())
+    return NotFound(root.string() +
+                    ": no benchmark recordings (*.tsv under img/ and dots/; set REGARD_DATA_DIR)");
+  ingest::IngestOptions io;
+  io.mapping_file = opt.mapping_file;
+  std::vector<Recording> recordings;
+  std::vector<std::vector<fixations::SampleClass>> coders;
+  std::vector<int> kind_of;  // 0 pictures (img/), 1 moving dots (dots/)
+  std::size_t samples = 0;
+  for (const fs::path& f : files) {
+    REGARD_ASSIGN_OR_RETURN(Recording r, ingest::ReadRecording(f, io));
+    const SampleLabels* l = nullptr;
+    for (const SampleLabels& x : r.labels)
+      if (x.name == "label") l = &x;
+    if (!l)
+      return NotFound(f.string() + ": no label column 'label' (the mapping " + opt.mapping_file.string() +
+                      ")");
+    coders.push_back(fixations::ClassesFromLabels(*l, fixations::AnderssonClasses()));
+    kind_of.push_back(f.parent_path().filename() == "dots" ? 1 : 0);
+    samples += r.samples.size();
+    recordings.push_back(std::move(r));
+  }
+  t.scene = std::to_string(files.size()) +
+            " hand-labelled recordings of the Andersson et al. (2017) benchmark, " + std::to_string(samples) +
+            " samples at 500 Hz";
+  std::vector<std::string> presets;
+  for (const fixations::Preset& p : fixations::Presets()) presets.push_back(p.name);
+  presets.push_back("dwell");
+  for (const std::string& name : presets) {
+    REGARD_ASSIGN_OR_RETURN(fixations::DetectorConfig config,
+                            name == "dwell" ? fixations::MakeDetectorConfig("dwell", "", {})
+                                            : fixations::MakeDetectorConfig("", name, {}));
+    double seconds = 0, kappa[2] = {0, 0};
+    int counted[2] = {0, 0};
+    for (std::size_t i = 0; i < recordings.size(); ++i) {
+      double best = std::numeric_limits<double>::max();
+      fixations::Detection d;
+      for (int rep = 0; rep < 3; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        REGARD_ASSIGN_OR_RETURN(d, fixations::Detect(recordings[i], config));
+        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      seconds += best;
+      const double k = fixations::CohensKappa(coders[i], d.labels, fixations::SampleClass::kFixation);
+      if (std::isfinite(k)) kappa[kind_of[i]] += k, ++counted[kind_of[i]];
+    }
+    Point p;
+    p.setting = name;
+    p.seconds = seconds / static_cast<double>(std::max<std::size_t>(1, samples));
+    const double img = counted[0] ? kappa[0] / counted[0] : kNaN,
+                 dots = counted[1] ? kappa[1] / counted[1] : kNaN;
+    p.extra["fixation_kappa_pictures"] = img;
+    p.extra["fixation_kappa_dots"] = dots;
+    p.error = 1 - (std::isfinite(img) && std::isfinite(dots) ? (img + dots) / 2
+                   : std::isfinite(img)                      ? img
+                                                             : dots);
+    p.extra["samples_per_s"] = p.seconds > 0 ? 1 / p.seconds : kNaN;
+    p.is_default = name == "tobii-glasses";
+    Say(opt, "detectors   " + name);
+    t.points.push_back(p);
+  }
+  return t;
+}
+
 std::string Trim(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\n' || s.back() == '\t')) s.pop_back();
   std::size_t i = 0;
@@ -376,18 +469,29 @@ Machine DescribeMachine() {
   if (targets.ok())
     if (auto b = hm::MakeBaker(hm::Backend::kGl, s, *targets, nullptr, nullptr, o); b.ok()) {
       m.gl_renderer = (*b)->backend();
-      if (m.gl_renderer.rfind("gl (", 0) == 0) m.gl_renderer = m.gl_renderer.substr(4, m.gl_renderer.size() - 5);
+      if (m.gl_renderer.rfind("gl (", 0) == 0)
+        m.gl_renderer = m.gl_renderer.substr(4, m.gl_renderer.size() - 5);
     }
   return m;
 }
 
-std::vector<std::string> Names() { return {"resolution", "visibility", "cutoff", "baker"}; }
+fs::path DefaultDataDir() {
+  if (const char* env = std::getenv("REGARD_DATA_DIR"); env && *env) return env;
+  return fs::path(REGARD_SOURCE_DIR) / ".." / "shared" / "data";
+}
+
+fs::path DefaultMappingFile() {
+  return fs::path(REGARD_SOURCE_DIR) / "bench" / "data" / "andersson2017.format.yaml";
+}
+
+std::vector<std::string> Names() { return {"resolution", "visibility", "cutoff", "baker", "detectors"}; }
 
 void MarkPareto(TradeOff* t) {
   for (Point& p : t->points) {
     p.pareto = true;
     for (const Point& q : t->points)
-      if (&q != &p && q.seconds <= p.seconds && q.error <= p.error && (q.seconds < p.seconds || q.error < p.error))
+      if (&q != &p && q.seconds <= p.seconds && q.error <= p.error &&
+          (q.seconds < p.seconds || q.error < p.error))
         p.pareto = false;
   }
 }
@@ -401,16 +505,28 @@ Result<std::vector<TradeOff>> RunTradeOffs(const Options& options) {
       return InvalidArgument("no trade-off '" + n + "' (expected one of: " + all + ")");
     }
   auto wanted = [&](const std::string& n) {
-    return options.only.empty() || std::find(options.only.begin(), options.only.end(), n) != options.only.end();
+    return options.only.empty() ||
+           std::find(options.only.begin(), options.only.end(), n) != options.only.end();
   };
   std::vector<TradeOff> out;
   using Fn = Result<TradeOff> (*)(const Options&);
-  const std::pair<const char*, Fn> all[] = {
-      {"resolution", &Resolution}, {"visibility", &VisibilityTradeOff}, {"cutoff", &Cutoff}, {"baker", &Baker}};
+  const std::pair<const char*, Fn> all[] = {{"resolution", &Resolution},
+                                            {"visibility", &VisibilityTradeOff},
+                                            {"cutoff", &Cutoff},
+                                            {"baker", &Baker},
+                                            {"detectors", &Detectors}};
   for (const auto& [name, fn] : all) {
     if (!wanted(name)) continue;
-    REGARD_ASSIGN_OR_RETURN(TradeOff t, fn(options));
-    const auto d = std::find_if(t.points.begin(), t.points.end(), [](const Point& p) { return p.is_default; });
+    auto made = fn(options);
+    if (!made.ok() && options.only.empty() && std::string(name) == "detectors" &&
+        made.status().code() == StatusCode::kNotFound) {
+      Say(options, "detectors   left out: " + made.status().message());
+      continue;
+    }
+    if (!made.ok()) return made.status();
+    TradeOff t = std::move(*made);
+    const auto d =
+        std::find_if(t.points.begin(), t.points.end(), [](const Point& p) { return p.is_default; });
     const double base = d != t.points.end() ? d->seconds : t.points.front().seconds;
     for (Point& p : t.points) p.relative_cost = base > 0 ? p.seconds / base : 0;
     if (t.log_error)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -15,8 +16,8 @@ namespace {
 TEST(MarkPareto, KeepsThePointsNoOtherBeats) {
   TradeOff t;
   // (cost, error): b is beaten by a (cheaper and better), d ties c on error but costs more.
-  for (auto [name, cost, error] : {std::tuple{"a", 1.0, 0.1}, {"b", 2.0, 0.2}, {"c", 3.0, 0.01}, {"d", 4.0, 0.01},
-                                   {"e", 0.5, 0.5}})
+  for (auto [name, cost, error] :
+       {std::tuple{"a", 1.0, 0.1}, {"b", 2.0, 0.2}, {"c", 3.0, 0.01}, {"d", 4.0, 0.01}, {"e", 0.5, 0.5}})
     t.points.push_back(Point{name, cost, cost, error, {}, false, false});
   MarkPareto(&t);
   std::string front;
@@ -31,7 +32,7 @@ TEST(TradeOffs, UnknownNamesAreRefusedWithTheKnownOnes) {
   auto r = RunTradeOffs(o);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().message(),
-            "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker)");
+            "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker, detectors)");
 }
 
 // The quick run of two trade-offs, with properties that can fail: finer textures reproduce the
@@ -98,6 +99,35 @@ TEST(TradeOffs, QuickRunMeasuresWhatTheTheorySays) {
   } else {
     GTEST_LOG_(INFO) << "no charts: " << why;
   }
+}
+
+// The presets against the benchmark's coders (its 30 files, pictures and dots; ~1 s):
+// the pursuit-aware I-VDT agrees with the coders on moving dots far better than plain I-VT, I-VT
+// better than dwell mode everywhere, and each preset's time per sample is measured.
+TEST(TradeOffs, DetectorsAgainstTheCodersOfTheBenchmark) {
+  REGARD_DATA_OR_SKIP(data, "andersson2017/img");
+  Options o;
+  o.quick = true;
+  o.only = {"detectors"};
+  o.data_dir = data.parent_path().parent_path();
+  auto r = RunTradeOffs(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const TradeOff& t = (*r)[0];
+  std::map<std::string, const Point*> by;
+  for (const Point& p : t.points) by[p.setting] = &p;
+  ASSERT_TRUE(by.count("tobii-ivt") && by.count("ivdt-pursuit") && by.count("dwell"));
+  EXPECT_GT(by["ivdt-pursuit"]->extra.at("fixation_kappa_dots"),
+            by["tobii-ivt"]->extra.at("fixation_kappa_dots") + 0.2);
+  EXPECT_GT(by["tobii-ivt"]->extra.at("fixation_kappa_pictures"),
+            by["dwell"]->extra.at("fixation_kappa_pictures") + 0.3);
+  EXPECT_GT(by["tobii-ivt"]->extra.at("fixation_kappa_pictures"), 0.5);
+  EXPECT_TRUE(by["tobii-glasses"]->is_default);
+  for (const Point& p : t.points) EXPECT_GT(p.seconds, 0.0) << p.setting;
+  // Without the data, asked for by name: an error naming what is missing.
+  o.data_dir = regard::testing::TempDir();
+  auto missing = RunTradeOffs(o);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no benchmark recordings"), std::string::npos);
 }
 
 }  // namespace

@@ -50,19 +50,23 @@ std::string Script(const TradeOff& t, const Machine& m, const std::string& termi
   s += "set encoding utf8\nset title " + Quote(t.title + "\n" + m.Describe()) + " noenhanced\n";
   const auto d = std::find_if(t.points.begin(), t.points.end(), [](const Point& p) { return p.is_default; });
   const std::string base = d != t.points.end() ? d->setting : t.points.front().setting;
-  s += "set xlabel " + Quote("time per " + t.cost_unit + ", relative to " + base + " (measured in the same run)") +
+  s += "set xlabel " +
+       Quote("time per " + t.cost_unit + ", relative to " + base + " (measured in the same run)") +
        " noenhanced\n";
   s += "set ylabel " + Quote(t.error_label) + " noenhanced\n";
-  s += "set logscale x\nset grid\nset key top right\nset offsets graph 0.08, graph 0.15, graph 0.1, graph 0.1\n";
+  s += "set logscale x\nset grid\nset key top right\nset offsets graph 0.08, graph 0.15, graph 0.1, graph "
+       "0.1\n";
   if (t.log_error) s += "set logscale y\nset format y \"%g\"\n";
   // Data blocks: every point, the front (by cost), the default.
   s += "$points << EOD\n";
-  for (const Point& p : t.points) s += Num(p.relative_cost) + " " + Num(p.error) + " " + Quote(p.setting) + "\n";
+  for (const Point& p : t.points)
+    s += Num(p.relative_cost) + " " + Num(p.error) + " " + Quote(p.setting) + "\n";
   s += "EOD\n$front << EOD\n";
   std::vector<const Point*> front;
   for (const Point& p : t.points)
     if (p.pareto) front.push_back(&p);
-  std::sort(front.begin(), front.end(), [](const Point* a, const Point* b) { return a->relative_cost < b->relative_cost; });
+  std::sort(front.begin(), front.end(),
+            [](const Point* a, const Point* b) { return a->relative_cost < b->relative_cost; });
   for (const Point* p : front) s += Num(p->relative_cost) + " " + Num(p->error) + "\n";
   s += "EOD\n$default << EOD\n";
   if (d != t.points.end()) s += Num(d->relative_cost) + " " + Num(d->error) + "\n";
@@ -109,9 +113,10 @@ Status Write(const std::vector<TradeOff>& tradeoffs, const Machine& machine, boo
   if (charts) *charts = 0;
   std::string no_charts;
   for (const TradeOff& t : tradeoffs) {
-    json jt = {{"name", t.name},         {"title", t.title},     {"cost_unit", t.cost_unit},
-               {"error_label", t.error_label}, {"reference", t.reference}, {"scene", t.scene},
-               {"note", t.note},         {"points", json::array()}};
+    json jt = {{"name", t.name},           {"title", t.title},
+               {"cost_unit", t.cost_unit}, {"error_label", t.error_label},
+               {"reference", t.reference}, {"scene", t.scene},
+               {"note", t.note},           {"points", json::array()}};
     std::vector<std::string> extras;
     for (const Point& p : t.points)
       for (const auto& [k, v] : p.extra)
@@ -123,10 +128,11 @@ Status Write(const std::vector<TradeOff>& tradeoffs, const Machine& machine, boo
     }
     csv += "\n";
     for (const Point& p : t.points) {
-      json jp = {{"setting", p.setting},   {"seconds", p.seconds}, {"relative_cost", p.relative_cost},
-                 {"error", p.error},       {"default", p.is_default}, {"pareto", p.pareto}};
-      for (const std::string& f : {CsvField(p.setting), Num(p.seconds), Num(p.relative_cost), Num(p.error),
-                                   std::string(p.is_default ? "1" : "0"), std::string(p.pareto ? "1" : "0")}) {
+      json jp = {{"setting", p.setting}, {"seconds", p.seconds},    {"relative_cost", p.relative_cost},
+                 {"error", p.error},     {"default", p.is_default}, {"pareto", p.pareto}};
+      for (const std::string& f :
+           {CsvField(p.setting), Num(p.seconds), Num(p.relative_cost), Num(p.error),
+            std::string(p.is_default ? "1" : "0"), std::string(p.pareto ? "1" : "0")}) {
         csv += f;
         csv += ',';
       }
@@ -143,8 +149,9 @@ Status Write(const std::vector<TradeOff>& tradeoffs, const Machine& machine, boo
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / (t.name + ".csv"), csv));
     all["tradeoffs"].push_back(jt);
     if (!no_charts.empty() || t.points.empty()) continue;
-    for (const auto& [terminal, ext] : {std::pair<std::string, std::string>{"svg size 800,520 font 'sans,11'", ".svg"},
-                                        {"pngcairo size 1000,650 font 'sans,10'", ".png"}}) {
+    for (const auto& [terminal, ext] :
+         {std::pair<std::string, std::string>{"svg size 800,520 font 'sans,11'", ".svg"},
+          {"pngcairo size 1000,650 font 'sans,10'", ".png"}}) {
       no_charts = Gnuplot(Script(t, machine, terminal, dir / (t.name + ext)), dir / (t.name + ext + ".gp"));
       fs::remove(dir / (t.name + ext + ".gp"), ec);
       if (!no_charts.empty()) break;

@@ -48,17 +48,26 @@ struct Machine {
 };
 Machine DescribeMachine();
 
+// $REGARD_DATA_DIR, else the source tree's ../shared/data.
+std::filesystem::path DefaultDataDir();
+std::filesystem::path DefaultMappingFile();  // the source tree's bench/data/andersson2017.format.yaml
+
 struct Options {
-  bool quick = false;               // smaller scenes and fewer settings (a CI check, ~1 min)
-  std::vector<std::string> only;    // trade-off names; empty: all
+  bool quick = false;             // smaller scenes and fewer settings (a CI check, ~1 min)
+  std::vector<std::string> only;  // trade-off names; empty: all
+  // The shared data (the detectors' trade-off reads andersson2017/ there) and the benchmark's
+  // column mapping (bench/data/andersson2017.format.yaml).
+  std::filesystem::path data_dir = DefaultDataDir();
+  std::filesystem::path mapping_file = DefaultMappingFile();
   std::function<void(const std::string&)> progress;  // a line per setting measured
 };
 
-// The trade-offs this build can measure, in order: resolution, visibility, cutoff, baker.
+// The trade-offs this build can measure, in order: resolution, visibility, cutoff, baker, detectors.
 std::vector<std::string> Names();
 
 // Runs them. Errors: an unknown name in `only` (listing the known ones), a scene that cannot be
-// made (a temporary folder that cannot be written).
+// made (a temporary folder that cannot be written). Without the benchmark's data the detectors'
+// trade-off is left out when all are asked for (and is an error when asked for by name).
 Result<std::vector<TradeOff>> RunTradeOffs(const Options& options);
 
 // Sets Point::pareto on every point that no other point dominates (cost ≤, error ≤, one <).
