@@ -4,11 +4,12 @@
 // RESULTS_DIR is what regard run wrote (viewer.html at its root). Checks: the page loads without
 // console errors; the canvas is not blank (pixel statistics); switching the heat map off changes the
 // picture; clicking the most looked-at product shows its name and dwell time; the difference view and
-// a participant's page load too. Exit 0 when every check holds, 1 with the failures listed.
+// a participant's page load too; and the root page works served by a static web server as well. Exit 0 when every check holds, 1 with the failures listed.
 import { chromium } from 'playwright-core';
-import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { createServer } from 'node:http';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { extname, join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
 const [results, screenshot] = process.argv.slice(2);
@@ -124,6 +125,24 @@ try {
     await page.goto(pathToFileURL(resolve(results, participant.page)).href);
     await waitReady(page, participant.page);
     check((await page.evaluate(() => window.regardViewer.view)) === participant.key, 'it opens on ' + participant.key);
+  }
+  // The same pages from a static web server (any server that serves files will do).
+  const server = createServer((req, res) => {
+    const name = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    if (name === '/favicon.ico') return res.writeHead(204).end(); // the browser asks; the results have none
+    const path = resolve(results, '.' + name);
+    if (!path.startsWith(resolve(results)) || !existsSync(path)) return res.writeHead(404).end();
+    const type = { '.html': 'text/html', '.js': 'text/javascript', '.png': 'image/png' }[extname(path)] || 'application/octet-stream';
+    res.writeHead(200, { 'content-type': type }).end(readFileSync(path));
+  });
+  await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
+  try {
+    await page.goto('http://127.0.0.1:' + server.address().port + '/viewer.html');
+    await waitReady(page, 'viewer.html from a web server');
+    const served = await canvasStats(page);
+    check(served.covered > 0.2, 'served, the canvas is not blank either');
+  } finally {
+    server.close();
   }
   check(consoleErrors.length === 0, 'no console errors' + (consoleErrors.length ? ': ' + consoleErrors.join(' | ') : ''));
 } finally {
