@@ -10,8 +10,10 @@
 #include <optional>
 #include <thread>
 
+#include "regard/core/random.h"
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
+#include "regard/gaze/por.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/seams.h"
@@ -418,6 +420,106 @@ Result<TradeOff> Detectors(const Options& opt) {
   return t;
 }
 
+// The point of regard's methods at distances from 0.5 to 4 m: a poster straight ahead with a
+// fence of 2 cm bars every 10 cm 0.3 m in front of it; the eyes (63 mm apart) aim at random points
+// of the poster with 0.25° of noise per eye and axis. Truth: the point aimed at.
+Result<TradeOff> PointOfRegard(const Options& opt) {
+  TradeOff t;
+  t.name = "por";
+  t.title = "Point of regard: ray casting, vergence and hybrid";
+  t.cost_unit = "estimate";
+  t.reference = "the point the eyes aimed at (planted)";
+  t.error_label = "mean 3D error of the point of regard (m), over distances 0.5–4 m";
+  t.note =
+      "Ray casting is exact where the ray reaches what the eyes aimed at and wrong by the whole gap where a "
+      "fence bar is in the way; vergence needs no scene and its depth error grows with the square of the "
+      "distance (the midpoint of skew rays more so); hybrid lets the vergence depth choose among the "
+      "surfaces along the ray. raycast is the default (studies of objects in front of the viewer).";
+  const std::vector<double> distances = {0.5, 1.0, 2.0, 4.0};
+  const std::size_t per = opt.quick ? 300 : 3000;
+  t.scene = "a poster at each distance behind a fence of 2 cm bars every 10 cm (0.3 m in front of it); " +
+            std::to_string(per) + " looks per distance, 0.25° noise per eye and axis, 63 mm between the eyes";
+  struct Method {
+    const char* name;
+    gaze::PorMethod method;
+    gaze::VergenceMethod vergence;
+  };
+  const Method methods[] = {
+      {"raycast", gaze::PorMethod::kRaycast, gaze::VergenceMethod::kProjection},
+      {"vergence (midpoint)", gaze::PorMethod::kVergence, gaze::VergenceMethod::kMidpoint},
+      {"vergence (projection)", gaze::PorMethod::kVergence, gaze::VergenceMethod::kProjection},
+      {"hybrid", gaze::PorMethod::kHybrid, gaze::VergenceMethod::kProjection}};
+  std::vector<Point> points(std::size(methods));
+  for (std::size_t m = 0; m < points.size(); ++m) points[m].setting = methods[m].name;
+  std::vector<double> error_sum(points.size(), 0), seconds(points.size(), 0);
+  std::size_t estimates = 0;
+  std::mt19937_64 rng(11);
+  for (double z : distances) {
+    scene::Scene sc;
+    scene::AddNode(&sc, scene::Rectangle(6, 6), "poster", Vec3d(0, 1.6, -z));
+    for (int b = -20; b <= 20; ++b)
+      scene::AddNode(&sc, scene::Rectangle(0.02, 6), "bar " + std::to_string(b),
+                     Vec3d(0.1 * b, 1.6, -(z - 0.3)));
+    if (z <= 0.35) return Internal("por: the fence would stand behind the eyes");
+    REGARD_ASSIGN_OR_RETURN(scene::RayCaster caster, scene::RayCaster::Create(sc));
+    std::vector<ViewingEvent> events(per);
+    std::vector<Vec3d> truth(per);
+    const Vec3d eyes[2] = {Vec3d(-0.0315, 0, 0), Vec3d(0.0315, 0, 0)};
+    const double noise = glm::radians(0.25);
+    for (std::size_t i = 0; i < per; ++i) {
+      ViewingEvent& e = events[i];
+      e.world_from_head = Rigid3d{Quatd(1, 0, 0, 0), Vec3d(0, 1.6, 0)};
+      const Vec3d target(Uniform(rng, -0.3, 0.3), Uniform(rng, -0.3, 0.3), -z);  // head frame
+      truth[i] = target + Vec3d(0, 1.6, 0);
+      for (int k = 0; k < 2; ++k) {
+        const Vec3d d = glm::normalize(target - eyes[k]);
+        // Noise: small rotations about the head's x and y axes.
+        const glm::dquat q = glm::angleAxis(Normal(rng, noise), Vec3d(1, 0, 0)) *
+                             glm::angleAxis(Normal(rng, noise), Vec3d(0, 1, 0));
+        e.eye_origin[static_cast<std::size_t>(k)] = eyes[k];
+        e.eye_direction[static_cast<std::size_t>(k)] = glm::normalize(q * d);
+      }
+      e.direction = glm::normalize(e.eye_direction[0] + e.eye_direction[1]);
+      e.duration = FromMilliseconds(200);
+    }
+    gaze::SceneView view{&sc, nullptr, &caster, {}};
+    for (std::size_t m = 0; m < points.size(); ++m) {
+      gaze::PorOptions o;
+      o.method = methods[m].method;
+      o.vergence.method = methods[m].vergence;
+      double best = std::numeric_limits<double>::max();
+      std::vector<ViewingEvent> out;
+      for (int rep = 0; rep < 3; ++rep) {
+        out = events;
+        const auto t0 = std::chrono::steady_clock::now();
+        gaze::LocateEvents(&out, methods[m].method == gaze::PorMethod::kVergence ? nullptr : &view, o);
+        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      seconds[m] += best;
+      double sum = 0;
+      std::size_t located = 0;
+      for (std::size_t i = 0; i < per; ++i)
+        if (out[i].point_of_regard) sum += glm::distance(*out[i].point_of_regard, truth[i]), ++located;
+      const double mean = located ? sum / static_cast<double>(located) : kNaN;
+      char key[32];
+      std::snprintf(key, sizeof key, "error_m_at_%gm", z);
+      points[m].extra[key] = mean;
+      std::snprintf(key, sizeof key, "located_at_%gm", z);
+      points[m].extra[key] = static_cast<double>(located) / static_cast<double>(per);
+      error_sum[m] += mean;
+    }
+    estimates += per;
+    Say(opt, "por         " + std::to_string(z).substr(0, 3) + " m");
+  }
+  for (std::size_t m = 0; m < points.size(); ++m) {
+    points[m].seconds = seconds[m] / static_cast<double>(estimates);
+    points[m].error = error_sum[m] / static_cast<double>(distances.size());
+    points[m].is_default = methods[m].method == gaze::PorMethod::kRaycast;
+  }
+  t.points = points;
+  return t;
+}
+
 std::string Trim(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\n' || s.back() == '\t')) s.pop_back();
   std::size_t i = 0;
@@ -484,7 +586,9 @@ fs::path DefaultMappingFile() {
   return fs::path(REGARD_SOURCE_DIR) / "bench" / "data" / "andersson2017.format.yaml";
 }
 
-std::vector<std::string> Names() { return {"resolution", "visibility", "cutoff", "baker", "detectors"}; }
+std::vector<std::string> Names() {
+  return {"resolution", "visibility", "cutoff", "baker", "detectors", "por"};
+}
 
 void MarkPareto(TradeOff* t) {
   for (Point& p : t->points) {
@@ -510,11 +614,9 @@ Result<std::vector<TradeOff>> RunTradeOffs(const Options& options) {
   };
   std::vector<TradeOff> out;
   using Fn = Result<TradeOff> (*)(const Options&);
-  const std::pair<const char*, Fn> all[] = {{"resolution", &Resolution},
-                                            {"visibility", &VisibilityTradeOff},
-                                            {"cutoff", &Cutoff},
-                                            {"baker", &Baker},
-                                            {"detectors", &Detectors}};
+  const std::pair<const char*, Fn> all[] = {{"resolution", &Resolution}, {"visibility", &VisibilityTradeOff},
+                                            {"cutoff", &Cutoff},         {"baker", &Baker},
+                                            {"detectors", &Detectors},   {"por", &PointOfRegard}};
   for (const auto& [name, fn] : all) {
     if (!wanted(name)) continue;
     auto made = fn(options);

@@ -31,8 +31,9 @@ TEST(TradeOffs, UnknownNamesAreRefusedWithTheKnownOnes) {
   o.only = {"resolutoin"};
   auto r = RunTradeOffs(o);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().message(),
-            "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker, detectors)");
+  EXPECT_EQ(
+      r.status().message(),
+      "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker, detectors, por)");
 }
 
 // The quick run of two trade-offs, with properties that can fail: finer textures reproduce the
@@ -128,6 +129,31 @@ TEST(TradeOffs, DetectorsAgainstTheCodersOfTheBenchmark) {
   auto missing = RunTradeOffs(o);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("no benchmark recordings"), std::string::npos);
+}
+
+// The point of regard's methods with planted truth: a fence of 2 cm bars every 10 cm, 0.3 m before
+// the poster, takes a fifth of the cyclopean rays (0.3 m wrong each: ~0.06 m on average) at every
+// distance; vergence's error grows about with the square of the distance; hybrid beats ray
+// casting everywhere, since vergence picks the poster behind the bar.
+TEST(TradeOffs, PointOfRegardMethodsAgainstPlantedTruth) {
+  Options o;
+  o.quick = true;
+  o.only = {"por"};
+  auto r = RunTradeOffs(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const TradeOff& t = (*r)[0];
+  ASSERT_EQ(t.points.size(), 4u);
+  const Point &ray = t.points[0], &projection = t.points[2], &hybrid = t.points[3];
+  EXPECT_EQ(ray.setting, "raycast");
+  EXPECT_TRUE(ray.is_default);
+  for (const char* z : {"0.5", "1", "2", "4"}) {
+    const std::string key = std::string("error_m_at_") + z + "m";
+    EXPECT_GT(ray.extra.at(key), 0.04) << key;
+    EXPECT_LT(ray.extra.at(key), 0.11) << key;
+    EXPECT_LT(hybrid.extra.at(key), ray.extra.at(key)) << key;
+  }
+  EXPECT_GT(projection.extra.at("error_m_at_4m"), 8 * projection.extra.at("error_m_at_1m"));
+  EXPECT_LT(hybrid.extra.at("error_m_at_0.5m"), 0.01);
 }
 
 }  // namespace

@@ -62,7 +62,8 @@ struct Options {
   std::function<void(const std::string&)> progress;  // a line per setting measured
 };
 
-// The trade-offs this build can measure, in order: resolution, visibility, cutoff, baker, detectors.
+// The trade-offs this build can measure, in order: resolution, visibility, cutoff, baker, detectors,
+// por.
 std::vector<std::string> Names();
 
 // Runs them. Errors: an unknown name in `only` (listing the known ones), a scene that cannot be
