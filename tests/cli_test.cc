@@ -314,10 +314,9 @@ TEST(Cli, BenchWritesTablesAndNamesAnUnknownTradeOff) {
   const std::string out = (regard::testing::TempDir() / "bench").string();
   CliRun unknown = Regard("bench --quick --only cutof --out " + out);
   EXPECT_EQ(unknown.code, 1);
-  EXPECT_NE(
-      unknown.out.find(
-          "no trade-off 'cutof' (expected one of: resolution, visibility, cutoff, baker, detectors, por)"),
-      std::string::npos)
+  EXPECT_NE(unknown.out.find("no trade-off 'cutof' (expected one of: resolution, visibility, cutoff, baker, "
+                             "detectors, por, dwell)"),
+            std::string::npos)
       << unknown.out;
   CliRun quick = Regard("bench --quick --only cutoff --out " + out);
   ASSERT_EQ(quick.code, 0) << quick.out;

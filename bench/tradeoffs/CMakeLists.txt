@@ -3,7 +3,7 @@
 regard_add_library(NAME tradeoffs
   SOURCES src/tradeoffs.cc src/write.cc
   PUBLIC_DEPS regard_core
-  PRIVATE_DEPS regard_scene regard_heatmap regard_ingest regard_fixations regard_gaze nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS regard_scene regard_heatmap regard_ingest regard_fixations regard_gaze regard_studies nlohmann_json::nlohmann_json)
 target_compile_definitions(regard_tradeoffs PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 regard_add_test(NAME regard_tradeoffs_tests LABEL tradeoffs

@@ -42,8 +42,11 @@ AttentionSet& AttentionSet::operator+=(const AttentionSet& o) {
   return *this;
 }
 
-int AutoResolution(const scene::Mesh& m, const BakeOptions& o) {
-  const std::vector<Vec2f>& uv = m.uv[o.uv_set];
+namespace {
+// The mesh's surface area (its own frame) and the share of UV space its triangles cover, clamped
+// to [1e-6, 1].
+std::pair<double, double> Areas(const scene::Mesh& m, int uv_set) {
+  const std::vector<Vec2f>& uv = m.uv[uv_set];
   double area = 0, uv_area = 0;
   for (std::size_t t = 0; t < m.triangle_count(); ++t) {
     const std::uint32_t* i = &m.indices[3 * t];
@@ -53,7 +56,17 @@ int AutoResolution(const scene::Mesh& m, const BakeOptions& o) {
       uv_area +=
           0.5 * std::abs(scene::Cross2(Vec2d(uv[i[1]]) - Vec2d(uv[i[0]]), Vec2d(uv[i[2]]) - Vec2d(uv[i[0]])));
   }
-  uv_area = std::clamp(uv_area, 1e-6, 1.0);
+  return {area, std::clamp(uv_area, 1e-6, 1.0)};
+}
+}  // namespace
+
+double TexelArea(const scene::Mesh& mesh, int resolution, int uv_set) {
+  const auto [area, uv_area] = Areas(mesh, uv_set);
+  return area / uv_area / (static_cast<double>(resolution) * resolution);
+}
+
+int AutoResolution(const scene::Mesh& m, const BakeOptions& o) {
+  const auto [area, uv_area] = Areas(m, o.uv_set);
   const double texel = 0.5 * o.near_m * std::tan(DegToRad(o.model.theta_deg));
   const double need = std::sqrt(area / uv_area) / texel;
   int res = 16;

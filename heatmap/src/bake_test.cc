@@ -125,6 +125,35 @@ INSTANTIATE_TEST_SUITE_P(ExactAndShadowMap, Visibilities,
                            return std::string(ToString(i.param));
                          });
 
+// A texel's surface: a 2 m × 0.5 m rectangle over the whole UV square is 1 m² in 256² texels; the
+// same attention baked at two resolutions holds the same mass (value × texel area), where the
+// texel sums differ by the square of the resolutions' ratio.
+TEST(TexelArea, MakesTexelSumsOfDifferentResolutionsCompare) {
+  const scene::Mesh plane = scene::Rectangle(2, 0.5);
+  EXPECT_DOUBLE_EQ(TexelArea(plane, 256), 1.0 / (256.0 * 256.0));
+  Bench s;
+  scene::AddNode(&s.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  s.Finish({"plane"});
+  double mass[2], sum[2];
+  for (int i = 0; i < 2; ++i) {
+    BakeOptions o;
+    o.resolution = i == 0 ? 128 : 512;
+    o.visibility = Visibility::kNone;
+    auto baker = CpuBaker::Create(s.scene, s.targets, &*s.caster, nullptr, o);
+    ASSERT_TRUE(baker.ok());
+    AttentionSet set;
+    baker->Bake({Look(Vec3d(0.05, 0.02, -1), 0.4)}, &set);
+    sum[i] = set.textures[0].Sum();
+    mass[i] = sum[i] * TexelArea(s.scene.meshes[0], o.resolution);
+  }
+  EXPECT_NEAR(sum[1] / sum[0], 16.0, 0.1);
+  // The closed form: 0.4 s · 2πσ² · (1 − e^(−k²/2)), σ = tan 1° at 1 m (the plane is flat).
+  const double sigma = std::tan(DegToRad(1.0)) * std::sqrt(1 + 0.05 * 0.05 + 0.02 * 0.02);
+  const double want = 0.4 * 2 * kPi * sigma * sigma * (1 - std::exp(-4.5));
+  EXPECT_NEAR(mass[0], want, 0.02 * want);
+  EXPECT_NEAR(mass[1], want, 0.005 * want);
+}
+
 TEST(CpuBaker, ShadowMapsAgreeWithExactRaysOnTheSupermarket) {
   // 300 looks at 60 products (128² each) of a synthetic shelf, with and without a fence or a
   // lattice 25 cm in front: the shadow maps (64², 128² for the lattice of 2 cm bars 15 cm apart)

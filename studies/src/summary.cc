@@ -60,14 +60,15 @@ heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vect
   return s;
 }
 
-// Per target: the texels any participant attended, and each participant's values there — the
-// permutation test runs on these.
+// Per target: the texels any participant attended, and each participant's attention mass there
+// (the texel's value times the surface it stands for, TexelArea: targets of different resolutions
+// compare, in the "objects" and "scene" rows) — the permutation test runs on these.
 struct Sparse {
   std::vector<std::vector<std::uint32_t>> texels;       // per target
   std::vector<std::vector<std::vector<float>>> values;  // per target, per participant (empty: none)
 };
 
-Sparse MakeSparse(const std::vector<Maps>& maps, std::size_t targets) {
+Sparse MakeSparse(const std::vector<Maps>& maps, std::size_t targets, const std::vector<double>& texel_area) {
   Sparse s;
   s.texels.resize(targets);
   s.values.resize(targets);
@@ -84,7 +85,7 @@ Sparse MakeSparse(const std::vector<Maps>& maps, std::size_t targets) {
       std::vector<float> v;
       if (!m[t].empty()) {
         v.reserve(s.texels[t].size());
-        for (std::uint32_t k : s.texels[t]) v.push_back(m[t][k]);
+        for (std::uint32_t k : s.texels[t]) v.push_back(static_cast<float>(m[t][k] * texel_area[t]));
       }
       s.values[t].push_back(std::move(v));
     }
@@ -591,7 +592,11 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
 
   // Comparisons: per target and over the whole scene, the similarity of the two subgroups' mean
   // maps, and a permutation test of their Jensen–Shannon divergence over viewers.
-  const Sparse sparse = MakeSparse(maps, T);
+  std::vector<double> texel_area(T);
+  for (std::size_t t = 0; t < T; ++t)
+    texel_area[t] = heatmap::TexelArea(scene.meshes[static_cast<std::size_t>(targets.targets[t].mesh)],
+                                       empty.textures[t].resolution(), bo.uv_set);
+  const Sparse sparse = MakeSparse(maps, T, texel_area);
   std::string similarity_csv = "comparison,a,b,object,measure,value\n";
   json comparisons = json::array();
   std::string comparison_rows;

@@ -13,6 +13,7 @@
 #include "regard/core/random.h"
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
+#include "regard/fixations/events_tsv.h"
 #include "regard/gaze/por.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/export.h"
@@ -20,6 +21,10 @@
 #include "regard/ingest/ingest.h"
 #include "regard/scene/shapes.h"
 #include "regard/scene/synth.h"
+#include "regard/studies/run.h"
+#include "regard/studies/simulate.h"
+#include "regard/studies/stats.h"
+#include "regard/studies/study.h"
 
 namespace regard::tradeoffs {
 namespace {
@@ -520,6 +525,128 @@ Result<TradeOff> PointOfRegard(const Options& opt) {
   return t;
 }
 
+// Dwell mode (every sample an event) against fixation mode (the studies' default detector) on a
+// simulated study with planted fixations: what each costs to bake per second of recording, its
+// latency, and how well each map's per-object attention follows the planted dwell.
+Result<TradeOff> DwellMode(const Options& opt) {
+  TradeOff t;
+  t.name = "dwell";
+  t.title = "Dwell mode against fixation mode";
+  t.cost_unit = "second of recording";
+  t.reference = "the planted fixation time per product (the simulator's truth)";
+  t.error_label = "1 − CC of the attention per product (over its surface) against the planted dwell";
+  t.note =
+      "Dwell mode (the paper's section 6.5) bakes every sample as an event of one sample period: no "
+      "detector, a latency of one sample, and every saccade and drift painted too. Fixation mode (the "
+      "default) bakes a few events per second.";
+  const fs::path dir =
+      fs::temp_directory_path() / ("regard_tradeoffs_dwell" + std::string(opt.quick ? "_quick" : ""));
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+  scene::SupermarketOptions so;
+  so.bays = 1, so.products = 20, so.label_resolution = 32, so.seed = 5;
+  REGARD_RETURN_IF_ERROR(scene::WriteSupermarket(so, (dir / "shelf.glb").string()).status());
+  studies::StudySimulationOptions sim;
+  sim.seed = 5;
+  sim.calibrate = false;
+  sim.duration_s = opt.quick ? 10 : 30;
+  for (studies::SimulatedGroup& g : sim.groups) g.participants = opt.quick ? 1 : 2;
+  REGARD_ASSIGN_OR_RETURN(
+      studies::SimulatedStudy planted,
+      studies::SimulateStudy((dir / "shelf.glb").string(), (dir / "study").string(), sim));
+  std::map<std::string, double> truth;
+  double recorded_s = 0;
+  for (const auto& p : planted.participants) {
+    for (const auto& [node, s_] : p.dwell_s) truth[node] += s_;
+    recorded_s += sim.duration_s;
+  }
+  t.scene = std::to_string(planted.participants.size()) + " simulated shoppers × " +
+            std::to_string(static_cast<int>(sim.duration_s)) +
+            " s at 100 Hz on a 20-product shelf (Tobii Glasses 3 "
+            "recordings with head poses)";
+  struct Mode {
+    const char* name;
+    const char* method;
+    const char* preset;
+  };
+  std::vector<hm::AttentionSet> maps;
+  for (const Mode& m : {Mode{"fixations (tobii-glasses)", "", "tobii-glasses"}, Mode{"dwell", "dwell", ""}}) {
+    REGARD_ASSIGN_OR_RETURN(studies::Study study, studies::LoadStudy(planted.study_file));
+    study.pipeline.fixation_method = m.method;
+    study.pipeline.fixation_preset = m.preset;
+    REGARD_ASSIGN_OR_RETURN(study.pipeline.detector, fixations::MakeDetectorConfig(m.method, m.preset, {}));
+    study.renders = false;
+    studies::RunOptions ro;
+    ro.out = (dir / m.method).string() + (m.method[0] ? "" : "fixations");
+    ro.strict = true;
+    ro.jobs = 1;
+    REGARD_ASSIGN_OR_RETURN(studies::RunSummary run, studies::RunStudy(study, ro));
+    // The participants' events with their points of regard, baked here so the bake alone is timed.
+    std::vector<ViewingEvent> events;
+    for (const studies::Participant& p : study.participants) {
+      REGARD_ASSIGN_OR_RETURN(std::vector<ViewingEvent> e,
+                              fixations::ReadEventsTsv(fs::path(ro.out) / "participants" / p.id / "por.tsv"));
+      events.insert(events.end(), e.begin(), e.end());
+    }
+    REGARD_ASSIGN_OR_RETURN(scene::Scene sc, scene::LoadScene(study.scene));
+    scene::TargetOptions to;
+    to.patterns = study.targets;
+    REGARD_ASSIGN_OR_RETURN(scene::TargetSet targets, scene::SelectTargets(sc, to));
+    REGARD_ASSIGN_OR_RETURN(scene::RayCaster caster, scene::RayCaster::Create(sc));
+    hm::BakeOptions bo = study.pipeline.bake;
+    bo.jobs = 1;
+    REGARD_ASSIGN_OR_RETURN(hm::CpuBaker baker, hm::CpuBaker::Create(sc, targets, &caster, nullptr, bo));
+    hm::AttentionSet set;
+    double best = std::numeric_limits<double>::max();
+    for (int rep = 0; rep < 3; ++rep) {
+      hm::AttentionSet one;
+      const auto t0 = std::chrono::steady_clock::now();
+      baker.Bake(events, &one);
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (rep == 0) set = std::move(one);
+    }
+    // Per product, the attention mass over its surface (texel sums times the texel's area:
+    // resolutions differ between targets under the automatic policy).
+    std::vector<double> measured, planted_dwell;
+    for (std::size_t i = 0; i < targets.targets.size(); ++i) {
+      const scene::Mesh& mesh = sc.meshes[static_cast<std::size_t>(targets.targets[i].mesh)];
+      measured.push_back(set.textures[i].Sum() *
+                         hm::TexelArea(mesh, set.textures[i].resolution(), bo.uv_set));
+      planted_dwell.push_back(truth.count(targets.targets[i].name) ? truth[targets.targets[i].name] : 0.0);
+    }
+    const studies::Similarity sim_objects = studies::CompareMaps(planted_dwell, measured);
+    std::size_t baked = 0;
+    double latency = 0;
+    for (const ViewingEvent& e : events)
+      if (e.point_of_regard) ++baked, latency += e.duration_s();
+    Point p;
+    p.setting = m.name;
+    p.seconds = best / recorded_s;
+    p.error = 1 - sim_objects.cc;
+    p.is_default = m.preset[0] != 0;
+    p.extra["events_per_s_of_recording"] = static_cast<double>(baked) / recorded_s;
+    p.extra["mean_event_s"] = baked ? latency / static_cast<double>(baked) : kNaN;
+    p.extra["objects_cc"] = sim_objects.cc;
+    p.extra["objects_sim"] = sim_objects.sim;
+    Say(opt, "dwell       " + p.setting);
+    t.points.push_back(p);
+    maps.push_back(std::move(set));
+  }
+  // The two maps against each other, texel by texel.
+  std::vector<double> a, b;
+  for (std::size_t i = 0; i < maps[0].textures.size(); ++i) {
+    for (float v : maps[0].textures[i].ToFloat()) a.push_back(v);
+    for (float v : maps[1].textures[i].ToFloat()) b.push_back(v);
+  }
+  const studies::Similarity between = studies::CompareMaps(a, b);
+  for (Point& p : t.points)
+    p.extra["texels_cc_between_modes"] = between.cc, p.extra["texels_sim_between_modes"] = between.sim;
+  t.log_error = false;
+  return t;
+}
+
 std::string Trim(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\n' || s.back() == '\t')) s.pop_back();
   std::size_t i = 0;
@@ -587,7 +714,7 @@ fs::path DefaultMappingFile() {
 }
 
 std::vector<std::string> Names() {
-  return {"resolution", "visibility", "cutoff", "baker", "detectors", "por"};
+  return {"resolution", "visibility", "cutoff", "baker", "detectors", "por", "dwell"};
 }
 
 void MarkPareto(TradeOff* t) {
@@ -616,7 +743,8 @@ Result<std::vector<TradeOff>> RunTradeOffs(const Options& options) {
   using Fn = Result<TradeOff> (*)(const Options&);
   const std::pair<const char*, Fn> all[] = {{"resolution", &Resolution}, {"visibility", &VisibilityTradeOff},
                                             {"cutoff", &Cutoff},         {"baker", &Baker},
-                                            {"detectors", &Detectors},   {"por", &PointOfRegard}};
+                                            {"detectors", &Detectors},   {"por", &PointOfRegard},
+                                            {"dwell", &DwellMode}};
   for (const auto& [name, fn] : all) {
     if (!wanted(name)) continue;
     auto made = fn(options);

@@ -31,9 +31,9 @@ TEST(TradeOffs, UnknownNamesAreRefusedWithTheKnownOnes) {
   o.only = {"resolutoin"};
   auto r = RunTradeOffs(o);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(
-      r.status().message(),
-      "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker, detectors, por)");
+  EXPECT_EQ(r.status().message(),
+            "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker, detectors, "
+            "por, dwell)");
 }
 
 // The quick run of two trade-offs, with properties that can fail: finer textures reproduce the
@@ -154,6 +154,31 @@ TEST(TradeOffs, PointOfRegardMethodsAgainstPlantedTruth) {
   }
   EXPECT_GT(projection.extra.at("error_m_at_4m"), 8 * projection.extra.at("error_m_at_1m"));
   EXPECT_LT(hybrid.extra.at("error_m_at_0.5m"), 0.01);
+}
+
+// Dwell against fixation mode on a simulated study (quick: two shoppers × 10 s at 100 Hz): dwell
+// bakes about every sample (100 a second less blinks and losses), fixation mode a few events a
+// second; both follow the planted dwell per product, and their maps look alike.
+TEST(TradeOffs, DwellModeBakesEverySampleAndLooksLikeFixationMode) {
+  Options o;
+  o.quick = true;
+  o.only = {"dwell"};
+  auto r = RunTradeOffs(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const TradeOff& t = (*r)[0];
+  ASSERT_EQ(t.points.size(), 2u);
+  const Point &fix = t.points[0], &dwell = t.points[1];
+  EXPECT_TRUE(fix.is_default);
+  EXPECT_GT(dwell.extra.at("events_per_s_of_recording"), 80.0);
+  EXPECT_LT(dwell.extra.at("events_per_s_of_recording"), 100.0);
+  EXPECT_GT(fix.extra.at("events_per_s_of_recording"), 1.0);
+  EXPECT_LT(fix.extra.at("events_per_s_of_recording"), 5.0);
+  EXPECT_NEAR(dwell.extra.at("mean_event_s"), 0.01, 1e-9);  // one sample period
+  EXPECT_GT(fix.extra.at("mean_event_s"), 0.18);            // the planted fixations: 180–600 ms
+  EXPECT_GT(dwell.relative_cost, 10.0);
+  EXPECT_GT(fix.extra.at("objects_cc"), 0.8);
+  EXPECT_GT(dwell.extra.at("objects_cc"), 0.8);
+  EXPECT_GT(fix.extra.at("texels_cc_between_modes"), 0.9);
 }
 
 }  // namespace

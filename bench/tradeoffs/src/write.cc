@@ -121,7 +121,9 @@ Status Write(const std::vector<TradeOff>& tradeoffs, const Machine& machine, boo
     for (const Point& p : t.points)
       for (const auto& [k, v] : p.extra)
         if (std::find(extras.begin(), extras.end(), k) == extras.end()) extras.push_back(k);
-    std::string csv = "setting,seconds_per_" + t.cost_unit + ",relative_cost,error,default,pareto";
+    std::string unit = t.cost_unit;
+    std::replace(unit.begin(), unit.end(), ' ', '_');
+    std::string csv = "setting,seconds_per_" + unit + ",relative_cost,error,default,pareto";
     for (const std::string& k : extras) {
       csv += ',';
       csv += k;

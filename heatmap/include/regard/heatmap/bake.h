@@ -89,6 +89,12 @@ struct TexelSurface {
   std::size_t bytes() const;
 };
 
+// The surface one texel of a resolution² texture stands for (m², in the mesh's own frame): the
+// mesh's area over the share of UV space its charts cover, over resolution². Texel values are
+// attention densities (seconds of looking at that point); a texel's value times its area is the
+// attention mass it holds, which is what compares across targets of different resolutions.
+double TexelArea(const scene::Mesh& mesh, int resolution, int uv_set = 0);
+
 // The automatic resolution (BakeOptions::resolution = 0) of a mesh: √(area / UV share) / (σ/2) with
 // σ = near_m · tan θ, rounded up to a power of two and clamped to [16, max_resolution].
 int AutoResolution(const scene::Mesh& mesh, const BakeOptions& options);

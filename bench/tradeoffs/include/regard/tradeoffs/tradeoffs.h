@@ -63,7 +63,7 @@ struct Options {
 };
 
 // The trade-offs this build can measure, in order: resolution, visibility, cutoff, baker, detectors,
-// por.
+// por, dwell.
 std::vector<std::string> Names();
 
 // Runs them. Errors: an unknown name in `only` (listing the known ones), a scene that cannot be
