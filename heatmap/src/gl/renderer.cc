@@ -130,33 +130,33 @@ class GlRenderer final : public Renderer {
                       const std::vector<std::vector<std::uint8_t>>& coverage) override {
     ClearHeat();
     if (!set) return OkStatus();
-    return Upload(*set, top, coverage, false);
+    return UploadHeat(*set, top, coverage, false);
   }
 
   Status SetDifference(const AttentionSet& difference, double top,
                        const std::vector<std::vector<std::uint8_t>>& coverage) override {
     ClearHeat();
     if (!(top > 0)) return InvalidArgument("render: a difference needs a top value above 0");
-    return Upload(difference, top, coverage, true);
+    return UploadHeat(difference, top, coverage, true);
   }
 
-  Status Upload(const AttentionSet& s, double top, const std::vector<std::vector<std::uint8_t>>& coverage,
-                bool difference) {
-    const AttentionSet* set = &s;
+  // The set's textures (seam-dilated) as R32F textures, linear filtering; a difference is signed.
+  Status UploadHeat(const AttentionSet& set, double top,
+                    const std::vector<std::vector<std::uint8_t>>& coverage, bool difference) {
     signed_ = difference;
     const std::size_t T = targets_->targets.size();
-    if (set->textures.size() != T)
-      return InvalidArgument("render: the attention set has " + std::to_string(set->textures.size()) +
+    if (set.textures.size() != T)
+      return InvalidArgument("render: the attention set has " + std::to_string(set.textures.size()) +
                              " textures for " + std::to_string(T) + " targets");
     if (!(top > 0)) {
       std::vector<const AttentionTexture*> all;
-      for (const AttentionTexture& t : set->textures) all.push_back(&t);
+      for (const AttentionTexture& t : set.textures) all.push_back(&t);
       top = TopValue(all, options_.color);
     }
     inv_top_ = top > 0 ? 1 / top : 0;
     heat_.assign(T, 0);
     for (std::size_t t = 0; t < T; ++t) {
-      const AttentionTexture& tex = set->textures[t];
+      const AttentionTexture& tex = set.textures[t];
       if (tex.resolution() == 0 || (difference ? tex.tiles_allocated() == 0 : !(tex.Sum() > 0))) continue;
       const int res = tex.resolution();
       std::vector<float> v = tex.ToFloat();
