@@ -315,7 +315,7 @@ TEST(Cli, BenchWritesTablesAndNamesAnUnknownTradeOff) {
   CliRun unknown = Regard("bench --quick --only cutof --out " + out);
   EXPECT_EQ(unknown.code, 1);
   EXPECT_NE(unknown.out.find("no trade-off 'cutof' (expected one of: resolution, visibility, cutoff, baker, "
-                             "detectors, por, dwell)"),
+                             "detectors, por, dwell, triangles, targets)"),
             std::string::npos)
       << unknown.out;
   CliRun quick = Regard("bench --quick --only cutoff --out " + out);

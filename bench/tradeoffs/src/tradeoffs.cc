@@ -647,6 +647,100 @@ Result<TradeOff> DwellMode(const Options& opt) {
   return t;
 }
 
+// How the cost per event grows with the scene: shelves of more triangles (the same 200 products,
+// subdivided) or more products (the least detail), each baked with shadow maps at the automatic
+// resolution on one thread.
+Result<TradeOff> SceneGrowth(const Options& opt, bool triangles) {
+  TradeOff t;
+  t.name = triangles ? "triangles" : "targets";
+  t.title = triangles ? "Time per event against the scene's triangles"
+                      : "Time per event against the number of targets";
+  t.cost_unit = "event";
+  t.reference = "—";
+  t.error_label = "—";
+  t.x_key = triangles ? "triangles" : "targets";
+  t.x_label =
+      triangles ? "triangles in the scene (200 products)" : "targets (products on the shelf, least detail)";
+  const std::size_t looks = opt.quick ? 60 : 300;
+  t.scene = "synthetic shelves; " + std::to_string(looks) +
+            " simulated fixations each; shadow maps 64², automatic resolution, one thread";
+  t.note =
+      triangles
+          ? "The depth maps' rays go through Embree's BVH: their cost grows with the log of the triangles, "
+            "while the texels painted per event stay the same."
+          : "Only the targets within the Gaussian's reach are visited per event, so the time per event "
+            "grows little with the number of targets; memory grows with the attended area.";
+  struct Size {
+    int products;
+    std::size_t triangles;
+  };
+  std::vector<Size> sizes;
+  if (triangles)
+    for (std::size_t n : opt.quick ? std::vector<std::size_t>{20'000, 100'000}
+                                   : std::vector<std::size_t>{100'000, 400'000, 1'600'000, 5'000'000})
+      sizes.push_back({opt.quick ? 40 : 200, n});
+  else
+    for (int n : opt.quick ? std::vector<int>{10, 65} : std::vector<int>{10, 50, 200, 1000, 2000})
+      sizes.push_back({n, 0});
+  const fs::path dir = fs::temp_directory_path() / "regard_tradeoffs";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  for (const Size& z : sizes) {
+    scene::SupermarketOptions o;
+    o.products = z.products;
+    o.bays = std::max(1, (z.products + 49) / 50);
+    o.triangles = z.triangles;
+    o.label_resolution = 32;
+    const std::string path =
+        (dir / ("growth_" + std::to_string(z.products) + "_" + std::to_string(z.triangles) + ".glb"))
+            .string();
+    REGARD_ASSIGN_OR_RETURN(scene::SupermarketInfo info, scene::WriteSupermarket(o, path));
+    Shelf s;
+    REGARD_ASSIGN_OR_RETURN(s.scene, scene::LoadScene(path));
+    scene::TargetOptions to;
+    to.patterns = {"product_*"};
+    REGARD_ASSIGN_OR_RETURN(s.targets, scene::SelectTargets(s.scene, to));
+    const auto t0 = std::chrono::steady_clock::now();
+    REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(s.scene));
+    s.caster.emplace(std::move(rc));
+    const double bvh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<int> nodes;
+    for (const scene::Target& tg : s.targets.targets) nodes.push_back(tg.nodes[0]);
+    scene::LookOptions lo;
+    lo.count = looks;
+    s.looks = scene::SimulateLooks(s.scene, *s.caster, nodes, lo);
+    hm::BakeOptions bo;
+    bo.visibility = hm::Visibility::kShadowMap;
+    bo.resolution = 0;
+    bo.jobs = 1;
+    REGARD_ASSIGN_OR_RETURN(Baked b, Bake(s, bo));
+    Point p;
+    char label[64];
+    if (info.triangles >= 10'000)
+      std::snprintf(label, sizeof label, "%zu k triangles, %d targets", (info.triangles + 500) / 1000,
+                    info.products);
+    else
+      std::snprintf(label, sizeof label, "%zu triangles, %d targets", info.triangles, info.products);
+    p.setting = label;
+    p.seconds = PerEvent(b, s);
+    p.extra["triangles"] = static_cast<double>(info.triangles);
+    p.extra["targets"] = info.products;
+    p.extra["ray_caster_build_s"] = bvh_s;
+    p.extra["texture_mb"] = TextureMb(b.set);
+    p.extra["surface_mb"] = static_cast<double>(b.surface_bytes) / 1e6;
+    p.extra["shadow_rays_per_event"] = static_cast<double>(b.stats.shadow_rays) /
+                                       static_cast<double>(std::max<std::size_t>(1, s.looks.size()));
+    p.is_default = t.points.empty();
+    Say(opt, t.name + "   " + p.setting);
+    t.points.push_back(p);
+    fs::remove(path, ec);
+  }
+  return t;
+}
+
+Result<TradeOff> Triangles(const Options& opt) { return SceneGrowth(opt, true); }
+Result<TradeOff> Targets(const Options& opt) { return SceneGrowth(opt, false); }
+
 std::string Trim(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\n' || s.back() == '\t')) s.pop_back();
   std::size_t i = 0;
@@ -714,7 +808,7 @@ fs::path DefaultMappingFile() {
 }
 
 std::vector<std::string> Names() {
-  return {"resolution", "visibility", "cutoff", "baker", "detectors", "por", "dwell"};
+  return {"resolution", "visibility", "cutoff", "baker", "detectors", "por", "dwell", "triangles", "targets"};
 }
 
 void MarkPareto(TradeOff* t) {
@@ -741,10 +835,10 @@ Result<std::vector<TradeOff>> RunTradeOffs(const Options& options) {
   };
   std::vector<TradeOff> out;
   using Fn = Result<TradeOff> (*)(const Options&);
-  const std::pair<const char*, Fn> all[] = {{"resolution", &Resolution}, {"visibility", &VisibilityTradeOff},
-                                            {"cutoff", &Cutoff},         {"baker", &Baker},
-                                            {"detectors", &Detectors},   {"por", &PointOfRegard},
-                                            {"dwell", &DwellMode}};
+  const std::pair<const char*, Fn> all[] = {
+      {"resolution", &Resolution}, {"visibility", &VisibilityTradeOff}, {"cutoff", &Cutoff},
+      {"baker", &Baker},           {"detectors", &Detectors},           {"por", &PointOfRegard},
+      {"dwell", &DwellMode},       {"triangles", &Triangles},           {"targets", &Targets}};
   for (const auto& [name, fn] : all) {
     if (!wanted(name)) continue;
     auto made = fn(options);
@@ -761,7 +855,7 @@ Result<std::vector<TradeOff>> RunTradeOffs(const Options& options) {
     for (Point& p : t.points) p.relative_cost = base > 0 ? p.seconds / base : 0;
     if (t.log_error)
       t.log_error = std::all_of(t.points.begin(), t.points.end(), [](const Point& p) { return p.error > 0; });
-    MarkPareto(&t);
+    if (t.x_key.empty()) MarkPareto(&t);
     out.push_back(std::move(t));
   }
   return out;

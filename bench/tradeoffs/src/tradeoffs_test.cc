@@ -33,7 +33,7 @@ TEST(TradeOffs, UnknownNamesAreRefusedWithTheKnownOnes) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().message(),
             "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker, detectors, "
-            "por, dwell)");
+            "por, dwell, triangles, targets)");
 }
 
 // The quick run of two trade-offs, with properties that can fail: finer textures reproduce the
@@ -179,6 +179,40 @@ TEST(TradeOffs, DwellModeBakesEverySampleAndLooksLikeFixationMode) {
   EXPECT_GT(fix.extra.at("objects_cc"), 0.8);
   EXPECT_GT(dwell.extra.at("objects_cc"), 0.8);
   EXPECT_GT(fix.extra.at("texels_cc_between_modes"), 0.9);
+}
+
+// The growth charts: shelves of more triangles and of more targets, each point with its scene's
+// size, relative to the smallest; drawn as time against size (no front).
+TEST(TradeOffs, CostAgainstTheScenesSize) {
+  Options o;
+  o.quick = true;
+  o.only = {"triangles", "targets"};
+  auto r = RunTradeOffs(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 2u);
+  const TradeOff &tri = (*r)[0], &tar = (*r)[1];
+  ASSERT_EQ(tri.points.size(), 2u);
+  ASSERT_EQ(tar.points.size(), 2u);
+  EXPECT_GT(tri.points[1].extra.at("triangles"), 3 * tri.points[0].extra.at("triangles"));
+  EXPECT_EQ(tri.points[0].extra.at("targets"), 40.0);
+  EXPECT_EQ(tar.points[0].extra.at("targets"), 10.0);
+  EXPECT_EQ(tar.points[1].extra.at("targets"), 65.0);
+  EXPECT_DOUBLE_EQ(tar.points[0].relative_cost, 1.0);
+  for (const TradeOff* t : {&tri, &tar})
+    for (const Point& p : t->points) {
+      EXPECT_GT(p.seconds, 0.0) << p.setting;
+      EXPECT_FALSE(p.pareto) << p.setting;  // no front on a growth chart
+    }
+  const auto dir = regard::testing::TempDir() / "growth";
+  int charts = 0;
+  std::string why;
+  ASSERT_TRUE(Write(*r, DescribeMachine(), true, dir, &charts, &why).ok());
+  if (why.empty()) {
+    EXPECT_EQ(charts, 2);
+    auto svg = ReadWholeFile(dir / "targets.svg");
+    ASSERT_TRUE(svg.ok());
+    EXPECT_NE(svg->find("targets (products on the shelf"), std::string::npos);
+  }
 }
 
 }  // namespace

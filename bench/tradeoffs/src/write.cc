@@ -44,7 +44,28 @@ std::string Quote(const std::string& s) {
   return q + "\"";
 }
 
+// Time per event against the scene's size, log–log, one point per setting.
+std::string GrowthScript(const TradeOff& t, const Machine& m, const std::string& terminal,
+                         const fs::path& out) {
+  std::string s;
+  s += "set terminal " + terminal + "\nset output " + Quote(out.string()) + "\n";
+  s += "set encoding utf8\nset title " + Quote(t.title + "\n" + m.Describe()) + " noenhanced\n";
+  s += "set xlabel " + Quote(t.x_label) + " noenhanced\nset ylabel " +
+       Quote("time per " + t.cost_unit + " (µs), this run") + " noenhanced\n";
+  s += "set logscale xy\nset grid\nset key off\nset format y \"%g\"\n";
+  s += "set offsets graph 0.05, graph 0.2, graph 0.15, graph 0.1\n$points << EOD\n";
+  for (const Point& p : t.points) {
+    const auto x = p.extra.find(t.x_key);
+    if (x == p.extra.end()) continue;
+    s += Num(x->second) + " " + Num(1e6 * p.seconds) + " " + Quote(p.setting) + "\n";
+  }
+  s += "EOD\nplot $points using 1:2 with linespoints pt 7 ps 1.3 lw 2 lc rgb '#1b9e77', "
+       "$points using 1:2:3 with labels offset 0.8,0.9 left noenhanced\n";
+  return s;
+}
+
 std::string Script(const TradeOff& t, const Machine& m, const std::string& terminal, const fs::path& out) {
+  if (!t.x_key.empty()) return GrowthScript(t, m, terminal, out);
   std::string s;
   s += "set terminal " + terminal + "\nset output " + Quote(out.string()) + "\n";
   s += "set encoding utf8\nset title " + Quote(t.title + "\n" + m.Describe()) + " noenhanced\n";

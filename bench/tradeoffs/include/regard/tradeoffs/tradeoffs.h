@@ -36,6 +36,9 @@ struct TradeOff {
   std::string scene;        // what was measured on (scene, events)
   std::string note;         // what the chart shows, which setting is the default and why
   bool log_error = true;    // the y axis on a log scale (every error > 0)
+  // A growth chart instead of a trade-off (no error, no front): the time per event against
+  // Point::extra[x_key] (both axes logarithmic), relative costs against the first point.
+  std::string x_key, x_label;
   std::vector<Point> points;
 };
 
@@ -63,7 +66,7 @@ struct Options {
 };
 
 // The trade-offs this build can measure, in order: resolution, visibility, cutoff, baker, detectors,
-// por, dwell.
+// por, dwell, triangles, targets (the last two: how the cost grows with the scene).
 std::vector<std::string> Names();
 
 // Runs them. Errors: an unknown name in `only` (listing the known ones), a scene that cannot be
