@@ -187,14 +187,16 @@ class Renders {
     return files;
   }
 
-  // The pictures as figures for a page, each `width` pixels wide, captioned with the cameras' names.
-  std::string Figures(const std::vector<fs::path>& files, int width) const {
+  // The pictures as figures for a page, each `width` pixels wide, captioned with the cameras' names;
+  // files[i] is camera first + i's picture.
+  std::string Figures(const std::vector<fs::path>& files, int width, std::size_t first = 0) const {
     std::string html;
-    for (std::size_t i = 0; i < files.size() && i < cameras_.size(); ++i) {
+    for (std::size_t i = 0; i < files.size() && first + i < cameras_.size(); ++i) {
       auto png = ReadWholeFile(files[i]);
       if (!png.ok()) continue;
-      html += "<figure>" + PngImage(*png, cameras_[i].name, width, false) + "<figcaption>" +
-              Escape(cameras_[i].name) + "</figcaption></figure>";
+      const std::string& name = cameras_[first + i].name;
+      html += "<figure>" + PngImage(*png, name, width, false) + "<figcaption>" + Escape(name) +
+              "</figcaption></figure>";
     }
     return html;
   }
@@ -476,6 +478,7 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
   }
 
   std::string subgroup_rows;
+  std::vector<std::vector<fs::path>> subgroup_pictures(study.subgroups.size());  // reused by comparisons
   for (std::size_t g = 0; g < study.subgroups.size(); ++g) {
     const Subgroup& sg = study.subgroups[g];
     const fs::path dir = out / "subgroups" / sg.name;
@@ -504,8 +507,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     REGARD_RETURN_IF_ERROR(
         scene::WriteSceneWithOverlays(scene, overlays, (dir / "scene_attention.glb").string()));
     // Pictures of the mean per member, on the shared scale.
-    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures,
-                            renders.Write(means[g], top_mean, false, dir / "renders"));
+    REGARD_ASSIGN_OR_RETURN(subgroup_pictures[g], renders.Write(means[g], top_mean, false, dir / "renders"));
+    const std::vector<fs::path>& pictures = subgroup_pictures[g];
     views.push_back(
         {{"key", "subgroup:" + sg.name},
          {"kind", "subgroup"},
@@ -770,15 +773,13 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
     // The same views of both subgroups and of their difference.
     std::string pictures_html;
     if (diff_top > 0) {
-      REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pa,
-                              renders.Write(means[cmp.a], top_mean, false, dir / "renders" / A.name));
-      REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pb,
-                              renders.Write(means[cmp.b], top_mean, false, dir / "renders" / B.name));
+      // The subgroups' pictures (same cameras, same scale) as their own folders hold them.
+      const std::vector<fs::path>&pa = subgroup_pictures[cmp.a], &pb = subgroup_pictures[cmp.b];
       REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd,
                               renders.Write(diff_set, diff_top, true, dir / "renders"));
       for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
-        pictures_html += "<tr><td>" + renders.Figures({pa[k]}, 320) + "</td><td>" +
-                         renders.Figures({pb[k]}, 320) + "</td><td>" + renders.Figures({pd[k]}, 320) +
+        pictures_html += "<tr><td>" + renders.Figures({pa[k]}, 320, k) + "</td><td>" +
+                         renders.Figures({pb[k]}, 320, k) + "</td><td>" + renders.Figures({pd[k]}, 320, k) +
                          "</td></tr>";
       if (!pictures_html.empty())
         pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A.name) + "</th><th>" + Escape(B.name) +
