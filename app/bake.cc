@@ -237,6 +237,7 @@ void AddBake(CLI::App& app) {
           return cpu ? static_cast<double>(cpu->surface_bytes()) / 1e6 : 0.0;
         }(),
         baker->backend().c_str());
+    for (const std::string& w : baker->warnings()) std::printf("warning     %s\n", w.c_str());
   });
 }
 

@@ -163,6 +163,7 @@ void AddEvents(CLI::App& app) {
     side["frame"] = det->events.empty() ? "n/a" : ToString(det->events.front().frame);
     side["recording_start_ns"] = t0;
     side["samples"] = rec->samples.size();
+    side["warnings"] = det->warnings;
     side["counts"] = {
         {"fixation", counts[0]}, {"saccade", counts[1]}, {"blink", counts[2]}, {"pursuit", counts[3]}};
     side["columns"] = {
@@ -180,6 +181,7 @@ void AddEvents(CLI::App& app) {
       std::cout << " (mean " << std::lround(fix_ms / static_cast<double>(counts[0])) << " ms)";
     std::cout << ", " << counts[1] << " saccades, " << counts[2] << " blinks; options in " << json_path
               << "\n";
+    for (const std::string& w : det->warnings) std::cout << "warning: " << w << "\n";
   });
 }
 

@@ -183,8 +183,9 @@ void AddGaze(CLI::App& app) {
       if (!e.object.empty()) ++objects[e.object];
     std::printf(
         "events      %zu located of %zu (%zu on an object; %zu without head pose, %zu rays hit nothing, %zu "
-        "vergence estimates flagged)\n",
-        sum.located, sum.events, sum.on_object, sum.no_head_pose, sum.no_hit, sum.depth_flagged);
+        "met a surface from behind, %zu vergence estimates flagged)\n",
+        sum.located, sum.events, sum.on_object, sum.no_head_pose, sum.no_hit, sum.back_face,
+        sum.depth_flagged);
     for (const auto& [o, n] : objects) std::printf("object      %-30s %zu\n", o.c_str(), n);
     std::printf("wrote       %s\n", args->out.c_str());
   });

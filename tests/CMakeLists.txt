@@ -6,6 +6,31 @@ target_compile_definitions(regard_integration_tests PRIVATE
   REGARD_CLI="$<TARGET_FILE:regard>")
 add_dependencies(regard_integration_tests regard)
 
+# The stability suite (ctest -L stability): every method pushed past its limits must say so, never
+# answer with garbage (docs/accuracy.md, "At the limits").
+regard_add_test(NAME regard_stability_tests LABEL stability
+  SOURCES stability_test.cc
+  DEPS regard_gaze regard_heatmap regard_fixations regard_ingest regard_scene)
+target_include_directories(regard_stability_tests PRIVATE ${PROJECT_SOURCE_DIR}/heatmap/src)
+# Limits the layers' own unit tests push already, run again under the same label.
+if(REGARD_BUILD_TESTS)
+  foreach(limit
+      "regard_gaze_tests|Vergence.ParallelDivergentBehindAndTooFarAreFlagged"
+      "regard_gaze_tests|FitCalibration.DegenerateSetupsFreezeWhatTheyCannotIdentify"
+      "regard_gaze_tests|FitCalibration.BadInputIsNamed"
+      "regard_fixations_tests|NoEventSpansAPause.RecordingBlocksAndBackwardStepsSplitEvents"
+      "regard_fixations_tests|Ivt.DiscardShortAndDegenerateInputs"
+      "regard_heatmap_tests|AttentionTexture.TenMillionEventsOnOneTexelSumExactly")
+    string(REPLACE "|" ";" parts "${limit}")
+    list(GET parts 0 binary)
+    list(GET parts 1 test)
+    add_test(NAME Stability.${test} COMMAND ${binary} --gtest_filter=${test})
+    # Passes only if the one test ran and passed (a renamed test would otherwise pass as "0 tests").
+    set_tests_properties(Stability.${test} PROPERTIES LABELS stability
+                         PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] 1 test\\.")
+  endforeach()
+endif()
+
 # The web viewer in a real browser (Debian's Chromium, Playwright): a small simulated study run,
 # then its pages checked (viewer/test/browser_test.mjs). Skipped (77) where Chromium is missing;
 # not in the sanitizer build (it tests the pages, not the C++).

@@ -175,12 +175,17 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
   const std::string tsv = regard::testing::ReadGunzip(out);
   EXPECT_NE(tsv.find("\tvergence\n"), std::string::npos);
   // The events.tsv it wrote is an input too: ray casting it against a 1 m box centred on the head
-  // frame's origin, every ray from inside hits a face.
+  // frame's origin, every ray from inside meets the inside of a (one-sided) face — a head inside
+  // an object — and is flagged, not placed on the box.
   REGARD_DATA_OR_SKIP(box, "gltf-assimp-testmodels/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb");
   CliRun r = Regard("gaze " + out + " --scene " + box.string() + " --head-fixed --out " +
                     (dir / "por2.tsv").string());
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("events      1487 located of 1487 (1487 on an object"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("events      0 located of 1487 (0 on an object; 0 without head pose, 0 rays hit "
+                       "nothing, 1487 met a surface from behind"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(regard::testing::ReadGunzip(dir / "por2.tsv").find("\tback face\n"), std::string::npos);
 }
 
 TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
@@ -315,7 +320,7 @@ TEST(Cli, BenchWritesTablesAndNamesAnUnknownTradeOff) {
   CliRun unknown = Regard("bench --quick --only cutof --out " + out);
   EXPECT_EQ(unknown.code, 1);
   EXPECT_NE(unknown.out.find("no trade-off 'cutof' (expected one of: resolution, visibility, cutoff, baker, "
-                             "detectors, por, dwell, triangles, targets)"),
+                             "detectors, por, dwell, triangles, targets, savings, savings-large)"),
             std::string::npos)
       << unknown.out;
   CliRun quick = Regard("bench --quick --only cutoff --out " + out);

@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
+#include "internal.h"
 #include "regard/fixations/detect.h"
 
 namespace regard::fixations {
@@ -159,6 +161,60 @@ std::vector<ViewingEvent> BuildEvents(const GazeAngles& a, const Recording& rec,
   return events;
 }
 
+namespace detail {
+
+namespace {
+std::string Fixed(double v, int digits) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+}  // namespace
+
+void AddWarnings(const GazeAngles& a, const RateLimits& l, std::vector<std::string>* warnings) {
+  const std::size_t n = a.size();
+  if (n == 0) return;
+  std::size_t lost = 0, back = 0, pauses = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    lost += !a.valid(i) && a.status[i] != SampleStatus::kBlink;
+    if (i == 0) continue;
+    const Duration step = a.time[i] - a.time[i - 1];
+    back += step < 0;
+    pauses += l.max_step > 0 && step > l.max_step;
+  }
+  const double share = static_cast<double>(lost) / static_cast<double>(n);
+  if (share > 0.2)
+    warnings->push_back(Fixed(100 * share, 0) +
+                        " % of the samples carry no valid gaze: events end at gaps longer than the gap "
+                        "fill-in allows, so fixations come out shorter and more numerous");
+  if (back > 0)
+    warnings->push_back(std::to_string(back) +
+                        " time step(s) back between consecutive samples (a clock reset or samples out of "
+                        "order): no event spans one");
+  if (pauses > 0)
+    warnings->push_back(std::to_string(pauses) + " pause(s) of more than " +
+                        Fixed(ToMilliseconds(l.max_step), 0) +
+                        " ms between samples (a recording paused, or a clock jump): no event spans one");
+  const double period_ms = ToMilliseconds(a.sample_period);
+  if (!(period_ms > 0)) return;
+  const std::string rate =
+      Fixed(1000.0 / period_ms, 0) + " Hz (" + Fixed(period_ms, 1) + " ms between samples)";
+  if (l.velocity_window_ms > 0 && period_ms > l.velocity_window_ms)
+    warnings->push_back("at " + rate + " the " + Fixed(l.velocity_window_ms, 0) +
+                        " ms velocity window holds no neighbour: velocities are taken between adjacent "
+                        "samples, and a saccade shorter than one step can fall between two of them");
+  if (l.median_samples > 1 && l.median_samples * period_ms > 40.0)
+    warnings->push_back("at " + rate + " the moving median over " + std::to_string(l.median_samples) +
+                        " samples spans " + Fixed(l.median_samples * period_ms, 0) +
+                        " ms, as long as a short saccade: it can smooth such saccades away");
+  if (l.min_event_ms > 0 && l.min_event_ms < l.min_event_samples * period_ms)
+    warnings->push_back(std::string(l.min_event_key) + " " + Fixed(l.min_event_ms, 0) +
+                        " ms is shorter than " + std::to_string(l.min_event_samples) + " samples at " + rate +
+                        ": the shortest events are set by the sampling rate, not by the option");
+}
+
+}  // namespace detail
+
 Detection Dwell(const GazeAngles& a, const Recording& rec) {
   Detection d;
   d.method = "dwell";
@@ -169,6 +225,7 @@ Detection Dwell(const GazeAngles& a, const Recording& rec) {
     d.labels[i] = SampleClass::kFixation;
     d.events.push_back(MakeEvent(a, rec, poses, SampleClass::kFixation, i, i));
   }
+  detail::AddWarnings(a, {}, &d.warnings);
   return d;
 }
 

@@ -324,6 +324,8 @@ Detection DetectIdt(const GazeAngles& a, const Recording& rec, const IdtOptions&
   std::vector<std::size_t> starts;
   detail::IdtCore(a, usable, barrier, o, &d.labels, &starts);
   d.events = BuildEvents(a, rec, d.labels, starts, detail::MaxStep(a, o.max_gap_ms));
+  detail::AddWarnings(a, {detail::MaxStep(a, o.max_gap_ms), 0, 0, o.min_duration_ms, 3, "min_duration_ms"},
+                      &d.warnings);
   return d;
 }
 
@@ -368,8 +370,12 @@ Detection DetectIvdt(const GazeAngles& a, const Recording& rec, const IvdtOption
       for (std::size_t k = i; k <= j; ++k) d.labels[k] = SampleClass::kPursuit;
     i = j + 1;
   }
-  d.events =
-      BuildEvents(a, rec, d.labels, starts, detail::MaxStep(a, std::max(o.ivt.max_gap_ms, o.idt.max_gap_ms)));
+  const Duration max_step = detail::MaxStep(a, std::max(o.ivt.max_gap_ms, o.idt.max_gap_ms));
+  d.events = BuildEvents(a, rec, d.labels, starts, max_step);
+  detail::AddWarnings(a,
+                      {max_step, o.ivt.velocity_window_ms, o.ivt.noise_reduction ? o.ivt.median_samples : 0,
+                       o.idt.min_duration_ms, 3, "idt.min_duration_ms"},
+                      &d.warnings);
   return d;
 }
 

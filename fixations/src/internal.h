@@ -1,6 +1,7 @@
 // Internal building blocks shared by the detectors.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "regard/fixations/detect.h"
@@ -27,6 +28,21 @@ void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, dou
 inline Duration MaxStep(const GazeAngles& a, double max_gap_ms) {
   return static_cast<Duration>(max_gap_ms * 1e6) + a.sample_period;
 }
+
+// What a person should know of how the recording suits the detector, appended to `warnings`:
+// data loss over 20 % (lost samples other than blinks), time steps back and pauses longer than
+// `max_step` (no event spans either), and a sampling rate too slow for the velocity window
+// (`velocity_window_ms` > 0: I-VT, I-VDT), the moving median (`median_samples` > 1) or the
+// shortest event (`min_event_ms`, which should hold at least `min_event_samples` samples).
+struct RateLimits {
+  Duration max_step = 0;
+  double velocity_window_ms = 0;
+  int median_samples = 0;
+  double min_event_ms = 0;
+  int min_event_samples = 2;
+  const char* min_event_key = "";
+};
+void AddWarnings(const GazeAngles& a, const RateLimits& limits, std::vector<std::string>* warnings);
 
 // I-DT over the samples with usable[i] set; a window never spans a sample with barrier[i] set (a
 // blink, a saccade) nor a run of unusable samples longer than o.max_gap_ms. Sets labels of the

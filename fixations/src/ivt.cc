@@ -207,6 +207,11 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
         for (std::int64_t k = r.first; k <= r.last; ++k) labels[k] = SampleClass::kUnclassified;
   }
   d.events = BuildEvents(a, rec, labels, {}, detail::MaxStep(a, o.max_gap_ms));
+  detail::AddWarnings(
+      a,
+      {detail::MaxStep(a, o.max_gap_ms), o.velocity_window_ms, o.noise_reduction ? o.median_samples : 0,
+       o.discard_short ? o.min_fixation_ms : 0.0, 2, "min_fixation_ms"},
+      &d.warnings);
   return d;
 }
 

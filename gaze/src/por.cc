@@ -43,6 +43,16 @@ void Clear(ViewingEvent* e) {
   e->depth_m = e->depth_sigma_m = kNaN;
 }
 
+// Whether the hit triangle's material has both sides as surfaces (glTF doubleSided).
+bool DoubleSided(const scene::Hit& h, const scene::Scene& s) {
+  const scene::Mesh& m = s.meshes[static_cast<std::size_t>(s.nodes[static_cast<std::size_t>(h.node)].mesh)];
+  for (const scene::Primitive& p : m.primitives)
+    if (h.triangle >= p.first_triangle && h.triangle < p.first_triangle + p.triangle_count)
+      return p.material >= 0 && p.material < static_cast<int>(s.materials.size()) &&
+             s.materials[static_cast<std::size_t>(p.material)].double_sided;
+  return false;
+}
+
 void TakeHit(const scene::Hit& h, const scene::Scene& s, const Vec3d& eyes, ViewingEvent* e) {
   e->point_of_regard = h.point;
   e->object = s.nodes[static_cast<std::size_t>(h.node)].name;
@@ -137,6 +147,14 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
     if (!hit.hit()) {
       ++sum.no_hit;
       e.por_status = "no hit";
+      continue;
+    }
+    if (hit.back_face && !DoubleSided(hit, *view->scene)) {
+      // The inside of a closed object or the back of a one-sided surface: no place a look can
+      // land (the bakers give back faces nothing); most often a head pose inside the geometry, or
+      // a model whose winding is turned round. Double-sided materials have no back.
+      ++sum.back_face;
+      e.por_status = "back face";
       continue;
     }
     TakeHit(hit, *view->scene, eyes, &e);

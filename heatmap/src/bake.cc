@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <thread>
 
@@ -159,14 +160,20 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
     if (!IsFinite(uv[i[0]]) || !IsFinite(uv[i[1]]) || !IsFinite(uv[i[2]])) continue;
     const Vec3d p0(m.positions[i[0]]), p1(m.positions[i[1]]), p2(m.positions[i[2]]);
     const Vec3d n = glm::cross(p1 - p0, p2 - p0);
-    if (!(glm::length(n) > 0)) continue;
+    if (!(glm::length(n) > 0)) {
+      ++s.degenerate;
+      continue;
+    }
     const Vec3f nf(glm::normalize(n));
     const double r = res;
     scene::RasterizeTriangle(
         Vec2d(uv[i[0]]) * r, Vec2d(uv[i[1]]) * r, Vec2d(uv[i[2]]) * r, res,
         [&](int x, int y, const Vec3d& w) {
           const std::size_t k = static_cast<std::size_t>(y) * res + x;
-          if (taken[k]) return;
+          if (taken[k]) {
+            ++s.overlapped;
+            return;
+          }
           taken[k] = 1;
           texel.push_back(static_cast<std::uint32_t>(y) << 16 | static_cast<std::uint32_t>(x));
           point.emplace_back(w.x * p0 + w.y * p1 + w.z * p2);
@@ -460,6 +467,28 @@ std::vector<std::uint8_t> CoverageOf(const TexelSurface& s) {
 
 std::vector<std::uint8_t> CpuBaker::Coverage(std::size_t i) const {
   return CoverageOf(*surfaces_[static_cast<std::size_t>(targets_->targets[i].mesh)]);
+}
+
+std::vector<std::string> CpuBaker::warnings() const {
+  std::vector<std::string> out;
+  for (const scene::Target& t : targets_->targets) {
+    const TexelSurface& s = *surfaces_[static_cast<std::size_t>(t.mesh)];
+    const std::size_t claimed = s.size() + s.overlapped;
+    if (claimed > 0 && static_cast<double>(s.overlapped) > 0.01 * static_cast<double>(claimed)) {
+      char share[16];
+      std::snprintf(share, sizeof share, "%.1f",
+                    100.0 * static_cast<double>(s.overlapped) / static_cast<double>(claimed));
+      out.push_back(
+          t.name + ": " + share +
+          " % of the texels its triangles cover are covered twice (overlapping UVs): "
+          "the surface behind the later triangles gets no attention of its own; give it its own UV space "
+          "(regard scene --uv-images shows where)");
+    }
+    if (s.degenerate > 0)
+      out.push_back(t.name + ": " + std::to_string(s.degenerate) +
+                    " triangle(s) of zero area are left out (no surface to paint)");
+  }
+  return out;
 }
 
 std::size_t CpuBaker::surface_bytes() const {

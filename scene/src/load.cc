@@ -463,6 +463,7 @@ Result<Scene> LoadScene(const std::string& path) {
       clear = clear || (f.IsNumber() && f.GetNumberAsDouble() > 0);
     }
     s.materials[i].see_through = clear;
+    s.materials[i].double_sided = gm.doubleSided;
   }
   s.meshes.resize(m.meshes.size());
   for (std::size_t i = 0; i < m.meshes.size(); ++i)

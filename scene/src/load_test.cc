@@ -32,11 +32,18 @@ TEST(LoadScene, BoxTexturedIsTheSameInAllThreeContainers) {
     EXPECT_FALSE(m.HasUv(1));
     ASSERT_EQ(s.materials.size(), 1u);
     EXPECT_EQ(s.materials[0].base_color_texture, 0);
+    EXPECT_FALSE(s.materials[0].double_sided);
     EXPECT_EQ(s.triangle_count(), 12u);
     EXPECT_EQ(m.positions, scenes[0].meshes[0].positions);
     EXPECT_EQ(m.uv[0], scenes[0].meshes[0].uv[0]);
     ASSERT_TRUE(s.document);
   }
+  // The same box with doubleSided materials: read as such.
+  REGARD_DATA_OR_SKIP(two_sided, Model("BoxTexcoords-glTF/boxTexcoords.gltf"));
+  auto t = LoadScene(two_sided.string());
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  ASSERT_FALSE(t->materials.empty());
+  for (const Material& mat : t->materials) EXPECT_TRUE(mat.double_sided) << mat.name;
   // The unit cube: every coordinate is ±0.5.
   for (const Vec3f& p : scenes[0].meshes[0].positions)
     for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(std::abs(p[k]), 0.5f);

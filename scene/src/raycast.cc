@@ -149,6 +149,19 @@ struct RayCaster::Impl {
       const Vec2d uv = w * Vec2d(m.uv[0][t[0]]) + u * Vec2d(m.uv[0][t[1]]) + v * Vec2d(m.uv[0][t[2]]);
       h.uv = Vec2f(uv);
     }
+    // The triangle's winding in the world (a mirroring transform turns it round, as glTF says):
+    // world-space vertices of deformable nodes from their geometry, the others through the pose.
+    Vec3d c[3];
+    const unsigned id = node_geometry[static_cast<std::size_t>(h.node)];
+    if (id != RTC_INVALID_GEOMETRY_ID && !geometry_instance[id]) {
+      const auto* wv = static_cast<const Vec3f*>(
+          rtcGetGeometryBufferData(rtcGetGeometry(top, id), RTC_BUFFER_TYPE_VERTEX, 0));
+      for (int k = 0; k < 3; ++k) c[k] = Vec3d(wv[t[k]]);
+    } else {
+      const Mat4d& wn = world_from_node[static_cast<std::size_t>(h.node)];
+      for (int k = 0; k < 3; ++k) c[k] = Vec3d(wn * glm::dvec4(Vec3d(m.positions[t[k]]), 1.0));
+    }
+    h.back_face = glm::dot(glm::cross(c[1] - c[0], c[2] - c[0]), ray.direction) > 0;
     return h;
   }
 };

@@ -197,6 +197,36 @@ TEST(RayCaster, MorphedGeometryIsRefitted) {
   st.morph_weights[0] = {0.5f};
   rc->Update(st);
   EXPECT_NEAR(rc->Cast(ray).distance, 5.5, 1e-5);
+  // Deformable geometry is world-space triangles: its front is found from them.
+  EXPECT_FALSE(rc->Cast(ray).back_face);
+  EXPECT_TRUE(rc->Cast({Vec3d(0, 0, -5), Vec3d(0, 0, 1)}).back_face);
+}
+
+TEST(RayCaster, BackFacesFollowTheWindingInTheWorld) {
+  // A square facing +Z at z = -1: front from the viewer; turned half round, its back; mirrored (scale
+  // x by -1: glTF turns the winding round), its back although its vertices face the viewer; and
+  // after moving (the node leaves the top level), the same.
+  Scene s;
+  AddNode(&s, Rectangle(1, 1), "front", Vec3d(-2, 0, -1));
+  const int turned = AddNode(&s, Rectangle(1, 1), "turned", Vec3d(0, 0, -1));
+  s.nodes[static_cast<std::size_t>(turned)].rotation = glm::angleAxis(kPi, Vec3d(0, 1, 0));
+  const int mirrored = AddNode(&s, Rectangle(1, 1), "mirrored", Vec3d(2, 0, -1));
+  s.nodes[static_cast<std::size_t>(mirrored)].scale = Vec3d(-1, 1, 1);
+  auto rc = RayCaster::Create(s);
+  ASSERT_TRUE(rc.ok());
+  auto at = [&](double x) { return rc->Cast({Vec3d(x, 0, 0), Vec3d(0, 0, -1)}); };
+  EXPECT_EQ(at(-2).node, 0);
+  EXPECT_FALSE(at(-2).back_face);
+  EXPECT_EQ(at(0).node, turned);
+  EXPECT_TRUE(at(0).back_face);
+  EXPECT_EQ(at(2).node, mirrored);
+  EXPECT_TRUE(at(2).back_face);
+  EXPECT_FALSE(rc->Cast({Vec3d(2, 0, -2), Vec3d(0, 0, 1)}).back_face);
+  SceneState st = RestState(s);
+  st.world_from_node[0][3] = glm::dvec4(-2, 0.1, -1, 1);  // moved up 10 cm
+  rc->Update(st);
+  EXPECT_FALSE(at(-2).back_face);
+  EXPECT_TRUE(rc->Cast({Vec3d(-2, 0, -2), Vec3d(0, 0, 1)}).back_face);
 }
 
 }  // namespace

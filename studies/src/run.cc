@@ -205,7 +205,8 @@ class Runner {
     REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(d.events, data->start, events));
     const std::string qj = ingest::QualityJson(rec, q);
     data->quality = json::parse(qj);
-    REGARD_RETURN_IF_ERROR(WriteFileAtomically(quality, qj));
+    data->quality["detector_warnings"] = d.warnings;  // the detector's limits, beside the recording's
+    REGARD_RETURN_IF_ERROR(WriteFileAtomically(quality, data->quality.dump(2)));
     const json ji = {{"recording_start_ns", data->start}, {"samples", q.samples},
                      {"duration_s", q.duration_s},        {"detector", d.method},
                      {"calibration", data->calibration},  {"settings", FixationSettings(study.pipeline)},

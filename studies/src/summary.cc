@@ -368,6 +368,9 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
                                 " %, precision RMS-S2S " + Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
         }
     }
+    if (q.is_object() && q.contains("detector_warnings"))
+      for (const json& w : q["detector_warnings"])
+        if (w.is_string()) row("detector warning", w.get<std::string>());
     if (!p.calibration.empty()) row("calibration", p.calibration);
     if (p.analysis_start_s > 0 || p.analysis_end_s > 0)
       row("analysed", Cell(p.analysis_start_s, 1) + " s to " +

@@ -41,6 +41,26 @@ struct Shelf {
   std::string description;
 };
 
+// Loads the shelf written at `path`: its products as targets, its ray caster (built in
+// *caster_build_s seconds, if asked) and `looks` simulated fixations on them.
+Status LoadShelf(const std::string& path, std::size_t looks, Shelf* s, double* caster_build_s = nullptr) {
+  REGARD_ASSIGN_OR_RETURN(s->scene, scene::LoadScene(path));
+  scene::TargetOptions to;
+  to.patterns = {"product_*"};
+  REGARD_ASSIGN_OR_RETURN(s->targets, scene::SelectTargets(s->scene, to));
+  const auto t0 = std::chrono::steady_clock::now();
+  REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(s->scene));
+  if (caster_build_s)
+    *caster_build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s->caster.emplace(std::move(rc));
+  std::vector<int> nodes;
+  for (const scene::Target& t : s->targets.targets) nodes.push_back(t.nodes[0]);
+  scene::LookOptions lo;
+  lo.count = looks;
+  s->looks = scene::SimulateLooks(s->scene, *s->caster, nodes, lo);
+  return OkStatus();
+}
+
 Result<Shelf> MakeShelf(bool quick, scene::Occluder occluder, const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / "regard_tradeoffs";
   std::error_code ec;
@@ -55,17 +75,7 @@ Result<Shelf> MakeShelf(bool quick, scene::Occluder occluder, const std::string&
   const std::string path = (dir / (name + (quick ? "_quick" : "") + ".glb")).string();
   REGARD_ASSIGN_OR_RETURN(scene::SupermarketInfo info, scene::WriteSupermarket(o, path));
   Shelf s;
-  REGARD_ASSIGN_OR_RETURN(s.scene, scene::LoadScene(path));
-  scene::TargetOptions to;
-  to.patterns = {"product_*"};
-  REGARD_ASSIGN_OR_RETURN(s.targets, scene::SelectTargets(s.scene, to));
-  REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(s.scene));
-  s.caster.emplace(std::move(rc));
-  std::vector<int> nodes;
-  for (const scene::Target& t : s.targets.targets) nodes.push_back(t.nodes[0]);
-  scene::LookOptions lo;
-  lo.count = quick ? 60 : 400;
-  s.looks = scene::SimulateLooks(s.scene, *s.caster, nodes, lo);
+  REGARD_RETURN_IF_ERROR(LoadShelf(path, quick ? 60 : 400, &s));
   s.description = "synthetic shelf: " + std::to_string(info.products) + " products, " +
                   std::to_string(info.triangles) + " triangles" +
                   (occluder == scene::Occluder::kFence ? ", behind a fence" : "") + "; " +
@@ -127,6 +137,8 @@ double RelativeL1(const hm::AttentionSet& reference, const hm::AttentionSet& oth
 double ReconstructionL1(const Baked& high, const Baked& low) {
   double num = 0, den = 0;
   for (std::size_t t = 0; t < high.set.textures.size(); ++t) {
+    if (!high.set.textures[t].tiles_allocated() && !low.set.textures[t].tiles_allocated())
+      continue;  // no attention
     const int R = high.set.textures[t].resolution(), r = low.set.textures[t].resolution();
     const std::vector<float> hi = high.set.textures[t].ToFloat();
     std::vector<float> lo = low.set.textures[t].ToFloat();
@@ -696,19 +708,8 @@ Result<TradeOff> SceneGrowth(const Options& opt, bool triangles) {
             .string();
     REGARD_ASSIGN_OR_RETURN(scene::SupermarketInfo info, scene::WriteSupermarket(o, path));
     Shelf s;
-    REGARD_ASSIGN_OR_RETURN(s.scene, scene::LoadScene(path));
-    scene::TargetOptions to;
-    to.patterns = {"product_*"};
-    REGARD_ASSIGN_OR_RETURN(s.targets, scene::SelectTargets(s.scene, to));
-    const auto t0 = std::chrono::steady_clock::now();
-    REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(s.scene));
-    s.caster.emplace(std::move(rc));
-    const double bvh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<int> nodes;
-    for (const scene::Target& tg : s.targets.targets) nodes.push_back(tg.nodes[0]);
-    scene::LookOptions lo;
-    lo.count = looks;
-    s.looks = scene::SimulateLooks(s.scene, *s.caster, nodes, lo);
+    double bvh_s = 0;
+    REGARD_RETURN_IF_ERROR(LoadShelf(path, looks, &s, &bvh_s));
     hm::BakeOptions bo;
     bo.visibility = hm::Visibility::kShadowMap;
     bo.resolution = 0;
@@ -737,6 +738,97 @@ Result<TradeOff> SceneGrowth(const Options& opt, bool triangles) {
   }
   return t;
 }
+
+// What the automatic choices save ("model no more than a scene needs"): textures sized per target
+// from its surface and σ, tiles allocated on first touch, and only the blocks within the Gaussian's
+// reach visited — against a fixed 1024² for every target, baked the paper's way (every texel of
+// each target in reach, per event) and culled. Memory: the tiles allocated, what storing every
+// texel would hold (computed, not allocated), and the texel surfaces as measured (the synthetic
+// products share five meshes) and as they would be with a mesh per target (computed).
+Result<TradeOff> Savings(const Options& opt, bool large) {
+  const int products = large ? (opt.quick ? 100 : 2000) : (opt.quick ? 12 : 200);
+  const std::size_t looks = opt.quick ? 40 : 300;
+  const int fixed = opt.quick ? 512 : 1024;  // quick: a CI check, a quarter of the texels
+  const std::string fixed_name = std::to_string(fixed) + "²";
+  TradeOff t;
+  t.name = large ? "savings-large" : "savings";
+  t.title = "What the automatic choices save, " + std::to_string(products) + " targets";
+  t.cost_unit = "event";
+  t.reference = fixed_name + " for every target";
+  t.error_label = "relative L1 of the texture looked up bilinearly, against " + fixed_name;
+  t.note =
+      "The automatic resolution with tiles on first touch and culling by the Gaussian's reach is the "
+      "default; a fixed " +
+      fixed_name +
+      " costs more time per event and, stored whole, memory in proportion to the "
+      "targets, not to the attended area.";
+  const fs::path dir = fs::temp_directory_path() / "regard_tradeoffs";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+  scene::SupermarketOptions so;
+  so.products = products;
+  so.bays = std::max(1, (products + 49) / 50);
+  so.label_resolution = 32;
+  const std::string path = (dir / ("savings_" + std::to_string(products) + ".glb")).string();
+  REGARD_ASSIGN_OR_RETURN(scene::SupermarketInfo info, scene::WriteSupermarket(so, path));
+  Shelf s;
+  const Status loaded = LoadShelf(path, looks, &s);
+  fs::remove(path, ec);
+  REGARD_RETURN_IF_ERROR(loaded);
+  t.scene = "synthetic shelf: " + std::to_string(info.products) + " products, " +
+            std::to_string(info.triangles) + " triangles; " + std::to_string(s.looks.size()) +
+            " simulated fixations from 0.8–1.6 m; shadow maps 64², one thread";
+  struct Setting {
+    std::string label;
+    int resolution;
+    bool whole_uv_space;
+  };
+  // The first is the reference: the paper's procedure bakes the same texels with more work.
+  const Setting settings[] = {{fixed_name + ", culled by the Gaussian's reach", fixed, false},
+                              {fixed_name + ", every texel of each target in reach", fixed, true},
+                              {"automatic, culled (default)", 0, false}};
+  std::optional<Baked> reference;
+  for (const Setting& st : settings) {
+    hm::BakeOptions bo;
+    bo.visibility = hm::Visibility::kShadowMap;
+    bo.resolution = st.resolution;
+    bo.whole_uv_space = st.whole_uv_space;
+    bo.jobs = 1;
+    // Per target, its surface's bytes: summed over targets, what a mesh per target would hold.
+    double unshared = 0, dense = 0;
+    {
+      std::vector<std::size_t> mesh_bytes(s.scene.meshes.size(), 0);
+      for (const scene::Target& tg : s.targets.targets) {
+        const auto m = static_cast<std::size_t>(tg.mesh);
+        const int r = bo.resolution > 0 ? bo.resolution : hm::AutoResolution(s.scene.meshes[m], bo);
+        if (!mesh_bytes[m]) mesh_bytes[m] = hm::BuildTexelSurface(s.scene.meshes[m], r, bo.uv_set).bytes();
+        unshared += static_cast<double>(mesh_bytes[m]);
+        dense += static_cast<double>(r) * r * sizeof(double);
+      }
+    }
+    REGARD_ASSIGN_OR_RETURN(Baked b, Bake(s, bo));
+    Point p;
+    p.setting = st.label;
+    p.seconds = PerEvent(b, s);
+    p.is_default = st.resolution == 0;
+    if (!reference) reference = b;
+    p.error = ReconstructionL1(*reference, b);
+    p.extra["texture_mb"] = TextureMb(b.set);
+    p.extra["dense_texture_mb"] = dense / 1e6;
+    p.extra["surface_mb"] = static_cast<double>(b.surface_bytes) / 1e6;
+    p.extra["unshared_surface_mb"] = unshared / 1e6;
+    p.extra["texel_updates_per_event"] = static_cast<double>(b.stats.texel_updates) /
+                                         static_cast<double>(std::max<std::size_t>(1, s.looks.size()));
+    Say(opt, t.name + "   " + p.setting);
+    t.points.push_back(p);
+  }
+  t.log_error = false;
+  return t;
+}
+
+Result<TradeOff> SavingsSupermarket(const Options& opt) { return Savings(opt, false); }
+Result<TradeOff> SavingsLarge(const Options& opt) { return Savings(opt, true); }
 
 Result<TradeOff> Triangles(const Options& opt) { return SceneGrowth(opt, true); }
 Result<TradeOff> Targets(const Options& opt) { return SceneGrowth(opt, false); }
@@ -808,7 +900,8 @@ fs::path DefaultMappingFile() {
 }
 
 std::vector<std::string> Names() {
-  return {"resolution", "visibility", "cutoff", "baker", "detectors", "por", "dwell", "triangles", "targets"};
+  return {"resolution", "visibility", "cutoff",  "baker",   "detectors",    "por",
+          "dwell",      "triangles",  "targets", "savings", "savings-large"};
 }
 
 void MarkPareto(TradeOff* t) {
@@ -835,10 +928,17 @@ Result<std::vector<TradeOff>> RunTradeOffs(const Options& options) {
   };
   std::vector<TradeOff> out;
   using Fn = Result<TradeOff> (*)(const Options&);
-  const std::pair<const char*, Fn> all[] = {
-      {"resolution", &Resolution}, {"visibility", &VisibilityTradeOff}, {"cutoff", &Cutoff},
-      {"baker", &Baker},           {"detectors", &Detectors},           {"por", &PointOfRegard},
-      {"dwell", &DwellMode},       {"triangles", &Triangles},           {"targets", &Targets}};
+  const std::pair<const char*, Fn> all[] = {{"resolution", &Resolution},
+                                            {"visibility", &VisibilityTradeOff},
+                                            {"cutoff", &Cutoff},
+                                            {"baker", &Baker},
+                                            {"detectors", &Detectors},
+                                            {"por", &PointOfRegard},
+                                            {"dwell", &DwellMode},
+                                            {"triangles", &Triangles},
+                                            {"targets", &Targets},
+                                            {"savings", &SavingsSupermarket},
+                                            {"savings-large", &SavingsLarge}};
   for (const auto& [name, fn] : all) {
     if (!wanted(name)) continue;
     auto made = fn(options);

@@ -33,7 +33,7 @@ TEST(TradeOffs, UnknownNamesAreRefusedWithTheKnownOnes) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().message(),
             "no trade-off 'resolutoin' (expected one of: resolution, visibility, cutoff, baker, detectors, "
-            "por, dwell, triangles, targets)");
+            "por, dwell, triangles, targets, savings, savings-large)");
 }
 
 // The quick run of two trade-offs, with properties that can fail: finer textures reproduce the
@@ -213,6 +213,39 @@ TEST(TradeOffs, CostAgainstTheScenesSize) {
     ASSERT_TRUE(svg.ok());
     EXPECT_NE(svg->find("targets (products on the shelf"), std::string::npos);
   }
+}
+
+TEST(TradeOffs, TheAutomaticChoicesSaveMemoryAndTimeAgainstOneFixedSize) {
+  Options o;
+  o.quick = true;
+  o.only = {"savings"};
+  auto r = RunTradeOffs(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 1u);
+  const TradeOff& t = (*r)[0];
+  ASSERT_EQ(t.points.size(), 3u);
+  const Point &culled = t.points[0], &paper = t.points[1], &automatic = t.points[2];
+  EXPECT_TRUE(automatic.is_default);
+  // The paper's procedure and culling give the same textures up to how shadow maps settle a texel
+  // (block by block when culled, texel by texel over the whole UV space); only the work differs,
+  // so the paper's procedure is off the front.
+  EXPECT_EQ(culled.error, 0.0);
+  EXPECT_LT(paper.error, 1e-3);
+  EXPECT_GT(paper.seconds, culled.seconds);
+  EXPECT_FALSE(paper.pareto);
+  EXPECT_TRUE(culled.pareto);
+  EXPECT_TRUE(automatic.pareto);
+  // Storing every texel of 12 targets at 512² (the quick run's fixed size) in double: 12 × 2 MiB.
+  EXPECT_NEAR(paper.extra.at("dense_texture_mb"), 12 * 512.0 * 512 * 8 / 1e6, 1e-6);
+  // Tiles on first touch hold less than that, and the automatic sizes far less.
+  EXPECT_LT(culled.extra.at("texture_mb"), culled.extra.at("dense_texture_mb"));
+  EXPECT_LT(automatic.extra.at("texture_mb"), culled.extra.at("texture_mb"));
+  EXPECT_LT(automatic.extra.at("dense_texture_mb"), 0.5 * culled.extra.at("dense_texture_mb"));
+  EXPECT_LT(automatic.extra.at("surface_mb"), culled.extra.at("surface_mb"));
+  EXPECT_GE(automatic.extra.at("unshared_surface_mb"), automatic.extra.at("surface_mb"));
+  // Coarser than 1024², the automatic textures blur: an error above zero, and a small one.
+  EXPECT_GT(automatic.error, 0.0);
+  EXPECT_LT(automatic.error, 0.2);
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ struct ViewingEvent {
   // Filled by gaze/: the 3D point of regard (world, metres), the scene object (node name) it lands
   // on, where on the object (texture coordinates, and the point in the object's own frame), the
   // depth from the eyes' midpoint with its uncertainty (vergence), and how it was found or why not
-  // ("raycast", "vergence", "hybrid"; "no hit", "no head pose", "divergent", ...).
+  // ("raycast", "vergence", "hybrid"; "no hit", "back face", "no head pose", "divergent", ...).
   std::optional<Vec3d> point_of_regard;
   std::string object;
   Vec2d uv{kNaN};

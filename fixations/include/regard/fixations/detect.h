@@ -100,6 +100,10 @@ struct Detection {
   std::vector<SampleClass> labels;   // one per sample
   std::vector<ViewingEvent> events;  // fixations, saccades, pursuits and blinks, by start time
   std::string method;                // "ivt", "idt", "ivdt" or "dwell", for sidecars
+  // Where the recording is at or past the detector's limits, for a person to read: heavy data loss,
+  // clock steps back or pauses (events split there), a sampling rate too slow for the velocity
+  // window, the median filter or the shortest event. Empty when none applies.
+  std::vector<std::string> warnings;
 };
 
 Detection DetectIvt(const GazeAngles& angles, const Recording& recording, const IvtOptions& options);

@@ -44,6 +44,7 @@ struct PorSummary {
   std::size_t on_object = 0;      // of those, on a scene object
   std::size_t no_head_pose = 0;   // events without a head pose
   std::size_t no_hit = 0;         // rays that hit nothing
+  std::size_t back_face = 0;      // rays that met a one-sided surface from behind (eye inside an object?)
   std::size_t depth_flagged = 0;  // vergence estimates flagged (parallel, divergent, behind, too far)
 };
 

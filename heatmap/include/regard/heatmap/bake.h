@@ -69,6 +69,9 @@ struct TexelSurface {
   std::vector<float> px, py, pz;     // the texel centre's surface point (mesh frame, metres)
   std::vector<float> nx, ny, nz;     // the triangle's unit normal there (mesh frame; counter-clockwise front)
   std::vector<std::uint32_t> texel;  // the texel: y << 16 | x
+  // Texel centres that a later triangle also covers (overlapping UVs: the first triangle keeps the
+  // texel, the later one's surface there gets none), and triangles of zero area left out.
+  std::size_t overlapped = 0, degenerate = 0;
   struct Block {
     Vec3f centre;
     float radius;
@@ -134,6 +137,9 @@ class Baker {
   // The texels of target `i`'s texture that its UV charts cover (1) or not (0), resolution².
   virtual std::vector<std::uint8_t> Coverage(std::size_t i) const = 0;
   virtual std::string backend() const = 0;  // "cpu", or "gl (<the GL renderer>)"
+  // What limits the bake on these targets, for a person to read (overlapping UVs, triangles of zero
+  // area), one line per target and finding; empty when nothing does.
+  virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 enum class Backend : std::uint8_t {
@@ -163,6 +169,7 @@ class CpuBaker : public Baker {
   // resolution², row-major: the mask for seam dilation.
   std::vector<std::uint8_t> Coverage(std::size_t i) const override;
   std::string backend() const override { return "cpu"; }
+  std::vector<std::string> warnings() const override;
 
   // Memory held by the texel surfaces (shared by meshes with the same triangles and UVs).
   std::size_t surface_bytes() const;

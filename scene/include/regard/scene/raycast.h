@@ -32,6 +32,9 @@ struct Hit {
   Vec3d local_point{kNaN};                                    // in the mesh's frame (rest shape), metres
   Vec2f uv{kNaN2f};      // TEXCOORD_0 at the point; NaN where the mesh has none
   double angle_deg = 0;  // cone casts: angle between the gaze ray and the ray that hit
+  // The ray met the triangle from behind (its counter-clockwise front, in the world, faces away):
+  // the eye is inside a closed object, or looks at a surface that was modelled one-sided.
+  bool back_face = false;
 
   bool hit() const { return node >= 0; }
 };

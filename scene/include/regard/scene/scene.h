@@ -101,6 +101,9 @@ struct Material {
   // 0.5, or KHR_materials_transmission with a factor above 0. Rays pass through them (no point of
   // regard on a shop window, no occlusion by it); they can still be targets.
   bool see_through = false;
+  // glTF doubleSided: both sides are surfaces (a leaf, a sign, a wall drawn from either side), so a
+  // look may land on the back. The bakers still paint front faces only.
+  bool double_sided = false;
 };
 
 struct Document;  // the glTF document as loaded (opaque; see scene/src/document.h)

@@ -66,7 +66,9 @@ struct Options {
 };
 
 // The trade-offs this build can measure, in order: resolution, visibility, cutoff, baker, detectors,
-// por, dwell, triangles, targets (the last two: how the cost grows with the scene).
+// por, dwell, triangles, targets (how the cost grows with the scene), savings and savings-large
+// (what the automatic resolution, tiles and culling save against 1024² everywhere, on 200 and 2,000
+// targets).
 std::vector<std::string> Names();
 
 // Runs them. Errors: an unknown name in `only` (listing the known ones), a scene that cannot be
