@@ -204,7 +204,8 @@ TEST(RayCastingAtItsLimits, FromInsideAnObjectTheLookMeetsABackFaceAndIsFlagged)
   // A double-sided ball (glTF doubleSided) has no inside: the same look lands on it.
   b.scene.materials.push_back(scene::Material{});
   b.scene.materials.back().double_sided = true;
-  std::vector<scene::Primitive>& ball = b.scene.meshes[static_cast<std::size_t>(b.scene.nodes[0].mesh)].primitives;
+  std::vector<scene::Primitive>& ball =
+      b.scene.meshes[static_cast<std::size_t>(b.scene.nodes[0].mesh)].primitives;
   for (scene::Primitive& p : ball) p.material = static_cast<int>(b.scene.materials.size()) - 1;
   std::vector<ViewingEvent> two_sided = events;
   Locate(b, &two_sided);
@@ -281,7 +282,8 @@ TEST(FixationsAtTheirLimits, At30HzFixationsAreFoundAndTheDetectorsSayWhatTheRat
   EXPECT_GT(FoundShare(sim, ivt), 0.8);
   EXPECT_TRUE(Contains(ivt.warnings, "velocity window holds no neighbour")) << Lines(ivt.warnings);
   EXPECT_TRUE(Contains(ivt.warnings, "moving median over 3 samples spans 100 ms")) << Lines(ivt.warnings);
-  EXPECT_TRUE(Contains(ivt.warnings, "min_fixation_ms 60 ms is shorter than 2 samples")) << Lines(ivt.warnings);
+  EXPECT_TRUE(Contains(ivt.warnings, "min_fixation_ms 60 ms is shorter than 2 samples"))
+      << Lines(ivt.warnings);
   // Every duration is a whole number of sample periods: nothing finer than the rate comes out.
   const Duration period = FromSeconds(1.0 / 30);
   for (const ViewingEvent& e : ivt.events) {
@@ -290,7 +292,8 @@ TEST(FixationsAtTheirLimits, At30HzFixationsAreFoundAndTheDetectorsSayWhatTheRat
   }
   const fixations::Detection idt = Detect(sim.recording, "pupil-3d");  // 80–220 ms
   EXPECT_GT(FoundShare(sim, idt), 0.8);
-  EXPECT_TRUE(Contains(idt.warnings, "min_duration_ms 80 ms is shorter than 3 samples")) << Lines(idt.warnings);
+  EXPECT_TRUE(Contains(idt.warnings, "min_duration_ms 80 ms is shorter than 3 samples"))
+      << Lines(idt.warnings);
   // At the rate the presets were made for, none of this is said.
   o.rate_hz = 100;
   EXPECT_TRUE(Detect(ingest::Simulate(o).recording, "tobii-ivt").warnings.empty());
@@ -368,9 +371,11 @@ TEST(FixationsAtTheirLimits, ClockJumpsSplitEventsAndAreCounted) {
     EXPECT_TRUE(Contains(d.warnings, "1 time step(s) back")) << Lines(d.warnings);
     EXPECT_TRUE(Contains(d.warnings, "1 pause(s) of more than")) << Lines(d.warnings);
     for (const ViewingEvent& e : d.events) {
-      EXPECT_FALSE(e.first_sample <= static_cast<std::int64_t>(jump) && e.last_sample > static_cast<std::int64_t>(jump))
+      EXPECT_FALSE(e.first_sample <= static_cast<std::int64_t>(jump) &&
+                   e.last_sample > static_cast<std::int64_t>(jump))
           << "an event spans the jump";
-      EXPECT_FALSE(e.first_sample <= static_cast<std::int64_t>(back) && e.last_sample > static_cast<std::int64_t>(back))
+      EXPECT_FALSE(e.first_sample <= static_cast<std::int64_t>(back) &&
+                   e.last_sample > static_cast<std::int64_t>(back))
           << "an event spans the step back";
       EXPECT_GT(e.duration, 0);
       EXPECT_LT(ToSeconds(e.duration), 2.0);
@@ -412,7 +417,8 @@ TEST(BakingAtItsLimits, OverlappingUvsAreReportedAndTheLaterSurfaceGetsNothingRa
   o.resolution = 128;
   auto baker = heatmap::CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
   ASSERT_TRUE(baker.ok());
-  EXPECT_TRUE(Contains(baker->warnings(), "shelf label: 50.0 % of the texels its triangles cover are covered twice"))
+  EXPECT_TRUE(
+      Contains(baker->warnings(), "shelf label: 50.0 % of the texels its triangles cover are covered twice"))
       << Lines(baker->warnings());
   // A look at the first square paints its texels; the same look at the second paints none (its
   // texels hold the first square's surface), instead of mixing the two squares' attention.
@@ -452,7 +458,8 @@ TEST(BakingAtItsLimits, DegenerateTrianglesAreLeftOutAndChangeNothing) {
   std::vector<std::string> clean_warnings, broken_warnings;
   const std::vector<float> a = bake(clean, &clean_warnings), c = bake(broken, &broken_warnings);
   EXPECT_TRUE(clean_warnings.empty()) << Lines(clean_warnings);
-  EXPECT_TRUE(Contains(broken_warnings, "plane: 3 triangle(s) of zero area are left out")) << Lines(broken_warnings);
+  EXPECT_TRUE(Contains(broken_warnings, "plane: 3 triangle(s) of zero area are left out"))
+      << Lines(broken_warnings);
   ASSERT_EQ(a.size(), c.size());
   double sum = 0;
   for (std::size_t k = 0; k < a.size(); ++k) {

@@ -387,6 +387,7 @@ TEST(RunStudy, RealViveTrialsOnAVideoSphere) {
     EXPECT_GE(p.fixations, 5u) << p.id;
     EXPECT_EQ(p.located, p.fixations) << p.id;
     EXPECT_EQ(p.on_object, p.fixations) << p.id;
+    EXPECT_EQ(p.back_face, 0u) << p.id;  // the inward sphere's front faces the viewer
     auto events = fixations::ReadEventsTsv(fs::path(o.out) / "participants" / p.id / "por.tsv");
     ASSERT_TRUE(events.ok());
     double s = 0, c = 0;

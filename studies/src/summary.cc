@@ -343,7 +343,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
                            {"mean_ms", Number(mean)},
                            {"median_ms", Number(median)},
                            {"located", o.located},
-                           {"on_object", o.on_object}}},
+                           {"on_object", o.on_object},
+                           {"back_face", o.back_face}}},
                          {"objects", objects}};
     const fs::path dir = out / "participants" / p.id;
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "participant.json", report.dump(2)));
@@ -400,10 +401,15 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
               (frozen.empty() ? "" : ". Held fixed: " + Escape(frozen)) + ". " +
               Escape(cal->value("ceres", std::string())) + "</p>";
     }
-    body += "<h2>Fixations</h2><p>" + std::to_string(durations_ms.size()) + " fixations, mean " +
-            Cell(mean, 0) + " ms, median " + Cell(median, 0) + " ms; " + std::to_string(o.located) +
-            " placed in the scene, " + std::to_string(o.on_object) + " on an object.</p>" +
-            Histogram(durations_ms, 50, "ms");
+    body +=
+        "<h2>Fixations</h2><p>" + std::to_string(durations_ms.size()) + " fixations, mean " + Cell(mean, 0) +
+        " ms, median " + Cell(median, 0) + " ms; " + std::to_string(o.located) + " placed in the scene, " +
+        std::to_string(o.on_object) + " on an object." +
+        (o.back_face ? " " + std::to_string(o.back_face) +
+                           " met a surface from behind and were not placed: the head inside an object, or a "
+                           "model whose faces point the wrong way (docs/gaze.md)."
+                     : std::string()) +
+        "</p>" + Histogram(durations_ms, 50, "ms");
     std::vector<std::pair<std::string, double>> bars;
     std::vector<std::string> rows;
     for (const auto& [name, m] : by_dwell)

@@ -43,6 +43,7 @@ struct ParticipantOutcome {
   std::string id;
   Status status;  // ok, or the failed stage and why
   std::size_t samples = 0, fixations = 0, located = 0, on_object = 0;
+  std::size_t back_face = 0;  // fixations whose ray met a one-sided surface from behind (not placed)
   double duration_s = 0;
   bool events_cached = false, gaze_cached = false, bake_cached = false;
 };
