@@ -20,13 +20,19 @@ Mesh UvSphere(double radius, int slices, int stacks, bool inward) {
   auto at = [&](int i, int j) { return static_cast<std::uint32_t>(i * (slices + 1) + j); };
   for (int i = 0; i < stacks; ++i)
     for (int j = 0; j < slices; ++j) {
-      // (θ, φ) → (θ + 1, φ) → (θ + 1, φ + 1) winds inward.
-      if (inward) {
-        m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-        m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-      } else {
-        m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i + 1, j)});
-        m.indices.insert(m.indices.end(), {at(i, j), at(i, j + 1), at(i + 1, j + 1)});
+      // (θ, φ) → (θ + 1, φ) → (θ + 1, φ + 1) winds inward. At the poles one triangle of each quad
+      // has two vertices at the pole (no area) and is left out.
+      if (i < stacks - 1) {  // the triangle with two vertices on the ring below
+        if (inward)
+          m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+        else
+          m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i + 1, j)});
+      }
+      if (i > 0) {  // the triangle with two vertices on the ring above
+        if (inward)
+          m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        else
+          m.indices.insert(m.indices.end(), {at(i, j), at(i, j + 1), at(i + 1, j + 1)});
       }
     }
   m.primitives.push_back(Primitive{0, static_cast<std::uint32_t>(m.triangle_count()), -1, {true, false}});

@@ -121,7 +121,8 @@ TEST(VideoSphere, ASphereAroundTheViewerWithEquirectangularUvs) {
   o.centre = Vec3d(1, 1.5, -2);
   auto tris = WriteVideoSphere(o, (dir / "sphere.glb").string());
   ASSERT_TRUE(tris.ok()) << tris.status().ToString();
-  EXPECT_EQ(*tris, 2u * 96 * 48);  // two triangles per quad (at the poles one of them has no area)
+  EXPECT_EQ(*tris,
+            2u * 96 * 48 - 2 * 96);  // two triangles per quad, one at the poles (the other has no area)
   auto s = LoadScene((dir / "sphere.glb").string());
   ASSERT_TRUE(s.ok()) << s.status().ToString();
   ASSERT_EQ(s->nodes.size(), 1u);

@@ -172,6 +172,8 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   auto run = ReadWholeFile(out / "run.json");
   ASSERT_TRUE(run.ok());
   const nlohmann::json views = nlohmann::json::parse(*run)["viewer"]["views"];
+  // The synthetic shelf's products each have their own UV space and no degenerate triangle.
+  EXPECT_EQ(nlohmann::json::parse(*run)["scene_warnings"], nlohmann::json::array());
   ASSERT_EQ(views.size(), 10u);
   EXPECT_EQ(views[0]["key"], "subgroup:all");
   EXPECT_EQ(views[3]["key"], "difference:experts-vs-novices");
@@ -411,6 +413,12 @@ TEST(RunStudy, RealViveTrialsOnAVideoSphere) {
   EXPECT_GE(p, 1.0 / 3.0 - 1e-9);
   EXPECT_NEAR(3 * p, std::round(3 * p), 1e-9) << p;
   EXPECT_TRUE(fs::exists(fs::path(o.out) / "subgroups" / "video2d" / "video.exr"));
+  auto run = ReadWholeFile(fs::path(o.out) / "run.json");
+  ASSERT_TRUE(run.ok());
+  const nlohmann::json warnings = nlohmann::json::parse(*run)["scene_warnings"];
+  EXPECT_TRUE(warnings.is_array()) << warnings;
+  // The sphere has no zero-area triangles at its poles (they are left out when it is built).
+  EXPECT_EQ(warnings, nlohmann::json::array());
 }
 
 }  // namespace

@@ -229,6 +229,9 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
   baker.Bake({}, &empty);
   std::vector<std::vector<std::uint8_t>> coverage;
   for (std::size_t t = 0; t < T; ++t) coverage.push_back(baker.Coverage(t));
+  // What limits the scene's maps: nodes left out of the targets, overlapping UVs, degenerate triangles.
+  std::vector<std::string> scene_warnings = targets.warnings;
+  for (const std::string& w : baker.warnings()) scene_warnings.push_back(w);
   const json provenance = {{"version", REGARD_VERSION},
                            {"study", study.path},
                            {"study_hash", summary.study_hash},
@@ -838,6 +841,11 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
   // The index page and run.json.
   std::string body = "<h1>Study " + Escape(study.name) + "</h1><p>" + std::to_string(ok.size()) + " of " +
                      std::to_string(N) + " participants done. Scene: " + Escape(study.scene) + ".</p>";
+  if (!scene_warnings.empty()) {
+    body += "<p class=\"note\">The scene:";
+    for (const std::string& w : scene_warnings) body += "<br>" + Escape(w);
+    body += "</p>";
+  }
   body +=
       "<h2>Participants</h2><table><tr><th>participant</th><th>attributes</th><th>recording</"
       "th><th>fixations</th><th>on "
@@ -863,7 +871,10 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
       "(long format: read.csv or pandas.read_csv).</p><p class=\"note\">regard " REGARD_VERSION
       ", study file " +
       Escape(study.path) + " (" + summary.study_hash + ").</p>";
-  json run = {{"provenance", provenance}, {"participants", json::array()}, {"comparisons", comparisons}};
+  json run = {{"provenance", provenance},
+              {"participants", json::array()},
+              {"comparisons", comparisons},
+              {"scene_warnings", scene_warnings}};
   for (const ParticipantOutcome& o : summary.participants)
     run["participants"].push_back({{"id", o.id},
                                    {"status", o.status.ok() ? "ok" : "failed"},
