@@ -11,6 +11,7 @@
 #include <random>
 
 #include "regard/fixations/detect.h"
+#include "regard/gaze/calibration.h"
 #include "regard/gaze/por.h"
 #include "regard/gaze/vergence.h"
 #include "regard/heatmap/bake.h"
@@ -147,6 +148,77 @@ TEST(VergenceAtItsLimits, ParallelRaysAreFlaggedAndHybridFallsBackToTheFirstSurf
     EXPECT_NEAR(e.point_of_regard->z, -2.0, 1e-6);
     EXPECT_EQ(e.object, "wall");
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Calibration with too few targets: what one or two targets cannot tell apart is frozen, with the
+// reason, and what they can is fitted.
+
+// 30 samples at 100 Hz on each target, both eyes' recorded directions turned by 2° of yaw (left)
+// and −2° (right) from the true ones, no noise.
+struct CalibrationSession {
+  Recording rec;
+  std::vector<gaze::CalibrationTarget> targets;
+};
+CalibrationSession LookAt(const std::vector<Vec3d>& points) {
+  CalibrationSession s;
+  s.rec.samples.Configure(Eye::kLeft, field::kRay);
+  s.rec.samples.Configure(Eye::kRight, field::kRay);
+  const Vec3d origin[2] = {Vec3d(-0.0315, 0, 0), Vec3d(0.0315, 0, 0)};
+  const Quatd error[2] = {glm::angleAxis(DegToRad(2), Vec3d(0, 1, 0)),
+                          glm::angleAxis(DegToRad(-2), Vec3d(0, 1, 0))};
+  Timestamp t = 0;
+  for (const Vec3d& p : points) {
+    s.targets.push_back({std::to_string(s.targets.size()), p, t, t + FromMilliseconds(290), false});
+    for (int i = 0; i < 30; ++i, t += FromMilliseconds(10)) {
+      GazeSample g;
+      g.time = t;
+      for (int k = 0; k < 2; ++k) {
+        EyeSample& e = g.eye(static_cast<Eye>(k));
+        e.origin = Vec3f(origin[k]);
+        e.direction = Vec3f(glm::inverse(error[k]) * glm::normalize(p - origin[k]));
+        e.status = SampleStatus::kValid;
+      }
+      s.rec.samples.Append(g);
+    }
+    t += FromMilliseconds(500);
+  }
+  return s;
+}
+
+TEST(CalibrationAtItsLimits, OneOrTwoTargetsFitWhatTheyCanAndFreezeTheRestWithTheReason) {
+  gaze::CalibrationOptions o;
+  o.fit_positions = true;
+  o.fit_depth = true;
+  // One target: yaw and pitch bring both eyes onto it; roll, positions and depth are frozen.
+  const CalibrationSession one = LookAt({Vec3d(0, 0, -1)});
+  auto r = gaze::FitCalibration(one.rec, one.targets, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const std::string frozen = Lines(r->summary.frozen);
+  EXPECT_NE(frozen.find("roll cannot be told apart"), std::string::npos) << frozen;
+  EXPECT_NE(frozen.find("all fitted targets at one depth"), std::string::npos) << frozen;
+  EXPECT_NE(frozen.find("three or more depths, found 1"), std::string::npos) << frozen;
+  EXPECT_LT(r->summary.fit_rms_deg, 0.01);  // from 2° before the fit
+  for (const gaze::EyeCorrection& e : r->calibration.eyes) {
+    EXPECT_TRUE(IsFinite(e.rotation));
+    EXPECT_EQ(e.position_offset_m, Vec3d(0.0));
+  }
+  EXPECT_FALSE(r->calibration.has_depth_correction);
+  // Two targets 20° apart at one depth: roll is fitted now; positions and depth still frozen.
+  const CalibrationSession two = LookAt({Vec3d(-0.18, 0, -1), Vec3d(0.18, 0, -1)});
+  auto r2 = gaze::FitCalibration(two.rec, two.targets, o);
+  ASSERT_TRUE(r2.ok()) << r2.status().ToString();
+  const std::string frozen2 = Lines(r2->summary.frozen);
+  EXPECT_EQ(frozen2.find("roll"), std::string::npos) << frozen2;
+  EXPECT_NE(frozen2.find("all fitted targets at one depth"), std::string::npos) << frozen2;
+  EXPECT_LT(r2->summary.fit_rms_deg, 0.01);
+  // The fitted rotation is the planted one: 2° of yaw each, to a hundredth of a degree.
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(RadToDeg(glm::length(r2->calibration.eyes[static_cast<std::size_t>(k)].rotation)), 2.0, 0.01);
+  // No target at all to fit: an error, not an identity calibration.
+  std::vector<gaze::CalibrationTarget> none = two.targets;
+  for (gaze::CalibrationTarget& t : none) t.held_out = true;
+  EXPECT_FALSE(gaze::FitCalibration(two.rec, none, o).ok());
 }
 
 // ---------------------------------------------------------------------------------------------
