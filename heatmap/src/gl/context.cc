@@ -1,12 +1,34 @@
 #include "context.h"
 
+#include <dlfcn.h>
+#include <link.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <string>
+#include <vector>
 
 namespace regard::heatmap::gl {
 namespace {
+
+// Keeps every library loaded so far (the EGL vendor library and the driver it opened) mapped until
+// the process ends. eglTerminate lets the driver be unloaded while it still holds allocations of its
+// own; LeakSanitizer, looking at exit, then reports them from an "<unknown module>" that no
+// suppression can name. Pinned, they stay attributed to the driver (tests/lsan.supp).
+void PinLoadedLibraries() {
+  std::vector<std::string> names;  // listed first: dlopen may not run inside dl_iterate_phdr
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* out) {
+        if (info->dlpi_name && *info->dlpi_name)
+          static_cast<std::vector<std::string>*>(out)->emplace_back(info->dlpi_name);
+        return 0;
+      },
+      &names);
+  for (const std::string& n : names)
+    if (void* h = dlopen(n.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE)) dlclose(h);
+}
 
 std::string EglErrorName(EGLint e) {
   switch (e) {
@@ -106,6 +128,7 @@ Result<std::unique_ptr<Context>> Context::Create() {
   if (!eglMakeCurrent(c->display_, EGL_NO_SURFACE, EGL_NO_SURFACE, c->context_))
     return Unavailable("the context cannot be made current without a surface (" +
                        EglErrorName(eglGetError()) + ")");
+  PinLoadedLibraries();
   if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(eglGetProcAddress)))
     return Unavailable("cannot load OpenGL's entry points");
   auto str = [](GLenum e) {
