@@ -298,6 +298,23 @@ TEST(RayCastingAtItsLimits, FromInsideAnObjectTheLookMeetsABackFaceAndIsFlagged)
   EXPECT_EQ(set.textures[0].Sum(), 0.0);
 }
 
+TEST(RayCastingAtItsLimits, HybridChoosesAmongFrontFacesNotWhereTheRayLeavesAnObject) {
+  // A 0.2 m ball 1 m ahead: the ray enters it at 0.8 m (its front) and leaves at 1.2 m (the inside
+  // of its back). Eyes converging at 1.25 m pick the front at 0.8 m, the only surface one can see.
+  Bench b;
+  scene::AddNode(&b.scene, scene::UvSphere(0.2), "ball", Vec3d(0, 0, -1));
+  b.Finish({"ball"});
+  const Vec3d p(0, 0, -1.25);
+  std::vector<ViewingEvent> events = {Binocular(p - Vec3d(-0.0315, 0, 0), p - Vec3d(0.0315, 0, 0))};
+  gaze::PorOptions hybrid;
+  hybrid.method = gaze::PorMethod::kHybrid;
+  const gaze::PorSummary s = Locate(b, &events, hybrid);
+  EXPECT_EQ(s.located, 1u);
+  EXPECT_EQ(events[0].por_status, "hybrid");
+  ASSERT_TRUE(events[0].point_of_regard.has_value());
+  EXPECT_NEAR(events[0].point_of_regard->z, -0.8, 2e-3);
+}
+
 TEST(RayCastingAtItsLimits, IntoEmptySpaceNothingIsHitAndTheLookIsCounted) {
   Bench b;
   scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));

@@ -129,6 +129,7 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
       const std::vector<scene::Hit> all = view->caster->CastAll(*ray, o.hybrid_max_hits, o.max_distance_m);
       double best = std::numeric_limits<double>::infinity();
       for (const scene::Hit& h : all) {
+        if (h.back_face && !DoubleSided(h, *view->scene)) continue;  // where a ray leaves an object
         const double miss = std::abs(glm::distance(h.point, eyes) - v.depth_m);
         if (miss < best) best = miss, hit = h;
       }
