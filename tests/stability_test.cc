@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "regard/fixations/detect.h"
@@ -494,18 +495,30 @@ scene::Mesh TwoSquaresOnOneUvSquare() {
   return m;
 }
 
+// One target `name` showing `mesh` 1 m ahead of the viewer, and a cpu baker at resolution² over it
+// (built in place: the baker keeps pointers into the bench).
+struct OneTarget {
+  Bench bench;
+  std::optional<heatmap::CpuBaker> baker;
+  OneTarget(const scene::Mesh& mesh, const std::string& name, int resolution) {
+    scene::AddNode(&bench.scene, mesh, name, Vec3d(0, 0, -1));
+    bench.Finish({name});
+    heatmap::BakeOptions o;
+    o.resolution = resolution;
+    auto made = heatmap::CpuBaker::Create(bench.scene, bench.targets, &*bench.caster, nullptr, o);
+    EXPECT_TRUE(made.ok()) << made.status().message();
+    if (made.ok()) baker.emplace(std::move(*made));
+  }
+};
+
 TEST(BakingAtItsLimits, OverlappingUvsAreReportedAndTheLaterSurfaceGetsNothingRatherThanAMix) {
   const scene::Mesh mesh = TwoSquaresOnOneUvSquare();
   const scene::UvReport uv = scene::CheckUvs(mesh, {});
   EXPECT_TRUE(uv.warn);
   EXPECT_NEAR(uv.overlap_share, 1.0, 0.01);  // every texel is claimed by both squares
-  Bench b;
-  scene::AddNode(&b.scene, mesh, "shelf label", Vec3d(0, 0, -1));
-  b.Finish({"shelf label"});
-  heatmap::BakeOptions o;
-  o.resolution = 128;
-  auto baker = heatmap::CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
-  ASSERT_TRUE(baker.ok());
+  OneTarget t(mesh, "shelf label", 128);
+  ASSERT_TRUE(t.baker);
+  heatmap::CpuBaker* baker = &*t.baker;
   EXPECT_TRUE(
       Contains(baker->warnings(), "shelf label: 50.0 % of the texels its triangles cover are covered twice"))
       << Lines(baker->warnings());
@@ -532,16 +545,10 @@ TEST(BakingAtItsLimits, DegenerateTrianglesAreLeftOutAndChangeNothing) {
   for (std::uint32_t i : {0u, 0u, 1u, n, n + 1, n + 2, 2u, 2u, 2u}) broken.indices.push_back(i);
   broken.primitives[0].triangle_count = static_cast<std::uint32_t>(broken.triangle_count());
   auto bake = [](const scene::Mesh& m, std::vector<std::string>* warnings) {
-    Bench b;
-    scene::AddNode(&b.scene, m, "plane", Vec3d(0, 0, -1));
-    b.Finish({"plane"});
-    heatmap::BakeOptions o;
-    o.resolution = 128;
-    auto baker = heatmap::CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
-    EXPECT_TRUE(baker.ok());
-    *warnings = baker->warnings();
+    OneTarget t(m, "plane", 128);
+    *warnings = t.baker->warnings();
     heatmap::AttentionSet set;
-    baker->Bake({Look(Vec3d(0.05, 0.02, -1)), Look(Vec3d(-0.2, 0.1, -1))}, &set);
+    t.baker->Bake({Look(Vec3d(0.05, 0.02, -1)), Look(Vec3d(-0.2, 0.1, -1))}, &set);
     return set.textures[0].ToFloat();
   };
   std::vector<std::string> clean_warnings, broken_warnings;
@@ -567,14 +574,9 @@ TEST(BakingAtItsLimits, ATargetSeenOnlyEdgeOnGetsNothingAndAtAGrazingAngleNoMore
     scene::Mesh m = scene::Rectangle(1, 1);
     if (edge_on)
       for (Vec3f& v : m.positions) v = Vec3f(v.z, v.y, -v.x);  // (x, y, z) turned 90° about +Y
-    Bench b;
-    scene::AddNode(&b.scene, m, "sign", Vec3d(0, 0, -1));
-    b.Finish({"sign"});
-    heatmap::BakeOptions o;
-    o.resolution = 256;
-    auto baker = heatmap::CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
+    OneTarget t(m, "sign", 256);
     heatmap::AttentionSet set;
-    baker->Bake({Look(Vec3d(0, 0, -1), 0.2, binocular)}, &set);
+    t.baker->Bake({Look(Vec3d(0, 0, -1), 0.2, binocular)}, &set);
     for (float v : set.textures[0].ToFloat()) EXPECT_TRUE(std::isfinite(v));
     return set.textures[0].Sum();
   };
@@ -589,11 +591,9 @@ TEST(BakingAtItsLimits, ATargetSeenOnlyEdgeOnGetsNothingAndAtAGrazingAngleNoMore
 }
 
 TEST(BakingAtItsLimits, APointOfRegardFarOutsideTheSceneOrNotFinitePaintsNothing) {
-  Bench b;
-  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
-  b.Finish({"plane"});
-  auto baker = heatmap::CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, heatmap::BakeOptions{});
-  ASSERT_TRUE(baker.ok());
+  OneTarget t(scene::Rectangle(1, 1), "plane", heatmap::BakeOptions{}.resolution);
+  ASSERT_TRUE(t.baker);
+  heatmap::CpuBaker* baker = &*t.baker;
   // 10 km and 10,000 km away (σ 175 m and 175 km: the plane lies far outside 3σ), and NaN.
   std::vector<ViewingEvent> events = {Look(Vec3d(0, 0, -1e4)), Look(Vec3d(3, 0, -1e7)),
                                       Look(Vec3d(kNaN, 0, -1)), Look(Vec3d(0, 0, -1))};

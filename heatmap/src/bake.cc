@@ -491,6 +491,10 @@ std::vector<std::string> CpuBaker::warnings() const {
   return out;
 }
 
+std::size_t CpuBaker::surface_bytes(std::size_t i) const {
+  return surfaces_[static_cast<std::size_t>(targets_->targets[i].mesh)]->bytes();
+}
+
 std::size_t CpuBaker::surface_bytes() const {
   std::vector<const TexelSurface*> seen;
   std::size_t bytes = 0;

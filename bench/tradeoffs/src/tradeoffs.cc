@@ -89,6 +89,7 @@ struct Baked {
   hm::BakeStats stats;
   double seconds = 0;  // the bake alone
   std::size_t surface_bytes = 0;
+  std::size_t unshared_surface_bytes = 0;  // each target's surface counted on its own
   std::string backend;
 };
 
@@ -106,8 +107,10 @@ Result<Baked> Bake(Shelf& s, const hm::BakeOptions& o, hm::Backend backend = hm:
     b.seconds = std::min(b.seconds, seconds);
   }
   for (std::size_t i = 0; i < b.set.textures.size(); ++i) b.coverage.push_back(baker->Coverage(i));
-  if (const auto* cpu = dynamic_cast<const hm::CpuBaker*>(baker.get()))
+  if (const auto* cpu = dynamic_cast<const hm::CpuBaker*>(baker.get())) {
     b.surface_bytes = cpu->surface_bytes();
+    for (std::size_t i = 0; i < b.set.textures.size(); ++i) b.unshared_surface_bytes += cpu->surface_bytes(i);
+  }
   b.backend = baker->backend();
   return b;
 }
@@ -795,19 +798,10 @@ Result<TradeOff> Savings(const Options& opt, bool large) {
     bo.resolution = st.resolution;
     bo.whole_uv_space = st.whole_uv_space;
     bo.jobs = 1;
-    // Per target, its surface's bytes: summed over targets, what a mesh per target would hold.
-    double unshared = 0, dense = 0;
-    {
-      std::vector<std::size_t> mesh_bytes(s.scene.meshes.size(), 0);
-      for (const scene::Target& tg : s.targets.targets) {
-        const auto m = static_cast<std::size_t>(tg.mesh);
-        const int r = bo.resolution > 0 ? bo.resolution : hm::AutoResolution(s.scene.meshes[m], bo);
-        if (!mesh_bytes[m]) mesh_bytes[m] = hm::BuildTexelSurface(s.scene.meshes[m], r, bo.uv_set).bytes();
-        unshared += static_cast<double>(mesh_bytes[m]);
-        dense += static_cast<double>(r) * r * sizeof(double);
-      }
-    }
     REGARD_ASSIGN_OR_RETURN(Baked b, Bake(s, bo));
+    double dense = 0;  // every texel of every target stored, in double
+    for (const hm::AttentionTexture& tex : b.set.textures)
+      dense += static_cast<double>(tex.resolution()) * tex.resolution() * sizeof(double);
     Point p;
     p.setting = st.label;
     p.seconds = PerEvent(b, s);
@@ -817,7 +811,7 @@ Result<TradeOff> Savings(const Options& opt, bool large) {
     p.extra["texture_mb"] = TextureMb(b.set);
     p.extra["dense_texture_mb"] = dense / 1e6;
     p.extra["surface_mb"] = static_cast<double>(b.surface_bytes) / 1e6;
-    p.extra["unshared_surface_mb"] = unshared / 1e6;
+    p.extra["unshared_surface_mb"] = static_cast<double>(b.unshared_surface_bytes) / 1e6;
     p.extra["texel_updates_per_event"] = static_cast<double>(b.stats.texel_updates) /
                                          static_cast<double>(std::max<std::size_t>(1, s.looks.size()));
     Say(opt, t.name + "   " + p.setting);

@@ -173,6 +173,8 @@ class CpuBaker : public Baker {
 
   // Memory held by the texel surfaces (shared by meshes with the same triangles and UVs).
   std::size_t surface_bytes() const;
+  // The memory of target i's texel surface alone (what it would hold with a mesh of its own).
+  std::size_t surface_bytes(std::size_t i) const;
 
  private:
   CpuBaker() = default;
