@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <thread>
 
@@ -40,6 +41,13 @@ AttentionSet& AttentionSet::operator+=(const AttentionSet& o) {
   if (textures.empty()) return *this = o;
   REGARD_CHECK(o.textures.size() == textures.size() || o.textures.empty());
   for (std::size_t i = 0; i < o.textures.size(); ++i) textures[i] += o.textures[i];
+  return *this;
+}
+
+AttentionSet& AttentionSet::operator+=(AttentionSet&& o) {
+  if (textures.empty()) return *this = std::move(o);
+  REGARD_CHECK(o.textures.size() == textures.size() || o.textures.empty());
+  for (std::size_t i = 0; i < o.textures.size(); ++i) textures[i] += std::move(o.textures[i]);
   return *this;
 }
 
@@ -197,8 +205,10 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
   std::vector<std::uint32_t> order(n);
   for (std::size_t p = 0; p < n; ++p) order[p] = static_cast<std::uint32_t>(p);
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
-  s.px.resize(n), s.py.resize(n), s.pz.resize(n), s.nx.resize(n), s.ny.resize(n), s.nz.resize(n),
-      s.texel.resize(n);
+  // Points and normals padded with a block's worth of zeros: a block's run is read 64 at a time.
+  const std::size_t padded = n + internal::kBlockTexels;
+  s.px.resize(padded), s.py.resize(padded), s.pz.resize(padded);
+  s.nx.resize(padded), s.ny.resize(padded), s.nz.resize(padded), s.texel.resize(n);
   for (std::size_t o = 0; o < n; ++o) {
     const std::size_t p = order[o];
     s.px[o] = point[p].x, s.py[o] = point[p].y, s.pz[o] = point[p].z;
@@ -258,46 +268,61 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
 
 namespace {
 
+// Sorts events along a Morton (Z-order) curve through their points of regard, on a grid of 1 cm
+// cells over their bounding box; stable, so that events in one cell keep their order.
+void SpatialOrder(std::vector<const ViewingEvent*>* events) {
+  if (events->size() < 2) return;
+  Vec3d lo(std::numeric_limits<double>::infinity());
+  for (const ViewingEvent* e : *events) lo = glm::min(lo, *e->point_of_regard);
+  constexpr double kCell = 0.01;
+  constexpr std::uint32_t kMax = (1u << 21) - 1;
+  auto spread = [](std::uint64_t v) {  // the 21 bits of v, two zero bits after each
+    v &= 0x1FFFFF;
+    v = (v | v << 32) & 0x1F00000000FFFFull;
+    v = (v | v << 16) & 0x1F0000FF0000FFull;
+    v = (v | v << 8) & 0x100F00F00F00F00Full;
+    v = (v | v << 4) & 0x10C30C30C30C30C3ull;
+    v = (v | v << 2) & 0x1249249249249249ull;
+    return v;
+  };
+  std::vector<std::pair<std::uint64_t, const ViewingEvent*>> keyed;
+  keyed.reserve(events->size());
+  for (const ViewingEvent* e : *events) {
+    const Vec3d q = (*e->point_of_regard - lo) / kCell;
+    auto cell = [&](double c) {
+      return static_cast<std::uint64_t>(std::min(static_cast<double>(kMax), std::max(0.0, c)));
+    };
+    keyed.emplace_back(spread(cell(q.x)) | spread(cell(q.y)) << 1 | spread(cell(q.z)) << 2, e);
+  }
+  std::stable_sort(keyed.begin(), keyed.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 0; i < keyed.size(); ++i) (*events)[i] = keyed[i].second;
+}
+
 // One eye's depth map over the cone from the eye around the kernel's support (sphere of `reach`
 // about p): distances along each pixel's centre ray, cast with Embree's coherent 16-ray packets.
-// With stride S > 1, rays are cast first on every S-th pixel of each axis; a cell of S × S pixels
-// whose four corners agree (all see nothing within range, or all hit within S · 3 pixel
-// footprints of each other, as one surface slanted up to 70° does) is filled in bilinearly, and
-// only the others are cast pixel by pixel. Depth edges are thus found at full resolution; an
+// With stride S > 1, rays are cast first on every S-th pixel of each axis (the lattice); a cell of
+// S × S pixels whose four corners agree (all see nothing within range, or all hit within S · 3
+// pixel footprints of each other, as one surface slanted up to 70° does) is filled in bilinearly,
+// and the others are cast pixel by pixel. Depth edges are thus found at full resolution; an
 // occluder that fits between the corners of a smooth cell (thinner than S pixels) is missed.
+//
+// The map is made on demand: a pixel is worked out when the bake first reads it (At), the lattice
+// in groups of 4 × 4 points (one packet), a cell when one of its pixels is read. Every pixel read
+// has the value the whole map cast at once would give it (a pixel on an edge between two cells is
+// cast when either cell is not smooth, interpolated when both are), but only the part of the cone
+// where targets lie, and for the second eye only where the first does not see, costs rays.
 struct DepthMap {
   Vec3d eye{0.0}, right{0.0}, up{0.0}, axis{0.0};
   double tan_half = 0;
   int n = 0;
-  std::vector<float> depth;
-  std::vector<Vec3f> dirs;
-  std::vector<std::uint32_t> pixels;
-  std::vector<float> cast;
-  std::vector<int> lattice;          // scratch, kept between events
-  std::vector<std::uint8_t> queued;  // scratch: pixels already in `pixels`
   std::size_t rays = 0;
 
-  Vec3f Dir(int i, int j) const {
-    const double a = (2.0 * (i + 0.5) / n - 1) * tan_half, b = (2.0 * (j + 0.5) / n - 1) * tan_half;
-    return Vec3f(glm::normalize(axis + a * right + b * up));
-  }
-  // Casts the rays of `pixels` into depth.
-  void Cast(const scene::RayCaster& caster, double far) {
-    dirs.resize(pixels.size());
-    cast.resize(pixels.size());
-    for (std::size_t k = 0; k < pixels.size(); ++k)
-      dirs[k] = Dir(static_cast<int>(pixels[k] % static_cast<std::uint32_t>(n)),
-                    static_cast<int>(pixels[k] / static_cast<std::uint32_t>(n)));
-    caster.Distances(eye, dirs.data(), dirs.size(), far, cast.data());
-    for (std::size_t k = 0; k < pixels.size(); ++k) depth[pixels[k]] = cast[k];
-    rays += pixels.size();
-  }
-
-  // False where the eye lies (nearly) inside the support: no cone holds it.
-  bool Build(const scene::RayCaster& caster, const Vec3d& e, const Vec3d& p, double reach, int res,
-             int stride) {
+  // False where the eye lies (nearly) inside the support: no cone holds it. Casts nothing yet.
+  bool Build(const scene::RayCaster& c, const Vec3d& e, const Vec3d& p, double reach, int res, int stride) {
     const double D = glm::distance(e, p);
     if (!(reach < 0.95 * D)) return false;
+    caster_ = &c;
     eye = e, n = res;
     axis = (p - e) / D;
     const double sin_half = reach / D;
@@ -305,56 +330,139 @@ struct DepthMap {
     const Vec3d helper = std::abs(axis.y) < 0.9 ? Vec3d(0, 1, 0) : Vec3d(1, 0, 0);
     right = glm::normalize(glm::cross(axis, helper));
     up = glm::cross(right, axis);
-    depth.assign(static_cast<std::size_t>(n) * n, 0.0f);
-    queued.resize(depth.size(), 0);
-    const double far = D + reach + 1e-3;
+    far_ = D + reach + 1e-3;
+    footprint_ = 2 * tan_half / n;
     const int S = std::max(1, std::min(stride, n - 1));
-    // The lattice: pixels 0, S, 2S, ... and the last one on each axis.
-    std::vector<int>& at = lattice;
-    at.clear();
-    for (int k = 0; k < n - 1; k += S) at.push_back(k);
-    at.push_back(n - 1);
-    pixels.clear();
-    auto px = [&](int i, int j) { return static_cast<std::uint32_t>(j * n + i); };
-    if (S == 1) {
-      for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) pixels.push_back(px(i, j));
-      Cast(caster, far);
-      return true;
+    if (S != stride_ || n != static_cast<int>(interval_.size())) {
+      stride_ = S;
+      // The lattice: pixels 0, S, 2S, ... and the last one on each axis.
+      at_.clear();
+      for (int k = 0; k < n - 1; k += S) at_.push_back(k);
+      at_.push_back(n - 1);
+      interval_.resize(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i)
+        interval_[static_cast<std::size_t>(i)] = std::min(i / S, static_cast<int>(at_.size()) - 2);
     }
-    for (int j : at)
-      for (int i : at) pixels.push_back(px(i, j));
-    Cast(caster, far);
-    const auto ffar = static_cast<float>(far);
-    const double footprint = 2 * tan_half / n;
-    pixels.clear();
-    for (std::size_t b = 0; b + 1 < at.size(); ++b)
-      for (std::size_t a = 0; a + 1 < at.size(); ++a) {
-        const int i0 = at[a], i1 = at[a + 1], j0 = at[b], j1 = at[b + 1];
-        const float d00 = depth[px(i0, j0)], d10 = depth[px(i1, j0)], d01 = depth[px(i0, j1)],
-                    d11 = depth[px(i1, j1)];
-        const float lo = std::min({d00, d10, d01, d11}), hi = std::max({d00, d10, d01, d11});
-        const bool empty = lo >= ffar;
-        const bool surface = hi < ffar && hi - lo <= static_cast<float>(3 * S * footprint * lo);
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i) {
-            const bool corner = (i == i0 || i == i1) && (j == j0 || j == j1);
-            if (corner) continue;
-            if (!empty && !surface) {
-              // Cast after the loop, over whatever a smooth neighbour filled in on a shared edge.
-              if (!queued[px(i, j)]) queued[px(i, j)] = 1, pixels.push_back(px(i, j));
-              continue;
-            }
-            const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
-                        v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
-            depth[px(i, j)] =
-                empty ? ffar : (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
-          }
-      }
-    for (std::uint32_t q : pixels) queued[q] = 0;
-    Cast(caster, far);
+    const std::size_t L = at_.size(), groups = (L + 3) / 4;
+    depth_.resize(static_cast<std::size_t>(n) * n);
+    known_.assign(depth_.size(), 0);
+    cell_.assign((L - 1) * (L - 1), kUnknown);
+    group_cast_.assign(groups * groups, 0);
     return true;
   }
+
+  // The depth (metres from the eye) at pixel (i, j), and at pixel p = j · n + i.
+  float At(int i, int j) { return AtPixel(static_cast<std::int32_t>(Px(i, j))); }
+  float AtPixel(std::int32_t p) {
+    if (!known_[static_cast<std::size_t>(p)]) Resolve(p % n, p / n);
+    return depth_[static_cast<std::size_t>(p)];
+  }
+
+ private:
+  enum : std::uint8_t { kUnknown, kEmpty, kSmooth, kMixed };
+
+  std::size_t Px(int i, int j) const { return static_cast<std::size_t>(j) * n + i; }
+  Vec3f Dir(int i, int j) const {
+    const double a = (2.0 * (i + 0.5) / n - 1) * tan_half, b = (2.0 * (j + 0.5) / n - 1) * tan_half;
+    return Vec3f(glm::normalize(axis + a * right + b * up));
+  }
+  // Casts the rays of `pixels_` into the map.
+  void Cast() {
+    dirs_.resize(pixels_.size());
+    cast_.resize(pixels_.size());
+    for (std::size_t k = 0; k < pixels_.size(); ++k)
+      dirs_[k] = Dir(static_cast<int>(pixels_[k] % static_cast<std::uint32_t>(n)),
+                     static_cast<int>(pixels_[k] / static_cast<std::uint32_t>(n)));
+    caster_->Distances(eye, dirs_.data(), dirs_.size(), far_, cast_.data());
+    for (std::size_t k = 0; k < pixels_.size(); ++k) depth_[pixels_[k]] = cast_[k], known_[pixels_[k]] = 1;
+    rays += pixels_.size();
+    pixels_.clear();
+  }
+  // Lattice point (a, b) cast, with the rest of its group of 4 × 4.
+  void EnsureLattice(std::size_t a, std::size_t b) {
+    const std::size_t L = at_.size(), groups = (L + 3) / 4, g = b / 4 * groups + a / 4;
+    if (group_cast_[g]) return;
+    group_cast_[g] = 1;
+    for (std::size_t y = b / 4 * 4; y < std::min(L, b / 4 * 4 + 4); ++y)
+      for (std::size_t x = a / 4 * 4; x < std::min(L, a / 4 * 4 + 4); ++x)
+        pixels_.push_back(static_cast<std::uint32_t>(Px(at_[x], at_[y])));
+    Cast();
+  }
+  // Cell (a, b) (lattice points a … a + 1 by b … b + 1): its class, with its corners cast; a
+  // smooth or empty cell has its inner pixels filled in, a mixed one all of its pixels cast.
+  std::uint8_t Classify(std::size_t a, std::size_t b) {
+    std::uint8_t& c = cell_[b * (at_.size() - 1) + a];
+    if (c != kUnknown) return c;
+    for (std::size_t y = b; y <= b + 1; ++y)
+      for (std::size_t x = a; x <= a + 1; ++x) EnsureLattice(x, y);
+    const int i0 = at_[a], i1 = at_[a + 1], j0 = at_[b], j1 = at_[b + 1];
+    const float d00 = depth_[Px(i0, j0)], d10 = depth_[Px(i1, j0)], d01 = depth_[Px(i0, j1)],
+                d11 = depth_[Px(i1, j1)];
+    const float lo = std::min({d00, d10, d01, d11}), hi = std::max({d00, d10, d01, d11});
+    const auto ffar = static_cast<float>(far_);
+    const bool empty = lo >= ffar;
+    const bool surface = hi < ffar && hi - lo <= static_cast<float>(3 * stride_ * footprint_ * lo);
+    c = empty ? kEmpty : surface ? kSmooth : kMixed;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const bool edge = i == i0 || i == i1 || j == j0 || j == j1;
+        if (c == kMixed) {
+          if (!known_[Px(i, j)]) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
+        } else if (!edge) {
+          depth_[Px(i, j)] = Interpolate(i, j, i0, i1, j0, j1);
+          known_[Px(i, j)] = 1;
+        }
+      }
+    if (!pixels_.empty()) Cast();
+    return c;
+  }
+  float Interpolate(int i, int j, int i0, int i1, int j0, int j1) const {
+    const float d00 = depth_[Px(i0, j0)], d10 = depth_[Px(i1, j0)], d01 = depth_[Px(i0, j1)],
+                d11 = depth_[Px(i1, j1)];
+    if (std::min({d00, d10, d01, d11}) >= static_cast<float>(far_)) return static_cast<float>(far_);
+    const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
+                v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
+    return (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
+  }
+  // Pixel (i, j) worked out: a lattice point is cast; a pixel of a mixed cell is cast with the rest
+  // of that cell; a pixel only of smooth or empty cells is interpolated.
+  void Resolve(int i, int j) {
+    // The lattice intervals holding a coordinate (two where it lies on an inner lattice line), and
+    // its lattice index where it lies on one (else −1).
+    auto intervals = [&](int x, std::size_t out[2], int* on) {
+      const auto a = static_cast<std::size_t>(interval_[static_cast<std::size_t>(x)]);
+      int count = 0;
+      *on = x == at_[a] ? static_cast<int>(a) : x == at_[a + 1] ? static_cast<int>(a + 1) : -1;
+      if (x == at_[a] && a > 0) out[count++] = a - 1;
+      out[count++] = a;
+      if (x == at_[a + 1] && a + 2 < at_.size()) out[count++] = a + 1;
+      return count;
+    };
+    std::size_t ai[2], bi[2];
+    int on_i = -1, on_j = -1;
+    const int na = intervals(i, ai, &on_i), nb = intervals(j, bi, &on_j);
+    if (on_i >= 0 && on_j >= 0)
+      return EnsureLattice(static_cast<std::size_t>(on_i), static_cast<std::size_t>(on_j));
+    bool mixed = false;
+    for (int y = 0; y < nb; ++y)
+      for (int x = 0; x < na; ++x) mixed = Classify(ai[x], bi[y]) == kMixed || mixed;
+    if (mixed) return;  // cast with its mixed cell
+    depth_[Px(i, j)] = Interpolate(i, j, at_[ai[0]], at_[ai[0] + 1], at_[bi[0]], at_[bi[0] + 1]);
+    known_[Px(i, j)] = 1;
+  }
+
+  const scene::RayCaster* caster_ = nullptr;
+  double far_ = 0, footprint_ = 0;
+  int stride_ = 0;
+  std::vector<float> depth_;
+  std::vector<std::uint8_t> known_;
+  std::vector<int> at_;                   // the lattice's pixel coordinates (both axes)
+  std::vector<int> interval_;             // per pixel coordinate: a with at[a] ≤ x ≤ at[a + 1]
+  std::vector<std::uint8_t> cell_;        // per cell of the lattice, row-major
+  std::vector<std::uint8_t> group_cast_;  // per group of 4 × 4 lattice points
+  std::vector<std::uint32_t> pixels_;     // scratch: pixels to cast
+  std::vector<Vec3f> dirs_;
+  std::vector<float> cast_;
 };
 
 enum class Facing : std::uint8_t { kAwayAll, kTowardAll, kMixed };
@@ -378,13 +486,16 @@ Facing FacingOf(const TexelSurface::Block& b, const Vec3d& e, double flip) {
   return Facing::kMixed;
 }
 
-// Whether nothing in the depth map lies in front of the block's sphere: every pixel ray through
-// the sphere's image reaches at least its centre's distance less its diameter (the slack lets the
-// block's own surface, slanted, be met just before the sphere). Then each texel of the block that
-// faces the eye counts as seen (a front-facing patch this small cannot hide itself). B, C: the map
-// frame from the node's frame (q = B x + C), row-major. Blocks whose image spans more than 16 × 16
-// pixels, or holds no pixel centre, are left to the per-texel test.
-bool Unoccluded(const DepthMap& m, const float* B, const float* C, const TexelSurface::Block& b) {
+// Whether nothing in the depth map lies in front of the block: every pixel ray through the image of
+// the block's sphere reaches at least the block's own depth along it, less the sphere's diameter
+// (the slack lets the block's own surface be met a little early). The block's own depth along a
+// ray: where the ray meets the plane through the block's centre across its mean normal, for a block
+// whose normals stay within 18° of it, clamped to the sphere's depth range; else the centre's depth.
+// Then each texel of the block that faces the eye counts as seen (a front-facing patch this small
+// cannot hide itself). B, C: the map frame from the node's frame (q = B x + C), N the normals' map
+// (B's inverse transpose), all row-major. Blocks whose image spans more than 16 × 16 pixels, or
+// holds no pixel centre, are left to the per-texel test.
+bool Unoccluded(DepthMap& m, const float* B, const float* C, const float* N, const TexelSurface::Block& b) {
   const Vec3f& x = b.centre;
   const double qx = B[0] * x.x + B[1] * x.y + B[2] * x.z + C[0];
   const double qy = B[3] * x.x + B[4] * x.y + B[5] * x.z + C[1];
@@ -399,13 +510,27 @@ bool Unoccluded(const DepthMap& m, const float* B, const float* C, const TexelSu
   const int j0 = std::max(0, static_cast<int>(std::ceil(v - disc - 0.5))),
             j1 = std::min(m.n - 1, static_cast<int>(std::floor(v + disc - 0.5)));
   if (i1 - i0 > 16 || j1 - j0 > 16) return false;
-  const auto near_side = static_cast<float>(std::sqrt(qx * qx + qy * qy + qz * qz) - 2 * r);
+  const double dist = std::sqrt(qx * qx + qy * qy + qz * qz);
+  const bool flat = b.cos_spread >= 0.95f;
+  const Vec3f& a = b.axis;
+  const double nx = N[0] * a.x + N[1] * a.y + N[2] * a.z, ny = N[3] * a.x + N[4] * a.y + N[5] * a.z,
+               nz = N[6] * a.x + N[7] * a.y + N[8] * a.z;
+  const double plane = nx * qx + ny * qy + nz * qz;  // n · q_c: the plane is n · q = plane
   int rays = 0;
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i) {
       const double du = i + 0.5 - u, dv = j + 0.5 - v;
       if (du * du + dv * dv > disc * disc) continue;
-      if (m.depth[static_cast<std::size_t>(j) * m.n + i] < near_side) return false;
+      double own = dist;
+      if (flat) {
+        // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
+        const double s = (i + 0.5 - half) / to_px, w = (j + 0.5 - half) / to_px;
+        const double along = nx * s + ny * w + nz;
+        const double len = std::sqrt(s * s + w * w + 1);
+        own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
+        own = std::clamp(own, dist - r, dist + r);
+      }
+      if (m.At(i, j) < static_cast<float>(own - 2 * r)) return false;
       ++rays;
     }
   return rays > 0;
@@ -517,6 +642,10 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
   std::vector<const ViewingEvent*> todo;
   for (const ViewingEvent& e : events)
     if (internal::Bakeable(e)) todo.push_back(&e);
+  // In a static scene, events on one object follow each other (the sum does not depend on the
+  // order beyond round-off), so that its tiles and texel points stay in cache from one event to the
+  // next, and each thread's run covers its own part of the scene. A moving scene keeps time order.
+  if (!motion_) SpatialOrder(&todo);
   int jobs =
       options_.jobs > 0 ? options_.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), todo.size() / 8 + 1));
@@ -545,7 +674,7 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
   BakeStats total;
   for (std::size_t j = 0; j < parts.size(); ++j) {
     threads[j].join();
-    *out += parts[j];
+    *out += std::move(parts[j]);
     total += stats[j];
   }
   return total;
@@ -607,7 +736,6 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
             if (!maps[j].Build(*caster, eyes[j], p, reach, options_.shadow_map_resolution,
                                options_.shadow_map_stride))
               vis = Visibility::kExact;
-          for (int j = 0; j < n_eyes; ++j) stats.shadow_rays += maps[j].rays, maps[j].rays = 0;
           if (vis == Visibility::kExact)
             ++stats.exact_fallbacks;
           else
@@ -631,59 +759,54 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         const double local_reach = uniform ? reach / scale : reach * frob;
         // Each eye's map frame from the node's frame: q = B x + c, in float for the texel loop.
         struct EyeMap {
-          float b[9], c[3], e[3];
-          float to_px, half_n, footprint;
-          int n;
-          const float* depth;
+          internal::ShadowEye s;
+          float nb[9];  // normals into the map frame: B's inverse transpose, row-major
+          DepthMap* map;
         } em[2];
         for (int j = 0; j < n_eyes; ++j) {
-          em[j].e[0] = static_cast<float>(el[j].x), em[j].e[1] = static_cast<float>(el[j].y),
-          em[j].e[2] = static_cast<float>(el[j].z);
+          internal::ShadowEye& se = em[j].s;
+          se.e[0] = static_cast<float>(el[j].x), se.e[1] = static_cast<float>(el[j].y),
+          se.e[2] = static_cast<float>(el[j].z);
+          se.flip = static_cast<float>(flip), se.scale = static_cast<float>(scale);
           if (vis != Visibility::kShadowMap) continue;
-          const DepthMap& m = maps[j];
+          DepthMap& m = maps[j];
           const glm::dmat3 R = glm::transpose(glm::dmat3(m.right, m.up, m.axis));
           const glm::dmat3 B = R * lin;
           const Vec3d c = R * (Vec3d(w[3]) - m.eye);
+          const glm::dmat3 NB = glm::transpose(glm::inverse(B));
           for (int r = 0; r < 3; ++r) {
-            for (int col = 0; col < 3; ++col) em[j].b[3 * r + col] = static_cast<float>(B[col][r]);
-            em[j].c[r] = static_cast<float>(c[r]);
+            for (int col = 0; col < 3; ++col) {
+              se.b[3 * r + col] = static_cast<float>(B[col][r]);
+              em[j].nb[3 * r + col] = static_cast<float>(NB[col][r]);
+            }
+            se.c[r] = static_cast<float>(c[r]);
           }
-          em[j].to_px = static_cast<float>(0.5 * m.n / m.tan_half);
-          em[j].half_n = 0.5f * static_cast<float>(m.n);
-          em[j].footprint = static_cast<float>(2 * m.tan_half / m.n);
-          em[j].n = m.n;
-          em[j].depth = m.depth.data();
+          se.to_px = static_cast<float>(0.5 * m.n / m.tan_half);
+          se.half_n = 0.5f * static_cast<float>(m.n);
+          se.footprint = static_cast<float>(2 * m.tan_half / m.n);
+          se.n = m.n;
+          em[j].map = &m;
         }
-        const auto fscale = static_cast<float>(scale), fflip = static_cast<float>(flip);
         const auto finv2s2 = static_cast<float>(1.0 / (2 * sigma * sigma));
         // Whether point i faces an eye that sees it.
         auto visible = [&](std::size_t i) __attribute__((always_inline)) {
           const float x = surf.px[i], y = surf.py[i], z = surf.pz[i];
           bool seen = false;
           for (int j = 0; j < n_eyes && !seen; ++j) {
-            const EyeMap& m = em[j];
+            const internal::ShadowEye& m = em[j].s;
+            if (vis == Visibility::kShadowMap) {
+              float r, bias;
+              const std::int32_t px =
+                  internal::ShadowPoint(m, x, y, z, surf.nx[i], surf.ny[i], surf.nz[i], &r, &bias);
+              seen = px >= 0 && !(r > em[j].map->AtPixel(px) + bias);
+              continue;
+            }
             const float facing =
-                fflip * (surf.nx[i] * (m.e[0] - x) + surf.ny[i] * (m.e[1] - y) + surf.nz[i] * (m.e[2] - z));
+                m.flip * (surf.nx[i] * (m.e[0] - x) + surf.ny[i] * (m.e[1] - y) + surf.nz[i] * (m.e[2] - z));
             if (!(facing > 0)) continue;  // a back face for this eye
             if (vis == Visibility::kExact) {
               ++stats.visibility_rays;
               if (caster->Occluded(eyes[j], Vec3d(w * glm::dvec4(x, y, z, 1.0)))) continue;
-            } else if (vis == Visibility::kShadowMap) {
-              const float qx = m.b[0] * x + m.b[1] * y + m.b[2] * z + m.c[0];
-              const float qy = m.b[3] * x + m.b[4] * y + m.b[5] * z + m.c[1];
-              const float qz = m.b[6] * x + m.b[7] * y + m.b[8] * z + m.c[2];
-              if (!(qz > 0)) continue;
-              const float to_px = m.to_px / qz;
-              const int pi = std::clamp(static_cast<int>(qx * to_px + m.half_n), 0, m.n - 1);
-              const int pj = std::clamp(static_cast<int>(qy * to_px + m.half_n), 0, m.n - 1);
-              const float d2 = qx * qx + qy * qy + qz * qz, r = std::sqrt(d2);
-              // The bias grows with the pixel's footprint at x and the surface's slant there:
-              // footprint · (0.5 + (1 − cos²)/cos), cos = facing · scale / dist ≥ 0.03 (at 0.1 and
-              // a factor of 0.75, grazing box sides showed streaks of false shadow).
-              const float a = std::max(facing * fscale, 0.03f * r);
-              const float slant = (d2 - a * a) / (a * r);
-              const float bias = r * (1e-4f + m.footprint * (0.5f + slant));
-              if (r > m.depth[pj * m.n + pi] + bias) continue;
             }
             seen = true;
           }
@@ -714,6 +837,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
             return dx * dx + dy * dy + dz * dz <= r * r;
           };
           alignas(64) float weights[internal::kBlockTexels];
+          alignas(64) std::int32_t lookup_pixel[internal::kBlockTexels];
+          alignas(64) float lookup_r[internal::kBlockTexels], lookup_bias[internal::kBlockTexels];
           for (const TexelSurface::Tile& tile : surf.tiles) {
             if (!options_.whole_uv_space && !near(tile.centre, tile.radius)) continue;
             double* data = nullptr;
@@ -723,33 +848,64 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               // Whole blocks first: turned away from every eye, nothing; facing an eye that sees
               // all of it, no texel needs a test of its own.
               bool all_back = !options_.whole_uv_space, all_seen = false;
+              Facing facing[2] = {Facing::kMixed, Facing::kMixed};
               for (int j = 0; j < n_eyes && !all_seen && !options_.whole_uv_space; ++j) {
-                const Facing f = FacingOf(block, el[j], flip);
+                const Facing f = facing[j] = FacingOf(block, el[j], flip);
                 all_back = all_back && f == Facing::kAwayAll;
                 if (f != Facing::kTowardAll) continue;
-                all_seen = vis == Visibility::kNone ||
-                           (vis == Visibility::kShadowMap && Unoccluded(maps[j], em[j].b, em[j].c, block));
+                all_seen =
+                    vis == Visibility::kNone || (vis == Visibility::kShadowMap &&
+                                                 Unoccluded(maps[j], em[j].s.b, em[j].s.c, em[j].nb, block));
               }
               ++(all_back || all_seen ? stats.blocks_whole : stats.blocks_per_texel);
               if (all_back) continue;
-              // A full block seen whole: its 64 texels are 64 consecutive values of the tile.
-              if (all_seen && block.last - block.first == internal::kBlockTexels) {
-                const int in = internal::GaussianWeights(&surf.px[block.first], &surf.py[block.first],
-                                                         &surf.pz[block.first], g, weights);
+              // The weights of the block's run of 64 points (a partial block's run reads on into
+              // the next block's points, or the padding after the last: those weights are unused).
+              const int in = internal::GaussianWeights(&surf.px[block.first], &surf.py[block.first],
+                                                       &surf.pz[block.first], g, weights);
+              const std::uint32_t points = block.last - block.first;
+              if (points == internal::kBlockTexels) {
                 if (in == 0) continue;
+                // A full block seen whole: its 64 texels are 64 consecutive values of the tile.
+                if (all_seen) {
+                  if (!data) data = tex.TileData(tile.index);
+                  const std::uint32_t t = surf.texel[block.first];
+                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16));
+                  stats.texel_updates += static_cast<std::size_t>(in);
+                  painted = true;
+                  continue;
+                }
+              }
+              if (vis == Visibility::kShadowMap && !all_seen) {
+                // Texel by texel against the depth maps, eye by eye while any texel in the cut is
+                // unseen: the arithmetic eight texels a step, then one look-up each.
+                std::uint64_t unseen = 0;
+                for (std::uint32_t q = 0; q < points; ++q) unseen |= std::uint64_t{weights[q] != 0.0f} << q;
+                std::uint64_t seen = 0;
+                for (int j = 0; j < n_eyes && unseen; ++j) {
+                  if (facing[j] == Facing::kAwayAll) continue;
+                  const std::size_t f = block.first;
+                  internal::ShadowLookups(&surf.px[f], &surf.py[f], &surf.pz[f], &surf.nx[f], &surf.ny[f],
+                                          &surf.nz[f], em[j].s, lookup_pixel, lookup_r, lookup_bias);
+                  for (std::uint64_t left = unseen; left; left &= left - 1) {
+                    const int q = __builtin_ctzll(left);
+                    const std::int32_t px = lookup_pixel[q];
+                    if (px >= 0 && !(lookup_r[q] > em[j].map->AtPixel(px) + lookup_bias[q]))
+                      seen |= std::uint64_t{1} << q;
+                  }
+                  unseen &= ~seen;
+                }
+                if (!seen) continue;
                 if (!data) data = tex.TileData(tile.index);
-                const std::uint32_t t = surf.texel[block.first];
-                internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16));
-                stats.texel_updates += static_cast<std::size_t>(in);
-                painted = true;
+                for (std::uint64_t left = seen; left; left &= left - 1)
+                  add(data, block.first + static_cast<std::uint32_t>(__builtin_ctzll(left)),
+                      d * static_cast<double>(weights[__builtin_ctzll(left)]));
                 continue;
               }
-              for (std::size_t i = block.first; i < block.last; ++i) {
-                const float r2 =
-                    internal::Radius2(g, surf.px[i] - g.px, surf.py[i] - g.py, surf.pz[i] - g.pz);
-                if (r2 > g.cut2 || !(all_seen || visible(i))) continue;
+              for (std::uint32_t q = 0; q < points; ++q) {
+                if (weights[q] == 0.0f || !(all_seen || visible(block.first + q))) continue;
                 if (!data) data = tex.TileData(tile.index);
-                add(data, i, d * static_cast<double>(internal::ExpNeg(r2 * g.inv2s2)));
+                add(data, block.first + q, d * static_cast<double>(weights[q]));
               }
             }
           }
@@ -769,6 +925,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         }
       }
     }
+    if (maps_built)
+      for (int j = 0; j < n_eyes; ++j) stats.shadow_rays += maps[j].rays, maps[j].rays = 0;
     stats.baked += painted;
   }
   return stats;

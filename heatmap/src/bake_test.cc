@@ -446,5 +446,48 @@ TEST(AttentionTexture, TenMillionEventsOnOneTexelSumExactly) {
   EXPECT_EQ(t.bytes(), 32u * 32u * sizeof(double));
 }
 
+TEST(AttentionTexture, TilesFreedAndTakenAgainStartAtZero) {
+  // Tiles come from a shared pool: a texture's freed tiles are handed to the next one, and must
+  // hold nothing of the old values (thousands of tiles, so whole chunks are freed and reused too).
+  for (int round = 0; round < 3; ++round) {
+    std::vector<AttentionTexture> many;
+    for (int k = 0; k < 8; ++k) {
+      many.emplace_back(1024);
+      for (int y = 0; y < 1024; y += 16)
+        for (int x = 0; x < 1024; x += 16) {
+          EXPECT_EQ(many.back().At(x, y), 0.0) << round << " " << k << " " << x << " " << y;
+          many.back().Add(x, y, 1.0 + round);
+          many.back().Add(x + 1, y + 1, 2.0);
+        }
+      ASSERT_EQ(many.back().tiles_allocated(), 32u * 32u);
+    }
+    double sum = 0;
+    for (const AttentionTexture& t : many) sum += t.Sum();
+    EXPECT_DOUBLE_EQ(sum, 8.0 * 64 * 64 * (3.0 + round));
+  }
+}
+
+TEST(AttentionSet, SummingByMoveEqualsSummingByCopy) {
+  // A set of two textures; b overlaps a on one tile and has one of its own.
+  AttentionSet a, b;
+  for (AttentionSet* s : {&a, &b}) {
+    s->names = {"x", "y"};
+    s->textures.emplace_back(64), s->textures.emplace_back(64);
+  }
+  a.textures[0].Add(1, 1, 1.0);
+  b.textures[0].Add(1, 1, 0.5);
+  b.textures[0].Add(40, 40, 2.0);
+  b.textures[1].Add(3, 60, 4.0);
+  AttentionSet by_copy = a, by_move = a;
+  by_copy += b;
+  by_move += std::move(b);
+  for (std::size_t i = 0; i < 2; ++i)
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) EXPECT_EQ(by_move.textures[i].At(x, y), by_copy.textures[i].At(x, y));
+  EXPECT_EQ(by_move.textures[0].At(1, 1), 1.5);
+  EXPECT_EQ(by_move.textures[0].At(40, 40), 2.0);
+  EXPECT_EQ(by_move.textures[1].At(3, 60), 4.0);
+}
+
 }  // namespace
 }  // namespace regard::heatmap

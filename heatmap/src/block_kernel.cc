@@ -5,8 +5,13 @@
 #include "block_kernel.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace regard::heatmap::internal {
 namespace {
@@ -24,6 +29,12 @@ int WeightsPortable(const float* x, const float* y, const float* z, const Gaussi
 
 void AddScaledPortable(const float* w, double scale, double* out) {
   for (int i = 0; i < kBlockTexels; ++i) out[i] += scale * static_cast<double>(w[i]);
+}
+
+void ShadowLookupsPortable(const float* x, const float* y, const float* z, const float* nx, const float* ny,
+                           const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias) {
+  for (int i = 0; i < kBlockTexels; ++i)
+    pixel[i] = ShadowPoint(m, x[i], y[i], z[i], nx[i], ny[i], nz[i], &r[i], &bias[i]);
 }
 
 #if defined(__x86_64__)
@@ -63,6 +74,41 @@ __attribute__((target("avx2,fma"))) int WeightsAvx2(const float* x, const float*
   return count;
 }
 
+// Toward zero (out of range or NaN: the least int), then clamped to [0, hi].
+__attribute__((target("avx2,fma"), always_inline)) inline V8i ClampedPixel(V8f v, std::int32_t hi) {
+  const auto k = reinterpret_cast<V8i>(_mm256_cvttps_epi32(reinterpret_cast<__m256>(v)));
+  const V8i lo = k < 0 ? V8i{} : k;
+  return lo > hi ? V8i{} + hi : lo;
+}
+
+__attribute__((target("avx2,fma"))) void ShadowLookupsAvx2(const float* x, const float* y, const float* z,
+                                                           const float* nx, const float* ny, const float* nz,
+                                                           const ShadowEye& m, std::int32_t* pixel, float* r,
+                                                           float* bias) {
+  // ShadowPoint, eight points a step.
+  for (int i = 0; i < kBlockTexels; i += 8) {
+    const V8f px = Load8(x + i), py = Load8(y + i), pz = Load8(z + i);
+    const V8f facing = m.flip * (Load8(nx + i) * (m.e[0] - px) + Load8(ny + i) * (m.e[1] - py) +
+                                 Load8(nz + i) * (m.e[2] - pz));
+    const V8f qx = m.b[0] * px + m.b[1] * py + m.b[2] * pz + m.c[0];
+    const V8f qy = m.b[3] * px + m.b[4] * py + m.b[5] * pz + m.c[1];
+    const V8f qz = m.b[6] * px + m.b[7] * py + m.b[8] * pz + m.c[2];
+    const V8f to_px = m.to_px / (qz > 1e-30f ? qz : V8f{} + 1e-30f);
+    const V8i pi = ClampedPixel(qx * to_px + m.half_n, m.n - 1),
+              pj = ClampedPixel(qy * to_px + m.half_n, m.n - 1);
+    const V8f d2 = qx * qx + qy * qy + qz * qz;
+    const V8f ri = reinterpret_cast<V8f>(_mm256_sqrt_ps(reinterpret_cast<__m256>(d2)));
+    const V8f fa = facing * m.scale, floor_a = 0.03f * ri;
+    const V8f a = fa > floor_a ? fa : floor_a;
+    const V8f slant = (d2 - a * a) / (a * ri);
+    const V8f bi = ri * (1e-4f + m.footprint * (0.5f + slant));
+    const V8i p = (facing > 0.0f) & (qz > 0.0f) ? pj * m.n + pi : V8i{} - 1;
+    std::memcpy(pixel + i, &p, sizeof p);
+    std::memcpy(r + i, &ri, sizeof ri);
+    std::memcpy(bias + i, &bi, sizeof bi);
+  }
+}
+
 __attribute__((target("avx2,fma"))) void AddScaledAvx2(const float* w, double scale, double* out) {
   for (int i = 0; i < kBlockTexels; i += 8) {
     const V8f v = Load8(w + i);
@@ -96,6 +142,14 @@ int GaussianWeights(const float* x, const float* y, const float* z, const Gaussi
   if (isa == Isa::kAvx2) return WeightsAvx2(x, y, z, g, w);
 #endif
   return WeightsPortable(x, y, z, g, w);
+}
+
+void ShadowLookups(const float* x, const float* y, const float* z, const float* nx, const float* ny,
+                   const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias, Isa isa) {
+#if defined(__x86_64__)
+  if (isa == Isa::kAvx2) return ShadowLookupsAvx2(x, y, z, nx, ny, nz, m, pixel, r, bias);
+#endif
+  ShadowLookupsPortable(x, y, z, nx, ny, nz, m, pixel, r, bias);
 }
 
 void AddScaled(const float* w, double scale, double* out, Isa isa) {

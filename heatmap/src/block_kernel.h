@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -73,5 +74,51 @@ int GaussianWeights(const float* x, const float* y, const float* z, const Gaussi
 
 // out[i] += scale · w[i] for i < 64.
 void AddScaled(const float* w, double scale, double* out, Isa isa = BestIsa());
+
+// One eye's depth map as a node's frame sees it, for the per-texel shadow-map test.
+struct ShadowEye {
+  float b[9], c[3];  // the map frame from the node's frame: q = B x + c (B row-major)
+  float e[3];        // the eye, node frame
+  float to_px;       // pixels per unit of q.x / q.z: n / (2 tan(half angle))
+  float half_n;      // n / 2
+  float footprint;   // a pixel's width per metre of distance: 2 tan(half angle) / n
+  float flip;        // −1 for a mirroring node (its winding turns round), else 1
+  float scale;       // the node's scale (cube root of |det|): local facing to metres
+  std::int32_t n;    // pixels per side
+};
+
+// The shadow-map test of the 64 points of a block's run (node frame, unit normals nx, ny, nz),
+// split into what needs the map and what does not. For each point: the pixel its direction from
+// the eye falls in (j · n + i, clamped to the map), or −1 where the point faces away from the eye
+// or lies behind it; its distance r from the eye; and the bias, which grows with the pixel's
+// footprint at r and the surface's slant there: footprint · r · (0.5 + (1 − cos²)/cos), cos =
+// facing · scale / r ≥ 0.03 (with 0.1 and a factor of 0.75, grazing box sides showed streaks of
+// false shadow). The point is seen where r ≤ depth(pixel) + bias.
+void ShadowLookups(const float* x, const float* y, const float* z, const float* nx, const float* ny,
+                   const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias,
+                   Isa isa = BestIsa());
+
+// The shadow test of one point (ShadowLookups' arithmetic, which its AVX2 build repeats eight
+// points a step): returns the pixel (−1: facing away, or behind the eye) and writes r and the bias.
+inline std::int32_t ShadowPoint(const ShadowEye& m, float x, float y, float z, float nx, float ny, float nz,
+                                float* r, float* bias) {
+  const float facing = m.flip * (nx * (m.e[0] - x) + ny * (m.e[1] - y) + nz * (m.e[2] - z));
+  const float qx = m.b[0] * x + m.b[1] * y + m.b[2] * z + m.c[0];
+  const float qy = m.b[3] * x + m.b[4] * y + m.b[5] * z + m.c[1];
+  const float qz = m.b[6] * x + m.b[7] * y + m.b[8] * z + m.c[2];
+  const float to_px = m.to_px / std::max(qz, 1e-30f);
+  // Toward zero, as cvttps2dq (out of range or NaN: the least int, clamped to 0).
+  auto to_int = [](float v) {
+    return v > -2147483648.0f && v < 2147483648.0f ? static_cast<std::int32_t>(v) : INT32_MIN;
+  };
+  const std::int32_t pi = std::clamp(to_int(qx * to_px + m.half_n), 0, m.n - 1);
+  const std::int32_t pj = std::clamp(to_int(qy * to_px + m.half_n), 0, m.n - 1);
+  const float d2 = qx * qx + qy * qy + qz * qz;
+  *r = std::sqrt(d2);
+  const float a = std::max(facing * m.scale, 0.03f * *r);
+  const float slant = (d2 - a * a) / (a * *r);
+  *bias = *r * (1e-4f + m.footprint * (0.5f + slant));
+  return facing > 0 && qz > 0 ? pj * m.n + pi : -1;
+}
 
 }  // namespace regard::heatmap::internal

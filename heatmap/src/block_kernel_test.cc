@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
 #include <vector>
 
+#include "regard/core/geometry.h"
 #include "regard/heatmap/texture.h"
 
 namespace regard::heatmap::internal {
@@ -84,6 +86,78 @@ TEST(GaussianWeights, EveryBuildMatchesTheClosedFormInDouble) {
       for (int i = 0; i < kBlockTexels; ++i) EXPECT_DOUBLE_EQ(out[i], 1.0 + 0.25 * static_cast<double>(w[i]));
     }
   }
+}
+
+TEST(ShadowLookups, EveryBuildFindsThePixelDistanceAndBiasOfTheClosedForm) {
+  // The map frame is the node's (B = I, c = 0), the eye at the origin looking along +z through a
+  // 64² map of half-angle atan 0.1. Points at 0.5–2 m inside the cone; a quarter turned away from
+  // the eye, a few behind it; the rest tilted up to 80° from the line of sight.
+  std::vector<Isa> builds = {Isa::kPortable};
+  if (BestIsa() != Isa::kPortable) builds.push_back(BestIsa());
+  ShadowEye m{};
+  m.b[0] = m.b[4] = m.b[8] = 1.0f;
+  const double tan_half = 0.1;
+  m.n = 64;
+  m.to_px = static_cast<float>(0.5 * m.n / tan_half);
+  m.half_n = 0.5f * static_cast<float>(m.n);
+  m.footprint = static_cast<float>(2 * tan_half / m.n);
+  m.flip = 1.0f;
+  m.scale = 1.0f;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1), depth(0.5, 2.0), tilt(0, 1.4);
+  int checked = 0, away = 0;
+  for (int round = 0; round < 20; ++round) {
+    std::vector<float> x(kBlockTexels), y(kBlockTexels), z(kBlockTexels), nx(kBlockTexels), ny(kBlockTexels),
+        nz(kBlockTexels);
+    std::vector<std::int32_t> want_px(kBlockTexels);
+    std::vector<double> want_r(kBlockTexels), want_bias(kBlockTexels);
+    for (int i = 0; i < kBlockTexels; ++i) {
+      const double d = depth(rng), px = u(rng) * tan_half * d, py = u(rng) * tan_half * d;
+      const double pz = i % 16 == 5 ? -d : d;  // some behind the eye
+      // The normal: toward the eye, tilted by up to 80° about the x axis; a quarter flipped away.
+      const double t = tilt(rng);
+      Vec3d n = glm::normalize(-Vec3d(px, py, pz)) * std::cos(t) + Vec3d(1, 0, 0) * std::sin(t);
+      if (i % 4 == 1) n = -n;
+      x[i] = static_cast<float>(px), y[i] = static_cast<float>(py), z[i] = static_cast<float>(pz);
+      nx[i] = static_cast<float>(n.x), ny[i] = static_cast<float>(n.y), nz[i] = static_cast<float>(n.z);
+      const Vec3d p(x[i], y[i], z[i]);
+      const double facing = glm::dot(Vec3d(nx[i], ny[i], nz[i]), -p), r = glm::length(p);
+      const double a = std::max(facing, 0.03 * r), slant = (r * r - a * a) / (a * r);
+      want_r[i] = r;
+      want_bias[i] = r * (1e-4 + (2 * tan_half / 64) * (0.5 + slant));
+      const double fi = p.x / p.z * m.to_px + 32, fj = p.y / p.z * m.to_px + 32;
+      // Within round-off of a pixel's edge either pixel will do: leave those out.
+      const bool edge = std::abs(fi - std::round(fi)) < 1e-4 || std::abs(fj - std::round(fj)) < 1e-4;
+      want_px[i] = facing <= 0 || p.z <= 0 ? -1
+                   : edge                  ? -2
+                          : static_cast<std::int32_t>(std::clamp(std::floor(fj), 0.0, 63.0) * 64 +
+                                                      std::clamp(std::floor(fi), 0.0, 63.0));
+    }
+    for (Isa isa : builds) {
+      SCOPED_TRACE(ToString(isa));
+      std::vector<std::int32_t> pixel(kBlockTexels, -3);
+      std::vector<float> r(kBlockTexels), bias(kBlockTexels);
+      ShadowLookups(x.data(), y.data(), z.data(), nx.data(), ny.data(), nz.data(), m, pixel.data(), r.data(),
+                    bias.data(), isa);
+      for (int i = 0; i < kBlockTexels; ++i) {
+        if (want_px[i] == -2) continue;
+        EXPECT_EQ(pixel[i], want_px[i]) << i;
+        if (want_px[i] == -1) {
+          ++away;
+          continue;
+        }
+        ++checked;
+        EXPECT_NEAR(r[i] / want_r[i], 1.0, 1e-6) << i;
+        EXPECT_NEAR(bias[i] / want_bias[i], 1.0, 1e-4) << i;
+        // The single-point form gives the same.
+        float r1, b1;
+        EXPECT_EQ(ShadowPoint(m, x[i], y[i], z[i], nx[i], ny[i], nz[i], &r1, &b1), pixel[i]);
+        EXPECT_NEAR(b1 / bias[i], 1.0, 1e-5);
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000);
+  EXPECT_GT(away, 400);
 }
 
 TEST(AttentionTexture, EachBlockIsOneRunOfItsTile) {

@@ -1,10 +1,112 @@
 #include "regard/heatmap/texture.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <mutex>
+#include <new>
+#include <vector>
 
 #include "regard/core/status.h"
 
 namespace regard::heatmap {
+namespace {
+
+// Tiles in 2 MB chunks aligned to 2 MB (a huge page where transparent huge pages are on), shared by
+// all textures. A chunk's first slot holds its header; the other 255 are tiles, handed out first in
+// order (fresh from the system, hence zero) and then from the chunk's list of freed ones (zeroed
+// again). A chunk whose tiles are all freed is returned to the system, except one kept for the
+// next bake.
+class TilePool {
+ public:
+  static constexpr std::size_t kChunk = 2u << 20,
+                               kSlot = sizeof(double) * AttentionTexture::kTile * AttentionTexture::kTile,
+                               kSlots = kChunk / kSlot;
+
+  static TilePool& Get() {
+    static TilePool* pool = new TilePool;  // never destroyed: tiles may outlive static objects
+    return *pool;
+  }
+
+  double* Allocate() {
+    Chunk* c = nullptr;
+    void* slot = nullptr;
+    bool fresh = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (open_.empty()) {
+        c = spare_ ? spare_ : NewChunk();
+        spare_ = nullptr;
+        open_.push_back(c);
+      }
+      c = open_.back();
+      if (c->free_list) {
+        slot = c->free_list;
+        c->free_list = *static_cast<void**>(slot);
+      } else {
+        slot = reinterpret_cast<char*>(c) + kSlot * c->bumped++;
+        fresh = true;
+      }
+      if (++c->live == kSlots - 1) open_.pop_back();  // full
+    }
+    if (!fresh) std::memset(slot, 0, kSlot);
+    return static_cast<double*>(slot);
+  }
+
+  void Free(void* slot) {
+    auto* c = reinterpret_cast<Chunk*>(reinterpret_cast<std::uintptr_t>(slot) & ~(kChunk - 1));
+    Chunk* unmap = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      *static_cast<void**>(slot) = c->free_list;
+      c->free_list = slot;
+      if (c->live-- == kSlots - 1) open_.push_back(c);  // was full: open again
+      if (c->live == 0) {
+        open_.erase(std::find(open_.begin(), open_.end(), c));
+        if (spare_) unmap = spare_;
+        spare_ = c;
+      }
+    }
+    if (unmap) munmap(unmap, kChunk);
+  }
+
+ private:
+  struct Chunk {
+    std::size_t live = 0, bumped = 1;  // slot 0 is this header
+    void* free_list = nullptr;
+  };
+
+  static Chunk* NewChunk() {
+    // Twice the size, then trimmed to the aligned 2 MB inside.
+    void* raw = mmap(nullptr, 2 * kChunk, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED) throw std::bad_alloc();
+    const auto begin = reinterpret_cast<std::uintptr_t>(raw);
+    const std::uintptr_t aligned = (begin + kChunk - 1) & ~(kChunk - 1);
+    if (aligned > begin) munmap(raw, aligned - begin);
+    if (aligned + kChunk < begin + 2 * kChunk)
+      munmap(reinterpret_cast<void*>(aligned + kChunk), begin + 2 * kChunk - (aligned + kChunk));
+    void* chunk = reinterpret_cast<void*>(aligned);
+#ifdef MADV_HUGEPAGE
+    madvise(chunk, kChunk, MADV_HUGEPAGE);  // a hint: without huge pages, 4 KB ones
+#endif
+    return new (chunk) Chunk;
+  }
+
+  std::mutex mu_;
+  std::vector<Chunk*> open_;  // chunks with a slot to hand out
+  Chunk* spare_ = nullptr;    // an empty chunk kept for the next tile
+};
+
+}  // namespace
+
+void AttentionTexture::FreeTile::operator()(Tile* t) const { TilePool::Get().Free(t); }
+
+AttentionTexture::TilePtr AttentionTexture::NewTile() {
+  static_assert(sizeof(Tile) == TilePool::kSlot);
+  return TilePtr(reinterpret_cast<Tile*>(TilePool::Get().Allocate()));
+}
 
 AttentionTexture::AttentionTexture(int resolution)
     : resolution_(resolution), tiles_per_side_((resolution + kTile - 1) / kTile) {
@@ -16,7 +118,7 @@ AttentionTexture::AttentionTexture(const AttentionTexture& o)
     : resolution_(o.resolution_), tiles_per_side_(o.tiles_per_side_) {
   tiles_.resize(o.tiles_.size());
   for (std::size_t i = 0; i < tiles_.size(); ++i)
-    if (o.tiles_[i]) tiles_[i] = std::make_unique<Tile>(*o.tiles_[i]);
+    if (o.tiles_[i]) tiles_[i] = NewTile(), *tiles_[i] = *o.tiles_[i];
 }
 
 AttentionTexture& AttentionTexture::operator=(const AttentionTexture& o) {
@@ -24,14 +126,8 @@ AttentionTexture& AttentionTexture::operator=(const AttentionTexture& o) {
   return *this;
 }
 
-std::unique_ptr<AttentionTexture::Tile> AttentionTexture::NewTile() {
-  auto tile = std::make_unique<Tile>();
-  tile->fill(0.0);
-  return tile;
-}
-
 double AttentionTexture::At(int x, int y) const {
-  const std::unique_ptr<Tile>& tile = tiles_[TileOf(x, y)];
+  const TilePtr& tile = tiles_[TileOf(x, y)];
   return tile ? (*tile)[PlaceInTile(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))] : 0.0;
 }
 
@@ -40,10 +136,24 @@ AttentionTexture& AttentionTexture::operator+=(const AttentionTexture& o) {
   for (std::size_t i = 0; i < tiles_.size(); ++i) {
     if (!o.tiles_[i]) continue;
     if (!tiles_[i]) {
-      tiles_[i] = std::make_unique<Tile>(*o.tiles_[i]);
+      tiles_[i] = NewTile(), *tiles_[i] = *o.tiles_[i];
       continue;
     }
     for (std::size_t k = 0; k < tiles_[i]->size(); ++k) (*tiles_[i])[k] += (*o.tiles_[i])[k];
+  }
+  return *this;
+}
+
+AttentionTexture& AttentionTexture::operator+=(AttentionTexture&& o) {
+  REGARD_CHECK(o.resolution_ == resolution_);
+  for (std::size_t i = 0; i < tiles_.size(); ++i) {
+    if (!o.tiles_[i]) continue;
+    if (!tiles_[i]) {
+      tiles_[i] = std::move(o.tiles_[i]);
+      continue;
+    }
+    for (std::size_t k = 0; k < tiles_[i]->size(); ++k) (*tiles_[i])[k] += (*o.tiles_[i])[k];
+    o.tiles_[i].reset();
   }
   return *this;
 }

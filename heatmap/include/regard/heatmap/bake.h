@@ -66,8 +66,11 @@ struct BakeOptions {
 struct TexelSurface {
   static constexpr int kBlock = AttentionTexture::kBlock;
   int resolution = 0, tiles_per_side = 0;
-  std::vector<float> px, py, pz;     // the texel centre's surface point (mesh frame, metres)
-  std::vector<float> nx, ny, nz;     // the triangle's unit normal there (mesh frame; counter-clockwise front)
+  // The texel centre's surface point (mesh frame, metres) and the triangle's unit normal there
+  // (counter-clockwise front): size() values and 64 zeros after them, so that a block's run can be
+  // read 64 at a time.
+  std::vector<float> px, py, pz;
+  std::vector<float> nx, ny, nz;
   std::vector<std::uint32_t> texel;  // the texel: y << 16 | x
   // Texel centres that a later triangle also covers (overlapping UVs: the first triangle keeps the
   // texel, the later one's surface there gets none), and triangles of zero area left out.
@@ -125,6 +128,7 @@ struct AttentionSet {
   std::vector<std::string> names;
   std::vector<AttentionTexture> textures;
   AttentionSet& operator+=(const AttentionSet& other);  // same targets, same resolutions
+  AttentionSet& operator+=(AttentionSet&& other);       // the same, taking over other's tiles
 };
 
 // What a baker does, whichever backend runs it: the CPU baker below, or the OpenGL one (the paper's

@@ -4,7 +4,10 @@
 // tile, texels lie in 8 × 8 blocks (16 blocks row-major, each 64 values row-major), so that the 64
 // texels of a block are one run of memory (a baker writes them with vector adds). Values are
 // summed in double: ten million events on one texel keep 1e-15 relative precision (float32 textures
-// lose digits after about a million).
+// lose digits after about a million). Tiles come from a pool of 2 MB chunks shared by all textures
+// (transparent huge pages where the system offers them), so that a bake touching thousands of tiles
+// takes a few page faults rather than one per 4 KB; a chunk goes back to the system when its last
+// tile is freed.
 #pragma once
 
 #include <array>
@@ -44,13 +47,16 @@ class AttentionTexture {
   // Tile t (row-major, tiles_per_side() a row): 32 × 32 values in blocks (PlaceInTile), allocated on
   // first use.
   double* TileData(std::size_t t) {
-    std::unique_ptr<Tile>& tile = tiles_[t];
+    TilePtr& tile = tiles_[t];
     if (!tile) tile = NewTile();
     return tile->data();
   }
   int tiles_per_side() const { return tiles_per_side_; }
   // Adds another texture of the same resolution (a sum over viewers or subgroups).
   AttentionTexture& operator+=(const AttentionTexture& other);
+  // The same, taking over `other`'s tiles where this texture has none (no copy); `other` is left
+  // empty of tiles.
+  AttentionTexture& operator+=(AttentionTexture&& other);
 
   double Sum() const;
   double Max() const;
@@ -61,9 +67,13 @@ class AttentionTexture {
 
  private:
   using Tile = std::array<double, kTile * kTile>;
-  static std::unique_ptr<Tile> NewTile();
+  struct FreeTile {
+    void operator()(Tile* t) const;  // back to the pool
+  };
+  using TilePtr = std::unique_ptr<Tile, FreeTile>;
+  static TilePtr NewTile();  // zeroed
   int resolution_ = 0, tiles_per_side_ = 0;
-  std::vector<std::unique_ptr<Tile>> tiles_;
+  std::vector<TilePtr> tiles_;
 };
 
 }  // namespace regard::heatmap
