@@ -473,24 +473,26 @@ enum class Facing : std::uint8_t { kAwayAll, kTowardAll, kMixed };
 // and at most |e − c| cos(α − spread) + r. `flip` turns the winding round for mirroring nodes.
 // (With spread < π/2 and α ≤ π, cos(α + spread) > 0 means α + spread < π/2, and cos(α − spread) < 0
 // means α − spread > π/2.)
-Facing FacingOf(const TexelSurface::Block& b, const Vec3d& e, double flip) {
+// In terms of A = |e − c| cos α and B = |e − c| sin α, without divisions: toward all where
+// A cos(spread) − B sin(spread) > r, away from all where A cos(spread) + B sin(spread) + r < 0.
+Facing FacingOf(const TexelSurface::Block& b, const Vec3f& e, float flip) {
   if (!(b.cos_spread > 0)) return Facing::kMixed;
-  const Vec3d to_eye = e - Vec3d(b.centre);
-  const double dist = glm::length(to_eye);
-  if (!(dist > b.radius)) return Facing::kMixed;
-  const double ca = std::clamp(flip * glm::dot(Vec3d(b.axis), to_eye) / dist, -1.0, 1.0);
-  const double sa = std::sqrt(1 - ca * ca);
-  const double cs = b.cos_spread, ss = b.sin_spread;
-  if (dist * (ca * cs - sa * ss) > b.radius) return Facing::kTowardAll;
-  if (dist * (ca * cs + sa * ss) + b.radius < 0) return Facing::kAwayAll;
+  const Vec3f to_eye = e - b.centre;
+  const float dist2 = glm::dot(to_eye, to_eye);
+  if (!(dist2 > b.radius * b.radius)) return Facing::kMixed;
+  const float A = flip * glm::dot(b.axis, to_eye);
+  const float B = std::sqrt(std::max(0.0f, dist2 - A * A));
+  if (A * b.cos_spread - B * b.sin_spread > b.radius) return Facing::kTowardAll;
+  if (A * b.cos_spread + B * b.sin_spread + b.radius < 0) return Facing::kAwayAll;
   return Facing::kMixed;
 }
 
 // Whether nothing in the depth map lies in front of the block: every pixel ray through the image of
-// the block's sphere reaches at least the block's own depth along it, less the sphere's diameter
-// (the slack lets the block's own surface be met a little early). The block's own depth along a
-// ray: where the ray meets the plane through the block's centre across its mean normal, for a block
-// whose normals stay within 18° of it, clamped to the sphere's depth range; else the centre's depth.
+// the block's sphere reaches at least the nearer of the centre's depth and the block's own depth
+// along that ray, less the sphere's diameter (the slack lets the block's own surface be met a little
+// early). The block's own depth along a ray: where the ray meets the plane through the block's
+// centre across its mean normal, for a block whose normals stay within 18° of it, clamped to the
+// sphere's depth range (a slanted block comes nearer than its centre on one side).
 // Then each texel of the block that faces the eye counts as seen (a front-facing patch this small
 // cannot hide itself). B, C: the map frame from the node's frame (q = B x + C), N the normals' map
 // (B's inverse transpose), all row-major. Blocks whose image spans more than 16 × 16 pixels, or
@@ -521,6 +523,11 @@ bool Unoccluded(DepthMap& m, const float* B, const float* C, const float* N, con
     for (int i = i0; i <= i1; ++i) {
       const double du = i + 0.5 - u, dv = j + 0.5 - v;
       if (du * du + dv * dv > disc * disc) continue;
+      const float depth = m.At(i, j);
+      if (depth >= static_cast<float>(dist - 2 * r)) {  // no nearer than the centre allows
+        ++rays;
+        continue;
+      }
       double own = dist;
       if (flat) {
         // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
@@ -530,7 +537,7 @@ bool Unoccluded(DepthMap& m, const float* B, const float* C, const float* N, con
         own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
         own = std::clamp(own, dist - r, dist + r);
       }
-      if (m.At(i, j) < static_cast<float>(own - 2 * r)) return false;
+      if (depth < static_cast<float>(own - 2 * r)) return false;
       ++rays;
     }
   return rays > 0;
@@ -664,12 +671,18 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
   std::vector<AttentionSet> parts(static_cast<std::size_t>(jobs));
   std::vector<BakeStats> stats(parts.size());
   std::vector<std::thread> threads;
+  // The events in 8 runs a job, dealt out in turn: one part of the scene can cost far more than
+  // another (finer textures, more occluders), and each run stays one stretch of the spatial order.
+  const std::size_t runs = std::min(todo.size(), parts.size() * 8);
   for (std::size_t j = 0; j < parts.size(); ++j) {
     init(&parts[j]);
-    const std::size_t first = todo.size() * j / parts.size(), last = todo.size() * (j + 1) / parts.size();
     scene::RayCaster* c = j == 0 || !casters[j] ? caster_ : &*casters[j];
-    threads.emplace_back(
-        [&, j, first, last, c] { stats[j] = BakeRun(todo.data() + first, last - first, c, &parts[j]); });
+    threads.emplace_back([&, j, c] {
+      for (std::size_t k = j; k < runs; k += parts.size()) {
+        const std::size_t first = todo.size() * k / runs, last = todo.size() * (k + 1) / runs;
+        stats[j] += BakeRun(todo.data() + first, last - first, c, &parts[j]);
+      }
+    });
   }
   BakeStats total;
   for (std::size_t j = 0; j < parts.size(); ++j) {
@@ -788,6 +801,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
           em[j].map = &m;
         }
         const auto finv2s2 = static_cast<float>(1.0 / (2 * sigma * sigma));
+        const auto fflip = static_cast<float>(flip);
+        const Vec3f elf[2] = {Vec3f(el[0]), Vec3f(el[1])};
         // Whether point i faces an eye that sees it.
         auto visible = [&](std::size_t i) __attribute__((always_inline)) {
           const float x = surf.px[i], y = surf.py[i], z = surf.pz[i];
@@ -849,10 +864,15 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               // all of it, no texel needs a test of its own.
               bool all_back = !options_.whole_uv_space, all_seen = false;
               Facing facing[2] = {Facing::kMixed, Facing::kMixed};
+              // Only the first eye the whole block faces is asked of its map: where it fails, the
+              // texels are tested one by one, and the other eye's map is read (and cast) only for
+              // those the first does not see.
+              bool asked = false;
               for (int j = 0; j < n_eyes && !all_seen && !options_.whole_uv_space; ++j) {
-                const Facing f = facing[j] = FacingOf(block, el[j], flip);
+                const Facing f = facing[j] = FacingOf(block, elf[j], fflip);
                 all_back = all_back && f == Facing::kAwayAll;
-                if (f != Facing::kTowardAll) continue;
+                if (f != Facing::kTowardAll || asked) continue;
+                asked = vis == Visibility::kShadowMap;
                 all_seen =
                     vis == Visibility::kNone || (vis == Visibility::kShadowMap &&
                                                  Unoccluded(maps[j], em[j].s.b, em[j].s.c, em[j].nb, block));
@@ -897,6 +917,15 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                 }
                 if (!seen) continue;
                 if (!data) data = tex.TileData(tile.index);
+                if (points == internal::kBlockTexels) {  // one vector add, unseen texels weighing 0
+                  for (std::uint64_t left = ~seen; left; left &= left - 1)
+                    weights[__builtin_ctzll(left)] = 0.0f;
+                  const std::uint32_t t = surf.texel[block.first];
+                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16));
+                  stats.texel_updates += static_cast<std::size_t>(__builtin_popcountll(seen));
+                  painted = true;
+                  continue;
+                }
                 for (std::uint64_t left = seen; left; left &= left - 1)
                   add(data, block.first + static_cast<std::uint32_t>(__builtin_ctzll(left)),
                       d * static_cast<double>(weights[__builtin_ctzll(left)]));

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -48,30 +49,67 @@ __attribute__((target("avx2,fma"), always_inline)) inline V8f Load8(const float*
   return v;
 }
 
-// ExpNeg on eight values.
-__attribute__((target("avx2,fma"), always_inline)) inline V8f ExpNeg8(V8f t) {
-  const V8f x = -(t < kMaxT ? t : kMaxT);
-  const V8f y = x * kLog2e + 0.5f;
-  V8i n = __builtin_convertvector(y, V8i);   // toward zero
-  n += __builtin_convertvector(n, V8f) > y;  // −1 where that rounded up: the floor
-  const V8f nf = __builtin_convertvector(n, V8f);
-  const V8f e = ExpSmall(x - nf * kLn2Hi - nf * kLn2Lo);
-  return e * reinterpret_cast<V8f>((n + 127) << 23);
+// ExpNeg on a vector of floats VF (VI: the same number of int32).
+template <class VF, class VI>
+__attribute__((always_inline)) inline VF ExpNegV(VF t) {
+  const VF x = -(t < kMaxT ? t : kMaxT);
+  const VF y = x * kLog2e + 0.5f;
+  VI n = __builtin_convertvector(y, VI);    // toward zero
+  n += __builtin_convertvector(n, VF) > y;  // −1 where that rounded up: the floor
+  const VF nf = __builtin_convertvector(n, VF);
+  const VF e = ExpSmall(x - nf * kLn2Hi - nf * kLn2Lo);
+  return e * reinterpret_cast<VF>((n + 127) << 23);
 }
 
-__attribute__((target("avx2,fma"))) int WeightsAvx2(const float* x, const float* y, const float* z,
-                                                    const Gaussian& g, float* w) {
-  V8i in = {};
-  for (int i = 0; i < kBlockTexels; i += 8) {
-    const V8f r2 = Radius2(g, Load8(x + i) - g.px, Load8(y + i) - g.py, Load8(z + i) - g.pz);
-    const V8i inside = r2 <= g.cut2;  // −1 or 0
-    const V8f v = inside ? ExpNeg8(r2 * g.inv2s2) : V8f{};
+// The weights of 64 points, W = sizeof(VF) / 4 a step.
+template <class VF, class VI>
+__attribute__((always_inline)) inline int WeightsV(const float* x, const float* y, const float* z,
+                                                   const Gaussian& g, float* w) {
+  constexpr int W = sizeof(VF) / sizeof(float);
+  auto load = [](const float* p) __attribute__((always_inline)) {
+    VF v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  VI in = {};
+  for (int i = 0; i < kBlockTexels; i += W) {
+    const VF r2 = Radius2(g, load(x + i) - g.px, load(y + i) - g.py, load(z + i) - g.pz);
+    const VI inside = r2 <= g.cut2;  // −1 or 0
+    const VF v = inside ? ExpNegV<VF, VI>(r2 * g.inv2s2) : VF{};
     std::memcpy(w + i, &v, sizeof v);
     in -= inside;
   }
   int count = 0;
-  for (int k = 0; k < 8; ++k) count += in[k];
+  for (int k = 0; k < W; ++k) count += in[k];
   return count;
+}
+
+__attribute__((target("avx2,fma"))) int WeightsAvx2(const float* x, const float* y, const float* z,
+                                                    const Gaussian& g, float* w) {
+  return WeightsV<V8f, V8i>(x, y, z, g, w);
+}
+
+using V16f = float __attribute__((vector_size(64)));
+using V16i = std::int32_t __attribute__((vector_size(64)));
+using V8d = double __attribute__((vector_size(64)));
+
+__attribute__((target("avx512f,fma"))) int WeightsAvx512(const float* x, const float* y, const float* z,
+                                                         const Gaussian& g, float* w) {
+  return WeightsV<V16f, V16i>(x, y, z, g, w);
+}
+
+__attribute__((target("avx512f,fma"))) void AddScaledAvx512(const float* w, double scale, double* out) {
+  for (int i = 0; i < kBlockTexels; i += 16) {
+    V16f v;
+    std::memcpy(&v, w + i, sizeof v);
+    V8d lo, hi;
+    std::memcpy(&lo, out + i, sizeof lo);
+    std::memcpy(&hi, out + i + 8, sizeof hi);
+    lo += scale * __builtin_convertvector(__builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7), V8d);
+    hi += scale * __builtin_convertvector(__builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15), V8d);
+    std::memcpy(out + i, &lo, sizeof lo);
+    std::memcpy(out + i + 8, &hi, sizeof hi);
+  }
 }
 
 // Toward zero (out of range or NaN: the least int), then clamped to [0, hi].
@@ -127,18 +165,41 @@ __attribute__((target("avx2,fma"))) void AddScaledAvx2(const float* w, double sc
 
 Isa BestIsa() {
 #if defined(__x86_64__)
-  static const Isa best =
-      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? Isa::kAvx2 : Isa::kPortable;
+  static const Isa best = !__builtin_cpu_supports("fma")      ? Isa::kPortable
+                          : __builtin_cpu_supports("avx512f") ? Isa::kAvx512
+                          : __builtin_cpu_supports("avx2")    ? Isa::kAvx2
+                                                              : Isa::kPortable;
   return best;
 #else
   return Isa::kPortable;
 #endif
 }
 
-const char* ToString(Isa isa) { return isa == Isa::kAvx2 ? "avx2" : "portable"; }
+std::vector<Isa> SupportedIsas() {
+  std::vector<Isa> out = {Isa::kPortable};
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2")) out.push_back(Isa::kAvx2);
+  if (__builtin_cpu_supports("fma") && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2"))
+    out.push_back(Isa::kAvx512);
+#endif
+  return out;
+}
+
+const char* ToString(Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return "avx512";
+    case Isa::kAvx2:
+      return "avx2";
+    case Isa::kPortable:
+      break;
+  }
+  return "portable";
+}
 
 int GaussianWeights(const float* x, const float* y, const float* z, const Gaussian& g, float* w, Isa isa) {
 #if defined(__x86_64__)
+  if (isa == Isa::kAvx512) return WeightsAvx512(x, y, z, g, w);
   if (isa == Isa::kAvx2) return WeightsAvx2(x, y, z, g, w);
 #endif
   return WeightsPortable(x, y, z, g, w);
@@ -147,13 +208,16 @@ int GaussianWeights(const float* x, const float* y, const float* z, const Gaussi
 void ShadowLookups(const float* x, const float* y, const float* z, const float* nx, const float* ny,
                    const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias, Isa isa) {
 #if defined(__x86_64__)
-  if (isa == Isa::kAvx2) return ShadowLookupsAvx2(x, y, z, nx, ny, nz, m, pixel, r, bias);
+  // AVX-512 machines run the AVX2 build: this step is a small share of a bake.
+  if (isa == Isa::kAvx2 || isa == Isa::kAvx512)
+    return ShadowLookupsAvx2(x, y, z, nx, ny, nz, m, pixel, r, bias);
 #endif
   ShadowLookupsPortable(x, y, z, nx, ny, nz, m, pixel, r, bias);
 }
 
 void AddScaled(const float* w, double scale, double* out, Isa isa) {
 #if defined(__x86_64__)
+  if (isa == Isa::kAvx512) return AddScaledAvx512(w, scale, out);
   if (isa == Isa::kAvx2) return AddScaledAvx2(w, scale, out);
 #endif
   AddScaledPortable(w, scale, out);

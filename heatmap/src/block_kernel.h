@@ -1,7 +1,8 @@
 // The baker's innermost loop over one full 8 × 8 block of texels (64 points in a row of the texel
 // surface, whose values are 64 consecutive doubles of a tile): the 3D Gaussian's weight at each
-// point, and the weighted add into the tile. Built twice, for AVX2 + FMA (8 floats a step) and for
-// plain x86-64 (the same arithmetic one value at a time), and chosen once by what the processor has.
+// point, and the weighted add into the tile; and the arithmetic of the per-texel shadow-map test.
+// Built for AVX-512 (16 floats a step), AVX2 + FMA (8) and plain x86-64 (the same arithmetic one
+// value at a time), and chosen once by what the processor has.
 #pragma once
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 namespace regard::heatmap::internal {
 
@@ -25,9 +27,10 @@ struct Gaussian {
   float cut2, inv2s2;
 };
 
-// The two builds; Best() is the fastest this processor runs (checked once).
-enum class Isa : std::uint8_t { kPortable, kAvx2 };
+// The builds; BestIsa() is the fastest this processor runs (checked once), SupportedIsas() all it runs.
+enum class Isa : std::uint8_t { kPortable, kAvx2, kAvx512 };
 Isa BestIsa();
+std::vector<Isa> SupportedIsas();
 const char* ToString(Isa isa);
 
 // r² at a local difference (dx, dy, dz), on one value (F = float) or several (a vector of floats).

@@ -51,8 +51,8 @@ Block MakeBlock(unsigned seed) {
 }
 
 TEST(GaussianWeights, EveryBuildMatchesTheClosedFormInDouble) {
-  std::vector<Isa> builds = {Isa::kPortable};
-  if (BestIsa() != Isa::kPortable) builds.push_back(BestIsa());
+  const std::vector<Isa> builds = SupportedIsas();
+  ASSERT_NE(std::find(builds.begin(), builds.end(), BestIsa()), builds.end());
   for (unsigned seed = 1; seed <= 20; ++seed) {
     const Block b = MakeBlock(seed);
     const Gaussian& g = b.g;
@@ -92,8 +92,7 @@ TEST(ShadowLookups, EveryBuildFindsThePixelDistanceAndBiasOfTheClosedForm) {
   // The map frame is the node's (B = I, c = 0), the eye at the origin looking along +z through a
   // 64² map of half-angle atan 0.1. Points at 0.5–2 m inside the cone; a quarter turned away from
   // the eye, a few behind it; the rest tilted up to 80° from the line of sight.
-  std::vector<Isa> builds = {Isa::kPortable};
-  if (BestIsa() != Isa::kPortable) builds.push_back(BestIsa());
+  const std::vector<Isa> builds = SupportedIsas();
   ShadowEye m{};
   m.b[0] = m.b[4] = m.b[8] = 1.0f;
   const double tan_half = 0.1;
