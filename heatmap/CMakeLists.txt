@@ -13,7 +13,7 @@ target_compile_definitions(regard_heatmap PRIVATE REGARD_IMAGE_IO_PATH="$<TARGET
 add_dependencies(regard_heatmap regard_image_io)
 
 regard_add_test(NAME regard_heatmap_tests LABEL heatmap
-  SOURCES src/bake_test.cc src/block_kernel_test.cc src/export_test.cc src/seams_test.cc src/render_test.cc
+  SOURCES src/bake_test.cc src/block_kernel_test.cc src/depth_map_test.cc src/export_test.cc src/seams_test.cc src/render_test.cc
   DEPS regard_heatmap OpenImageIO::OpenImageIO)
 
 # The OpenGL side (headless EGL): built unless REGARD_WITH_GL is off.

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "block_kernel.h"
+#include "depth_map.h"
 #include "event_kernel.h"
 #if REGARD_WITH_GL
 #include "gl/baker.h"
@@ -299,172 +300,6 @@ void SpatialOrder(std::vector<const ViewingEvent*>* events) {
   for (std::size_t i = 0; i < keyed.size(); ++i) (*events)[i] = keyed[i].second;
 }
 
-// One eye's depth map over the cone from the eye around the kernel's support (sphere of `reach`
-// about p): distances along each pixel's centre ray, cast with Embree's coherent 16-ray packets.
-// With stride S > 1, rays are cast first on every S-th pixel of each axis (the lattice); a cell of
-// S × S pixels whose four corners agree (all see nothing within range, or all hit within S · 3
-// pixel footprints of each other, as one surface slanted up to 70° does) is filled in bilinearly,
-// and the others are cast pixel by pixel. Depth edges are thus found at full resolution; an
-// occluder that fits between the corners of a smooth cell (thinner than S pixels) is missed.
-//
-// The map is made on demand: a pixel is worked out when the bake first reads it (At), the lattice
-// in groups of 4 × 4 points (one packet), a cell when one of its pixels is read. Every pixel read
-// has the value the whole map cast at once would give it (a pixel on an edge between two cells is
-// cast when either cell is not smooth, interpolated when both are), but only the part of the cone
-// where targets lie, and for the second eye only where the first does not see, costs rays.
-struct DepthMap {
-  Vec3d eye{0.0}, right{0.0}, up{0.0}, axis{0.0};
-  double tan_half = 0;
-  int n = 0;
-  std::size_t rays = 0;
-
-  // False where the eye lies (nearly) inside the support: no cone holds it. Casts nothing yet.
-  bool Build(const scene::RayCaster& c, const Vec3d& e, const Vec3d& p, double reach, int res, int stride) {
-    const double D = glm::distance(e, p);
-    if (!(reach < 0.95 * D)) return false;
-    caster_ = &c;
-    eye = e, n = res;
-    axis = (p - e) / D;
-    const double sin_half = reach / D;
-    tan_half = sin_half / std::sqrt(1 - sin_half * sin_half);
-    const Vec3d helper = std::abs(axis.y) < 0.9 ? Vec3d(0, 1, 0) : Vec3d(1, 0, 0);
-    right = glm::normalize(glm::cross(axis, helper));
-    up = glm::cross(right, axis);
-    far_ = D + reach + 1e-3;
-    footprint_ = 2 * tan_half / n;
-    const int S = std::max(1, std::min(stride, n - 1));
-    if (S != stride_ || n != static_cast<int>(interval_.size())) {
-      stride_ = S;
-      // The lattice: pixels 0, S, 2S, ... and the last one on each axis.
-      at_.clear();
-      for (int k = 0; k < n - 1; k += S) at_.push_back(k);
-      at_.push_back(n - 1);
-      interval_.resize(static_cast<std::size_t>(n));
-      for (int i = 0; i < n; ++i)
-        interval_[static_cast<std::size_t>(i)] = std::min(i / S, static_cast<int>(at_.size()) - 2);
-    }
-    const std::size_t L = at_.size(), groups = (L + 3) / 4;
-    depth_.resize(static_cast<std::size_t>(n) * n);
-    known_.assign(depth_.size(), 0);
-    cell_.assign((L - 1) * (L - 1), kUnknown);
-    group_cast_.assign(groups * groups, 0);
-    return true;
-  }
-
-  // The depth (metres from the eye) at pixel (i, j), and at pixel p = j · n + i.
-  float At(int i, int j) { return AtPixel(static_cast<std::int32_t>(Px(i, j))); }
-  float AtPixel(std::int32_t p) {
-    if (!known_[static_cast<std::size_t>(p)]) Resolve(p % n, p / n);
-    return depth_[static_cast<std::size_t>(p)];
-  }
-
- private:
-  enum : std::uint8_t { kUnknown, kEmpty, kSmooth, kMixed };
-
-  std::size_t Px(int i, int j) const { return static_cast<std::size_t>(j) * n + i; }
-  Vec3f Dir(int i, int j) const {
-    const double a = (2.0 * (i + 0.5) / n - 1) * tan_half, b = (2.0 * (j + 0.5) / n - 1) * tan_half;
-    return Vec3f(glm::normalize(axis + a * right + b * up));
-  }
-  // Casts the rays of `pixels_` into the map.
-  void Cast() {
-    dirs_.resize(pixels_.size());
-    cast_.resize(pixels_.size());
-    for (std::size_t k = 0; k < pixels_.size(); ++k)
-      dirs_[k] = Dir(static_cast<int>(pixels_[k] % static_cast<std::uint32_t>(n)),
-                     static_cast<int>(pixels_[k] / static_cast<std::uint32_t>(n)));
-    caster_->Distances(eye, dirs_.data(), dirs_.size(), far_, cast_.data());
-    for (std::size_t k = 0; k < pixels_.size(); ++k) depth_[pixels_[k]] = cast_[k], known_[pixels_[k]] = 1;
-    rays += pixels_.size();
-    pixels_.clear();
-  }
-  // Lattice point (a, b) cast, with the rest of its group of 4 × 4.
-  void EnsureLattice(std::size_t a, std::size_t b) {
-    const std::size_t L = at_.size(), groups = (L + 3) / 4, g = b / 4 * groups + a / 4;
-    if (group_cast_[g]) return;
-    group_cast_[g] = 1;
-    for (std::size_t y = b / 4 * 4; y < std::min(L, b / 4 * 4 + 4); ++y)
-      for (std::size_t x = a / 4 * 4; x < std::min(L, a / 4 * 4 + 4); ++x)
-        pixels_.push_back(static_cast<std::uint32_t>(Px(at_[x], at_[y])));
-    Cast();
-  }
-  // Cell (a, b) (lattice points a … a + 1 by b … b + 1): its class, with its corners cast; a
-  // smooth or empty cell has its inner pixels filled in, a mixed one all of its pixels cast.
-  std::uint8_t Classify(std::size_t a, std::size_t b) {
-    std::uint8_t& c = cell_[b * (at_.size() - 1) + a];
-    if (c != kUnknown) return c;
-    for (std::size_t y = b; y <= b + 1; ++y)
-      for (std::size_t x = a; x <= a + 1; ++x) EnsureLattice(x, y);
-    const int i0 = at_[a], i1 = at_[a + 1], j0 = at_[b], j1 = at_[b + 1];
-    const float d00 = depth_[Px(i0, j0)], d10 = depth_[Px(i1, j0)], d01 = depth_[Px(i0, j1)],
-                d11 = depth_[Px(i1, j1)];
-    const float lo = std::min({d00, d10, d01, d11}), hi = std::max({d00, d10, d01, d11});
-    const auto ffar = static_cast<float>(far_);
-    const bool empty = lo >= ffar;
-    const bool surface = hi < ffar && hi - lo <= static_cast<float>(3 * stride_ * footprint_ * lo);
-    c = empty ? kEmpty : surface ? kSmooth : kMixed;
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i) {
-        const bool edge = i == i0 || i == i1 || j == j0 || j == j1;
-        if (c == kMixed) {
-          if (!known_[Px(i, j)]) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
-        } else if (!edge) {
-          depth_[Px(i, j)] = Interpolate(i, j, i0, i1, j0, j1);
-          known_[Px(i, j)] = 1;
-        }
-      }
-    if (!pixels_.empty()) Cast();
-    return c;
-  }
-  float Interpolate(int i, int j, int i0, int i1, int j0, int j1) const {
-    const float d00 = depth_[Px(i0, j0)], d10 = depth_[Px(i1, j0)], d01 = depth_[Px(i0, j1)],
-                d11 = depth_[Px(i1, j1)];
-    if (std::min({d00, d10, d01, d11}) >= static_cast<float>(far_)) return static_cast<float>(far_);
-    const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
-                v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
-    return (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
-  }
-  // Pixel (i, j) worked out: a lattice point is cast; a pixel of a mixed cell is cast with the rest
-  // of that cell; a pixel only of smooth or empty cells is interpolated.
-  void Resolve(int i, int j) {
-    // The lattice intervals holding a coordinate (two where it lies on an inner lattice line), and
-    // its lattice index where it lies on one (else −1).
-    auto intervals = [&](int x, std::size_t out[2], int* on) {
-      const auto a = static_cast<std::size_t>(interval_[static_cast<std::size_t>(x)]);
-      int count = 0;
-      *on = x == at_[a] ? static_cast<int>(a) : x == at_[a + 1] ? static_cast<int>(a + 1) : -1;
-      if (x == at_[a] && a > 0) out[count++] = a - 1;
-      out[count++] = a;
-      if (x == at_[a + 1] && a + 2 < at_.size()) out[count++] = a + 1;
-      return count;
-    };
-    std::size_t ai[2], bi[2];
-    int on_i = -1, on_j = -1;
-    const int na = intervals(i, ai, &on_i), nb = intervals(j, bi, &on_j);
-    if (on_i >= 0 && on_j >= 0)
-      return EnsureLattice(static_cast<std::size_t>(on_i), static_cast<std::size_t>(on_j));
-    bool mixed = false;
-    for (int y = 0; y < nb; ++y)
-      for (int x = 0; x < na; ++x) mixed = Classify(ai[x], bi[y]) == kMixed || mixed;
-    if (mixed) return;  // cast with its mixed cell
-    depth_[Px(i, j)] = Interpolate(i, j, at_[ai[0]], at_[ai[0] + 1], at_[bi[0]], at_[bi[0] + 1]);
-    known_[Px(i, j)] = 1;
-  }
-
-  const scene::RayCaster* caster_ = nullptr;
-  double far_ = 0, footprint_ = 0;
-  int stride_ = 0;
-  std::vector<float> depth_;
-  std::vector<std::uint8_t> known_;
-  std::vector<int> at_;                   // the lattice's pixel coordinates (both axes)
-  std::vector<int> interval_;             // per pixel coordinate: a with at[a] ≤ x ≤ at[a + 1]
-  std::vector<std::uint8_t> cell_;        // per cell of the lattice, row-major
-  std::vector<std::uint8_t> group_cast_;  // per group of 4 × 4 lattice points
-  std::vector<std::uint32_t> pixels_;     // scratch: pixels to cast
-  std::vector<Vec3f> dirs_;
-  std::vector<float> cast_;
-};
-
 enum class Facing : std::uint8_t { kAwayAll, kTowardAll, kMixed };
 
 // Whether every texel of a block faces the eye at `e` (the node's frame), or none does: with c, r
@@ -497,7 +332,8 @@ Facing FacingOf(const TexelSurface::Block& b, const Vec3f& e, float flip) {
 // cannot hide itself). B, C: the map frame from the node's frame (q = B x + C), N the normals' map
 // (B's inverse transpose), all row-major. Blocks whose image spans more than 16 × 16 pixels, or
 // holds no pixel centre, are left to the per-texel test.
-bool Unoccluded(DepthMap& m, const float* B, const float* C, const float* N, const TexelSurface::Block& b) {
+bool Unoccluded(internal::DepthMap& m, const float* B, const float* C, const float* N,
+                const TexelSurface::Block& b) {
   const Vec3f& x = b.centre;
   const double qx = B[0] * x.x + B[1] * x.y + B[2] * x.z + C[0];
   const double qy = B[3] * x.x + B[4] * x.y + B[5] * x.z + C[1];
@@ -702,7 +538,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
   const AttentionModel& model = options_.model;
   const double k = model.cutoff_sigmas;
   const bool gaussian = model.kernel == Kernel::kGaussian3d;
-  DepthMap maps[2];
+  internal::DepthMap maps[2];
   for (std::size_t ei = 0; ei < count; ++ei) {
     const ViewingEvent& e = *events[ei];
     ++stats.events;
@@ -774,7 +610,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         struct EyeMap {
           internal::ShadowEye s;
           float nb[9];  // normals into the map frame: B's inverse transpose, row-major
-          DepthMap* map;
+          internal::DepthMap* map;
         } em[2];
         for (int j = 0; j < n_eyes; ++j) {
           internal::ShadowEye& se = em[j].s;
@@ -782,7 +618,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
           se.e[2] = static_cast<float>(el[j].z);
           se.flip = static_cast<float>(flip), se.scale = static_cast<float>(scale);
           if (vis != Visibility::kShadowMap) continue;
-          DepthMap& m = maps[j];
+          internal::DepthMap& m = maps[j];
           const glm::dmat3 R = glm::transpose(glm::dmat3(m.right, m.up, m.axis));
           const glm::dmat3 B = R * lin;
           const Vec3d c = R * (Vec3d(w[3]) - m.eye);
