@@ -2,8 +2,9 @@
 //   build/bench/heatmap_bench
 // The scene: a supermarket shelf from regard synth-scene with 200 products and ~850,000
 // triangles, every product a target at 512² texels, 6,000 simulated fixations from 0.8–1.6 m.
-//  - BM_Bake/<visibility>/<jobs>/<resolution>: events per second (exact on the first 600 looks: it
-//    is the slow reference); resolution 0 is the automatic policy (a texel of σ/2 at 0.5 m);
+//  - BM_Bake/<visibility>/<jobs>/<resolution>/<shadow map size>: events per second (exact on the
+//    first 600 looks: it is the slow reference); resolution 0 is the automatic policy (a texel of
+//    σ/2 at 0.5 m); visibility 0 exact, 1 shadowmap, 2 none;
 //  - BM_BakeAgainstPaperBaseline: the same 600 looks baked twice in one run, by the grid (only
 //    texels near the point of regard) and by the paper's per-event procedure (every texel of each
 //    target the support reaches), shadow maps, one thread; `ratio` = paper time / ours;
@@ -74,6 +75,7 @@ void BM_Bake(benchmark::State& state) {
   o.visibility = static_cast<hm::Visibility>(state.range(0));
   o.jobs = static_cast<int>(state.range(1));
   o.resolution = static_cast<int>(state.range(2));
+  o.shadow_map_resolution = static_cast<int>(state.range(3));
   std::vector<regard::ViewingEvent> looks = s.looks;
   if (o.visibility == hm::Visibility::kExact) looks.resize(600);
   auto baker = hm::CpuBaker::Create(s.scene, s.targets, const_cast<sc::RayCaster*>(&*s.caster), nullptr, o);
@@ -86,10 +88,14 @@ void BM_Bake(benchmark::State& state) {
     for (const auto& t : set.textures) set_bytes += t.bytes();
     benchmark::DoNotOptimize(set.textures.data());
   }
-  state.SetLabel(std::string(hm::ToString(o.visibility)) + ", " +
-                 (o.resolution ? std::to_string(o.resolution) + "²" : std::string("automatic resolution")) +
-                 ", " + std::to_string(s.triangles) + " triangles, " +
-                 std::to_string(s.targets.targets.size()) + " targets");
+  std::string label = hm::ToString(o.visibility);
+  if (o.visibility == hm::Visibility::kShadowMap)
+    label.append(" ").append(std::to_string(o.shadow_map_resolution)).append("²");
+  label.append(", ").append(o.resolution ? std::to_string(o.resolution) + "²"
+                                         : std::string("automatic resolution"));
+  label.append(", ").append(std::to_string(s.triangles)).append(" triangles, ");
+  label.append(std::to_string(s.targets.targets.size())).append(" targets");
+  state.SetLabel(label);
   state.counters["events_per_s"] =
       benchmark::Counter(static_cast<double>(looks.size()), benchmark::Counter::kIsRate);
   state.counters["texels_per_event"] =
@@ -109,9 +115,11 @@ BENCHMARK(BM_Bake)
     ->ArgsProduct({{static_cast<long>(hm::Visibility::kShadowMap), static_cast<long>(hm::Visibility::kNone),
                     static_cast<long>(hm::Visibility::kExact)},
                    {1, 2},
-                   {512}})
-    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 0})
-    ->Args({static_cast<long>(hm::Visibility::kExact), 2, 0})
+                   {512},
+                   {64}})
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 512, 32})  // coarser maps: the trade-off
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 0, 64})
+    ->Args({static_cast<long>(hm::Visibility::kExact), 2, 0, 64})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();

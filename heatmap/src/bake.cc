@@ -46,6 +46,7 @@ AttentionSet& AttentionSet::operator+=(const AttentionSet& o) {
 }
 
 AttentionSet& AttentionSet::operator+=(AttentionSet&& o) {
+  if (&o == this) return *this += static_cast<const AttentionSet&>(o);
   if (textures.empty()) return *this = std::move(o);
   REGARD_CHECK(o.textures.size() == textures.size() || o.textures.empty());
   for (std::size_t i = 0; i < o.textures.size(); ++i) textures[i] += std::move(o.textures[i]);

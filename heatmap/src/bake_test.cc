@@ -487,6 +487,10 @@ TEST(AttentionSet, SummingByMoveEqualsSummingByCopy) {
   EXPECT_EQ(by_move.textures[0].At(1, 1), 1.5);
   EXPECT_EQ(by_move.textures[0].At(40, 40), 2.0);
   EXPECT_EQ(by_move.textures[1].At(3, 60), 4.0);
+  // A set added to itself by move doubles (and keeps its tiles).
+  by_move += std::move(by_move);
+  EXPECT_EQ(by_move.textures[0].At(1, 1), 3.0);
+  EXPECT_EQ(by_move.textures[1].At(3, 60), 8.0);
 }
 
 }  // namespace

@@ -60,7 +60,8 @@ Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far
   for (std::size_t b = 0; b + 1 < at.size(); ++b)
     for (std::size_t a = 0; a + 1 < at.size(); ++a) {
       const int i0 = at[a], i1 = at[a + 1], j0 = at[b], j1 = at[b + 1];
-      const float d00 = cast[px(i0, j0)], d10 = cast[px(i1, j0)], d01 = cast[px(i0, j1)], d11 = cast[px(i1, j1)];
+      const float d00 = cast[px(i0, j0)], d10 = cast[px(i1, j0)], d01 = cast[px(i0, j1)],
+                  d11 = cast[px(i1, j1)];
       const float lo = std::min({d00, d10, d01, d11}), hi = std::max({d00, d10, d01, d11});
       const bool empty = lo >= ffar;
       const bool smooth = hi < ffar && hi - lo <= static_cast<float>(3 * stride * footprint * lo);
@@ -72,7 +73,8 @@ Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far
           }
           const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
                       v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
-          r.depth[px(i, j)] = empty ? ffar : (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
+          r.depth[px(i, j)] =
+              empty ? ffar : (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
         }
     }
   for (std::size_t k = 0; k < cast.size(); ++k)
@@ -99,7 +101,8 @@ TEST(DepthMap, EveryPixelReadHoldsWhatTheWholeMapCastAtOnceWould) {
     std::shuffle(order.begin(), order.end(), rng);
     for (const int q : order) {
       if (q % 64 >= 20) continue;
-      ASSERT_NEAR(m.At(q % 64, q / 64), want.depth[static_cast<std::size_t>(q)], 1e-6f) << q % 64 << " " << q / 64;
+      ASSERT_NEAR(m.At(q % 64, q / 64), want.depth[static_cast<std::size_t>(q)], 1e-6f)
+          << q % 64 << " " << q / 64;
     }
     const std::size_t half_rays = m.rays;
     if (stride > 1) {

@@ -145,6 +145,7 @@ AttentionTexture& AttentionTexture::operator+=(const AttentionTexture& o) {
 }
 
 AttentionTexture& AttentionTexture::operator+=(AttentionTexture&& o) {
+  if (&o == this) return *this += static_cast<const AttentionTexture&>(o);  // doubles every value
   REGARD_CHECK(o.resolution_ == resolution_);
   for (std::size_t i = 0; i < tiles_.size(); ++i) {
     if (!o.tiles_[i]) continue;
