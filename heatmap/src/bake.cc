@@ -596,7 +596,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         const double scale = std::cbrt(std::abs(det));
         const double flip = det < 0 ? -1.0 : 1.0;  // a mirroring transform turns the winding round
         const Vec3d pl = Vec3d(inv * glm::dvec4(p, 1.0));
-        Vec3d el[2];
+        Vec3d el[2] = {Vec3d(0.0), Vec3d(0.0)};
         for (int j = 0; j < n_eyes; ++j) el[j] = Vec3d(inv * glm::dvec4(eyes[j], 1.0));
         // |x − p|² in the world from local differences: dᵀ G d with G = linᵀ lin.
         const glm::dmat3 G = glm::transpose(lin) * lin;
