@@ -1,11 +1,13 @@
 // Baking viewing events into Attention Textures on the CPU — the reference baker.
 //
 // For each event with a point of regard p: the scene as it was at the event's middle; for each
-// target node near p, every texel whose surface point x lies within k·σ of p (a grid over the
-// target's texel points in its own frame finds them) gets d · exp(−|x − p|²/(2σ²)), if x faces at
-// least one eye and that eye sees it (no surface between eye and x: `exact` visibility, a ray per
-// eye and texel, with Embree). Texel points are fixed in the target's own frame, so attention stays
-// on the surface of an object that moves.
+// target node near p, every texel whose surface point x lies within k·σ of p (the texel surface's
+// tiles and 8 × 8 blocks, each with a bounding sphere in the target's own frame, find them) gets
+// d · exp(−|x − p|²/(2σ²)), if x faces at least one eye and that eye sees it (no surface between eye
+// and x: `exact` visibility, a ray per eye and texel, with Embree; or a depth map per eye,
+// `shadowmap`). Texel points are fixed in the target's own frame, so attention stays on the surface
+// of an object that moves. A static scene's events are baked in the order of their points of regard
+// (events on one object one after another), which changes the sums only by round-off.
 #pragma once
 
 #include <memory>
