@@ -163,26 +163,20 @@ __attribute__((target("avx2,fma"))) void AddScaledAvx2(const float* w, double sc
 
 }  // namespace
 
-Isa BestIsa() {
-#if defined(__x86_64__)
-  static const Isa best = !__builtin_cpu_supports("fma")      ? Isa::kPortable
-                          : __builtin_cpu_supports("avx512f") ? Isa::kAvx512
-                          : __builtin_cpu_supports("avx2")    ? Isa::kAvx2
-                                                              : Isa::kPortable;
-  return best;
-#else
-  return Isa::kPortable;
-#endif
-}
-
 std::vector<Isa> SupportedIsas() {
   std::vector<Isa> out = {Isa::kPortable};
 #if defined(__x86_64__)
-  if (__builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2")) out.push_back(Isa::kAvx2);
-  if (__builtin_cpu_supports("fma") && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2"))
-    out.push_back(Isa::kAvx512);
+  if (__builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2")) {
+    out.push_back(Isa::kAvx2);
+    if (__builtin_cpu_supports("avx512f")) out.push_back(Isa::kAvx512);
+  }
 #endif
   return out;
+}
+
+Isa BestIsa() {
+  static const Isa best = SupportedIsas().back();  // listed slowest first
+  return best;
 }
 
 const char* ToString(Isa isa) {

@@ -140,14 +140,14 @@ struct DepthMap {
   // of that cell; a pixel only of smooth or empty cells is interpolated.
   void Resolve(int i, int j) {
     // The lattice intervals holding a coordinate (two where it lies on an inner lattice line), and
-    // its lattice index where it lies on one (else −1).
+    // its lattice index where it lies on one (else −1). Only the last pixel lies on the upper end
+    // of its interval; every other lattice coordinate starts one.
     auto intervals = [&](int x, std::size_t out[2], int* on) {
       const auto a = static_cast<std::size_t>(interval_[static_cast<std::size_t>(x)]);
       int count = 0;
       *on = x == at_[a] ? static_cast<int>(a) : x == at_[a + 1] ? static_cast<int>(a + 1) : -1;
       if (x == at_[a] && a > 0) out[count++] = a - 1;
       out[count++] = a;
-      if (x == at_[a + 1] && a + 2 < at_.size()) out[count++] = a + 1;
       return count;
     };
     std::size_t ai[2], bi[2];

@@ -147,15 +147,10 @@ AttentionTexture& AttentionTexture::operator+=(const AttentionTexture& o) {
 AttentionTexture& AttentionTexture::operator+=(AttentionTexture&& o) {
   if (&o == this) return *this += static_cast<const AttentionTexture&>(o);  // doubles every value
   REGARD_CHECK(o.resolution_ == resolution_);
-  for (std::size_t i = 0; i < tiles_.size(); ++i) {
-    if (!o.tiles_[i]) continue;
-    if (!tiles_[i]) {
-      tiles_[i] = std::move(o.tiles_[i]);
-      continue;
-    }
-    for (std::size_t k = 0; k < tiles_[i]->size(); ++k) (*tiles_[i])[k] += (*o.tiles_[i])[k];
-    o.tiles_[i].reset();
-  }
+  for (std::size_t i = 0; i < tiles_.size(); ++i)
+    if (!tiles_[i]) tiles_[i] = std::move(o.tiles_[i]);
+  *this += static_cast<const AttentionTexture&>(o);  // the tiles both hold
+  for (TilePtr& t : o.tiles_) t.reset();
   return *this;
 }
 
