@@ -540,6 +540,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
   const double k = model.cutoff_sigmas;
   const bool gaussian = model.kernel == Kernel::kGaussian3d;
   internal::DepthMap maps[2];
+  const internal::Isa isa = internal::BestIsa();
   for (std::size_t ei = 0; ei < count; ++ei) {
     const ViewingEvent& e = *events[ei];
     ++stats.events;
@@ -698,36 +699,42 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               const TexelSurface::Block& block = surf.blocks[bi];
               if (!options_.whole_uv_space && !near(block.centre, block.radius)) continue;
               // Whole blocks first: turned away from every eye, nothing; facing an eye that sees
-              // all of it, no texel needs a test of its own.
-              bool all_back = !options_.whole_uv_space, all_seen = false;
+              // all of it, no texel needs a test of its own. Only the first eye the whole block
+              // faces is asked of its map (and only where a texel lies within the cut): where it
+              // fails, the texels are tested one by one, and the other eye's map is read (and
+              // cast) only for those the first does not see.
               Facing facing[2] = {Facing::kMixed, Facing::kMixed};
-              // Only the first eye the whole block faces is asked of its map: where it fails, the
-              // texels are tested one by one, and the other eye's map is read (and cast) only for
-              // those the first does not see.
-              bool asked = false;
-              for (int j = 0; j < n_eyes && !all_seen && !options_.whole_uv_space; ++j) {
-                const Facing f = facing[j] = FacingOf(block, elf[j], fflip);
-                all_back = all_back && f == Facing::kAwayAll;
-                if (f != Facing::kTowardAll || asked) continue;
-                asked = vis == Visibility::kShadowMap;
-                all_seen =
-                    vis == Visibility::kNone || (vis == Visibility::kShadowMap &&
-                                                 Unoccluded(maps[j], em[j].s.b, em[j].s.c, em[j].nb, block));
+              int ask = -1;
+              if (!options_.whole_uv_space) {
+                bool all_back = true;
+                for (int j = 0; j < n_eyes; ++j) {
+                  const Facing f = facing[j] = FacingOf(block, elf[j], fflip);
+                  all_back = all_back && f == Facing::kAwayAll;
+                  if (f == Facing::kTowardAll && ask < 0) ask = j;
+                }
+                if (all_back) {
+                  ++stats.blocks_whole;
+                  continue;
+                }
               }
-              ++(all_back || all_seen ? stats.blocks_whole : stats.blocks_per_texel);
-              if (all_back) continue;
               // The weights of the block's run of 64 points (a partial block's run reads on into
               // the next block's points, or the padding after the last: those weights are unused).
               const int in = internal::GaussianWeights(&surf.px[block.first], &surf.py[block.first],
-                                                       &surf.pz[block.first], g, weights);
+                                                       &surf.pz[block.first], g, weights, isa);
+              if (in == 0) continue;
+              const bool all_seen =
+                  ask >= 0 && (vis == Visibility::kNone ||
+                               (vis == Visibility::kShadowMap &&
+                                Unoccluded(maps[ask], em[ask].s.b, em[ask].s.c, em[ask].nb, block)));
+              ++(all_seen ? stats.blocks_whole : stats.blocks_per_texel);
               const std::uint32_t points = block.last - block.first;
               if (points == internal::kBlockTexels) {
-                if (in == 0) continue;
                 // A full block seen whole: its 64 texels are 64 consecutive values of the tile.
                 if (all_seen) {
                   if (!data) data = tex.TileData(tile.index);
                   const std::uint32_t t = surf.texel[block.first];
-                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16));
+                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16),
+                                      isa);
                   stats.texel_updates += static_cast<std::size_t>(in);
                   painted = true;
                   continue;
@@ -743,7 +750,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                   if (facing[j] == Facing::kAwayAll) continue;
                   const std::size_t f = block.first;
                   internal::ShadowLookups(&surf.px[f], &surf.py[f], &surf.pz[f], &surf.nx[f], &surf.ny[f],
-                                          &surf.nz[f], em[j].s, lookup_pixel, lookup_r, lookup_bias);
+                                          &surf.nz[f], em[j].s, lookup_pixel, lookup_r, lookup_bias, isa);
                   for (std::uint64_t left = unseen; left; left &= left - 1) {
                     const int q = __builtin_ctzll(left);
                     const std::int32_t px = lookup_pixel[q];
@@ -758,7 +765,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                   for (std::uint64_t left = ~seen; left; left &= left - 1)
                     weights[__builtin_ctzll(left)] = 0.0f;
                   const std::uint32_t t = surf.texel[block.first];
-                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16));
+                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16),
+                                      isa);
                   stats.texel_updates += static_cast<std::size_t>(__builtin_popcountll(seen));
                   painted = true;
                   continue;
