@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "regard/core/geometry.h"
@@ -14,15 +15,20 @@ namespace regard::heatmap::internal {
 // One eye's depth map over the cone from the eye around the kernel's support (sphere of `reach`
 // about p): distances along each pixel's centre ray, cast with Embree's coherent 16-ray packets.
 // With stride S > 1, rays are cast first on every S-th pixel of each axis (the lattice); a cell of
-// S × S pixels whose four corners agree (all see nothing within range, or all hit within S · 3
-// pixel footprints of each other, as one surface slanted up to 70° does) is filled in bilinearly,
-// and the others are cast pixel by pixel. Depth edges are thus found at full resolution; an
-// occluder that fits between the corners of a smooth cell (thinner than S pixels) is missed.
+// S × S pixels whose corners agree is filled in bilinearly: all see nothing within range (empty),
+// or those that meet something lie within S · 3 pixel footprints of each other, as one surface
+// slanted up to 70° does (smooth; open where some corners see nothing, which count at the far
+// plane: a surface's silhouette against what lies beyond the support). The other cells (mixed:
+// two surfaces, or one steeper) are cast pixel by pixel. Depth edges between surfaces within range
+// are thus found at full resolution; an occluder that fits between the corners of a cell that is
+// not mixed (thinner than S pixels) is missed. Filling in an open cell's silhouette, rather than
+// casting it, changes the error against exact rays on the test shelf by a few hundredths of a
+// percentage point (docs/accuracy.md) and halves the rays.
 //
 // The map is made on demand: a pixel is worked out when the bake first reads it (At), the lattice
 // in groups of 4 × 4 points (one packet), a cell when one of its pixels is read. Every pixel read
 // has the value the whole map cast at once would give it (a pixel on an edge between two cells is
-// cast when either cell is not smooth, interpolated when both are), but only the part of the cone
+// cast when either cell is mixed, interpolated when neither is), but only the part of the cone
 // where targets lie, and for the second eye only where the first does not see, costs rays.
 struct DepthMap {
   Vec3d eye{0.0}, right{0.0}, up{0.0}, axis{0.0};
@@ -71,7 +77,7 @@ struct DepthMap {
   }
 
  private:
-  enum : std::uint8_t { kUnknown, kEmpty, kSmooth, kMixed };
+  enum : std::uint8_t { kUnknown, kEmpty, kSmooth, kOpen, kMixed };
 
   std::size_t Px(int i, int j) const { return static_cast<std::size_t>(j) * n + i; }
   Vec3f Dir(int i, int j) const {
@@ -101,37 +107,48 @@ struct DepthMap {
     Cast();
   }
   // Cell (a, b) (lattice points a … a + 1 by b … b + 1): its class, with its corners cast; a
-  // smooth or empty cell has its inner pixels filled in, a mixed one all of its pixels cast.
+  // cell that is not mixed has its inner pixels filled in, a mixed one all of its pixels cast.
   std::uint8_t Classify(std::size_t a, std::size_t b) {
     std::uint8_t& c = cell_[b * (at_.size() - 1) + a];
     if (c != kUnknown) return c;
     for (std::size_t y = b; y <= b + 1; ++y)
       for (std::size_t x = a; x <= a + 1; ++x) EnsureLattice(x, y);
     const int i0 = at_[a], i1 = at_[a + 1], j0 = at_[b], j1 = at_[b + 1];
-    const float d00 = depth_[Px(i0, j0)], d10 = depth_[Px(i1, j0)], d01 = depth_[Px(i0, j1)],
-                d11 = depth_[Px(i1, j1)];
-    const float lo = std::min({d00, d10, d01, d11}), hi = std::max({d00, d10, d01, d11});
+    const float d[4] = {depth_[Px(i0, j0)], depth_[Px(i1, j0)], depth_[Px(i0, j1)], depth_[Px(i1, j1)]};
+    // The corners that meet something within range, and how far apart they lie.
     const auto ffar = static_cast<float>(far_);
-    const bool empty = lo >= ffar;
-    const bool surface = hi < ffar && hi - lo <= static_cast<float>(3 * stride_ * footprint_ * lo);
-    c = empty ? kEmpty : surface ? kSmooth : kMixed;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    int open = 0;
+    for (const float v : d) {
+      if (v >= ffar) {
+        ++open;
+        continue;
+      }
+      lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+    const bool surface = open < 4 && hi - lo <= static_cast<float>(3 * stride_ * footprint_ * lo);
+    c = open == 4 ? kEmpty : !surface ? kMixed : open ? kOpen : kSmooth;
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const bool edge = i == i0 || i == i1 || j == j0 || j == j1;
         if (c == kMixed) {
           if (!known_[Px(i, j)]) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
         } else if (!edge) {
-          depth_[Px(i, j)] = Interpolate(i, j, i0, i1, j0, j1);
+          depth_[Px(i, j)] = Interpolate(i, j, a, b);
           known_[Px(i, j)] = 1;
         }
       }
     if (!pixels_.empty()) Cast();
     return c;
   }
-  float Interpolate(int i, int j, int i0, int i1, int j0, int j1) const {
+  // Pixel (i, j) filled in from the corners of cell (a, b), which is not mixed: `far` in an empty
+  // cell, else bilinear between the corners (in an open cell, those that meet nothing count at
+  // `far`).
+  float Interpolate(int i, int j, std::size_t a, std::size_t b) const {
+    if (cell_[b * (at_.size() - 1) + a] == kEmpty) return static_cast<float>(far_);
+    const int i0 = at_[a], i1 = at_[a + 1], j0 = at_[b], j1 = at_[b + 1];
     const float d00 = depth_[Px(i0, j0)], d10 = depth_[Px(i1, j0)], d01 = depth_[Px(i0, j1)],
                 d11 = depth_[Px(i1, j1)];
-    if (std::min({d00, d10, d01, d11}) >= static_cast<float>(far_)) return static_cast<float>(far_);
     const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
                 v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
     return (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
@@ -159,7 +176,7 @@ struct DepthMap {
     for (int y = 0; y < nb; ++y)
       for (int x = 0; x < na; ++x) mixed = Classify(ai[x], bi[y]) == kMixed || mixed;
     if (mixed) return;  // cast with its mixed cell
-    depth_[Px(i, j)] = Interpolate(i, j, at_[ai[0]], at_[ai[0] + 1], at_[bi[0]], at_[bi[0] + 1]);
+    depth_[Px(i, j)] = Interpolate(i, j, ai[0], bi[0]);
     known_[Px(i, j)] = 1;
   }
 

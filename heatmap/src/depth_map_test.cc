@@ -30,10 +30,13 @@ struct Wall {
 };
 
 // What the map must hold, worked out from every pixel's own ray: lattice points (every 4th pixel
-// and the last) as cast; a pixel of a cell whose corners disagree as cast; the rest bilinear.
+// and the last) as cast; a pixel of a cell whose corners disagree as cast; the rest filled in from
+// the corners of a cell that holds it: bilinear (where some corners meet nothing within range,
+// they count at `far`), or `far` in a cell whose corners all meet nothing.
 struct Reference {
   std::vector<float> depth;
   std::size_t rays = 0;  // lattice points and the pixels of mixed cells
+  std::size_t open = 0, mixed = 0;
 };
 
 Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far, int stride) {
@@ -60,21 +63,26 @@ Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far
   for (std::size_t b = 0; b + 1 < at.size(); ++b)
     for (std::size_t a = 0; a + 1 < at.size(); ++a) {
       const int i0 = at[a], i1 = at[a + 1], j0 = at[b], j1 = at[b + 1];
-      const float d00 = cast[px(i0, j0)], d10 = cast[px(i1, j0)], d01 = cast[px(i0, j1)],
-                  d11 = cast[px(i1, j1)];
-      const float lo = std::min({d00, d10, d01, d11}), hi = std::max({d00, d10, d01, d11});
-      const bool empty = lo >= ffar;
-      const bool smooth = hi < ffar && hi - lo <= static_cast<float>(3 * stride * footprint * lo);
+      // Corners 00, 10, 01, 11.
+      const float d[4] = {cast[px(i0, j0)], cast[px(i1, j0)], cast[px(i0, j1)], cast[px(i1, j1)]};
+      std::vector<int> open, hit;
+      for (int k = 0; k < 4; ++k) (d[k] >= ffar ? open : hit).push_back(k);
+      float lo = 1e30f, hi = -1e30f;
+      for (int k : hit) lo = std::min(lo, d[k]), hi = std::max(hi, d[k]);
+      const bool empty = hit.empty();
+      const bool surface = !empty && hi - lo <= static_cast<float>(3 * stride * footprint * lo);
+      r.mixed += !empty && !surface;
+      r.open += surface && !open.empty();
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
-          if (!empty && !smooth) {
+          if (!empty && !surface) {
             must_cast[px(i, j)] = 1;
             continue;
           }
           const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
                       v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
           r.depth[px(i, j)] =
-              empty ? ffar : (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
+              empty ? ffar : (1 - v) * ((1 - u) * d[0] + u * d[1]) + v * ((1 - u) * d[2] + u * d[3]);
         }
     }
   for (std::size_t k = 0; k < cast.size(); ++k)
@@ -83,41 +91,50 @@ Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far
 }
 
 TEST(DepthMap, EveryPixelReadHoldsWhatTheWholeMapCastAtOnceWould) {
+  // Looked at on the wall (everything within range), and at the square's edge, where the wall
+  // lies beyond the range and the square's silhouette makes open cells.
   const Wall w;
-  const Vec3d eye(0.0), p(0.02, 0.01, -2);
-  const double reach = 0.12, far = glm::distance(eye, p) + reach + 1e-3;
   std::mt19937 rng(3);
-  for (int stride : {4, 3, 1}) {
-    SCOPED_TRACE(stride);
-    DepthMap m;
-    ASSERT_TRUE(m.Build(*w.caster, eye, p, reach, 64, stride));
-    const Reference want = Expected(m, *w.caster, far, stride);
-    // The scene has cells of every kind.
-    const std::set<float> depths(want.depth.begin(), want.depth.end());
-    ASSERT_GT(depths.size(), 100u);
-    // The left third of the map in a random order: fewer rays than the whole map, the same values.
-    std::vector<int> order(64 * 64);
-    std::iota(order.begin(), order.end(), 0);
-    std::shuffle(order.begin(), order.end(), rng);
-    for (const int q : order) {
-      if (q % 64 >= 20) continue;
-      ASSERT_NEAR(m.At(q % 64, q / 64), want.depth[static_cast<std::size_t>(q)], 1e-6f)
-          << q % 64 << " " << q / 64;
-    }
-    const std::size_t half_rays = m.rays;
-    if (stride > 1) {
-      EXPECT_LT(half_rays, want.rays);
-    }
-    // Then all of them, twice: what was read keeps its value, and no pixel is cast twice.
-    for (int pass = 0; pass < 2; ++pass)
-      for (int q : order)
-        ASSERT_NEAR(m.AtPixel(q), want.depth[static_cast<std::size_t>(q)], 1e-6f) << q % 64 << " " << q / 64;
-    EXPECT_EQ(m.rays, want.rays);
-    if (stride == 4) {
-      EXPECT_LT(want.rays, 64u * 64u / 2);
-    }
-    if (stride == 1) {
-      EXPECT_EQ(want.rays, 64u * 64u);
+  for (const Vec3d p : {Vec3d(0.02, 0.01, -2), Vec3d(0.0, 0.03, -1.5)}) {
+    const Vec3d eye(0.0);
+    const double reach = 0.12, far = glm::distance(eye, p) + reach + 1e-3;
+    for (int stride : {4, 3, 1}) {
+      SCOPED_TRACE(testing::Message() << "p.z " << p.z << " stride " << stride);
+      DepthMap m;
+      ASSERT_TRUE(m.Build(*w.caster, eye, p, reach, 64, stride));
+      const Reference want = Expected(m, *w.caster, far, stride);
+      // The scene has cells of every kind.
+      const std::set<float> depths(want.depth.begin(), want.depth.end());
+      ASSERT_GT(depths.size(), 100u);
+      if (stride > 1) {
+        EXPECT_GT(want.mixed + want.open, 0u);
+        EXPECT_EQ(want.open > 0, p.z > -1.9);
+      }
+      // The left third of the map in a random order: fewer rays than the whole map, the same values.
+      std::vector<int> order(64 * 64);
+      std::iota(order.begin(), order.end(), 0);
+      std::shuffle(order.begin(), order.end(), rng);
+      for (const int q : order) {
+        if (q % 64 >= 20) continue;
+        ASSERT_NEAR(m.At(q % 64, q / 64), want.depth[static_cast<std::size_t>(q)], 1e-6f)
+            << q % 64 << " " << q / 64;
+      }
+      const std::size_t half_rays = m.rays;
+      if (stride > 1) {
+        EXPECT_LT(half_rays, want.rays);
+      }
+      // Then all of them, twice: what was read keeps its value, and no pixel is cast twice.
+      for (int pass = 0; pass < 2; ++pass)
+        for (int q : order)
+          ASSERT_NEAR(m.AtPixel(q), want.depth[static_cast<std::size_t>(q)], 1e-6f)
+              << q % 64 << " " << q / 64;
+      EXPECT_EQ(m.rays, want.rays);
+      if (stride == 4) {
+        EXPECT_LT(want.rays, 64u * 64u / 2);
+      }
+      if (stride == 1) {
+        EXPECT_EQ(want.rays, 64u * 64u);
+      }
     }
   }
 }
