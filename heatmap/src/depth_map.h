@@ -70,9 +70,9 @@ struct DepthMap {
   }
 
   // The depth (metres from the eye) at pixel (i, j), and at pixel p = j · n + i.
-  float At(int i, int j) { return AtPixel(static_cast<std::int32_t>(Px(i, j))); }
-  float AtPixel(std::int32_t p) {
-    if (!known_[static_cast<std::size_t>(p)]) Resolve(p % n, p / n);
+  __attribute__((always_inline)) float At(int i, int j) { return AtPixel(static_cast<std::int32_t>(Px(i, j))); }
+  __attribute__((always_inline)) float AtPixel(std::int32_t p) {
+    if (__builtin_expect(!known_[static_cast<std::size_t>(p)], 0)) Resolve(p % n, p / n);
     return depth_[static_cast<std::size_t>(p)];
   }
 
@@ -155,7 +155,7 @@ struct DepthMap {
   }
   // Pixel (i, j) worked out: a lattice point is cast; a pixel of a mixed cell is cast with the rest
   // of that cell; a pixel only of smooth or empty cells is interpolated.
-  void Resolve(int i, int j) {
+  __attribute__((noinline)) void Resolve(int i, int j) {
     // The lattice intervals holding a coordinate (two where it lies on an inner lattice line), and
     // its lattice index where it lies on one (else −1). Only the last pixel lies on the upper end
     // of its interval; every other lattice coordinate starts one.
