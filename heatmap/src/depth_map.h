@@ -70,7 +70,9 @@ struct DepthMap {
   }
 
   // The depth (metres from the eye) at pixel (i, j), and at pixel p = j · n + i.
-  __attribute__((always_inline)) float At(int i, int j) { return AtPixel(static_cast<std::int32_t>(Px(i, j))); }
+  __attribute__((always_inline)) float At(int i, int j) {
+    return AtPixel(static_cast<std::int32_t>(Px(i, j)));
+  }
   __attribute__((always_inline)) float AtPixel(std::int32_t p) {
     if (__builtin_expect(!known_[static_cast<std::size_t>(p)], 0)) Resolve(p % n, p / n);
     return depth_[static_cast<std::size_t>(p)];
