@@ -327,8 +327,11 @@ Facing FacingOf(const TexelSurface::Block& b, const Vec3f& e, float flip) {
 // the block's sphere reaches at least the nearer of the centre's depth and the block's own depth
 // along that ray, less the sphere's diameter (the slack lets the block's own surface be met a little
 // early). The block's own depth along a ray: where the ray meets the plane through the block's
-// centre across its mean normal, for a block whose normals stay within 18° of it, clamped to the
-// sphere's depth range (a slanted block comes nearer than its centre on one side).
+// centre across its mean normal, for a block whose normals stay within 18° of it (a slanted block
+// comes nearer than its centre on one side), from eight radii nearer than its centre (the rim of
+// the image of a block slanted by 83°) to the sphere's far side. (Clamped to the sphere's own
+// depth range instead, 2 % of the blocks on the benchmark's shelf failed the test only to have
+// every texel seen by the per-texel test.)
 // Then each texel of the block that faces the eye counts as seen (a front-facing patch this small
 // cannot hide itself). B, C: the map frame from the node's frame (q = B x + C), N the normals' map
 // (B's inverse transpose), all row-major. Blocks whose image spans more than 16 × 16 pixels, or
@@ -372,7 +375,7 @@ bool Unoccluded(internal::DepthMap& m, const float* B, const float* C, const flo
         const double along = nx * s + ny * w + nz;
         const double len = std::sqrt(s * s + w * w + 1);
         own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
-        own = std::clamp(own, dist - r, dist + r);
+        own = std::clamp(own, dist - 8 * r, dist + r);
       }
       if (depth < static_cast<float>(own - 2 * r)) return false;
       ++rays;
