@@ -353,32 +353,34 @@ bool Unoccluded(internal::DepthMap& m, const float* B, const float* C, const flo
             j1 = std::min(m.n - 1, static_cast<int>(std::floor(v + disc - 0.5)));
   if (i1 - i0 > 16 || j1 - j0 > 16) return false;
   const double dist = std::sqrt(qx * qx + qy * qy + qz * qz);
+  const auto centre_ok = static_cast<float>(dist - 2 * r);
+  // The plane across the block's mean normal, worked out for the first pixel that needs it.
   const bool flat = b.cos_spread >= 0.95f;
-  const Vec3f& a = b.axis;
-  const double nx = N[0] * a.x + N[1] * a.y + N[2] * a.z, ny = N[3] * a.x + N[4] * a.y + N[5] * a.z,
-               nz = N[6] * a.x + N[7] * a.y + N[8] * a.z;
-  const double plane = nx * qx + ny * qy + nz * qz;  // n · q_c: the plane is n · q = plane
+  double nx = 0, ny = 0, nz = 0, plane = 0;
+  bool have_plane = false;
   int rays = 0;
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i) {
       const double du = i + 0.5 - u, dv = j + 0.5 - v;
       if (du * du + dv * dv > disc * disc) continue;
       const float depth = m.At(i, j);
-      if (depth >= static_cast<float>(dist - 2 * r)) {  // no nearer than the centre allows
-        ++rays;
-        continue;
-      }
-      double own = dist;
-      if (flat) {
-        // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
-        const double s = (i + 0.5 - half) / to_px, w = (j + 0.5 - half) / to_px;
-        const double along = nx * s + ny * w + nz;
-        const double len = std::sqrt(s * s + w * w + 1);
-        own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
-        own = std::clamp(own, dist - 8 * r, dist + r);
-      }
-      if (depth < static_cast<float>(own - 2 * r)) return false;
       ++rays;
+      if (depth >= centre_ok) continue;  // no nearer than the centre allows
+      if (!flat) return false;
+      if (!have_plane) {
+        const Vec3f& a = b.axis;
+        nx = N[0] * a.x + N[1] * a.y + N[2] * a.z, ny = N[3] * a.x + N[4] * a.y + N[5] * a.z,
+        nz = N[6] * a.x + N[7] * a.y + N[8] * a.z;
+        plane = nx * qx + ny * qy + nz * qz;  // n · q_c: the plane is n · q = plane
+        have_plane = true;
+      }
+      // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
+      const double s = (i + 0.5 - half) / to_px, w = (j + 0.5 - half) / to_px;
+      const double along = nx * s + ny * w + nz;
+      const double len = std::sqrt(s * s + w * w + 1);
+      double own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
+      own = std::clamp(own, dist - 8 * r, dist + r);
+      if (depth < static_cast<float>(own - 2 * r)) return false;
     }
   return rays > 0;
 }
