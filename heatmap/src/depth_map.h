@@ -109,7 +109,9 @@ struct DepthMap {
     Cast();
   }
   // Cell (a, b) (lattice points a … a + 1 by b … b + 1): its class, with its corners cast; a
-  // cell that is not mixed has its inner pixels filled in, a mixed one all of its pixels cast.
+  // cell that is not mixed has its inner pixels filled in, and those of its sides that no mixed
+  // cell shares (a side shared with a cell not classified yet is filled in with that cell, or
+  // when read); a mixed one has all of its pixels cast.
   std::uint8_t Classify(std::size_t a, std::size_t b) {
     std::uint8_t& c = cell_[b * (at_.size() - 1) + a];
     if (c != kUnknown) return c;
@@ -135,13 +137,34 @@ struct DepthMap {
         const bool edge = i == i0 || i == i1 || j == j0 || j == j1;
         if (c == kMixed) {
           if (!known_[Px(i, j)]) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
-        } else if (!edge) {
+        } else if (!edge || (!known_[Px(i, j)] && SideSettled(i, j, a, b))) {
           depth_[Px(i, j)] = Interpolate(i, j, a, b);
           known_[Px(i, j)] = 1;
         }
       }
     if (!pixels_.empty()) Cast();
     return c;
+  }
+  // Whether pixel (i, j), on a side of cell (a, b) other than a corner, can be filled in now:
+  // the cell across that side is classified and not mixed, or there is none (the map's border).
+  bool SideSettled(int i, int j, std::size_t a, std::size_t b) const {
+    const std::size_t cells = at_.size() - 1;
+    std::size_t na = a, nb = b;
+    if (i == at_[a]) {
+      if (a == 0) return true;
+      na = a - 1;
+    } else if (i == at_[a + 1]) {
+      if (a + 1 == cells) return true;
+      na = a + 1;
+    } else if (j == at_[b]) {
+      if (b == 0) return true;
+      nb = b - 1;
+    } else {
+      if (b + 1 == cells) return true;
+      nb = b + 1;
+    }
+    const std::uint8_t c = cell_[nb * cells + na];
+    return c != kUnknown && c != kMixed;
   }
   // Pixel (i, j) filled in from the corners of cell (a, b), which is not mixed: `far` in an empty
   // cell, else bilinear between the corners (in an open cell, those that meet nothing count at
