@@ -333,20 +333,22 @@ Facing FacingOf(const TexelSurface::Block& b, const Vec3f& e, float flip) {
 // depth range instead, 2 % of the blocks on the benchmark's shelf failed the test only to have
 // every texel seen by the per-texel test.)
 // Then each texel of the block that faces the eye counts as seen (a front-facing patch this small
-// cannot hide itself). B, C: the map frame from the node's frame (q = B x + C), N the normals' map
-// (B's inverse transpose), all row-major. Blocks whose image spans more than 16 × 16 pixels, or
+// cannot hide itself). e: the map frame from the node's frame (q = B x + C) and the map's scale, N
+// the normals' map (B's inverse transpose, row-major). Blocks whose image spans more than 16 × 16 pixels, or
 // holds no pixel centre, are left to the per-texel test.
-bool Unoccluded(internal::DepthMap& m, const float* B, const float* C, const float* N,
+bool Unoccluded(internal::DepthMap& m, const internal::ShadowEye& e, const float* N,
                 const TexelSurface::Block& b) {
+  const float *B = e.b, *C = e.c;
   const Vec3f& x = b.centre;
   const double qx = B[0] * x.x + B[1] * x.y + B[2] * x.z + C[0];
   const double qy = B[3] * x.x + B[4] * x.y + B[5] * x.z + C[1];
   const double qz = B[6] * x.x + B[7] * x.y + B[8] * x.z + C[2];
   const double r = b.radius;
   if (!(qz > 2 * r)) return false;
-  const double to_px = 0.5 * m.n / m.tan_half, half = 0.5 * m.n;
-  const double disc = r / (qz - r) * to_px;  // the sphere's image radius in pixels
-  const double u = qx / qz * to_px + half, v = qy / qz * to_px + half;
+  // Two divisions a block: the map's own factors are the eye's (to_px and its inverse).
+  const double to_px = e.to_px, per_px = e.footprint, half = e.half_n;
+  const double disc = r * to_px / (qz - r);  // the sphere's image radius in pixels
+  const double over_z = to_px / qz, u = qx * over_z + half, v = qy * over_z + half;
   const int i0 = std::max(0, static_cast<int>(std::ceil(u - disc - 0.5))),
             i1 = std::min(m.n - 1, static_cast<int>(std::floor(u + disc - 0.5)));
   const int j0 = std::max(0, static_cast<int>(std::ceil(v - disc - 0.5))),
@@ -375,7 +377,7 @@ bool Unoccluded(internal::DepthMap& m, const float* B, const float* C, const flo
         have_plane = true;
       }
       // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
-      const double s = (i + 0.5 - half) / to_px, w = (j + 0.5 - half) / to_px;
+      const double s = (i + 0.5 - half) * per_px, w = (j + 0.5 - half) * per_px;
       const double along = nx * s + ny * w + nz;
       const double len = std::sqrt(s * s + w * w + 1);
       double own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
@@ -730,7 +732,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               const bool all_seen =
                   ask >= 0 && (vis == Visibility::kNone ||
                                (vis == Visibility::kShadowMap &&
-                                Unoccluded(maps[ask], em[ask].s.b, em[ask].s.c, em[ask].nb, block)));
+                                Unoccluded(maps[ask], em[ask].s, em[ask].nb, block)));
               ++(all_seen ? stats.blocks_whole : stats.blocks_per_texel);
               const std::uint32_t points = block.last - block.first;
               if (points == internal::kBlockTexels) {
