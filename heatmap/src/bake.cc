@@ -730,10 +730,20 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                                                        &surf.pz[block.first], g, weights, isa);
               if (in == 0) continue;
               const bool all_seen =
-                  ask >= 0 && (vis == Visibility::kNone ||
-                               (vis == Visibility::kShadowMap &&
-                                Unoccluded(maps[ask], em[ask].s, em[ask].nb, block)));
+                  ask >= 0 &&
+                  (vis == Visibility::kNone ||
+                   (vis == Visibility::kShadowMap && Unoccluded(maps[ask], em[ask].s, em[ask].nb, block)));
               ++(all_seen ? stats.blocks_whole : stats.blocks_per_texel);
+              // A block that only partly faces every eye (across an edge of the surface): where the
+              // first eye it partly faces has nothing in front of it, the texels facing that eye
+              // are seen without reading its map.
+              int facing_seen = -1;
+              if (ask < 0 && vis == Visibility::kShadowMap && !options_.whole_uv_space)
+                for (int j = 0; j < n_eyes; ++j)
+                  if (facing[j] == Facing::kMixed) {
+                    if (Unoccluded(maps[j], em[j].s, em[j].nb, block)) facing_seen = j;
+                    break;
+                  }
               const std::uint32_t points = block.last - block.first;
               if (points == internal::kBlockTexels) {
                 // A full block seen whole: its 64 texels are 64 consecutive values of the tile.
@@ -756,6 +766,20 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                 for (int j = 0; j < n_eyes && unseen; ++j) {
                   if (facing[j] == Facing::kAwayAll) continue;
                   const std::size_t f = block.first;
+                  if (j == facing_seen) {
+                    const internal::ShadowEye& m = em[j].s;
+                    for (std::uint64_t left = unseen; left; left &= left - 1) {
+                      const auto q = static_cast<std::size_t>(__builtin_ctzll(left));
+                      const std::size_t i = f + q;
+                      const float x = surf.px[i], y = surf.py[i], z = surf.pz[i];
+                      if (m.flip * (surf.nx[i] * (m.e[0] - x) + surf.ny[i] * (m.e[1] - y) +
+                                    surf.nz[i] * (m.e[2] - z)) >
+                          0)
+                        seen |= std::uint64_t{1} << q;
+                    }
+                    unseen &= ~seen;
+                    continue;
+                  }
                   internal::ShadowLookups(&surf.px[f], &surf.py[f], &surf.pz[f], &surf.nx[f], &surf.ny[f],
                                           &surf.nz[f], em[j].s, lookup_pixel, lookup_r, lookup_bias, isa);
                   for (std::uint64_t left = unseen; left; left &= left - 1) {
