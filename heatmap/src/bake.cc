@@ -706,10 +706,9 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               const TexelSurface::Block& block = surf.blocks[bi];
               if (!options_.whole_uv_space && !near(block.centre, block.radius)) continue;
               // Whole blocks first: turned away from every eye, nothing; facing an eye that sees
-              // all of it, no texel needs a test of its own. Only the first eye the whole block
-              // faces is asked of its map (and only where a texel lies within the cut): where it
-              // fails, the texels are tested one by one, and the other eye's map is read (and
-              // cast) only for those the first does not see.
+              // all of it, no texel needs a test of its own (asked only where a texel lies within
+              // the cut). Where no eye sees it whole, the texels are tested one by one, and the
+              // second eye's map is read (and cast) only for those the first does not see.
               Facing facing[2] = {Facing::kMixed, Facing::kMixed};
               int ask = -1;
               if (!options_.whole_uv_space) {
@@ -729,21 +728,22 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               const int in = internal::GaussianWeights(&surf.px[block.first], &surf.py[block.first],
                                                        &surf.pz[block.first], g, weights, isa);
               if (in == 0) continue;
-              const bool all_seen =
-                  ask >= 0 &&
-                  (vis == Visibility::kNone ||
-                   (vis == Visibility::kShadowMap && Unoccluded(maps[ask], em[ask].s, em[ask].nb, block)));
-              ++(all_seen ? stats.blocks_whole : stats.blocks_per_texel);
-              // A block that only partly faces every eye (across an edge of the surface): where the
-              // first eye it partly faces has nothing in front of it, the texels facing that eye
-              // are seen without reading its map.
+              // Each eye the block faces in turn, until one sees it whole: facing it all, the block
+              // is seen; facing it in part (across an edge of the surface), the texels that face it
+              // are, without reading its map.
+              bool all_seen = vis == Visibility::kNone && ask >= 0;
               int facing_seen = -1;
-              if (ask < 0 && vis == Visibility::kShadowMap && !options_.whole_uv_space)
-                for (int j = 0; j < n_eyes; ++j)
-                  if (facing[j] == Facing::kMixed) {
-                    if (Unoccluded(maps[j], em[j].s, em[j].nb, block)) facing_seen = j;
-                    break;
-                  }
+              if (vis == Visibility::kShadowMap && !options_.whole_uv_space)
+                for (int j = 0; j < n_eyes && !all_seen; ++j) {
+                  if (facing[j] == Facing::kAwayAll || (facing[j] == Facing::kMixed && facing_seen >= 0))
+                    continue;
+                  if (!Unoccluded(maps[j], em[j].s, em[j].nb, block)) continue;
+                  if (facing[j] == Facing::kTowardAll)
+                    all_seen = true;
+                  else
+                    facing_seen = j;
+                }
+              ++(all_seen ? stats.blocks_whole : stats.blocks_per_texel);
               const std::uint32_t points = block.last - block.first;
               if (points == internal::kBlockTexels) {
                 // A full block seen whole: its 64 texels are 64 consecutive values of the tile.
