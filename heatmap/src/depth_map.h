@@ -18,12 +18,13 @@ namespace regard::heatmap::internal {
 // S × S pixels whose corners agree is filled in bilinearly: all see nothing within range (empty),
 // or those that meet something lie within S · 3 pixel footprints of each other, as one surface
 // slanted up to 70° does (smooth; open where some corners see nothing, which count at the far
-// plane: a surface's silhouette against what lies beyond the support). The other cells (mixed:
-// two surfaces, or one steeper) are cast pixel by pixel. Depth edges between surfaces within range
-// are thus found at full resolution; an occluder that fits between the corners of a cell that is
-// not mixed (thinner than S pixels) is missed. Filling in an open cell's silhouette, rather than
-// casting it, changes the error against exact rays on the test shelf by a few hundredths of a
-// percentage point (docs/accuracy.md) and halves the rays.
+// plane: the silhouette against what lies beyond the support of a surface within the support's
+// depth range — an occluder's in front of it is cast, as texels could show between its corners). The other
+// cells (mixed: two surfaces, or one steeper) are cast pixel by pixel. Depth edges between surfaces within
+// range are thus found at full resolution; an occluder that fits between the corners of a cell that is not
+// mixed (thinner than S pixels) is missed. Filling in an open cell's silhouette, rather than casting it,
+// changes the error against exact rays on the test shelf by a few hundredths of a percentage point
+// (docs/accuracy.md) and halves the rays.
 //
 // The map is made on demand: a pixel is worked out when the bake first reads it (At), the lattice
 // in groups of 4 × 4 points (one packet), a cell when one of its pixels is read. Every pixel read
@@ -49,6 +50,7 @@ struct DepthMap {
     right = glm::normalize(glm::cross(axis, helper));
     up = glm::cross(right, axis);
     far_ = D + reach + 1e-3;
+    support_near_ = D - reach;
     footprint_ = 2 * tan_half / n;
     const int S = std::max(1, std::min(stride, n - 1));
     if (S != stride_ || n != static_cast<int>(interval_.size())) {
@@ -131,7 +133,10 @@ struct DepthMap {
       lo = std::min(lo, v), hi = std::max(hi, v);
     }
     const bool surface = open < 4 && hi - lo <= static_cast<float>(3 * stride_ * footprint_ * lo);
-    c = open == 4 ? kEmpty : !surface ? kMixed : open ? kOpen : kSmooth;
+    // An open cell's surface must lie within the support's depth range: the silhouette of an
+    // occluder in front of it could hide texels between the corners.
+    const bool open_ok = open == 0 || lo >= static_cast<float>(support_near_);
+    c = open == 4 ? kEmpty : !surface || !open_ok ? kMixed : open ? kOpen : kSmooth;
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const bool edge = i == i0 || i == i1 || j == j0 || j == j1;
@@ -206,7 +211,7 @@ struct DepthMap {
   }
 
   const scene::RayCaster* caster_ = nullptr;
-  double far_ = 0, footprint_ = 0;
+  double far_ = 0, support_near_ = 0, footprint_ = 0;
   int stride_ = 0;
   std::vector<float> depth_;
   std::vector<std::uint8_t> known_;

@@ -32,14 +32,15 @@ struct Wall {
 // What the map must hold, worked out from every pixel's own ray: lattice points (every 4th pixel
 // and the last) as cast; a pixel of a cell whose corners disagree as cast; the rest filled in from
 // the corners of a cell that holds it: bilinear (where some corners meet nothing within range,
-// they count at `far`), or `far` in a cell whose corners all meet nothing.
+// they count at `far`, and the others must lie no nearer than `near`, the support's near side),
+// or `far` in a cell whose corners all meet nothing.
 struct Reference {
   std::vector<float> depth;
   std::size_t rays = 0;  // lattice points and the pixels of mixed cells
   std::size_t open = 0, mixed = 0;
 };
 
-Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far, int stride) {
+Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far, double near, int stride) {
   const int n = m.n;
   std::vector<Vec3f> dirs;
   for (int j = 0; j < n; ++j)
@@ -70,7 +71,8 @@ Reference Expected(const DepthMap& m, const scene::RayCaster& caster, double far
       float lo = 1e30f, hi = -1e30f;
       for (int k : hit) lo = std::min(lo, d[k]), hi = std::max(hi, d[k]);
       const bool empty = hit.empty();
-      const bool surface = !empty && hi - lo <= static_cast<float>(3 * stride * footprint * lo);
+      const bool surface = !empty && hi - lo <= static_cast<float>(3 * stride * footprint * lo) &&
+                           (open.empty() || lo >= static_cast<float>(near));
       r.mixed += !empty && !surface;
       r.open += surface && !open.empty();
       for (int j = j0; j <= j1; ++j)
@@ -102,7 +104,7 @@ TEST(DepthMap, EveryPixelReadHoldsWhatTheWholeMapCastAtOnceWould) {
       SCOPED_TRACE(testing::Message() << "p.z " << p.z << " stride " << stride);
       DepthMap m;
       ASSERT_TRUE(m.Build(*w.caster, eye, p, reach, 64, stride));
-      const Reference want = Expected(m, *w.caster, far, stride);
+      const Reference want = Expected(m, *w.caster, far, glm::distance(eye, p) - reach, stride);
       // The scene has cells of every kind.
       const std::set<float> depths(want.depth.begin(), want.depth.end());
       ASSERT_GT(depths.size(), 100u);
