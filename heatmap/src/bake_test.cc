@@ -203,6 +203,44 @@ TEST(CpuBaker, ShadowMapsAgreeWithExactRaysOnTheSupermarket) {
   }
 }
 
+TEST(CpuBaker, ShadowMapsAgreeWithExactRaysBehindAFenceOnFineTextures) {
+  // regard bench's visibility case: 40 products at 256² behind a fence of 2 cm bars, 400 looks.
+  // Finer textures than above put more texels near the bars' silhouettes: filling in the
+  // silhouette of an occluder in front of the support (as the maps do for a target's outline
+  // against nothing) put this at 1.15 %.
+  scene::SupermarketOptions so;
+  so.bays = 2;
+  so.products = 40;
+  so.triangles = 100'000;
+  so.occluder = scene::Occluder::kFence;
+  so.label_resolution = 32;
+  const std::string path = (testing::TempDir() / "shelf_fence_fine.glb").string();
+  ASSERT_TRUE(scene::WriteSupermarket(so, path).ok());
+  auto s = scene::LoadScene(path);
+  ASSERT_TRUE(s.ok());
+  scene::TargetOptions to;
+  to.patterns = {"product_*"};
+  auto targets = scene::SelectTargets(*s, to);
+  auto rc = scene::RayCaster::Create(*s);
+  ASSERT_TRUE(targets.ok() && rc.ok());
+  std::vector<int> nodes;
+  for (const scene::Target& t : targets->targets) nodes.push_back(t.nodes[0]);
+  scene::LookOptions lo;
+  lo.count = 400;
+  const std::vector<ViewingEvent> looks = scene::SimulateLooks(*s, *rc, nodes, lo);
+  auto bake = [&](Visibility v) {
+    BakeOptions o;
+    o.resolution = 256;
+    o.visibility = v;
+    auto baker = CpuBaker::Create(*s, *targets, &*rc, nullptr, o);
+    AttentionSet set;
+    baker->Bake(looks, &set);
+    return set;
+  };
+  const AttentionSet exact = bake(Visibility::kExact);
+  EXPECT_LT(RelativeL1(exact, bake(Visibility::kShadowMap)), 0.01);
+}
+
 TEST(CpuBaker, ADepthUncertaintyStretchesTheGaussianAlongTheLineOfSight) {
   // A 1 m square tilted 45° about x at z = -1, looked at in its centre along -z with a vergence depth
   // σ of 2σ: σ∥² = 5σ², so the kernel's exponent loses 80 % of (Δ·g)², which on this plane is y²/2
