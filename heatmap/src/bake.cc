@@ -333,9 +333,9 @@ Facing FacingOf(const TexelSurface::Block& b, const Vec3f& e, float flip) {
 // depth range instead, 2 % of the blocks on the benchmark's shelf failed the test only to have
 // every texel seen by the per-texel test.)
 // Then each texel of the block that faces the eye counts as seen (a front-facing patch this small
-// cannot hide itself). e: the map frame from the node's frame (q = B x + C) and the map's scale, N
-// the normals' map (B's inverse transpose, row-major). Blocks whose image spans more than 16 × 16 pixels, or
-// holds no pixel centre, are left to the per-texel test.
+// cannot hide itself). e: the map frame from the node's frame (q = B x + C) and the map's scale,
+// N the normals' map (B's inverse transpose, row-major). Blocks whose image spans more than 16 × 16
+// pixels, or holds no pixel centre, are left to the per-texel test.
 bool Unoccluded(internal::DepthMap& m, const internal::ShadowEye& e, const float* N,
                 const TexelSurface::Block& b) {
   const float *B = e.b, *C = e.c;
@@ -661,8 +661,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               seen = px >= 0 && !(r > em[j].map->AtPixel(px) + bias);
               continue;
             }
-            const float facing =
-                m.flip * (surf.nx[i] * (m.e[0] - x) + surf.ny[i] * (m.e[1] - y) + surf.nz[i] * (m.e[2] - z));
+            const float facing = internal::FacingEye(m, x, y, z, surf.nx[i], surf.ny[i], surf.nz[i]);
             if (!(facing > 0)) continue;  // a back face for this eye
             if (vis == Visibility::kExact) {
               ++stats.visibility_rays;
@@ -767,14 +766,11 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                   if (facing[j] == Facing::kAwayAll) continue;
                   const std::size_t f = block.first;
                   if (j == facing_seen) {
-                    const internal::ShadowEye& m = em[j].s;
                     for (std::uint64_t left = unseen; left; left &= left - 1) {
                       const auto q = static_cast<std::size_t>(__builtin_ctzll(left));
                       const std::size_t i = f + q;
-                      const float x = surf.px[i], y = surf.py[i], z = surf.pz[i];
-                      if (m.flip * (surf.nx[i] * (m.e[0] - x) + surf.ny[i] * (m.e[1] - y) +
-                                    surf.nz[i] * (m.e[2] - z)) >
-                          0)
+                      if (internal::FacingEye(em[j].s, surf.px[i], surf.py[i], surf.pz[i], surf.nx[i],
+                                              surf.ny[i], surf.nz[i]) > 0)
                         seen |= std::uint64_t{1} << q;
                     }
                     unseen &= ~seen;

@@ -101,11 +101,17 @@ void ShadowLookups(const float* x, const float* y, const float* z, const float* 
                    const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias,
                    Isa isa = BestIsa());
 
+// How far point (x, y, z) with unit normal (nx, ny, nz) faces the eye (node frame, before the
+// node's scale): > 0 where it faces it.
+inline float FacingEye(const ShadowEye& m, float x, float y, float z, float nx, float ny, float nz) {
+  return m.flip * (nx * (m.e[0] - x) + ny * (m.e[1] - y) + nz * (m.e[2] - z));
+}
+
 // The shadow test of one point (ShadowLookups' arithmetic, which its AVX2 build repeats eight
 // points a step): returns the pixel (−1: facing away, or behind the eye) and writes r and the bias.
 inline std::int32_t ShadowPoint(const ShadowEye& m, float x, float y, float z, float nx, float ny, float nz,
                                 float* r, float* bias) {
-  const float facing = m.flip * (nx * (m.e[0] - x) + ny * (m.e[1] - y) + nz * (m.e[2] - z));
+  const float facing = FacingEye(m, x, y, z, nx, ny, nz);
   const float qx = m.b[0] * x + m.b[1] * y + m.b[2] * z + m.c[0];
   const float qy = m.b[3] * x + m.b[4] * y + m.b[5] * z + m.c[1];
   const float qz = m.b[6] * x + m.b[7] * y + m.b[8] * z + m.c[2];
