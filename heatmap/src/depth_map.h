@@ -15,16 +15,17 @@ namespace regard::heatmap::internal {
 // One eye's depth map over the cone from the eye around the kernel's support (sphere of `reach`
 // about p): distances along each pixel's centre ray, cast with Embree's coherent 16-ray packets.
 // With stride S > 1, rays are cast first on every S-th pixel of each axis (the lattice); a cell of
-// S × S pixels whose corners agree is filled in bilinearly: all see nothing within range (empty),
-// or those that meet something lie within S · 3 pixel footprints of each other, as one surface
-// slanted up to 70° does (smooth; open where some corners see nothing, which count at the far
-// plane: the silhouette against what lies beyond the support of a surface within the support's
-// depth range — an occluder's in front of it is cast, as texels could show between its corners). The other
-// cells (mixed: two surfaces, or one steeper) are cast pixel by pixel. Depth edges between surfaces within
-// range are thus found at full resolution; an occluder that fits between the corners of a cell that is not
-// mixed (thinner than S pixels) is missed. Filling in an open cell's silhouette, rather than casting it,
-// changes the error against exact rays on the test shelf by a few hundredths of a percentage point
-// (docs/accuracy.md) and halves the rays.
+// S × S pixels whose corners agree is filled in bilinearly: all see nothing within range (empty);
+// those that meet something lie within S · 3 pixel footprints of each other, as one surface slanted
+// up to 70° does (smooth); or, where some corners see nothing, the others meet one such surface
+// within the support's depth range (open: its silhouette against what lies beyond the support,
+// the open corners counting at the far plane). The other cells (mixed: two surfaces, one steeper,
+// or an occluder's silhouette in front of the support, where texels could show between its
+// corners) are cast pixel by pixel. Depth edges between surfaces within range are thus found at
+// full resolution; an occluder that fits between the corners of a cell that is not mixed (thinner
+// than S pixels) is missed. Filling in open cells rather than casting them halves the rays on the
+// benchmark's shelf and moves the error against exact rays by a few hundredths of a percentage
+// point (docs/accuracy.md).
 //
 // The map is made on demand: a pixel is worked out when the bake first reads it (At), the lattice
 // in groups of 4 × 4 points (one packet), a cell when one of its pixels is read. Every pixel read
@@ -184,7 +185,7 @@ struct DepthMap {
     return (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
   }
   // Pixel (i, j) worked out: a lattice point is cast; a pixel of a mixed cell is cast with the rest
-  // of that cell; a pixel only of smooth or empty cells is interpolated.
+  // of that cell; a pixel only of cells that are not mixed is filled in.
   __attribute__((noinline)) void Resolve(int i, int j) {
     // The lattice intervals holding a coordinate (two where it lies on an inner lattice line), and
     // its lattice index where it lies on one (else −1). Only the last pixel lies on the upper end
