@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "regard/scene/shapes.h"
 #include "regard/scene/synth.h"
 #include "regard/testing/support.h"
@@ -154,6 +156,42 @@ TEST(TexelArea, MakesTexelSumsOfDifferentResolutionsCompare) {
   EXPECT_NEAR(mass[1], want, 0.005 * want);
 }
 
+// A synthetic shelf written and loaded again, every product a target, and `looks` simulated
+// fixations on its products; false where a step fails.
+struct Shelf {
+  std::optional<scene::Scene> scene;
+  scene::TargetSet targets;
+  std::optional<scene::RayCaster> caster;
+  std::vector<ViewingEvent> looks;
+
+  bool Make(const scene::SupermarketOptions& so, std::size_t looks_count, const std::string& file) {
+    const std::string path = (testing::TempDir() / file).string();
+    if (!scene::WriteSupermarket(so, path).ok()) return false;
+    auto s = scene::LoadScene(path);
+    if (!s.ok()) return false;
+    scene.emplace(std::move(*s));
+    scene::TargetOptions to;
+    to.patterns = {"product_*"};
+    auto t = scene::SelectTargets(*scene, to);
+    auto rc = scene::RayCaster::Create(*scene);
+    if (!t.ok() || !rc.ok()) return false;
+    targets = std::move(*t);
+    caster.emplace(std::move(*rc));
+    std::vector<int> nodes;
+    for (const scene::Target& target : targets.targets) nodes.push_back(target.nodes[0]);
+    scene::LookOptions lo;
+    lo.count = looks_count;
+    looks = scene::SimulateLooks(*scene, *caster, nodes, lo);
+    return true;
+  }
+  AttentionSet Bake(const BakeOptions& o) {
+    auto baker = CpuBaker::Create(*scene, targets, &*caster, nullptr, o);
+    AttentionSet set;
+    baker->Bake(looks, &set);
+    return set;
+  }
+};
+
 TEST(CpuBaker, ShadowMapsAgreeWithExactRaysOnTheSupermarket) {
   // 300 looks at 60 products (128² each) of a synthetic shelf, with and without a fence or a
   // lattice 25 cm in front: the shadow maps (64², 128² for the lattice of 2 cm bars 15 cm apart)
@@ -164,30 +202,15 @@ TEST(CpuBaker, ShadowMapsAgreeWithExactRaysOnTheSupermarket) {
     so.products = 60;
     so.triangles = 100'000;
     so.occluder = occ;
-    const std::string path = (testing::TempDir() / "shelf_vis.glb").string();
-    ASSERT_TRUE(scene::WriteSupermarket(so, path).ok());
-    auto s = scene::LoadScene(path);
-    ASSERT_TRUE(s.ok());
-    scene::TargetOptions to;
-    to.patterns = {"product_*"};
-    auto targets = scene::SelectTargets(*s, to);
-    auto rc = scene::RayCaster::Create(*s);
-    ASSERT_TRUE(targets.ok() && rc.ok());
-    std::vector<int> nodes;
-    for (const scene::Target& t : targets->targets) nodes.push_back(t.nodes[0]);
-    scene::LookOptions lo;
-    lo.count = 300;
-    const std::vector<ViewingEvent> looks = scene::SimulateLooks(*s, *rc, nodes, lo);
+    Shelf shelf;
+    ASSERT_TRUE(shelf.Make(so, 300, "shelf_vis.glb"));
     auto bake = [&](Visibility v, int map, int jobs = 0) {
       BakeOptions o;
       o.resolution = 128;
       o.visibility = v;
       o.shadow_map_resolution = map;
       o.jobs = jobs;
-      auto baker = CpuBaker::Create(*s, *targets, &*rc, nullptr, o);
-      AttentionSet set;
-      baker->Bake(looks, &set);
-      return set;
+      return shelf.Bake(o);
     };
     const AttentionSet exact = bake(Visibility::kExact, 64);
     const AttentionSet maps = bake(Visibility::kShadowMap, occ == scene::Occluder::kLattice ? 128 : 64);
@@ -214,31 +237,14 @@ TEST(CpuBaker, ShadowMapsAgreeWithExactRaysBehindAFenceOnFineTextures) {
   so.triangles = 100'000;
   so.occluder = scene::Occluder::kFence;
   so.label_resolution = 32;
-  const std::string path = (testing::TempDir() / "shelf_fence_fine.glb").string();
-  ASSERT_TRUE(scene::WriteSupermarket(so, path).ok());
-  auto s = scene::LoadScene(path);
-  ASSERT_TRUE(s.ok());
-  scene::TargetOptions to;
-  to.patterns = {"product_*"};
-  auto targets = scene::SelectTargets(*s, to);
-  auto rc = scene::RayCaster::Create(*s);
-  ASSERT_TRUE(targets.ok() && rc.ok());
-  std::vector<int> nodes;
-  for (const scene::Target& t : targets->targets) nodes.push_back(t.nodes[0]);
-  scene::LookOptions lo;
-  lo.count = 400;
-  const std::vector<ViewingEvent> looks = scene::SimulateLooks(*s, *rc, nodes, lo);
-  auto bake = [&](Visibility v) {
-    BakeOptions o;
-    o.resolution = 256;
-    o.visibility = v;
-    auto baker = CpuBaker::Create(*s, *targets, &*rc, nullptr, o);
-    AttentionSet set;
-    baker->Bake(looks, &set);
-    return set;
-  };
-  const AttentionSet exact = bake(Visibility::kExact);
-  EXPECT_LT(RelativeL1(exact, bake(Visibility::kShadowMap)), 0.01);
+  Shelf shelf;
+  ASSERT_TRUE(shelf.Make(so, 400, "shelf_fence_fine.glb"));
+  BakeOptions o;
+  o.resolution = 256;
+  o.visibility = Visibility::kExact;
+  const AttentionSet exact = shelf.Bake(o);
+  o.visibility = Visibility::kShadowMap;
+  EXPECT_LT(RelativeL1(exact, shelf.Bake(o)), 0.01);
 }
 
 TEST(CpuBaker, ADepthUncertaintyStretchesTheGaussianAlongTheLineOfSight) {
