@@ -153,7 +153,7 @@ BakeStats& BakeStats::operator+=(const BakeStats& o) {
 }
 
 std::size_t TexelSurface::bytes() const {
-  return size() * (6 * sizeof(float) + sizeof(std::uint32_t)) + blocks.size() * sizeof(Block) +
+  return slots() * (6 * sizeof(float) + sizeof(std::uint32_t)) + blocks.size() * sizeof(Block) +
          tiles.size() * sizeof(Tile);
 }
 
@@ -202,61 +202,64 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
     const std::uint64_t tile = static_cast<std::uint64_t>(y / kTile) * s.tiles_per_side + x / kTile;
     return tile << 10 | AttentionTexture::PlaceInTile(x, y);
   };
+  constexpr std::uint32_t kBlock = AttentionTexture::kBlock;
   std::vector<std::uint64_t> keys(n);
   for (std::size_t p = 0; p < n; ++p) keys[p] = key(p);
   std::vector<std::uint32_t> order(n);
   for (std::size_t p = 0; p < n; ++p) order[p] = static_cast<std::uint32_t>(p);
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
-  // Points and normals padded with a block's worth of zeros: a block's run is read 64 at a time.
-  const std::size_t padded = n + internal::kBlockTexels;
-  s.px.resize(padded), s.py.resize(padded), s.pz.resize(padded);
-  s.nx.resize(padded), s.ny.resize(padded), s.nz.resize(padded), s.texel.resize(n);
-  for (std::size_t o = 0; o < n; ++o) {
-    const std::size_t p = order[o];
-    s.px[o] = point[p].x, s.py[o] = point[p].y, s.pz[o] = point[p].z;
-    s.nx[o] = normal[p].x, s.ny[o] = normal[p].y, s.nz[o] = normal[p].z;
-    s.texel[o] = texel[p];
-  }
-  // A bounding sphere per block (about the mean point) and per tile (around its blocks' spheres).
-  auto sphere = [&](std::size_t first, std::size_t last, Vec3d* c) {
-    *c = Vec3d(0.0);
-    for (std::size_t i = first; i < last; ++i) *c += Vec3d(s.px[i], s.py[i], s.pz[i]);
-    *c /= static_cast<double>(last - first);
-    double r = 0;
-    for (std::size_t i = first; i < last; ++i)
-      r = std::max(r, glm::distance(*c, Vec3d(s.px[i], s.py[i], s.pz[i])));
-    return r;
-  };
+  // Each block's 64 slots in a row, NaN where no chart covers the texel.
+  std::size_t blocks = 0;
+  for (std::size_t o = 0; o < n; ++o) blocks += o == 0 || keys[order[o]] >> 6 != keys[order[o - 1]] >> 6;
+  const std::size_t slots = blocks * internal::kBlockTexels;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  s.px.assign(slots, nan), s.py.assign(slots, nan), s.pz.assign(slots, nan);
+  s.nx.assign(slots, nan), s.ny.assign(slots, nan), s.nz.assign(slots, nan), s.texel.resize(slots);
+  s.texels = n;
+  s.blocks.reserve(blocks);
   for (std::size_t first = 0; first < n;) {
     const std::uint64_t tile = keys[order[first]] >> 10;
     TexelSurface::Tile t;
     t.index = static_cast<std::uint32_t>(tile);
     t.first_block = static_cast<std::uint32_t>(s.blocks.size());
     std::size_t end = first;
+    Vec3d tile_sum(0.0);
     while (end < n && keys[order[end]] >> 10 == tile) {
       const std::uint64_t block = keys[order[end]] >> 6;
+      const auto base = static_cast<std::uint32_t>(s.blocks.size() * internal::kBlockTexels);
+      const std::uint32_t t0 = texel[order[end]];
+      const std::uint32_t bx = (t0 & 0xFFFF) / kBlock * kBlock, by = (t0 >> 16) / kBlock * kBlock;
+      for (std::uint32_t q = 0; q < internal::kBlockTexels; ++q)
+        s.texel[base + q] = (by + q / kBlock) << 16 | (bx + q % kBlock);
+      std::uint64_t covered = 0;
+      Vec3d c(0.0), axis(0.0);
       std::size_t last = end;
-      while (last < n && keys[order[last]] >> 6 == block) ++last;
-      Vec3d c;
-      const double r = sphere(end, last, &c);
-      Vec3d axis(0.0);
-      for (std::size_t i = end; i < last; ++i) axis += Vec3d(s.nx[i], s.ny[i], s.nz[i]);
-      double spread = kPi;
+      for (; last < n && keys[order[last]] >> 6 == block; ++last) {
+        const std::size_t p = order[last], q = keys[p] & 63, o = base + q;
+        s.px[o] = point[p].x, s.py[o] = point[p].y, s.pz[o] = point[p].z;
+        s.nx[o] = normal[p].x, s.ny[o] = normal[p].y, s.nz[o] = normal[p].z;
+        covered |= std::uint64_t{1} << q;
+        c += Vec3d(point[p]), axis += Vec3d(normal[p]);
+      }
+      tile_sum += c;
+      // A bounding sphere about the mean point, and the cone of normals about their mean.
+      c /= static_cast<double>(last - end);
+      double r = 0, spread = kPi;
+      for (std::size_t k = end; k < last; ++k) r = std::max(r, glm::distance(c, Vec3d(point[order[k]])));
       if (glm::length(axis) > 1e-6) {
         axis = glm::normalize(axis);
         spread = 0;
-        for (std::size_t i = end; i < last; ++i)
-          spread = std::max(spread, AngleBetween(axis, Vec3d(s.nx[i], s.ny[i], s.nz[i])));
+        for (std::size_t k = end; k < last; ++k)
+          spread = std::max(spread, AngleBetween(axis, Vec3d(normal[order[k]])));
       }
       spread = std::min(spread + 1e-5, kPi);
-      s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, static_cast<std::uint32_t>(end),
-                          static_cast<std::uint32_t>(last), Vec3f(axis), static_cast<float>(std::cos(spread)),
-                          static_cast<float>(std::sin(spread))});
+      s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, base, covered, Vec3f(axis),
+                          static_cast<float>(std::cos(spread)), static_cast<float>(std::sin(spread))});
       end = last;
     }
     t.block_end = static_cast<std::uint32_t>(s.blocks.size());
-    Vec3d c;
-    sphere(first, end, &c);
+    // A sphere about the tile's mean point around its blocks' spheres.
+    const Vec3d c = tile_sum / static_cast<double>(end - first);
     double r = 0;
     for (std::uint32_t b = t.first_block; b < t.block_end; ++b)
       r = std::max(r, glm::distance(c, Vec3d(s.blocks[b].centre)) + s.blocks[b].radius);
@@ -423,11 +426,12 @@ Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::Target
     if (b.surfaces_[m]) continue;
     auto s = std::make_shared<const TexelSurface>(BuildTexelSurface(mesh, res, options.uv_set));
     Vec3d c(0.0);
-    for (std::size_t i = 0; i < s->size(); ++i) c += Vec3d(s->px[i], s->py[i], s->pz[i]);
-    if (s->size()) c /= static_cast<double>(s->size());
+    for (std::size_t i = 0; i < s->slots(); ++i)
+      if (s->Covered(i)) c += Vec3d(s->px[i], s->py[i], s->pz[i]);
+    if (s->texels) c /= static_cast<double>(s->texels);
     double r = 0;
-    for (std::size_t i = 0; i < s->size(); ++i)
-      r = std::max(r, glm::distance(Vec3d(s->px[i], s->py[i], s->pz[i]), c));
+    for (std::size_t i = 0; i < s->slots(); ++i)
+      if (s->Covered(i)) r = std::max(r, glm::distance(Vec3d(s->px[i], s->py[i], s->pz[i]), c));
     b.bounds_[m] = {c, r};
     b.surfaces_[m] = std::move(s);
     built.push_back(m);
@@ -437,7 +441,9 @@ Result<CpuBaker> CpuBaker::Create(const scene::Scene& scene, const scene::Target
 
 std::vector<std::uint8_t> CoverageOf(const TexelSurface& s) {
   std::vector<std::uint8_t> out(static_cast<std::size_t>(s.resolution) * s.resolution, 0);
-  for (std::uint32_t t : s.texel) out[static_cast<std::size_t>(t >> 16) * s.resolution + (t & 0xFFFF)] = 1;
+  for (std::size_t i = 0; i < s.slots(); ++i)
+    if (s.Covered(i))
+      out[static_cast<std::size_t>(s.texel[i] >> 16) * s.resolution + (s.texel[i] & 0xFFFF)] = 1;
   return out;
 }
 
@@ -449,7 +455,7 @@ std::vector<std::string> CpuBaker::warnings() const {
   std::vector<std::string> out;
   for (const scene::Target& t : targets_->targets) {
     const TexelSurface& s = *surfaces_[static_cast<std::size_t>(t.mesh)];
-    const std::size_t claimed = s.size() + s.overlapped;
+    const std::size_t claimed = s.texels + s.overlapped;
     if (claimed > 0 && static_cast<double>(s.overlapped) > 0.01 * static_cast<double>(claimed)) {
       char share[16];
       std::snprintf(share, sizeof share, "%.1f",
@@ -568,7 +574,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
     for (std::size_t ti = 0; ti < targets.size(); ++ti) {
       const scene::Target& target = targets[ti];
       const TexelSurface& surf = *surfaces_[static_cast<std::size_t>(target.mesh)];
-      if (!surf.size()) continue;
+      if (surf.blocks.empty()) continue;
       const auto& [bc, br] = bounds_[static_cast<std::size_t>(target.mesh)];
       AttentionTexture& tex = out->textures[ti];
       for (int node : target.nodes) {
@@ -690,6 +696,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
           g.coef = static_cast<float>(along_coef);
           g.cut2 = static_cast<float>(k * k * sigma * sigma);
           g.inv2s2 = finv2s2;
+          g.round = uniform && along_coef == 0;
           const auto rl = static_cast<float>(local_reach);
           auto near = [&](const Vec3f& c, float radius) {
             const float dx = c.x - g.px, dy = c.y - g.py, dz = c.z - g.pz, r = radius + rl;
@@ -722,8 +729,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                   continue;
                 }
               }
-              // The weights of the block's run of 64 points (a partial block's run reads on into
-              // the next block's points, or the padding after the last: those weights are unused).
+              // The weights of the block's 64 slots (0 in those no chart covers).
               const int in = internal::GaussianWeights(&surf.px[block.first], &surf.py[block.first],
                                                        &surf.pz[block.first], g, weights, isa);
               if (in == 0) continue;
@@ -743,77 +749,61 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                     facing_seen = j;
                 }
               ++(all_seen ? stats.blocks_whole : stats.blocks_per_texel);
-              const std::uint32_t points = block.last - block.first;
-              if (points == internal::kBlockTexels) {
-                // A full block seen whole: its 64 texels are 64 consecutive values of the tile.
-                if (all_seen) {
-                  if (!data) data = tex.TileData(tile.index);
-                  const std::uint32_t t = surf.texel[block.first];
-                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16),
-                                      isa);
-                  stats.texel_updates += static_cast<std::size_t>(in);
-                  painted = true;
-                  continue;
-                }
-              }
-              if (vis == Visibility::kShadowMap && !all_seen) {
-                // Texel by texel against the depth maps, eye by eye while any texel in the cut is
-                // unseen: the arithmetic eight texels a step, then one look-up each.
+              std::uint64_t seen = ~std::uint64_t{0};
+              if (!all_seen) {
+                // Texel by texel, those in the cut: against the depth maps, eye by eye while any is
+                // unseen (the arithmetic eight texels a step, then one look-up each), else by rays
+                // or facing alone. The unseen ones then weigh 0.
                 std::uint64_t unseen = 0;
-                for (std::uint32_t q = 0; q < points; ++q) unseen |= std::uint64_t{weights[q] != 0.0f} << q;
-                std::uint64_t seen = 0;
-                for (int j = 0; j < n_eyes && unseen; ++j) {
-                  if (facing[j] == Facing::kAwayAll) continue;
-                  const std::size_t f = block.first;
-                  if (j == facing_seen) {
+                for (int q = 0; q < internal::kBlockTexels; ++q)
+                  unseen |= std::uint64_t{weights[q] != 0.0f} << q;
+                seen = 0;
+                const std::size_t f = block.first;
+                if (vis == Visibility::kShadowMap) {
+                  for (int j = 0; j < n_eyes && unseen; ++j) {
+                    if (facing[j] == Facing::kAwayAll) continue;
+                    if (j == facing_seen) {
+                      for (std::uint64_t left = unseen; left; left &= left - 1) {
+                        const std::size_t i = f + static_cast<std::size_t>(__builtin_ctzll(left));
+                        if (internal::FacingEye(em[j].s, surf.px[i], surf.py[i], surf.pz[i], surf.nx[i],
+                                                surf.ny[i], surf.nz[i]) > 0)
+                          seen |= left & -left;
+                      }
+                      unseen &= ~seen;
+                      continue;
+                    }
+                    internal::ShadowLookups(&surf.px[f], &surf.py[f], &surf.pz[f], &surf.nx[f], &surf.ny[f],
+                                            &surf.nz[f], em[j].s, lookup_pixel, lookup_r, lookup_bias, isa);
                     for (std::uint64_t left = unseen; left; left &= left - 1) {
-                      const auto q = static_cast<std::size_t>(__builtin_ctzll(left));
-                      const std::size_t i = f + q;
-                      if (internal::FacingEye(em[j].s, surf.px[i], surf.py[i], surf.pz[i], surf.nx[i],
-                                              surf.ny[i], surf.nz[i]) > 0)
-                        seen |= std::uint64_t{1} << q;
+                      const int q = __builtin_ctzll(left);
+                      const std::int32_t px = lookup_pixel[q];
+                      if (px >= 0 && !(lookup_r[q] > em[j].map->AtPixel(px) + lookup_bias[q]))
+                        seen |= left & -left;
                     }
                     unseen &= ~seen;
-                    continue;
                   }
-                  internal::ShadowLookups(&surf.px[f], &surf.py[f], &surf.pz[f], &surf.nx[f], &surf.ny[f],
-                                          &surf.nz[f], em[j].s, lookup_pixel, lookup_r, lookup_bias, isa);
-                  for (std::uint64_t left = unseen; left; left &= left - 1) {
-                    const int q = __builtin_ctzll(left);
-                    const std::int32_t px = lookup_pixel[q];
-                    if (px >= 0 && !(lookup_r[q] > em[j].map->AtPixel(px) + lookup_bias[q]))
-                      seen |= std::uint64_t{1} << q;
-                  }
-                  unseen &= ~seen;
+                } else {
+                  for (std::uint64_t left = unseen; left; left &= left - 1)
+                    if (visible(f + static_cast<std::size_t>(__builtin_ctzll(left)))) seen |= left & -left;
                 }
                 if (!seen) continue;
-                if (!data) data = tex.TileData(tile.index);
-                if (points == internal::kBlockTexels) {  // one vector add, unseen texels weighing 0
-                  for (std::uint64_t left = ~seen; left; left &= left - 1)
-                    weights[__builtin_ctzll(left)] = 0.0f;
-                  const std::uint32_t t = surf.texel[block.first];
-                  internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16),
-                                      isa);
-                  stats.texel_updates += static_cast<std::size_t>(__builtin_popcountll(seen));
-                  painted = true;
-                  continue;
-                }
-                for (std::uint64_t left = seen; left; left &= left - 1)
-                  add(data, block.first + static_cast<std::uint32_t>(__builtin_ctzll(left)),
-                      d * static_cast<double>(weights[__builtin_ctzll(left)]));
-                continue;
+                for (std::uint64_t left = ~seen; left; left &= left - 1)
+                  weights[__builtin_ctzll(left)] = 0.0f;
               }
-              for (std::uint32_t q = 0; q < points; ++q) {
-                if (weights[q] == 0.0f || !(all_seen || visible(block.first + q))) continue;
-                if (!data) data = tex.TileData(tile.index);
-                add(data, block.first + q, d * static_cast<double>(weights[q]));
-              }
+              // The block's 64 texels are 64 consecutive values of the tile: one vector add.
+              if (!data) data = tex.TileData(tile.index);
+              const std::uint32_t t = surf.texel[block.first];
+              internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16), isa);
+              stats.texel_updates += all_seen ? static_cast<std::size_t>(in)
+                                              : static_cast<std::size_t>(__builtin_popcountll(seen));
+              painted = true;
             }
           }
         } else {
           // The angular kernel: every texel within k·θ of the gaze direction, at any depth.
           const double inv2t2 = 1.0 / (2 * DegToRad(model.theta_deg) * DegToRad(model.theta_deg));
-          for (std::size_t i = 0; i < surf.size(); ++i) {
+          for (std::size_t i = 0; i < surf.slots(); ++i) {
+            if (!surf.Covered(i)) continue;
             const Vec3d x = Vec3d(w * glm::dvec4(surf.px[i], surf.py[i], surf.pz[i], 1.0));
             const Vec3d v = glm::normalize(x - centre);
             if (glm::dot(v, gaze) < cos_cut) continue;

@@ -130,6 +130,61 @@ INSTANTIATE_TEST_SUITE_P(ExactAndShadowMap, Visibilities,
 // A texel's surface: a 2 m × 0.5 m rectangle over the whole UV square is 1 m² in 256² texels; the
 // same attention baked at two resolutions holds the same mass (value × texel area), where the
 // texel sums differ by the square of the resolutions' ratio.
+TEST(TexelSurface, BlocksOf64SlotsHoldExactlyTheTexelsAChartCovers) {
+  // One triangle, UVs (0, 0), (0.995, 0), (0, 0.995), on the plane z = 0 with (x, y) = 2 · uv, at
+  // 100² (not a multiple of 8: blocks at the texture's edge and along the slanted side are partial).
+  // Texel (i, j) is covered where its centre lies inside: i + j + 1 ≤ 99.5, i.e. i + j ≤ 98, which
+  // 99 · 100 / 2 = 4,950 texels are.
+  scene::Mesh m;
+  m.positions = {{0, 0, 0}, {1.99f, 0, 0}, {0, 1.99f, 0}};
+  m.uv[0] = {{0, 0}, {0.995f, 0}, {0, 0.995f}};
+  m.indices = {0, 1, 2};
+  m.primitives.push_back(scene::Primitive{0, 1, -1, {true, false}});
+  const TexelSurface s = BuildTexelSurface(m, 100);
+  EXPECT_EQ(s.texels, 4950u);
+  ASSERT_EQ(s.slots(), 64 * s.blocks.size());
+  std::size_t covered = 0, partial = 0;
+  for (std::size_t b = 0; b < s.blocks.size(); ++b) {
+    const TexelSurface::Block& block = s.blocks[b];
+    ASSERT_EQ(block.first, 64 * b);
+    EXPECT_NE(block.covered, 0u);
+    partial += block.covered != ~std::uint64_t{0};
+    const std::uint32_t x0 = s.texel[block.first] & 0xFFFF, y0 = s.texel[block.first] >> 16;
+    EXPECT_EQ(x0 % 8, 0u);
+    EXPECT_EQ(y0 % 8, 0u);
+    for (std::uint32_t q = 0; q < 64; ++q) {
+      const std::size_t i = block.first + q;
+      const std::uint32_t x = s.texel[i] & 0xFFFF, y = s.texel[i] >> 16;
+      // The slots in the order of the tile's memory: row-major within the block.
+      ASSERT_EQ(x, x0 + q % 8);
+      ASSERT_EQ(y, y0 + q / 8);
+      ASSERT_EQ(AttentionTexture::PlaceInTile(x, y), AttentionTexture::PlaceInTile(x0, y0) + q);
+      const bool inside = x + y <= 98;
+      ASSERT_EQ(s.Covered(i), inside) << x << "," << y;
+      if (!inside) {
+        EXPECT_TRUE(std::isnan(s.px[i]) && std::isnan(s.nz[i])) << x << "," << y;
+        continue;
+      }
+      ++covered;
+      EXPECT_NEAR(s.px[i], 2 * (x + 0.5) / 100, 1e-6);
+      EXPECT_NEAR(s.py[i], 2 * (y + 0.5) / 100, 1e-6);
+      EXPECT_EQ(s.pz[i], 0.0f);
+      EXPECT_EQ(s.nz[i], 1.0f);
+    }
+  }
+  EXPECT_EQ(covered, s.texels);
+  // 13 blocks a side (the last 4 texels wide); those the slanted side or the texture's edge cuts.
+  EXPECT_GT(partial, 13u);
+  const std::vector<std::uint8_t> mask = CoverageOf(s);
+  std::size_t in_mask = 0;
+  for (int j = 0; j < 100; ++j)
+    for (int i = 0; i < 100; ++i) {
+      in_mask += mask[static_cast<std::size_t>(j) * 100 + i];
+      ASSERT_EQ(mask[static_cast<std::size_t>(j) * 100 + i] != 0, i + j <= 98) << i << "," << j;
+    }
+  EXPECT_EQ(in_mask, 4950u);
+}
+
 TEST(TexelArea, MakesTexelSumsOfDifferentResolutionsCompare) {
   const scene::Mesh plane = scene::Rectangle(2, 0.5);
   EXPECT_DOUBLE_EQ(TexelArea(plane, 256), 1.0 / (256.0 * 256.0));

@@ -20,7 +20,8 @@ namespace {
 int WeightsPortable(const float* x, const float* y, const float* z, const Gaussian& g, float* w) {
   int in = 0;
   for (int i = 0; i < kBlockTexels; ++i) {
-    const float r2 = Radius2(g, x[i] - g.px, y[i] - g.py, z[i] - g.pz);
+    const float dx = x[i] - g.px, dy = y[i] - g.py, dz = z[i] - g.pz;
+    const float r2 = g.round ? g.gxx * (dx * dx + dy * dy + dz * dz) : Radius2(g, dx, dy, dz);
     const bool inside = r2 <= g.cut2;
     w[i] = inside ? ExpNeg(r2 * g.inv2s2) : 0.0f;
     in += inside;
@@ -61,8 +62,8 @@ __attribute__((always_inline)) inline VF ExpNegV(VF t) {
   return e * reinterpret_cast<VF>((n + 127) << 23);
 }
 
-// The weights of 64 points, W = sizeof(VF) / 4 a step.
-template <class VF, class VI>
+// The weights of 64 points, W = sizeof(VF) / 4 a step; `kRound`: g.round, decided outside the loop.
+template <class VF, class VI, bool kRound>
 __attribute__((always_inline)) inline int WeightsV(const float* x, const float* y, const float* z,
                                                    const Gaussian& g, float* w) {
   constexpr int W = sizeof(VF) / sizeof(float);
@@ -73,7 +74,12 @@ __attribute__((always_inline)) inline int WeightsV(const float* x, const float* 
   };
   VI in = {};
   for (int i = 0; i < kBlockTexels; i += W) {
-    const VF r2 = Radius2(g, load(x + i) - g.px, load(y + i) - g.py, load(z + i) - g.pz);
+    const VF dx = load(x + i) - g.px, dy = load(y + i) - g.py, dz = load(z + i) - g.pz;
+    VF r2;
+    if constexpr (kRound)
+      r2 = g.gxx * (dx * dx + dy * dy + dz * dz);
+    else
+      r2 = Radius2(g, dx, dy, dz);
     const VI inside = r2 <= g.cut2;  // −1 or 0
     const VF v = inside ? ExpNegV<VF, VI>(r2 * g.inv2s2) : VF{};
     std::memcpy(w + i, &v, sizeof v);
@@ -86,7 +92,7 @@ __attribute__((always_inline)) inline int WeightsV(const float* x, const float* 
 
 __attribute__((target("avx2,fma"))) int WeightsAvx2(const float* x, const float* y, const float* z,
                                                     const Gaussian& g, float* w) {
-  return WeightsV<V8f, V8i>(x, y, z, g, w);
+  return g.round ? WeightsV<V8f, V8i, true>(x, y, z, g, w) : WeightsV<V8f, V8i, false>(x, y, z, g, w);
 }
 
 using V16f = float __attribute__((vector_size(64)));
@@ -95,7 +101,7 @@ using V8d = double __attribute__((vector_size(64)));
 
 __attribute__((target("avx512f,fma"))) int WeightsAvx512(const float* x, const float* y, const float* z,
                                                          const Gaussian& g, float* w) {
-  return WeightsV<V16f, V16i>(x, y, z, g, w);
+  return g.round ? WeightsV<V16f, V16i, true>(x, y, z, g, w) : WeightsV<V16f, V16i, false>(x, y, z, g, w);
 }
 
 __attribute__((target("avx512f,fma"))) void AddScaledAvx512(const float* w, double scale, double* out) {

@@ -20,11 +20,14 @@ inline constexpr int kBlockTexels = 64;
 //   r² = Δᵀ G Δ − coef · (h · Δ)²,   weight = e^(−r² · inv2s2)   where r² ≤ cut2, else 0,
 // with G = linᵀ lin (the node's scale), h the line of sight in the node's frame and coef the share
 // of the depth uncertainty (0 for the isotropic kernel). gxy, gxz, gyz are already doubled.
+// `round`: G = gxx · I and coef = 0 (a node scaled evenly, the isotropic kernel), so that
+// r² = gxx |Δ|², worked out with 4 of the general form's 11 multiplies.
 struct Gaussian {
   float px, py, pz;
   float gxx, gyy, gzz, gxy, gxz, gyz;
   float hx, hy, hz, coef;
   float cut2, inv2s2;
+  bool round = false;
 };
 
 // The builds; BestIsa() is the fastest this processor runs (checked once), SupportedIsas() all it runs.

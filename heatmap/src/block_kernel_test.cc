@@ -28,13 +28,14 @@ TEST(ExpNeg, MatchesTheExponentialWithin2e7Relative) {
 }
 
 // 64 points scattered about a point of regard, and a stretched Gaussian (a node scaled unevenly,
-// a depth uncertainty along a slanted line of sight).
+// a depth uncertainty along a slanted line of sight), or with `round` a node scaled evenly (by
+// √1.3) and the isotropic kernel, flagged as such for the shorter form of r².
 struct Block {
   std::vector<float> x, y, z;
   Gaussian g{};
 };
 
-Block MakeBlock(unsigned seed) {
+Block MakeBlock(unsigned seed, bool round) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-0.03f, 0.03f);
   Block b;
@@ -44,6 +45,11 @@ Block MakeBlock(unsigned seed) {
   b.g.px = 0.2f, b.g.py = -0.1f, b.g.pz = 1.0f;
   b.g.gxx = 1.2f, b.g.gyy = 0.9f, b.g.gzz = 1.0f, b.g.gxy = 0.2f, b.g.gxz = -0.1f, b.g.gyz = 0.05f;
   b.g.hx = 0.6f, b.g.hy = 0.0f, b.g.hz = 0.8f, b.g.coef = 0.3f;
+  if (round) {
+    b.g.gxx = b.g.gyy = b.g.gzz = 1.3f;
+    b.g.gxy = b.g.gxz = b.g.gyz = b.g.coef = 0.0f;
+    b.g.round = true;
+  }
   const double sigma = 0.012;
   b.g.cut2 = static_cast<float>(9 * sigma * sigma);
   b.g.inv2s2 = static_cast<float>(1 / (2 * sigma * sigma));
@@ -53,8 +59,9 @@ Block MakeBlock(unsigned seed) {
 TEST(GaussianWeights, EveryBuildMatchesTheClosedFormInDouble) {
   const std::vector<Isa> builds = SupportedIsas();
   ASSERT_NE(std::find(builds.begin(), builds.end(), BestIsa()), builds.end());
-  for (unsigned seed = 1; seed <= 20; ++seed) {
-    const Block b = MakeBlock(seed);
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    const Block b = MakeBlock(seed, seed > 20);
+    SCOPED_TRACE(b.g.round ? "round" : "stretched");
     const Gaussian& g = b.g;
     int want_in = 0;
     std::vector<double> want(kBlockTexels, 0.0);

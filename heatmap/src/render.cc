@@ -58,7 +58,8 @@ void SampleTarget(const scene::Scene& scene, const scene::Target& target, const 
     const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
     const glm::dmat3 lin(w);
     const glm::dmat3 cof = glm::determinant(lin) * glm::transpose(glm::inverse(lin));
-    for (std::size_t i = 0; i < s.size(); ++i) {
+    for (std::size_t i = 0; i < s.slots(); ++i) {
+      if (!s.Covered(i)) continue;
       double weight = 1;
       if (texture) {
         const int x = static_cast<int>(s.texel[i] & 0xFFFF), y = static_cast<int>(s.texel[i] >> 16);

@@ -69,20 +69,24 @@ struct BakeOptions {
 struct TexelSurface {
   static constexpr int kBlock = AttentionTexture::kBlock;
   int resolution = 0, tiles_per_side = 0;
-  // The texel centre's surface point (mesh frame, metres) and the triangle's unit normal there
-  // (counter-clockwise front): size() values and 64 zeros after them, so that a block's run can be
-  // read 64 at a time.
+  // 64 slots a block, one per texel in the order of the tile's memory (row-major within the
+  // block), so that a block's points are read 64 at a time and its values added as 64 consecutive
+  // doubles: the texel centre's surface point (mesh frame, metres) and the triangle's unit normal
+  // there (counter-clockwise front); NaN in the slots of texels no chart covers (their Gaussian
+  // weight is 0, and they face no eye).
   std::vector<float> px, py, pz;
   std::vector<float> nx, ny, nz;
-  std::vector<std::uint32_t> texel;  // the texel: y << 16 | x
+  std::vector<std::uint32_t> texel;  // each slot's texel: y << 16 | x
+  std::size_t texels = 0;            // the covered texels
   // Texel centres that a later triangle also covers (overlapping UVs: the first triangle keeps the
   // texel, the later one's surface there gets none), and triangles of zero area left out.
   std::size_t overlapped = 0, degenerate = 0;
   struct Block {
     Vec3f centre;
     float radius;
-    std::uint32_t first, last;  // points [first, last)
-    Vec3f axis;                 // the mean normal
+    std::uint32_t first;    // its slots [first, first + 64)
+    std::uint64_t covered;  // bit q: slot first + q is a covered texel
+    Vec3f axis;             // the mean normal
     // The cosine and sine of the largest angle of a normal from the axis (cosine ≤ 0: π/2 or more).
     float cos_spread, sin_spread;
   };
@@ -94,7 +98,8 @@ struct TexelSurface {
   };
   std::vector<Block> blocks;  // the non-empty blocks, tile by tile
   std::vector<Tile> tiles;    // the non-empty tiles
-  std::size_t size() const { return texel.size(); }
+  std::size_t slots() const { return texel.size(); }
+  bool Covered(std::size_t slot) const { return blocks[slot / 64].covered >> (slot % 64) & 1; }
   std::size_t bytes() const;
 };
 
