@@ -729,10 +729,11 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                   continue;
                 }
               }
-              // The weights of the block's 64 slots (0 in those no chart covers).
-              const int in = internal::GaussianWeights(&surf.px[block.first], &surf.py[block.first],
-                                                       &surf.pz[block.first], g, weights, isa);
-              if (in == 0) continue;
+              // The weights of the block's 64 slots (0 in those no chart covers), and the mask of
+              // those within the cut.
+              const std::uint64_t inside = internal::GaussianWeights(
+                  &surf.px[block.first], &surf.py[block.first], &surf.pz[block.first], g, weights, isa);
+              if (!inside) continue;
               // Each eye the block faces in turn, until one sees it whole: facing it all, the block
               // is seen; facing it in part (across an edge of the surface), the texels that face it
               // are, without reading its map.
@@ -754,9 +755,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                 // Texel by texel, those in the cut: against the depth maps, eye by eye while any is
                 // unseen (the arithmetic eight texels a step, then one look-up each), else by rays
                 // or facing alone. The unseen ones then weigh 0.
-                std::uint64_t unseen = 0;
-                for (int q = 0; q < internal::kBlockTexels; ++q)
-                  unseen |= std::uint64_t{weights[q] != 0.0f} << q;
+                std::uint64_t unseen = inside;
                 seen = 0;
                 const std::size_t f = block.first;
                 if (vis == Visibility::kShadowMap) {
@@ -794,8 +793,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               if (!data) data = tex.TileData(tile.index);
               const std::uint32_t t = surf.texel[block.first];
               internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16), isa);
-              stats.texel_updates += all_seen ? static_cast<std::size_t>(in)
-                                              : static_cast<std::size_t>(__builtin_popcountll(seen));
+              stats.texel_updates += static_cast<std::size_t>(__builtin_popcountll(all_seen ? inside : seen));
               painted = true;
             }
           }

@@ -370,7 +370,8 @@ TEST(CpuBaker, DepthOfFocusTheGaussianSparesTheBackgroundTheConePaintsIt) {
 }
 
 TEST(CpuBaker, AttentionStaysOnTheSurfaceOfAMovingObject) {
-  // A box lid (a 0.3 m square) looked at 10 cm right of its centre; then carried 1 m to the left and
+  // A box lid (a 0.3 m square) looked at 10 cm right of and 1 cm above its centre (between texel
+  // centres neither way: the peak is one texel, not a tie); then carried 1 m to the left and
   // turned 90° about the view axis, and looked at on the same spot of its surface: both events land
   // on the same texels. A world-fixed accumulation (the first event's world point again) misses it.
   Bench b;
@@ -383,7 +384,7 @@ TEST(CpuBaker, AttentionStaysOnTheSurfaceOfAMovingObject) {
   m.tracks.back().time = {0, FromSeconds(0.9), FromSeconds(1)};
   m.tracks.back().world_from_node = {a, a, c};
   auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, &m, BakeOptions{});
-  const Vec3d spot(0.1, 0, 0);  // on the lid, in its own frame
+  const Vec3d spot(0.1, 0.01, 0);  // on the lid, in its own frame
   ViewingEvent first = Look(a * spot), second = Look(c * spot), world_fixed = Look(a * spot);
   first.start = 0;
   second.start = world_fixed.start = FromSeconds(2);
@@ -392,7 +393,8 @@ TEST(CpuBaker, AttentionStaysOnTheSurfaceOfAMovingObject) {
   baker->Bake({first, second}, &both);
   baker->Bake({world_fixed}, &fixed);
   // The second event is seen from farther away (σ grows with distance), so compare where each peaks:
-  // the texel of the spot, (0.1 / 0.3 + 0.5) · 512 = 426.
+  // the texel of the spot, (0.1 / 0.3 + 0.5) · 512 = 426.7 (column 426), (0.01 / 0.3 + 0.5) · 512 = 273.1
+  // (row 273).
   auto peak = [](const AttentionTexture& t) {
     int best = -1;
     double v = -1;
@@ -405,6 +407,7 @@ TEST(CpuBaker, AttentionStaysOnTheSurfaceOfAMovingObject) {
   baker->Bake({second}, &second_only);
   EXPECT_EQ(peak(one.textures[0]), peak(second_only.textures[0]));
   EXPECT_EQ(peak(one.textures[0]) % 512, 426);
+  EXPECT_EQ(peak(one.textures[0]) / 512, 273);
   EXPECT_NEAR(both.textures[0].Sum(), one.textures[0].Sum() + second_only.textures[0].Sum(), 1e-9);
   EXPECT_EQ(fixed.textures[0].Sum(), 0.0);  // the lid is no longer there
 }

@@ -17,14 +17,14 @@
 namespace regard::heatmap::internal {
 namespace {
 
-int WeightsPortable(const float* x, const float* y, const float* z, const Gaussian& g, float* w) {
-  int in = 0;
+std::uint64_t WeightsPortable(const float* x, const float* y, const float* z, const Gaussian& g, float* w) {
+  std::uint64_t in = 0;
   for (int i = 0; i < kBlockTexels; ++i) {
     const float dx = x[i] - g.px, dy = y[i] - g.py, dz = z[i] - g.pz;
     const float r2 = g.round ? g.gxx * (dx * dx + dy * dy + dz * dz) : Radius2(g, dx, dy, dz);
     const bool inside = r2 <= g.cut2;
     w[i] = inside ? ExpNeg(r2 * g.inv2s2) : 0.0f;
-    in += inside;
+    in |= std::uint64_t{inside} << i;
   }
   return in;
 }
@@ -64,15 +64,14 @@ __attribute__((always_inline)) inline VF ExpNegV(VF t) {
 
 // The weights of 64 points, W = sizeof(VF) / 4 a step; `kRound`: g.round, decided outside the loop.
 template <class VF, class VI, bool kRound>
-__attribute__((always_inline)) inline int WeightsV(const float* x, const float* y, const float* z,
-                                                   const Gaussian& g, float* w) {
+__attribute__((always_inline)) inline void WeightsV(const float* x, const float* y, const float* z,
+                                                    const Gaussian& g, float* w) {
   constexpr int W = sizeof(VF) / sizeof(float);
   auto load = [](const float* p) __attribute__((always_inline)) {
     VF v;
     std::memcpy(&v, p, sizeof v);
     return v;
   };
-  VI in = {};
   for (int i = 0; i < kBlockTexels; i += W) {
     const VF dx = load(x + i) - g.px, dy = load(y + i) - g.py, dz = load(z + i) - g.pz;
     VF r2;
@@ -83,25 +82,44 @@ __attribute__((always_inline)) inline int WeightsV(const float* x, const float* 
     const VI inside = r2 <= g.cut2;  // −1 or 0
     const VF v = inside ? ExpNegV<VF, VI>(r2 * g.inv2s2) : VF{};
     std::memcpy(w + i, &v, sizeof v);
-    in -= inside;
   }
-  int count = 0;
-  for (int k = 0; k < W; ++k) count += in[k];
-  return count;
 }
 
-__attribute__((target("avx2,fma"))) int WeightsAvx2(const float* x, const float* y, const float* z,
-                                                    const Gaussian& g, float* w) {
-  return g.round ? WeightsV<V8f, V8i, true>(x, y, z, g, w) : WeightsV<V8f, V8i, false>(x, y, z, g, w);
+// The mask of the nonzero values among 64 (the weights within the cut: e^(−t) for t ≤ 80 is
+// a normal float).
+__attribute__((target("avx2,fma"))) std::uint64_t NonzeroAvx2(const float* w) {
+  std::uint64_t m = 0;
+  for (int i = 0; i < kBlockTexels; i += 8)
+    m |= static_cast<std::uint64_t>(static_cast<unsigned>(
+             _mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(w + i), _mm256_setzero_ps(), _CMP_NEQ_OQ))))
+         << i;
+  return m;
+}
+
+__attribute__((target("avx2,fma"))) std::uint64_t WeightsAvx2(const float* x, const float* y, const float* z,
+                                                              const Gaussian& g, float* w) {
+  if (g.round)
+    WeightsV<V8f, V8i, true>(x, y, z, g, w);
+  else
+    WeightsV<V8f, V8i, false>(x, y, z, g, w);
+  return NonzeroAvx2(w);
 }
 
 using V16f = float __attribute__((vector_size(64)));
 using V16i = std::int32_t __attribute__((vector_size(64)));
 using V8d = double __attribute__((vector_size(64)));
 
-__attribute__((target("avx512f,fma"))) int WeightsAvx512(const float* x, const float* y, const float* z,
-                                                         const Gaussian& g, float* w) {
-  return g.round ? WeightsV<V16f, V16i, true>(x, y, z, g, w) : WeightsV<V16f, V16i, false>(x, y, z, g, w);
+__attribute__((target("avx512f,fma"))) std::uint64_t WeightsAvx512(const float* x, const float* y,
+                                                                   const float* z, const Gaussian& g,
+                                                                   float* w) {
+  if (g.round)
+    WeightsV<V16f, V16i, true>(x, y, z, g, w);
+  else
+    WeightsV<V16f, V16i, false>(x, y, z, g, w);
+  std::uint64_t m = 0;
+  for (int i = 0; i < kBlockTexels; i += 16)
+    m |= std::uint64_t{_mm512_cmp_ps_mask(_mm512_loadu_ps(w + i), _mm512_setzero_ps(), _CMP_NEQ_OQ)} << i;
+  return m;
 }
 
 __attribute__((target("avx512f,fma"))) void AddScaledAvx512(const float* w, double scale, double* out) {
@@ -197,7 +215,8 @@ const char* ToString(Isa isa) {
   return "portable";
 }
 
-int GaussianWeights(const float* x, const float* y, const float* z, const Gaussian& g, float* w, Isa isa) {
+std::uint64_t GaussianWeights(const float* x, const float* y, const float* z, const Gaussian& g, float* w,
+                              Isa isa) {
 #if defined(__x86_64__)
   if (isa == Isa::kAvx512) return WeightsAvx512(x, y, z, g, w);
   if (isa == Isa::kAvx2) return WeightsAvx2(x, y, z, g, w);

@@ -73,10 +73,10 @@ inline float ExpNeg(float t) {
   return e * scale;
 }
 
-// The weights of the 64 points x, y, z (mesh frame) into w (0 beyond the cut); returns how many
-// lie within the cut.
-int GaussianWeights(const float* x, const float* y, const float* z, const Gaussian& g, float* w,
-                    Isa isa = BestIsa());
+// The weights of the 64 points x, y, z (mesh frame) into w (0 beyond the cut, and at NaN points);
+// returns the mask of those within the cut (bit i: point i).
+std::uint64_t GaussianWeights(const float* x, const float* y, const float* z, const Gaussian& g, float* w,
+                              Isa isa = BestIsa());
 
 // out[i] += scale · w[i] for i < 64.
 void AddScaled(const float* w, double scale, double* out, Isa isa = BestIsa());

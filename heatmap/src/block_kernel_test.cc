@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 #include <vector>
@@ -65,13 +66,17 @@ TEST(GaussianWeights, EveryBuildMatchesTheClosedFormInDouble) {
     const Gaussian& g = b.g;
     int want_in = 0;
     std::vector<double> want(kBlockTexels, 0.0);
+    std::vector<bool> near_cut(kBlockTexels, false);
     for (int i = 0; i < kBlockTexels; ++i) {
       const double dx = b.x[i] - g.px, dy = b.y[i] - g.py, dz = b.z[i] - g.pz;
       const double along = g.hx * dx + g.hy * dy + g.hz * dz;
       const double r2 = g.gxx * dx * dx + g.gyy * dy * dy + g.gzz * dz * dz + g.gxy * dx * dy +
                         g.gxz * dx * dz + g.gyz * dy * dz - g.coef * along * along;
       // Points within round-off of the cut may fall either side of it: keep them out of the test.
-      if (std::abs(r2 - g.cut2) < 1e-5 * g.cut2) continue;
+      if (std::abs(r2 - g.cut2) < 1e-5 * g.cut2) {
+        near_cut[i] = true;
+        continue;
+      }
       if (r2 <= g.cut2) ++want_in, want[i] = std::exp(-r2 * g.inv2s2);
     }
     ASSERT_GT(want_in, 0);
@@ -79,15 +84,25 @@ TEST(GaussianWeights, EveryBuildMatchesTheClosedFormInDouble) {
     for (Isa isa : builds) {
       SCOPED_TRACE(ToString(isa));
       std::vector<float> w(kBlockTexels, -1.0f);
-      const int in = GaussianWeights(b.x.data(), b.y.data(), b.z.data(), g, w.data(), isa);
-      EXPECT_EQ(in, want_in);
+      const std::uint64_t in = GaussianWeights(b.x.data(), b.y.data(), b.z.data(), g, w.data(), isa);
       for (int i = 0; i < kBlockTexels; ++i) {
+        if (near_cut[i]) continue;
+        EXPECT_EQ(in >> i & 1, want[i] > 0 ? 1u : 0u) << i;
         if (want[i] == 0) {
           EXPECT_EQ(w[i], 0.0f) << i;
         } else {
           EXPECT_NEAR(w[i] / want[i], 1.0, 1e-5) << i;
         }
       }
+      // A slot no chart covers (NaN point): weight 0, outside the mask.
+      Block gap = b;
+      const int hole = static_cast<int>(seed % kBlockTexels);
+      gap.x[hole] = gap.y[hole] = gap.z[hole] = std::numeric_limits<float>::quiet_NaN();
+      std::vector<float> wg(kBlockTexels, -1.0f);
+      const std::uint64_t in_gap =
+          GaussianWeights(gap.x.data(), gap.y.data(), gap.z.data(), g, wg.data(), isa);
+      EXPECT_EQ(wg[hole], 0.0f);
+      EXPECT_EQ(in_gap, in & ~(std::uint64_t{1} << hole));
       std::vector<double> out(kBlockTexels, 1.0);
       AddScaled(w.data(), 0.25, out.data(), isa);
       for (int i = 0; i < kBlockTexels; ++i) EXPECT_DOUBLE_EQ(out[i], 1.0 + 0.25 * static_cast<double>(w[i]));
