@@ -2,9 +2,12 @@
 //   build/bench/heatmap_bench
 // The scene: a supermarket shelf from regard synth-scene with 200 products and ~850,000
 // triangles, every product a target at 512² texels, 6,000 simulated fixations from 0.8–1.6 m.
-//  - BM_Bake/<visibility>/<jobs>/<resolution>/<shadow map size>: events per second (exact on the
-//    first 600 looks: it is the slow reference); resolution 0 is the automatic policy (a texel of
-//    σ/2 at 0.5 m); visibility 0 exact, 1 shadowmap, 2 none;
+//  - BM_Bake/<visibility>/<jobs>/<resolution>/<shadow map size>/<warm>: events per second (exact on
+//    the first 600 looks: it is the slow reference); resolution 0 is the automatic policy (a texel of
+//    σ/2 at 0.5 m); visibility 0 exact, 1 shadowmap, 2 none; warm 0: the tile pool given back to the
+//    system first, so every tile is fresh memory (a process's first bake), 1: after one untimed bake
+//    of the same looks (a later bake in the same process, as a study's participants after the
+//    first: the pool hands out the freed tiles again);
 //  - BM_BakeAgainstPaperBaseline: the same 600 looks baked twice in one run, by the grid (only
 //    texels near the point of regard) and by the paper's per-event procedure (every texel of each
 //    target the support reaches), shadow maps, one thread; `ratio` = paper time / ours;
@@ -76,9 +79,16 @@ void BM_Bake(benchmark::State& state) {
   o.jobs = static_cast<int>(state.range(1));
   o.resolution = static_cast<int>(state.range(2));
   o.shadow_map_resolution = static_cast<int>(state.range(3));
+  const bool warm = state.range(4) != 0;
   std::vector<regard::ViewingEvent> looks = s.looks;
   if (o.visibility == hm::Visibility::kExact) looks.resize(600);
   auto baker = hm::CpuBaker::Create(s.scene, s.targets, const_cast<sc::RayCaster*>(&*s.caster), nullptr, o);
+  if (warm) {
+    hm::AttentionSet before;
+    baker->Bake(looks, &before);
+  } else {
+    hm::AttentionTexture::ReleaseFreeTiles();
+  }
   hm::BakeStats st;
   std::size_t set_bytes = 0;
   for (auto _ : state) {
@@ -93,6 +103,7 @@ void BM_Bake(benchmark::State& state) {
     label.append(" ").append(std::to_string(o.shadow_map_resolution)).append("²");
   label.append(", ").append(o.resolution ? std::to_string(o.resolution) + "²"
                                          : std::string("automatic resolution"));
+  label.append(warm ? ", warm" : ", cold");
   label.append(", ").append(std::to_string(s.triangles)).append(" triangles, ");
   label.append(std::to_string(s.targets.targets.size())).append(" targets");
   state.SetLabel(label);
@@ -116,10 +127,15 @@ BENCHMARK(BM_Bake)
                     static_cast<long>(hm::Visibility::kExact)},
                    {1, 2},
                    {512},
-                   {64}})
-    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 512, 32})  // coarser maps: the trade-off
-    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 0, 64})
-    ->Args({static_cast<long>(hm::Visibility::kExact), 2, 0, 64})
+                   {64},
+                   {0}})
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 1, 512, 64, 1})
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 512, 64, 1})
+    ->Args({static_cast<long>(hm::Visibility::kNone), 2, 512, 64, 1})
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 512, 32, 0})  // coarser maps: the trade-off
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 0, 64, 0})
+    ->Args({static_cast<long>(hm::Visibility::kShadowMap), 2, 0, 64, 1})
+    ->Args({static_cast<long>(hm::Visibility::kExact), 2, 0, 64, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();

@@ -569,6 +569,39 @@ TEST(AttentionTexture, TilesFreedAndTakenAgainStartAtZero) {
   }
 }
 
+TEST(AttentionTexture, FreedChunksAreKeptForTheNextTexturesUntilReleased) {
+  // A 4096² texture touched on every tile takes 16,384 tiles, 65 chunks of 255; freed, the pool keeps
+  // those chunks, and the next such texture takes them again instead of new ones.
+  AttentionTexture::ReleaseFreeTiles();
+  ASSERT_EQ(AttentionTexture::FreeTileBytes(), 0u);
+  const std::size_t chunk = 2u << 20, chunks = (128 * 128 + 254) / 255;
+  auto touch_all = [] {
+    AttentionTexture t(4096);
+    for (int y = 0; y < 4096; y += 32)
+      for (int x = 0; x < 4096; x += 32) t.Add(x + 3, y + 5, 1.0);
+    return t;
+  };
+  { AttentionTexture t = touch_all(); }
+  // Chunks other tests left partly in use may hold some of the tiles: at least 64 came back empty.
+  const std::size_t kept = AttentionTexture::FreeTileBytes();
+  EXPECT_GE(kept, (chunks - 1) * chunk);
+  EXPECT_LE(kept, (chunks + 1) * chunk);
+  {
+    AttentionTexture t = touch_all();
+    EXPECT_LE(AttentionTexture::FreeTileBytes(), kept - (chunks - 2) * chunk);  // taken again
+    EXPECT_DOUBLE_EQ(t.Sum(), 128.0 * 128.0);
+    EXPECT_EQ(t.At(3, 5), 1.0);
+    EXPECT_EQ(t.At(4, 5), 0.0);
+  }
+  EXPECT_EQ(AttentionTexture::FreeTileBytes(), kept);
+  EXPECT_EQ(AttentionTexture::ReleaseFreeTiles(), kept);
+  EXPECT_EQ(AttentionTexture::FreeTileBytes(), 0u);
+  // Released while textures are in use: theirs stay.
+  AttentionTexture held = touch_all();
+  AttentionTexture::ReleaseFreeTiles();
+  EXPECT_DOUBLE_EQ(held.Sum(), 128.0 * 128.0);
+}
+
 TEST(AttentionSet, SummingByMoveEqualsSummingByCopy) {
   // A set of two textures; b overlaps a on one tile and has one of its own.
   AttentionSet a, b;

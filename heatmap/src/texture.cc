@@ -17,13 +17,13 @@ namespace {
 // Tiles in 2 MB chunks aligned to 2 MB (a huge page where transparent huge pages are on), shared by
 // all textures. A chunk's first slot holds its header; the other 255 are tiles, handed out first in
 // order (fresh from the system, hence zero) and then from the chunk's list of freed ones (zeroed
-// again). A chunk whose tiles are all freed is returned to the system, except one kept for the
-// next bake.
+// again). A chunk whose tiles are all freed is kept for the next bake (up to kKeep of them), whose
+// tiles then cost a memset instead of the system's page faults; ReleaseFreeTiles returns them.
 class TilePool {
  public:
   static constexpr std::size_t kChunk = 2u << 20,
                                kSlot = sizeof(double) * AttentionTexture::kTile * AttentionTexture::kTile,
-                               kSlots = kChunk / kSlot;
+                               kSlots = kChunk / kSlot, kKeep = 512;
 
   static TilePool& Get() {
     static TilePool* pool = new TilePool;  // never destroyed: tiles may outlive static objects
@@ -37,8 +37,12 @@ class TilePool {
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (open_.empty()) {
-        c = spare_ ? spare_ : NewChunk();
-        spare_ = nullptr;
+        if (empty_.empty()) {
+          c = NewChunk();
+        } else {
+          c = empty_.back();  // the last emptied: the likeliest still in cache
+          empty_.pop_back();
+        }
         open_.push_back(c);
       }
       c = open_.back();
@@ -65,11 +69,28 @@ class TilePool {
       if (c->live-- == kSlots - 1) open_.push_back(c);  // was full: open again
       if (c->live == 0) {
         open_.erase(std::find(open_.begin(), open_.end(), c));
-        if (spare_) unmap = spare_;
-        spare_ = c;
+        if (empty_.size() < kKeep)
+          empty_.push_back(c);
+        else
+          unmap = c;
       }
     }
     if (unmap) munmap(unmap, kChunk);
+  }
+
+  std::size_t Release() {
+    std::vector<Chunk*> chunks;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      chunks.swap(empty_);
+    }
+    for (Chunk* c : chunks) munmap(c, kChunk);
+    return chunks.size() * kChunk;
+  }
+
+  std::size_t Kept() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return empty_.size() * kChunk;
   }
 
  private:
@@ -95,13 +116,17 @@ class TilePool {
   }
 
   std::mutex mu_;
-  std::vector<Chunk*> open_;  // chunks with a slot to hand out
-  Chunk* spare_ = nullptr;    // an empty chunk kept for the next tile
+  std::vector<Chunk*> open_;   // chunks with a slot to hand out
+  std::vector<Chunk*> empty_;  // chunks with no tile in use, kept for the next ones
 };
 
 }  // namespace
 
 void AttentionTexture::FreeTile::operator()(Tile* t) const { TilePool::Get().Free(t); }
+
+std::size_t AttentionTexture::ReleaseFreeTiles() { return TilePool::Get().Release(); }
+
+std::size_t AttentionTexture::FreeTileBytes() { return TilePool::Get().Kept(); }
 
 AttentionTexture::TilePtr AttentionTexture::NewTile() {
   static_assert(sizeof(Tile) == TilePool::kSlot);

@@ -6,8 +6,10 @@
 // summed in double: ten million events on one texel keep 1e-15 relative precision (float32 textures
 // lose digits after about a million). Tiles come from a pool of 2 MB chunks shared by all textures
 // (transparent huge pages where the system offers them), so that a bake touching thousands of tiles
-// takes a few page faults rather than one per 4 KB; a chunk goes back to the system when its last
-// tile is freed.
+// takes a few page faults rather than one per 4 KB. A chunk whose last tile is freed stays with the
+// pool (up to 1 GB of them) for the textures of the next bake, which then take no page faults at
+// all (on virtual machines that hand freed memory back to their host, a first touch costs ~1.5 ms
+// per MB); ReleaseFreeTiles gives that memory back to the system.
 #pragma once
 
 #include <array>
@@ -64,6 +66,11 @@ class AttentionTexture {
   std::size_t bytes() const;  // memory held by the tiles
   // The whole raster as float32, row-major from v = 0.
   std::vector<float> ToFloat() const;
+
+  // The memory of freed tiles that the pool keeps for the next textures, and giving it back to the
+  // system (returns the bytes given back). Tiles in use are not affected.
+  static std::size_t FreeTileBytes();
+  static std::size_t ReleaseFreeTiles();
 
  private:
   using Tile = std::array<double, kTile * kTile>;
