@@ -112,6 +112,16 @@ TEST(RayCaster, ADepthMapIsTheDistanceOfEachRaysFirstHit) {
     }
     EXPECT_GT(hits, 40);
     EXPECT_GT(near_hits, 10);
+    // The same rays in calls of other sizes (single rays below 10, packets of 16 and what is left):
+    // the same distances, to the round-off in which Embree's packet and single-ray code differ.
+    for (std::size_t batch : {1, 5, 9, 10, 17}) {
+      std::vector<float> again(dirs.size());
+      for (std::size_t first = 0; first < dirs.size(); first += batch)
+        rc->Distances(Vec3d(0.0), dirs.data() + first, std::min(batch, dirs.size() - first), 3.0,
+                      again.data() + first);
+      for (std::size_t i = 0; i < dirs.size(); ++i)
+        ASSERT_NEAR(again[i], depth[i], 1e-5) << batch << " " << i;
+    }
   }
 }
 

@@ -72,7 +72,8 @@ class RayCaster {
   bool Occluded(const Vec3d& from, const Vec3d& to, double margin = 1e-4) const;
 
   // A depth map: the distance from `origin` to the first surface along each of `n` directions (world,
-  // unit length), or max_distance where none lies nearer. Cast 16 coherent rays at a time.
+  // unit length), or max_distance where none lies nearer. Cast 16 coherent rays at a time (fewer
+  // than 10 left over: one at a time, which costs less than a packet that holds a few).
   void Distances(const Vec3d& origin, const Vec3f* directions, std::size_t n, double max_distance,
                  float* out) const;
 
