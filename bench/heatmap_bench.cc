@@ -17,6 +17,7 @@
 // Counters: events/s, texel updates per event, the textures' and surfaces' memory, peak RSS.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -43,13 +44,20 @@ struct Shelf {
 const Shelf& TheShelf() {
   static Shelf s = [] {
     Shelf out;
-    const fs::path dir = fs::temp_directory_path() / "regard_heatmap_bench";
-    fs::create_directories(dir);
+    // A file of this process's own: benchmarks run side by side must not read each other's half-written
+    // scene.
+    const fs::path path =
+        fs::temp_directory_path() / ("regard_heatmap_bench_" + std::to_string(getpid()) + ".glb");
     sc::SupermarketOptions o;
     o.triangles = 800'000;
-    const std::string path = (dir / "shelf.glb").string();
-    auto info = sc::WriteSupermarket(o, path);
-    out.scene = *sc::LoadScene(path);
+    auto info = sc::WriteSupermarket(o, path.string());
+    auto scene = info.ok() ? sc::LoadScene(path.string()) : regard::Result<sc::Scene>(info.status());
+    fs::remove(path);
+    if (!scene.ok()) {
+      std::fprintf(stderr, "heatmap_bench: the benchmark's shelf: %s\n", scene.status().message().c_str());
+      std::exit(1);
+    }
+    out.scene = std::move(*scene);
     out.triangles = info->triangles;
     sc::TargetOptions to;
     to.patterns = {"product_*"};

@@ -5,6 +5,7 @@
 // Needs ../shared/data (or REGARD_DATA_DIR); pandas from Debian's python3-pandas.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <chrono>
@@ -92,7 +93,8 @@ void BM_PupilCoreCsv(benchmark::State& state) {
   double ours = 0;
   RunReader(state, data, "gaze_positions.csv", o, &ours);
   // Baseline: pandas.read_csv on the same bytes, from a file in the page cache.
-  const fs::path tmp = fs::temp_directory_path() / "regard_bench_pupil.csv";
+  const fs::path tmp =
+      fs::temp_directory_path() / ("regard_bench_pupil_" + std::to_string(getpid()) + ".csv");
   std::ofstream(tmp, std::ios::binary).write(data.data(), static_cast<std::streamsize>(data.size()));
   const std::string cmd =
       "/usr/bin/python3 " + std::string(REGARD_SOURCE_DIR) + "/bench/pandas_baseline.py " + tmp.string();
