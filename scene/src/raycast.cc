@@ -28,6 +28,22 @@ void FlushDenormalsOnThisThread() {
   (void)set;
 }
 
+// A ray from o along d (world, d of unit length) up to tfar, with no hit yet.
+RTCRayHit OneRay(const Vec3d& o, const Vec3f& d, float tfar) {
+  RTCRayHit rh;
+  rh.ray.org_x = static_cast<float>(o.x), rh.ray.org_y = static_cast<float>(o.y),
+  rh.ray.org_z = static_cast<float>(o.z);
+  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = tfar;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.flags = 0;
+  rh.ray.time = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return rh;
+}
+
 }  // namespace
 
 struct RayCaster::Impl {
@@ -90,21 +106,9 @@ struct RayCaster::Impl {
     FlushDenormalsOnThisThread();
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
-    rh.ray.org_x = static_cast<float>(ray.origin.x);
-    rh.ray.org_y = static_cast<float>(ray.origin.y);
-    rh.ray.org_z = static_cast<float>(ray.origin.z);
-    rh.ray.dir_x = static_cast<float>(ray.direction.x);
-    rh.ray.dir_y = static_cast<float>(ray.direction.y);
-    rh.ray.dir_z = static_cast<float>(ray.direction.z);
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = std::isfinite(max_distance) ? static_cast<float>(max_distance)
-                                              : std::numeric_limits<float>::infinity();
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.flags = 0;
-    rh.ray.time = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = OneRay(ray.origin, Vec3f(ray.direction),
+                          std::isfinite(max_distance) ? static_cast<float>(max_distance)
+                                                      : std::numeric_limits<float>::infinity());
     rtcIntersect1(top, &ctx, &rh);
     int node = -1;
     if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID)
@@ -337,18 +341,7 @@ void RayCaster::Distances(const Vec3d& origin, const Vec3f* dirs, std::size_t n,
     const std::size_t count = std::min<std::size_t>(16, n - first);
     if (count < kPacketFrom) {
       for (std::size_t k = first; k < n; ++k) {
-        RTCRayHit r;
-        r.ray.org_x = static_cast<float>(origin.x);
-        r.ray.org_y = static_cast<float>(origin.y);
-        r.ray.org_z = static_cast<float>(origin.z);
-        r.ray.dir_x = dirs[k].x, r.ray.dir_y = dirs[k].y, r.ray.dir_z = dirs[k].z;
-        r.ray.tnear = 0.0f;
-        r.ray.tfar = far;
-        r.ray.mask = 0xFFFFFFFFu;
-        r.ray.flags = 0;
-        r.ray.time = 0;
-        r.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        r.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        RTCRayHit r = OneRay(origin, dirs[k], far);
         rtcIntersect1(im.top, &ctx, &r);
         out[k] = r.ray.tfar;
       }
