@@ -1,9 +1,11 @@
 #include "regard/heatmap/bake.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -208,6 +210,16 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
   std::vector<std::uint32_t> order(n);
   for (std::size_t p = 0; p < n; ++p) order[p] = static_cast<std::uint32_t>(p);
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  // The cone about the normals of points order[from, to): `axis` (their sum) made their mean
+  // direction, and the largest angle of a normal from it, a little wider (π where they cancel out).
+  auto cone = [&](std::size_t from, std::size_t to, Vec3d* axis) {
+    if (!(glm::length(*axis) > 1e-6)) return kPi;
+    *axis = glm::normalize(*axis);
+    double spread = 0;
+    for (std::size_t k = from; k < to; ++k)
+      spread = std::max(spread, AngleBetween(*axis, Vec3d(normal[order[k]])));
+    return std::min(spread + 1e-5, kPi);
+  };
   // Each block's 64 slots in a row, NaN where no chart covers the texel.
   std::size_t blocks = 0;
   for (std::size_t o = 0; o < n; ++o) blocks += o == 0 || keys[order[o]] >> 6 != keys[order[o - 1]] >> 6;
@@ -223,7 +235,7 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
     t.index = static_cast<std::uint32_t>(tile);
     t.first_block = static_cast<std::uint32_t>(s.blocks.size());
     std::size_t end = first;
-    Vec3d tile_sum(0.0);
+    Vec3d tile_sum(0.0), tile_axis(0.0);
     while (end < n && keys[order[end]] >> 10 == tile) {
       const std::uint64_t block = keys[order[end]] >> 6;
       const auto base = static_cast<std::uint32_t>(s.blocks.size() * internal::kBlockTexels);
@@ -241,20 +253,16 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
         covered |= std::uint64_t{1} << q;
         c += Vec3d(point[p]), axis += Vec3d(normal[p]);
       }
-      tile_sum += c;
+      tile_sum += c, tile_axis += axis;
       // A bounding sphere about the mean point, and the cone of normals about their mean.
       c /= static_cast<double>(last - end);
-      double r = 0, spread = kPi;
+      double r = 0;
       for (std::size_t k = end; k < last; ++k) r = std::max(r, glm::distance(c, Vec3d(point[order[k]])));
-      if (glm::length(axis) > 1e-6) {
-        axis = glm::normalize(axis);
-        spread = 0;
-        for (std::size_t k = end; k < last; ++k)
-          spread = std::max(spread, AngleBetween(axis, Vec3d(normal[order[k]])));
-      }
-      spread = std::min(spread + 1e-5, kPi);
-      s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, base, covered, Vec3f(axis),
-                          static_cast<float>(std::cos(spread)), static_cast<float>(std::sin(spread))});
+      const double spread = cone(end, last, &axis);
+      s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, base,
+                          static_cast<std::uint32_t>(AttentionTexture::PlaceInTile(bx, by)), covered,
+                          Vec3f(axis), static_cast<float>(std::cos(spread)),
+                          static_cast<float>(std::sin(spread))});
       end = last;
     }
     t.block_end = static_cast<std::uint32_t>(s.blocks.size());
@@ -265,6 +273,9 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
       r = std::max(r, glm::distance(c, Vec3d(s.blocks[b].centre)) + s.blocks[b].radius);
     t.centre = Vec3f(c);
     t.radius = static_cast<float>(r) * 1.0001f + 1e-7f;
+    const double spread = cone(first, end, &tile_axis);
+    t.axis = Vec3f(tile_axis);
+    t.cos_spread = static_cast<float>(std::cos(spread)), t.sin_spread = static_cast<float>(std::sin(spread));
     s.tiles.push_back(t);
     first = end;
   }
@@ -306,23 +317,26 @@ void SpatialOrder(std::vector<const ViewingEvent*>* events) {
 
 enum class Facing : std::uint8_t { kAwayAll, kTowardAll, kMixed };
 
-// Whether every texel of a block faces the eye at `e` (the node's frame), or none does: with c, r
-// the block's sphere, for a normal n within `spread` of the axis and a point x in the sphere,
+// Whether every texel of a block (or of a tile) faces the eye at `e` (the node's frame), or none
+// does: with c, r its sphere, for a normal n within `spread` of the axis and a point x in the sphere,
 // n·(e − x) ≥ n·(e − c) − r ≥ |e − c| cos(α + spread) − r, α the angle between axis and e − c;
 // and at most |e − c| cos(α − spread) + r. `flip` turns the winding round for mirroring nodes.
 // (With spread < π/2 and α ≤ π, cos(α + spread) > 0 means α + spread < π/2, and cos(α − spread) < 0
 // means α − spread > π/2.)
-// In terms of A = |e − c| cos α and B = |e − c| sin α, without divisions: toward all where
-// A cos(spread) − B sin(spread) > r, away from all where A cos(spread) + B sin(spread) + r < 0.
-Facing FacingOf(const TexelSurface::Block& b, const Vec3f& e, float flip) {
+// In terms of A = |e − c| cos α and B = |e − c| sin α ≥ 0, without divisions: toward all where
+// A cos(spread) − r > B sin(spread), away from all where B sin(spread) < −(A cos(spread) + r); both
+// sides squared where the left one is positive, so that B² = |e − c|² − A² needs no square root.
+template <class Patch>
+Facing FacingOf(const Patch& b, const Vec3f& e, float flip) {
   if (!(b.cos_spread > 0)) return Facing::kMixed;
   const Vec3f to_eye = e - b.centre;
   const float dist2 = glm::dot(to_eye, to_eye);
   if (!(dist2 > b.radius * b.radius)) return Facing::kMixed;
   const float A = flip * glm::dot(b.axis, to_eye);
-  const float B = std::sqrt(std::max(0.0f, dist2 - A * A));
-  if (A * b.cos_spread - B * b.sin_spread > b.radius) return Facing::kTowardAll;
-  if (A * b.cos_spread + B * b.sin_spread + b.radius < 0) return Facing::kAwayAll;
+  const float Bs2 = std::max(0.0f, dist2 - A * A) * (b.sin_spread * b.sin_spread);
+  const float toward = A * b.cos_spread - b.radius, away = -(A * b.cos_spread + b.radius);
+  if (toward > 0 && toward * toward > Bs2) return Facing::kTowardAll;
+  if (away > 0 && away * away > Bs2) return Facing::kAwayAll;
   return Facing::kMixed;
 }
 
@@ -518,28 +532,38 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
       casters[j].emplace(std::move(*c));
     }
   if (jobs == 1) return BakeRun(todo.data(), todo.size(), caster_, out);
-  std::vector<AttentionSet> parts(static_cast<std::size_t>(jobs));
-  std::vector<BakeStats> stats(parts.size());
+  // The events in 8 runs a job, each one stretch of the spatial order, taken by whichever thread is
+  // free (one part of the scene can cost far more than another, and one core can run slower than
+  // another), each baked into a set of its own. The sets are added to `out` in the order of the
+  // runs, as soon as every earlier one is in (so that few are held at once), and the result does
+  // not depend on which thread baked which run.
+  const std::size_t runs = std::min(todo.size(), static_cast<std::size_t>(jobs) * 8);
+  std::vector<AttentionSet> parts(runs);
+  std::vector<BakeStats> stats(runs);
+  std::vector<char> done(runs, 0);
+  std::atomic<std::size_t> next{0};
+  std::mutex merging;
+  std::size_t merged = 0;
+  BakeStats total;
   std::vector<std::thread> threads;
-  // The events in 8 runs a job, dealt out in turn: one part of the scene can cost far more than
-  // another (finer textures, more occluders), and each run stays one stretch of the spatial order.
-  const std::size_t runs = std::min(todo.size(), parts.size() * 8);
-  for (std::size_t j = 0; j < parts.size(); ++j) {
-    init(&parts[j]);
+  for (std::size_t j = 0; j < static_cast<std::size_t>(jobs); ++j) {
     scene::RayCaster* c = j == 0 || !casters[j] ? caster_ : &*casters[j];
-    threads.emplace_back([&, j, c] {
-      for (std::size_t k = j; k < runs; k += parts.size()) {
+    threads.emplace_back([&, c] {
+      for (std::size_t k = next++; k < runs; k = next++) {
+        init(&parts[k]);
         const std::size_t first = todo.size() * k / runs, last = todo.size() * (k + 1) / runs;
-        stats[j] += BakeRun(todo.data() + first, last - first, c, &parts[j]);
+        stats[k] = BakeRun(todo.data() + first, last - first, c, &parts[k]);
+        const std::lock_guard<std::mutex> lock(merging);
+        done[k] = 1;
+        for (; merged < runs && done[merged]; ++merged) {
+          *out += std::move(parts[merged]);
+          parts[merged] = AttentionSet{};
+          total += stats[merged];
+        }
       }
     });
   }
-  BakeStats total;
-  for (std::size_t j = 0; j < parts.size(); ++j) {
-    threads[j].join();
-    *out += std::move(parts[j]);
-    total += stats[j];
-  }
+  for (std::thread& t : threads) t.join();
   return total;
 }
 
@@ -707,6 +731,19 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
           alignas(64) float lookup_r[internal::kBlockTexels], lookup_bias[internal::kBlockTexels];
           for (const TexelSurface::Tile& tile : surf.tiles) {
             if (!options_.whole_uv_space && !near(tile.centre, tile.radius)) continue;
+            // A tile turned away from every eye is settled whole (its blocks within reach counted
+            // as such); one that faces an eye all over settles that eye's facing for its blocks.
+            Facing tile_facing[2] = {Facing::kMixed, Facing::kMixed};
+            if (!options_.whole_uv_space) {
+              bool all_back = true;
+              for (int j = 0; j < n_eyes; ++j)
+                all_back = (tile_facing[j] = FacingOf(tile, elf[j], fflip)) == Facing::kAwayAll && all_back;
+              if (all_back) {
+                for (std::uint32_t bi = tile.first_block; bi < tile.block_end; ++bi)
+                  stats.blocks_whole += near(surf.blocks[bi].centre, surf.blocks[bi].radius);
+                continue;
+              }
+            }
             double* data = nullptr;
             for (std::uint32_t bi = tile.first_block; bi < tile.block_end; ++bi) {
               const TexelSurface::Block& block = surf.blocks[bi];
@@ -720,7 +757,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               if (!options_.whole_uv_space) {
                 bool all_back = true;
                 for (int j = 0; j < n_eyes; ++j) {
-                  const Facing f = facing[j] = FacingOf(block, elf[j], fflip);
+                  const Facing f = facing[j] =
+                      tile_facing[j] != Facing::kMixed ? tile_facing[j] : FacingOf(block, elf[j], fflip);
                   all_back = all_back && f == Facing::kAwayAll;
                   if (f == Facing::kTowardAll && ask < 0) ask = j;
                 }
@@ -791,9 +829,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               }
               // The block's 64 texels are 64 consecutive values of the tile: one vector add.
               if (!data) data = tex.TileData(tile.index);
-              const std::uint32_t t = surf.texel[block.first];
-              internal::AddScaled(weights, d, data + AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16), isa);
-              stats.texel_updates += static_cast<std::size_t>(__builtin_popcountll(all_seen ? inside : seen));
+              internal::AddScaled(weights, d, data + block.place, isa);
+              stats.texel_updates += static_cast<std::size_t>(internal::Popcount(all_seen ? inside : seen));
               painted = true;
             }
           }

@@ -152,6 +152,7 @@ TEST(TexelSurface, BlocksOf64SlotsHoldExactlyTheTexelsAChartCovers) {
     const std::uint32_t x0 = s.texel[block.first] & 0xFFFF, y0 = s.texel[block.first] >> 16;
     EXPECT_EQ(x0 % 8, 0u);
     EXPECT_EQ(y0 % 8, 0u);
+    EXPECT_EQ(block.place, AttentionTexture::PlaceInTile(x0, y0));
     for (std::uint32_t q = 0; q < 64; ++q) {
       const std::size_t i = block.first + q;
       const std::uint32_t x = s.texel[i] & 0xFFFF, y = s.texel[i] >> 16;
@@ -453,6 +454,57 @@ TEST(CpuBaker, AMovingSceneBakesTheSameOnOneThreadAsOnTwo) {
   CpuBaker::Create(b.scene, b.targets, &*b.caster, &m, none)->Bake(looks, &open);
   EXPECT_LT(sets[0].textures[0].Sum(), 0.8 * open.textures[0].Sum());
   EXPECT_GT(sets[0].textures[0].Sum(), 0.6 * open.textures[0].Sum());
+}
+
+TEST(TexelSurface, ATilesSphereAndConeHoldEveryPointAndNormalOfItsBlocks) {
+  // A sphere of 0.2 m at 128²: its tiles' normals spread by up to tens of degrees (the whole bake
+  // decides each eye's facing for a tile from these bounds before its blocks').
+  const scene::Mesh m = scene::UvSphere(0.2);
+  const TexelSurface s = BuildTexelSurface(m, 128);
+  ASSERT_FALSE(s.tiles.empty());
+  double widest = 0;
+  for (const TexelSurface::Tile& t : s.tiles) {
+    ASSERT_LT(t.first_block, t.block_end);
+    widest = std::max(widest, std::acos(std::clamp(static_cast<double>(t.cos_spread), -1.0, 1.0)));
+    EXPECT_NEAR(t.cos_spread * t.cos_spread + t.sin_spread * t.sin_spread, 1.0, 1e-6);
+    for (std::uint32_t b = t.first_block; b < t.block_end; ++b)
+      for (std::size_t i = s.blocks[b].first; i < s.blocks[b].first + 64; ++i) {
+        if (!s.Covered(i)) continue;
+        const Vec3f x(s.px[i], s.py[i], s.pz[i]), n(s.nx[i], s.ny[i], s.nz[i]);
+        ASSERT_LE(glm::distance(x, t.centre), t.radius);
+        ASSERT_GE(glm::dot(n, t.axis), t.cos_spread - 1e-6f);
+      }
+  }
+  EXPECT_GT(widest, DegToRad(10.0));
+  EXPECT_LT(widest, DegToRad(90.0));
+}
+
+TEST(CpuBaker, ThreadsTakingRunsInAnyOrderGiveTheSameValuesToTheLastBit) {
+  // 400 looks spread over one plane, each of its tiles painted by most of the 32 runs that four
+  // threads take from the spatial order as they come free: the order in which runs finish changes
+  // from bake to bake, the order in which their sets are summed does not. (Summed as they finish,
+  // the two bakes differ in the last bits.)
+  Bench b;
+  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  b.Finish({"plane"});
+  std::vector<ViewingEvent> looks;
+  for (int i = 0; i < 400; ++i)
+    looks.push_back(Look(Vec3d(0.3 * std::sin(1.7 * i), 0.3 * std::cos(2.3 * i), -1), 0.1 + 0.001 * i));
+  BakeOptions o;
+  o.resolution = 64;
+  o.jobs = 4;
+  o.visibility = Visibility::kShadowMap;
+  auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
+  AttentionSet first, again;
+  baker->Bake(looks, &first);
+  for (int k = 0; k < 5; ++k) {
+    AttentionSet next;
+    baker->Bake(looks, &next);
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x)
+        ASSERT_EQ(first.textures[0].At(x, y), next.textures[0].At(x, y)) << x << ", " << y;
+  }
+  EXPECT_GT(first.textures[0].Sum(), 0.0);
 }
 
 TEST(CpuBaker, PerViewerSetsSumToOneBakeOfAllEvents) {

@@ -16,6 +16,14 @@ namespace regard::heatmap::internal {
 
 inline constexpr int kBlockTexels = 64;
 
+// The set bits of a block's mask, inline (the builtin is a call into libgcc on plain x86-64).
+inline int Popcount(std::uint64_t m) {
+  m -= (m >> 1) & 0x5555555555555555ull;
+  m = (m & 0x3333333333333333ull) + ((m >> 2) & 0x3333333333333333ull);
+  m = (m + (m >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+  return static_cast<int>((m * 0x0101010101010101ull) >> 56);
+}
+
 // The event's Gaussian in a node's frame: for a local difference Δ = x − p,
 //   r² = Δᵀ G Δ − coef · (h · Δ)²,   weight = e^(−r² · inv2s2)   where r² ≤ cut2, else 0,
 // with G = linᵀ lin (the node's scale), h the line of sight in the node's frame and coef the share

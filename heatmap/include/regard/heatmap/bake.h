@@ -85,6 +85,7 @@ struct TexelSurface {
     Vec3f centre;
     float radius;
     std::uint32_t first;    // its slots [first, first + 64)
+    std::uint32_t place;    // its first value's place in its tile (AttentionTexture::PlaceInTile)
     std::uint64_t covered;  // bit q: slot first + q is a covered texel
     Vec3f axis;             // the mean normal
     // The cosine and sine of the largest angle of a normal from the axis (cosine ≤ 0: π/2 or more).
@@ -95,6 +96,8 @@ struct TexelSurface {
     float radius;
     std::uint32_t index;  // y / 32 · tiles_per_side + x / 32
     std::uint32_t first_block, block_end;
+    Vec3f axis;  // the mean normal, and the spread of its texels' normals about it, as a block's
+    float cos_spread, sin_spread;
   };
   std::vector<Block> blocks;  // the non-empty blocks, tile by tile
   std::vector<Tile> tiles;    // the non-empty tiles
