@@ -63,6 +63,11 @@ struct DepthMap {
       interval_.resize(static_cast<std::size_t>(n));
       for (int i = 0; i < n; ++i)
         interval_[static_cast<std::size_t>(i)] = std::min(i / S, static_cast<int>(at_.size()) - 2);
+      frac_.assign((at_.size() - 1) * static_cast<std::size_t>(S + 1), 0.0f);
+      for (std::size_t a = 0; a + 1 < at_.size(); ++a)
+        for (int k = 0; k <= at_[a + 1] - at_[a]; ++k)
+          frac_[a * static_cast<std::size_t>(S + 1) + static_cast<std::size_t>(k)] =
+              static_cast<float>(k) / static_cast<float>(at_[a + 1] - at_[a]);
     }
     const std::size_t L = at_.size(), groups = (L + 3) / 4;
     depth_.resize(static_cast<std::size_t>(n) * n);
@@ -138,39 +143,33 @@ struct DepthMap {
     // occluder in front of it could hide texels between the corners.
     const bool open_ok = open == 0 || lo >= static_cast<float>(support_near_);
     c = open == 4 ? kEmpty : !surface || !open_ok ? kMixed : open ? kOpen : kSmooth;
+    if (c == kMixed) {
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i)
+          if (!known_[Px(i, j)]) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
+      if (!pixels_.empty()) Cast();
+      return c;
+    }
+    // Each side (left, right, lower, upper) can be filled in now where the cell across it is
+    // classified and not mixed, or there is none (the map's border).
+    const std::size_t cells = at_.size() - 1;
+    auto settled = [&](bool border, std::size_t na, std::size_t nb) {
+      if (border) return true;
+      const std::uint8_t o = cell_[nb * cells + na];
+      return o != kUnknown && o != kMixed;
+    };
+    const bool side[4] = {settled(a == 0, a - 1, b), settled(a + 1 == cells, a + 1, b),
+                          settled(b == 0, a, b - 1), settled(b + 1 == cells, a, b + 1)};
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
-        const bool edge = i == i0 || i == i1 || j == j0 || j == j1;
-        if (c == kMixed) {
-          if (!known_[Px(i, j)]) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
-        } else if (!edge || (!known_[Px(i, j)] && SideSettled(i, j, a, b))) {
-          depth_[Px(i, j)] = Interpolate(i, j, a, b);
-          known_[Px(i, j)] = 1;
-        }
+        const std::size_t p = Px(i, j);
+        if (known_[p]) continue;  // the corners, and sides filled in or cast before
+        if ((i == i0 || i == i1 || j == j0 || j == j1) && !side[i == i0 ? 0 : i == i1 ? 1 : j == j0 ? 2 : 3])
+          continue;
+        depth_[p] = Interpolate(i, j, a, b);
+        known_[p] = 1;
       }
-    if (!pixels_.empty()) Cast();
     return c;
-  }
-  // Whether pixel (i, j), on a side of cell (a, b) other than a corner, can be filled in now:
-  // the cell across that side is classified and not mixed, or there is none (the map's border).
-  bool SideSettled(int i, int j, std::size_t a, std::size_t b) const {
-    const std::size_t cells = at_.size() - 1;
-    std::size_t na = a, nb = b;
-    if (i == at_[a]) {
-      if (a == 0) return true;
-      na = a - 1;
-    } else if (i == at_[a + 1]) {
-      if (a + 1 == cells) return true;
-      na = a + 1;
-    } else if (j == at_[b]) {
-      if (b == 0) return true;
-      nb = b - 1;
-    } else {
-      if (b + 1 == cells) return true;
-      nb = b + 1;
-    }
-    const std::uint8_t c = cell_[nb * cells + na];
-    return c != kUnknown && c != kMixed;
   }
   // Pixel (i, j) filled in from the corners of cell (a, b), which is not mixed: `far` in an empty
   // cell, else bilinear between the corners (in an open cell, those that meet nothing count at
@@ -180,8 +179,9 @@ struct DepthMap {
     const int i0 = at_[a], i1 = at_[a + 1], j0 = at_[b], j1 = at_[b + 1];
     const float d00 = depth_[Px(i0, j0)], d10 = depth_[Px(i1, j0)], d01 = depth_[Px(i0, j1)],
                 d11 = depth_[Px(i1, j1)];
-    const float u = static_cast<float>(i - i0) / static_cast<float>(i1 - i0),
-                v = static_cast<float>(j - j0) / static_cast<float>(j1 - j0);
+    const auto row = static_cast<std::size_t>(stride_ + 1);
+    const float u = frac_[a * row + static_cast<std::size_t>(i - i0)],
+                v = frac_[b * row + static_cast<std::size_t>(j - j0)];
     return (1 - v) * ((1 - u) * d00 + u * d10) + v * ((1 - u) * d01 + u * d11);
   }
   // Pixel (i, j) worked out: a lattice point is cast; a pixel of a mixed cell is cast with the rest
@@ -218,6 +218,7 @@ struct DepthMap {
   std::vector<std::uint8_t> known_;
   std::vector<int> at_;                   // the lattice's pixel coordinates (both axes)
   std::vector<int> interval_;             // per pixel coordinate: a with at[a] ≤ x ≤ at[a + 1]
+  std::vector<float> frac_;               // (x − at[a]) / (at[a + 1] − at[a]), stride + 1 per interval a
   std::vector<std::uint8_t> cell_;        // per cell of the lattice, row-major
   std::vector<std::uint8_t> group_cast_;  // per group of 4 × 4 lattice points
   std::vector<std::uint32_t> pixels_;     // scratch: pixels to cast
