@@ -578,6 +578,28 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
   const bool gaussian = model.kernel == Kernel::kGaussian3d;
   internal::DepthMap maps[2];
   const internal::Isa isa = internal::BestIsa();
+  // Each target node's bounding sphere in the world, target by target (first[t] the first of
+  // target t's nodes): once for a static scene, again for each event of a moving one.
+  struct Sphere {
+    Vec3d centre;
+    double radius;
+  };
+  std::vector<Sphere> spheres;
+  std::vector<std::size_t> first(targets.size());
+  auto place = [&] {
+    spheres.clear();
+    for (std::size_t ti = 0; ti < targets.size(); ++ti) {
+      first[ti] = spheres.size();
+      const auto& [bc, br] = bounds_[static_cast<std::size_t>(targets[ti].mesh)];
+      for (int node : targets[ti].nodes) {
+        const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
+        const glm::dmat3 lin(w);
+        spheres.push_back({Vec3d(w * glm::dvec4(bc, 1.0)),
+                           br * std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])})});
+      }
+    }
+  };
+  place();
   for (std::size_t ei = 0; ei < count; ++ei) {
     const ViewingEvent& e = *events[ei];
     ++stats.events;
@@ -590,6 +612,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
     if (motion_) {
       scene::Evaluate(*scene_, *motion_, e.start + e.duration / 2, &state);
       if (caster) caster->Update(state);
+      place();
     }
     Visibility vis = options_.visibility;
     bool maps_built = false;
@@ -599,25 +622,23 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
       const scene::Target& target = targets[ti];
       const TexelSurface& surf = *surfaces_[static_cast<std::size_t>(target.mesh)];
       if (surf.blocks.empty()) continue;
-      const auto& [bc, br] = bounds_[static_cast<std::size_t>(target.mesh)];
       AttentionTexture& tex = out->textures[ti];
-      for (int node : target.nodes) {
-        const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
-        const glm::dmat3 lin(w);
-        const double max_scale = std::max({glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2])});
-        const Vec3d wc = Vec3d(w * glm::dvec4(bc, 1.0));
+      for (std::size_t ni = 0; ni < target.nodes.size(); ++ni) {
+        const int node = target.nodes[ni];
         // Skip a node whose bounding sphere lies outside the kernel's support.
+        const auto& [wc, wr] = spheres[first[ti] + ni];
         if (gaussian) {
-          if (glm::distance(wc, p) > br * max_scale + reach) continue;
+          if (glm::distance(wc, p) > wr + reach) continue;
         } else {
           const Vec3d to_c = wc - centre;
           const double along = glm::dot(to_c, gaze);
           const double off = std::sqrt(std::max(0.0, glm::dot(to_c, to_c) - along * along));
-          if (along + br * max_scale < 0 ||
-              off - br * max_scale >
-                  std::max(0.0, along + br * max_scale) * std::tan(DegToRad(model.theta_deg * k)))
+          if (along + wr < 0 ||
+              off - wr > std::max(0.0, along + wr) * std::tan(DegToRad(model.theta_deg * k)))
             continue;
         }
+        const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
+        const glm::dmat3 lin(w);
         if (vis == Visibility::kShadowMap && !maps_built) {
           maps_built = true;
           for (int j = 0; j < n_eyes; ++j)
