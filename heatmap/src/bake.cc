@@ -357,51 +357,72 @@ bool Unoccluded(internal::DepthMap& m, const internal::ShadowEye& e, const float
                 const TexelSurface::Block& b) {
   const float *B = e.b, *C = e.c;
   const Vec3f& x = b.centre;
-  const double qx = B[0] * x.x + B[1] * x.y + B[2] * x.z + C[0];
-  const double qy = B[3] * x.x + B[4] * x.y + B[5] * x.z + C[1];
-  const double qz = B[6] * x.x + B[7] * x.y + B[8] * x.z + C[2];
-  const double r = b.radius;
+  const float qx = B[0] * x.x + B[1] * x.y + B[2] * x.z + C[0];
+  const float qy = B[3] * x.x + B[4] * x.y + B[5] * x.z + C[1];
+  const float qz = B[6] * x.x + B[7] * x.y + B[8] * x.z + C[2];
+  const float r = b.radius;
   if (!(qz > 2 * r)) return false;
-  // Two divisions a block: the map's own factors are the eye's (to_px and its inverse).
-  const double to_px = e.to_px, per_px = e.footprint, half = e.half_n;
-  const double disc = r * to_px / (qz - r);  // the sphere's image radius in pixels
-  const double over_z = to_px / qz, u = qx * over_z + half, v = qy * over_z + half;
-  const int i0 = std::max(0, static_cast<int>(std::ceil(u - disc - 0.5))),
-            i1 = std::min(m.n - 1, static_cast<int>(std::floor(u + disc - 0.5)));
-  const int j0 = std::max(0, static_cast<int>(std::ceil(v - disc - 0.5))),
-            j1 = std::min(m.n - 1, static_cast<int>(std::floor(v + disc - 0.5)));
-  if (i1 - i0 > 16 || j1 - j0 > 16) return false;
-  const double dist = std::sqrt(qx * qx + qy * qy + qz * qz);
-  const auto centre_ok = static_cast<float>(dist - 2 * r);
+  // One division a block: the map's own factors are the eye's (to_px and its inverse, per_px).
+  const float to_px = e.to_px, per_px = e.footprint, half = e.half_n;
+  const float over_z = to_px / qz, u = qx * over_z + half, v = qy * over_z + half;
+  // The sphere's image radius in pixels, r · to_px / (qz − r), from above: 1 / (1 − t) ≤ 1 + 2t
+  // for t = r / qz ≤ 1/2.
+  const float disc = r * over_z * (1 + 2 * r * over_z * per_px);
+  // The pixels whose centres lie within `disc` of (u, v), less one on each side; rounded by
+  // conversion toward zero after clamping to [−1, n] (so that a block far off the map cannot
+  // overflow an int).
+  auto ceil_in = [&](float t) {
+    t = std::clamp(t, -1.0f, static_cast<float>(m.n));
+    const auto k = static_cast<int>(t);
+    return k + (static_cast<float>(k) < t);
+  };
+  auto floor_in = [&](float t) {
+    t = std::clamp(t, -1.0f, static_cast<float>(m.n));
+    const auto k = static_cast<int>(t);
+    return k - (static_cast<float>(k) > t);
+  };
+  const int i0 = std::max(0, ceil_in(u - disc - 0.5f)), i1 = std::min(m.n - 1, floor_in(u + disc - 0.5f));
+  const int j0 = std::max(0, ceil_in(v - disc - 0.5f)), j1 = std::min(m.n - 1, floor_in(v + disc - 0.5f));
+  if (i1 < i0 || j1 < j0 || i1 - i0 > 16 || j1 - j0 > 16) return false;
+  // The pixels within the disc, gathered without a branch each, then read.
+  std::int32_t within[17 * 17];
+  int count = 0;
+  const float disc2 = disc * disc;
+  for (int j = j0; j <= j1; ++j) {
+    const float dv = static_cast<float>(j) + 0.5f - v, room = disc2 - dv * dv;
+    for (int i = i0; i <= i1; ++i) {
+      const float du = static_cast<float>(i) + 0.5f - u;
+      within[count] = j * m.n + i;
+      count += du * du <= room;
+    }
+  }
+  const float dist = std::sqrt(qx * qx + qy * qy + qz * qz);
+  const float centre_ok = dist - 2 * r;
   // The plane across the block's mean normal, worked out for the first pixel that needs it.
   const bool flat = b.cos_spread >= 0.95f;
-  double nx = 0, ny = 0, nz = 0, plane = 0;
+  float nx = 0, ny = 0, nz = 0, plane = 0;
   bool have_plane = false;
-  int rays = 0;
-  for (int j = j0; j <= j1; ++j)
-    for (int i = i0; i <= i1; ++i) {
-      const double du = i + 0.5 - u, dv = j + 0.5 - v;
-      if (du * du + dv * dv > disc * disc) continue;
-      const float depth = m.At(i, j);
-      ++rays;
-      if (depth >= centre_ok) continue;  // no nearer than the centre allows
-      if (!flat) return false;
-      if (!have_plane) {
-        const Vec3f& a = b.axis;
-        nx = N[0] * a.x + N[1] * a.y + N[2] * a.z, ny = N[3] * a.x + N[4] * a.y + N[5] * a.z,
-        nz = N[6] * a.x + N[7] * a.y + N[8] * a.z;
-        plane = nx * qx + ny * qy + nz * qz;  // n · q_c: the plane is n · q = plane
-        have_plane = true;
-      }
-      // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
-      const double s = (i + 0.5 - half) * per_px, w = (j + 0.5 - half) * per_px;
-      const double along = nx * s + ny * w + nz;
-      const double len = std::sqrt(s * s + w * w + 1);
-      double own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
-      own = std::clamp(own, dist - 8 * r, dist + r);
-      if (depth < static_cast<float>(own - 2 * r)) return false;
+  for (int k = 0; k < count; ++k) {
+    const float depth = m.AtPixel(within[k]);
+    if (depth >= centre_ok) continue;  // no nearer than the centre allows
+    if (!flat) return false;
+    if (!have_plane) {
+      const Vec3f& a = b.axis;
+      nx = N[0] * a.x + N[1] * a.y + N[2] * a.z, ny = N[3] * a.x + N[4] * a.y + N[5] * a.z,
+      nz = N[6] * a.x + N[7] * a.y + N[8] * a.z;
+      plane = nx * qx + ny * qy + nz * qz;  // n · q_c: the plane is n · q = plane
+      have_plane = true;
     }
-  return rays > 0;
+    // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
+    const float s = (static_cast<float>(within[k] % m.n) + 0.5f - half) * per_px,
+                w = (static_cast<float>(within[k] / m.n) + 0.5f - half) * per_px;
+    const float along = nx * s + ny * w + nz;
+    const float len = std::sqrt(s * s + w * w + 1);
+    float own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
+    own = std::clamp(own, dist - 8 * r, dist + r);
+    if (depth < own - 2 * r) return false;
+  }
+  return count > 0;
 }
 
 }  // namespace
