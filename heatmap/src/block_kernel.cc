@@ -50,14 +50,17 @@ __attribute__((target("avx2,fma"), always_inline)) inline V8f Load8(const float*
   return v;
 }
 
-// ExpNeg on a vector of floats VF (VI: the same number of int32).
+// ExpNeg on a vector of floats VF (VI: the same number of int32), with n the nearest integer to
+// x log₂e (ties to even, where the scalar version rounds them up: either keeps |r| ≤ ln 2 / 2):
+// added to 1.5 · 2²³, a float of magnitude below 2²² lands on an integer, which its low mantissa
+// bits then hold.
 template <class VF, class VI>
 __attribute__((always_inline)) inline VF ExpNegV(VF t) {
+  constexpr float kRound = 12582912.0f;  // 1.5 · 2²³
   const VF x = -(t < kMaxT ? t : kMaxT);
-  const VF y = x * kLog2e + 0.5f;
-  VI n = __builtin_convertvector(y, VI);    // toward zero
-  n += __builtin_convertvector(n, VF) > y;  // −1 where that rounded up: the floor
-  const VF nf = __builtin_convertvector(n, VF);
+  const VF y = x * kLog2e + kRound;
+  const VI n = reinterpret_cast<VI>(y) - 0x4B400000;  // the bits of kRound
+  const VF nf = y - kRound;
   const VF e = ExpSmall(x - nf * kLn2Hi - nf * kLn2Lo);
   return e * reinterpret_cast<VF>((n + 127) << 23);
 }
