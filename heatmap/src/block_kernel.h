@@ -57,16 +57,16 @@ inline constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;  // ln 2
 inline constexpr float kMaxT = 80.0f;
 
 // e^r for |r| ≤ ln 2 / 2 (Cephes' single-precision polynomial), on one value (F = float) or
-// several (a vector of floats).
+// several (a vector of floats). The polynomial in pairs of terms (Estrin's scheme): three
+// independent steps, then two, then one, instead of a chain of six.
 template <class F>
 __attribute__((always_inline)) inline F ExpSmall(F r) {
-  F p = F{} + 1.9875691500e-4f;
-  p = p * r + 1.3981999507e-3f;
-  p = p * r + 8.3334519073e-3f;
-  p = p * r + 4.1665795894e-2f;
-  p = p * r + 1.6666665459e-1f;
-  p = p * r + 5.0000001201e-1f;
-  return p * r * r + r + 1.0f;
+  const F r2 = r * r;
+  const F hi = r * 1.9875691500e-4f + 1.3981999507e-3f;
+  const F mid = r * 8.3334519073e-3f + 4.1665795894e-2f;
+  const F lo = r * 1.6666665459e-1f + 5.0000001201e-1f;
+  const F p = (hi * r2 + mid) * r2 + lo;
+  return p * r2 + r + 1.0f;
 }
 
 // e^(−t) for 0 ≤ t ≤ 80 (larger t is taken as 80): e^r times the power of two 2ⁿ written into the
