@@ -10,7 +10,8 @@
 //    first: the pool hands out the freed tiles again);
 //  - BM_BakeAgainstPaperBaseline: the same 600 looks baked twice in one run, by the grid (only
 //    texels near the point of regard) and by the paper's per-event procedure (every texel of each
-//    target the support reaches), shadow maps, one thread; `ratio` = paper time / ours;
+//    target the support reaches), shadow maps, one thread, both after an untimed bake (warm);
+//    `ratio` = paper time / ours;
 //  - BM_BakeGlAgainstCpu: 300 looks, shadow maps, automatic resolution, on the gl baker (the GL
 //    renderer in the label) and the cpu baker (one thread) in one run; `gl_over_cpu` = cpu time / gl.
 //  - BM_Render: reviewer renders of the shelf (1280 × 800, 4 samples) after one upload of the set.
@@ -162,8 +163,11 @@ void BM_BakeAgainstPaperBaseline(benchmark::State& state) {
     baker->Bake(looks, &set);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  // Both timed bakes find their tiles in the pool (an untimed bake of the paper's procedure first,
+  // which touches the most): otherwise the first pays for fresh memory and the second does not.
   double ours = 0, paper = 0;
   for (auto _ : state) {
+    time(true);
     ours = time(false);
     paper = time(true);
   }
