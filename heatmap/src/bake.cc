@@ -368,9 +368,8 @@ bool Unoccluded(internal::DepthMap& m, const internal::ShadowEye& e, const float
   // The sphere's image radius in pixels, r · to_px / (qz − r), from above: 1 / (1 − t) ≤ 1 + 2t
   // for t = r / qz ≤ 1/2.
   const float disc = r * over_z * (1 + 2 * r * over_z * per_px);
-  // The pixels whose centres lie within `disc` of (u, v), less one on each side; rounded by
-  // conversion toward zero after clamping to [−1, n] (so that a block far off the map cannot
-  // overflow an int).
+  // The range of pixels whose centres can lie within `disc` of (u, v), rounded by conversion
+  // toward zero after clamping to [−1, n] (so that a block far off the map cannot overflow an int).
   auto ceil_in = [&](float t) {
     t = std::clamp(t, -1.0f, static_cast<float>(m.n));
     const auto k = static_cast<int>(t);

@@ -51,9 +51,9 @@ struct BakeOptions {
   // agree on one smooth surface (or on nothing) are filled in, the rest cast pixel by pixel. 1: cast
   // every pixel. Occluders thinner than the stride (in pixels) can slip between the corners.
   int shadow_map_stride = 4;
-  // Threads; 0: one per core. Events are split into runs dealt out to `jobs` threads in turn, baked
-  // side by side and summed in order, so a given job count always gives the same result (and any
-  // two agree to round-off).
+  // Threads; 0: one per core. Events are split into 8 runs a thread, which the threads take as they
+  // come free, each baked into a set of its own; the sets are summed in the runs' order, so a given
+  // job count always gives the same result to the last bit (and any two agree to round-off).
   int jobs = 0;
   // The paper's per-event procedure, for comparison: every texel of each target that the support
   // reaches is evaluated (as a GPU pass over the target's whole UV space does), not only the texels
