@@ -57,8 +57,8 @@ inline constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;  // ln 2
 inline constexpr float kMaxT = 80.0f;
 
 // e^r for |r| ≤ ln 2 / 2 (Cephes' single-precision polynomial), on one value (F = float) or
-// several (a vector of floats). The polynomial in pairs of terms (Estrin's scheme): three
-// independent steps, then two, then one, instead of a chain of six.
+// several (a vector of floats). The polynomial in pairs of terms (Estrin's scheme): r² and the
+// three pairs side by side, then the steps that join them, five deep instead of Horner's eight.
 template <class F>
 __attribute__((always_inline)) inline F ExpSmall(F r) {
   const F r2 = r * r;
