@@ -197,8 +197,8 @@ void AddBake(CLI::App& app) {
         if (!verbose) continue;
         std::size_t attended = 0;
         for (float x : set.textures[i].ToFloat()) attended += x > 0;
-        std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu tiles  -> %s.exr, .png\n",
-                    set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].tiles_allocated(),
+        std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu blocks  -> %s.exr, .png\n",
+                    set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].blocks_allocated(),
                     base.c_str());
       }
       return OkStatus();

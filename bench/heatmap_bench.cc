@@ -4,10 +4,10 @@
 // triangles, every product a target at 512² texels, 6,000 simulated fixations from 0.8–1.6 m.
 //  - BM_Bake/<visibility>/<jobs>/<resolution>/<shadow map size>/<warm>: events per second (exact on
 //    the first 600 looks: it is the slow reference); resolution 0 is the automatic policy (a texel of
-//    σ/2 at 0.5 m); visibility 0 exact, 1 shadowmap, 2 none; warm 0: the tile pool given back to the
-//    system first, so every tile is fresh memory (a process's first bake), 1: after one untimed bake
+//    σ/2 at 0.5 m); visibility 0 exact, 1 shadowmap, 2 none; warm 0: the block pool given back to the
+//    system first, so every block is fresh memory (a process's first bake), 1: after one untimed bake
 //    of the same looks (a later bake in the same process, as a study's participants after the
-//    first: the pool hands out the freed tiles again);
+//    first: the pool hands out the freed blocks again);
 //  - BM_BakeAgainstPaperBaseline: the same 600 looks baked twice in one run, by the grid (only
 //    texels near the point of regard) and by the paper's per-event procedure (every texel of each
 //    target the support reaches), shadow maps, one thread, both after an untimed bake (warm);
@@ -96,7 +96,7 @@ void BM_Bake(benchmark::State& state) {
     hm::AttentionSet before;
     baker->Bake(looks, &before);
   } else {
-    hm::AttentionTexture::ReleaseFreeTiles();
+    hm::AttentionTexture::ReleaseFreeBlocks();
   }
   hm::BakeStats st;
   std::size_t set_bytes = 0;
@@ -163,7 +163,7 @@ void BM_BakeAgainstPaperBaseline(benchmark::State& state) {
     baker->Bake(looks, &set);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  // Both timed bakes find their tiles in the pool (an untimed bake of the paper's procedure first,
+  // Both timed bakes find their blocks in the pool (an untimed bake of the paper's procedure first,
   // which touches the most): otherwise the first pays for fresh memory and the second does not.
   double ours = 0, paper = 0;
   for (auto _ : state) {

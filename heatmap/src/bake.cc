@@ -193,18 +193,19 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
         });
   }
   if (point.empty()) return s;
-  // Tile by tile (row-major), 8 × 8 blocks within a tile, texels row-major within a block: a block's
-  // points are one run that writes to 8 rows of one tile.
-  constexpr int kTile = AttentionTexture::kTile;
-  s.tiles_per_side = (res + kTile - 1) / kTile;
+  // Tile by tile (row-major), 8 × 8 blocks within a tile (row-major), texels row-major within a
+  // block: a block's points are one run that writes to one block of the texture.
+  constexpr auto kTile = static_cast<std::uint32_t>(TexelSurface::kTile),
+                 kBlock = static_cast<std::uint32_t>(TexelSurface::kBlock);
+  s.tiles_per_side = (res + TexelSurface::kTile - 1) / TexelSurface::kTile;
   const std::size_t n = point.size();
-  // The tile, then the place in it (block, then row-major in the block): texture memory order.
+  // The tile, the block in it, then the place in the block (10 bits for a tile's 1,024 texels).
   auto key = [&](std::size_t p) {
     const std::uint32_t x = texel[p] & 0xFFFF, y = texel[p] >> 16;
     const std::uint64_t tile = static_cast<std::uint64_t>(y / kTile) * s.tiles_per_side + x / kTile;
-    return tile << 10 | AttentionTexture::PlaceInTile(x, y);
+    const std::uint32_t block = (y % kTile / kBlock) * (kTile / kBlock) + x % kTile / kBlock;
+    return tile << 10 | block << 6 | AttentionTexture::PlaceInBlock(x, y);
   };
-  constexpr std::uint32_t kBlock = AttentionTexture::kBlock;
   std::vector<std::uint64_t> keys(n);
   for (std::size_t p = 0; p < n; ++p) keys[p] = key(p);
   std::vector<std::uint32_t> order(n);
@@ -232,7 +233,6 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
   for (std::size_t first = 0; first < n;) {
     const std::uint64_t tile = keys[order[first]] >> 10;
     TexelSurface::Tile t;
-    t.index = static_cast<std::uint32_t>(tile);
     t.first_block = static_cast<std::uint32_t>(s.blocks.size());
     std::size_t end = first;
     Vec3d tile_sum(0.0), tile_axis(0.0);
@@ -259,10 +259,10 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
       double r = 0;
       for (std::size_t k = end; k < last; ++k) r = std::max(r, glm::distance(c, Vec3d(point[order[k]])));
       const double spread = cone(end, last, &axis);
-      s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, base,
-                          static_cast<std::uint32_t>(AttentionTexture::PlaceInTile(bx, by)), covered,
-                          Vec3f(axis), static_cast<float>(std::cos(spread)),
-                          static_cast<float>(std::sin(spread))});
+      s.blocks.push_back(
+          {Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, base,
+           (by / kBlock) * static_cast<std::uint32_t>((res + kBlock - 1) / kBlock) + bx / kBlock, covered,
+           Vec3f(axis), static_cast<float>(std::cos(spread)), static_cast<float>(std::sin(spread))});
       end = last;
     }
     t.block_end = static_cast<std::uint32_t>(s.blocks.size());
@@ -745,7 +745,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
         // Adds `weight` at point i of a tile's data.
         auto add = [&](double* data, std::size_t i, double weight) __attribute__((always_inline)) {
           const std::uint32_t t = surf.texel[i];
-          data[AttentionTexture::PlaceInTile(t & 0xFFFF, t >> 16)] += weight;
+          data[AttentionTexture::PlaceInBlock(t & 0xFFFF, t >> 16)] += weight;
           ++stats.texel_updates;
           painted = true;
         };
@@ -785,7 +785,6 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                 continue;
               }
             }
-            double* data = nullptr;
             for (std::uint32_t bi = tile.first_block; bi < tile.block_end; ++bi) {
               const TexelSurface::Block& block = surf.blocks[bi];
               if (!options_.whole_uv_space && !near(block.centre, block.radius)) continue;
@@ -813,6 +812,9 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
               const std::uint64_t inside = internal::GaussianWeights(
                   &surf.px[block.first], &surf.py[block.first], &surf.pz[block.first], g, weights, isa);
               if (!inside) continue;
+              // The texture's block, on its way into cache while the visibility tests run.
+              if (const double* values = tex.BlockIfAny(block.block))
+                for (int line = 0; line < 8; ++line) __builtin_prefetch(values + 8 * line, 1);
               // Each eye the block faces in turn, until one sees it whole: facing it all, the block
               // is seen; facing it in part (across an edge of the surface), the texels that face it
               // are, without reading its map.
@@ -868,9 +870,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                 for (std::uint64_t left = ~seen; left; left &= left - 1)
                   weights[__builtin_ctzll(left)] = 0.0f;
               }
-              // The block's 64 texels are 64 consecutive values of the tile: one vector add.
-              if (!data) data = tex.TileData(tile.index);
-              internal::AddScaled(weights, d, data + block.place, isa);
+              // The block's 64 texels are the 64 values of one block of the texture: one vector add.
+              internal::AddScaled(weights, d, tex.BlockData(block.block), isa);
               stats.texel_updates += static_cast<std::size_t>(internal::Popcount(all_seen ? inside : seen));
               painted = true;
             }
@@ -886,7 +887,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
             if (!visible(i)) continue;
             const double a = AngleBetween(v, gaze);
             const std::uint32_t t = surf.texel[i];
-            add(tex.TileData(tex.TileOf(static_cast<int>(t & 0xFFFF), static_cast<int>(t >> 16))), i,
+            add(tex.BlockData(tex.BlockOf(static_cast<int>(t & 0xFFFF), static_cast<int>(t >> 16))), i,
                 d * std::exp(-a * a * inv2t2));
           }
         }

@@ -152,14 +152,14 @@ TEST(TexelSurface, BlocksOf64SlotsHoldExactlyTheTexelsAChartCovers) {
     const std::uint32_t x0 = s.texel[block.first] & 0xFFFF, y0 = s.texel[block.first] >> 16;
     EXPECT_EQ(x0 % 8, 0u);
     EXPECT_EQ(y0 % 8, 0u);
-    EXPECT_EQ(block.place, AttentionTexture::PlaceInTile(x0, y0));
+    EXPECT_EQ(block.block, (y0 / 8) * 13 + x0 / 8);  // 13 blocks a row at 100²
     for (std::uint32_t q = 0; q < 64; ++q) {
       const std::size_t i = block.first + q;
       const std::uint32_t x = s.texel[i] & 0xFFFF, y = s.texel[i] >> 16;
-      // The slots in the order of the tile's memory: row-major within the block.
+      // The slots in the order of the texture block's memory: row-major.
       ASSERT_EQ(x, x0 + q % 8);
       ASSERT_EQ(y, y0 + q / 8);
-      ASSERT_EQ(AttentionTexture::PlaceInTile(x, y), AttentionTexture::PlaceInTile(x0, y0) + q);
+      ASSERT_EQ(AttentionTexture::PlaceInBlock(x, y), q);
       const bool inside = x + y <= 98;
       ASSERT_EQ(s.Covered(i), inside) << x << "," << y;
       if (!inside) {
@@ -596,13 +596,13 @@ TEST(AttentionTexture, TenMillionEventsOnOneTexelSumExactly) {
   const double want = 10000000 * 0.016667;
   EXPECT_NEAR(t.At(100, 200), want, 1e-6 * want);
   EXPECT_GT(std::abs(as_float - want), 1e-3 * want);  // what a float32 accumulator would have lost
-  EXPECT_EQ(t.tiles_allocated(), 1u);                 // storage only where attention landed
-  EXPECT_EQ(t.bytes(), 32u * 32u * sizeof(double));
+  EXPECT_EQ(t.blocks_allocated(), 1u);                // storage only where attention landed
+  EXPECT_EQ(t.bytes(), 8u * 8u * sizeof(double));
 }
 
-TEST(AttentionTexture, TilesFreedAndTakenAgainStartAtZero) {
-  // Tiles come from a shared pool: a texture's freed tiles are handed to the next one, and must
-  // hold nothing of the old values (thousands of tiles, so whole chunks are freed and reused too).
+TEST(AttentionTexture, BlocksFreedAndTakenAgainStartAtZero) {
+  // Blocks come from a shared pool: a texture's freed blocks are handed to the next one, and must
+  // hold nothing of the old values (32,768 blocks, so whole chunks are freed and reused too).
   for (int round = 0; round < 3; ++round) {
     std::vector<AttentionTexture> many;
     for (int k = 0; k < 8; ++k) {
@@ -613,7 +613,7 @@ TEST(AttentionTexture, TilesFreedAndTakenAgainStartAtZero) {
           many.back().Add(x, y, 1.0 + round);
           many.back().Add(x + 1, y + 1, 2.0);
         }
-      ASSERT_EQ(many.back().tiles_allocated(), 32u * 32u);
+      ASSERT_EQ(many.back().blocks_allocated(), 64u * 64u);
     }
     double sum = 0;
     for (const AttentionTexture& t : many) sum += t.Sum();
@@ -622,40 +622,40 @@ TEST(AttentionTexture, TilesFreedAndTakenAgainStartAtZero) {
 }
 
 TEST(AttentionTexture, FreedChunksAreKeptForTheNextTexturesUntilReleased) {
-  // A 4096² texture touched on every tile takes 16,384 tiles, 65 chunks of 255; freed, the pool keeps
-  // those chunks, and the next such texture takes them again instead of new ones.
-  AttentionTexture::ReleaseFreeTiles();
-  ASSERT_EQ(AttentionTexture::FreeTileBytes(), 0u);
-  const std::size_t chunk = 2u << 20, chunks = (128 * 128 + 254) / 255;
+  // A 4096² texture touched on every block takes 262,144 blocks, 65 chunks of 4,095; freed, the pool
+  // keeps those chunks, and the next such texture takes them again instead of new ones.
+  AttentionTexture::ReleaseFreeBlocks();
+  ASSERT_EQ(AttentionTexture::FreeBlockBytes(), 0u);
+  const std::size_t chunk = 2u << 20, chunks = (512 * 512 + 4094) / 4095;
   auto touch_all = [] {
     AttentionTexture t(4096);
-    for (int y = 0; y < 4096; y += 32)
-      for (int x = 0; x < 4096; x += 32) t.Add(x + 3, y + 5, 1.0);
+    for (int y = 0; y < 4096; y += 8)
+      for (int x = 0; x < 4096; x += 8) t.Add(x + 3, y + 5, 1.0);
     return t;
   };
   { AttentionTexture t = touch_all(); }
-  // Chunks other tests left partly in use may hold some of the tiles: at least 64 came back empty.
-  const std::size_t kept = AttentionTexture::FreeTileBytes();
+  // Chunks other tests left partly in use may hold some of the blocks: at least 64 came back empty.
+  const std::size_t kept = AttentionTexture::FreeBlockBytes();
   EXPECT_GE(kept, (chunks - 1) * chunk);
   EXPECT_LE(kept, (chunks + 1) * chunk);
   {
     AttentionTexture t = touch_all();
-    EXPECT_LE(AttentionTexture::FreeTileBytes(), kept - (chunks - 2) * chunk);  // taken again
-    EXPECT_DOUBLE_EQ(t.Sum(), 128.0 * 128.0);
+    EXPECT_LE(AttentionTexture::FreeBlockBytes(), kept - (chunks - 2) * chunk);  // taken again
+    EXPECT_DOUBLE_EQ(t.Sum(), 512.0 * 512.0);
     EXPECT_EQ(t.At(3, 5), 1.0);
     EXPECT_EQ(t.At(4, 5), 0.0);
   }
-  EXPECT_EQ(AttentionTexture::FreeTileBytes(), kept);
-  EXPECT_EQ(AttentionTexture::ReleaseFreeTiles(), kept);
-  EXPECT_EQ(AttentionTexture::FreeTileBytes(), 0u);
+  EXPECT_EQ(AttentionTexture::FreeBlockBytes(), kept);
+  EXPECT_EQ(AttentionTexture::ReleaseFreeBlocks(), kept);
+  EXPECT_EQ(AttentionTexture::FreeBlockBytes(), 0u);
   // Released while textures are in use: theirs stay.
   AttentionTexture held = touch_all();
-  AttentionTexture::ReleaseFreeTiles();
-  EXPECT_DOUBLE_EQ(held.Sum(), 128.0 * 128.0);
+  AttentionTexture::ReleaseFreeBlocks();
+  EXPECT_DOUBLE_EQ(held.Sum(), 512.0 * 512.0);
 }
 
 TEST(AttentionSet, SummingByMoveEqualsSummingByCopy) {
-  // A set of two textures; b overlaps a on one tile and has one of its own.
+  // A set of two textures; b overlaps a on one block and has one of its own.
   AttentionSet a, b;
   for (AttentionSet* s : {&a, &b}) {
     s->names = {"x", "y"};
@@ -674,7 +674,7 @@ TEST(AttentionSet, SummingByMoveEqualsSummingByCopy) {
   EXPECT_EQ(by_move.textures[0].At(1, 1), 1.5);
   EXPECT_EQ(by_move.textures[0].At(40, 40), 2.0);
   EXPECT_EQ(by_move.textures[1].At(3, 60), 4.0);
-  // A set added to itself by move doubles (and keeps its tiles).
+  // A set added to itself by move doubles (and keeps its blocks).
   by_move += std::move(by_move);
   EXPECT_EQ(by_move.textures[0].At(1, 1), 3.0);
   EXPECT_EQ(by_move.textures[1].At(3, 60), 8.0);

@@ -181,28 +181,32 @@ TEST(ShadowLookups, EveryBuildFindsThePixelDistanceAndBiasOfTheClosedForm) {
   EXPECT_GT(away, 400);
 }
 
-TEST(AttentionTexture, EachBlockIsOneRunOfItsTile) {
-  constexpr int kTile = AttentionTexture::kTile, kB = AttentionTexture::kBlock;
+TEST(AttentionTexture, EachBlockHoldsItsTexelsRowMajor) {
+  constexpr int kB = AttentionTexture::kBlock;
   std::set<std::size_t> places;
-  for (std::uint32_t y = 0; y < kTile; ++y)
-    for (std::uint32_t x = 0; x < kTile; ++x) {
-      const std::size_t p = AttentionTexture::PlaceInTile(x + 3 * kTile, y + 5 * kTile);  // any tile
+  for (std::uint32_t y = 0; y < kB; ++y)
+    for (std::uint32_t x = 0; x < kB; ++x) {
+      const std::size_t p = AttentionTexture::PlaceInBlock(x + 3 * kB, y + 5 * kB);  // any block
       places.insert(p);
-      // The block's first texel (its top-left), then row-major within the block.
-      const std::size_t first = AttentionTexture::PlaceInTile(x / kB * kB, y / kB * kB);
-      EXPECT_EQ(first % (kB * kB), 0u);
-      EXPECT_EQ(p, first + (y % kB) * kB + x % kB);
+      EXPECT_EQ(p, y * kB + x);
     }
-  EXPECT_EQ(places.size(), static_cast<std::size_t>(kTile * kTile));
-  EXPECT_EQ(*places.rbegin(), static_cast<std::size_t>(kTile * kTile - 1));
-  // Values written through Add come back through At.
-  AttentionTexture t(100);
+  EXPECT_EQ(places.size(), static_cast<std::size_t>(kB * kB));
+  AttentionTexture t(100);  // 13 blocks a side, the last ones partly outside
+  EXPECT_EQ(t.blocks_per_side(), 13);
+  EXPECT_EQ(t.BlockOf(37, 70), 8u * 13u + 4u);
+  // Values written through Add come back through At, BlockIfAny and ToFloat.
   t.Add(37, 70, 2.5);
   t.Add(99, 99, 1.0);
   EXPECT_EQ(t.At(37, 70), 2.5);
   EXPECT_EQ(t.At(99, 99), 1.0);
   EXPECT_EQ(t.At(38, 70), 0.0);
-  EXPECT_EQ(t.ToFloat()[70 * 100 + 37], 2.5f);
+  EXPECT_EQ(t.BlockIfAny(t.BlockOf(37, 70))[6 * 8 + 5], 2.5);
+  EXPECT_EQ(t.BlockIfAny(t.BlockOf(0, 0)), nullptr);
+  EXPECT_EQ(t.blocks_allocated(), 2u);
+  const std::vector<float> f = t.ToFloat();
+  EXPECT_EQ(f[70 * 100 + 37], 2.5f);
+  EXPECT_EQ(f[99 * 100 + 99], 1.0f);
+  EXPECT_EQ(std::count(f.begin(), f.end(), 0.0f), 100 * 100 - 2);
 }
 
 }  // namespace

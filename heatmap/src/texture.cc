@@ -7,6 +7,7 @@
 #include <cstring>
 #include <mutex>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "regard/core/status.h"
@@ -14,19 +15,19 @@
 namespace regard::heatmap {
 namespace {
 
-// Tiles in 2 MB chunks aligned to 2 MB (a huge page where transparent huge pages are on), shared by
-// all textures. A chunk's first slot holds its header; the other 255 are tiles, handed out first in
-// order (fresh from the system, hence zero) and then from the chunk's list of freed ones (zeroed
-// again). A chunk whose tiles are all freed is kept for the next bake (up to kKeep of them), whose
-// tiles then cost a memset instead of the system's page faults; ReleaseFreeTiles returns them.
-class TilePool {
+// Blocks in 2 MB chunks aligned to 2 MB (a huge page where transparent huge pages are on), shared
+// by all textures. A chunk's first slot holds its header; the other 4,095 are blocks, handed out
+// in order (fresh from the system, hence zero) and then from the chunk's list of freed ones (zeroed
+// again). A chunk whose blocks are all freed is kept for the next bake (up to kKeep of them), and
+// hands its blocks out in order again (zeroed, but without following a list through cold memory);
+// its blocks then cost a memset instead of the system's page faults. ReleaseFreeBlocks returns them.
+class BlockPool {
  public:
-  static constexpr std::size_t kChunk = 2u << 20,
-                               kSlot = sizeof(double) * AttentionTexture::kTile * AttentionTexture::kTile,
+  static constexpr std::size_t kChunk = 2u << 20, kSlot = sizeof(double) * AttentionTexture::kBlockValues,
                                kSlots = kChunk / kSlot, kKeep = 512;
 
-  static TilePool& Get() {
-    static TilePool* pool = new TilePool;  // never destroyed: tiles may outlive static objects
+  static BlockPool& Get() {
+    static BlockPool* pool = new BlockPool;  // never destroyed: blocks may outlive static objects
     return *pool;
   }
 
@@ -51,7 +52,7 @@ class TilePool {
         c->free_list = *static_cast<void**>(slot);
       } else {
         slot = reinterpret_cast<char*>(c) + kSlot * c->bumped++;
-        fresh = true;
+        fresh = c->zero;
       }
       if (++c->live == kSlots - 1) open_.pop_back();  // full
     }
@@ -59,23 +60,29 @@ class TilePool {
     return static_cast<double*>(slot);
   }
 
-  void Free(void* slot) {
-    auto* c = reinterpret_cast<Chunk*>(reinterpret_cast<std::uintptr_t>(slot) & ~(kChunk - 1));
-    Chunk* unmap = nullptr;
+  // Every non-null slot of `slots` back to its chunk, under one lock.
+  void Free(double* const* slots, std::size_t count) {
+    std::vector<Chunk*> unmap;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      *static_cast<void**>(slot) = c->free_list;
-      c->free_list = slot;
-      if (c->live-- == kSlots - 1) open_.push_back(c);  // was full: open again
-      if (c->live == 0) {
-        open_.erase(std::find(open_.begin(), open_.end(), c));
-        if (empty_.size() < kKeep)
-          empty_.push_back(c);
-        else
-          unmap = c;
+      for (std::size_t i = 0; i < count; ++i) {
+        void* slot = slots[i];
+        if (!slot) continue;
+        auto* c = reinterpret_cast<Chunk*>(reinterpret_cast<std::uintptr_t>(slot) & ~(kChunk - 1));
+        *static_cast<void**>(slot) = c->free_list;
+        c->free_list = slot;
+        if (c->live-- == kSlots - 1) open_.push_back(c);  // was full: open again
+        if (c->live == 0) {
+          open_.erase(std::find(open_.begin(), open_.end(), c));
+          c->bumped = 1, c->free_list = nullptr, c->zero = false;  // in order again, from the start
+          if (empty_.size() < kKeep)
+            empty_.push_back(c);
+          else
+            unmap.push_back(c);
+        }
       }
     }
-    if (unmap) munmap(unmap, kChunk);
+    for (Chunk* c : unmap) munmap(c, kChunk);
   }
 
   std::size_t Release() {
@@ -97,7 +104,9 @@ class TilePool {
   struct Chunk {
     std::size_t live = 0, bumped = 1;  // slot 0 is this header
     void* free_list = nullptr;
+    bool zero = true;  // the slots from `bumped` on hold zeros (a chunk fresh from the system)
   };
+  static_assert(sizeof(Chunk) <= kSlot);
 
   static Chunk* NewChunk() {
     // Twice the size, then trimmed to the aligned 2 MB inside.
@@ -117,33 +126,34 @@ class TilePool {
 
   std::mutex mu_;
   std::vector<Chunk*> open_;   // chunks with a slot to hand out
-  std::vector<Chunk*> empty_;  // chunks with no tile in use, kept for the next ones
+  std::vector<Chunk*> empty_;  // chunks with no block in use, kept for the next ones
 };
+
+constexpr std::size_t kValues = AttentionTexture::kBlockValues;
 
 }  // namespace
 
-void AttentionTexture::FreeTile::operator()(Tile* t) const { TilePool::Get().Free(t); }
+std::size_t AttentionTexture::ReleaseFreeBlocks() { return BlockPool::Get().Release(); }
 
-std::size_t AttentionTexture::ReleaseFreeTiles() { return TilePool::Get().Release(); }
+std::size_t AttentionTexture::FreeBlockBytes() { return BlockPool::Get().Kept(); }
 
-std::size_t AttentionTexture::FreeTileBytes() { return TilePool::Get().Kept(); }
+double* AttentionTexture::NewBlock() { return BlockPool::Get().Allocate(); }
 
-AttentionTexture::TilePtr AttentionTexture::NewTile() {
-  static_assert(sizeof(Tile) == TilePool::kSlot);
-  return TilePtr(reinterpret_cast<Tile*>(TilePool::Get().Allocate()));
+void AttentionTexture::FreeBlocks() {
+  BlockPool::Get().Free(blocks_.data(), blocks_.size());
+  blocks_.clear();
 }
 
 AttentionTexture::AttentionTexture(int resolution)
-    : resolution_(resolution), tiles_per_side_((resolution + kTile - 1) / kTile) {
+    : resolution_(resolution), blocks_per_side_((resolution + kBlock - 1) / kBlock) {
   REGARD_CHECK(resolution > 0);
-  tiles_.resize(static_cast<std::size_t>(tiles_per_side_) * tiles_per_side_);
 }
 
+AttentionTexture::~AttentionTexture() { FreeBlocks(); }
+
 AttentionTexture::AttentionTexture(const AttentionTexture& o)
-    : resolution_(o.resolution_), tiles_per_side_(o.tiles_per_side_) {
-  tiles_.resize(o.tiles_.size());
-  for (std::size_t i = 0; i < tiles_.size(); ++i)
-    if (o.tiles_[i]) tiles_[i] = NewTile(), *tiles_[i] = *o.tiles_[i];
+    : resolution_(o.resolution_), blocks_per_side_(o.blocks_per_side_) {
+  *this += o;
 }
 
 AttentionTexture& AttentionTexture::operator=(const AttentionTexture& o) {
@@ -151,20 +161,33 @@ AttentionTexture& AttentionTexture::operator=(const AttentionTexture& o) {
   return *this;
 }
 
+AttentionTexture::AttentionTexture(AttentionTexture&& o) noexcept
+    : resolution_(std::exchange(o.resolution_, 0)),
+      blocks_per_side_(std::exchange(o.blocks_per_side_, 0)),
+      blocks_(std::exchange(o.blocks_, {})) {}
+
+AttentionTexture& AttentionTexture::operator=(AttentionTexture&& o) noexcept {
+  if (this != &o) {
+    FreeBlocks();
+    resolution_ = std::exchange(o.resolution_, 0);
+    blocks_per_side_ = std::exchange(o.blocks_per_side_, 0);
+    blocks_ = std::exchange(o.blocks_, {});
+  }
+  return *this;
+}
+
 double AttentionTexture::At(int x, int y) const {
-  const TilePtr& tile = tiles_[TileOf(x, y)];
-  return tile ? (*tile)[PlaceInTile(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))] : 0.0;
+  const double* block = BlockIfAny(BlockOf(x, y));
+  return block ? block[PlaceInBlock(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))] : 0.0;
 }
 
 AttentionTexture& AttentionTexture::operator+=(const AttentionTexture& o) {
   REGARD_CHECK(o.resolution_ == resolution_);
-  for (std::size_t i = 0; i < tiles_.size(); ++i) {
-    if (!o.tiles_[i]) continue;
-    if (!tiles_[i]) {
-      tiles_[i] = NewTile(), *tiles_[i] = *o.tiles_[i];
-      continue;
-    }
-    for (std::size_t k = 0; k < tiles_[i]->size(); ++k) (*tiles_[i])[k] += (*o.tiles_[i])[k];
+  for (std::size_t b = 0; b < o.blocks_.size(); ++b) {
+    const double* from = o.blocks_[b];
+    if (!from) continue;
+    double* to = BlockData(b);
+    for (std::size_t k = 0; k < kValues; ++k) to[k] += from[k];
   }
   return *this;
 }
@@ -172,40 +195,57 @@ AttentionTexture& AttentionTexture::operator+=(const AttentionTexture& o) {
 AttentionTexture& AttentionTexture::operator+=(AttentionTexture&& o) {
   if (&o == this) return *this += static_cast<const AttentionTexture&>(o);  // doubles every value
   REGARD_CHECK(o.resolution_ == resolution_);
-  for (std::size_t i = 0; i < tiles_.size(); ++i)
-    if (!tiles_[i]) tiles_[i] = std::move(o.tiles_[i]);
-  *this += static_cast<const AttentionTexture&>(o);  // the tiles both hold
-  for (TilePtr& t : o.tiles_) t.reset();
+  if (blocks_.empty()) {
+    blocks_.swap(o.blocks_);
+    return *this;
+  }
+  for (std::size_t b = 0; b < o.blocks_.size(); ++b) {
+    double*& from = o.blocks_[b];
+    if (!from) continue;
+    if (!blocks_[b]) {
+      blocks_[b] = std::exchange(from, nullptr);
+      continue;
+    }
+    for (std::size_t k = 0; k < kValues; ++k) blocks_[b][k] += from[k];
+  }
+  o.FreeBlocks();  // those both held
   return *this;
 }
 
 double AttentionTexture::Sum() const {
   double s = 0;
-  for (const auto& t : tiles_)
-    if (t)
-      for (double v : *t) s += v;
+  for (const double* b : blocks_)
+    if (b)
+      for (std::size_t k = 0; k < kValues; ++k) s += b[k];
   return s;
 }
 
 double AttentionTexture::Max() const {
   double m = 0;
-  for (const auto& t : tiles_)
-    if (t) m = std::max(m, *std::max_element(t->begin(), t->end()));
+  for (const double* b : blocks_)
+    if (b) m = std::max(m, *std::max_element(b, b + kValues));
   return m;
 }
 
-std::size_t AttentionTexture::tiles_allocated() const {
+std::size_t AttentionTexture::blocks_allocated() const {
   return static_cast<std::size_t>(
-      std::count_if(tiles_.begin(), tiles_.end(), [](const auto& t) { return t != nullptr; }));
+      std::count_if(blocks_.begin(), blocks_.end(), [](const double* b) { return b != nullptr; }));
 }
 
-std::size_t AttentionTexture::bytes() const { return tiles_allocated() * sizeof(Tile); }
+std::size_t AttentionTexture::bytes() const { return blocks_allocated() * kValues * sizeof(double); }
 
 std::vector<float> AttentionTexture::ToFloat() const {
-  std::vector<float> out(static_cast<std::size_t>(resolution_) * resolution_, 0.0f);
-  for (int y = 0; y < resolution_; ++y)
-    for (int x = 0; x < resolution_; ++x)
-      out[static_cast<std::size_t>(y) * resolution_ + x] = static_cast<float>(At(x, y));
+  const auto res = static_cast<std::size_t>(resolution_);
+  std::vector<float> out(res * res, 0.0f);
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    const double* block = blocks_[b];
+    if (!block) continue;
+    const std::size_t x0 = b % static_cast<std::size_t>(blocks_per_side_) * kBlock,
+                      y0 = b / static_cast<std::size_t>(blocks_per_side_) * kBlock;
+    for (std::size_t y = y0; y < std::min(res, y0 + kBlock); ++y)
+      for (std::size_t x = x0; x < std::min(res, x0 + kBlock); ++x)
+        out[y * res + x] = static_cast<float>(block[(y - y0) * kBlock + (x - x0)]);
+  }
   return out;
 }
 

@@ -140,7 +140,7 @@ double RelativeL1(const hm::AttentionSet& reference, const hm::AttentionSet& oth
 double ReconstructionL1(const Baked& high, const Baked& low) {
   double num = 0, den = 0;
   for (std::size_t t = 0; t < high.set.textures.size(); ++t) {
-    if (!high.set.textures[t].tiles_allocated() && !low.set.textures[t].tiles_allocated())
+    if (!high.set.textures[t].blocks_allocated() && !low.set.textures[t].blocks_allocated())
       continue;  // no attention
     const int R = high.set.textures[t].resolution(), r = low.set.textures[t].resolution();
     const std::vector<float> hi = high.set.textures[t].ToFloat();
@@ -743,9 +743,9 @@ Result<TradeOff> SceneGrowth(const Options& opt, bool triangles) {
 }
 
 // What the automatic choices save ("model no more than a scene needs"): textures sized per target
-// from its surface and σ, tiles allocated on first touch, and only the blocks within the Gaussian's
+// from its surface and σ, blocks allocated on first touch, and only the blocks within the Gaussian's
 // reach visited — against a fixed 1024² for every target, baked the paper's way (every texel of
-// each target in reach, per event) and culled. Memory: the tiles allocated, what storing every
+// each target in reach, per event) and culled. Memory: the blocks allocated, what storing every
 // texel would hold (computed, not allocated), and the texel surfaces as measured (the synthetic
 // products share five meshes) and as they would be with a mesh per target (computed).
 Result<TradeOff> Savings(const Options& opt, bool large) {
@@ -760,7 +760,7 @@ Result<TradeOff> Savings(const Options& opt, bool large) {
   t.reference = fixed_name + " for every target";
   t.error_label = "relative L1 of the texture looked up bilinearly, against " + fixed_name;
   t.note =
-      "The automatic resolution with tiles on first touch and culling by the Gaussian's reach is the "
+      "The automatic resolution with blocks on first touch and culling by the Gaussian's reach is the "
       "default; a fixed " +
       fixed_name +
       " costs more time per event and, stored whole, memory in proportion to the "

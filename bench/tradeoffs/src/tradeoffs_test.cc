@@ -237,7 +237,7 @@ TEST(TradeOffs, TheAutomaticChoicesSaveMemoryAndTimeAgainstOneFixedSize) {
   EXPECT_TRUE(automatic.pareto);
   // Storing every texel of 12 targets at 512² (the quick run's fixed size) in double: 12 × 2 MiB.
   EXPECT_NEAR(paper.extra.at("dense_texture_mb"), 12 * 512.0 * 512 * 8 / 1e6, 1e-6);
-  // Tiles on first touch hold less than that, and the automatic sizes far less.
+  // Blocks on first touch hold less than that, and the automatic sizes far less.
   EXPECT_LT(culled.extra.at("texture_mb"), culled.extra.at("dense_texture_mb"));
   EXPECT_LT(automatic.extra.at("texture_mb"), culled.extra.at("texture_mb"));
   EXPECT_LT(automatic.extra.at("dense_texture_mb"), 0.5 * culled.extra.at("dense_texture_mb"));

@@ -157,7 +157,7 @@ class GlRenderer final : public Renderer {
     heat_.assign(T, 0);
     for (std::size_t t = 0; t < T; ++t) {
       const AttentionTexture& tex = set.textures[t];
-      if (tex.resolution() == 0 || (difference ? tex.tiles_allocated() == 0 : !(tex.Sum() > 0))) continue;
+      if (tex.resolution() == 0 || (difference ? tex.blocks_allocated() == 0 : !(tex.Sum() > 0))) continue;
       const int res = tex.resolution();
       std::vector<float> v = tex.ToFloat();
       std::vector<std::uint8_t> mask = t < coverage.size() ? coverage[t] : std::vector<std::uint8_t>{};

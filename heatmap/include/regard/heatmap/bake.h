@@ -62,16 +62,16 @@ struct BakeOptions {
   std::string Check() const;
 };
 
-// The surface points behind a target mesh's texels, in the mesh's own frame, as flat arrays in
-// texture memory order: tile by tile, 8 × 8 blocks within a tile, each block with a bounding
-// sphere (and each tile one around its blocks), so that a bake visits only blocks within reach of
-// the point of regard and writes each block's texels to consecutive memory of one tile.
+// The surface points behind a target mesh's texels, in the mesh's own frame, as flat arrays: tile
+// by tile (32 × 32 texels), the 8 × 8 blocks of a tile row-major, each block with a bounding sphere
+// (and each tile one around its blocks), so that a bake visits only blocks within reach of the point
+// of regard. A block's texels are one block of the Attention Texture, written with one vector add.
 struct TexelSurface {
-  static constexpr int kBlock = AttentionTexture::kBlock;
+  static constexpr int kBlock = AttentionTexture::kBlock, kTile = 32;
   int resolution = 0, tiles_per_side = 0;
-  // 64 slots a block, one per texel in the order of the tile's memory (row-major within the
-  // block), so that a block's points are read 64 at a time and its values added as 64 consecutive
-  // doubles: the texel centre's surface point (mesh frame, metres) and the triangle's unit normal
+  // 64 slots a block, one per texel in the order of the texture block's memory (row-major), so
+  // that a block's points are read 64 at a time and its values added as 64 consecutive doubles:
+  // the texel centre's surface point (mesh frame, metres) and the triangle's unit normal
   // there (counter-clockwise front); NaN in the slots of texels no chart covers (their Gaussian
   // weight is 0, and they face no eye).
   std::vector<float> px, py, pz;
@@ -85,7 +85,7 @@ struct TexelSurface {
     Vec3f centre;
     float radius;
     std::uint32_t first;    // its slots [first, first + 64)
-    std::uint32_t place;    // its first value's place in its tile (AttentionTexture::PlaceInTile)
+    std::uint32_t block;    // the texture's block it writes to (AttentionTexture::BlockOf)
     std::uint64_t covered;  // bit q: slot first + q is a covered texel
     Vec3f axis;             // the mean normal
     // The cosine and sine of the largest angle of a normal from the axis (cosine ≤ 0: π/2 or more).
@@ -94,7 +94,6 @@ struct TexelSurface {
   struct Tile {
     Vec3f centre;
     float radius;
-    std::uint32_t index;  // y / 32 · tiles_per_side + x / 32
     std::uint32_t first_block, block_end;
     Vec3f axis;  // the mean normal, and the spread of its texels' normals about it, as a block's
     float cos_spread, sin_spread;
