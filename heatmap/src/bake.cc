@@ -354,7 +354,7 @@ Facing FacingOf(const Patch& b, const Vec3f& e, float flip) {
 // N the normals' map (B's inverse transpose, row-major). Blocks whose image spans more than 16 × 16
 // pixels, or holds no pixel centre, are left to the per-texel test.
 bool Unoccluded(internal::DepthMap& m, const internal::ShadowEye& e, const float* N,
-                const TexelSurface::Block& b) {
+                const TexelSurface::Block& b, internal::Isa isa) {
   const float *B = e.b, *C = e.c;
   const Vec3f& x = b.centre;
   const float qx = B[0] * x.x + B[1] * x.y + B[2] * x.z + C[0];
@@ -383,26 +383,23 @@ bool Unoccluded(internal::DepthMap& m, const internal::ShadowEye& e, const float
   const int i0 = std::max(0, ceil_in(u - disc - 0.5f)), i1 = std::min(m.n - 1, floor_in(u + disc - 0.5f));
   const int j0 = std::max(0, ceil_in(v - disc - 0.5f)), j1 = std::min(m.n - 1, floor_in(v + disc - 0.5f));
   if (i1 < i0 || j1 < j0 || i1 - i0 > 16 || j1 - j0 > 16) return false;
-  // The pixels within the disc, gathered without a branch each, then read.
-  std::int32_t within[17 * 17];
-  int count = 0;
-  const float disc2 = disc * disc;
-  for (int j = j0; j <= j1; ++j) {
-    const float dv = static_cast<float>(j) + 0.5f - v, room = disc2 - dv * dv;
-    for (int i = i0; i <= i1; ++i) {
-      const float du = static_cast<float>(i) + 0.5f - u;
-      within[count] = j * m.n + i;
-      count += du * du <= room;
-    }
-  }
   const float dist = std::sqrt(qx * qx + qy * qy + qz * qz);
   const float centre_ok = dist - 2 * r;
+  // The pixels within the disc that are nearer than the centre allows or not worked out yet, in
+  // row-major order: each is worked out (in that order, so that a failing block casts no more
+  // than before) and, if nearer, held against the block's own depth along its ray.
+  std::int32_t near_px[17 * 17];
+  int listed = 0;
+  if (!internal::DiscPixels(m.depths(), m.n, i0, i1, j0, j1, u, v, disc * disc, centre_ok, near_px, &listed,
+                            isa))
+    return false;
   // The plane across the block's mean normal, worked out for the first pixel that needs it.
   const bool flat = b.cos_spread >= 0.95f;
   float nx = 0, ny = 0, nz = 0, plane = 0;
   bool have_plane = false;
-  for (int k = 0; k < count; ++k) {
-    const float depth = m.AtPixel(within[k]);
+  for (int k = 0; k < listed; ++k) {
+    const std::int32_t px = near_px[k];
+    const float depth = m.AtPixel(px);
     if (depth >= centre_ok) continue;  // no nearer than the centre allows
     if (!flat) return false;
     if (!have_plane) {
@@ -413,15 +410,15 @@ bool Unoccluded(internal::DepthMap& m, const internal::ShadowEye& e, const float
       have_plane = true;
     }
     // The pixel's ray q = t · (s, w, 1) / |(s, w, 1)|.
-    const float s = (static_cast<float>(within[k] % m.n) + 0.5f - half) * per_px,
-                w = (static_cast<float>(within[k] / m.n) + 0.5f - half) * per_px;
+    const float s = (static_cast<float>(px % m.n) + 0.5f - half) * per_px,
+                w = (static_cast<float>(px / m.n) + 0.5f - half) * per_px;
     const float along = nx * s + ny * w + nz;
     const float len = std::sqrt(s * s + w * w + 1);
     float own = std::abs(along) * (dist + r) * len > std::abs(plane) ? plane / along * len : dist + r;
     own = std::clamp(own, dist - 8 * r, dist + r);
     if (depth < own - 2 * r) return false;
   }
-  return count > 0;
+  return true;
 }
 
 }  // namespace
@@ -824,7 +821,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                 for (int j = 0; j < n_eyes && !all_seen; ++j) {
                   if (facing[j] == Facing::kAwayAll || (facing[j] == Facing::kMixed && facing_seen >= 0))
                     continue;
-                  if (!Unoccluded(maps[j], em[j].s, em[j].nb, block)) continue;
+                  if (!Unoccluded(maps[j], em[j].s, em[j].nb, block, isa)) continue;
                   if (facing[j] == Facing::kTowardAll)
                     all_seen = true;
                   else

@@ -39,6 +39,24 @@ void ShadowLookupsPortable(const float* x, const float* y, const float* z, const
     pixel[i] = ShadowPoint(m, x[i], y[i], z[i], nx[i], ny[i], nz[i], &r[i], &bias[i]);
 }
 
+int DiscPixelsPortable(const float* depth, int n, int i0, int i1, int j0, int j1, float u, float v,
+                       float disc2, float limit, std::int32_t* out, int* listed) {
+  int count = 0, bad = 0;
+  for (int j = j0; j <= j1; ++j) {
+    const float dv = static_cast<float>(j) + 0.5f - v, room = disc2 - dv * dv;
+    for (int i = i0; i <= i1; ++i) {
+      const float du = static_cast<float>(i) + 0.5f - u;
+      const bool in = du * du <= room;
+      const std::int32_t p = j * n + i;
+      out[bad] = p;
+      count += in;
+      bad += in && !(depth[p] >= limit);
+    }
+  }
+  *listed = bad;
+  return count;
+}
+
 #if defined(__x86_64__)
 using V8f = float __attribute__((vector_size(32)));
 using V8i = std::int32_t __attribute__((vector_size(32)));
@@ -174,6 +192,66 @@ __attribute__((target("avx2,fma"))) void ShadowLookupsAvx2(const float* x, const
   }
 }
 
+// DiscPixels eight columns a step: the disc's mask, its depths read under it, and the pixels below
+// the limit (or NaN) written out one by one (there are few).
+__attribute__((target("avx2,fma"))) int DiscPixelsAvx2(const float* depth, int n, int i0, int i1, int j0,
+                                                       int j1, float u, float v, float disc2, float limit,
+                                                       std::int32_t* out, int* listed) {
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 half = _mm256_set1_ps(0.5f), uu = _mm256_set1_ps(u), lim = _mm256_set1_ps(limit);
+  int count = 0, bad = 0;
+  for (int j = j0; j <= j1; ++j) {
+    const float dv = static_cast<float>(j) + 0.5f - v, room = disc2 - dv * dv;
+    const __m256 rr = _mm256_set1_ps(room);
+    for (int c = i0; c <= i1; c += 8) {
+      const __m256i col = _mm256_add_epi32(_mm256_set1_epi32(c), iota);
+      const __m256 du = _mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(col), half), uu);
+      const __m256 in =
+          _mm256_and_ps(_mm256_cmp_ps(_mm256_mul_ps(du, du), rr, _CMP_LE_OQ),
+                        _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(i1 + 1), col)));
+      const int in_bits = _mm256_movemask_ps(in);
+      if (!in_bits) continue;
+      count += __builtin_popcount(static_cast<unsigned>(in_bits));
+      const __m256 d = _mm256_maskload_ps(depth + j * n + c, _mm256_castps_si256(in));
+      for (auto b = static_cast<unsigned>(
+               _mm256_movemask_ps(_mm256_and_ps(in, _mm256_cmp_ps(d, lim, _CMP_NGE_UQ))));
+           b; b &= b - 1)
+        out[bad++] = j * n + c + __builtin_ctz(b);
+    }
+  }
+  *listed = bad;
+  return count;
+}
+
+// DiscPixels sixteen columns a step, the pixels to look at compressed into `out`.
+__attribute__((target("avx512f"))) int DiscPixelsAvx512(const float* depth, int n, int i0, int i1, int j0,
+                                                        int j1, float u, float v, float disc2, float limit,
+                                                        std::int32_t* out, int* listed) {
+  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512 half = _mm512_set1_ps(0.5f), uu = _mm512_set1_ps(u), lim = _mm512_set1_ps(limit);
+  int count = 0, bad = 0;
+  for (int j = j0; j <= j1; ++j) {
+    const float dv = static_cast<float>(j) + 0.5f - v, room = disc2 - dv * dv;
+    const __m512 rr = _mm512_set1_ps(room);
+    for (int c = i0; c <= i1; c += 16) {
+      const __m512i col = _mm512_add_epi32(_mm512_set1_epi32(c), iota);
+      // (The conversion by vector cast: GCC 12 warns about _mm512_cvtepi32_ps's undefined source.)
+      const auto colf = reinterpret_cast<__m512>(__builtin_convertvector(reinterpret_cast<V16i>(col), V16f));
+      const __m512 du = _mm512_sub_ps(_mm512_add_ps(colf, half), uu);
+      const __mmask16 in = _mm512_mask_cmp_ps_mask(_mm512_cmpgt_epi32_mask(_mm512_set1_epi32(i1 + 1), col),
+                                                   _mm512_mul_ps(du, du), rr, _CMP_LE_OQ);
+      if (!in) continue;
+      count += __builtin_popcount(in);
+      const __mmask16 low =
+          _mm512_mask_cmp_ps_mask(in, _mm512_maskz_loadu_ps(in, depth + j * n + c), lim, _CMP_NGE_UQ);
+      _mm512_mask_compressstoreu_epi32(out + bad, low, _mm512_add_epi32(_mm512_set1_epi32(j * n), col));
+      bad += __builtin_popcount(low);
+    }
+  }
+  *listed = bad;
+  return count;
+}
+
 __attribute__((target("avx2,fma"))) void AddScaledAvx2(const float* w, double scale, double* out) {
   for (int i = 0; i < kBlockTexels; i += 8) {
     const V8f v = Load8(w + i);
@@ -235,6 +313,15 @@ void ShadowLookups(const float* x, const float* y, const float* z, const float* 
     return ShadowLookupsAvx2(x, y, z, nx, ny, nz, m, pixel, r, bias);
 #endif
   ShadowLookupsPortable(x, y, z, nx, ny, nz, m, pixel, r, bias);
+}
+
+int DiscPixels(const float* depth, int n, int i0, int i1, int j0, int j1, float u, float v, float disc2,
+               float limit, std::int32_t* out, int* listed, Isa isa) {
+#if defined(__x86_64__)
+  if (isa == Isa::kAvx512) return DiscPixelsAvx512(depth, n, i0, i1, j0, j1, u, v, disc2, limit, out, listed);
+  if (isa == Isa::kAvx2) return DiscPixelsAvx2(depth, n, i0, i1, j0, j1, u, v, disc2, limit, out, listed);
+#endif
+  return DiscPixelsPortable(depth, n, i0, i1, j0, j1, u, v, disc2, limit, out, listed);
 }
 
 void AddScaled(const float* w, double scale, double* out, Isa isa) {

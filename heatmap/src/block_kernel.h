@@ -112,6 +112,14 @@ void ShadowLookups(const float* x, const float* y, const float* z, const float* 
                    const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias,
                    Isa isa = BestIsa());
 
+// The pixels a whole-block test reads: those of rows j0 … j1 and columns i0 … i1 (at most 17) of
+// a depth map `n` pixels a row whose centres lie within the disc about (u, v) of squared radius
+// disc2, (i + 0.5 − u)² ≤ disc2 − (j + 0.5 − v)². Returns how many there are, and writes to `out`
+// (row-major, at most 17 × 17) those whose depth is below `limit` or not known yet (NaN): the ones
+// the test must look at one by one; `*listed` is their number.
+int DiscPixels(const float* depth, int n, int i0, int i1, int j0, int j1, float u, float v, float disc2,
+               float limit, std::int32_t* out, int* listed, Isa isa = BestIsa());
+
 // How far point (x, y, z) with unit normal (nx, ny, nz) faces the eye (node frame, before the
 // node's scale): > 0 where it faces it.
 inline float FacingEye(const ShadowEye& m, float x, float y, float z, float nx, float ny, float nz) {

@@ -181,6 +181,53 @@ TEST(ShadowLookups, EveryBuildFindsThePixelDistanceAndBiasOfTheClosedForm) {
   EXPECT_GT(away, 400);
 }
 
+TEST(DiscPixels, EveryBuildListsThePixelsOfTheDiscBelowTheLimitOrUnknownInRowOrder) {
+  // A 64² map of depths 1 … 3 with a fifth of its pixels not known yet (NaN); discs of every size
+  // the block test uses (up to 17 × 17 pixels), at the map's corners and edges too.
+  constexpr int n = 64;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> depth(1.0f, 3.0f), unit(0.0f, 1.0f);
+  std::vector<float> map(n * n);
+  for (float& d : map) d = unit(rng) < 0.2f ? std::numeric_limits<float>::quiet_NaN() : depth(rng);
+  int cases = 0, listed_any = 0, full_width = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const float u = -2.0f + 68.0f * unit(rng), v = -2.0f + 68.0f * unit(rng), disc = 8.5f * unit(rng);
+    const float limit = depth(rng);
+    const int i0 = std::max(0, static_cast<int>(std::ceil(u - disc - 0.5f))),
+              i1 = std::min(n - 1, static_cast<int>(std::floor(u + disc - 0.5f))),
+              j0 = std::max(0, static_cast<int>(std::ceil(v - disc - 0.5f))),
+              j1 = std::min(n - 1, static_cast<int>(std::floor(v + disc - 0.5f)));
+    if (i1 < i0 || j1 < j0 || i1 - i0 > 16 || j1 - j0 > 16) continue;
+    ++cases;
+    full_width += i1 - i0 == 16;
+    // What the test must see, pixel by pixel.
+    std::vector<std::int32_t> want;
+    int want_count = 0;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double du = i + 0.5 - u, dv = j + 0.5 - v;
+        const float fdu = static_cast<float>(i) + 0.5f - u, fdv = static_cast<float>(j) + 0.5f - v;
+        if (!(fdu * fdu <= disc * disc - fdv * fdv)) continue;
+        ASSERT_LE(du * du + dv * dv, disc * disc * 1.0001 + 1e-4);
+        ++want_count;
+        const float d = map[j * n + i];
+        if (std::isnan(d) || d < limit) want.push_back(j * n + i);
+      }
+    listed_any += !want.empty();
+    for (Isa isa : SupportedIsas()) {
+      std::int32_t out[17 * 17];
+      int listed = -1;
+      const int count =
+          DiscPixels(map.data(), n, i0, i1, j0, j1, u, v, disc * disc, limit, out, &listed, isa);
+      ASSERT_EQ(count, want_count) << ToString(isa) << " trial " << trial;
+      ASSERT_EQ(std::vector<std::int32_t>(out, out + listed), want) << ToString(isa) << " trial " << trial;
+    }
+  }
+  EXPECT_GT(cases, 2000);
+  EXPECT_GT(listed_any, 1000);
+  EXPECT_GT(full_width, 10);
+}
+
 TEST(AttentionTexture, EachBlockHoldsItsTexelsRowMajor) {
   constexpr int kB = AttentionTexture::kBlock;
   std::set<std::size_t> places;

@@ -70,8 +70,7 @@ struct DepthMap {
               static_cast<float>(k) / static_cast<float>(at_[a + 1] - at_[a]);
     }
     const std::size_t L = at_.size(), groups = (L + 3) / 4;
-    depth_.resize(static_cast<std::size_t>(n) * n);
-    known_.assign(depth_.size(), 0);
+    depth_.assign(static_cast<std::size_t>(n) * n, kUnknownDepth);
     cell_.assign((L - 1) * (L - 1), kUnknown);
     group_cast_.assign(groups * groups, 0);
     return true;
@@ -82,9 +81,14 @@ struct DepthMap {
     return AtPixel(static_cast<std::int32_t>(Px(i, j)));
   }
   __attribute__((always_inline)) float AtPixel(std::int32_t p) {
-    if (__builtin_expect(!known_[static_cast<std::size_t>(p)], 0)) Resolve(p % n, p / n);
+    const float d = depth_[static_cast<std::size_t>(p)];
+    if (__builtin_expect(Known(d), 1)) return d;
+    Resolve(p % n, p / n);
     return depth_[static_cast<std::size_t>(p)];
   }
+  // The depths as worked out so far (row-major, n a row): NaN where a pixel is not known yet.
+  const float* depths() const { return depth_.data(); }
+  static bool Known(float depth) { return depth == depth; }  // not NaN
 
  private:
   enum : std::uint8_t { kUnknown, kEmpty, kSmooth, kOpen, kMixed };
@@ -102,7 +106,9 @@ struct DepthMap {
       dirs_[k] = Dir(static_cast<int>(pixels_[k] % static_cast<std::uint32_t>(n)),
                      static_cast<int>(pixels_[k] / static_cast<std::uint32_t>(n)));
     caster_->Distances(eye, dirs_.data(), dirs_.size(), far_, cast_.data());
-    for (std::size_t k = 0; k < pixels_.size(); ++k) depth_[pixels_[k]] = cast_[k], known_[pixels_[k]] = 1;
+    const auto ffar = static_cast<float>(far_);
+    for (std::size_t k = 0; k < pixels_.size(); ++k)
+      depth_[pixels_[k]] = cast_[k] <= ffar ? cast_[k] : ffar;  // never NaN, which marks the unknown
     rays += pixels_.size();
     pixels_.clear();
   }
@@ -146,7 +152,7 @@ struct DepthMap {
     if (c == kMixed) {
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i)
-          if (!known_[Px(i, j)]) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
+          if (!Known(depth_[Px(i, j)])) pixels_.push_back(static_cast<std::uint32_t>(Px(i, j)));
       if (!pixels_.empty()) Cast();
       return c;
     }
@@ -163,11 +169,10 @@ struct DepthMap {
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const std::size_t p = Px(i, j);
-        if (known_[p]) continue;  // the corners, and sides filled in or cast before
+        if (Known(depth_[p])) continue;  // the corners, and sides filled in or cast before
         if ((i == i0 || i == i1 || j == j0 || j == j1) && !side[i == i0 ? 0 : i == i1 ? 1 : j == j0 ? 2 : 3])
           continue;
         depth_[p] = Interpolate(i, j, a, b);
-        known_[p] = 1;
       }
     return c;
   }
@@ -208,14 +213,13 @@ struct DepthMap {
       for (int x = 0; x < na; ++x) mixed = Classify(ai[x], bi[y]) == kMixed || mixed;
     if (mixed) return;  // cast with its mixed cell
     depth_[Px(i, j)] = Interpolate(i, j, ai[0], bi[0]);
-    known_[Px(i, j)] = 1;
   }
 
   const scene::RayCaster* caster_ = nullptr;
   double far_ = 0, support_near_ = 0, footprint_ = 0;
   int stride_ = 0;
-  std::vector<float> depth_;
-  std::vector<std::uint8_t> known_;
+  static constexpr float kUnknownDepth = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> depth_;              // NaN: not worked out yet
   std::vector<int> at_;                   // the lattice's pixel coordinates (both axes)
   std::vector<int> interval_;             // per pixel coordinate: a with at[a] ≤ x ≤ at[a + 1]
   std::vector<float> frac_;               // (x − at[a]) / (at[a + 1] − at[a]), stride + 1 per interval a
