@@ -192,11 +192,13 @@ __attribute__((target("avx2,fma"))) void ShadowLookupsAvx2(const float* x, const
   }
 }
 
+// The DiscPixels builds do not fuse multiplies and adds (as the plain build cannot), so that every
+// build decides the pixels at the disc's rim alike.
 // DiscPixels eight columns a step: the disc's mask, its depths read under it, and the pixels below
 // the limit (or NaN) written out one by one (there are few).
-__attribute__((target("avx2,fma"))) int DiscPixelsAvx2(const float* depth, int n, int i0, int i1, int j0,
-                                                       int j1, float u, float v, float disc2, float limit,
-                                                       std::int32_t* out, int* listed) {
+__attribute__((target("avx2,fma"), optimize("fp-contract=off"))) int DiscPixelsAvx2(
+    const float* depth, int n, int i0, int i1, int j0, int j1, float u, float v, float disc2, float limit,
+    std::int32_t* out, int* listed) {
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256 half = _mm256_set1_ps(0.5f), uu = _mm256_set1_ps(u), lim = _mm256_set1_ps(limit);
   int count = 0, bad = 0;
@@ -224,9 +226,9 @@ __attribute__((target("avx2,fma"))) int DiscPixelsAvx2(const float* depth, int n
 }
 
 // DiscPixels sixteen columns a step, the pixels to look at compressed into `out`.
-__attribute__((target("avx512f"))) int DiscPixelsAvx512(const float* depth, int n, int i0, int i1, int j0,
-                                                        int j1, float u, float v, float disc2, float limit,
-                                                        std::int32_t* out, int* listed) {
+__attribute__((target("avx512f"), optimize("fp-contract=off"))) int DiscPixelsAvx512(
+    const float* depth, int n, int i0, int i1, int j0, int j1, float u, float v, float disc2, float limit,
+    std::int32_t* out, int* listed) {
   const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512 half = _mm512_set1_ps(0.5f), uu = _mm512_set1_ps(u), lim = _mm512_set1_ps(limit);
   int count = 0, bad = 0;
