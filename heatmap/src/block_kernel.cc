@@ -130,17 +130,44 @@ using V16f = float __attribute__((vector_size(64)));
 using V16i = std::int32_t __attribute__((vector_size(64)));
 using V8d = double __attribute__((vector_size(64)));
 
+// WeightsV sixteen points a step with AVX-512's own instructions for the exponential's two ends:
+// n rounded to the nearest integer by vrndscaleps and e^r scaled by 2ⁿ with vscalefps (instead of
+// the bit arithmetic of ExpNegV), the zeros beyond the cut by the compare's mask, which is also
+// the mask returned. (The rounding through its masked form: GCC 12 warns about the plain one's
+// undefined source.)
+template <bool kRound>
+__attribute__((target("avx512f,fma"), always_inline)) inline std::uint64_t WeightsAvx512Loop(
+    const float* x, const float* y, const float* z, const Gaussian& g, float* w) {
+  std::uint64_t mask = 0;
+  for (int i = 0; i < kBlockTexels; i += 16) {
+    V16f px, py, pz;
+    std::memcpy(&px, x + i, sizeof px);
+    std::memcpy(&py, y + i, sizeof py);
+    std::memcpy(&pz, z + i, sizeof pz);
+    const V16f dx = px - g.px, dy = py - g.py, dz = pz - g.pz;
+    V16f r2;
+    if constexpr (kRound)
+      r2 = g.gxx * (dx * dx + dy * dy + dz * dz);
+    else
+      r2 = Radius2(g, dx, dy, dz);
+    const __mmask16 inside =
+        _mm512_cmp_ps_mask(reinterpret_cast<__m512>(r2), _mm512_set1_ps(g.cut2), _CMP_LE_OQ);
+    const V16f t = r2 * g.inv2s2;
+    const V16f xe = -(t < kMaxT ? t : kMaxT);
+    const __m512 n = _mm512_maskz_roundscale_ps(0xFFFF, reinterpret_cast<__m512>(xe * kLog2e),
+                                                _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    const V16f nf = reinterpret_cast<V16f>(n);
+    const V16f e = ExpSmall(xe - nf * kLn2Hi - nf * kLn2Lo);
+    _mm512_storeu_ps(w + i, _mm512_maskz_scalef_ps(inside, reinterpret_cast<__m512>(e), n));
+    mask |= std::uint64_t{inside} << i;
+  }
+  return mask;
+}
+
 __attribute__((target("avx512f,fma"))) std::uint64_t WeightsAvx512(const float* x, const float* y,
                                                                    const float* z, const Gaussian& g,
                                                                    float* w) {
-  if (g.round)
-    WeightsV<V16f, V16i, true>(x, y, z, g, w);
-  else
-    WeightsV<V16f, V16i, false>(x, y, z, g, w);
-  std::uint64_t m = 0;
-  for (int i = 0; i < kBlockTexels; i += 16)
-    m |= std::uint64_t{_mm512_cmp_ps_mask(_mm512_loadu_ps(w + i), _mm512_setzero_ps(), _CMP_NEQ_OQ)} << i;
-  return m;
+  return g.round ? WeightsAvx512Loop<true>(x, y, z, g, w) : WeightsAvx512Loop<false>(x, y, z, g, w);
 }
 
 __attribute__((target("avx512f,fma"))) void AddScaledAvx512(const float* w, double scale, double* out) {
