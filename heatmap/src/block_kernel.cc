@@ -170,6 +170,53 @@ __attribute__((target("avx512f,fma"))) std::uint64_t WeightsAvx512(const float* 
   return g.round ? WeightsAvx512Loop<true>(x, y, z, g, w) : WeightsAvx512Loop<false>(x, y, z, g, w);
 }
 
+// Toward zero (out of range or NaN: the least int), then clamped to [0, hi]. (AVX-512's
+// instructions here and below through their masked forms: GCC 12 warns about the plain ones'
+// undefined sources.)
+__attribute__((target("avx512f"), always_inline)) inline __m512i ClampedPixel16(V16f v, __m512i hi) {
+  const __m512i k = _mm512_maskz_cvttps_epi32(0xFFFF, reinterpret_cast<__m512>(v));
+  return _mm512_maskz_min_epi32(0xFFFF, _mm512_maskz_max_epi32(0xFFFF, k, _mm512_setzero_si512()), hi);
+}
+
+// ShadowPoint, sixteen points a step (ShadowLookupsAvx2's arithmetic).
+__attribute__((target("avx512f,fma"))) void ShadowLookupsAvx512(const float* x, const float* y,
+                                                                const float* z, const float* nx,
+                                                                const float* ny, const float* nz,
+                                                                const ShadowEye& m, std::int32_t* pixel,
+                                                                float* r, float* bias) {
+  auto load = [](const float* p) __attribute__((always_inline)) {
+    V16f v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  const __m512i hi = _mm512_set1_epi32(m.n - 1);
+  for (int i = 0; i < kBlockTexels; i += 16) {
+    const V16f px = load(x + i), py = load(y + i), pz = load(z + i);
+    const V16f facing =
+        m.flip * (load(nx + i) * (m.e[0] - px) + load(ny + i) * (m.e[1] - py) + load(nz + i) * (m.e[2] - pz));
+    const V16f qx = m.b[0] * px + m.b[1] * py + m.b[2] * pz + m.c[0];
+    const V16f qy = m.b[3] * px + m.b[4] * py + m.b[5] * pz + m.c[1];
+    const V16f qz = m.b[6] * px + m.b[7] * py + m.b[8] * pz + m.c[2];
+    const V16f to_px = m.to_px / (qz > 1e-30f ? qz : V16f{} + 1e-30f);
+    const __m512i pi = ClampedPixel16(qx * to_px + m.half_n, hi),
+                  pj = ClampedPixel16(qy * to_px + m.half_n, hi);
+    const V16f d2 = qx * qx + qy * qy + qz * qz;
+    const auto ri = reinterpret_cast<V16f>(_mm512_maskz_sqrt_ps(0xFFFF, reinterpret_cast<__m512>(d2)));
+    const V16f fa = facing * m.scale, floor_a = 0.03f * ri;
+    const V16f a = fa > floor_a ? fa : floor_a;
+    const V16f slant = (d2 - a * a) / (a * ri);
+    const V16f bi = ri * (1e-4f + m.footprint * (0.5f + slant));
+    const __mmask16 front =
+        _mm512_cmp_ps_mask(reinterpret_cast<__m512>(facing), _mm512_setzero_ps(), _CMP_GT_OQ) &
+        _mm512_cmp_ps_mask(reinterpret_cast<__m512>(qz), _mm512_setzero_ps(), _CMP_GT_OQ);
+    const __m512i p = _mm512_mask_add_epi32(_mm512_set1_epi32(-1), front,
+                                            _mm512_mullo_epi32(pj, _mm512_set1_epi32(m.n)), pi);
+    _mm512_storeu_si512(pixel + i, p);
+    std::memcpy(r + i, &ri, sizeof ri);
+    std::memcpy(bias + i, &bi, sizeof bi);
+  }
+}
+
 __attribute__((target("avx512f,fma"))) void AddScaledAvx512(const float* w, double scale, double* out) {
   for (int i = 0; i < kBlockTexels; i += 16) {
     V16f v;
@@ -337,9 +384,8 @@ std::uint64_t GaussianWeights(const float* x, const float* y, const float* z, co
 void ShadowLookups(const float* x, const float* y, const float* z, const float* nx, const float* ny,
                    const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias, Isa isa) {
 #if defined(__x86_64__)
-  // AVX-512 machines run the AVX2 build: this step is a small share of a bake.
-  if (isa == Isa::kAvx2 || isa == Isa::kAvx512)
-    return ShadowLookupsAvx2(x, y, z, nx, ny, nz, m, pixel, r, bias);
+  if (isa == Isa::kAvx512) return ShadowLookupsAvx512(x, y, z, nx, ny, nz, m, pixel, r, bias);
+  if (isa == Isa::kAvx2) return ShadowLookupsAvx2(x, y, z, nx, ny, nz, m, pixel, r, bias);
 #endif
   ShadowLookupsPortable(x, y, z, nx, ny, nz, m, pixel, r, bias);
 }
