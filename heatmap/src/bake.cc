@@ -840,12 +840,9 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
                   for (int j = 0; j < n_eyes && unseen; ++j) {
                     if (facing[j] == Facing::kAwayAll) continue;
                     if (j == facing_seen) {
-                      for (std::uint64_t left = unseen; left; left &= left - 1) {
-                        const std::size_t i = f + static_cast<std::size_t>(__builtin_ctzll(left));
-                        if (internal::FacingEye(em[j].s, surf.px[i], surf.py[i], surf.pz[i], surf.nx[i],
-                                                surf.ny[i], surf.nz[i]) > 0)
-                          seen |= left & -left;
-                      }
+                      seen |=
+                          unseen & internal::FacingMask(&surf.px[f], &surf.py[f], &surf.pz[f], &surf.nx[f],
+                                                        &surf.ny[f], &surf.nz[f], em[j].s, isa);
                       unseen &= ~seen;
                       continue;
                     }

@@ -57,6 +57,14 @@ int DiscPixelsPortable(const float* depth, int n, int i0, int i1, int j0, int j1
   return count;
 }
 
+std::uint64_t FacingMaskPortable(const float* x, const float* y, const float* z, const float* nx,
+                                 const float* ny, const float* nz, const ShadowEye& m) {
+  std::uint64_t mask = 0;
+  for (int i = 0; i < kBlockTexels; ++i)
+    mask |= std::uint64_t{FacingEye(m, x[i], y[i], z[i], nx[i], ny[i], nz[i]) > 0} << i;
+  return mask;
+}
+
 #if defined(__x86_64__)
 using V8f = float __attribute__((vector_size(32)));
 using V8i = std::int32_t __attribute__((vector_size(32)));
@@ -176,6 +184,25 @@ __attribute__((target("avx512f,fma"))) std::uint64_t WeightsAvx512(const float* 
 __attribute__((target("avx512f"), always_inline)) inline __m512i ClampedPixel16(V16f v, __m512i hi) {
   const __m512i k = _mm512_maskz_cvttps_epi32(0xFFFF, reinterpret_cast<__m512>(v));
   return _mm512_maskz_min_epi32(0xFFFF, _mm512_maskz_max_epi32(0xFFFF, k, _mm512_setzero_si512()), hi);
+}
+
+__attribute__((target("avx512f,fma"))) std::uint64_t FacingMaskAvx512(const float* x, const float* y,
+                                                                      const float* z, const float* nx,
+                                                                      const float* ny, const float* nz,
+                                                                      const ShadowEye& m) {
+  std::uint64_t mask = 0;
+  for (int i = 0; i < kBlockTexels; i += 16) {
+    V16f px, py, pz, qx, qy, qz;
+    std::memcpy(&px, x + i, sizeof px), std::memcpy(&py, y + i, sizeof py),
+        std::memcpy(&pz, z + i, sizeof pz);
+    std::memcpy(&qx, nx + i, sizeof qx), std::memcpy(&qy, ny + i, sizeof qy),
+        std::memcpy(&qz, nz + i, sizeof qz);
+    const V16f facing = m.flip * (qx * (m.e[0] - px) + qy * (m.e[1] - py) + qz * (m.e[2] - pz));
+    mask |=
+        std::uint64_t{_mm512_cmp_ps_mask(reinterpret_cast<__m512>(facing), _mm512_setzero_ps(), _CMP_GT_OQ)}
+        << i;
+  }
+  return mask;
 }
 
 // ShadowPoint, sixteen points a step (ShadowLookupsAvx2's arithmetic).
@@ -328,6 +355,22 @@ __attribute__((target("avx512f"), optimize("fp-contract=off"))) int DiscPixelsAv
   return count;
 }
 
+__attribute__((target("avx2,fma"))) std::uint64_t FacingMaskAvx2(const float* x, const float* y,
+                                                                 const float* z, const float* nx,
+                                                                 const float* ny, const float* nz,
+                                                                 const ShadowEye& m) {
+  std::uint64_t mask = 0;
+  for (int i = 0; i < kBlockTexels; i += 8) {
+    const V8f px = Load8(x + i), py = Load8(y + i), pz = Load8(z + i);
+    const V8f facing = m.flip * (Load8(nx + i) * (m.e[0] - px) + Load8(ny + i) * (m.e[1] - py) +
+                                 Load8(nz + i) * (m.e[2] - pz));
+    mask |= std::uint64_t{static_cast<unsigned>(_mm256_movemask_ps(
+                _mm256_cmp_ps(reinterpret_cast<__m256>(facing), _mm256_setzero_ps(), _CMP_GT_OQ)))}
+            << i;
+  }
+  return mask;
+}
+
 __attribute__((target("avx2,fma"))) void AddScaledAvx2(const float* w, double scale, double* out) {
   for (int i = 0; i < kBlockTexels; i += 8) {
     const V8f v = Load8(w + i);
@@ -397,6 +440,15 @@ int DiscPixels(const float* depth, int n, int i0, int i1, int j0, int j1, float 
   if (isa == Isa::kAvx2) return DiscPixelsAvx2(depth, n, i0, i1, j0, j1, u, v, disc2, limit, out, listed);
 #endif
   return DiscPixelsPortable(depth, n, i0, i1, j0, j1, u, v, disc2, limit, out, listed);
+}
+
+std::uint64_t FacingMask(const float* x, const float* y, const float* z, const float* nx, const float* ny,
+                         const float* nz, const ShadowEye& m, Isa isa) {
+#if defined(__x86_64__)
+  if (isa == Isa::kAvx512) return FacingMaskAvx512(x, y, z, nx, ny, nz, m);
+  if (isa == Isa::kAvx2) return FacingMaskAvx2(x, y, z, nx, ny, nz, m);
+#endif
+  return FacingMaskPortable(x, y, z, nx, ny, nz, m);
 }
 
 void AddScaled(const float* w, double scale, double* out, Isa isa) {

@@ -126,6 +126,11 @@ inline float FacingEye(const ShadowEye& m, float x, float y, float z, float nx, 
   return m.flip * (nx * (m.e[0] - x) + ny * (m.e[1] - y) + nz * (m.e[2] - z));
 }
 
+// The mask of the 64 points of a block's run (node frame, unit normals) that face the eye (FacingEye
+// > 0; bit i: point i; NaN slots do not).
+std::uint64_t FacingMask(const float* x, const float* y, const float* z, const float* nx, const float* ny,
+                         const float* nz, const ShadowEye& m, Isa isa = BestIsa());
+
 // The shadow test of one point (ShadowLookups' arithmetic, which its AVX2 build repeats eight
 // points a step): returns the pixel (−1: facing away, or behind the eye) and writes r and the bias.
 inline std::int32_t ShadowPoint(const ShadowEye& m, float x, float y, float z, float nx, float ny, float nz,

@@ -181,6 +181,44 @@ TEST(ShadowLookups, EveryBuildFindsThePixelDistanceAndBiasOfTheClosedForm) {
   EXPECT_GT(away, 400);
 }
 
+TEST(FacingMask, EveryBuildMarksThePointsThatFaceTheEye) {
+  // Points in a 0.4 m box about the origin with random unit normals (a tenth of the slots NaN, as
+  // where no chart covers a texel), the eye 1 m away, in a mirroring node (flip −1) and not; the
+  // closed form in double decides each point, except within 1e-5 of grazing, where rounding may.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int facing = 0, away = 0;
+  for (int round = 0; round < 40; ++round) {
+    ShadowEye m{};
+    m.e[0] = 0.3f, m.e[1] = -0.2f, m.e[2] = 1.0f;
+    m.flip = round % 2 ? -1.0f : 1.0f;
+    std::vector<float> x(kBlockTexels), y(kBlockTexels), z(kBlockTexels), nx(kBlockTexels), ny(kBlockTexels),
+        nz(kBlockTexels);
+    std::uint64_t want = 0, loose = 0;
+    for (int i = 0; i < kBlockTexels; ++i) {
+      const Vec3d p(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
+      const Vec3d n = glm::normalize(Vec3d(u(rng), u(rng), u(rng)));
+      x[i] = static_cast<float>(p.x), y[i] = static_cast<float>(p.y), z[i] = static_cast<float>(p.z);
+      nx[i] = static_cast<float>(n.x), ny[i] = static_cast<float>(n.y), nz[i] = static_cast<float>(n.z);
+      if (u(rng) < -0.8) {
+        x[i] = nx[i] = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      const double f = m.flip * glm::dot(Vec3d(nx[i], ny[i], nz[i]),
+                                         Vec3d(m.e[0], m.e[1], m.e[2]) - Vec3d(x[i], y[i], z[i]));
+      want |= std::uint64_t{f > 0} << i;
+      loose |= std::uint64_t{std::abs(f) < 1e-5} << i;
+      (f > 0 ? facing : away) += 1;
+    }
+    for (Isa isa : SupportedIsas())
+      EXPECT_EQ(FacingMask(x.data(), y.data(), z.data(), nx.data(), ny.data(), nz.data(), m, isa) & ~loose,
+                want & ~loose)
+          << ToString(isa) << " round " << round;
+  }
+  EXPECT_GT(facing, 1000);
+  EXPECT_GT(away, 1000);
+}
+
 TEST(DiscPixels, EveryBuildListsThePixelsOfTheDiscBelowTheLimitOrUnknownInRowOrder) {
   // A 64² map of depths 1 … 3 with a fifth of its pixels not known yet (NaN); discs of every size
   // the block test uses (up to 17 × 17 pixels), at the map's corners and edges too.
