@@ -140,8 +140,9 @@ std::size_t AttentionTexture::FreeBlockBytes() { return BlockPool::Get().Kept();
 double* AttentionTexture::NewBlock() { return BlockPool::Get().Allocate(); }
 
 void AttentionTexture::FreeBlocks() {
+  if (blocks_.empty()) return;  // never touched, or moved from: no table, and no need of the pool's lock
   BlockPool::Get().Free(blocks_.data(), blocks_.size());
-  blocks_.clear();
+  blocks_ = {};  // the table too
 }
 
 AttentionTexture::AttentionTexture(int resolution)
