@@ -259,10 +259,10 @@ TexelSurface BuildTexelSurface(const scene::Mesh& m, int res, int uv_set) {
       double r = 0;
       for (std::size_t k = end; k < last; ++k) r = std::max(r, glm::distance(c, Vec3d(point[order[k]])));
       const double spread = cone(end, last, &axis);
-      s.blocks.push_back(
-          {Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, base,
-           (by / kBlock) * static_cast<std::uint32_t>((res + kBlock - 1) / kBlock) + bx / kBlock, covered,
-           Vec3f(axis), static_cast<float>(std::cos(spread)), static_cast<float>(std::sin(spread))});
+      s.blocks.push_back({Vec3f(c), static_cast<float>(r) * 1.0001f + 1e-7f, base,
+                          static_cast<std::uint32_t>(AttentionTexture::BlockAddress(bx, by, res)), covered,
+                          Vec3f(axis), static_cast<float>(std::cos(spread)),
+                          static_cast<float>(std::sin(spread))});
       end = last;
     }
     t.block_end = static_cast<std::uint32_t>(s.blocks.size());

@@ -152,7 +152,8 @@ TEST(TexelSurface, BlocksOf64SlotsHoldExactlyTheTexelsAChartCovers) {
     const std::uint32_t x0 = s.texel[block.first] & 0xFFFF, y0 = s.texel[block.first] >> 16;
     EXPECT_EQ(x0 % 8, 0u);
     EXPECT_EQ(y0 % 8, 0u);
-    EXPECT_EQ(block.block, (y0 / 8) * 13 + x0 / 8);  // 13 blocks a row at 100²
+    // Its address: tile (4 a row at 100²) · 16 + its place among the tile's 4 × 4 blocks.
+    EXPECT_EQ(block.block, ((y0 / 32) * 4 + x0 / 32) * 16 + (y0 % 32 / 8) * 4 + x0 % 32 / 8);
     for (std::uint32_t q = 0; q < 64; ++q) {
       const std::size_t i = block.first + q;
       const std::uint32_t x = s.texel[i] & 0xFFFF, y = s.texel[i] >> 16;
@@ -597,7 +598,21 @@ TEST(AttentionTexture, TenMillionEventsOnOneTexelSumExactly) {
   EXPECT_NEAR(t.At(100, 200), want, 1e-6 * want);
   EXPECT_GT(std::abs(as_float - want), 1e-3 * want);  // what a float32 accumulator would have lost
   EXPECT_EQ(t.blocks_allocated(), 1u);                // storage only where attention landed
-  EXPECT_EQ(t.bytes(), 8u * 8u * sizeof(double));
+  // The block, its tile's table of 16, and the texture's table of 16 × 16 tiles.
+  EXPECT_EQ(t.bytes(), 8u * 8u * sizeof(double) + 16u * sizeof(double*) + 16u * 16u * sizeof(void*));
+}
+
+TEST(AttentionTexture, AHugeTextureTouchedOnceHoldsItsTileTableAndOneBlock) {
+  // 16384² (the largest resolution a bake takes): 512 × 512 tiles of one pointer each, one tile's
+  // table of 16 blocks, one block; a flat table of its 4 million blocks would hold 32 MB.
+  AttentionTexture t(16384);
+  EXPECT_EQ(t.bytes(), 0u);
+  t.Add(16383, 9000, 1.0);
+  EXPECT_EQ(t.blocks_allocated(), 1u);
+  EXPECT_EQ(t.bytes(), 512u * 512u * sizeof(void*) + 16u * sizeof(double*) + 64u * sizeof(double));
+  EXPECT_EQ(t.At(16383, 9000), 1.0);
+  EXPECT_EQ(t.At(16382, 9000), 0.0);
+  EXPECT_EQ(t.Sum(), 1.0);
 }
 
 TEST(AttentionTexture, BlocksFreedAndTakenAgainStartAtZero) {

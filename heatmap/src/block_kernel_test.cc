@@ -276,9 +276,11 @@ TEST(AttentionTexture, EachBlockHoldsItsTexelsRowMajor) {
       EXPECT_EQ(p, y * kB + x);
     }
   EXPECT_EQ(places.size(), static_cast<std::size_t>(kB * kB));
-  AttentionTexture t(100);  // 13 blocks a side, the last ones partly outside
-  EXPECT_EQ(t.blocks_per_side(), 13);
-  EXPECT_EQ(t.BlockOf(37, 70), 8u * 13u + 4u);
+  AttentionTexture t(100);  // 4 tiles of 4 × 4 blocks a side, the last ones partly outside
+  EXPECT_EQ(t.tiles_per_side(), 4);
+  EXPECT_EQ(t.BlockOf(37, 70), (2u * 4u + 1u) * 16u + 0u);  // tile (1, 2), its first block
+  EXPECT_EQ(t.BlockOf(99, 99), (3u * 4u + 3u) * 16u + 0u);  // tile (3, 3): texels 96–99
+  EXPECT_EQ(t.BlockOf(63, 40), (1u * 4u + 1u) * 16u + 7u);  // tile (1, 1), block (3, 1)
   // Values written through Add come back through At, BlockIfAny and ToFloat.
   t.Add(37, 70, 2.5);
   t.Add(99, 99, 1.0);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <iterator>
 #include <mutex>
 #include <new>
 #include <utility>
@@ -139,23 +140,23 @@ std::size_t AttentionTexture::FreeBlockBytes() { return BlockPool::Get().Kept();
 
 double* AttentionTexture::NewBlock() { return BlockPool::Get().Allocate(); }
 
+AttentionTexture::Tile* AttentionTexture::NewTile() { return new Tile; }
+
 void AttentionTexture::FreeBlocks() {
-  if (blocks_.empty()) return;  // never touched, or moved from: no table, and no need of the pool's lock
-  BlockPool::Get().Free(blocks_.data(), blocks_.size());
-  blocks_ = {};  // the table too
+  if (tiles_.empty()) return;  // never touched, or moved from: no table, and no need of the pool's lock
+  std::vector<double*> blocks;
+  for (Tile* tile : tiles_)
+    if (tile) blocks.insert(blocks.end(), std::begin(tile->blocks), std::end(tile->blocks));
+  BlockPool::Get().Free(blocks.data(), blocks.size());  // the nulls among them are passed over
+  for (Tile* tile : tiles_) delete tile;
+  tiles_ = {};
 }
 
-AttentionTexture::AttentionTexture(int resolution)
-    : resolution_(resolution), blocks_per_side_((resolution + kBlock - 1) / kBlock) {
-  REGARD_CHECK(resolution > 0);
-}
+AttentionTexture::AttentionTexture(int resolution) : resolution_(resolution) { REGARD_CHECK(resolution > 0); }
 
 AttentionTexture::~AttentionTexture() { FreeBlocks(); }
 
-AttentionTexture::AttentionTexture(const AttentionTexture& o)
-    : resolution_(o.resolution_), blocks_per_side_(o.blocks_per_side_) {
-  *this += o;
-}
+AttentionTexture::AttentionTexture(const AttentionTexture& o) : resolution_(o.resolution_) { *this += o; }
 
 AttentionTexture& AttentionTexture::operator=(const AttentionTexture& o) {
   if (this != &o) *this = AttentionTexture(o);
@@ -163,16 +164,13 @@ AttentionTexture& AttentionTexture::operator=(const AttentionTexture& o) {
 }
 
 AttentionTexture::AttentionTexture(AttentionTexture&& o) noexcept
-    : resolution_(std::exchange(o.resolution_, 0)),
-      blocks_per_side_(std::exchange(o.blocks_per_side_, 0)),
-      blocks_(std::exchange(o.blocks_, {})) {}
+    : resolution_(std::exchange(o.resolution_, 0)), tiles_(std::exchange(o.tiles_, {})) {}
 
 AttentionTexture& AttentionTexture::operator=(AttentionTexture&& o) noexcept {
   if (this != &o) {
     FreeBlocks();
     resolution_ = std::exchange(o.resolution_, 0);
-    blocks_per_side_ = std::exchange(o.blocks_per_side_, 0);
-    blocks_ = std::exchange(o.blocks_, {});
+    tiles_ = std::exchange(o.tiles_, {});
   }
   return *this;
 }
@@ -184,30 +182,38 @@ double AttentionTexture::At(int x, int y) const {
 
 AttentionTexture& AttentionTexture::operator+=(const AttentionTexture& o) {
   REGARD_CHECK(o.resolution_ == resolution_);
-  for (std::size_t b = 0; b < o.blocks_.size(); ++b) {
-    const double* from = o.blocks_[b];
-    if (!from) continue;
+  o.ForEachBlock([&](std::size_t b, const double* from) {
     double* to = BlockData(b);
     for (std::size_t k = 0; k < kValues; ++k) to[k] += from[k];
-  }
+  });
   return *this;
 }
 
 AttentionTexture& AttentionTexture::operator+=(AttentionTexture&& o) {
   if (&o == this) return *this += static_cast<const AttentionTexture&>(o);  // doubles every value
   REGARD_CHECK(o.resolution_ == resolution_);
-  if (blocks_.empty()) {
-    blocks_.swap(o.blocks_);
+  if (tiles_.empty()) {
+    tiles_.swap(o.tiles_);
     return *this;
   }
-  for (std::size_t b = 0; b < o.blocks_.size(); ++b) {
-    double*& from = o.blocks_[b];
+  for (std::size_t t = 0; t < o.tiles_.size(); ++t) {
+    Tile*& from = o.tiles_[t];
     if (!from) continue;
-    if (!blocks_[b]) {
-      blocks_[b] = std::exchange(from, nullptr);
+    Tile*& to = tiles_[t];
+    if (!to) {  // the whole tile
+      to = std::exchange(from, nullptr);
       continue;
     }
-    for (std::size_t k = 0; k < kValues; ++k) blocks_[b][k] += from[k];
+    for (std::size_t k = 0; k < kTileBlocks; ++k) {
+      double*& a = to->blocks[k];
+      double*& b = from->blocks[k];
+      if (!b) continue;
+      if (!a) {
+        a = std::exchange(b, nullptr);
+        continue;
+      }
+      for (std::size_t i = 0; i < kValues; ++i) a[i] += b[i];
+    }
   }
   o.FreeBlocks();  // those both held
   return *this;
@@ -215,38 +221,45 @@ AttentionTexture& AttentionTexture::operator+=(AttentionTexture&& o) {
 
 double AttentionTexture::Sum() const {
   double s = 0;
-  for (const double* b : blocks_)
-    if (b)
-      for (std::size_t k = 0; k < kValues; ++k) s += b[k];
+  ForEachBlock([&](std::size_t, const double* b) {
+    for (std::size_t k = 0; k < kValues; ++k) s += b[k];
+  });
   return s;
 }
 
 double AttentionTexture::Max() const {
   double m = 0;
-  for (const double* b : blocks_)
-    if (b) m = std::max(m, *std::max_element(b, b + kValues));
+  ForEachBlock([&](std::size_t, const double* b) { m = std::max(m, *std::max_element(b, b + kValues)); });
   return m;
 }
 
 std::size_t AttentionTexture::blocks_allocated() const {
-  return static_cast<std::size_t>(
-      std::count_if(blocks_.begin(), blocks_.end(), [](const double* b) { return b != nullptr; }));
+  std::size_t n = 0;
+  ForEachBlock([&](std::size_t, const double*) { ++n; });
+  return n;
 }
 
-std::size_t AttentionTexture::bytes() const { return blocks_allocated() * kValues * sizeof(double); }
+std::size_t AttentionTexture::bytes() const {
+  const auto tables = static_cast<std::size_t>(std::count_if(tiles_.begin(), tiles_.end(),
+                                                             [](const Tile* t) { return t != nullptr; })) *
+                          sizeof(Tile) +
+                      tiles_.size() * sizeof(Tile*);
+  return blocks_allocated() * kValues * sizeof(double) + tables;
+}
 
 std::vector<float> AttentionTexture::ToFloat() const {
   const auto res = static_cast<std::size_t>(resolution_);
+  const auto per_side = static_cast<std::size_t>(tiles_per_side());
+  constexpr auto kB = static_cast<std::size_t>(kBlock), kT = static_cast<std::size_t>(kTile);
   std::vector<float> out(res * res, 0.0f);
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    const double* block = blocks_[b];
-    if (!block) continue;
-    const std::size_t x0 = b % static_cast<std::size_t>(blocks_per_side_) * kBlock,
-                      y0 = b / static_cast<std::size_t>(blocks_per_side_) * kBlock;
-    for (std::size_t y = y0; y < std::min(res, y0 + kBlock); ++y)
-      for (std::size_t x = x0; x < std::min(res, x0 + kBlock); ++x)
-        out[y * res + x] = static_cast<float>(block[(y - y0) * kBlock + (x - x0)]);
-  }
+  ForEachBlock([&](std::size_t b, const double* block) {
+    const std::size_t t = b / kTileBlocks, k = b % kTileBlocks;
+    const std::size_t x0 = t % per_side * kT + k % (kT / kB) * kB,
+                      y0 = t / per_side * kT + k / (kT / kB) * kB;
+    for (std::size_t y = y0; y < std::min(res, y0 + kB); ++y)
+      for (std::size_t x = x0; x < std::min(res, x0 + kB); ++x)
+        out[y * res + x] = static_cast<float>(block[(y - y0) * kB + (x - x0)]);
+  });
   return out;
 }
 

@@ -20,6 +20,10 @@ namespace regard::heatmap {
 class AttentionTexture {
  public:
   static constexpr int kBlock = 8, kBlockValues = kBlock * kBlock;
+  // Blocks are found through tiles of 4 × 4 blocks (32 × 32 texels): a texture holds one pointer a
+  // tile, and a tile touched holds 16 block pointers, so that the table grows with the attended
+  // area too (a flat table of blocks would take 32 MB for a 16384² texture touched once).
+  static constexpr int kTile = 32, kTileBlocks = 16;
 
   AttentionTexture() = default;
   explicit AttentionTexture(int resolution);
@@ -34,28 +38,40 @@ class AttentionTexture {
     BlockData(BlockOf(x, y))[PlaceInBlock(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))] +=
         value;
   }
-  // The block holding texel (x, y) (row-major, blocks_per_side() a row), and the texel's place in it.
+  // The address of the block holding texel (x, y) in a texture of `resolution` texels a side: its
+  // tile (row-major, tiles_per_side() a row) · 16 + its place in the tile (row-major); and the
+  // texel's place in its block (row-major).
+  static std::size_t BlockAddress(std::uint32_t x, std::uint32_t y, int resolution) {
+    constexpr auto t = static_cast<std::uint32_t>(kTile), b = static_cast<std::uint32_t>(kBlock);
+    const auto tiles_per_side = static_cast<std::size_t>((resolution + kTile - 1) / kTile);
+    return ((y / t) * tiles_per_side + x / t) * kTileBlocks + (y % t / b) * (t / b) + x % t / b;
+  }
   std::size_t BlockOf(int x, int y) const {
-    return static_cast<std::size_t>(y / kBlock) * static_cast<std::size_t>(blocks_per_side_) +
-           static_cast<std::size_t>(x / kBlock);
+    return BlockAddress(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), resolution_);
   }
   static std::size_t PlaceInBlock(std::uint32_t x, std::uint32_t y) {
     constexpr auto b = static_cast<std::uint32_t>(kBlock);  // unsigned: masks
     return (y % b) * b + x % b;
   }
   double At(int x, int y) const;
-  // Block b's 64 values (PlaceInBlock), allocated (zero) on first use.
+  // The 64 values (PlaceInBlock) of the block at address b, allocated (zero) on first use.
   double* BlockData(std::size_t b) {
-    if (__builtin_expect(blocks_.empty(), 0)) blocks_.assign(block_count(), nullptr);
-    double*& block = blocks_[b];
+    if (__builtin_expect(tiles_.empty(), 0)) tiles_.assign(tile_count(), nullptr);
+    Tile*& tile = tiles_[b / kTileBlocks];
+    if (__builtin_expect(!tile, 0)) tile = NewTile();
+    double*& block = tile->blocks[b % kTileBlocks];
     if (!block) block = NewBlock();
     return block;
   }
-  // Block b's values, or null where nothing was added to it.
-  const double* BlockIfAny(std::size_t b) const { return blocks_.empty() ? nullptr : blocks_[b]; }
-  int blocks_per_side() const { return blocks_per_side_; }
-  std::size_t block_count() const {
-    return static_cast<std::size_t>(blocks_per_side_) * static_cast<std::size_t>(blocks_per_side_);
+  // The block's values, or null where nothing was added to it.
+  const double* BlockIfAny(std::size_t b) const {
+    if (tiles_.empty()) return nullptr;
+    const Tile* tile = tiles_[b / kTileBlocks];
+    return tile ? tile->blocks[b % kTileBlocks] : nullptr;
+  }
+  int tiles_per_side() const { return (resolution_ + kTile - 1) / kTile; }
+  std::size_t tile_count() const {
+    return static_cast<std::size_t>(tiles_per_side()) * static_cast<std::size_t>(tiles_per_side());
   }
   // Adds another texture of the same resolution (a sum over viewers or subgroups).
   AttentionTexture& operator+=(const AttentionTexture& other);
@@ -66,7 +82,7 @@ class AttentionTexture {
   double Sum() const;
   double Max() const;
   std::size_t blocks_allocated() const;
-  std::size_t bytes() const;  // memory held by the blocks
+  std::size_t bytes() const;  // memory held by the blocks and their tiles' tables
   // The whole raster as float32, row-major from v = 0.
   std::vector<float> ToFloat() const;
 
@@ -76,10 +92,22 @@ class AttentionTexture {
   static std::size_t ReleaseFreeBlocks();
 
  private:
+  struct Tile {
+    double* blocks[kTileBlocks] = {};  // null: none yet
+  };
+  static Tile* NewTile();
   static double* NewBlock();  // zeroed
-  void FreeBlocks();          // every block back to the pool
-  int resolution_ = 0, blocks_per_side_ = 0;
-  std::vector<double*> blocks_;  // empty until the first touch, then one per block (null: none)
+  void FreeBlocks();          // every block back to the pool, and the tiles' tables
+  // Calls f(address, values) for each block allocated, in address order.
+  template <class F>
+  void ForEachBlock(F&& f) const {
+    for (std::size_t t = 0; t < tiles_.size(); ++t)
+      if (const Tile* tile = tiles_[t])
+        for (std::size_t k = 0; k < kTileBlocks; ++k)
+          if (tile->blocks[k]) f(t * kTileBlocks + k, static_cast<const double*>(tile->blocks[k]));
+  }
+  int resolution_ = 0;
+  std::vector<Tile*> tiles_;  // empty until the first touch, then one per tile (null: none)
 };
 
 }  // namespace regard::heatmap
