@@ -197,7 +197,7 @@ __attribute__((target("avx512f,fma"))) std::uint64_t FacingMaskAvx512(const floa
         std::memcpy(&pz, z + i, sizeof pz);
     std::memcpy(&qx, nx + i, sizeof qx), std::memcpy(&qy, ny + i, sizeof qy),
         std::memcpy(&qz, nz + i, sizeof qz);
-    const V16f facing = m.flip * (qx * (m.e[0] - px) + qy * (m.e[1] - py) + qz * (m.e[2] - pz));
+    const V16f facing = FacingEye(m, px, py, pz, qx, qy, qz);
     mask |=
         std::uint64_t{_mm512_cmp_ps_mask(reinterpret_cast<__m512>(facing), _mm512_setzero_ps(), _CMP_GT_OQ)}
         << i;
@@ -219,8 +219,7 @@ __attribute__((target("avx512f,fma"))) void ShadowLookupsAvx512(const float* x, 
   const __m512i hi = _mm512_set1_epi32(m.n - 1);
   for (int i = 0; i < kBlockTexels; i += 16) {
     const V16f px = load(x + i), py = load(y + i), pz = load(z + i);
-    const V16f facing =
-        m.flip * (load(nx + i) * (m.e[0] - px) + load(ny + i) * (m.e[1] - py) + load(nz + i) * (m.e[2] - pz));
+    const V16f facing = FacingEye(m, px, py, pz, load(nx + i), load(ny + i), load(nz + i));
     const V16f qx = m.b[0] * px + m.b[1] * py + m.b[2] * pz + m.c[0];
     const V16f qy = m.b[3] * px + m.b[4] * py + m.b[5] * pz + m.c[1];
     const V16f qz = m.b[6] * px + m.b[7] * py + m.b[8] * pz + m.c[2];
@@ -272,8 +271,7 @@ __attribute__((target("avx2,fma"))) void ShadowLookupsAvx2(const float* x, const
   // ShadowPoint, eight points a step.
   for (int i = 0; i < kBlockTexels; i += 8) {
     const V8f px = Load8(x + i), py = Load8(y + i), pz = Load8(z + i);
-    const V8f facing = m.flip * (Load8(nx + i) * (m.e[0] - px) + Load8(ny + i) * (m.e[1] - py) +
-                                 Load8(nz + i) * (m.e[2] - pz));
+    const V8f facing = FacingEye(m, px, py, pz, Load8(nx + i), Load8(ny + i), Load8(nz + i));
     const V8f qx = m.b[0] * px + m.b[1] * py + m.b[2] * pz + m.c[0];
     const V8f qy = m.b[3] * px + m.b[4] * py + m.b[5] * pz + m.c[1];
     const V8f qz = m.b[6] * px + m.b[7] * py + m.b[8] * pz + m.c[2];
@@ -362,8 +360,7 @@ __attribute__((target("avx2,fma"))) std::uint64_t FacingMaskAvx2(const float* x,
   std::uint64_t mask = 0;
   for (int i = 0; i < kBlockTexels; i += 8) {
     const V8f px = Load8(x + i), py = Load8(y + i), pz = Load8(z + i);
-    const V8f facing = m.flip * (Load8(nx + i) * (m.e[0] - px) + Load8(ny + i) * (m.e[1] - py) +
-                                 Load8(nz + i) * (m.e[2] - pz));
+    const V8f facing = FacingEye(m, px, py, pz, Load8(nx + i), Load8(ny + i), Load8(nz + i));
     mask |= std::uint64_t{static_cast<unsigned>(_mm256_movemask_ps(
                 _mm256_cmp_ps(reinterpret_cast<__m256>(facing), _mm256_setzero_ps(), _CMP_GT_OQ)))}
             << i;

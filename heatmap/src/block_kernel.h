@@ -121,8 +121,9 @@ int DiscPixels(const float* depth, int n, int i0, int i1, int j0, int j1, float 
                float limit, std::int32_t* out, int* listed, Isa isa = BestIsa());
 
 // How far point (x, y, z) with unit normal (nx, ny, nz) faces the eye (node frame, before the
-// node's scale): > 0 where it faces it.
-inline float FacingEye(const ShadowEye& m, float x, float y, float z, float nx, float ny, float nz) {
+// node's scale): > 0 where it faces it. On one value (F = float) or several (a vector of floats).
+template <class F>
+__attribute__((always_inline)) inline F FacingEye(const ShadowEye& m, F x, F y, F z, F nx, F ny, F nz) {
   return m.flip * (nx * (m.e[0] - x) + ny * (m.e[1] - y) + nz * (m.e[2] - z));
 }
 
