@@ -12,6 +12,7 @@
 #include "block_kernel.h"
 #include "depth_map.h"
 #include "event_kernel.h"
+#include "runs.h"
 #if REGARD_WITH_GL
 #include "gl/baker.h"
 #endif
@@ -549,12 +550,13 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
       casters[j].emplace(std::move(*c));
     }
   if (jobs == 1) return BakeRun(todo.data(), todo.size(), caster_, out);
-  // The events in 8 runs a job, each one stretch of the spatial order, taken by whichever thread is
-  // free (one part of the scene can cost far more than another, and one core can run slower than
+  // The events in runs, each one stretch of the spatial order, taken by whichever thread is free
+  // (one part of the scene can cost far more than another, and one core can run slower than
   // another), each baked into a set of its own. The sets are added to `out` in the order of the
   // runs, as soon as every earlier one is in (so that few are held at once), and the result does
   // not depend on which thread baked which run.
-  const std::size_t runs = std::min(todo.size(), static_cast<std::size_t>(jobs) * 8);
+  const std::vector<std::size_t> bounds = internal::RunBounds(todo.size(), static_cast<std::size_t>(jobs));
+  const std::size_t runs = bounds.size() - 1;
   std::vector<AttentionSet> parts(runs);
   std::vector<BakeStats> stats(runs);
   std::vector<char> done(runs, 0);
@@ -568,7 +570,7 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
     threads.emplace_back([&, c] {
       for (std::size_t k = next++; k < runs; k = next++) {
         init(&parts[k]);
-        const std::size_t first = todo.size() * k / runs, last = todo.size() * (k + 1) / runs;
+        const std::size_t first = bounds[k], last = bounds[k + 1];
         stats[k] = BakeRun(todo.data() + first, last - first, c, &parts[k]);
         const std::lock_guard<std::mutex> lock(merging);
         done[k] = 1;

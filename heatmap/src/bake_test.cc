@@ -7,6 +7,7 @@
 #include "regard/scene/shapes.h"
 #include "regard/scene/synth.h"
 #include "regard/testing/support.h"
+#include "runs.h"
 #include "test_scenes.h"
 
 namespace regard::heatmap {
@@ -506,6 +507,33 @@ TEST(CpuBaker, ThreadsTakingRunsInAnyOrderGiveTheSameValuesToTheLastBit) {
         ASSERT_EQ(first.textures[0].At(x, y), next.textures[0].At(x, y)) << x << ", " << y;
   }
   EXPECT_GT(first.textures[0].Sum(), 0.0);
+}
+
+TEST(RunBounds, RunsCoverEveryEventOnceAndTaperToEightEventsAtTheEnd) {
+  // 6,000 events on two threads: 14 runs of 375, then 187, 187, 93, 93, 46, 46, 23, 23, 11, 11 and
+  // the last 30 in runs of 8 (8, 8, 8, 6).
+  const std::vector<std::size_t> b = internal::RunBounds(6000, 2);
+  ASSERT_EQ(b.size(), 29u);
+  EXPECT_EQ(b.front(), 0u);
+  EXPECT_EQ(b.back(), 6000u);
+  for (std::size_t k = 0; k < 14; ++k) EXPECT_EQ(b[k + 1] - b[k], 375u) << k;
+  const std::size_t tail[] = {187, 187, 93, 93, 46, 46, 23, 23, 11, 11, 8, 8, 8, 6};
+  for (std::size_t k = 0; k < std::size(tail); ++k) EXPECT_EQ(b[15 + k] - b[14 + k], tail[k]) << k;
+  // Any count and number of threads: from 0 to the count, no run empty or above an eighth of a
+  // thread's share, and the last run no larger than the first.
+  for (std::size_t jobs : {1u, 2u, 3u, 16u})
+    for (std::size_t count : {1u, 7u, 8u, 9u, 100u, 599u, 600u, 12345u}) {
+      const std::vector<std::size_t> r = internal::RunBounds(count, jobs);
+      ASSERT_GE(r.size(), 2u);
+      EXPECT_EQ(r.front(), 0u);
+      EXPECT_EQ(r.back(), count);
+      const std::size_t most = std::max<std::size_t>(1, count / (8 * jobs));
+      for (std::size_t k = 0; k + 1 < r.size(); ++k) {
+        EXPECT_GT(r[k + 1], r[k]) << count << " on " << jobs;
+        EXPECT_LE(r[k + 1] - r[k], most) << count << " on " << jobs;
+      }
+      EXPECT_LE(r[r.size() - 1] - r[r.size() - 2], r[1] - r[0]) << count << " on " << jobs;
+    }
 }
 
 TEST(CpuBaker, PerViewerSetsSumToOneBakeOfAllEvents) {
