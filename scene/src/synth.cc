@@ -578,7 +578,7 @@ std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& cas
     e.uv = Vec2d(h.uv);
     e.local_point = h.local_point;
     e.depth_m = h.distance;
-    e.por_status = "raycast";
+    e.por_status = por_status::kRaycast;
     out.push_back(std::move(e));
   }
   return out;

@@ -255,7 +255,7 @@ class Runner {
       ++out->fixations;
       out->located += e.point_of_regard.has_value();
       out->on_object += !e.object.empty();
-      out->back_face += e.por_status == "back face";
+      out->back_face += e.por_status == por_status::kBackFace;
     }
     return OkStatus();
   }

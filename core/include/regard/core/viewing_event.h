@@ -22,6 +22,20 @@ enum class GazeFrame : std::uint8_t {
 };
 const char* ToString(GazeFrame frame);
 
+// The values of ViewingEvent::por_status that gaze/ writes (events.tsv's por_status column, read
+// back as written) and other layers test for; a vergence estimate that failed gives its own reason
+// instead ("parallel", "divergent", ...: gaze/vergence.h).
+namespace por_status {
+inline constexpr const char kRaycast[] = "raycast";     // the gaze ray's first hit
+inline constexpr const char kHybrid[] = "hybrid";       // the hit, its depth checked by vergence
+inline constexpr const char kVergence[] = "vergence";   // where the eyes' rays meet, no scene
+inline constexpr const char kNoHit[] = "no hit";        // the ray met nothing (within range)
+inline constexpr const char kBackFace[] = "back face";  // it met the back of a one-sided surface
+inline constexpr const char kNoHeadPose[] = "no head pose";
+inline constexpr const char kNoGazeRay[] = "no gaze ray";
+inline constexpr const char kNeedsBothEyes[] = "needs both eyes";  // vergence asked, one eye known
+}  // namespace por_status
+
 struct ViewingEvent {
   EventKind type = EventKind::kFixation;
   Timestamp start = 0;                             // time of the first sample
@@ -39,7 +53,7 @@ struct ViewingEvent {
   // Filled by gaze/: the 3D point of regard (world, metres), the scene object (node name) it lands
   // on, where on the object (texture coordinates, and the point in the object's own frame), the
   // depth from the eyes' midpoint with its uncertainty (vergence), and how it was found or why not
-  // ("raycast", "vergence", "hybrid"; "no hit", "back face", "no head pose", "divergent", ...).
+  // (por_status above).
   std::optional<Vec3d> point_of_regard;
   std::string object;
   Vec2d uv{kNaN};
