@@ -15,6 +15,11 @@
 //  - BM_BakeGlAgainstCpu: 300 looks, shadow maps, automatic resolution, on the gl baker (the GL
 //    renderer in the label) and the cpu baker (one thread) in one run; `gl_over_cpu` = cpu time / gl.
 //  - BM_Render: reviewer renders of the shelf (1280 × 800, 4 samples) after one upload of the set.
+//  - BM_TouchBlocks/<warm>: what the blocks of BM_Bake's 512² textures (295,936 blocks, 144.5 MB)
+//    cost to allocate and touch alone, with nothing baked: warm 0 from memory fresh from the system
+//    (run it by itself, in a process of its own, for what a first bake's blocks cost: memory the
+//    process gave back just before is cheaper on virtual machines), 1 from the pool's kept chunks.
+//    BM_Bake's cold minus its warm time is about this benchmark's cold minus its warm.
 // Counters: events/s, texel updates per event, the textures' and surfaces' memory, peak RSS.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -239,6 +244,27 @@ void BM_Render(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Render)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_TouchBlocks(benchmark::State& state) {
+  // 4352² texels: 136 × 136 tiles of 16 blocks, as many blocks as BM_Bake's 200 textures at 512²
+  // hold (blocks_allocated, 295,936).
+  constexpr int kResolution = 4352;
+  const bool warm = state.range(0) != 0;
+  auto touch = [] {
+    hm::AttentionTexture t(kResolution);
+    for (std::size_t b = 0; b < t.tile_count() * hm::AttentionTexture::kTileBlocks; ++b)
+      t.BlockData(b)[0] += 1;
+    benchmark::DoNotOptimize(t.BlockIfAny(0));
+  };
+  if (warm)
+    touch();
+  else
+    hm::AttentionTexture::ReleaseFreeBlocks();
+  for (auto _ : state) touch();
+  state.SetLabel(warm ? "warm: the pool's kept chunks" : "cold: memory fresh from the system");
+  state.counters["MB"] = 295936.0 * 512 / (1 << 20);
+}
+BENCHMARK(BM_TouchBlocks)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 
