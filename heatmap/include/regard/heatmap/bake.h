@@ -51,7 +51,8 @@ struct BakeOptions {
   // agree on one smooth surface (or on nothing) are filled in, the rest cast pixel by pixel. 1: cast
   // every pixel. Occluders thinner than the stride (in pixels) can slip between the corners.
   int shadow_map_stride = 4;
-  // Threads; 0: one per core. Events are split into 8 runs a thread, which the threads take as they
+  // Threads; 0: one per core. Events are split into runs (7 a thread of an eighth of its share, then
+  // smaller and smaller ones, so that the threads finish together), which the threads take as they
   // come free, each baked into a set of its own; the sets are summed in the runs' order, so a given
   // job count always gives the same result to the last bit (and any two agree to round-off).
   int jobs = 0;
