@@ -250,10 +250,13 @@ void BM_TouchBlocks(benchmark::State& state) {
   // hold (blocks_allocated, 295,936).
   constexpr int kResolution = 4352;
   const bool warm = state.range(0) != 0;
-  auto touch = [] {
+  std::size_t bytes = 0;
+  auto touch = [&bytes] {
     hm::AttentionTexture t(kResolution);
     for (std::size_t b = 0; b < t.tile_count() * hm::AttentionTexture::kTileBlocks; ++b)
       t.BlockData(b)[0] += 1;
+    bytes = t.tile_count() * hm::AttentionTexture::kTileBlocks * hm::AttentionTexture::kBlockValues *
+            sizeof(double);
     benchmark::DoNotOptimize(t.BlockIfAny(0));
   };
   if (warm)
@@ -262,7 +265,7 @@ void BM_TouchBlocks(benchmark::State& state) {
     hm::AttentionTexture::ReleaseFreeBlocks();
   for (auto _ : state) touch();
   state.SetLabel(warm ? "warm: the pool's kept chunks" : "cold: memory fresh from the system");
-  state.counters["MB"] = 295936.0 * 512 / (1 << 20);
+  state.counters["MB"] = static_cast<double>(bytes) / (1 << 20);
 }
 BENCHMARK(BM_TouchBlocks)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 

@@ -9,10 +9,10 @@ namespace regard::heatmap::internal {
 
 // Where each run of `count` events on `jobs` threads begins, and last `count` itself. Seven runs a
 // thread of an eighth of its share each, then the rest (an eighth of each thread's share) in runs
-// that halve after every `jobs` of them, down to 8 events (or the first runs' size): the threads take runs as
-// they come free and finish within a small run of each other, even when one core runs slower than the other.
-// The bounds depend on `count` and `jobs` alone, so that the sum, added run by run in order, does not depend
-// on which thread baked which run.
+// that halve after every `jobs` of them, down to 8 events (or the first runs' size): the threads
+// take runs as they come free and finish within a small run of each other, even when one core runs
+// slower than the other. The bounds depend on `count` and `jobs` alone, so that the sum, added run
+// by run in order, does not depend on which thread baked which run.
 inline std::vector<std::size_t> RunBounds(std::size_t count, std::size_t jobs) {
   jobs = std::max<std::size_t>(1, jobs);
   std::vector<std::size_t> bounds = {0};
