@@ -220,18 +220,13 @@ __attribute__((target("avx512f,fma"))) void ShadowLookupsAvx512(const float* x, 
   for (int i = 0; i < kBlockTexels; i += 16) {
     const V16f px = load(x + i), py = load(y + i), pz = load(z + i);
     const V16f facing = FacingEye(m, px, py, pz, load(nx + i), load(ny + i), load(nz + i));
-    const V16f qx = m.b[0] * px + m.b[1] * py + m.b[2] * pz + m.c[0];
-    const V16f qy = m.b[3] * px + m.b[4] * py + m.b[5] * pz + m.c[1];
-    const V16f qz = m.b[6] * px + m.b[7] * py + m.b[8] * pz + m.c[2];
+    const auto [qx, qy, qz] = InMapFrame(m, px, py, pz);
     const V16f to_px = m.to_px / (qz > 1e-30f ? qz : V16f{} + 1e-30f);
     const __m512i pi = ClampedPixel16(qx * to_px + m.half_n, hi),
                   pj = ClampedPixel16(qy * to_px + m.half_n, hi);
     const V16f d2 = qx * qx + qy * qy + qz * qz;
     const auto ri = reinterpret_cast<V16f>(_mm512_maskz_sqrt_ps(0xFFFF, reinterpret_cast<__m512>(d2)));
-    const V16f fa = facing * m.scale, floor_a = 0.03f * ri;
-    const V16f a = fa > floor_a ? fa : floor_a;
-    const V16f slant = (d2 - a * a) / (a * ri);
-    const V16f bi = ri * (1e-4f + m.footprint * (0.5f + slant));
+    const V16f bi = ShadowBias(m, facing, d2, ri);
     const __mmask16 front =
         _mm512_cmp_ps_mask(reinterpret_cast<__m512>(facing), _mm512_setzero_ps(), _CMP_GT_OQ) &
         _mm512_cmp_ps_mask(reinterpret_cast<__m512>(qz), _mm512_setzero_ps(), _CMP_GT_OQ);
@@ -272,18 +267,13 @@ __attribute__((target("avx2,fma"))) void ShadowLookupsAvx2(const float* x, const
   for (int i = 0; i < kBlockTexels; i += 8) {
     const V8f px = Load8(x + i), py = Load8(y + i), pz = Load8(z + i);
     const V8f facing = FacingEye(m, px, py, pz, Load8(nx + i), Load8(ny + i), Load8(nz + i));
-    const V8f qx = m.b[0] * px + m.b[1] * py + m.b[2] * pz + m.c[0];
-    const V8f qy = m.b[3] * px + m.b[4] * py + m.b[5] * pz + m.c[1];
-    const V8f qz = m.b[6] * px + m.b[7] * py + m.b[8] * pz + m.c[2];
+    const auto [qx, qy, qz] = InMapFrame(m, px, py, pz);
     const V8f to_px = m.to_px / (qz > 1e-30f ? qz : V8f{} + 1e-30f);
     const V8i pi = ClampedPixel(qx * to_px + m.half_n, m.n - 1),
               pj = ClampedPixel(qy * to_px + m.half_n, m.n - 1);
     const V8f d2 = qx * qx + qy * qy + qz * qz;
     const V8f ri = reinterpret_cast<V8f>(_mm256_sqrt_ps(reinterpret_cast<__m256>(d2)));
-    const V8f fa = facing * m.scale, floor_a = 0.03f * ri;
-    const V8f a = fa > floor_a ? fa : floor_a;
-    const V8f slant = (d2 - a * a) / (a * ri);
-    const V8f bi = ri * (1e-4f + m.footprint * (0.5f + slant));
+    const V8f bi = ShadowBias(m, facing, d2, ri);
     const V8i p = (facing > 0.0f) & (qz > 0.0f) ? pj * m.n + pi : V8i{} - 1;
     std::memcpy(pixel + i, &p, sizeof p);
     std::memcpy(r + i, &ri, sizeof ri);

@@ -127,6 +127,27 @@ __attribute__((always_inline)) inline F FacingEye(const ShadowEye& m, F x, F y, 
   return m.flip * (nx * (m.e[0] - x) + ny * (m.e[1] - y) + nz * (m.e[2] - z));
 }
 
+// A point's place in the eye's map frame, q = B x + c; on one value or several.
+template <class F>
+struct MapFramePoint {
+  F x, y, z;
+};
+template <class F>
+__attribute__((always_inline)) inline MapFramePoint<F> InMapFrame(const ShadowEye& m, F x, F y, F z) {
+  return {m.b[0] * x + m.b[1] * y + m.b[2] * z + m.c[0], m.b[3] * x + m.b[4] * y + m.b[5] * z + m.c[1],
+          m.b[6] * x + m.b[7] * y + m.b[8] * z + m.c[2]};
+}
+
+// The shadow test's bias (ShadowLookups) for a point at squared distance d2 = r² from the eye that
+// faces it by `facing` (FacingEye); on one value or several.
+template <class F>
+__attribute__((always_inline)) inline F ShadowBias(const ShadowEye& m, F facing, F d2, F r) {
+  const F fa = facing * m.scale, floor_a = 0.03f * r;
+  const F a = fa > floor_a ? fa : floor_a;
+  const F slant = (d2 - a * a) / (a * r);
+  return r * (1e-4f + m.footprint * (0.5f + slant));
+}
+
 // The mask of the 64 points of a block's run (node frame, unit normals) that face the eye (FacingEye
 // > 0; bit i: point i; NaN slots do not).
 std::uint64_t FacingMask(const float* x, const float* y, const float* z, const float* nx, const float* ny,
@@ -137,9 +158,7 @@ std::uint64_t FacingMask(const float* x, const float* y, const float* z, const f
 inline std::int32_t ShadowPoint(const ShadowEye& m, float x, float y, float z, float nx, float ny, float nz,
                                 float* r, float* bias) {
   const float facing = FacingEye(m, x, y, z, nx, ny, nz);
-  const float qx = m.b[0] * x + m.b[1] * y + m.b[2] * z + m.c[0];
-  const float qy = m.b[3] * x + m.b[4] * y + m.b[5] * z + m.c[1];
-  const float qz = m.b[6] * x + m.b[7] * y + m.b[8] * z + m.c[2];
+  const auto [qx, qy, qz] = InMapFrame(m, x, y, z);
   const float to_px = m.to_px / std::max(qz, 1e-30f);
   // Toward zero, as cvttps2dq (out of range or NaN: the least int, clamped to 0).
   auto to_int = [](float v) {
@@ -149,9 +168,7 @@ inline std::int32_t ShadowPoint(const ShadowEye& m, float x, float y, float z, f
   const std::int32_t pj = std::clamp(to_int(qy * to_px + m.half_n), 0, m.n - 1);
   const float d2 = qx * qx + qy * qy + qz * qz;
   *r = std::sqrt(d2);
-  const float a = std::max(facing * m.scale, 0.03f * *r);
-  const float slant = (d2 - a * a) / (a * *r);
-  *bias = *r * (1e-4f + m.footprint * (0.5f + slant));
+  *bias = ShadowBias(m, facing, d2, *r);
   return facing > 0 && qz > 0 ? pj * m.n + pi : -1;
 }
 
