@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -85,10 +86,18 @@ void AddScene(CLI::App& app) {
     uo.uv_set = args->uv_set;
     json jt = json::array();
     std::vector<std::string> lines;
+    // The check depends on the mesh alone: once a mesh, however many nodes show it.
+    std::map<int, std::pair<scene::UvReport, std::vector<std::uint8_t>>> checked;
     for (const scene::Target& t : targets->targets) {
       const scene::Mesh& m = s->meshes[static_cast<std::size_t>(t.mesh)];
-      std::vector<std::uint8_t> rgb;
-      const scene::UvReport r = scene::CheckUvs(m, uo, args->uv_images.empty() ? nullptr : &rgb);
+      auto found = checked.find(t.mesh);
+      if (found == checked.end()) {
+        std::vector<std::uint8_t> image_rgb;
+        const scene::UvReport report = scene::CheckUvs(m, uo, args->uv_images.empty() ? nullptr : &image_rgb);
+        found = checked.emplace(t.mesh, std::make_pair(report, std::move(image_rgb))).first;
+      }
+      const scene::UvReport& r = found->second.first;
+      const std::vector<std::uint8_t>& rgb = found->second.second;
       std::string image;
       if (!args->uv_images.empty()) {
         image = (std::filesystem::path(args->uv_images) / (FileName(t.name) + ".uv.png")).string();

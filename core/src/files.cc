@@ -1,6 +1,11 @@
 #include "regard/core/files.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <atomic>
 #include <cctype>
@@ -34,13 +39,86 @@ Status WriteFileAtomically(const std::filesystem::path& path, std::string_view b
   return OkStatus();
 }
 
-Result<std::string> ReadWholeFile(const std::filesystem::path& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return NotFound(path.string() + ": cannot open");
-  std::stringstream buf;
-  buf << f.rdbuf();
-  if (f.bad()) return IoError(path.string() + ": read failed");
-  return buf.str();
+namespace {
+
+const char* KindOf(mode_t mode) {
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+std::string Bytes(std::uint64_t n) { return std::to_string(n) + " bytes"; }
+
+}  // namespace
+
+Status CheckRegularFile(const std::filesystem::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    return NotFound(path.string() + ": " + (errno == ENOENT ? "no such file" : std::strerror(errno)));
+  if (!S_ISREG(st.st_mode))
+    return InvalidArgument(path.string() + ": is " + KindOf(st.st_mode) + ", expected a regular file");
+  return OkStatus();
+}
+
+Result<std::string> ReadWholeFile(const std::filesystem::path& path, std::uint64_t max_bytes) {
+  // O_NONBLOCK: opening a FIFO with no writer returns at once (and is then refused) instead of
+  // waiting for one.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+    return NotFound(path.string() + ": cannot open (" + (errno == ENOENT ? "no such file" : std::strerror(errno)) +
+                    ")");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return IoError(path.string() + ": cannot stat: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    return InvalidArgument(path.string() + ": is " + KindOf(st.st_mode) + ", expected a regular file");
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (size > max_bytes)
+    return InvalidArgument(path.string() + ": " + Bytes(size) + ", more than the " + Bytes(max_bytes) +
+                           " this file may hold");
+  std::string out(size, '\0');
+  std::size_t done = 0;
+  while (done < out.size()) {
+    const ssize_t n = ::read(fd, out.data() + done, out.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return IoError(path.string() + ": read failed: " + std::strerror(errno));
+    if (n == 0) break;  // shrank while read
+    done += static_cast<std::size_t>(n);
+  }
+  out.resize(done);
+  return out;
+}
+
+Result<std::filesystem::path> ResolveInside(const std::filesystem::path& path,
+                                            const std::vector<std::filesystem::path>& folders) {
+  std::error_code ec;
+  const std::filesystem::path resolved = std::filesystem::weakly_canonical(std::filesystem::absolute(path), ec);
+  if (ec) return IoError(path.string() + ": cannot resolve: " + ec.message());
+  for (const std::filesystem::path& f : folders) {
+    const std::filesystem::path root = std::filesystem::weakly_canonical(std::filesystem::absolute(f), ec);
+    if (ec) continue;
+    auto r = root.begin(), p = resolved.begin();
+    for (; r != root.end() && p != resolved.end() && *r == *p; ++r, ++p) {
+    }
+    if (r == root.end() || (std::next(r) == root.end() && r->empty())) return resolved;
+  }
+  return InvalidArgument(path.string() + ": lies outside " +
+                         (folders.empty() ? std::string("every allowed folder")
+                                          : "the folder " + folders.front().string() +
+                                                (folders.size() > 1 ? " and the other allowed folders" : "")) +
+                         " (resolved to " + resolved.string() + "); files are read only from inside it");
+}
+
+std::string Excerpt(std::string_view text, std::size_t max_chars) {
+  if (text.size() <= max_chars) return std::string(text);
+  std::size_t cut = max_chars;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // UTF-8 boundary
+  return std::string(text.substr(0, cut)) + "… (" + std::to_string(text.size()) + " characters)";
 }
 
 std::string SafeFileName(std::string name) {

@@ -1,6 +1,7 @@
 #include "regard/core/files.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "regard/testing/support.h"
 
@@ -39,6 +40,46 @@ TEST(Files, AFailedWriteNamesThePathAndKeepsWhatWasThere) {
 TEST(Files, SafeFileNamesKeepLettersDigitsAndPunctuationThatFilesAllow) {
   EXPECT_EQ(SafeFileName("product_0_1_can.v2-x"), "product_0_1_can.v2-x");
   EXPECT_EQ(SafeFileName("Poster/Left side:1"), "Poster_Left_side_1");
+}
+
+TEST(Files, OnlyRegularFilesAreReadAndNeverWaitedOn) {
+  const fs::path dir = regard::testing::TempDir() / "regular";
+  fs::create_directories(dir);
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);
+  auto fifo = ReadWholeFile(dir / "fifo");  // would block in open() without O_NONBLOCK
+  ASSERT_FALSE(fifo.ok());
+  EXPECT_EQ(fifo.status().message(), (dir / "fifo").string() + ": is a FIFO (named pipe), expected a regular file");
+  EXPECT_NE(ReadWholeFile("/dev/zero").status().message().find("/dev/zero: is a device"), std::string::npos);
+  EXPECT_NE(ReadWholeFile(dir).status().message().find("is a folder"), std::string::npos);
+  EXPECT_NE(CheckRegularFile(dir / "fifo").message().find("is a FIFO"), std::string::npos);
+  EXPECT_EQ(CheckRegularFile(dir / "absent").code(), StatusCode::kNotFound);
+  ASSERT_TRUE(WriteFileAtomically(dir / "ten", "0123456789").ok());
+  EXPECT_TRUE(CheckRegularFile(dir / "ten").ok());
+  EXPECT_EQ(*ReadWholeFile(dir / "ten", 10), "0123456789");
+  EXPECT_NE(ReadWholeFile(dir / "ten", 9).status().message().find("10 bytes, more than the 9 bytes"),
+            std::string::npos);
+}
+
+TEST(Files, ResolveInsideFollowsLinksAndDotDotsBeforeJudging) {
+  const fs::path dir = fs::weakly_canonical(regard::testing::TempDir() / "inside");
+  fs::create_directories(dir / "scene" / "textures");
+  ASSERT_TRUE(WriteFileAtomically(dir / "secret", "x").ok());
+  const std::vector<fs::path> scene{dir / "scene"};
+  EXPECT_EQ(*ResolveInside(dir / "scene" / "textures" / ".." / "a.png", scene), dir / "scene" / "a.png");
+  EXPECT_FALSE(ResolveInside(dir / "scene" / ".." / "secret", scene).ok());
+  EXPECT_FALSE(ResolveInside(dir / "scenery", scene).ok());  // a prefix of the name is not inside
+  fs::create_symlink(dir / "secret", dir / "scene" / "link");
+  auto link = ResolveInside(dir / "scene" / "link", scene);
+  ASSERT_FALSE(link.ok());
+  EXPECT_NE(link.status().message().find("lies outside the folder " + (dir / "scene").string()), std::string::npos)
+      << link.status().message();
+  EXPECT_EQ(*ResolveInside(dir / "scene" / "link", {dir / "scene", dir}), dir / "secret");
+}
+
+TEST(Files, ExcerptsCutLongTextAtACharacterAndSayHowLongItWas) {
+  EXPECT_EQ(Excerpt("short"), "short");
+  EXPECT_EQ(Excerpt(std::string(1000, 'a'), 4), "aaaa… (1000 characters)");
+  EXPECT_EQ(Excerpt("aaa\xc3\xa9" "b", 4), "aaa… (6 characters)");  // not inside the two bytes of é
 }
 
 }  // namespace

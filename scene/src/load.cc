@@ -9,26 +9,89 @@
 
 #include "document.h"
 #include "regard/scene/scene.h"
-#include "schema.h"
+#include "preflight.h"
+#include "regard/core/files.h"
 
 namespace regard::scene {
 namespace {
 
-std::string Quote(const std::string& s) { return s.empty() ? "" : " '" + s + "'"; }
+std::string Quote(const std::string& s) { return s.empty() ? "" : " '" + Excerpt(s, 80) + "'"; }
 
-// Keeps image bytes as they are in the file (no decoding).
-bool KeepImageBytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+// The image formats a glTF 2.0 file may hold (the core spec's PNG and JPEG; WebP and KTX2 through
+// extensions), by their first bytes.
+const char* ImageFormat(const unsigned char* b, int size) {
+  auto starts = [&](const char* magic, int n, int at = 0) {
+    return size >= at + n && std::memcmp(b + at, magic, static_cast<std::size_t>(n)) == 0;
+  };
+  if (starts("\x89PNG\r\n\x1a\n", 8)) return "PNG";
+  if (starts("\xff\xd8\xff", 3)) return "JPEG";
+  if (starts("RIFF", 4) && starts("WEBP", 4, 8)) return "WebP";
+  if (starts("\xabKTX 20\xbb\r\n\x1a\n", 12)) return "KTX2";
+  return nullptr;
+}
+
+// Keeps image bytes as they are in the file (no decoding), if they are an image: anything else
+// (a text file named as a texture, say) is refused, never carried into the GLBs regard writes.
+bool KeepImageBytes(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
                     const unsigned char* bytes, int size, void*) {
+  if (!ImageFormat(bytes, size)) {
+    if (err)
+      *err += "image " + std::to_string(index) + Quote(image->name) + " (" + std::to_string(size) +
+              " bytes) is not a PNG, JPEG, WebP or KTX2 image; refused\n";
+    return false;
+  }
   image->image.assign(bytes, bytes + size);
   image->as_is = true;
   return true;
 }
 
+// tinygltf's file callbacks, held to the files the preflight resolved inside the allowed folders:
+// nothing else is opened (not the working folder tinygltf also searches, not a path it expands).
+bool AllowedFileExists(const std::string& path, void* user) {
+  return static_cast<const internal::Preflight*>(user)->files.count(path) > 0;
+}
+std::string NoExpansion(const std::string& path, void*) { return path; }
+bool ReadAllowedFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  const auto& files = static_cast<const internal::Preflight*>(user)->files;
+  auto it = files.find(path);
+  if (it == files.end()) {
+    if (err) *err = "not a file this scene may read";
+    return false;
+  }
+  auto bytes = ReadWholeFile(it->second, std::uint64_t{1} << 32);
+  if (!bytes.ok()) {
+    if (err) *err = bytes.status().message();
+    return false;
+  }
+  out->assign(bytes->begin(), bytes->end());
+  return true;
+}
+bool NoWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err = "the loader writes no files";
+  return false;
+}
+
 class Reader {
  public:
-  Reader(const tinygltf::Model& m, std::string file) : m_(m), file_(std::move(file)) {}
+  // `real_bytes`: the file's and its buffers' bytes. Memory that no byte of the file backs (the
+  // zeros of a sparse accessor without a bufferView, morph targets without positions) may add up
+  // to at most kUnbackedPerByte times that, plus kUnbackedFloor, so that a few declared counts in a
+  // small file cannot claim gigabytes.
+  static constexpr std::uint64_t kUnbackedPerByte = 16, kUnbackedFloor = std::uint64_t{64} << 20;
+  Reader(const tinygltf::Model& m, std::string file, std::uint64_t real_bytes)
+      : m_(m), file_(std::move(file)), unbacked_left_(kUnbackedPerByte * real_bytes + kUnbackedFloor) {}
 
   Status Error(const std::string& what) const { return InvalidArgument(file_ + ": " + what); }
+
+  // Takes `bytes` from the budget of unbacked memory, or says what asked for too much.
+  Status ChargeUnbacked(std::uint64_t bytes, const std::string& what) const {
+    if (bytes > unbacked_left_)
+      return Error(what + ": needs " + std::to_string(bytes >> 20) + " MB that no data in the file backs " +
+                   "(a count far beyond the file's " + std::to_string(unbacked_left_ >> 20) +
+                   " MB of room); refused");
+    unbacked_left_ -= bytes;
+    return OkStatus();
+  }
 
   // Reads accessor `index` as doubles, `*components` per element (normalized integers mapped as
   // glTF says); checks every byte range against its buffer view and buffer.
@@ -42,12 +105,15 @@ class Reader {
     const int cs = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
     if (nc <= 0 || cs <= 0) return Error(name + ": unknown type or component type");
     *components = nc;
-    out->assign(a.count * static_cast<std::size_t>(nc), 0.0);
     if (a.bufferView >= 0) {
-      REGARD_RETURN_IF_ERROR(ReadView(a.bufferView, a.byteOffset, a.count, nc, a.componentType, a.normalized,
-                                      name, out->data()));
+      REGARD_RETURN_IF_ERROR(CheckView(a.bufferView, a.byteOffset, a.count, nc, a.componentType, name));
+      out->assign(a.count * static_cast<std::size_t>(nc), 0.0);
+      ReadView(a.bufferView, a.byteOffset, a.count, nc, a.componentType, a.normalized, out->data());
     } else if (!a.sparse.isSparse) {
       return Error(name + ": has neither a bufferView nor sparse values");
+    } else {
+      REGARD_RETURN_IF_ERROR(ChargeUnbacked(a.count * sizeof(double) * static_cast<std::uint64_t>(nc), name));
+      out->assign(a.count * static_cast<std::size_t>(nc), 0.0);
     }
     if (a.sparse.isSparse) {
       const auto& s = a.sparse;
@@ -55,13 +121,12 @@ class Reader {
         return Error(name + ": sparse count " + std::to_string(s.count) + " exceeds the accessor's " +
                      std::to_string(a.count));
       const auto n = static_cast<std::size_t>(s.count);
+      const auto io = static_cast<std::size_t>(s.indices.byteOffset), vo = static_cast<std::size_t>(s.values.byteOffset);
+      REGARD_RETURN_IF_ERROR(CheckView(s.indices.bufferView, io, n, 1, s.indices.componentType, name + " sparse indices"));
+      REGARD_RETURN_IF_ERROR(CheckView(s.values.bufferView, vo, n, nc, a.componentType, name + " sparse values"));
       std::vector<double> idx(n), val(n * static_cast<std::size_t>(nc));
-      REGARD_RETURN_IF_ERROR(ReadView(s.indices.bufferView, static_cast<std::size_t>(s.indices.byteOffset), n,
-                                      1, s.indices.componentType, false, name + " sparse indices",
-                                      idx.data()));
-      REGARD_RETURN_IF_ERROR(ReadView(s.values.bufferView, static_cast<std::size_t>(s.values.byteOffset), n,
-                                      nc, a.componentType, a.normalized, name + " sparse values",
-                                      val.data()));
+      ReadView(s.indices.bufferView, io, n, 1, s.indices.componentType, false, idx.data());
+      ReadView(s.values.bufferView, vo, n, nc, a.componentType, a.normalized, val.data());
       for (std::size_t k = 0; k < n; ++k) {
         if (!(idx[k] >= 0 && idx[k] < static_cast<double>(a.count)))
           return Error(name + ": sparse index " + std::to_string(idx[k]) + " out of range");
@@ -92,8 +157,10 @@ class Reader {
   }
 
  private:
-  Status ReadView(int view_index, std::size_t offset, std::size_t count, int nc, int type, bool normalized,
-                  const std::string& name, double* out) const {
+  // Ok if `count` elements of `nc` components of `type` at `offset` lie within bufferView
+  // `view_index` and its buffer: checked before anything is allocated for them.
+  Status CheckView(int view_index, std::size_t offset, std::size_t count, int nc, int type,
+                   const std::string& name) const {
     if (view_index < 0 || view_index >= static_cast<int>(m_.bufferViews.size()))
       return Error(name + ": bufferView " + std::to_string(view_index) + " does not exist");
     const tinygltf::BufferView& v = m_.bufferViews[view_index];
@@ -109,18 +176,27 @@ class Reader {
     const int cs = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(type));
     if (cs <= 0) return Error(name + ": unknown component type " + std::to_string(type));
     const std::size_t elem = static_cast<std::size_t>(cs) * nc;
-    const std::size_t stride = v.byteStride ? v.byteStride : elem;
+    const std::size_t stride = v.byteStride ? static_cast<std::size_t>(v.byteStride) : elem;
     if (stride < elem)
       return Error(name + ": byteStride " + std::to_string(stride) + " is shorter than an element");
-    if (count > 0 && (offset > v.byteLength || (count - 1) > (v.byteLength - offset) / stride ||
-                      offset + (count - 1) * stride + elem > v.byteLength))
+    if (count > 0 && (offset > v.byteLength || elem > v.byteLength - offset ||
+                      (count - 1) > (v.byteLength - offset - elem) / stride))
       return Error(name + ": " + std::to_string(count) + " elements at offset " + std::to_string(offset) +
                    " run past bufferView " + std::to_string(view_index) + " (" +
                    std::to_string(v.byteLength) + " bytes)");
-    const unsigned char* base = b.data() + v.byteOffset + offset;
+    return OkStatus();
+  }
+
+  // Reads what CheckView accepted.
+  void ReadView(int view_index, std::size_t offset, std::size_t count, int nc, int type, bool normalized,
+                double* out) const {
+    const tinygltf::BufferView& v = m_.bufferViews[view_index];
+    const int cs = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(type));
+    const std::size_t elem = static_cast<std::size_t>(cs) * nc;
+    const std::size_t stride = v.byteStride ? static_cast<std::size_t>(v.byteStride) : elem;
+    const unsigned char* base = m_.buffers[v.buffer].data.data() + v.byteOffset + offset;
     for (std::size_t i = 0; i < count; ++i)
       for (int c = 0; c < nc; ++c) out[i * nc + c] = Component(base + i * stride + c * cs, type, normalized);
-    return OkStatus();
   }
 
   template <typename T>
@@ -162,6 +238,7 @@ class Reader {
 
   const tinygltf::Model& m_;
   std::string file_;
+  mutable std::uint64_t unbacked_left_;
 };
 
 const char* ModeName(int mode) {
@@ -253,6 +330,7 @@ Status LoadMesh(const Reader& r, const tinygltf::Model& m, int index, Mesh* out,
       return r.Error(where + ": " + std::to_string(gp.targets.size()) + " morph targets, primitive 0 has " +
                      std::to_string(targets) + " (glTF requires the same number)");
     }
+    REGARD_RETURN_IF_ERROR(r.ChargeUnbacked(targets * n * sizeof(Vec3f), where + " morph targets"));
     for (std::size_t t = 0; t < targets; ++t) {
       std::vector<Vec3f>& d = out->morph_deltas[t];
       d.resize(base, Vec3f(0));
@@ -380,6 +458,86 @@ Status LoadAnimation(const Reader& r, const tinygltf::Model& m, const Scene& s, 
   return OkStatus();
 }
 
+// No node is its own ancestor: one walk up from each node, stopping at nodes already settled, so
+// the whole check is linear in the nodes (a 100,000-deep chain included).
+Status CheckAcyclic(const Reader& r, const tinygltf::Model& m, const Scene& s) {
+  const int n = static_cast<int>(s.nodes.size());
+  std::vector<int> walk(static_cast<std::size_t>(n), 0);  // 0: unseen; i + 1: on node i's walk; -1: settled
+  for (int i = 0; i < n; ++i) {
+    int p = i;
+    while (p >= 0 && walk[p] == 0) walk[p] = i + 1, p = s.nodes[p].parent;
+    if (p >= 0 && walk[p] == i + 1)
+      return r.Error("node " + std::to_string(p) + Quote(m.nodes[p].name) +
+                     " is its own ancestor (the hierarchy has a cycle)");
+    for (p = i; p >= 0 && walk[p] == i + 1; p = s.nodes[p].parent) walk[p] = -1;
+  }
+  return OkStatus();
+}
+
+// The default scene's (or scene 0's) root nodes, each listed once.
+Status ReadRoots(const Reader& r, const tinygltf::Model& m, Scene* s) {
+  const int n = static_cast<int>(s->nodes.size());
+  const int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
+  if (scene_index >= static_cast<int>(m.scenes.size()))
+    return r.Error("scene " + std::to_string(scene_index) + " does not exist");
+  if (scene_index < 0) {
+    for (int i = 0; i < n; ++i)
+      if (s->nodes[i].parent < 0) s->roots.push_back(i);
+    if (n > 0) s->warnings.push_back("the file has no scene; every node without a parent is taken as a root");
+    return OkStatus();
+  }
+  std::vector<char> listed(static_cast<std::size_t>(n), 0);
+  const std::string label = "scene " + std::to_string(scene_index);
+  for (int root : m.scenes[scene_index].nodes) {
+    if (root < 0 || root >= n) return r.Error(label + ": node " + std::to_string(root) + " does not exist");
+    if (s->nodes[root].parent >= 0)
+      return r.Error(label + ": node " + std::to_string(root) + " is listed as a root but has a parent");
+    if (listed[root])
+      return r.Error(label + ": lists node " + std::to_string(root) + Quote(m.nodes[root].name) +
+                     " more than once (its triangles would count twice)");
+    listed[root] = 1;
+    s->roots.push_back(root);
+  }
+  return OkStatus();
+}
+
+// Nodes outside the scene's tree are not part of the scene: their meshes are dropped (with a
+// warning), so that every command sees the same surfaces `regard scene` counts.
+void LeaveOutUnreachable(Scene* s) {
+  std::vector<char> reached(s->nodes.size(), 0);
+  std::vector<int> stack(s->roots.begin(), s->roots.end());
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    reached[i] = 1;
+    stack.insert(stack.end(), s->nodes[i].children.begin(), s->nodes[i].children.end());
+  }
+  std::size_t dropped = 0;
+  std::string names;
+  for (std::size_t i = 0; i < s->nodes.size(); ++i) {
+    Node& node = s->nodes[i];
+    if (reached[i] || node.mesh < 0) continue;
+    if (dropped++ < 5) names += (names.empty() ? "'" : ", '") + Excerpt(node.name, 60) + "'";
+    node.mesh = -1;
+  }
+  if (dropped > 0)
+    s->warnings.push_back(std::to_string(dropped) + " node(s) with a mesh are not in the scene's node tree and are " +
+                          "left out: " + names + (dropped > 5 ? ", ..." : ""));
+}
+
+// Warns of what cannot be looked at though it is in the file: nodes scaled to nothing.
+void WarnDegenerate(Scene* s) {
+  std::size_t flat = 0;
+  std::string names;
+  for (const Node& node : s->nodes)
+    if (node.mesh >= 0 && (node.scale.x == 0 || node.scale.y == 0 || node.scale.z == 0)) {
+      if (flat++ < 5) names += (names.empty() ? "'" : ", '") + Excerpt(node.name, 60) + "'";
+    }
+  if (flat > 0)
+    s->warnings.push_back(std::to_string(flat) + " node(s) with a mesh are scaled to 0 along an axis (no area " +
+                          "to look at unless an animation scales them up): " + names + (flat > 5 ? ", ..." : ""));
+}
+
 }  // namespace
 
 bool Mesh::HasUv(int set) const {
@@ -414,38 +572,31 @@ Mat4d LocalMatrix(const Vec3d& t, const Quatd& r, const Vec3d& s) {
   return m;
 }
 
-Result<Scene> LoadScene(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return NotFound(path + ": no such file");
+Result<Scene> LoadScene(const std::string& path, const LoadOptions& options) {
+  std::vector<std::filesystem::path> folders(options.resource_folders.begin(), options.resource_folders.end());
+  REGARD_ASSIGN_OR_RETURN(internal::Preflight pre, internal::PreflightGltf(path, folders));
   auto doc = std::make_shared<Document>();
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&KeepImageBytes, nullptr);
+  loader.SetFsCallbacks({&AllowedFileExists, &NoExpansion, &ReadAllowedFile, &NoWrite, &pre});
   std::string err, warn;
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&doc->model, &err, &warn, path)
-                                : loader.LoadASCIIFromFile(&doc->model, &err, &warn, path);
+  const bool ok =
+      pre.binary ? loader.LoadBinaryFromMemory(&doc->model, &err, &warn,
+                                               reinterpret_cast<const unsigned char*>(pre.bytes.data()),
+                                               static_cast<unsigned int>(pre.bytes.size()), pre.base_dir)
+                 : loader.LoadASCIIFromString(&doc->model, &err, &warn, pre.bytes.data(),
+                                              static_cast<unsigned int>(pre.bytes.size()), pre.base_dir);
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-    return InvalidArgument(path + ": not a readable glTF 2.0 file: " + (err.empty() ? warn : err));
+    return InvalidArgument(path + ": not a readable glTF 2.0 file: " + Excerpt(err.empty() ? warn : err, 400));
   }
-  REGARD_RETURN_IF_ERROR(CheckGltfSchema(path));
+  pre.bytes = std::string();  // tinygltf holds its own copy of what it needs
   const tinygltf::Model& m = doc->model;
-  Reader r(m, path);
-  for (std::size_t i = 0; i < m.bufferViews.size(); ++i) {
-    const tinygltf::BufferView& v = m.bufferViews[i];
-    const std::string label = "bufferView " + std::to_string(i) + Quote(v.name);
-    if (v.buffer < 0 || v.buffer >= static_cast<int>(m.buffers.size()))
-      return r.Error(label + ": buffer " + std::to_string(v.buffer) + " does not exist");
-    const std::size_t size = m.buffers[v.buffer].data.size();
-    if (v.byteOffset > size || v.byteLength > size - v.byteOffset)
-      return r.Error(label + ": bytes " + std::to_string(v.byteOffset) + " + " +
-                     std::to_string(v.byteLength) + " run past buffer " + std::to_string(v.buffer) + " (" +
-                     std::to_string(size) + " bytes)");
-  }
+  Reader r(m, path, pre.real_bytes);
   Scene s;
   s.source_file = path;
-  if (!warn.empty()) s.warnings.push_back(warn);
+  s.warnings = std::move(pre.warnings);
+  if (!warn.empty()) s.warnings.push_back(Excerpt(warn, 400));
 
   s.materials.resize(m.materials.size());
   for (std::size_t i = 0; i < m.materials.size(); ++i) {
@@ -518,33 +669,10 @@ Result<Scene> LoadScene(const std::string& path) {
       node.children.push_back(c);
     }
   }
-  // A node that is its own ancestor.
-  for (int i = 0; i < n; ++i) {
-    int p = s.nodes[i].parent;
-    for (int steps = 0; p >= 0; ++steps, p = s.nodes[p].parent)
-      if (p == i || steps > n)
-        return r.Error("node " + std::to_string(i) + Quote(m.nodes[i].name) +
-                       " is its own ancestor (the hierarchy has a cycle)");
-  }
-  // Roots: the default scene's (or scene 0's) nodes.
-  const int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
-  if (scene_index >= static_cast<int>(m.scenes.size()))
-    return r.Error("scene " + std::to_string(scene_index) + " does not exist");
-  if (scene_index >= 0) {
-    for (int root : m.scenes[scene_index].nodes) {
-      if (root < 0 || root >= n)
-        return r.Error("scene " + std::to_string(scene_index) + ": node " + std::to_string(root) +
-                       " does not exist");
-      if (s.nodes[root].parent >= 0)
-        return r.Error("scene " + std::to_string(scene_index) + ": node " + std::to_string(root) +
-                       " is listed as a root but has a parent");
-      s.roots.push_back(root);
-    }
-  } else {
-    for (int i = 0; i < n; ++i)
-      if (s.nodes[i].parent < 0) s.roots.push_back(i);
-    if (n > 0) s.warnings.push_back("the file has no scene; every node without a parent is taken as a root");
-  }
+  REGARD_RETURN_IF_ERROR(CheckAcyclic(r, m, s));
+  REGARD_RETURN_IF_ERROR(ReadRoots(r, m, &s));
+  LeaveOutUnreachable(&s);
+  WarnDegenerate(&s);
 
   s.skins.resize(m.skins.size());
   for (std::size_t i = 0; i < m.skins.size(); ++i) {

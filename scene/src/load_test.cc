@@ -143,15 +143,15 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"IndexOutOfRange/AllIndicesOutOfRange.gltf", "out of range"},
         Bad{"BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", "not finite"},
         Bad{"RecursiveNodes/RecursiveNodes.gltf", "node 0"},
-        Bad{"MissingBin/BoxTextured.gltf", "not a readable glTF"},
+        Bad{"MissingBin/BoxTextured.gltf", "buffers[0].uri: "},
         Bad{"IncorrectVertexArrays/Cube.gltf", "run past buffer 0"},
         Bad{"wrongTypes/badArray.gltf", "meshes[0].primitives: expected an array, found an object"},
         Bad{"wrongTypes/badNumber.gltf", "normalTexture.scale: expected a number, found a string"},
         Bad{"wrongTypes/badObject.gltf", "pbrMetallicRoughness: expected an object, found an array"},
-        Bad{"wrongTypes/badString.gltf", "name: expected a string, found a number"},
-        Bad{"wrongTypes/badUint.gltf", "baseColorTexture.index: expected a non-negative integer"},
+        Bad{"wrongTypes/badString.gltf", "name: expected a string, found 42"},
+        Bad{"wrongTypes/badUint.gltf", "baseColorTexture.index: expected an index"},
         Bad{"wrongTypes/badExtension.gltf", "extensions.KHR_texture_transform: expected an object"},
-        Bad{"SchemaFailures/sceneWrongType.gltf", "not a readable glTF"}));
+        Bad{"SchemaFailures/sceneWrongType.gltf", "scene: expected an index"}));
 
 TEST(LoadScene, TheDemoRoomLoadsWithCleanUvs) {
   // examples/room.gltf, written by examples/make_room.py: a room, three posters, a shelf.

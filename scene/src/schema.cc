@@ -1,10 +1,10 @@
 #include "schema.h"
 
-#include <cstring>
-#include <fstream>
+#include <cmath>
+#include <cstdint>
+
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 namespace regard::scene {
 namespace {
@@ -15,7 +15,8 @@ enum class Kind {
   kString,
   kNumber,
   kBool,
-  kIndex,
+  kIndex,  // an index into an array: 0 .. 2^31 - 1 (tinygltf keeps them as int)
+  kSize,   // a byte length, offset or count: 0 .. 2^53
   kIndices,
   kNumbers,
   kStrings,
@@ -72,28 +73,28 @@ const std::map<std::string, Schema>& Schemas() {
       {"target", {}},  // an attribute map: checked as kIndexMap below
       {"accessor",
        {{"bufferView", {Kind::kIndex}},
-        {"byteOffset", {Kind::kIndex}},
+        {"byteOffset", {Kind::kSize}},
         {"componentType", {Kind::kIndex}},
         {"normalized", {Kind::kBool}},
-        {"count", {Kind::kIndex}},
+        {"count", {Kind::kSize}},
         {"type", {Kind::kString}},
         {"max", {Kind::kNumbers}},
         {"min", {Kind::kNumbers}},
         {"sparse", {Kind::kObject, "sparse"}}}},
       {"sparse",
-       {{"count", {Kind::kIndex}},
+       {{"count", {Kind::kSize}},
         {"indices", {Kind::kObject, "sparseIndices"}},
         {"values", {Kind::kObject, "sparseValues"}}}},
       {"sparseIndices",
-       {{"bufferView", {Kind::kIndex}}, {"byteOffset", {Kind::kIndex}}, {"componentType", {Kind::kIndex}}}},
-      {"sparseValues", {{"bufferView", {Kind::kIndex}}, {"byteOffset", {Kind::kIndex}}}},
+       {{"bufferView", {Kind::kIndex}}, {"byteOffset", {Kind::kSize}}, {"componentType", {Kind::kIndex}}}},
+      {"sparseValues", {{"bufferView", {Kind::kIndex}}, {"byteOffset", {Kind::kSize}}}},
       {"bufferView",
        {{"buffer", {Kind::kIndex}},
-        {"byteOffset", {Kind::kIndex}},
-        {"byteLength", {Kind::kIndex}},
+        {"byteOffset", {Kind::kSize}},
+        {"byteLength", {Kind::kSize}},
         {"byteStride", {Kind::kIndex}},
         {"target", {Kind::kIndex}}}},
-      {"buffer", {{"uri", {Kind::kString}}, {"byteLength", {Kind::kIndex}}}},
+      {"buffer", {{"uri", {Kind::kString}}, {"byteLength", {Kind::kSize}}}},
       {"material",
        {{"pbrMetallicRoughness", {Kind::kObject, "pbr"}},
         {"normalTexture", {Kind::kObject, "textureInfo"}},
@@ -134,7 +135,7 @@ const std::map<std::string, Schema>& Schemas() {
   return s;
 }
 
-const char* Found(const json& v) {
+std::string Found(const json& v) {
   switch (v.type()) {
     case json::value_t::string:
       return "a string";
@@ -143,7 +144,7 @@ const char* Found(const json& v) {
     case json::value_t::number_integer:
     case json::value_t::number_unsigned:
     case json::value_t::number_float:
-      return "a number";
+      return v.dump();
     case json::value_t::array:
       return "an array";
     case json::value_t::object:
@@ -153,11 +154,16 @@ const char* Found(const json& v) {
   }
 }
 
-bool IsIndex(const json& v) {
-  return v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0) ||
-         (v.is_number_float() && v.get<double>() >= 0 &&
-          v.get<double>() == static_cast<double>(static_cast<std::int64_t>(v.get<double>())));
+// A non-negative integer up to `max` (a float with an integral value counts, as JSON has one number type).
+bool IsWhole(const json& v, double max) {
+  if (v.is_number_unsigned()) return static_cast<double>(v.get<std::uint64_t>()) <= max;
+  if (v.is_number_integer()) return v.get<std::int64_t>() >= 0 && static_cast<double>(v.get<std::int64_t>()) <= max;
+  if (!v.is_number_float()) return false;
+  const double d = v.get<double>();
+  return d >= 0 && d <= max && d == std::floor(d);
 }
+bool IsIndex(const json& v) { return IsWhole(v, 2147483647.0); }
+bool IsSize(const json& v) { return IsWhole(v, 9007199254740992.0); }
 
 class Checker {
  public:
@@ -193,7 +199,9 @@ class Checker {
       case Kind::kBool:
         return v.is_boolean() ? OkStatus() : Wrong(at, "true or false", v);
       case Kind::kIndex:
-        return IsIndex(v) ? OkStatus() : Wrong(at, "a non-negative integer", v);
+        return IsIndex(v) ? OkStatus() : Wrong(at, "an index (an integer from 0 to 2^31 - 1)", v);
+      case Kind::kSize:
+        return IsSize(v) ? OkStatus() : Wrong(at, "a size (an integer from 0 to 2^53)", v);
       case Kind::kIndices:
       case Kind::kNumbers:
       case Kind::kStrings:
@@ -232,26 +240,7 @@ class Checker {
 
 }  // namespace
 
-Status CheckGltfSchema(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return NotFound(file + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string bytes = ss.str();
-  std::string text;
-  if (bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0) {
-    if (bytes.size() < 20) return InvalidArgument(file + ": a .glb shorter than its 20-byte header");
-    std::uint32_t length = 0, type = 0;
-    std::memcpy(&length, bytes.data() + 12, 4);
-    std::memcpy(&type, bytes.data() + 16, 4);
-    if (type != 0x4E4F534Au || length > bytes.size() - 20)
-      return InvalidArgument(file + ": the .glb's first chunk is not a complete JSON chunk");
-    text = bytes.substr(20, length);
-  } else {
-    text = std::move(bytes);
-  }
-  json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return InvalidArgument(file + ": not valid JSON");
+Status CheckGltfSchema(const json& doc, const std::string& file) {
   return Checker(file).Object(doc, "root", "");
 }
 

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
+#include <cstdint>
 
 #include "regard/core/status.h"
 
@@ -15,8 +17,26 @@ namespace regard {
 // file is removed and the error names `path`.
 Status WriteFileAtomically(const std::filesystem::path& path, std::string_view bytes);
 
-// The whole file; an error names it.
-Result<std::string> ReadWholeFile(const std::filesystem::path& path);
+// The whole file; an error names it. Only a regular file is read (a FIFO, a device such as
+// /dev/zero or a folder is refused with the path, never waited on or read for ever), and one larger
+// than `max_bytes` is refused with its size.
+Result<std::string> ReadWholeFile(const std::filesystem::path& path,
+                                  std::uint64_t max_bytes = std::uint64_t{1} << 34);
+
+// Ok if `path` names a regular file (symbolic links followed); otherwise an error naming it and
+// what it is instead (missing, a folder, a FIFO, a device, a socket). Opening a FIFO would block
+// and a device can be endless, so readers ask this first.
+Status CheckRegularFile(const std::filesystem::path& path);
+
+// `path` with every symbolic link and "." or ".." resolved, if it lies inside one of `folders`
+// (each resolved the same way); otherwise an error naming the path and the first folder. The
+// file itself need not exist (a missing one is the caller's error to name).
+Result<std::filesystem::path> ResolveInside(const std::filesystem::path& path,
+                                            const std::vector<std::filesystem::path>& folders);
+
+// At most `max_chars` of `text`, cut at a character boundary and marked with "…" and the full
+// length where it was cut: for quoting untrusted input in an error message.
+std::string Excerpt(std::string_view text, std::size_t max_chars = 80);
 
 // A name safe as a file name: every character but letters, digits, '-', '_' and '.' becomes '_'.
 std::string SafeFileName(std::string name);

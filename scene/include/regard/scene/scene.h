@@ -123,7 +123,17 @@ struct Scene {
   std::size_t triangle_count() const;           // over all mesh instances of the node tree
 };
 
-Result<Scene> LoadScene(const std::string& path);
+// A scene file is untrusted input (it comes from colleagues, the web, asset stores). LoadScene
+// checks every declared count, offset and length against the bytes the file holds before it
+// allocates for them, and reads external buffers and images only from the scene's own folder and
+// `resource_folders` (URIs are resolved with symbolic links followed and must stay inside; URLs and
+// absolute paths are refused). An image that is not a PNG, JPEG, WebP or KTX2 image is refused, so
+// that no other file's bytes reach the GLBs regard writes.
+struct LoadOptions {
+  std::vector<std::string> resource_folders;  // besides the scene's folder
+};
+
+Result<Scene> LoadScene(const std::string& path, const LoadOptions& options = {});
 
 // A decoded image: 8-bit RGBA as the file holds it (colour textures: sRGB), row 0 at the top
 // (glTF's UV (0, 0) is its first pixel).
