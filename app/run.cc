@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "regard/studies/simulate.h"
 #include "regard/studies/study.h"
+#include "regard/core/files.h"
 #include "regard/studies/viewer.h"
 
 namespace regard::app {
@@ -89,6 +90,8 @@ void AddView(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->callback([dir] {
+    auto lock = FolderLock::Acquire(*dir, "regard view " + *dir);  // not while a run writes there
+    if (!lock.ok()) return void(g_exit_code = Fail("view", lock.status()));
     if (Status s = studies::WriteViewer(*dir); !s.ok()) return void(g_exit_code = Fail("view", s));
     std::printf("viewer      %s/viewer.html (open it in a browser; the pages need no web server)\n",
                 dir->c_str());

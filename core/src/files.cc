@@ -1,11 +1,13 @@
 #include "regard/core/files.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 
 #include <atomic>
 #include <cctype>
@@ -119,6 +121,46 @@ std::string Excerpt(std::string_view text, std::size_t max_chars) {
   std::size_t cut = max_chars;
   while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // UTF-8 boundary
   return std::string(text.substr(0, cut)) + "… (" + std::to_string(text.size()) + " characters)";
+}
+
+Result<FolderLock> FolderLock::Acquire(const std::filesystem::path& folder, const std::string& what) {
+  const std::filesystem::path file = folder / kFileName;
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd < 0) return IoError(file.string() + ": cannot open the lock file: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    std::string holder(512, '\0');
+    const ssize_t n = ::pread(fd, holder.data(), holder.size(), 0);
+    holder.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == '\0')) holder.pop_back();
+    ::close(fd);
+    if (err != EWOULDBLOCK) return IoError(file.string() + ": cannot lock: " + std::strerror(err));
+    return Status(StatusCode::kIoError,
+                  folder.string() + ": another regard process is writing into this folder (" +
+                      (holder.empty() ? std::string("it has not said which yet") : Excerpt(holder, 200)) +
+                      "); wait for it to finish, or write elsewhere");
+  }
+  const std::time_t now = std::time(nullptr);
+  char when[32] = "";
+  std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  const std::string me = "pid " + std::to_string(::getpid()) + ", " + what + ", since " + when + "\n";
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) < 0) {
+    // The lock holds without its note; a second process then says less about who holds it.
+  }
+  return FolderLock(fd);
+}
+
+FolderLock& FolderLock::operator=(FolderLock&& o) noexcept {
+  if (this != &o) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = o.fd_;
+    o.fd_ = -1;
+  }
+  return *this;
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
 }
 
 std::string SafeFileName(std::string name) {

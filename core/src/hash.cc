@@ -1,5 +1,7 @@
 #include "regard/core/hash.h"
 
+#include "regard/core/files.h"
+
 #include <xxhash.h>
 
 #include <cstdio>
@@ -20,6 +22,7 @@ Hasher& Hasher::Add(std::string_view bytes) {
 }
 
 Status Hasher::AddFile(const std::filesystem::path& path) {
+  REGARD_RETURN_IF_ERROR(CheckRegularFile(path));  // never a FIFO's wait or a device's endless bytes
   std::ifstream f(path, std::ios::binary);
   if (!f) return IoError(path.string() + ": cannot open the file to hash it");
   std::vector<char> buf(1 << 20);

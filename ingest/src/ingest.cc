@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "readers.h"
+#include "regard/core/files.h"
 
 namespace regard::ingest {
 
@@ -217,7 +218,10 @@ Result<Recording> Read(LineReader& in, const std::filesystem::path& path, const 
 Result<std::filesystem::path> ResolveRecordingPath(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(path, ec)) return path;
+  if (!fs::is_directory(path, ec)) {
+    REGARD_RETURN_IF_ERROR(CheckRegularFile(path));  // not a FIFO, a device or a missing file
+    return path;
+  }
   static const char* kNames[] = {"gaze_positions.csv",
                                  "gaze.csv",
                                  "gazedata.gz",

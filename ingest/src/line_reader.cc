@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "regard/core/files.h"
+
 namespace regard::ingest {
 
 struct LineReader::Source {
@@ -59,10 +61,9 @@ LineReader& LineReader::operator=(LineReader&&) noexcept = default;
 LineReader::~LineReader() = default;
 
 Result<LineReader> LineReader::Open(const std::filesystem::path& path) {
+  // A FIFO would block in open() and a device such as /dev/zero never ends: regular files only.
+  REGARD_RETURN_IF_ERROR(CheckRegularFile(path));
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    return InvalidArgument(path.string() + ": is a folder, expected a file");
-  if (!std::filesystem::exists(path, ec)) return NotFound(path.string() + ": no such file");
   auto source = std::make_unique<Source>();
   source->gz = gzopen(path.c_str(), "rb");
   if (!source->gz) return IoError(path.string() + ": cannot open: " + std::strerror(errno));

@@ -2,6 +2,9 @@
 // Each read must return (an error that names the file, or a recording) — never crash or hang; the
 // sanitizer build runs the same cases.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
 
 #include <random>
 
@@ -75,6 +78,26 @@ INSTANTIATE_TEST_SUITE_P(RealFiles, DamagedInput, ::testing::ValuesIn(kSources),
                              if (c == '-') c = '_';
                            return n;
                          });
+
+// A recording that is a FIFO would block in open(); one that leads to /dev/zero would be read for
+// ever. Both are refused with the path, and so is a folder without a recording in it.
+TEST(NotARegularFile, IsRefusedWithThePathNeverWaitedOnOrReadForEver) {
+  const std::filesystem::path dir = testing::TempDir() / "special";
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(::mkfifo((dir / "gazedata").c_str(), 0600), 0);
+  std::filesystem::create_symlink("/dev/zero", dir / "zero.csv");
+  for (const char* name : {"gazedata", "zero.csv"}) {
+    const std::filesystem::path p = dir / name;
+    auto r = ReadRecording(p, {});
+    ASSERT_FALSE(r.ok()) << name;
+    EXPECT_EQ(r.status().message().rfind(p.string() + ": is a ", 0), 0u) << r.status().message();
+    EXPECT_NE(r.status().message().find("expected a regular file"), std::string::npos) << r.status().message();
+    EXPECT_FALSE(DetectFormat(p).ok());
+  }
+  // The folder's own recording name is a FIFO: refused, not waited on.
+  auto in_folder = ReadRecording(dir, {});
+  ASSERT_FALSE(in_folder.ok());
+}
 
 }  // namespace
 }  // namespace regard::ingest

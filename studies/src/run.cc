@@ -20,6 +20,7 @@
 #include "regard/scene/poses.h"
 #include "regard/scene/write.h"
 #include "regard/studies/stats.h"
+#include "cache.h"
 #include "summary.h"
 
 namespace regard::studies {
@@ -30,14 +31,15 @@ using nlohmann::json;
 
 json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-std::string ReadKey(const fs::path& p) {
-  auto s = ReadWholeFile(p);
-  return s.ok() ? *s : std::string();
-}
-
-bool AllExist(const std::vector<fs::path>& paths) {
-  std::error_code ec;
-  return std::all_of(paths.begin(), paths.end(), [&](const fs::path& p) { return fs::exists(p, ec); });
+// What the summary stage leaves: every file of the results but the stages' records, the lock and
+// temporary files (the participants' stage outputs included, which it reads).
+std::vector<fs::path> SummaryOutputs(const fs::path& out) {
+  std::vector<fs::path> files = internal::FilesUnder(out);
+  std::erase_if(files, [](const fs::path& f) {
+    const std::string name = f.filename().string();
+    return f.extension() == ".key" || name == FolderLock::kFileName || name.find(".tmp-") != std::string::npos;
+  });
+  return files;
 }
 
 // The settings of each stage as text, for its key and for provenance.
@@ -143,7 +145,7 @@ class Runner {
     h.Add(FixationSettings(study.pipeline));
     data->key_events = h.Hex();
     const fs::path events = dir / "events.tsv", info = dir / "events.json", quality = dir / "quality.json";
-    if (ReadKey(dir / "events.key") == data->key_events && AllExist({events, info, quality})) {
+    if (internal::StageUnchanged(dir / "events.key", data->key_events, dir, {events, info, quality})) {
       auto j = ReadWholeFile(info);
       auto q = ReadWholeFile(quality);
       if (j.ok() && q.ok()) {
@@ -212,7 +214,9 @@ class Runner {
                      {"calibration", data->calibration},  {"settings", FixationSettings(study.pipeline)},
                      {"version", REGARD_VERSION},         {"study_hash", c_.study_hash}};
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(info, ji.dump(2)));
-    return WriteFileAtomically(dir / "events.key", data->key_events);
+    std::vector<fs::path> outputs{events, info, quality};
+    if (!p.calibration_targets.empty()) outputs.push_back(dir / "calibration.json");
+    return internal::WriteStageRecord(dir / "events.key", data->key_events, dir, outputs);
   }
 
   Status Gaze(const studies::Participant& p, const fs::path& dir, Worker* w, ParticipantOutcome* out,
@@ -226,7 +230,7 @@ class Runner {
           " loop=" + std::to_string(study.loop_animations) + " head_fixed=" + std::to_string(p.head_fixed));
     data->key_gaze = h.Hex();
     const fs::path por = dir / "por.tsv";
-    if (ReadKey(dir / "gaze.key") == data->key_gaze && AllExist({por})) {
+    if (internal::StageUnchanged(dir / "gaze.key", data->key_gaze, dir, {por})) {
       REGARD_ASSIGN_OR_RETURN(data->events, fixations::ReadEventsTsv(por));
       out->gaze_cached = true;
     } else {
@@ -248,7 +252,7 @@ class Runner {
       view.accept = c_.accept;
       gaze::LocateEvents(&data->events, &view, study.pipeline.gaze);
       REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(data->events, data->start, por));
-      REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "gaze.key", data->key_gaze));
+      REGARD_RETURN_IF_ERROR(internal::WriteStageRecord(dir / "gaze.key", data->key_gaze, dir, {por}));
     }
     for (const ViewingEvent& e : data->events) {
       if (e.type != EventKind::kFixation && e.type != EventKind::kPursuit) continue;
@@ -267,7 +271,7 @@ class Runner {
     h.Add("regard " REGARD_VERSION " bake\n" + data->key_gaze + "\n" + BakeSettings(study.pipeline));
     data->key_bake = h.Hex();
     const fs::path att = dir / "attention";
-    if (ReadKey(dir / "bake.key") == data->key_bake && AllExist({att})) {
+    if (internal::StageUnchanged(dir / "bake.key", data->key_bake, dir, {att})) {
       out->bake_cached = true;
       return OkStatus();
     }
@@ -319,7 +323,7 @@ class Runner {
     fs::remove_all(att, ec);
     fs::rename(tmp, att, ec);
     if (ec) return IoError(att.string() + ": cannot move the finished textures into place: " + ec.message());
-    return WriteFileAtomically(dir / "bake.key", data->key_bake);
+    return internal::WriteStageRecord(dir / "bake.key", data->key_bake, dir, {att});
   }
 
   scene::RayCaster* Caster(Worker* w) {
@@ -362,6 +366,8 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   std::error_code ec;
   fs::create_directories(c.out, ec);
   if (ec) return IoError(c.out.string() + ": cannot create the output folder: " + ec.message());
+  // One run a results folder: a second one on the same folder is refused, not interleaved.
+  REGARD_ASSIGN_OR_RETURN(FolderLock lock, FolderLock::Acquire(c.out, "regard run " + study.path));
   RunSummary summary;
   summary.out = c.out.string();
   {
@@ -436,7 +442,7 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
          "\n");
   for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_bake + "\n");
   const std::string summary_key = hs.Hex();
-  if (ReadKey(c.out / "summary.key") == summary_key && AllExist({c.out / "index.html", c.out / "run.json"})) {
+  if (internal::StageUnchanged(c.out / "summary.key", summary_key, c.out, {c.out / "index.html", c.out / "run.json"})) {
     summary.summary_cached = true;
     for (std::size_t i : ok) runner.Progress("report", study.participants[i].id, true);
     return summary;
@@ -451,7 +457,8 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
         return in;
       }(),
       [&](const std::string& who) { runner.Progress("report", who, false); }));
-  REGARD_RETURN_IF_ERROR(WriteFileAtomically(c.out / "summary.key", summary_key));
+  REGARD_RETURN_IF_ERROR(
+      internal::WriteStageRecord(c.out / "summary.key", summary_key, c.out, SummaryOutputs(c.out)));
   return summary;
 }
 

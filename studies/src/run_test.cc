@@ -277,6 +277,52 @@ TEST(RunStudy, ASecondRunDoesNothingAndAChangedSettingRerunsOnlyWhatDependsOnIt)
   EXPECT_EQ(cached["bake"], 3);
   EXPECT_FALSE(fs::exists(p1 / "attention.partial"));
   EXPECT_FALSE(fs::exists(p1 / "attention" / "half.exr"));
+
+  // Outputs lost or changed behind the run's back (a second process, a hand edit): a stage is
+  // unchanged only if every output it recorded is there with its hash.
+  const fs::path p2 = fs::path(o.out) / "participants" / "novice-02";
+  std::vector<fs::path> textures;
+  for (const fs::path& t : fs::directory_iterator(p2 / "attention"))
+    if (t.extension() == ".exr") textures.push_back(t);
+  ASSERT_GE(textures.size(), 2u);
+  fs::remove(textures[0]);
+  std::ofstream(textures[1], std::ios::app) << "x";
+  std::ofstream(p1 / "por.tsv", std::ios::app) << "x";
+  fs::remove(fs::path(o.out) / "tables" / "similarity.csv");
+  cached.clear(), ran.clear();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  EXPECT_EQ(ran["gaze"], 1);  // expert-01's damaged por.tsv, written again the same
+  EXPECT_EQ(ran["bake"], 1);  // novice-02's damaged textures (expert-01's bake inputs did not change)
+  EXPECT_EQ(cached["bake"], 3);
+  EXPECT_EQ(ran["report"], 4);
+  EXPECT_TRUE(fs::exists(textures[0]));
+  EXPECT_TRUE(fs::exists(fs::path(o.out) / "tables" / "similarity.csv"));
+  cached.clear(), ran.clear();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  EXPECT_EQ(cached["bake"], 4);
+  EXPECT_EQ(ran.size(), 0u);
+}
+
+TEST(RunStudy, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
+  const Fixture f = MakeStudy(1, 5);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  fs::create_directories(o.out);
+  {
+    // Another process's lock is a lock of another open file: the same as a second process.
+    auto held = FolderLock::Acquire(o.out, "regard run elsewhere.yaml");
+    ASSERT_TRUE(held.ok()) << held.status().ToString();
+    auto refused = RunStudy(*study, o);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_NE(refused.status().message().find(o.out + ": another regard process is writing into this folder (pid "),
+              std::string::npos)
+        << refused.status().message();
+    EXPECT_NE(refused.status().message().find("regard run elsewhere.yaml"), std::string::npos);
+    EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants"));  // nothing written
+  }
+  EXPECT_TRUE(RunStudy(*study, o).ok());  // released
 }
 
 TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
