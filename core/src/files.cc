@@ -14,6 +14,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "regard/core/hash.h"
+
 namespace regard {
 
 Status WriteFileAtomically(const std::filesystem::path& path, std::string_view bytes) {
@@ -164,9 +166,15 @@ FolderLock::~FolderLock() {
 }
 
 std::string SafeFileName(std::string name) {
+  const std::string original = name;
   for (char& c : name)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
-  return name;
+  if (!name.empty() && name.front() == '.') name.front() = '_';
+  if (name == original && name.size() <= kMaxFileNameChars && !name.empty()) return name;
+  if (name.size() > kMaxFileNameChars) name.resize(kMaxFileNameChars);
+  Hasher h;
+  h.Add(original);
+  return name + "-" + h.Hex().substr(0, 8);
 }
 
 }  // namespace regard

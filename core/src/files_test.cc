@@ -39,7 +39,17 @@ TEST(Files, AFailedWriteNamesThePathAndKeepsWhatWasThere) {
 
 TEST(Files, SafeFileNamesKeepLettersDigitsAndPunctuationThatFilesAllow) {
   EXPECT_EQ(SafeFileName("product_0_1_can.v2-x"), "product_0_1_can.v2-x");
-  EXPECT_EQ(SafeFileName("Poster/Left side:1"), "Poster_Left_side_1");
+  const std::string replaced = SafeFileName("Poster/Left side:1");
+  EXPECT_EQ(replaced.substr(0, 19), "Poster_Left_side_1-");
+  EXPECT_EQ(replaced.size(), 27u);
+  EXPECT_NE(SafeFileName("a/b"), SafeFileName("a_b"));  // never one file for two names
+  EXPECT_EQ(SafeFileName("a_b"), "a_b");
+  EXPECT_EQ(SafeFileName("a/b"), SafeFileName("a/b"));
+  EXPECT_EQ(SafeFileName("..").substr(0, 3), "_.-");
+  EXPECT_EQ(SafeFileName("").size(), 9u);
+  const std::string long_name(308, 'n');
+  EXPECT_EQ(SafeFileName(long_name).size(), kMaxFileNameChars + 9);
+  EXPECT_NE(SafeFileName(long_name), SafeFileName(long_name + "x"));
 }
 
 TEST(Files, OnlyRegularFilesAreReadAndNeverWaitedOn) {

@@ -3,6 +3,9 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "regard/testing/support.h"
 
 namespace regard::heatmap {
@@ -30,6 +33,35 @@ TEST(AttentionExr, RoundTripIsExactWithMetadata) {
   EXPECT_EQ(back->metadata.at("viewer"), "P07");
   EXPECT_FALSE(ReadAttentionExr("/nonexistent.exr").ok());
   EXPECT_FALSE(WriteAttentionExr(t, "/nonexistent/dir/x.exr", {}).ok());
+}
+
+// Target names come from a stranger's scene: a 308-character node name, and two names that differ
+// only where file names cannot ("a/b" and "a_b"), each get a file of their own, named in full in
+// its metadata.
+TEST(AttentionSetFiles, LongAndCollidingNamesEachGetTheirOwnFile) {
+  AttentionSet set;
+  const std::string long_name = "product_" + std::string(300, 'x');
+  set.names = {long_name, "a/b", "a_b"};
+  for (int k = 0; k < 3; ++k) set.textures.push_back(Blob());
+  set.textures[1].Add(0, 0, 1.0);  // three different textures
+  set.textures[2].Add(0, 0, 2.0);
+  const auto dir = testing::TempDir() / "names";
+  SetWriteOptions o;
+  o.jobs = 1;
+  ASSERT_TRUE(WriteAttentionSet(set, {}, dir, o).ok());
+  std::size_t exr = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir)) {
+    EXPECT_LE(f.path().filename().string().size(), 255u);
+    if (f.path().extension() != ".exr") continue;
+    ++exr;
+    auto back = ReadAttentionExr(f.path().string());
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    const std::string name = back->metadata.at("target");
+    const auto k = static_cast<std::size_t>(std::find(set.names.begin(), set.names.end(), name) - set.names.begin());
+    ASSERT_LT(k, 3u) << name;
+    EXPECT_EQ(back->values, set.textures[k].ToFloat()) << name;
+  }
+  EXPECT_EQ(exr, 3u);
 }
 
 TEST(DifferencePng, RedWhereAHoldsMoreBlueWhereBDoesClearWhereEqual) {

@@ -310,28 +310,16 @@ Status ReadDelimited(LineReader& in, ReadContext& ctx, Recording* out) {
     return OkStatus();
   };
   const double sample_ns = 1e9 / m.rate_hz;
+  const double unit_ns = m.time_unit == TimeUnit::kNs   ? 1.0
+                         : m.time_unit == TimeUnit::kUs ? 1e3
+                         : m.time_unit == TimeUnit::kMs ? 1e6
+                         : m.time_unit == TimeUnit::kS  ? 1e9
+                                                        : sample_ns;
   Columns c;
   auto parse_row = [&](const std::vector<std::string_view>& f, std::int64_t) -> std::string {
     Row r(f, c);
     GazeSample s;
-    const double tv = r.Required(t);
-    switch (m.time_unit) {
-      case TimeUnit::kNs:
-        s.time = static_cast<Timestamp>(std::llround(tv));
-        break;
-      case TimeUnit::kUs:
-        s.time = FromMicroseconds(tv);
-        break;
-      case TimeUnit::kMs:
-        s.time = FromMilliseconds(tv);
-        break;
-      case TimeUnit::kS:
-        s.time = FromSeconds(tv);
-        break;
-      case TimeUnit::kSample:
-        s.time = static_cast<Timestamp>(std::llround(tv * sample_ns));
-        break;
-    }
+    s.time = r.RequiredTime(t, unit_ns);
     for (int e = 0; e < kNumEyes; ++e) {
       if (!m.eyes[e].present) continue;
       EyeSample& eye = s.eyes[static_cast<std::size_t>(e)];

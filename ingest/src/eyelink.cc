@@ -88,21 +88,26 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
       const std::size_t need = layout.numeric();
       std::string problem;
       double v[16];
+      Timestamp sample_time = 0;
       if (tok.size() < need) {
         problem = "expected at least " + std::to_string(need) +
                   " fields for this block's SAMPLES layout, got " + std::to_string(tok.size());
         if (in.last_line_unterminated()) problem = "the last line is cut off: " + problem;
+      } else if (in.last_line_unterminated() && tok.size() == need) {
+        // edf2asc ends every sample with its flags ("...", "....."): a last line without them was cut.
+        problem = "the last line is cut off: its flags field is missing (its last value may be short)";
       } else {
         for (std::size_t k = 0; k < need && problem.empty(); ++k)
-          if (!Value(tok[k], &v[k]) || (k == 0 && !std::isfinite(v[0])))
-            problem = "field " + std::to_string(k + 1) + ": expected a number or '.', got " + Quoted(tok[k]);
+          if (!Value(tok[k], &v[k]) || (k == 0 && !ToTimestamp(v[0], 1e6, &sample_time)))
+            problem = k == 0 ? "field 1: expected a time in milliseconds, got " + Quoted(tok[k])
+                             : "field " + std::to_string(k + 1) + ": expected a number or '.', got " + Quoted(tok[k]);
       }
       if (!problem.empty()) {
         REGARD_RETURN_IF_ERROR(bad.Report(in.line_number(), problem));
         continue;
       }
       GazeSample s;
-      s.time = FromMilliseconds(v[0]);
+      s.time = sample_time;
       std::size_t k = 1;
       for (int e = 0; e < 2; ++e) {
         if (!layout.eye[e]) continue;
@@ -122,9 +127,7 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
     const std::string_view key = tok[0];
     auto time_of = [&](std::size_t i, Timestamp* t) {
       double ms;
-      if (i >= tok.size() || !ParseDouble(tok[i], &ms)) return false;
-      *t = FromMilliseconds(ms);
-      return true;
+      return i < tok.size() && ParseDouble(tok[i], &ms) && ToTimestamp(ms, 1e6, t);
     };
     if (key == "**") {
       saw_header = true;
@@ -235,7 +238,8 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
         problem = std::string(key) + ": expected an eye (L or R) and " + std::to_string(need - 2) + " values";
       } else {
         for (std::size_t k = 2; k < need && problem.empty(); ++k)
-          if (!Value(tok[k], &v[k]) || (k < 5 && !std::isfinite(v[k])))
+          if (!Value(tok[k], &v[k]) || (k < 4 && !(std::abs(v[k]) * 1e6 <= kMaxTimeNs)) ||
+              (k == 4 && !std::isfinite(v[k])))
             problem = std::string(key) + ": field " + std::to_string(k + 1) + ": expected a number, got " +
                       Quoted(tok[k]);
       }

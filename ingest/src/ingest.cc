@@ -207,8 +207,12 @@ Result<Recording> Read(LineReader& in, const std::filesystem::path& path, const 
   rec.info.source_file = in.name();
   detail::ReadContext ctx{options, path, {}};
   REGARD_RETURN_IF_ERROR(reader->read(in, ctx, &rec));
-  if (in.last_line_unterminated() && options.on_malformed == MalformedRowPolicy::kSkip)
-    rec.info.warnings.push_back("the last line has no line ending (the file may have been cut off)");
+  // A cut inside a line's last field leaves a row of the right shape (EyeLink's pupil 106 for
+  // 1061.0): whatever the policy, a last line without its line end is named.
+  if (in.last_line_unterminated())
+    rec.info.warnings.push_back(in.name() + ":" + std::to_string(in.line_number()) +
+                                ": the last line has no line end: the file may have been cut off there, "
+                                "so its last values may be short");
   REGARD_RETURN_IF_ERROR(ApplyTimestampChecks(ctx.pauses, options.timestamps, &rec));
   return rec;
 }

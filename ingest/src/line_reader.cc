@@ -129,6 +129,12 @@ std::string_view LineReader::Peek(std::size_t n) {
   return {buf_.get() + begin_, std::min(n, end_ - begin_)};
 }
 
+// A UTF-8 byte-order mark before the first line (Windows tools write one) is not part of it: the
+// JSON readers would not parse it, the CSV readers would not find their first column.
+void LineReader::DropByteOrderMark(std::string_view* line) const {
+  if (line_number_ == 1 && line->size() >= 3 && line->compare(0, 3, "\xEF\xBB\xBF") == 0) line->remove_prefix(3);
+}
+
 bool LineReader::Next(std::string_view* line) {
   if (!status_.ok()) return false;
   std::size_t scan_from = begin_;
@@ -144,6 +150,7 @@ bool LineReader::Next(std::string_view* line) {
       bytes_total_ += static_cast<std::int64_t>(consumed);
       ++line_number_;
       unterminated_ = false;
+      DropByteOrderMark(line);
       return true;
     }
     std::size_t scanned = end_ - begin_;
@@ -159,6 +166,7 @@ bool LineReader::Next(std::string_view* line) {
       begin_ = end_;
       ++line_number_;
       unterminated_ = true;
+      DropByteOrderMark(line);
       return true;
     }
     scan_from = begin_ + scanned;

@@ -2,6 +2,9 @@
 // key) and what was expected — and under --on-malformed skip, the rows around it are kept.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <filesystem>
+
 #include "regard/ingest/ingest.h"
 #include "regard/testing/support.h"
 
@@ -172,6 +175,98 @@ TEST(Malformed, OptionsCheckNamesTheField) {
   EXPECT_EQ(o.Check(), "min_confidence: must be in [0, 1]");
   auto r = ReadRecordingFromMemory("x", "m", o);
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+}
+
+// The first `lines` lines of a real file with field `field` of line `line` replaced by `value`.
+std::string WithField(const std::string& text, int lines, int line, int field, char delim, const std::string& value) {
+  std::string out;
+  std::size_t at = 0;
+  for (int l = 1; l <= lines && at < text.size(); ++l) {
+    std::size_t end = text.find('\n', at);
+    std::string row = text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    if (l == line) {
+      std::size_t b = 0;
+      for (int f = 0; f < field; ++f) b = row.find(delim, b) + 1;
+      const std::size_t e = row.find(delim, b);
+      row = row.substr(0, b) + value + (e == std::string::npos ? "" : row.substr(e));
+    }
+    out += row + "\n";
+    at = end == std::string::npos ? text.size() : end + 1;
+  }
+  return out;
+}
+
+// NaN, ±inf, 1e308 and 2^63 are no times: each is a malformed row naming the line, in every reader
+// (not "399 samples over −9223370818.94 s").
+TEST(Malformed, NonFiniteAndOutOfRangeTimesAreMalformedRows) {
+  const std::vector<std::string> bad = {"nan", "inf", "-inf", "1e308", "9223372036854775808"};
+  for (const std::string& v : bad) {
+    const std::string csv = kPupilHeader + PupilRow(1.0) + PupilRow(1.01) + PupilRow(1.02);
+    auto pupil = ReadRecordingFromMemory(WithField(csv, 4, 3, 0, ',', v), "gaze_positions.csv");
+    EXPECT_NE(Error(pupil).find("gaze_positions.csv:3: column 'gaze_timestamp': '" + v + "' is not a time"),
+              std::string::npos)
+        << v << ": " << Error(pupil);
+    const std::string head =
+        "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
+    auto asc = ReadRecordingFromMemory(head + "10\t1.0\t2.0\t900.0\t...\n" + v + "\t1.0\t2.0\t900.0\t...\n", "s.asc");
+    // (A line that starts with a letter is no sample line in an ASC file: "nan" is another record.)
+    if (std::isdigit(static_cast<unsigned char>(v[0]))) {
+      EXPECT_NE(Error(asc).find("s.asc:5: field 1: expected a time in milliseconds, got '" + v + "'"),
+              std::string::npos)
+        << v << ": " << Error(asc);
+    }
+    const std::string g3 = "{\"type\":\"gaze\",\"timestamp\":0.01,\"data\":{}}\n";
+    if (v != "nan" && v != "inf" && v != "-inf") {  // JSON has no NaN or infinity
+      auto tobii = ReadRecordingFromMemory(g3 + "{\"type\":\"gaze\",\"timestamp\":" + v + ",\"data\":{}}\n",
+                                           "gazedata", Format("tobii-g3"));
+      EXPECT_NE(Error(tobii).find("gazedata:2: key 'timestamp': "), std::string::npos) << v << ": " << Error(tobii);
+    }
+  }
+  // The generic reader, with the mapping of the Andersson et al. files (time in samples).
+  IngestOptions mapped;
+  mapped.format = "delimited";
+  mapped.mapping_file = std::filesystem::path(REGARD_SOURCE_DIR) / "bench/data/andersson2017.format.yaml";
+  auto d = ReadRecordingFromMemory("sample\tx_px\ty_px\tpupil_col3_vertical_px\tlabel\n0\t1\t2\t3\t1\n1e308\t1\t2\t3\t1\n",
+                                   "a.tsv", mapped);
+  EXPECT_NE(Error(d).find("a.tsv:3: column 'sample': '1e308' is not a time"), std::string::npos) << Error(d);
+  REGARD_DATA_OR_SKIP(pico, "eyedentify3d/Pico_Neo_3_Pro/boxing_VR.csv");
+  const std::string text = testing::ReadGunzip(pico);
+  auto p = ReadRecordingFromMemory(WithField(text, 5, 3, 3, '\t', "nan"), "boxing_VR.csv", Format("pico"));
+  EXPECT_NE(Error(p).find("boxing_VR.csv:3: column 'Timeline': 'nan' is not a time"), std::string::npos) << Error(p);
+}
+
+// A UTF-8 byte-order mark (Windows tools write one) before the first JSON line is not JSON's.
+TEST(Malformed, AByteOrderMarkBeforeTheFirstJsonLineIsDropped) {
+  const std::string bom = "\xEF\xBB\xBF";
+  auto g3 = ReadRecordingFromMemory(bom + "{\"type\":\"gaze\",\"timestamp\":0.01,\"data\":{}}\n"
+                                          "{\"type\":\"gaze\",\"timestamp\":0.02,\"data\":{}}\n",
+                                    "gazedata", Format("tobii-g3"));
+  ASSERT_TRUE(g3.ok()) << Error(g3);
+  EXPECT_EQ(g3->samples.size(), 2u);
+  auto g2 = ReadRecordingFromMemory(bom + "{\"ts\":1,\"s\":0,\"gidx\":5,\"gp\":[0.5,0.5]}\n"
+                                          "{\"ts\":20000,\"s\":0,\"gidx\":6,\"gp\":[0.5,0.5]}\n",
+                                    "livedata.json", Format("tobii-g2"));
+  ASSERT_TRUE(g2.ok()) << Error(g2);
+  EXPECT_EQ(g2->samples.size(), 2u);
+}
+
+// A cut inside the last field of the last line leaves a row of the right shape: EyeLink's samples
+// end with their flags, so one without them is cut; elsewhere the missing line end is named.
+TEST(Malformed, ACutInsideTheLastFieldIsCaughtOrNamed) {
+  const std::string head =
+      "** CONVERTED FROM x.edf\nSTART\t10 \tLEFT\tSAMPLES\tEVENTS\nSAMPLES\tGAZE\tLEFT\tRATE\t500.00\n";
+  auto asc = ReadRecordingFromMemory(head + "10\t1.0\t2.0\t1061.0\t...\n12\t1.0\t2.0\t106", "s.asc");
+  EXPECT_NE(Error(asc).find("s.asc:5: the last line is cut off: its flags field is missing"), std::string::npos)
+      << Error(asc);
+  auto whole = ReadRecordingFromMemory(head + "10\t1.0\t2.0\t1061.0\t...\n12\t1.0\t2.0\t1061.0\t...", "s.asc");
+  EXPECT_TRUE(whole.ok()) << Error(whole);
+  const std::string csv = kPupilHeader + PupilRow(1.0) + PupilRow(1.01);
+  auto cut = ReadRecordingFromMemory(csv.substr(0, csv.size() - 3), "g.csv");  // "0.9" of "0.99"
+  ASSERT_TRUE(cut.ok()) << Error(cut);
+  ASSERT_FALSE(cut->info.warnings.empty());
+  EXPECT_EQ(cut->info.warnings.back(),
+            "g.csv:3: the last line has no line end: the file may have been cut off there, so its last "
+            "values may be short");
 }
 
 }  // namespace

@@ -46,7 +46,7 @@ Status ReadPupilFixations(const std::filesystem::path& path, const IngestOptions
                       VendorEvent e;
                       e.kind = EventKind::kFixation;
                       e.vendor_id = static_cast<std::int64_t>(r.Number(id));
-                      e.start = FromSeconds(r.Required(start));
+                      e.start = r.RequiredTime(start, 1e9);
                       e.duration_ms = r.Required(dur);
                       e.end = e.start + FromMilliseconds(e.duration_ms);
                       e.position = Vec2d(r.Number(nx), 1.0 - r.Number(ny));
@@ -74,8 +74,8 @@ Status ReadPupilBlinks(const std::filesystem::path& path, const IngestOptions& o
                       VendorEvent e;
                       e.kind = EventKind::kBlink;
                       e.vendor_id = static_cast<std::int64_t>(r.Number(id));
-                      e.start = FromSeconds(r.Required(start));
-                      e.end = FromSeconds(r.Required(end));
+                      e.start = r.RequiredTime(start, 1e9);
+                      e.end = r.RequiredTime(end, 1e9);
                       e.duration_ms = r.Number(dur) * 1e3;  // Pupil writes blink durations in seconds
                       if (!r.ok()) return r.error();
                       out->events.push_back(e);
@@ -128,7 +128,7 @@ Status ReadPupilCore(LineReader& in, ReadContext& ctx, Recording* out) {
       [&](const std::vector<std::string_view>& f, std::int64_t) -> std::string {
         Row r(f, c);
         GazeSample s;
-        s.time = FromSeconds(r.Required(t));
+        s.time = r.RequiredTime(t, 1e9);
         s.confidence = static_cast<float>(r.Required(conf));
         const bool confident = s.confidence >= min_conf;
         // Which eyes: the "-0" / "-1" suffixes of the pupil datums in base_data.

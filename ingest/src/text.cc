@@ -113,6 +113,15 @@ double Row::Required(int col) {
   return Number(col);
 }
 
+Timestamp Row::RequiredTime(int col, double ns_per_unit) {
+  const double v = Required(col);
+  Timestamp t = 0;
+  if (!ToTimestamp(v, ns_per_unit, &t) && error_.empty())
+    error_ = "column '" + columns_.name(col) + "': " + Quoted(Text(col)) +
+             " is not a time (expected a finite number within about 126 years of the clock's zero)";
+  return t;
+}
+
 Status MalformedRows::Report(std::int64_t line, const std::string& what) {
   std::string message = At(file_, line) + what;
   if (policy_ == MalformedRowPolicy::kError)

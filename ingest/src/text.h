@@ -56,6 +56,9 @@ class Row {
   double Number(int col);
   // The number in column `col`; an empty field is an error.
   double Required(int col);
+  // The time in column `col`, in units of `ns_per_unit` nanoseconds (1e9: seconds); an empty,
+  // non-finite or out-of-range time (core/time.h, kMaxTimeNs) is an error.
+  Timestamp RequiredTime(int col, double ns_per_unit);
   std::string_view Text(int col) const {
     return col >= 0 && static_cast<std::size_t>(col) < fields_.size() ? fields_[static_cast<std::size_t>(col)]
                                                                       : std::string_view();

@@ -170,7 +170,11 @@ Status ReadTobiiG2(LineReader& in, ReadContext& ctx, Recording* out) {
       REGARD_RETURN_IF_ERROR(JsonRowError(bad, in, problem));
       continue;
     }
-    const Timestamp t = FromMicroseconds(static_cast<double>(ts));
+    Timestamp t = 0;
+    if (!ToTimestamp(static_cast<double>(ts), 1e3, &t)) {
+      REGARD_RETURN_IF_ERROR(JsonRowError(bad, in, "key 'ts': " + std::to_string(ts) + " µs is not a time"));
+      continue;
+    }
     if (key == kAc || key == kGy) {
       ImuSample s;
       s.time = t;
@@ -332,8 +336,13 @@ Status ForEachG3Line(LineReader& in, const IngestOptions& options, RecordingInfo
         else if (!std::isfinite(ts))
           problem = "key 'timestamp': must come before 'data'";
         else {
-          Status st = on_data(type, FromSeconds(ts), data);
-          if (!st.ok()) problem = st.message();
+          Timestamp t = 0;
+          if (!ToTimestamp(ts, 1e9, &t)) {
+            problem = "key 'timestamp': " + Quoted(std::to_string(ts)) + " s is not a time";
+          } else {
+            Status st = on_data(type, t, data);
+            if (!st.ok()) problem = st.message();
+          }
         }
       }
       if (!problem.empty()) break;

@@ -135,7 +135,7 @@ Status ReadPico(LineReader& in, ReadContext& ctx, Recording* out) {
       [&](const std::vector<std::string_view>& f, std::int64_t) -> std::string {
         Row r(f, c);
         GazeSample s;
-        s.time = FromSeconds(r.Required(t));
+        s.time = r.RequiredTime(t, 1e9);
         bool blinking[2], pose_ok[2];
         for (int e = 0; e < 2; ++e) {
           EyeSample& eye = s.eye(e == 0 ? Eye::kLeft : Eye::kRight);

@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include "regard/core/files.h"
+
 namespace regard::studies {
 namespace {
 
@@ -186,10 +188,30 @@ class Checker {
   std::vector<std::string> errors_;
 };
 
-bool ValidId(const std::string& id) {
-  return !id.empty() && std::all_of(id.begin(), id.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-  });
+// Ids name folders and files of the results (participants/<id>/, subgroups/<name>/), on any file
+// system the results may be copied to: what is wrong with `id` as such a name, or "" if nothing.
+constexpr std::size_t kMaxIdLength = 64;
+std::string IdProblem(const std::string& id) {
+  if (id.empty()) return "is empty";
+  if (id.size() > kMaxIdLength)
+    return "has " + std::to_string(id.size()) + " characters; at most " + std::to_string(kMaxIdLength) +
+           " (it names folders)";
+  if (!std::all_of(id.begin(), id.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+      }))
+    return "use letters, digits, '-', '_' and '.' only (it names folders)";
+  if (id.front() == '.') return "may not start with '.' (it names folders: '.' and '..' are not names, '.x' is hidden)";
+  std::string upper = id.substr(0, id.find('.'));
+  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  static const std::set<std::string> kReserved = {"CON", "PRN", "AUX", "NUL", "COM1", "COM2", "COM3", "COM4",
+                                                  "COM5", "COM6", "COM7", "COM8", "COM9", "LPT1", "LPT2", "LPT3",
+                                                  "LPT4", "LPT5", "LPT6", "LPT7", "LPT8", "LPT9"};
+  if (kReserved.count(upper)) return "is a reserved file name on Windows (the results could not be copied there)";
+  return "";
+}
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
 }
 
 void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
@@ -308,13 +330,14 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
       continue;
     Participant part;
     part.line = static_cast<int>(p.Mark().line) + 1;
-    if (c.Text(p, key, "id", &part.id, true) && !part.id.empty()) {
-      if (!ValidId(part.id)) {
+    if (c.Text(p, key, "id", &part.id, true)) {
+      if (const std::string why = IdProblem(part.id); !why.empty()) {
+        c.Error(p["id"], key + ".id", "'" + Excerpt(part.id, 40) + "' " + why);
+      } else if (auto [it, fresh] = first_line.emplace(Lower(part.id), part.line); !fresh) {
+        // Case-insensitive file systems (macOS, Windows) would merge their folders.
         c.Error(p["id"], key + ".id",
-                "'" + part.id + "': use letters, digits, '-', '_' and '.' only (it names folders)");
-      } else if (auto [it, fresh] = first_line.emplace(part.id, part.line); !fresh) {
-        c.Error(p["id"], key + ".id",
-                "'" + part.id + "' is used twice (first at line " + std::to_string(it->second) + ")");
+                "'" + part.id + "' is used twice (first at line " + std::to_string(it->second) +
+                ", letter case aside)");
       }
     }
     if (const YAML::Node a = p["attributes"]) {
@@ -391,10 +414,9 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
   if (n && n.IsMap())
     for (const auto& kv : n) {
       const std::string name = kv.first.Scalar();
-      if (!ValidId(name)) {
+      if (const std::string why = IdProblem(name); !why.empty()) {
         failed.insert(name);
-        c.Error(kv.first, "subgroups." + name,
-                "use letters, digits, '-', '_' and '.' only (it names folders)");
+        c.Error(kv.first, "subgroups." + Excerpt(name, 40), "the name " + why);
         continue;
       }
       if (!kv.second.IsScalar()) {
@@ -469,8 +491,8 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
         {"study", "scene", "participants", "pipeline", "subgroups", "comparisons", "statistics", "outputs"});
   s.name = fs::path(path).stem().string();
   c.Text(root, "", "study", &s.name);
-  if (!ValidId(s.name))
-    c.Error(root["study"], "study", "'" + s.name + "': use letters, digits, '-', '_' and '.' only");
+  if (const std::string why = IdProblem(s.name); !why.empty())
+    c.Error(root["study"], "study", "'" + Excerpt(s.name, 40) + "' " + why);
   if (const YAML::Node sc = root["scene"]; !sc) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
   } else if (c.Map(sc, "scene", {"file", "targets", "loop_animations"})) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "regard/testing/support.h"
 
 namespace regard::studies {
@@ -173,7 +175,7 @@ comparisons:
           "'file'?",
       path + ":2:3: scene.file: missing (required)",
       path + ":7:13: participants[0].format: unknown format 'tobi-g3' (expected one of: ",
-      path + ":8:9: participants[1].id: 'p01' is used twice (first at line 4)",
+      path + ":8:9: participants[1].id: 'p01' is used twice (first at line 4, letter case aside)",
       path + ":9:16: participants[1].recording: no such file or folder: " +
           (dir / "p09" / "gazedata.gz").string(),
       path + ":10:17: participants[1].head_fixed: expected true or false, got 'maybe'",
@@ -192,6 +194,45 @@ comparisons:
           "number) "
           "after the comparison, got 'novice' (quote text: \"novice\")",
       path + ":19:15: comparisons[0]: no subgroup named 'beginners' (subgroups: all)",
+  };
+  ASSERT_EQ(lines.size(), want.size()) << s.status().message();
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(lines[i].substr(0, want[i].size()), want[i]) << i;
+}
+
+// Ids name folders of the results: '..' would write a participant's outputs into the results'
+// root, '' names no folder, and 300 characters pass no file system.
+TEST(Study, IdsAreValidFileNamesOnEveryFileSystem) {
+  const fs::path dir = StudyDir();
+  const std::string path = (dir / "ids.yaml").string();
+  const std::string text = R"(scene: {file: shelf.glb}
+participants:
+  - {id: "..", recording: p01/gazedata.gz}
+  - {id: ".", recording: p01/gazedata.gz}
+  - {id: "", recording: p01/gazedata.gz}
+  - {id: )" + std::string(300, 'a') + R"(, recording: p01/gazedata.gz}
+  - {id: CON, recording: p01/gazedata.gz}
+  - {id: P02, recording: p02/gazedata.gz}
+  - {id: p02, recording: p02/gazedata.gz}
+  - {id: "a/b", recording: p03/gazedata.gz}
+subgroups:
+  "..": "true"
+  aux.txt: "true"
+)";
+  auto s = ParseStudy(text, path);
+  ASSERT_FALSE(s.ok());
+  std::vector<std::string> lines;
+  std::stringstream in(s.status().message());
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  const std::vector<std::string> want = {
+      path + ":3:10: participants[0].id: '..' may not start with '.'",
+      path + ":4:10: participants[1].id: '.' may not start with '.'",
+      path + ":5:10: participants[2].id: '' is empty",
+      path + ":6:10: participants[3].id: '" + std::string(40, 'a') + "… (300 characters)' has 300 characters; at most 64",
+      path + ":7:10: participants[4].id: 'CON' is a reserved file name on Windows",
+      path + ":9:10: participants[6].id: 'p02' is used twice (first at line 8, letter case aside)",
+      path + ":10:10: participants[7].id: 'a/b' use letters, digits, '-', '_' and '.' only",
+      path + ":12:3: subgroups...: the name may not start with '.'",
+      path + ":13:3: subgroups.aux.txt: the name is a reserved file name on Windows",
   };
   ASSERT_EQ(lines.size(), want.size()) << s.status().message();
   for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(lines[i].substr(0, want[i].size()), want[i]) << i;

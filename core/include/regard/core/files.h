@@ -38,7 +38,13 @@ Result<std::filesystem::path> ResolveInside(const std::filesystem::path& path,
 // length where it was cut: for quoting untrusted input in an error message.
 std::string Excerpt(std::string_view text, std::size_t max_chars = 80);
 
-// A name safe as a file name: every character but letters, digits, '-', '_' and '.' becomes '_'.
+// A name safe as a file name, the same for the same name wherever it is made: every character but
+// letters, digits, '-', '_' and '.' becomes '_', and so does a leading '.'. Where that changed the
+// name, or it is longer than kMaxFileNameChars (then cut there), '-' and 8 hex digits of the
+// name's hash follow, so that two names never share a file ("a/b" and "a_b") and none is too long
+// for a file system with the suffixes regard adds (".diff.emissive.png"). Outputs keep the full
+// name in their metadata.
+inline constexpr std::size_t kMaxFileNameChars = 100;
 std::string SafeFileName(std::string name);
 
 // An exclusive lock on a folder that regard writes into (a study's results): flock(2) on

@@ -27,4 +27,17 @@ inline Timestamp FromSeconds(double s) { return static_cast<Timestamp>(std::llro
 inline Timestamp FromMilliseconds(double ms) { return static_cast<Timestamp>(std::llround(ms * 1e6)); }
 inline Timestamp FromMicroseconds(double us) { return static_cast<Timestamp>(std::llround(us * 1e3)); }
 
+// The times a file may hold: finite and within ±kMaxTimeNs of its clock's zero (about 126 years,
+// so that Unix times in nanoseconds fit). Readers take anything else (NaN, ±inf, 1e308, 2^63) as a
+// malformed row rather than a sample "over −9223370818.94 s".
+inline constexpr double kMaxTimeNs = 4e18;
+// `value` in units of `ns_per_unit` nanoseconds (1e9 for seconds) as a Timestamp, if it is such a
+// time; false otherwise (and *out untouched).
+inline bool ToTimestamp(double value, double ns_per_unit, Timestamp* out) {
+  const double ns = value * ns_per_unit;
+  if (!(std::abs(ns) <= kMaxTimeNs)) return false;  // NaN fails the comparison too
+  *out = static_cast<Timestamp>(std::llround(ns));
+  return true;
+}
+
 }  // namespace regard

@@ -24,7 +24,8 @@ class LineReader {
   LineReader& operator=(LineReader&&) noexcept;
   ~LineReader();
 
-  // The next line without its line ending ("\n" or "\r\n"). Returns false at the end of input or
+  // The next line without its line ending ("\n" or "\r\n"), and the first without a UTF-8
+  // byte-order mark. Returns false at the end of input or
   // on a read error; then status() tells which. Bytes past the view's end up to
   // kPadding are readable (for simdjson), but their content is unspecified.
   bool Next(std::string_view* line);
@@ -51,6 +52,7 @@ class LineReader {
   struct Source;
   LineReader(std::unique_ptr<Source> source, std::string name);
   bool Fill();  // reads more input after the unconsumed bytes; false at the end
+  void DropByteOrderMark(std::string_view* line) const;
 
   std::unique_ptr<Source> source_;
   std::string name_;
