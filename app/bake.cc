@@ -32,7 +32,7 @@ void AddBake(CLI::App& app) {
     bool share_instances = false, loop = false, per_viewer = false;
     heatmap::BakeOptions options;
     heatmap::ColorOptions color;
-    double animation_start_s = 0;
+    double animation_start_s = 0, max_memory_gb = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -54,6 +54,10 @@ void AddBake(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-resolution", args->options.max_resolution, "automatic resolution: the cap")
       ->capture_default_str();
+  cmd->add_option("--max-memory", args->max_memory_gb,
+                  "GB the bake may take (default: what this machine has); a bake estimated to need more is "
+                  "refused before it starts")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--theta-deg", args->options.model.theta_deg, "angular spread of the attention (1 σ)")
       ->capture_default_str();
   cmd->add_option("--cutoff-sigmas", args->options.model.cutoff_sigmas, "nothing beyond this many σ")
@@ -89,6 +93,7 @@ void AddBake(CLI::App& app) {
   cmd->callback([args] {
     auto fail = [](const Status& s) { g_exit_code = Fail("bake", s); };
     heatmap::BakeOptions& o = args->options;
+    o.max_memory_bytes = static_cast<std::uint64_t>(args->max_memory_gb * 1e9);
     o.model.kernel = args->kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
     heatmap::ParseVisibility(args->visibility, &o.visibility);
     args->color.scale = ParseScale(args->scale);

@@ -27,6 +27,9 @@ struct SceneTargets {
 };
 Result<SceneTargets> LoadSceneTargets(const std::string& path, const std::vector<std::string>& patterns,
                                       bool share_instances, const std::string& what);
+// What the scene loader and the target selection left out or repaired, one line each on stderr, so
+// that every command that reads a scene says the same of it as `regard scene`.
+void PrintSceneWarnings(const scene::Scene& scene, const scene::TargetSet& targets);
 // --scale's text (max, percentile, absolute; CLI11 checks the choice).
 heatmap::Scale ParseScale(const std::string& text);
 

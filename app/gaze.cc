@@ -159,6 +159,7 @@ void AddGaze(CLI::App& app) {
       to.patterns = args->targets;
       auto targets = scene::SelectTargets(*sc, to);
       if (!targets.ok()) return void(g_exit_code = Fail(name, targets.status()));
+      PrintSceneWarnings(*sc, *targets);
       motion.animation_start = start + FromSeconds(args->animation_start_s);
       motion.loop = args->loop;
       if (!args->object_poses.empty()) {

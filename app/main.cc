@@ -1,5 +1,6 @@
 // regard — 3D eye-tracking studies and Attention Textures. `regard --help` lists the subcommands.
 #include <malloc.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -30,8 +31,15 @@ Result<SceneTargets> LoadSceneTargets(const std::string& path, const std::vector
   to.patterns = patterns;
   to.share_instances = share_instances;
   REGARD_ASSIGN_OR_RETURN(st.targets, scene::SelectTargets(st.scene, to));
+  PrintSceneWarnings(st.scene, st.targets);
   if (st.targets.targets.empty()) return InvalidArgument(path + ": no target has UVs " + what);
   return st;
+}
+
+void PrintSceneWarnings(const scene::Scene& scene, const scene::TargetSet& targets) {
+  for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning     %s: %s\n", scene.source_file.c_str(), w.c_str());
+  for (const std::string& w : targets.warnings)
+    std::fprintf(stderr, "warning     %s: %s\n", scene.source_file.c_str(), w.c_str());
 }
 
 heatmap::Scale ParseScale(const std::string& text) {
@@ -93,6 +101,23 @@ int main(int argc, char** argv) {
   regard::app::AddFormats(app);
   regard::app::AddEvents(app);
   regard::app::AddAgreement(app);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::bad_alloc&) {
+    // Out of memory at any depth of any command: said plainly, with what there was, not an abort.
+    std::string command = "regard";
+    for (const CLI::App* sub : app.get_subcommands()) command += " " + sub->get_name();
+    struct rusage usage {};
+    ::getrusage(RUSAGE_SELF, &usage);
+    std::fprintf(stderr,
+                 "%s: out of memory: an allocation failed after the process had used %.0f MB, of the %.0f MB it "
+                 "may use (physical memory, or the limit of ulimit -v); give it less to hold at once (a "
+                 "shorter recording, a lower texture resolution, fewer jobs) or more memory\n",
+                 command.c_str(), static_cast<double>(usage.ru_maxrss) / 1024.0,
+                 static_cast<double>(regard::heatmap::AvailableMemoryBytes()) / 1e6);
+    return 1;
+  }
   return regard::app::g_exit_code;
 }

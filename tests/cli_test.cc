@@ -221,6 +221,37 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
   EXPECT_NE(typo.out.find("expected viridis"), std::string::npos) << typo.out;
 }
 
+// A bake that cannot fit is refused with its figure before it starts; an allocation that fails
+// anyway (under ulimit -v) is reported as such, not an abort.
+TEST(Cli, ABakeTooLargeIsRefusedAndRunningOutOfMemoryIsSaidPlainly) {
+  const auto dir = regard::testing::TempDir();
+  const std::string room = std::string(REGARD_SOURCE_DIR) + "/examples/room.gltf";
+  const std::string rec = (dir / "gazedata.gz").string(), ev = (dir / "events.tsv").string(),
+                    por = (dir / "por.tsv").string(), out = (dir / "attention").string();
+  ASSERT_EQ(Regard("simulate " + rec + " --format tobii-g3 --duration 5 --seed 3").code, 0);
+  ASSERT_EQ(Regard("events " + rec + " --preset tobii-ivt --out " + ev).code, 0);
+  ASSERT_EQ(Regard("gaze " + ev + " --scene " + room + " --head-fixed --out " + por).code, 0);
+  CliRun big = Regard("bake --scene " + room + " --events " + por + " --resolution 16384 --max-memory 4 --out " + out);
+  EXPECT_EQ(big.code, 1);
+  EXPECT_NE(big.out.find(" GB, more than the 4.0 GB allowed; lower the resolution"),
+            std::string::npos)
+      << big.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+#if !defined(__SANITIZE_ADDRESS__)  // AddressSanitizer's shadow memory does not live under ulimit -v
+  const std::string cmd = "bash -c 'ulimit -v 3000000; " + std::string(REGARD_CLI) + " bake --scene " + room +
+                          " --events " + por + " --resolution 16384 --max-memory 100 --out " + out + "' 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text(8192, '\0');
+  text.resize(std::fread(text.data(), 1, text.size(), p));
+  const int status = pclose(p);
+  ASSERT_TRUE(WIFEXITED(status)) << text;  // not killed by an abort
+  EXPECT_EQ(WEXITSTATUS(status), 1) << text;
+  EXPECT_NE(text.find("regard bake: out of memory: an allocation failed after the process had used "),
+            std::string::npos)
+      << text;
+#endif
+}
+
 TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
   const auto dir = regard::testing::TempDir() / "per_viewer";
   std::filesystem::create_directories(dir);

@@ -1,5 +1,8 @@
 #include "regard/heatmap/bake.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -79,6 +82,34 @@ double TexelArea(const scene::Mesh& mesh, int resolution, int uv_set) {
   return area / uv_area / (static_cast<double>(resolution) * resolution);
 }
 
+std::uint64_t EstimateBakeBytes(const scene::Scene& scene, const scene::TargetSet& targets,
+                                const BakeOptions& options) {
+  double bytes = 0;
+  std::vector<char> surface(scene.meshes.size(), 0);
+  for (const scene::Target& t : targets.targets) {
+    const scene::Mesh& mesh = scene.meshes[static_cast<std::size_t>(t.mesh)];
+    const int res = options.resolution > 0 ? options.resolution : AutoResolution(mesh, options);
+    const double texels = static_cast<double>(res) * res;
+    const double share = std::clamp(Areas(mesh, options.uv_set).second, 0.0, 1.0);
+    if (!surface[static_cast<std::size_t>(t.mesh)]) {
+      surface[static_cast<std::size_t>(t.mesh)] = 1;
+      bytes += 28.0 * share * texels;
+    }
+    bytes += 8.0 * share * texels + 5.0 * texels;
+  }
+  return static_cast<std::uint64_t>(std::min(bytes, 1.8e19));
+}
+
+std::uint64_t AvailableMemoryBytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  std::uint64_t limit = pages > 0 && page > 0 ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page)
+                                              : std::numeric_limits<std::uint64_t>::max();
+  struct rlimit as {};
+  if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
+    limit = std::min<std::uint64_t>(limit, as.rlim_cur);
+  return limit;
+}
+
 int AutoResolution(const scene::Mesh& m, const BakeOptions& o) {
   const auto [area, uv_area] = Areas(m, o.uv_set);
   const double texel = 0.5 * o.near_m * std::tan(DegToRad(o.model.theta_deg));
@@ -122,6 +153,23 @@ Result<std::unique_ptr<Baker>> MakeBaker(Backend backend, const scene::Scene& sc
                                          const scene::TargetSet& targets, scene::RayCaster* caster,
                                          const scene::Motion* motion, const BakeOptions& options,
                                          std::string* note) {
+  const std::uint64_t need = EstimateBakeBytes(scene, targets, options),
+                      have = options.max_memory_bytes > 0 ? options.max_memory_bytes : AvailableMemoryBytes();
+  if (need > have) {
+    auto gb = [](std::uint64_t b) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.1f GB", static_cast<double>(b) / 1e9);
+      return std::string(text);
+    };
+    return InvalidArgument("bake: " + std::to_string(targets.targets.size()) + " target(s) at " +
+                           (options.resolution > 0 ? std::to_string(options.resolution) + "²"
+                                                   : "the automatic resolution (at most " +
+                                                         std::to_string(options.max_resolution) + "²)") +
+                           " need about " + gb(need) + ", more than the " + gb(have) +
+                           (options.max_memory_bytes > 0 ? " allowed" : " this machine has") +
+                           "; lower the resolution (or max_resolution), bake fewer targets at once, or allow "
+                           "more memory");
+  }
   auto cpu = [&]() -> Result<std::unique_ptr<Baker>> {
     REGARD_ASSIGN_OR_RETURN(CpuBaker b, CpuBaker::Create(scene, targets, caster, motion, options));
     return std::unique_ptr<Baker>(std::make_unique<CpuBaker>(std::move(b)));

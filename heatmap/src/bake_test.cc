@@ -6,6 +6,7 @@
 
 #include "regard/scene/shapes.h"
 #include "regard/scene/synth.h"
+#include "regard/scene/targets.h"
 #include "regard/testing/support.h"
 #include "runs.h"
 #include "test_scenes.h"
@@ -186,6 +187,36 @@ TEST(TexelSurface, BlocksOf64SlotsHoldExactlyTheTexelsAChartCovers) {
       ASSERT_EQ(mask[static_cast<std::size_t>(j) * 100 + i] != 0, i + j <= 98) << i << "," << j;
     }
   EXPECT_EQ(in_mask, 4950u);
+}
+
+// A rectangle whose UVs span the unit square: every texel covered, 28 + 8 + 5 bytes each; a second
+// node showing the same mesh adds its texture (13 bytes a texel) but no second surface. MakeBaker
+// refuses a bake over its memory before building anything.
+TEST(EstimateBakeBytes, IsTheClosedFormAndMakeBakerRefusesWhatCannotFit) {
+  scene::Scene s;
+  scene::AddNode(&s, scene::Rectangle(1, 1), "wall", Vec3d(0.0));
+  auto t = scene::SelectTargets(s, {});
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  BakeOptions o;
+  o.resolution = 1024;
+  const double texels = 1024.0 * 1024.0;
+  EXPECT_EQ(EstimateBakeBytes(s, *t, o), static_cast<std::uint64_t>(41 * texels));
+  s.nodes.push_back(s.nodes[0]);
+  s.nodes.back().name = "wall2";
+  s.roots.push_back(1);
+  t = scene::SelectTargets(s, {});
+  ASSERT_EQ(t->targets.size(), 2u);
+  EXPECT_EQ(EstimateBakeBytes(s, *t, o), static_cast<std::uint64_t>((41 + 13) * texels));
+  o.max_memory_bytes = static_cast<std::uint64_t>(54 * texels) - 1;
+  auto refused = MakeBaker(Backend::kCpu, s, *t, nullptr, nullptr, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("bake: 2 target(s) at 1024² need about 0.1 GB, more than the 0.1 GB allowed"),
+            std::string::npos)
+      << refused.status().message();
+  o.max_memory_bytes += 1;
+  o.visibility = Visibility::kNone;
+  EXPECT_TRUE(MakeBaker(Backend::kCpu, s, *t, nullptr, nullptr, o).ok());
+  EXPECT_GT(AvailableMemoryBytes(), std::uint64_t{1} << 28);
 }
 
 TEST(TexelArea, MakesTexelSumsOfDifferentResolutionsCompare) {

@@ -11,6 +11,7 @@
 
 #include "regard/core/files.h"
 #include "regard/scene/scene.h"
+#include "regard/scene/targets.h"
 #include "regard/testing/support.h"
 
 namespace regard::scene {
@@ -296,6 +297,29 @@ TEST_F(Hostile, ARootListedTwiceIsRefusedAndNodesOutsideTheSceneAreLeftOut) {
   ASSERT_TRUE(z.ok()) << z.status().message();
   ASSERT_EQ(z->warnings.size(), 1u);
   EXPECT_NE(z->warnings[0].find("scaled to 0"), std::string::npos) << z->warnings[0];
+}
+
+TEST_F(Hostile, ATargetWithoutAreaIsLeftOutWithAWarning) {
+  json doc = Triangle();
+  // A second mesh whose triangle is a line: the same positions, repeated.
+  doc["accessors"].push_back({{"bufferView", 0}, {"componentType", 5126}, {"count", 1}, {"type", "VEC3"}});
+  doc["meshes"].push_back({{"primitives", {{{"attributes", {{"POSITION", 2}, {"TEXCOORD_0", 1}}}}}}});
+  doc["meshes"][1]["primitives"][0]["indices"] = 3;
+  doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 4}});
+  doc["accessors"].push_back({{"bufferView", 2}, {"componentType", 5121}, {"count", 3}, {"type", "SCALAR"}});
+  doc["accessors"][1]["count"] = 3;
+  doc["accessors"][2]["count"] = 3;
+  doc["nodes"].push_back({{"name", "Line"}, {"mesh", 1}});
+  doc["scenes"][0]["nodes"] = {0, 1};
+  auto s = LoadScene(Write("line.gltf", doc.dump()).string());
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  auto t = SelectTargets(*s, {});
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  ASSERT_EQ(t->targets.size(), 1u);
+  EXPECT_EQ(t->targets[0].name, "Tri");
+  ASSERT_EQ(t->warnings.size(), 1u);
+  EXPECT_NE(t->warnings[0].find("1 node(s) have no surface area"), std::string::npos) << t->warnings[0];
+  EXPECT_NE(t->warnings[0].find("'Line'"), std::string::npos) << t->warnings[0];
 }
 
 TEST_F(Hostile, LongChainsAndManyNodesLoadInLinearTime) {

@@ -11,6 +11,20 @@
 
 namespace regard::scene {
 
+namespace {
+
+// Some triangle of the mesh spans an area (in its own frame).
+bool HasArea(const Mesh& m) {
+  for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+    const Vec3d a(m.positions[m.indices[3 * t]]), b(m.positions[m.indices[3 * t + 1]]),
+        c(m.positions[m.indices[3 * t + 2]]);
+    if (glm::length(glm::cross(b - a, c - a)) > 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
   if (o.uv_set != 0 && o.uv_set != 1) return InvalidArgument("targets: uv_set must be 0 or 1");
   TargetSet set;
@@ -18,6 +32,7 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
   std::vector<char> matched(o.patterns.size(), 0);
   std::map<int, int> by_mesh;
   std::vector<std::string> no_uv;  // default selection: nodes left out for lack of UVs
+  std::vector<std::string> no_area;  // nodes whose every triangle is degenerate
   const std::string uv = "TEXCOORD_" + std::to_string(o.uv_set);
   for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
     const Node& node = scene.nodes[i];
@@ -41,6 +56,10 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
       no_uv.push_back("'" + node.name + "'");
       continue;
     }
+    if (!HasArea(*mesh)) {
+      no_area.push_back("'" + node.name + "'");
+      continue;
+    }
     int index;
     if (o.share_instances && by_mesh.count(node.mesh)) {
       index = by_mesh[node.mesh];
@@ -58,6 +77,13 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
     if (no_uv.size() > 5) names += ", ...";
     set.warnings.push_back(std::to_string(no_uv.size()) + " node(s) have no " + uv + " and are not targets " +
                            "(they still occlude): " + names);
+  }
+  if (!no_area.empty()) {
+    std::string names;
+    for (std::size_t k = 0; k < no_area.size() && k < 5; ++k) names += (k ? ", " : "") + no_area[k];
+    if (no_area.size() > 5) names += ", ...";
+    set.warnings.push_back(std::to_string(no_area.size()) + " node(s) have no surface area (every triangle " +
+                           "degenerate), so nothing can be seen on them; not targets: " + names);
   }
   for (std::size_t p = 0; p < o.patterns.size(); ++p)
     if (!matched[p]) {

@@ -401,6 +401,19 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   const unsigned jobs = std::min<unsigned>(o.jobs > 0 ? static_cast<unsigned>(o.jobs) : cores,
                                            static_cast<unsigned>(std::max<std::size_t>(1, n)));
   runner.jobs_per_bake_ = static_cast<int>(std::max(1u, cores / jobs));
+  // Each worker holds a baker of its own, and the summary one more: refused before any starts if
+  // they cannot fit (textures: {resolution: 16384} asks 12 GB of one quad).
+  {
+    heatmap::BakeOptions bo = study.pipeline.bake;
+    const std::uint64_t one = heatmap::EstimateBakeBytes(c.scene, c.targets, bo), need = one * (jobs + 1);
+    const std::uint64_t have = bo.max_memory_bytes > 0 ? bo.max_memory_bytes : heatmap::AvailableMemoryBytes();
+    if (need > have)
+      return InvalidArgument(study.path + ": pipeline.textures: " + std::to_string(jobs) +
+                             " bake(s) at once and the summary's need about " + std::to_string(need / 1000000) +
+                             " MB, more than the " + std::to_string(have / 1000000) +
+                             (bo.max_memory_bytes > 0 ? " MB allowed" : " MB this machine has") + "; lower textures.resolution or max_resolution, or run with "
+                             "fewer --jobs");
+  }
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   auto work = [&] {

@@ -323,6 +323,16 @@ TEST(RunStudy, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
     EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants"));  // nothing written
   }
   EXPECT_TRUE(RunStudy(*study, o).ok());  // released
+  // Textures that cannot fit are refused before any participant starts.
+  study->pipeline.bake.resolution = 16384;
+  study->pipeline.bake.max_memory_bytes = std::uint64_t{8} << 30;
+  o.out = (f.dir / "huge").string();
+  auto huge = RunStudy(*study, o);
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.status().message().find(": pipeline.textures: "), std::string::npos) << huge.status().message();
+  EXPECT_NE(huge.status().message().find(" MB, more than the 8589 MB allowed"), std::string::npos)
+      << huge.status().message();
+  EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants"));
 }
 
 TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {

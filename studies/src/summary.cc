@@ -230,7 +230,8 @@ Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::
   std::vector<std::vector<std::uint8_t>> coverage;
   for (std::size_t t = 0; t < T; ++t) coverage.push_back(baker.Coverage(t));
   // What limits the scene's maps: nodes left out of the targets, overlapping UVs, degenerate triangles.
-  std::vector<std::string> scene_warnings = targets.warnings;
+  std::vector<std::string> scene_warnings = scene.warnings;
+  scene_warnings.insert(scene_warnings.end(), targets.warnings.begin(), targets.warnings.end());
   for (const std::string& w : baker.warnings()) scene_warnings.push_back(w);
   const json provenance = {{"version", REGARD_VERSION},
                            {"study", study.path},

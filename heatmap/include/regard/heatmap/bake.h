@@ -56,6 +56,11 @@ struct BakeOptions {
   // come free, each baked into a set of its own; the sets are summed in the runs' order, so a given
   // job count always gives the same result to the last bit (and any two agree to round-off).
   int jobs = 0;
+  // The most memory a bake may take (bytes); 0: what this machine has (its physical memory, or the
+  // address-space limit `ulimit -v` sets, whichever is less). MakeBaker estimates a bake's memory
+  // from its targets and resolutions (EstimateBakeBytes) and refuses, with the figure, a bake that
+  // cannot fit, before allocating any of it.
+  std::uint64_t max_memory_bytes = 0;
   // The paper's per-event procedure, for comparison: every texel of each target that the support
   // reaches is evaluated (as a GPU pass over the target's whole UV space does), not only the texels
   // the grid finds near the point of regard. Same result, more work.
@@ -111,6 +116,15 @@ struct TexelSurface {
 // attention densities (seconds of looking at that point); a texel's value times its area is the
 // attention mass it holds, which is what compares across targets of different resolutions.
 double TexelArea(const scene::Mesh& mesh, int resolution, int uv_set = 0);
+
+// An upper estimate of the memory a bake of `targets` takes (bytes): each mesh's texel surface
+// (28 bytes a covered texel), and each target's texture (8 bytes a covered texel), coverage mask
+// and exported float copy (5 bytes a texel of the whole resolution²). A texel is covered in the
+// share of UV space the charts span.
+std::uint64_t EstimateBakeBytes(const scene::Scene& scene, const scene::TargetSet& targets,
+                                const BakeOptions& options);
+// The memory this process may use (bytes): physical memory, or the address-space limit if lower.
+std::uint64_t AvailableMemoryBytes();
 
 // The automatic resolution (BakeOptions::resolution = 0) of a mesh: √(area / UV share) / (σ/2) with
 // σ = near_m · tan θ, rounded up to a power of two and clamped to [16, max_resolution].
