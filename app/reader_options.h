@@ -2,6 +2,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,10 @@ struct ReaderArgs {
   // The IngestOptions with the mapping and screen filled in.
   ingest::IngestOptions Build() const;
 };
+
+// A progress callback for reading `file` (IngestOptions::progress): a line on stderr once reading
+// takes longer than two seconds.
+std::function<void(std::int64_t, std::int64_t)> ReadingProgress(const std::string& file);
 
 // Adds FILE and the reader options (--format, --mapping, --screen, policies) to `cmd`.
 void AddReaderOptions(CLI::App* cmd, ReaderArgs* args);

@@ -5,6 +5,17 @@ set(REGARD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
     -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Werror)
 
 function(regard_apply_flags target)
+  if(REGARD_FUZZ)
+    # The fuzz build (clang): warnings stay warnings (GCC's -Werror build keeps them out), every
+    # library instrumented for libFuzzer's coverage and checked by AddressSanitizer and UBSan.
+    set(warnings ${REGARD_WARNINGS})
+    list(REMOVE_ITEM warnings -Werror)
+    target_compile_options(${target} PRIVATE ${warnings} -fsanitize=fuzzer-no-link,address,undefined
+                           -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    target_compile_options(${target} PRIVATE -fno-math-errno)
+    return()
+  endif()
   target_compile_options(${target} PRIVATE ${REGARD_WARNINGS})
   # regard never reads errno after a math function: sqrt and friends compile to one instruction.
   target_compile_options(${target} PRIVATE -fno-math-errno)

@@ -9,6 +9,11 @@ regard_add_library(NAME heatmap
   SOURCES src/texture.cc src/bake.cc src/block_kernel.cc src/export.cc src/seams.cc src/render.cc
   PUBLIC_DEPS regard_core regard_scene
   PRIVATE_DEPS ${CMAKE_DL_LIBS} regard_opencv)
+if(REGARD_FUZZ)
+  # clang checks the vector ABI of block_kernel.cc's AVX-512 helpers file-wide (GCC per function):
+  # the fuzz build, which never bakes, compiles the file for AVX-512 so that clang accepts it.
+  set_source_files_properties(src/block_kernel.cc PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;-mavx2;-mfma")
+endif()
 target_compile_definitions(regard_heatmap PRIVATE REGARD_IMAGE_IO_PATH="$<TARGET_FILE:regard_image_io>")
 add_dependencies(regard_heatmap regard_image_io)
 

@@ -261,6 +261,7 @@ Result<std::string> DetectFormat(const std::filesystem::path& path) {
 Result<Recording> ReadRecording(const std::filesystem::path& path, const IngestOptions& options) {
   REGARD_ASSIGN_OR_RETURN(std::filesystem::path file, ResolveRecordingPath(path));
   REGARD_ASSIGN_OR_RETURN(LineReader in, LineReader::Open(file));
+  if (options.progress) in.SetProgress(options.progress);
   return Read(in, file, options);
 }
 

@@ -151,6 +151,7 @@ bool LineReader::Next(std::string_view* line) {
       ++line_number_;
       unterminated_ = false;
       DropByteOrderMark(line);
+      if ((line_number_ & 0xFFFF) == 0 && progress_) progress_(bytes_total_, size_hint_);
       return true;
     }
     std::size_t scanned = end_ - begin_;

@@ -108,5 +108,22 @@ TEST(LineReader, PeekDoesNotConsume) {
   EXPECT_EQ(lines[0], "header");
 }
 
+TEST(LineReader, ReportsProgressEvery65536LinesAndDropsAByteOrderMark) {
+  std::string text = "\xEF\xBB\xBFheader\n";
+  for (int i = 0; i < 200000; ++i) text += "row\n";  // 4 bytes a line
+  LineReader in = LineReader::FromMemory(text, "mem");
+  std::vector<std::pair<std::int64_t, std::int64_t>> calls;
+  in.SetProgress([&](std::int64_t read, std::int64_t expected) { calls.emplace_back(read, expected); });
+  auto lines = AllLines(in);
+  ASSERT_EQ(lines.size(), 200001u);
+  EXPECT_EQ(lines[0], "header");
+  ASSERT_EQ(calls.size(), 3u);  // after lines 65,536, 131,072 and 196,608
+  const auto total = static_cast<std::int64_t>(text.size());
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(calls[k].first, 10 + 4 * (65536 * static_cast<std::int64_t>(k + 1) - 1)) << k;
+    EXPECT_EQ(calls[k].second, total);
+  }
+}
+
 }  // namespace
 }  // namespace regard::ingest

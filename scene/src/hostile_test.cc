@@ -12,6 +12,7 @@
 #include "regard/core/files.h"
 #include "regard/scene/scene.h"
 #include "regard/scene/targets.h"
+#include "regard/scene/uv_raster.h"
 #include "regard/testing/support.h"
 
 namespace regard::scene {
@@ -320,6 +321,41 @@ TEST_F(Hostile, ATargetWithoutAreaIsLeftOutWithAWarning) {
   ASSERT_EQ(t->warnings.size(), 1u);
   EXPECT_NE(t->warnings[0].find("1 node(s) have no surface area"), std::string::npos) << t->warnings[0];
   EXPECT_NE(t->warnings[0].find("'Line'"), std::string::npos) << t->warnings[0];
+}
+
+// Found by the glTF fuzzer: UVs of 1e14 overflowed the rasterizer's int pixel range (undefined
+// behaviour; UBSan stops there). Clamped first, the texels inside are still found.
+TEST(UvRaster, CoordinatesFarOutsideTheTextureAreClampedBeforeTheyBecomeInts) {
+  int covered = 0, outside = 0;
+  // Over the texture the triangle is the band 0 <= y < 8 (its long edge rises by 8 over 1.9e14):
+  // 16 x 8 texel centres.
+  RasterizeTriangle(Vec2d(-1.9e14, 0.0), Vec2d(16.0, 0.0), Vec2d(16.0, 8.0), 16, [&](int x, int y, const Vec3d&) {
+    ++covered;
+    outside += x < 0 || y < 0 || x >= 16 || y >= 16;
+  });
+  EXPECT_EQ(outside, 0);
+  EXPECT_EQ(covered, 16 * 8);
+  int none = 0;
+  RasterizeTriangle(Vec2d(1e300, 1e300), Vec2d(2e300, 1e300), Vec2d(1e300, 2e300), 16,
+                    [&](int, int, const Vec3d&) { ++none; });
+  EXPECT_EQ(none, 0);
+}
+
+// Found by the glTF fuzzer: a triangle whose UVs lie at 1e38 covers no texel centre, and the UV
+// check's fallback to the texel under its centroid converted 1e38 to an int.
+TEST(UvCheck, ATriangleFarOutsideTheTextureIsAllOutside) {
+  Mesh m;
+  m.positions = {Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0, 1, 0)};
+  m.uv[0] = {Vec2f(1e38f, 1e38f), Vec2f(1.0001e38f, 1e38f), Vec2f(1e38f, 1.0001e38f)};
+  m.indices = {0, 1, 2};
+  m.primitives.push_back({0, 1, -1, {true, false}});
+  UvCheckOptions o;
+  o.resolution = 64;
+  const UvReport r = CheckUvs(m, o, nullptr);
+  EXPECT_DOUBLE_EQ(r.surface_m2, 0.5);
+  EXPECT_DOUBLE_EQ(r.outside_share, 1.0);
+  EXPECT_DOUBLE_EQ(r.overlap_share, 0.0);
+  EXPECT_TRUE(r.warn);
 }
 
 TEST_F(Hostile, LongChainsAndManyNodesLoadInLinearTime) {

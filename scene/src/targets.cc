@@ -175,8 +175,8 @@ UvReport CheckUvs(const Mesh& mesh, const UvCheckOptions& o, std::vector<std::ui
     });
     if (own == 0) {
       const Vec2d c = (px(i[0]) + px(i[1]) + px(i[2])) / 3.0;
+      if (!(c.x >= 0 && c.y >= 0 && c.x < res && c.y < res)) continue;  // in double: UVs may be 1e38
       const int x = static_cast<int>(c.x), y = static_cast<int>(c.y);
-      if (x < 0 || y < 0 || x >= res || y >= res) continue;
       own = 1;
       shared = texel(x, y) > 0;  // another triangle covers the texel this one falls in
     }

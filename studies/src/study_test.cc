@@ -23,6 +23,15 @@ fs::path StudyDir() {
   return dir;
 }
 
+// Each line of `message` starts with the line of `want` at its place, and there are as many.
+void ExpectLinesStartWith(const std::string& message, const std::vector<std::string>& want) {
+  std::vector<std::string> lines;
+  std::stringstream in(message);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), want.size()) << message;
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(lines[i].substr(0, want[i].size()), want[i]) << i;
+}
+
 constexpr char kGood[] = R"(study: shelf-test
 scene:
   file: shelf.glb
@@ -166,9 +175,6 @@ comparisons:
 )";
   auto s = ParseStudy(text, path);
   ASSERT_FALSE(s.ok());
-  std::vector<std::string> lines;
-  std::stringstream in(s.status().message());
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
   const std::vector<std::string> want = {
       path +
           ":2:3: scene.fille: unknown key (expected one of: file, targets, loop_animations); did you mean "
@@ -195,8 +201,7 @@ comparisons:
           "after the comparison, got 'novice' (quote text: \"novice\")",
       path + ":19:15: comparisons[0]: no subgroup named 'beginners' (subgroups: all)",
   };
-  ASSERT_EQ(lines.size(), want.size()) << s.status().message();
-  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(lines[i].substr(0, want[i].size()), want[i]) << i;
+  ExpectLinesStartWith(s.status().message(), want);
 }
 
 // Ids name folders of the results: '..' would write a participant's outputs into the results'
@@ -220,9 +225,6 @@ subgroups:
 )";
   auto s = ParseStudy(text, path);
   ASSERT_FALSE(s.ok());
-  std::vector<std::string> lines;
-  std::stringstream in(s.status().message());
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
   const std::vector<std::string> want = {
       path + ":3:10: participants[0].id: '..' may not start with '.'",
       path + ":4:10: participants[1].id: '.' may not start with '.'",
@@ -234,8 +236,7 @@ subgroups:
       path + ":12:3: subgroups...: the name may not start with '.'",
       path + ":13:3: subgroups.aux.txt: the name is a reserved file name on Windows",
   };
-  ASSERT_EQ(lines.size(), want.size()) << s.status().message();
-  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(lines[i].substr(0, want[i].size()), want[i]) << i;
+  ExpectLinesStartWith(s.status().message(), want);
 }
 
 TEST(Study, CalibrationTargetsAndTheAnalysedPart) {

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -51,6 +52,10 @@ struct IngestOptions {
   // Read the vendor's companion files beside the gaze file (Pupil fixations.csv, blinks.csv;
   // Pupil Cloud blinks.csv, imu.csv; Tobii Glasses 3 imudata.gz) when present.
   bool read_companions = true;
+  // Called now and then while the main file is read (every 65,536 lines), with the bytes read so
+  // far and the file's expected size (its size, or an estimate for gzip; see LineReader::size_hint),
+  // for a command's progress line. Unset: nothing is called.
+  std::function<void(std::int64_t bytes_read, std::int64_t bytes_expected)> progress;
 
   // Empty if the options are usable; otherwise "field: rule" for the first broken rule.
   std::string Check() const;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -47,6 +48,8 @@ class LineReader {
   std::int64_t size_hint() const { return size_hint_; }
 
   static constexpr std::size_t kPadding = 64;
+  // Calls `f(bytes_read(), size_hint())` every 65,536 lines.
+  void SetProgress(std::function<void(std::int64_t, std::int64_t)> f) { progress_ = std::move(f); }
 
  private:
   struct Source;
@@ -65,6 +68,7 @@ class LineReader {
   std::int64_t bytes_total_ = 0;
   std::int64_t size_hint_ = 0;
   Status status_;
+  std::function<void(std::int64_t, std::int64_t)> progress_;
 };
 
 }  // namespace regard::ingest

@@ -28,10 +28,13 @@ void RasterizeTriangle(const Vec2d& a, const Vec2d& b, const Vec2d& c, int res, 
   };
   bool bias[3];
   for (int e = 0; e < 3; ++e) bias[e] = top_left(v[e], v[(e + 1) % 3]);
-  const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x, b.x, c.x}) - 0.5)));
-  const int x1 = std::min(res - 1, static_cast<int>(std::ceil(std::max({a.x, b.x, c.x}) - 0.5)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y, b.y, c.y}) - 0.5)));
-  const int y1 = std::min(res - 1, static_cast<int>(std::ceil(std::max({a.y, b.y, c.y}) - 0.5)));
+  // The pixel range, clamped in double first: UVs far outside [0, 1] (1e14 in a stranger's file)
+  // do not fit an int.
+  const double top = static_cast<double>(res);
+  auto first = [&](double lo) { return static_cast<int>(std::clamp(std::floor(lo - 0.5), 0.0, top)); };
+  auto last = [&](double hi) { return static_cast<int>(std::clamp(std::ceil(hi - 0.5), -1.0, top - 1)); };
+  const int x0 = first(std::min({a.x, b.x, c.x})), x1 = last(std::max({a.x, b.x, c.x}));
+  const int y0 = first(std::min({a.y, b.y, c.y})), y1 = last(std::max({a.y, b.y, c.y}));
   const double inv = 1.0 / std::abs(area);
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
