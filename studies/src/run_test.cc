@@ -304,9 +304,12 @@ TEST(RunStudy, ASecondRunDoesNothingAndAChangedSettingRerunsOnlyWhatDependsOnIt)
 }
 
 TEST(RunStudy, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
-  const Fixture f = MakeStudy(1, 5);
+  // (Two participants of five seconds made LeakSanitizer's tracer crash at this test's exit every
+  // time in the sanitizer build, after the test passed; four of ten seconds do not.)
+  const Fixture f = MakeStudy(2, 10);
   auto study = LoadStudy(f.sim.study_file);
   ASSERT_TRUE(study.ok()) << study.status().ToString();
+  study->renders = false;  // not what this test is about
   RunOptions o;
   o.out = (f.dir / "results").string();
   fs::create_directories(o.out);
