@@ -6,8 +6,9 @@
 # (-rss_limit_mb, -malloc_limit_mb): an allocation driven by a declared size is a finding. A crash,
 # leak, timeout or memory finding stops the run with the input saved in BUILD_DIR/findings/; add it
 # to fuzz/corpus/<target> and a regression test once fixed.
-# REGARD_FUZZ_RUNS=N (CI) runs N inputs a target from seed 1 instead, without the local corpus, so
-# that a run is the same on every machine with the same data.
+# REGARD_FUZZ_RUNS=N (CI) runs N inputs a target from seed 1 instead, without the local corpus: a
+# bounded run that takes nearly the same path on every machine with the same data (libFuzzer's
+# mutations depend on the seed; which inputs it keeps can still differ a little with timing).
 set -euo pipefail
 build=${1:?usage: run.sh BUILD_DIR SECONDS DATA_DIR}
 seconds=${2:-60}
