@@ -110,6 +110,10 @@ std::uint64_t AvailableMemoryBytes() {
   return limit;
 }
 
+std::uint64_t AllowedBakeBytes(const BakeOptions& options) {
+  return options.max_memory_bytes > 0 ? options.max_memory_bytes : AvailableMemoryBytes();
+}
+
 int AutoResolution(const scene::Mesh& m, const BakeOptions& o) {
   const auto [area, uv_area] = Areas(m, o.uv_set);
   const double texel = 0.5 * o.near_m * std::tan(DegToRad(o.model.theta_deg));
@@ -153,8 +157,7 @@ Result<std::unique_ptr<Baker>> MakeBaker(Backend backend, const scene::Scene& sc
                                          const scene::TargetSet& targets, scene::RayCaster* caster,
                                          const scene::Motion* motion, const BakeOptions& options,
                                          std::string* note) {
-  const std::uint64_t need = EstimateBakeBytes(scene, targets, options),
-                      have = options.max_memory_bytes > 0 ? options.max_memory_bytes : AvailableMemoryBytes();
+  const std::uint64_t need = EstimateBakeBytes(scene, targets, options), have = AllowedBakeBytes(options);
   if (need > have) {
     auto gb = [](std::uint64_t b) {
       char text[32];

@@ -238,7 +238,7 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
         problem = std::string(key) + ": expected an eye (L or R) and " + std::to_string(need - 2) + " values";
       } else {
         for (std::size_t k = 2; k < need && problem.empty(); ++k)
-          if (!Value(tok[k], &v[k]) || (k < 4 && !(std::abs(v[k]) * 1e6 <= kMaxTimeNs)) ||
+          if (!Value(tok[k], &v[k]) || (k < 4 && !ToTimestamp(v[k], 1e6, k == 2 ? &e.start : &e.end)) ||
               (k == 4 && !std::isfinite(v[k])))
             problem = std::string(key) + ": field " + std::to_string(k + 1) + ": expected a number, got " +
                       Quoted(tok[k]);
@@ -248,8 +248,6 @@ Status ReadEyeLink(LineReader& in, ReadContext& ctx, Recording* out) {
         continue;
       }
       e.eye = tok[1] == "L" ? Eye::kLeft : Eye::kRight;
-      e.start = FromMilliseconds(v[2]);
-      e.end = FromMilliseconds(v[3]);
       e.duration_ms = v[4];
       if (e.kind == EventKind::kFixation) {
         e.position = Vec2d(v[5], v[6]);

@@ -4,7 +4,6 @@
 #include <numeric>
 
 #include "readers.h"
-#include "regard/core/files.h"
 
 namespace regard::ingest {
 
@@ -222,10 +221,7 @@ Result<Recording> Read(LineReader& in, const std::filesystem::path& path, const 
 Result<std::filesystem::path> ResolveRecordingPath(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(path, ec)) {
-    REGARD_RETURN_IF_ERROR(CheckRegularFile(path));  // not a FIFO, a device or a missing file
-    return path;
-  }
+  if (!fs::is_directory(path, ec)) return path;  // LineReader::Open and Hasher::AddFile refuse what is not a file
   static const char* kNames[] = {"gaze_positions.csv",
                                  "gaze.csv",
                                  "gazedata.gz",

@@ -9,6 +9,7 @@
 
 #include "document.h"
 #include "regard/scene/scene.h"
+#include "names.h"
 #include "preflight.h"
 #include "regard/core/files.h"
 
@@ -106,9 +107,9 @@ class Reader {
     if (nc <= 0 || cs <= 0) return Error(name + ": unknown type or component type");
     *components = nc;
     if (a.bufferView >= 0) {
-      REGARD_RETURN_IF_ERROR(CheckView(a.bufferView, a.byteOffset, a.count, nc, a.componentType, name));
+      REGARD_ASSIGN_OR_RETURN(const Span span, CheckView(a.bufferView, a.byteOffset, a.count, nc, a.componentType, name));
       out->assign(a.count * static_cast<std::size_t>(nc), 0.0);
-      ReadView(a.bufferView, a.byteOffset, a.count, nc, a.componentType, a.normalized, out->data());
+      ReadView(span, a.count, nc, a.componentType, a.normalized, out->data());
     } else if (!a.sparse.isSparse) {
       return Error(name + ": has neither a bufferView nor sparse values");
     } else {
@@ -122,11 +123,12 @@ class Reader {
                      std::to_string(a.count));
       const auto n = static_cast<std::size_t>(s.count);
       const auto io = static_cast<std::size_t>(s.indices.byteOffset), vo = static_cast<std::size_t>(s.values.byteOffset);
-      REGARD_RETURN_IF_ERROR(CheckView(s.indices.bufferView, io, n, 1, s.indices.componentType, name + " sparse indices"));
-      REGARD_RETURN_IF_ERROR(CheckView(s.values.bufferView, vo, n, nc, a.componentType, name + " sparse values"));
+      REGARD_ASSIGN_OR_RETURN(const Span is,
+                              CheckView(s.indices.bufferView, io, n, 1, s.indices.componentType, name + " sparse indices"));
+      REGARD_ASSIGN_OR_RETURN(const Span vs, CheckView(s.values.bufferView, vo, n, nc, a.componentType, name + " sparse values"));
       std::vector<double> idx(n), val(n * static_cast<std::size_t>(nc));
-      ReadView(s.indices.bufferView, io, n, 1, s.indices.componentType, false, idx.data());
-      ReadView(s.values.bufferView, vo, n, nc, a.componentType, a.normalized, val.data());
+      ReadView(is, n, 1, s.indices.componentType, false, idx.data());
+      ReadView(vs, n, nc, a.componentType, a.normalized, val.data());
       for (std::size_t k = 0; k < n; ++k) {
         if (!(idx[k] >= 0 && idx[k] < static_cast<double>(a.count)))
           return Error(name + ": sparse index " + std::to_string(idx[k]) + " out of range");
@@ -157,10 +159,18 @@ class Reader {
   }
 
  private:
-  // Ok if `count` elements of `nc` components of `type` at `offset` lie within bufferView
-  // `view_index` and its buffer: checked before anything is allocated for them.
-  Status CheckView(int view_index, std::size_t offset, std::size_t count, int nc, int type,
-                   const std::string& name) const {
+  // Where CheckView found the elements: the first one's bytes, the step between elements and the
+  // size of a component.
+  struct Span {
+    const unsigned char* base;
+    std::size_t stride;
+    int component_bytes;
+  };
+
+  // The span of `count` elements of `nc` components of `type` at `offset` in bufferView
+  // `view_index`, if they lie within it and its buffer: checked before anything is allocated for them.
+  Result<Span> CheckView(int view_index, std::size_t offset, std::size_t count, int nc, int type,
+                         const std::string& name) const {
     if (view_index < 0 || view_index >= static_cast<int>(m_.bufferViews.size()))
       return Error(name + ": bufferView " + std::to_string(view_index) + " does not exist");
     const tinygltf::BufferView& v = m_.bufferViews[view_index];
@@ -184,19 +194,14 @@ class Reader {
       return Error(name + ": " + std::to_string(count) + " elements at offset " + std::to_string(offset) +
                    " run past bufferView " + std::to_string(view_index) + " (" +
                    std::to_string(v.byteLength) + " bytes)");
-    return OkStatus();
+    return Span{b.data() + v.byteOffset + offset, stride, cs};
   }
 
-  // Reads what CheckView accepted.
-  void ReadView(int view_index, std::size_t offset, std::size_t count, int nc, int type, bool normalized,
-                double* out) const {
-    const tinygltf::BufferView& v = m_.bufferViews[view_index];
-    const int cs = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(type));
-    const std::size_t elem = static_cast<std::size_t>(cs) * nc;
-    const std::size_t stride = v.byteStride ? static_cast<std::size_t>(v.byteStride) : elem;
-    const unsigned char* base = m_.buffers[v.buffer].data.data() + v.byteOffset + offset;
+  // Reads the elements of a span CheckView returned.
+  static void ReadView(const Span& span, std::size_t count, int nc, int type, bool normalized, double* out) {
     for (std::size_t i = 0; i < count; ++i)
-      for (int c = 0; c < nc; ++c) out[i * nc + c] = Component(base + i * stride + c * cs, type, normalized);
+      for (int c = 0; c < nc; ++c)
+        out[i * nc + c] = Component(span.base + i * span.stride + c * span.component_bytes, type, normalized);
   }
 
   template <typename T>
@@ -501,6 +506,14 @@ Status ReadRoots(const Reader& r, const tinygltf::Model& m, Scene* s) {
   return OkStatus();
 }
 
+// A node's name in quotes for a warning's list, at most 60 characters of it.
+std::string QuotedName(const std::string& name) {
+  std::string q = "'";
+  q += Excerpt(name, 60);
+  q += '\'';
+  return q;
+}
+
 // Nodes outside the scene's tree are not part of the scene: their meshes are dropped (with a
 // warning), so that every command sees the same surfaces `regard scene` counts.
 void LeaveOutUnreachable(Scene* s) {
@@ -512,30 +525,27 @@ void LeaveOutUnreachable(Scene* s) {
     reached[i] = 1;
     stack.insert(stack.end(), s->nodes[i].children.begin(), s->nodes[i].children.end());
   }
-  std::size_t dropped = 0;
-  std::string names;
+  std::vector<std::string> dropped;
   for (std::size_t i = 0; i < s->nodes.size(); ++i) {
     Node& node = s->nodes[i];
     if (reached[i] || node.mesh < 0) continue;
-    if (dropped++ < 5) names += (names.empty() ? "'" : ", '") + Excerpt(node.name, 60) + "'";
+    dropped.push_back(QuotedName(node.name));
     node.mesh = -1;
   }
-  if (dropped > 0)
-    s->warnings.push_back(std::to_string(dropped) + " node(s) with a mesh are not in the scene's node tree and are " +
-                          "left out: " + names + (dropped > 5 ? ", ..." : ""));
+  if (!dropped.empty())
+    s->warnings.push_back(std::to_string(dropped.size()) + " node(s) with a mesh are not in the scene's node tree " +
+                          "and are left out: " + internal::FirstNames(dropped));
 }
 
 // Warns of what cannot be looked at though it is in the file: nodes scaled to nothing.
 void WarnDegenerate(Scene* s) {
-  std::size_t flat = 0;
-  std::string names;
+  std::vector<std::string> flat;
   for (const Node& node : s->nodes)
-    if (node.mesh >= 0 && (node.scale.x == 0 || node.scale.y == 0 || node.scale.z == 0)) {
-      if (flat++ < 5) names += (names.empty() ? "'" : ", '") + Excerpt(node.name, 60) + "'";
-    }
-  if (flat > 0)
-    s->warnings.push_back(std::to_string(flat) + " node(s) with a mesh are scaled to 0 along an axis (no area " +
-                          "to look at unless an animation scales them up): " + names + (flat > 5 ? ", ..." : ""));
+    if (node.mesh >= 0 && (node.scale.x == 0 || node.scale.y == 0 || node.scale.z == 0))
+      flat.push_back(QuotedName(node.name));
+  if (!flat.empty())
+    s->warnings.push_back(std::to_string(flat.size()) + " node(s) with a mesh are scaled to 0 along an axis (no " +
+                          "area to look at unless an animation scales them up): " + internal::FirstNames(flat));
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "names.h"
 #include "regard/scene/uv_raster.h"
 
 namespace regard::scene {
@@ -71,20 +72,12 @@ Result<TargetSet> SelectTargets(const Scene& scene, const TargetOptions& o) {
     set.targets[static_cast<std::size_t>(index)].nodes.push_back(static_cast<int>(i));
     set.target_of_node[i] = index;
   }
-  if (!no_uv.empty()) {
-    std::string names;
-    for (std::size_t k = 0; k < no_uv.size() && k < 5; ++k) names += (k ? ", " : "") + no_uv[k];
-    if (no_uv.size() > 5) names += ", ...";
+  if (!no_uv.empty())
     set.warnings.push_back(std::to_string(no_uv.size()) + " node(s) have no " + uv + " and are not targets " +
-                           "(they still occlude): " + names);
-  }
-  if (!no_area.empty()) {
-    std::string names;
-    for (std::size_t k = 0; k < no_area.size() && k < 5; ++k) names += (k ? ", " : "") + no_area[k];
-    if (no_area.size() > 5) names += ", ...";
+                           "(they still occlude): " + internal::FirstNames(no_uv));
+  if (!no_area.empty())
     set.warnings.push_back(std::to_string(no_area.size()) + " node(s) have no surface area (every triangle " +
-                           "degenerate), so nothing can be seen on them; not targets: " + names);
-  }
+                           "degenerate), so nothing can be seen on them; not targets: " + internal::FirstNames(no_area));
   for (std::size_t p = 0; p < o.patterns.size(); ++p)
     if (!matched[p]) {
       std::string names;

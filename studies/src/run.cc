@@ -404,9 +404,9 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   // Each worker holds a baker of its own, and the summary one more: refused before any starts if
   // they cannot fit (textures: {resolution: 16384} asks 12 GB of one quad).
   {
-    heatmap::BakeOptions bo = study.pipeline.bake;
+    const heatmap::BakeOptions& bo = study.pipeline.bake;
     const std::uint64_t one = heatmap::EstimateBakeBytes(c.scene, c.targets, bo), need = one * (jobs + 1);
-    const std::uint64_t have = bo.max_memory_bytes > 0 ? bo.max_memory_bytes : heatmap::AvailableMemoryBytes();
+    const std::uint64_t have = heatmap::AllowedBakeBytes(bo);
     if (need > have)
       return InvalidArgument(study.path + ": pipeline.textures: " + std::to_string(jobs) +
                              " bake(s) at once and the summary's need about " + std::to_string(need / 1000000) +

@@ -125,6 +125,8 @@ std::uint64_t EstimateBakeBytes(const scene::Scene& scene, const scene::TargetSe
                                 const BakeOptions& options);
 // The memory this process may use (bytes): physical memory, or the address-space limit if lower.
 std::uint64_t AvailableMemoryBytes();
+// What bakes with `options` may take: its max_memory_bytes, or AvailableMemoryBytes() where that is 0.
+std::uint64_t AllowedBakeBytes(const BakeOptions& options);
 
 // The automatic resolution (BakeOptions::resolution = 0) of a mesh: √(area / UV share) / (σ/2) with
 // σ = near_m · tan θ, rounded up to a power of two and clamped to [16, max_resolution].
