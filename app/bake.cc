@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "progress.h"
 #include "regard/core/files.h"
 #include "regard/core/hash.h"
 #include "regard/fixations/events_tsv.h"
@@ -99,6 +100,8 @@ void AddBake(CLI::App& app) {
     args->color.scale = ParseScale(args->scale);
     if (std::string e = o.Check(); !e.empty()) return fail(InvalidArgument("options: " + e));
     if (std::string e = args->color.Check(); !e.empty()) return fail(InvalidArgument("--" + e));
+    ProgressLine progress;
+    progress.Step("loading " + args->scene);
     auto loaded = LoadSceneTargets(args->scene, args->targets, args->share_instances, "to bake into");
     if (!loaded.ok()) return fail(loaded.status());
     const scene::Scene* s = &loaded->scene;
@@ -107,6 +110,7 @@ void AddBake(CLI::App& app) {
     std::vector<std::vector<ViewingEvent>> viewers;
     std::vector<std::string> names;
     std::size_t total_events = 0;
+    progress.Step("reading " + std::to_string(args->events.size()) + " events file(s)", args->events.size());
     for (const std::string& file : args->events) {
       auto events = fixations::ReadEventsTsv(file);
       if (!events.ok()) return fail(events.status());
@@ -121,6 +125,7 @@ void AddBake(CLI::App& app) {
         name = path.parent_path().filename().string();
       names.push_back(FileName(name));
       viewers.push_back(std::move(*events));
+      progress.Add(1);
     }
     scene::Motion motion;
     Timestamp first = std::numeric_limits<Timestamp>::max();
@@ -140,9 +145,11 @@ void AddBake(CLI::App& app) {
     heatmap::Backend backend = heatmap::Backend::kCpu;
     heatmap::ParseBackend(args->backend, &backend);
     std::string note;
+    progress.Step("preparing the texel surfaces of " + std::to_string(targets->targets.size()) + " target(s)");
     auto made = heatmap::MakeBaker(backend, *s, *targets, &*caster, moves ? &motion : nullptr, o, &note);
     if (!made.ok()) return fail(made.status());
     const std::unique_ptr<heatmap::Baker>& baker = *made;
+    progress.End();
     if (!note.empty()) std::printf("backend     %s\n", note.c_str());
     // Provenance: the scene's and events' bytes and every setting that shapes the textures.
     Hasher inputs;
@@ -160,11 +167,14 @@ void AddBake(CLI::App& app) {
     std::vector<heatmap::AttentionSet> sets(viewers.size());
     heatmap::BakeStats st;
     const auto t0 = std::chrono::steady_clock::now();
+    progress.Step("baking " + std::to_string(total_events) + " events", total_events);
+    baker->SetProgress(progress.Adder());
     for (std::size_t v = 0; v < viewers.size(); ++v) {
       st += baker->Bake(viewers[v], &sets[v]);
       sum += sets[v];
     }
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    progress.End();
     std::printf(
         "events      %zu with a point of regard of %zu in %zu file(s); %zu painted (%zu texel updates, %zu "
         "visibility rays, %zu shadow maps) in %.3f s\n",
@@ -190,7 +200,9 @@ void AddBake(CLI::App& app) {
                      {"inputs_hash", inputs.Hex()},
                      {"scene", args->scene},
                      {"version", REGARD_VERSION}};
+      progress.Step("writing " + std::to_string(set.textures.size()) + " textures to " + dir.string());
       REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(set, coverage, dir, wo));
+      progress.End();
       for (std::size_t i = 0; i < set.textures.size(); ++i) {
         const std::string base = (dir / FileName(set.names[i])).string();
         if (overlays) {
@@ -224,7 +236,9 @@ void AddBake(CLI::App& app) {
                     dir.string().c_str());
       }
     const std::string glb = (std::filesystem::path(args->out) / "scene_attention.glb").string();
+    progress.Step("writing " + glb);
     if (Status w = scene::WriteSceneWithOverlays(*s, overlays, glb); !w.ok()) return fail(w);
+    progress.End();
     std::printf("scene       %s (each target's heat map as an emissive layer over its own material)\n",
                 glb.c_str());
     rusage usage{};

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "progress.h"
 #include "reader_options.h"
 #include "regard/core/files.h"
 #include "regard/fixations/agreement.h"
@@ -121,7 +122,9 @@ struct Detected {
 Result<Detected> ReadAndDetect(const ReaderArgs& reader, const DetectorArgs& detector) {
   Detected d;
   REGARD_ASSIGN_OR_RETURN(d.config, Config(detector));
-  REGARD_ASSIGN_OR_RETURN(d.recording, ingest::ReadRecording(reader.file, reader.Build()));
+  ProgressLine progress;
+  REGARD_ASSIGN_OR_RETURN(d.recording, reader.Read(reader.file, &progress));
+  progress.Step("detecting events in " + std::to_string(d.recording.samples.size()) + " samples");
   REGARD_ASSIGN_OR_RETURN(d.detection, fx::Detect(d.recording, d.config));
   return d;
 }

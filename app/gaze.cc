@@ -7,6 +7,7 @@
 #include <map>
 
 #include "commands.h"
+#include "progress.h"
 #include "reader_options.h"
 #include "regard/fixations/detect.h"
 #include "regard/fixations/events_tsv.h"
@@ -110,6 +111,7 @@ void AddGaze(CLI::App& app) {
       if (!h.ok()) return void(g_exit_code = Fail(name, h.status()));
       head = *h;
     }
+    ProgressLine progress;
     // The events: every valid sample of a recording (dwell mode), or an events.tsv as it is.
     std::vector<ViewingEvent> events;
     Timestamp start = 0;
@@ -127,7 +129,7 @@ void AddGaze(CLI::App& app) {
         for (ViewingEvent& ev : events) ev.world_from_head = Rigid3d{};
       if (cal) gaze::ApplyCalibration(*cal, &events);
     } else {
-      auto rec = ingest::ReadRecording(input, args->reader.Build());
+      auto rec = args->reader.Read(input, &progress);
       if (!rec.ok()) return void(g_exit_code = Fail(name, rec.status()));
       if (head) rec->head_poses = scene::ToPoseSamples(*head);
       if (rec->head_poses.empty() && !args->head_fixed)
@@ -152,6 +154,7 @@ void AddGaze(CLI::App& app) {
     scene::Motion motion;
     gaze::SceneView view;
     if (!args->scene.empty()) {
+      progress.Step("loading " + args->scene);
       auto s = scene::LoadScene(args->scene);
       if (!s.ok()) return void(g_exit_code = Fail(name, s.status()));
       sc = std::move(*s);
@@ -167,6 +170,7 @@ void AddGaze(CLI::App& app) {
         if (!tracks.ok()) return void(g_exit_code = Fail(name, tracks.status()));
         motion.tracks = std::move(*tracks);
       }
+      progress.Step("building the ray caster");
       auto rc = scene::RayCaster::Create(*sc);
       if (!rc.ok()) return void(g_exit_code = Fail(name, rc.status()));
       caster = std::move(*rc);
@@ -176,9 +180,12 @@ void AddGaze(CLI::App& app) {
       if (!args->targets.empty())
         for (int t : targets->target_of_node) view.accept.push_back(t >= 0);
     }
+    progress.Step("locating " + std::to_string(events.size()) + " events");
     const gaze::PorSummary sum = gaze::LocateEvents(&events, view.scene ? &view : nullptr, po);
+    progress.Step("writing " + args->out);
     if (Status w = fixations::WriteEventsTsv(events, start, args->out); !w.ok())
       return void(g_exit_code = Fail(name, w));
+    progress.End();
     std::map<std::string, std::size_t> objects;
     for (const ViewingEvent& e : events)
       if (!e.object.empty()) ++objects[e.object];
@@ -224,7 +231,8 @@ void AddCalibrate(CLI::App& app) {
   cmd->callback([args] {
     const char* name = "calibrate";
     args->options.position_prior_m = args->prior_mm / 1000.0;
-    auto rec = ingest::ReadRecording(args->reader.file, args->reader.Build());
+    ProgressLine progress;
+    auto rec = args->reader.Read(args->reader.file, &progress);
     if (!rec.ok()) return void(g_exit_code = Fail(name, rec.status()));
     if (!args->head_poses.empty()) {
       auto h = HeadTrack(args->head_poses, args->pose_options);

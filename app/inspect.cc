@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "progress.h"
 #include "reader_options.h"
 #include "regard/ingest/ingest.h"
 #include "regard/ingest/quality.h"
@@ -76,7 +77,8 @@ void AddInspect(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print the summary as JSON");
   cmd->callback([args] {
     const ingest::IngestOptions o = args->reader.Build();
-    Result<Recording> rec = ingest::ReadRecording(args->reader.file, o);
+    ProgressLine progress;
+    Result<Recording> rec = args->reader.Read(args->reader.file, &progress);
     if (!rec.ok()) {
       std::cerr << "regard inspect: " << rec.status().ToString() << "\n";
       g_exit_code = 1;
@@ -84,7 +86,9 @@ void AddInspect(CLI::App& app) {
     }
     ingest::QualityOptions qo;
     qo.timestamps = o.timestamps;
+    progress.Step("measuring the quality of " + std::to_string(rec->samples.size()) + " samples");
     const ingest::QualityReport q = ingest::MeasureQuality(*rec, qo);
+    progress.End();
     if (args->json)
       std::cout << ingest::QualityJson(*rec, q) << "\n";
     else

@@ -11,12 +11,14 @@
 #include <string>
 
 #include "commands.h"
+#include "progress.h"
 #include "regard/core/files.h"
 
 namespace regard::app {
 int g_exit_code = 0;
 
 int Fail(const char* cmd, const Status& s) {
+  ProgressLine::EndCurrent();
   std::cerr << "regard " << cmd << ": " << s.ToString() << "\n";
   return 1;
 }
@@ -37,6 +39,7 @@ Result<SceneTargets> LoadSceneTargets(const std::string& path, const std::vector
 }
 
 void PrintSceneWarnings(const scene::Scene& scene, const scene::TargetSet& targets) {
+  ProgressLine::EndCurrent();
   for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning     %s: %s\n", scene.source_file.c_str(), w.c_str());
   for (const std::string& w : targets.warnings)
     std::fprintf(stderr, "warning     %s: %s\n", scene.source_file.c_str(), w.c_str());

@@ -1,11 +1,6 @@
 #include "reader_options.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
-#include <memory>
 
 namespace regard::app {
 
@@ -15,31 +10,21 @@ ingest::IngestOptions ReaderArgs::Build() const {
   if (!screen.empty())
     o.screen = ScreenGeometry{screen[0], screen[1], static_cast<int>(screen[2]), static_cast<int>(screen[3]),
                               screen[4]};
-  o.progress = ReadingProgress(file);
   return o;
 }
 
-std::function<void(std::int64_t, std::int64_t)> ReadingProgress(const std::string& file) {
-  // Quiet for the first two seconds (most files are read by then), then a line a second on a
-  // terminal (rewritten in place) or one every ten seconds in a log.
-  struct State {
-    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now(), last = start;
-    bool printed = false;
-  };
-  auto state = std::make_shared<State>();
-  const bool tty = ::isatty(2) != 0;
-  return [state, tty, file](std::int64_t bytes, std::int64_t expected) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - state->start < std::chrono::seconds(2) || now - state->last < std::chrono::seconds(tty ? 1 : 10))
-      return;
-    state->last = now;
-    const double mb = static_cast<double>(bytes) / 1e6, of = static_cast<double>(expected) / 1e6;
-    const double pct = expected > 0 ? std::min(99.0, 100.0 * static_cast<double>(bytes) / static_cast<double>(expected)) : 0;
-    std::fprintf(stderr, "%sreading %s: %.0f MB of about %.0f MB (%.0f %%), %.0f s%s", tty ? "\r" : "", file.c_str(),
-                 mb, std::max(of, mb), pct, std::chrono::duration<double>(now - state->start).count(), tty ? "" : "\n");
-    if (tty) std::fflush(stderr);
-    state->printed = true;
-  };
+Result<Recording> ReaderArgs::Read(const std::string& path, ProgressLine* progress) const {
+  ingest::IngestOptions o = Build();
+  if (progress) {
+    progress->Step("reading " + path, 0, ProgressLine::Unit::kBytes);
+    o.progress = [progress](std::int64_t bytes, std::int64_t expected) {
+      progress->Set(static_cast<std::uint64_t>(std::max<std::int64_t>(0, bytes)),
+                    static_cast<std::uint64_t>(std::max<std::int64_t>(0, expected)));
+    };
+  }
+  Result<Recording> rec = ingest::ReadRecording(path, o);
+  if (progress) progress->End();
+  return rec;
 }
 
 namespace {

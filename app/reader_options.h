@@ -3,10 +3,10 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
+#include "progress.h"
 #include "regard/ingest/ingest.h"
 
 namespace regard::app {
@@ -19,11 +19,10 @@ struct ReaderArgs {
 
   // The IngestOptions with the mapping and screen filled in.
   ingest::IngestOptions Build() const;
+  // Reads `path` (`file`, or one of several) with these options, as a step of `progress` (may be
+  // null) counted in bytes.
+  Result<Recording> Read(const std::string& path, ProgressLine* progress) const;
 };
-
-// A progress callback for reading `file` (IngestOptions::progress): a line on stderr once reading
-// takes longer than two seconds.
-std::function<void(std::int64_t, std::int64_t)> ReadingProgress(const std::string& file);
 
 // Adds FILE and the reader options (--format, --mapping, --screen, policies) to `cmd`.
 void AddReaderOptions(CLI::App* cmd, ReaderArgs* args);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "progress.h"
 #include "regard/core/files.h"
 #include "regard/heatmap/export.h"
 
@@ -91,16 +92,21 @@ void AddRender(CLI::App& app) {
       if (!c.ok()) return fail(c.status());
       cameras.push_back(*c);
     }
+    ProgressLine progress;
+    progress.Step("loading " + args->scene);
     auto loaded = LoadSceneTargets(args->scene, args->targets, args->share_instances, "to show attention on");
     if (!loaded.ok()) return fail(loaded.status());
     const scene::Scene* s = &loaded->scene;
     const scene::TargetSet* targets = &loaded->targets;
     std::vector<std::string> names;
     for (const scene::Target& t : targets->targets) names.push_back(t.name);
+    progress.Step("reading the attention textures of " + std::to_string(names.size()) + " target(s)");
     auto set = heatmap::ReadAttentionSet(args->attention, names);
     if (!set.ok()) return fail(set.status());
+    progress.Step("setting up the renderer");
     auto renderer = heatmap::Renderer::Create(*s, *targets, o);
     if (!renderer.ok()) return fail(renderer.status());
+    progress.End();
     for (const std::string& w : (*renderer)->warnings()) std::printf("warning     %s\n", w.c_str());
     if (Status a = (*renderer)->SetAttention(args->plain ? nullptr : &*set, 0); !a.ok()) return fail(a);
     const scene::SceneState rest = scene::RestState(*s);
@@ -116,10 +122,12 @@ void AddRender(CLI::App& app) {
                 o.samples);
     for (const heatmap::Camera& c : cameras) {
       const auto t0 = std::chrono::steady_clock::now();
+      progress.Step("rendering " + c.name);
       auto image = (*renderer)->Render(c, rest);
       if (!image.ok()) return fail(image.status());
       const std::string path = (std::filesystem::path(args->out) / (SafeFileName(c.name) + ".png")).string();
       if (Status w = heatmap::WriteRenderPng(*image, path); !w.ok()) return fail(w);
+      progress.End();
       std::printf("picture     %-24s eye (%.2f, %.2f, %.2f) -> (%.2f, %.2f, %.2f), %.0f°, %.2f s -> %s\n",
                   c.name.c_str(), c.eye.x, c.eye.y, c.eye.z, c.look_at.x, c.look_at.y, c.look_at.z,
                   c.fov_y_deg, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),

@@ -221,6 +221,40 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
   EXPECT_NE(typo.out.find("expected viridis"), std::string::npos) << typo.out;
 }
 
+// Long commands say on stderr what they are doing (REGARD_PROGRESS=all: every step at once, with its
+// final count); off: nothing, and stdout is the same either way.
+TEST(Cli, CommandsReportTheirStepsAndCountsOnStderr) {
+  const auto dir = regard::testing::TempDir();
+  const std::string room = std::string(REGARD_SOURCE_DIR) + "/examples/room.gltf";
+  const std::string rec = (dir / "gazedata.gz").string(), ev = (dir / "events.tsv").string(),
+                    por = (dir / "por.tsv").string(), out = (dir / "attention").string();
+  ASSERT_EQ(Regard("simulate " + rec + " --format tobii-g3 --duration 20 --rate 50 --seed 4").code, 0);
+  ::setenv("REGARD_PROGRESS", "all", 1);
+  const CliRun events = Regard("events " + rec + " --preset tobii-ivt --out " + ev);
+  EXPECT_EQ(events.code, 0) << events.out;
+  EXPECT_NE(events.out.find("reading " + rec + ": "), std::string::npos) << events.out;
+  EXPECT_NE(events.out.find("detecting events in 1000 samples: "), std::string::npos) << events.out;
+  ASSERT_EQ(Regard("gaze " + ev + " --scene " + room + " --head-fixed --out " + por).code, 0);
+  const CliRun bake =
+      Regard("bake --scene " + room + " --events " + por + " --targets 'Poster.*' --resolution 64 --out " + out);
+  ::setenv("REGARD_PROGRESS", "off", 1);
+  const CliRun quiet =
+      Regard("bake --scene " + room + " --events " + por + " --targets 'Poster.*' --resolution 64 --out " + out);
+  ::unsetenv("REGARD_PROGRESS");
+  ASSERT_EQ(bake.code, 0) << bake.out;
+  // Every event of the file is counted once: as many as the summary line says the file holds.
+  const std::size_t of = bake.out.find(" with a point of regard of ");
+  ASSERT_NE(of, std::string::npos) << bake.out;
+  const std::string total = bake.out.substr(of + 27, bake.out.find(' ', of + 27) - of - 27);
+  EXPECT_GT(std::stoi(total), 10);
+  EXPECT_NE(bake.out.find("baking " + total + " events: " + total + " of " + total + " (100 %)"), std::string::npos)
+      << bake.out;
+  for (const char* step : {"loading ", "preparing the texel surfaces of 3 target(s)", "writing 3 textures to "})
+    EXPECT_NE(bake.out.find(step), std::string::npos) << step;
+  EXPECT_EQ(quiet.out.find("baking "), std::string::npos) << quiet.out;
+  EXPECT_EQ(quiet.out.find("loading "), std::string::npos) << quiet.out;
+}
+
 // A bake that cannot fit is refused with its figure before it starts; an allocation that fails
 // anyway (under ulimit -v) is reported as such, not an abort.
 TEST(Cli, ABakeTooLargeIsRefusedAndRunningOutOfMemoryIsSaidPlainly) {

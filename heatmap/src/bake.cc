@@ -582,6 +582,7 @@ BakeStats CpuBaker::Bake(const std::vector<ViewingEvent>& events, AttentionSet* 
   std::vector<const ViewingEvent*> todo;
   for (const ViewingEvent& e : events)
     if (internal::Bakeable(e)) todo.push_back(&e);
+  Report(events.size() - todo.size());
   // In a static scene, events on one object follow each other (the sum does not depend on the
   // order beyond round-off), so that its tiles and texel points stay in cache from one event to the
   // next, and each thread's run covers its own part of the scene. A moving scene keeps time order.
@@ -670,7 +671,10 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
     }
   };
   place();
+  constexpr std::size_t kReportEvery = 16;  // events between progress reports
+  std::size_t reported = 0;
   for (std::size_t ei = 0; ei < count; ++ei) {
+    if (ei > 0 && ei % kReportEvery == 0) Report(kReportEvery), reported += kReportEvery;
     const ViewingEvent& e = *events[ei];
     ++stats.events;
     internal::EventKernel ek;
@@ -944,6 +948,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
       for (int j = 0; j < n_eyes; ++j) stats.shadow_rays += maps[j].rays, maps[j].rays = 0;
     stats.baked += painted;
   }
+  Report(count - reported);
   return stats;
 }
 

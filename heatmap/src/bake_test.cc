@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <optional>
 
 #include "regard/scene/shapes.h"
@@ -538,6 +539,36 @@ TEST(CpuBaker, ThreadsTakingRunsInAnyOrderGiveTheSameValuesToTheLastBit) {
         ASSERT_EQ(first.textures[0].At(x, y), next.textures[0].At(x, y)) << x << ", " << y;
   }
   EXPECT_GT(first.textures[0].Sum(), 0.0);
+}
+
+TEST(CpuBaker, ProgressCountsEveryEventItWasGivenOnce) {
+  // 403 events, of which a saccade, a blink and a look without a point of regard are left out: the
+  // progress hook is told of all 403, on one thread and on four (called from each, side by side).
+  Bench b;
+  scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  b.Finish({"plane"});
+  std::vector<ViewingEvent> looks;
+  for (int i = 0; i < 400; ++i) looks.push_back(Look(Vec3d(0.3 * std::sin(1.7 * i), 0.3 * std::cos(2.3 * i), -1)));
+  looks.push_back(Look(Vec3d(0, 0, -1)));
+  looks.back().type = EventKind::kSaccade;
+  looks.push_back(Look(Vec3d(0, 0, -1)));
+  looks.back().type = EventKind::kBlink;
+  looks.push_back(Look(Vec3d(0, 0, -1)));
+  looks.back().point_of_regard.reset();
+  for (int jobs : {1, 4}) {
+    BakeOptions o;
+    o.resolution = 64;
+    o.jobs = jobs;
+    auto baker = CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, o);
+    ASSERT_TRUE(baker.ok());
+    std::atomic<std::size_t> counted{0}, calls{0};
+    baker->SetProgress([&](std::size_t n) { counted += n, ++calls; });
+    AttentionSet set;
+    const BakeStats st = baker->Bake(looks, &set);
+    EXPECT_EQ(st.events, 400u) << jobs;
+    EXPECT_EQ(counted.load(), looks.size()) << jobs;
+    EXPECT_GE(calls.load(), 400u / 16) << jobs;  // now and then, not once at the end
+  }
 }
 
 TEST(RunBounds, RunsCoverEveryEventOnceAndTaperToEightEventsAtTheEnd) {

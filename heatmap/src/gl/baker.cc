@@ -142,7 +142,11 @@ class GlBaker : public Baker {
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_CULL_FACE);
     int since_flush = 0;
-    for (const ViewingEvent& e : events) {
+    constexpr std::size_t kReportEvery = 16;  // events between progress reports
+    std::size_t reported = 0;
+    for (std::size_t ei = 0; ei < events.size(); ++ei) {
+      if (ei > 0 && ei % kReportEvery == 0) Report(kReportEvery), reported += kReportEvery;
+      const ViewingEvent& e = events[ei];
       if (!internal::Bakeable(e)) continue;
       ++stats.events;
       internal::EventKernel g;
@@ -218,6 +222,7 @@ class GlBaker : public Baker {
     }
     Flush(out, &stats);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    Report(events.size() - reported);
     return stats;
   }
 

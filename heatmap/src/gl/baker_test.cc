@@ -134,6 +134,27 @@ TEST(GlBaker, AgreesWithTheCpuBakerOnTheSupermarketBehindAFence) {
   EXPECT_GT(RelativeL1(reference, Bake(Backend::kGl, s, looks, none)), 0.05);  // the fence matters
 }
 
+TEST(GlBaker, ProgressCountsEveryEventItWasGivenOnce) {
+  Scene s;
+  scene::AddNode(&s.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
+  s.Finish({"plane"});
+  std::vector<ViewingEvent> looks;
+  for (int i = 0; i < 100; ++i) looks.push_back(Look(Vec3d(0.3 * std::sin(1.7 * i), 0.3 * std::cos(2.3 * i), -1)));
+  looks.push_back(Look(Vec3d(0, 0, -1)));
+  looks.back().type = EventKind::kSaccade;
+  BakeOptions o;
+  o.resolution = 64;
+  o.visibility = Visibility::kShadowMap;
+  auto baker = MakeBaker(Backend::kGl, s.scene, s.targets, &*s.caster, nullptr, o);
+  ASSERT_TRUE(baker.ok()) << baker.status().ToString();
+  std::size_t counted = 0, calls = 0;
+  (*baker)->SetProgress([&](std::size_t n) { counted += n, ++calls; });
+  AttentionSet set;
+  EXPECT_EQ((*baker)->Bake(looks, &set).events, 100u);
+  EXPECT_EQ(counted, 101u);
+  EXPECT_GE(calls, 100u / 16);
+}
+
 TEST(GlBaker, WhatItDoesNotBakeIsNamedAndAutoFallsBack) {
   Scene s;
   scene::AddNode(&s.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));

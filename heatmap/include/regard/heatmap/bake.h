@@ -10,6 +10,7 @@
 // (events on one object one after another), which changes the sums only by round-off.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -171,6 +172,19 @@ class Baker {
   // What limits the bake on these targets, for a person to read (overlapping UVs, triangles of zero
   // area), one line per target and finding; empty when nothing does.
   virtual std::vector<std::string> warnings() const { return {}; }
+  // A hook for a progress line: during Bake, called now and then with how many of the events it
+  // was given have been finished since the call before (every one of them is counted once, those it
+  // leaves out too), from the threads that bake, side by side: keep it cheap and safe to call from
+  // several threads (an atomic add). Unset: nothing is called.
+  void SetProgress(std::function<void(std::size_t events)> progress) { progress_ = std::move(progress); }
+
+ protected:
+  void Report(std::size_t events) const {
+    if (progress_ && events > 0) progress_(events);
+  }
+
+ private:
+  std::function<void(std::size_t)> progress_;
 };
 
 enum class Backend : std::uint8_t {
