@@ -30,6 +30,7 @@ void AddBake(CLI::App& app) {
     std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses,
                             backend = "cpu";
     std::vector<std::string> targets, events;
+    scene::LoadOptions load;
     bool share_instances = false, loop = false, per_viewer = false;
     heatmap::BakeOptions options;
     heatmap::ColorOptions color;
@@ -45,6 +46,7 @@ void AddBake(CLI::App& app) {
   cmd->add_flag("--per-viewer", args->per_viewer,
                 "also write each events file's own textures under OUT/viewers/<name>/ (the name: the file's "
                 "stem, or its folder's for events.tsv)");
+  AddResourceFolders(cmd, &args->load);
   cmd->add_option("--targets", args->targets,
                   "name patterns of the target nodes (default: every node with UVs)");
   cmd->add_flag("--share-instances", args->share_instances, "nodes showing the same mesh share one texture");
@@ -102,7 +104,7 @@ void AddBake(CLI::App& app) {
     if (std::string e = args->color.Check(); !e.empty()) return fail(InvalidArgument("--" + e));
     ProgressLine progress;
     progress.Step("loading " + args->scene);
-    auto loaded = LoadSceneTargets(args->scene, args->targets, args->share_instances, "to bake into");
+    auto loaded = LoadSceneTargets(args->scene, args->load, args->targets, args->share_instances, "to bake into");
     if (!loaded.ok()) return fail(loaded.status());
     const scene::Scene* s = &loaded->scene;
     const scene::TargetSet* targets = &loaded->targets;
@@ -150,10 +152,18 @@ void AddBake(CLI::App& app) {
     if (!made.ok()) return fail(made.status());
     const std::unique_ptr<heatmap::Baker>& baker = *made;
     progress.End();
+    // One writer an output folder: a second bake (or a study run) into it is refused, not interleaved.
+    std::error_code made_out;
+    std::filesystem::create_directories(args->out, made_out);
+    if (made_out) return fail(IoError(args->out + ": cannot create the folder (" + made_out.message() + ")"));
+    auto lock = FolderLock::Acquire(args->out, "regard bake --out " + args->out);
+    if (!lock.ok()) return fail(lock.status());
     if (!note.empty()) std::printf("backend     %s\n", note.c_str());
     // Provenance: the scene's and events' bytes and every setting that shapes the textures.
     Hasher inputs;
     if (Status h = inputs.AddFile(args->scene); !h.ok()) return fail(h);
+    for (const std::string& f : s->external_files)
+      if (Status h = inputs.AddFile(f); !h.ok()) return fail(h);
     for (const std::string& file : args->events)
       if (Status h = inputs.AddFile(file); !h.ok()) return fail(h);
     const std::string settings =

@@ -25,8 +25,11 @@ struct SceneTargets {
   scene::Scene scene;
   scene::TargetSet targets;
 };
-Result<SceneTargets> LoadSceneTargets(const std::string& path, const std::vector<std::string>& patterns,
-                                      bool share_instances, const std::string& what);
+Result<SceneTargets> LoadSceneTargets(const std::string& path, const scene::LoadOptions& load,
+                                      const std::vector<std::string>& patterns, bool share_instances,
+                                      const std::string& what);
+// --resource-folder DIR (repeatable): scene::LoadOptions::resource_folders.
+void AddResourceFolders(CLI::App* cmd, scene::LoadOptions* options);
 // What the scene loader and the target selection left out or repaired, one line each on stderr, so
 // that every command that reads a scene says the same of it as `regard scene`.
 void PrintSceneWarnings(const scene::Scene& scene, const scene::TargetSet& targets);

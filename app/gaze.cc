@@ -44,6 +44,7 @@ void AddGaze(CLI::App& app) {
     ReaderArgs reader;
     std::string scene, method = "raycast", calibration, out, head_poses, object_poses, eye = "cyclopean";
     std::vector<std::string> targets;
+    scene::LoadOptions load;
     scene::PoseFileOptions pose_options;
     double animation_start_s = 0, cone_deg = 0, max_depth_m = 10, precision_deg = 0.5;
     bool loop = false, head_fixed = false;
@@ -73,6 +74,7 @@ void AddGaze(CLI::App& app) {
                   "seconds from the recording's first sample at which the glTF animations start");
   cmd->add_flag("--loop", args->loop, "loop the glTF animations");
   cmd->add_option("--targets", args->targets, "name patterns of target nodes (others occlude only)");
+  AddResourceFolders(cmd, &args->load);
   cmd->add_option("--cone-deg", args->cone_deg,
                   "angular tolerance: a miss within this angle goes to the nearest target");
   cmd->add_option("--eye", args->eye, "the ray that lands: cyclopean, left or right")
@@ -155,7 +157,7 @@ void AddGaze(CLI::App& app) {
     gaze::SceneView view;
     if (!args->scene.empty()) {
       progress.Step("loading " + args->scene);
-      auto s = scene::LoadScene(args->scene);
+      auto s = scene::LoadScene(args->scene, args->load);
       if (!s.ok()) return void(g_exit_code = Fail(name, s.status()));
       sc = std::move(*s);
       scene::TargetOptions to;

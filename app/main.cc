@@ -25,10 +25,19 @@ int Fail(const char* cmd, const Status& s) {
 
 std::string FileName(std::string name) { return SafeFileName(std::move(name)); }
 
-Result<SceneTargets> LoadSceneTargets(const std::string& path, const std::vector<std::string>& patterns,
-                                      bool share_instances, const std::string& what) {
+void AddResourceFolders(CLI::App* cmd, scene::LoadOptions* options) {
+  cmd->add_option("--resource-folder", options->resource_folders,
+                  "a folder where the scene's external buffers and images may also lie, besides its own "
+                  "(repeatable)")
+      ->check(CLI::ExistingDirectory)
+      ->type_name("DIR");
+}
+
+Result<SceneTargets> LoadSceneTargets(const std::string& path, const scene::LoadOptions& load,
+                                      const std::vector<std::string>& patterns, bool share_instances,
+                                      const std::string& what) {
   SceneTargets st;
-  REGARD_ASSIGN_OR_RETURN(st.scene, scene::LoadScene(path));
+  REGARD_ASSIGN_OR_RETURN(st.scene, scene::LoadScene(path, load));
   scene::TargetOptions to;
   to.patterns = patterns;
   to.share_instances = share_instances;

@@ -47,6 +47,7 @@ void AddRender(CLI::App& app) {
   struct Args {
     std::string scene, attention, out, scale = "max";
     std::vector<std::string> targets, cameras;
+    scene::LoadOptions load;
     bool share_instances = false, plain = false;
     int per_target = 3;
     heatmap::RenderOptions options;
@@ -58,6 +59,7 @@ void AddRender(CLI::App& app) {
   cmd->add_option("--attention", args->attention, "the folder of <target>.exr that regard bake wrote")
       ->required();
   cmd->add_option("--targets", args->targets, "name patterns of the target nodes, as given to regard bake");
+  AddResourceFolders(cmd, &args->load);
   cmd->add_flag("--share-instances", args->share_instances, "as given to regard bake");
   cmd->add_option("--camera", args->cameras,
                   "a camera: ex,ey,ez,tx,ty,tz[,fov_deg] (eye and point looked at, metres; vertical field "
@@ -94,7 +96,7 @@ void AddRender(CLI::App& app) {
     }
     ProgressLine progress;
     progress.Step("loading " + args->scene);
-    auto loaded = LoadSceneTargets(args->scene, args->targets, args->share_instances, "to show attention on");
+    auto loaded = LoadSceneTargets(args->scene, args->load, args->targets, args->share_instances, "to show attention on");
     if (!loaded.ok()) return fail(loaded.status());
     const scene::Scene* s = &loaded->scene;
     const scene::TargetSet* targets = &loaded->targets;
@@ -118,6 +120,8 @@ void AddRender(CLI::App& app) {
     std::error_code ec;
     std::filesystem::create_directories(args->out, ec);
     if (ec) return fail(IoError(args->out + ": cannot create the folder (" + ec.message() + ")"));
+    auto lock = FolderLock::Acquire(args->out, "regard render --out " + args->out);
+    if (!lock.ok()) return fail(lock.status());
     std::printf("renderer    %s, %d x %d, %d samples\n", (*renderer)->renderer().c_str(), o.width, o.height,
                 o.samples);
     for (const heatmap::Camera& c : cameras) {

@@ -48,6 +48,7 @@ void AddScene(CLI::App& app) {
   struct Args {
     std::string file;
     std::vector<std::string> targets;
+    scene::LoadOptions load;
     bool share_instances = false;
     int uv_set = 0;
     std::string uv_images;
@@ -63,13 +64,14 @@ void AddScene(CLI::App& app) {
       "name patterns of the nodes that get Attention Textures ('*', '?'; repeatable; default: every "
       "node with UVs)");
   cmd->add_flag("--share-instances", args->share_instances, "nodes showing the same mesh share one texture");
+  AddResourceFolders(cmd, &args->load);
   cmd->add_option("--uv-set", args->uv_set, "the UV set of the textures: 0 or 1")->check(CLI::Range(0, 1));
   cmd->add_option("--uv-images", args->uv_images,
                   "write each target's UV check image (layout grey, overlaps red) into this folder");
   cmd->add_flag("--json", args->json, "print the report as JSON");
   cmd->callback([args] {
     auto fail = [](const Status& s) { g_exit_code = Fail("scene", s); };
-    Result<scene::Scene> s = scene::LoadScene(args->file);
+    Result<scene::Scene> s = scene::LoadScene(args->file, args->load);
     if (!s.ok()) return fail(s.status());
     scene::TargetOptions to;
     to.patterns = args->targets;

@@ -4,9 +4,11 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "regard/core/files.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/render.h"
 #include "regard/testing/support.h"
@@ -157,6 +159,32 @@ TEST(Cli, SceneReportsTargetsUvsAndRefusesBrokenFiles) {
   EXPECT_NE(c.out.find("its own ancestor"), std::string::npos) << c.out;
 }
 
+// A scene whose buffer and image lie in a sibling folder (as asset packs ship them) is refused until
+// that folder is named with --resource-folder.
+TEST(Cli, ASceneReadsExternalFilesOnlyFromFoldersItIsGiven) {
+  REGARD_DATA_OR_SKIP(box, "gltf-assimp-testmodels/glTF2/BoxTextured-glTF/BoxTextured.gltf");
+  namespace fs = std::filesystem;
+  const auto dir = regard::testing::TempDir();
+  fs::create_directories(dir / "scene"), fs::create_directories(dir / "assets");
+  for (const char* f : {"BoxTextured0.bin", "CesiumLogoFlat.png"}) fs::copy_file(box.parent_path() / f, dir / "assets" / f);
+  std::ifstream in(box);
+  nlohmann::json doc = nlohmann::json::parse(in);
+  doc["buffers"][0]["uri"] = "../assets/BoxTextured0.bin";
+  doc["images"][0]["uri"] = "../assets/CesiumLogoFlat.png";
+  const std::string gltf = (dir / "scene" / "box.gltf").string();
+  std::ofstream(gltf) << doc.dump();
+  const CliRun refused = Regard("scene " + gltf);
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_NE(refused.out.find("buffers[0].uri: "), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("lies outside the folder"), std::string::npos) << refused.out;
+  const CliRun given = Regard("scene " + gltf + " --json --resource-folder " + (dir / "assets").string());
+  ASSERT_EQ(given.code, 0) << given.out;
+  EXPECT_EQ(nlohmann::json::parse(given.out)["triangles"], 12);
+  const CliRun missing = Regard("scene " + gltf + " --resource-folder " + (dir / "asets").string());
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.out.find("asets"), std::string::npos) << missing.out;
+}
+
 TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
   REGARD_DATA_OR_SKIP(pupil, "pupil-core-tutorials/tutorial10_export/gaze_positions.csv");
   const auto dir = regard::testing::TempDir();
@@ -219,6 +247,17 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
   CliRun typo = Regard("bake --scene " + room + " --events " + por + " --colormap virdis --out " + out);
   EXPECT_EQ(typo.code, 1);
   EXPECT_NE(typo.out.find("expected viridis"), std::string::npos) << typo.out;
+  // A folder another process writes into is refused, and nothing in it is touched.
+  const auto before = std::filesystem::last_write_time(dir / "attention" / "Poster.A.exr");
+  {
+    auto held = regard::FolderLock::Acquire(out, "regard run elsewhere.yaml");
+    ASSERT_TRUE(held.ok()) << held.status().ToString();
+    CliRun busy = Regard("bake --scene " + room + " --events " + por + " --targets 'Poster.*' --resolution 128 --out " + out);
+    EXPECT_EQ(busy.code, 1);
+    EXPECT_NE(busy.out.find("another regard process is writing into this folder"), std::string::npos) << busy.out;
+    EXPECT_NE(busy.out.find("regard run elsewhere.yaml"), std::string::npos) << busy.out;
+  }
+  EXPECT_EQ(std::filesystem::last_write_time(dir / "attention" / "Poster.A.exr"), before);
 }
 
 // Long commands say on stderr what they are doing (REGARD_PROGRESS=all: every step at once, with its

@@ -127,10 +127,25 @@ std::string Excerpt(std::string_view text, std::size_t max_chars) {
 
 Result<FolderLock> FolderLock::Acquire(const std::filesystem::path& folder, const std::string& what) {
   const std::filesystem::path file = folder / kFileName;
-  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
-  if (fd < 0) return IoError(file.string() + ": cannot open the lock file: " + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
+  int fd = -1, lock_error = 0;
+  // A holder removes the file as it lets go: a file opened just before that is no lock any more,
+  // so the lock counts only if the file locked is still the one at the path.
+  for (int attempt = 0;; ++attempt) {
+    fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+    if (fd < 0) return IoError(file.string() + ": cannot open the lock file: " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      lock_error = errno;
+      break;
+    }
+    struct stat locked {}, at_path {};
+    if (::fstat(fd, &locked) == 0 && ::stat(file.c_str(), &at_path) == 0 && locked.st_ino == at_path.st_ino &&
+        locked.st_dev == at_path.st_dev)
+      break;
+    ::close(fd);
+    if (attempt == 100) return IoError(file.string() + ": the lock file keeps being replaced");
+  }
+  if (lock_error != 0) {
+    const int err = lock_error;
     std::string holder(512, '\0');
     const ssize_t n = ::pread(fd, holder.data(), holder.size(), 0);
     holder.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
@@ -149,21 +164,27 @@ Result<FolderLock> FolderLock::Acquire(const std::filesystem::path& folder, cons
   if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) < 0) {
     // The lock holds without its note; a second process then says less about who holds it.
   }
-  return FolderLock(fd);
+  return FolderLock(fd, file);
+}
+
+void FolderLock::Release() {
+  if (fd_ < 0) return;
+  ::unlink(file_.c_str());  // while still held, so that no one else's lock file goes
+  ::close(fd_);             // closing the last descriptor releases the flock
+  fd_ = -1;
 }
 
 FolderLock& FolderLock::operator=(FolderLock&& o) noexcept {
   if (this != &o) {
-    if (fd_ >= 0) ::close(fd_);
+    Release();
     fd_ = o.fd_;
+    file_ = std::move(o.file_);
     o.fd_ = -1;
   }
   return *this;
 }
 
-FolderLock::~FolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
-}
+FolderLock::~FolderLock() { Release(); }
 
 std::string SafeFileName(std::string name) {
   const std::string original = name;

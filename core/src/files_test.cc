@@ -86,6 +86,34 @@ TEST(Files, ResolveInsideFollowsLinksAndDotDotsBeforeJudging) {
   EXPECT_EQ(*ResolveInside(dir / "scene" / "link", {dir / "scene", dir}), dir / "secret");
 }
 
+TEST(FolderLock, OneHolderAtATimeAndNoFileLeftBehind) {
+  const fs::path dir = regard::testing::TempDir();
+  const fs::path file = dir / FolderLock::kFileName;
+  {
+    auto first = FolderLock::Acquire(dir, "regard run a.yaml");
+    ASSERT_TRUE(first.ok()) << first.status().ToString();
+    EXPECT_TRUE(fs::exists(file));
+    auto second = FolderLock::Acquire(dir, "regard bake");
+    ASSERT_FALSE(second.ok());
+    EXPECT_NE(second.status().message().find(", regard run a.yaml, since "), std::string::npos)
+        << second.status().message();
+    FolderLock moved = std::move(*first);  // the lock travels with the object
+    EXPECT_FALSE(FolderLock::Acquire(dir, "regard bake").ok());
+  }
+  EXPECT_FALSE(fs::exists(file));  // released: the file is gone
+  // A file left by a process that was killed holds no lock: the next one takes it, and removes it.
+  regard::testing::WriteFile(file, "pid 1, regard run old.yaml, since 2026-01-01 00:00:00 UTC\n");
+  {
+    auto again = FolderLock::Acquire(dir, "regard run b.yaml");
+    ASSERT_TRUE(again.ok()) << again.status().ToString();
+    auto note = ReadWholeFile(file);
+    ASSERT_TRUE(note.ok());
+    EXPECT_NE(note->find("regard run b.yaml"), std::string::npos) << *note;
+    EXPECT_EQ(note->find("old.yaml"), std::string::npos) << *note;
+  }
+  EXPECT_FALSE(fs::exists(file));
+}
+
 TEST(Files, ExcerptsCutLongTextAtACharacterAndSayHowLongItWas) {
   EXPECT_EQ(Excerpt("short"), "short");
   EXPECT_EQ(Excerpt(std::string(1000, 'a'), 4), "aaaa… (1000 characters)");

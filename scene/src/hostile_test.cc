@@ -233,6 +233,17 @@ TEST_F(Hostile, AnImageInTheFolderIsReadPercentEncodedNamesIncluded) {
   doc["images"] = json::array({{{"uri", "my%20texture.png"}}});
   auto s = LoadScene(Write("ok.gltf", doc.dump()).string());
   ASSERT_TRUE(s.ok()) << s.status().message();
+  // The scene names the files it read besides itself (what a cache must hash), the buffer too.
+  ASSERT_EQ(s->external_files.size(), 1u);
+  EXPECT_EQ(fs::path(s->external_files[0]).filename(), "my texture.png");
+  Write("tri.bin", TriangleBytes());
+  doc["buffers"][0]["uri"] = "tri.bin";
+  s = LoadScene(Write("ok_bin.gltf", doc.dump()).string());
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  ASSERT_EQ(s->external_files.size(), 2u);
+  EXPECT_EQ(fs::path(s->external_files[0]).filename(), "my texture.png");
+  EXPECT_EQ(fs::path(s->external_files[1]).filename(), "tri.bin");
+  EXPECT_TRUE(fs::path(s->external_files[1]).is_absolute());
   Write("notes.png", "just text");
   doc["images"][0]["uri"] = "notes.png";
   ExpectRefused("text.gltf", doc.dump(), "image 0 (9 bytes) is not a PNG");

@@ -606,6 +606,9 @@ Result<Scene> LoadScene(const std::string& path, const LoadOptions& options) {
   Scene s;
   s.source_file = path;
   s.warnings = std::move(pre.warnings);
+  for (const auto& [uri, file] : pre.files) s.external_files.push_back(file.string());
+  std::sort(s.external_files.begin(), s.external_files.end());
+  s.external_files.erase(std::unique(s.external_files.begin(), s.external_files.end()), s.external_files.end());
   if (!warn.empty()) s.warnings.push_back(Excerpt(warn, 400));
 
   s.materials.resize(m.materials.size());

@@ -374,11 +374,23 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
     Hasher h;
     REGARD_RETURN_IF_ERROR(h.AddFile(study.path));
     summary.study_hash = c.study_hash = h.Hex();
+  }
+  scene::LoadOptions lo;
+  lo.resource_folders = study.scene_resources;
+  REGARD_ASSIGN_OR_RETURN(c.scene, scene::LoadScene(study.scene, lo));
+  {
+    // The scene's geometry may lie in external buffers: a changed .bin is a changed scene.
     Hasher sh;
     REGARD_RETURN_IF_ERROR(sh.AddFile(study.scene));
+    for (const std::string& f : c.scene.external_files) {
+      std::string name = "\n";
+      name += fs::path(f).lexically_relative(fs::path(study.scene).parent_path()).string();
+      name += '\n';
+      sh.Add(name);
+      REGARD_RETURN_IF_ERROR(sh.AddFile(f));
+    }
     c.scene_hash = sh.Hex();
   }
-  REGARD_ASSIGN_OR_RETURN(c.scene, scene::LoadScene(study.scene));
   scene::TargetOptions to;
   to.patterns = study.targets;
   to.uv_set = study.pipeline.bake.uv_set;

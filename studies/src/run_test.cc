@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -301,6 +302,62 @@ TEST(RunStudy, ASecondRunDoesNothingAndAChangedSettingRerunsOnlyWhatDependsOnIt)
   ASSERT_TRUE(RunStudy(*study, o).ok());
   EXPECT_EQ(cached["bake"], 4);
   EXPECT_EQ(ran.size(), 0u);
+}
+
+// `glb` as a .gltf whose buffer is the external file `bin_uri` (relative to the .gltf's folder).
+void SplitGlb(const fs::path& glb, const fs::path& gltf, const std::string& bin_uri) {
+  auto bytes = ReadWholeFile(glb);
+  ASSERT_TRUE(bytes.ok());
+  const std::string& b = *bytes;
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);
+    return v;
+  };
+  const std::uint32_t json_length = u32(12);
+  nlohmann::json doc = nlohmann::json::parse(b.substr(20, json_length));
+  const std::size_t bin_length = doc["buffers"][0]["byteLength"];  // the chunk is padded to 4 bytes
+  doc["buffers"][0]["uri"] = bin_uri;
+  regard::testing::WriteFile(gltf, doc.dump());
+  regard::testing::WriteFile(gltf.parent_path() / bin_uri, b.substr(28 + json_length, bin_length));
+}
+
+TEST(RunStudy, ASceneWithItsBufferInAnotherFolderNeedsThatFolderAndItsBytesAreInTheKeys) {
+  const Fixture f = MakeStudy(1, 5);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  study->renders = false;
+  fs::create_directories(f.dir / "scene"), fs::create_directories(f.dir / "assets");
+  SplitGlb(f.dir / "shelf.glb", f.dir / "scene" / "shelf.gltf", "../assets/shelf.bin");
+  study->scene = (f.dir / "scene" / "shelf.gltf").string();
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  std::map<std::string, int> cached, ran;
+  o.progress = [&](const std::string& stage, const std::string&, std::size_t, std::size_t, bool c) {
+    ++(c ? cached : ran)[stage];
+  };
+  auto refused = RunStudy(*study, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("buffers[0].uri: "), std::string::npos) << refused.status().message();
+  EXPECT_NE(refused.status().message().find("lies outside the folder"), std::string::npos);
+  study->scene_resources = {(f.dir / "assets").string()};
+  auto first = RunStudy(*study, o);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_EQ(ran["gaze"], 2);
+  // One byte of the external buffer changed: the scene changed, so every point of regard is
+  // located again (the recordings' events are not).
+  {
+    std::fstream bin(f.dir / "assets" / "shelf.bin", std::ios::in | std::ios::out | std::ios::binary);
+    bin.seekg(-1, std::ios::end);
+    const char last = static_cast<char>(bin.get());
+    bin.seekp(-1, std::ios::end);
+    bin.put(static_cast<char>(last ^ 1));
+  }
+  cached.clear(), ran.clear();
+  auto second = RunStudy(*study, o);
+  ASSERT_TRUE(second.ok()) << second.status().ToString();
+  EXPECT_EQ(cached["events"], 2);
+  EXPECT_EQ(ran["gaze"], 2);
 }
 
 TEST(RunStudy, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {

@@ -469,6 +469,28 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
   }
 }
 
+// scene.resources: a folder or a list of folders, each relative to the study file's.
+void ReadResourceFolders(const YAML::Node& r, const std::string& dir, Checker& c, std::vector<std::string>* out) {
+  std::vector<YAML::Node> items;
+  if (r.IsSequence())
+    for (const auto& x : r) items.push_back(x);
+  else
+    items.push_back(r);
+  for (const YAML::Node& x : items) {
+    if (!x.IsScalar() || x.Scalar().empty()) {
+      c.Error(x, "scene.resources", "expected a folder, or a list of folders, got " + Checker::Kind(x));
+      continue;
+    }
+    const std::string path = Resolve(dir, x.Scalar());
+    std::error_code ec;
+    if (!fs::is_directory(path, ec)) {
+      c.Error(x, "scene.resources", "no such folder: " + path);
+      continue;
+    }
+    out->push_back(path);
+  }
+}
+
 }  // namespace
 
 Result<Study> ParseStudy(const std::string& text, const std::string& path) {
@@ -495,7 +517,7 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
     c.Error(root["study"], "study", "'" + Excerpt(s.name, 40) + "' " + why);
   if (const YAML::Node sc = root["scene"]; !sc) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
-  } else if (c.Map(sc, "scene", {"file", "targets", "loop_animations"})) {
+  } else if (c.Map(sc, "scene", {"file", "targets", "resources", "loop_animations"})) {
     c.FilePath(sc, "scene", "file", s.dir, &s.scene, true);
     if (const YAML::Node t = sc["targets"]) {
       if (t.IsScalar()) {
@@ -510,6 +532,7 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
         c.Error(t, "scene.targets", "expected a pattern or a list of patterns, got " + Checker::Kind(t));
       }
     }
+    if (const YAML::Node r = sc["resources"]) ReadResourceFolders(r, s.dir, c, &s.scene_resources);
     c.Bool(sc, "scene", "loop_animations", &s.loop_animations);
   }
   ReadParticipants(root, s.dir, c, &s);

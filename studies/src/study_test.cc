@@ -177,7 +177,7 @@ comparisons:
   ASSERT_FALSE(s.ok());
   const std::vector<std::string> want = {
       path +
-          ":2:3: scene.fille: unknown key (expected one of: file, targets, loop_animations); did you mean "
+          ":2:3: scene.fille: unknown key (expected one of: file, targets, resources, loop_animations); did you mean "
           "'file'?",
       path + ":2:3: scene.file: missing (required)",
       path + ":7:13: participants[0].format: unknown format 'tobi-g3' (expected one of: ",
@@ -202,6 +202,27 @@ comparisons:
       path + ":19:15: comparisons[0]: no subgroup named 'beginners' (subgroups: all)",
   };
   ExpectLinesStartWith(s.status().message(), want);
+}
+
+// scene.resources: folders (one or a list) where the scene's external buffers and images may also
+// lie, relative to the study file; each must exist.
+TEST(Study, SceneResourcesAreFoldersThatExist) {
+  const fs::path dir = StudyDir();
+  fs::create_directories(dir / "assets" / "textures");
+  const std::string path = (dir / "study.yaml").string();
+  const std::string participants = "participants:\n  - {id: p01, recording: p01/gazedata.gz, head_fixed: true}\n";
+  auto one = ParseStudy("scene: {file: shelf.glb, resources: assets}\n" + participants, path);
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  ASSERT_EQ(one->scene_resources.size(), 1u);
+  EXPECT_EQ(fs::path(one->scene_resources[0]), dir / "assets");
+  auto two = ParseStudy("scene: {file: shelf.glb, resources: [assets, assets/textures]}\n" + participants, path);
+  ASSERT_TRUE(two.ok()) << two.status().ToString();
+  EXPECT_EQ(two->scene_resources.size(), 2u);
+  auto bad = ParseStudy("scene:\n  file: shelf.glb\n  resources: [assets, asets, {a: 1}]\n" + participants, path);
+  ASSERT_FALSE(bad.ok());
+  ExpectLinesStartWith(bad.status().message(),
+                       {path + ":3:23: scene.resources: no such folder: " + (dir / "asets").string(),
+                        path + ":3:30: scene.resources: expected a folder, or a list of folders, got a map"});
 }
 
 // Ids name folders of the results: '..' would write a participant's outputs into the results'

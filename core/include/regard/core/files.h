@@ -47,16 +47,17 @@ std::string Excerpt(std::string_view text, std::size_t max_chars = 80);
 inline constexpr std::size_t kMaxFileNameChars = 100;
 std::string SafeFileName(std::string name);
 
-// An exclusive lock on a folder that regard writes into (a study's results): flock(2) on
-// "<folder>/.regard.lock", held while the object lives and released by the kernel when the process
-// ends however it ends (kill -9 included), so a lock is never left behind. The lock file names its
-// holder (pid, what it does, since when) for the message a second process gets.
+// An exclusive lock on a folder that regard writes into (a study's results, a bake's or a render's
+// output): flock(2) on "<folder>/.regard.lock", held while the object lives. Released, the lock file
+// is removed; a process that ends otherwise (kill -9) leaves the file but not the lock (the kernel
+// drops it), and the next process takes it. The file names its holder (pid, what it does, since
+// when) for the message a second process gets.
 class FolderLock {
  public:
   // Takes the lock without waiting; if another process holds it, an error naming the folder and
   // that process. `what` says what the holder does, e.g. "regard run study.yaml".
   static Result<FolderLock> Acquire(const std::filesystem::path& folder, const std::string& what);
-  FolderLock(FolderLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  FolderLock(FolderLock&& o) noexcept : fd_(o.fd_), file_(std::move(o.file_)) { o.fd_ = -1; }
   FolderLock& operator=(FolderLock&& o) noexcept;
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;
@@ -65,8 +66,10 @@ class FolderLock {
   static constexpr const char* kFileName = ".regard.lock";
 
  private:
-  explicit FolderLock(int fd) : fd_(fd) {}
+  FolderLock(int fd, std::filesystem::path file) : fd_(fd), file_(std::move(file)) {}
+  void Release();
   int fd_ = -1;
+  std::filesystem::path file_;
 };
 
 }  // namespace regard

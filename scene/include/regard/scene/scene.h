@@ -117,6 +117,9 @@ struct Scene {
   std::vector<Animation> animations;
   std::vector<Material> materials;
   std::vector<std::string> warnings;  // what was left out or repaired, each naming the glTF object
+  // The files the scene was read from besides source_file (external buffers and images, resolved,
+  // sorted): what a cache of anything computed from the scene hashes too.
+  std::vector<std::string> external_files;
   std::shared_ptr<const Document> document;
 
   int FindNode(const std::string& name) const;  // -1 if none

@@ -66,6 +66,9 @@ struct Study {
   std::string name;
   std::string scene;                 // resolved
   std::vector<std::string> targets;  // node name patterns (glob); empty: every node with UVs
+  // Folders (resolved) where the scene's external buffers and images may also lie, besides its own
+  // (scene.resources; scene::LoadOptions::resource_folders).
+  std::vector<std::string> scene_resources;
   bool loop_animations = false;
   std::vector<Participant> participants;
   Pipeline pipeline;
