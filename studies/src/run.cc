@@ -472,18 +472,21 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
     for (std::size_t i : ok) runner.Progress("report", study.participants[i].id, true);
     return summary;
   }
-  REGARD_RETURN_IF_ERROR(internal::WriteSummary(
-      study, c.scene, c.targets, *c.caster, c.out, ok, summary,
-      [&] {
-        std::vector<internal::ParticipantInput> in;
-        for (std::size_t i = 0; i < n; ++i)
-          in.push_back({&study.participants[i], &data[i].events, data[i].start, &data[i].quality,
-                        &data[i].calibration});
-        return in;
-      }(),
-      [&](const std::string& who) { runner.Progress("report", who, false); }));
-  REGARD_RETURN_IF_ERROR(
-      internal::WriteStageRecord(c.out / "summary.key", summary_key, c.out, SummaryOutputs(c.out)));
+  std::vector<internal::ParticipantInput> inputs;
+  for (std::size_t i = 0; i < n; ++i)
+    inputs.push_back(
+        {&study.participants[i], &data[i].events, data[i].start, &data[i].quality, &data[i].calibration});
+  const std::size_t failed_before = summary.failed;
+  REGARD_ASSIGN_OR_RETURN(internal::StudySummary figures,
+                          internal::ComputeSummary(study, c.scene, c.targets, *c.caster, c.out, inputs, &summary));
+  REGARD_RETURN_IF_ERROR(internal::WriteSummaryTables(study, figures, summary, c.out));
+  REGARD_RETURN_IF_ERROR(internal::WriteSummaryPages(study, c.scene, c.targets, figures, summary, inputs, c.out,
+                                                     [&](const std::string& who) { runner.Progress("report", who, false); }));
+  // A participant the summary failed (its textures unreadable though its stages' records hold) is
+  // failed in these results only: no record, so that the next run looks again.
+  if (summary.failed == failed_before)
+    REGARD_RETURN_IF_ERROR(
+        internal::WriteStageRecord(c.out / "summary.key", summary_key, c.out, SummaryOutputs(c.out)));
   return summary;
 }
 

@@ -18,6 +18,7 @@
 #include "regard/studies/simulate.h"
 #include "regard/studies/viewer.h"
 #include "regard/testing/support.h"
+#include "cache.h"
 
 namespace regard::studies {
 namespace {
@@ -428,6 +429,52 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   auto strict = RunStudy(*study, o);
   ASSERT_FALSE(strict.ok());
   EXPECT_EQ(strict.status().message().rfind("novice-01: events: ", 0), 0u) << strict.status().message();
+}
+
+// A participant whose textures cannot be read back at the summary (a file cut behind a record that
+// still vouches for it) fails alone: the others' results are written, and the next run looks again.
+TEST(RunStudy, ATextureTheSummaryCannotReadFailsItsParticipantOnly) {
+  const Fixture f = MakeStudy(1, 5);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok());
+  study->renders = false;
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  const fs::path p = fs::path(o.out) / "participants" / "expert-01";
+  fs::path exr;
+  for (const fs::path& t : fs::directory_iterator(p / "attention"))
+    if (t.extension() == ".exr") exr = t;
+  ASSERT_FALSE(exr.empty());
+  auto bytes = ReadWholeFile(exr);
+  ASSERT_TRUE(bytes.ok());
+  ASSERT_TRUE(WriteFileAtomically(exr, bytes->substr(0, bytes->size() / 3)).ok());
+  auto record = ReadWholeFile(p / "bake.key");
+  ASSERT_TRUE(record.ok());
+  ASSERT_TRUE(internal::WriteStageRecord(p / "bake.key", record->substr(0, record->find('\n')), p, {p / "attention"}).ok());
+  fs::remove(fs::path(o.out) / "summary.key");
+  for (int run = 0; run < 2; ++run) {
+    SCOPED_TRACE(run);
+    auto r = RunStudy(*study, o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_FALSE(r->summary_cached);
+    EXPECT_EQ(r->failed, 1u);
+    for (const ParticipantOutcome& po : r->participants) {
+      if (po.id != "expert-01") {
+        EXPECT_TRUE(po.status.ok()) << po.id << ": " << po.status.ToString();
+        continue;
+      }
+      EXPECT_EQ(po.status.message().rfind("summary: " + exr.string() + ": ", 0), 0u) << po.status.message();
+    }
+    auto table = ReadWholeFile(fs::path(o.out) / "tables" / "participants.csv");
+    ASSERT_TRUE(table.ok());
+    EXPECT_NE(table->find("expert-01,"), std::string::npos);
+    EXPECT_NE(table->find(",failed,"), std::string::npos) << *table;
+    auto index = ReadWholeFile(fs::path(o.out) / "index.html");
+    ASSERT_TRUE(index.ok());
+    EXPECT_NE(index->find("1 of 2 participants done"), std::string::npos);
+    EXPECT_FALSE(fs::exists(fs::path(o.out) / "summary.key"));
+  }
 }
 
 // The same study on the gl baker: the subgroups' sums agree with the cpu baker's (both with depth

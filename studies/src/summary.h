@@ -1,17 +1,25 @@
-// The study's summary stage (internal to studies/): subgroup sums, comparisons with the
-// permutation test, the tidy tables, and the reports, from the participants' stage outputs.
+// The study's summary stage (internal to studies/), in two parts: ComputeSummary works out every
+// figure from the participants' stage outputs — subgroup sums and means, per-object measures and
+// their subgroup statistics, comparisons with the permutation test — into a StudySummary, and the
+// writers turn that into files: the tidy tables (WriteSummaryTables), and the pages, GLBs, renders,
+// run.json and the web viewer (WriteSummaryPages). A change to what is computed lands in one place,
+// and every writer reads the same figures.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "regard/core/status.h"
+#include "regard/heatmap/bake.h"
 #include "regard/scene/raycast.h"
 #include "regard/scene/targets.h"
 #include "regard/studies/run.h"
+#include "regard/studies/stats.h"
 #include "regard/studies/study.h"
 
 namespace regard::studies::internal {
@@ -24,11 +32,102 @@ struct ParticipantInput {
   const nlohmann::json* calibration = nullptr;        // the fit's summary, or null
 };
 
-// `ok`: indices of the participants whose stages all succeeded; `summary` gives every outcome.
-Status WriteSummary(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-                    scene::RayCaster& caster, const std::filesystem::path& out,
-                    const std::vector<std::size_t>& ok, const RunSummary& summary,
-                    const std::vector<ParticipantInput>& participants,
-                    const std::function<void(const std::string&)>& progress);
+// A participant's attention per target, read back from its EXRs (resolution², row-major), empty
+// where it attended nothing.
+using Maps = std::vector<std::vector<float>>;
+
+struct ParticipantFigures {
+  Timestamp from = 0;     // the start of the analysed part: what times count from
+  double analysed_s = 0;  // its length
+  std::map<std::string, ObjectMeasures> objects;                // the objects it looked at
+  std::vector<std::pair<std::string, ObjectMeasures>> by_dwell;  // the same, longest dwell first
+  std::vector<double> fixation_ms;                               // each fixation's duration, in order
+  double mean_ms = kNaN, median_ms = kNaN;
+};
+
+// One measure of one object over a subgroup's members: an object a member never looked at counts
+// as 0 s, 0 fixations, share 0 (times to first fixation only over those who did).
+struct MeasureStats {
+  std::string measure;
+  std::size_t n = 0;
+  double mean = kNaN, sd = kNaN;
+};
+struct SubgroupObject {
+  std::string object;
+  std::vector<MeasureStats> measures;  // in MeasureList's order
+  std::size_t lookers = 0;             // members who looked at it
+};
+
+struct SubgroupFigures {
+  std::vector<std::size_t> members;  // the participants done, of the subgroup's
+  heatmap::AttentionSet sum, mean;   // over its members; the mean per member
+  std::vector<SubgroupObject> objects;  // every object anyone in the study looked at
+};
+
+// Where a comparison's statistics are taken: a target, every target's total ("objects": where in
+// the scene), or every texel of every target in a row ("scene": where on each object).
+inline constexpr std::size_t kSceneRow = SIZE_MAX;
+inline constexpr std::size_t kObjectsRow = SIZE_MAX - 1;
+
+struct ComparisonRow {
+  std::size_t target = 0;  // or kObjectsRow, kSceneRow
+  std::string object;      // the target's name, "objects" or "scene"
+  Similarity similarity;   // of the two subgroups' mean maps
+  double js_tested = kNaN;  // JS of the mean attention masses the permutation test compares
+  double p = kNaN;          // its permutation p-value (NaN: untested)
+};
+
+struct ComparisonFigures {
+  std::string name;             // "<a>-vs-<b>"
+  std::size_t a = 0, b = 0;     // indices into Study::subgroups
+  bool disjoint = true;         // the subgroups share no member
+  bool testable = false;        // a permutation test was run
+  bool exact = false;           // over every split of the viewers (else random splits)
+  double splits = 0;            // the distinct splits of the viewers
+  std::vector<ComparisonRow> rows;  // targets someone in either subgroup attended, then objects, scene
+  double diff_top = 0;              // the largest |mean a − mean b| over the compared targets
+  heatmap::AttentionSet difference;  // mean a − mean b per compared target (others empty)
+  const ComparisonRow& objects_row() const { return rows[rows.size() - 2]; }
+  const ComparisonRow& scene_row() const { return rows.back(); }
+};
+
+struct StudySummary {
+  std::vector<std::size_t> ok;  // the participants done, whose figures follow
+  heatmap::AttentionSet empty;  // one empty texture per target, at its resolution, with its name
+  std::vector<std::vector<std::uint8_t>> coverage;  // per target: its charts' texels
+  std::vector<double> texel_area;                    // per target (m², TexelArea)
+  std::vector<std::string> scene_warnings;  // the loader's, the target selection's and the baker's
+  std::vector<Maps> maps;                   // per participant
+  std::vector<ParticipantFigures> participants;  // per participant (empty where not done)
+  std::vector<SubgroupFigures> subgroups;
+  double top_mean = 0;  // the colour scale's top, shared by every subgroup's mean
+  std::vector<ComparisonFigures> comparisons;
+};
+
+// Sums of the participants `who` per target, as `empty` (the summary's) is laid out.
+heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vector<Maps>& maps,
+                            const heatmap::AttentionSet& empty);
+
+// Every figure of the summary. `summary` gives each participant's outcome; a participant whose
+// textures cannot be read back (a file cut, or of another resolution) is marked failed there with
+// the reason, and left out like any failed participant.
+Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
+                                    scene::RayCaster& caster, const std::filesystem::path& out,
+                                    const std::vector<ParticipantInput>& participants, RunSummary* summary);
+
+// tables/: participants.csv, objects.csv, subgroup_objects.csv, similarity.csv, provenance.json.
+Status WriteSummaryTables(const Study& study, const StudySummary& figures, const RunSummary& summary,
+                          const std::filesystem::path& out);
+
+// Every participant's, subgroup's and comparison's files (report.html, GLBs, renders, textures,
+// differences), then index.html, run.json and the web viewer; `progress` is told of each
+// participant's report.
+Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
+                         const StudySummary& figures, const RunSummary& summary,
+                         const std::vector<ParticipantInput>& participants, const std::filesystem::path& out,
+                         const std::function<void(const std::string&)>& progress);
+
+// The provenance every output names: regard's version, the study file and its hash, the scene.
+nlohmann::json Provenance(const Study& study, const RunSummary& summary);
 
 }  // namespace regard::studies::internal

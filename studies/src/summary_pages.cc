@@ -1,0 +1,604 @@
+// WriteSummaryPages: the study's pages, heat-mapped scenes, renders, run.json and web viewer, from
+// its figures (summary.h).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "regard/core/files.h"
+#include "regard/heatmap/export.h"
+#include "regard/heatmap/render.h"
+#include "regard/scene/write.h"
+#include "regard/studies/viewer.h"
+#include "report.h"
+#include "summary.h"
+
+namespace regard::studies::internal {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// Reviewer renders where OpenGL is available: every map of the study from the same cameras, chosen
+// from everyone's attention, so that the pictures of two subgroups show the same views.
+class Renders {
+ public:
+  Renders(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
+          const heatmap::AttentionSet& everyone, const std::vector<std::vector<std::uint8_t>>& coverage)
+      : coverage_(coverage) {
+    if (!study.renders) {
+      why_ = "off (outputs.renders: false)";
+      return;
+    }
+    heatmap::RenderOptions o;
+    o.width = study.render_width, o.height = study.render_height;
+    o.color = study.pipeline.color;
+    o.uv_set = study.pipeline.bake.uv_set;
+    auto r = heatmap::Renderer::Create(scene, targets, o);
+    if (!r.ok()) {
+      why_ = r.status().message();
+      return;
+    }
+    renderer_ = std::move(*r);
+    rest_ = scene::RestState(scene);
+    cameras_ = heatmap::AutoCameras(scene, targets, rest_, &everyone, static_cast<double>(o.width) / o.height,
+                                    study.render_targets, o.uv_set);
+  }
+  const std::string& why() const { return why_; }  // why there are none ("" where there are)
+
+  // `set` (or a signed difference) from every camera into dir/<camera>.png; top as the
+  // Renderer's. Returns the pictures' files, the scene's first; none where renders are off.
+  Result<std::vector<fs::path>> Write(const heatmap::AttentionSet& set, double top, bool difference,
+                                      const fs::path& dir) {
+    std::vector<fs::path> files;
+    if (!renderer_ || cameras_.empty()) return files;
+    REGARD_RETURN_IF_ERROR(difference ? renderer_->SetDifference(set, top, coverage_)
+                                      : renderer_->SetAttention(&set, top, coverage_));
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    for (const heatmap::Camera& c : cameras_) {
+      REGARD_ASSIGN_OR_RETURN(heatmap::RenderImage image, renderer_->Render(c, rest_));
+      files.push_back(dir / (SafeFileName(c.name) + (difference ? ".diff.png" : ".png")));
+      REGARD_RETURN_IF_ERROR(heatmap::WriteRenderPng(image, files.back().string()));
+    }
+    return files;
+  }
+
+  // The pictures as figures for a page, each `width` pixels wide, captioned with the cameras' names;
+  // files[i] is camera first + i's picture.
+  std::string Figures(const std::vector<fs::path>& files, int width, std::size_t first = 0) const {
+    std::string html;
+    for (std::size_t i = 0; i < files.size() && first + i < cameras_.size(); ++i) {
+      auto png = ReadWholeFile(files[i]);
+      if (!png.ok()) continue;
+      const std::string& name = cameras_[first + i].name;
+      html += "<figure>" + PngImage(*png, name, width, false) + "<figcaption>" + Escape(name) +
+              "</figcaption></figure>";
+    }
+    return html;
+  }
+
+ private:
+  std::unique_ptr<heatmap::Renderer> renderer_;
+  std::vector<heatmap::Camera> cameras_;
+  scene::SceneState rest_;
+  const std::vector<std::vector<std::uint8_t>>& coverage_;
+  std::string why_;
+};
+
+// The writers, in the order they run: each participant's, each subgroup's and each comparison's
+// files, then the index, run.json and the viewer. What later steps need of earlier ones (the index's
+// rows, the viewer's views, the subgroups' pictures for the comparisons) they keep here.
+class Pages {
+ public:
+  Pages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets, const StudySummary& f,
+        const RunSummary& summary, const std::vector<ParticipantInput>& in, const fs::path& out)
+      : study_(study),
+        scene_(scene),
+        targets_(targets),
+        f_(f),
+        summary_(summary),
+        in_(in),
+        out_(out),
+        provenance_(Provenance(study, summary)),
+        renders_(study, scene, targets, SumOf(f.ok, f.maps, f.empty), f.coverage),
+        viewer_script_(FindViewerScript()),
+        subgroup_pictures_(study.subgroups.size()) {
+    if (!renders_.why().empty()) renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(renders_.why()) + ".</p>";
+  }
+
+  Status Participant(std::size_t i);
+  Status Subgroup(std::size_t g);
+  Status Comparison(const ComparisonFigures& c);
+  Status IndexAndViewer();
+
+ private:
+  // The viewer's frame on a page, where the viewer can be written.
+  std::string ViewerFrame(const std::string& page) const {
+    return viewer_script_.ok() ? "<h2>In 3D</h2><iframe src=\"" + page +
+                                     "\" style=\"width:100%;height:560px;border:1px solid #ddd\"></iframe><p><a "
+                                     "href=\"" +
+                                     page + "\">Open the viewer on its own</a></p>"
+                               : std::string();
+  }
+  // The targets' emissive layers in `dir` (those of `which`) as the overlays of a scene GLB.
+  Result<std::vector<scene::TextureOverlay>> Overlays(const fs::path& dir, const std::string& suffix,
+                                                      const std::string& label,
+                                                      const std::vector<std::size_t>& which) const {
+    std::vector<scene::TextureOverlay> overlays;
+    for (std::size_t t : which) {
+      REGARD_ASSIGN_OR_RETURN(std::string png, ReadWholeFile(dir / (SafeFileName(f_.empty.names[t]) + suffix)));
+      overlays.push_back({targets_.targets[t].nodes, {png.begin(), png.end()}, label + f_.empty.names[t],
+                          study_.pipeline.bake.uv_set});
+    }
+    return overlays;
+  }
+  std::string ParticipantBody(std::size_t i, const json& report) const;
+  Status ParticipantScene(std::size_t i, const fs::path& dir, const heatmap::AttentionSet& own);
+
+  const Study& study_;
+  const scene::Scene& scene_;
+  const scene::TargetSet& targets_;
+  const StudySummary& f_;
+  const RunSummary& summary_;
+  const std::vector<ParticipantInput>& in_;
+  const fs::path out_;
+  const json provenance_;
+  Renders renders_;
+  const Result<std::string> viewer_script_;
+  std::string renders_note_;
+  // The web viewer's views (run.json's "viewer" section; see viewer.h), and per view key, per
+  // object, the figures it shows: [[label, value, digits, unit]].
+  json views_ = json::array();
+  std::map<std::string, json> view_stats_;
+  json comparisons_ = json::array();  // run.json's "comparisons"
+  std::string index_rows_, subgroup_rows_, comparison_rows_;
+  std::vector<std::vector<fs::path>> subgroup_pictures_;  // reused by comparisons
+};
+
+// participant.json, report.html, the participant's renders and heat-mapped scene.
+Status Pages::Participant(std::size_t i) {
+  const studies::Participant& p = study_.participants[i];
+  const ParticipantOutcome& o = summary_.participants[i];
+  std::string attrs;
+  for (const auto& [k, v] : p.attributes)
+    if (k != "id") attrs += (attrs.empty() ? "" : ", ") + k + " " + v.text;
+  if (!o.status.ok()) {
+    index_rows_ += "<tr><td>" + Escape(p.id) + "</td><td>" + Escape(attrs) +
+                   "</td><td class=\"bad\" colspan=\"4\">failed: " + Escape(o.status.message()) + "</td></tr>";
+    return OkStatus();
+  }
+  const ParticipantFigures& pf = f_.participants[i];
+  json objects = json::array();
+  for (const auto& [name, m] : pf.by_dwell) {
+    json jo = {{"object", name}};
+    for (const auto& [k, v] : MeasureList(m)) jo[k] = Number(v);
+    objects.push_back(jo);
+  }
+  json attributes = json::object();
+  for (const auto& [k, v] : p.attributes)
+    if (k != "id") attributes[k] = v.number ? json(*v.number) : json(v.text);
+  const json report = {{"participant", p.id},
+                       {"attributes", attributes},
+                       {"provenance", provenance_},
+                       {"recording", in_[i].quality ? *in_[i].quality : json(nullptr)},
+                       {"calibration", in_[i].calibration ? *in_[i].calibration : json(nullptr)},
+                       {"fixations",
+                        {{"count", pf.fixation_ms.size()},
+                         {"mean_ms", Number(pf.mean_ms)},
+                         {"median_ms", Number(pf.median_ms)},
+                         {"located", o.located},
+                         {"on_object", o.on_object},
+                         {"back_face", o.back_face}}},
+                       {"objects", objects}};
+  const fs::path dir = out_ / "participants" / p.id;
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "participant.json", report.dump(2)));
+  std::string body = "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(attrs) + "</p>" + ParticipantBody(i, report);
+  const heatmap::AttentionSet own = SumOf({i}, f_.maps, f_.empty);
+  REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures, renders_.Write(own, 0, false, dir / "renders"));
+  REGARD_RETURN_IF_ERROR(ParticipantScene(i, dir, own));
+  if (!pictures.empty()) body += "</div><h2>The scene</h2><div class=\"maps\">" + renders_.Figures(pictures, 480);
+  body += "</div>" + renders_note_ + ViewerFrame("viewer.html") + "<p class=\"note\">Colours: " +
+          Escape(study_.pipeline.color.colormap) + ", this participant's own maximum at the top. regard " REGARD_VERSION
+          ", study " +
+          summary_.study_hash + ".</p>";
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + p.id, body)));
+  index_rows_ += "<tr><td><a href=\"participants/" + Escape(p.id) + "/report.html\">" + Escape(p.id) +
+                 "</a></td><td>" + Escape(attrs) + "</td><td>" + Cell(o.duration_s, 1) + " s</td><td>" +
+                 std::to_string(pf.fixation_ms.size()) + "</td><td>" + std::to_string(o.on_object) + "</td><td>" +
+                 std::to_string(pf.objects.size()) + "</td></tr>";
+  return OkStatus();
+}
+
+// The participant's page from its recording's quality to its attended targets' textures (the
+// scene's pictures and the viewer follow).
+std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
+  const studies::Participant& p = study_.participants[i];
+  const ParticipantOutcome& o = summary_.participants[i];
+  const ParticipantFigures& pf = f_.participants[i];
+  const fs::path dir = out_ / "participants" / p.id;
+  const json& q = report["recording"];
+  std::string body = "<h2>Recording and data quality</h2><table>";
+  auto row = [&](const std::string& k, const std::string& v) {
+    body += "<tr><td>" + Escape(k) + "</td><td>" + Escape(v) + "</td></tr>";
+  };
+  if (q.is_object()) {
+    row("device / format", q.value("device", std::string()) + " / " + q.value("format", std::string()));
+    row("duration", Cell(q.value("duration_s", 0.0), 1) + " s, " + std::to_string(q.value("samples", 0)) + " samples");
+    row("measured rate", Cell(q.value("measured_rate_hz", kNaN), 1) + " Hz");
+    if (q.contains("eyes"))
+      for (const auto& [eye, e] : q["eyes"].items()) {
+        const double s2s = e["precision_rms_s2s_deg"].is_number() ? e["precision_rms_s2s_deg"].get<double>() : kNaN;
+        const double sd = e["precision_std_deg"].is_number() ? e["precision_std_deg"].get<double>() : kNaN;
+        row(eye + " eye", "data loss " + Cell(100 * e.value("loss_share", 0.0), 1) + " %, precision RMS-S2S " +
+                              Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
+      }
+  }
+  if (q.is_object() && q.contains("detector_warnings"))
+    for (const json& w : q["detector_warnings"])
+      if (w.is_string()) row("detector warning", w.get<std::string>());
+  if (!p.calibration.empty()) row("calibration", p.calibration);
+  if (p.analysis_start_s > 0 || p.analysis_end_s > 0)
+    row("analysed",
+        Cell(p.analysis_start_s, 1) + " s to " + (p.analysis_end_s > 0 ? Cell(p.analysis_end_s, 1) + " s" : "the end"));
+  body += "</table>";
+  const json* cal = in_[i].calibration;
+  if (cal && cal->is_object()) {
+    auto num = [&](const char* k) { return (*cal)[k].is_number() ? (*cal)[k].get<double>() : kNaN; };
+    body += "<h2>Calibration and validation</h2><p>Fitted on the recording's calibration targets (" +
+            Escape(cal->value("targets_file", std::string())) + "): RMS " + Cell(num("fit_rms_deg"), 2) +
+            "° on the fitted targets; held out: accuracy " + Cell(num("held_out_mean_deg"), 2) + "°, RMS " +
+            Cell(num("held_out_rms_deg"), 2) +
+            "°.</p><table><tr><th>target</th><th>use</th><th>samples</th><th>left "
+            "mean °</th><th>right mean °</th><th>left RMS °</th><th>right RMS °</th></tr>";
+    for (const json& t : (*cal)["targets"]) {
+      auto eye = [&](const char* k, int e) { return t[k][e].is_number() ? t[k][e].get<double>() : kNaN; };
+      body += "<tr><td>" + Escape(t.value("name", std::string())) + "</td><td>" +
+              (t.value("held_out", false) ? "validation" : "fit") + "</td><td>" + std::to_string(t.value("samples", 0)) +
+              "</td><td>" + Cell(eye("mean_deg", 0), 2) + "</td><td>" + Cell(eye("mean_deg", 1), 2) + "</td><td>" +
+              Cell(eye("rms_deg", 0), 2) + "</td><td>" + Cell(eye("rms_deg", 1), 2) + "</td></tr>";
+    }
+    std::string fitted, frozen;
+    for (const json& fj : (*cal)["fitted"]) fitted += (fitted.empty() ? "" : "; ") + fj.get<std::string>();
+    for (const json& fj : (*cal)["frozen"]) frozen += (frozen.empty() ? "" : "; ") + fj.get<std::string>();
+    body += "</table><p class=\"note\">Fitted: " + Escape(fitted) +
+            (frozen.empty() ? "" : ". Held fixed: " + Escape(frozen)) + ". " + Escape(cal->value("ceres", std::string())) +
+            "</p>";
+  }
+  body += "<h2>Fixations</h2><p>" + std::to_string(pf.fixation_ms.size()) + " fixations, mean " + Cell(pf.mean_ms, 0) +
+          " ms, median " + Cell(pf.median_ms, 0) + " ms; " + std::to_string(o.located) + " placed in the scene, " +
+          std::to_string(o.on_object) + " on an object." +
+          (o.back_face ? " " + std::to_string(o.back_face) +
+                             " met a surface from behind and were not placed: the head inside an object, or a "
+                             "model whose faces point the wrong way (docs/gaze.md)."
+                       : std::string()) +
+          "</p>" + Histogram(pf.fixation_ms, 50, "ms");
+  std::vector<std::pair<std::string, double>> bars;
+  std::vector<std::string> rows;
+  for (const auto& [name, m] : pf.by_dwell)
+    if (bars.size() < 20) bars.push_back({name, m.dwell_s}), rows.push_back(name);
+  body += "<h2>Dwell time per object</h2>" + BarChart(bars, "s");
+  body += "<h2>Timeline</h2><p class=\"note\">Fixations on the 20 objects looked at longest.</p>" +
+          Timeline(*in_[i].events, pf.from, pf.analysed_s, rows);
+  body +=
+      "<h2>Objects</h2><table><tr><th>object</th><th>dwell s</th><th>fixations</th><th>first after "
+      "s</th><th>first "
+      "fixation s</th><th>revisits</th><th>share</th></tr>";
+  for (const auto& [name, m] : pf.by_dwell)
+    body += "<tr><td>" + Escape(name) + "</td><td>" + Cell(m.dwell_s, 2) + "</td><td>" + std::to_string(m.fixations) +
+            "</td><td>" + Cell(m.time_to_first_s, 2) + "</td><td>" + Cell(m.first_fixation_s, 3) + "</td><td>" +
+            std::to_string(std::max(0, m.visits - 1)) + "</td><td>" + Cell(100 * m.share, 1) + " %</td></tr>";
+  body += "</table><h2>Attention on each attended target</h2><div class=\"maps\">";
+  for (std::size_t t = 0; t < f_.empty.textures.size(); ++t) {
+    if (f_.maps[i][t].empty()) continue;
+    auto png = ReadWholeFile(dir / "attention" / (SafeFileName(f_.empty.names[t]) + ".png"));
+    if (!png.ok()) continue;
+    body += "<figure>" + PngImage(*png, f_.empty.names[t], 160) + "<figcaption>" + Escape(f_.empty.names[t]) +
+            "</figcaption></figure>";
+  }
+  return body;
+}
+
+// The participant's heat-mapped scene: its attended targets' emissive layers, on its own scale,
+// and its view in the web viewer.
+Status Pages::ParticipantScene(std::size_t i, const fs::path& dir, const heatmap::AttentionSet& own) {
+  const studies::Participant& p = study_.participants[i];
+  std::vector<const heatmap::AttentionTexture*> all;
+  for (const auto& t : own.textures) all.push_back(&t);
+  const double own_top = heatmap::TopValue(all, study_.pipeline.color);
+  std::vector<std::size_t> attended;
+  for (std::size_t t = 0; t < f_.empty.textures.size(); ++t) {
+    if (f_.maps[i][t].empty()) continue;
+    const fs::path file = dir / "attention" / (SafeFileName(f_.empty.names[t]) + ".emissive.png");
+    REGARD_RETURN_IF_ERROR(
+        heatmap::WriteEmissivePng(own.textures[t], own_top, study_.pipeline.color, file.string(), f_.coverage[t]));
+    attended.push_back(t);
+  }
+  REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir / "attention", ".emissive.png", "attention ", attended));
+  REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
+  const std::string key = "participant:" + p.id;
+  views_.push_back({{"key", key},
+                    {"kind", "participant"},
+                    {"label", p.id},
+                    {"glb", "participants/" + p.id + "/scene_attention.glb"},
+                    {"page", "participants/" + p.id + "/viewer.html"},
+                    {"top", Number(own_top)},
+                    {"units", "seconds of attention per texel, this participant's own maximum at the top"},
+                    {"units_short", "s"},
+                    {"signed", false}});
+  json st = json::object();
+  for (const auto& [name, m] : f_.participants[i].by_dwell)
+    st[name] = json::array({json::array({"dwell time", Number(m.dwell_s), 2, "s"}),
+                            json::array({"fixations", m.fixations, 0, ""}),
+                            json::array({"first fixation after", Number(m.time_to_first_s), 2, "s"}),
+                            json::array({"revisits", std::max(0, m.visits - 1), 0, ""}),
+                            json::array({"share of dwell", Number(100 * m.share), 1, "%"})});
+  view_stats_[key] = st;
+  return OkStatus();
+}
+
+// The subgroup's summed textures (its PNGs show the mean per member on the shared scale), its
+// heat-mapped scene, renders and view.
+Status Pages::Subgroup(std::size_t g) {
+  const studies::Subgroup& sg = study_.subgroups[g];
+  const SubgroupFigures& fg = f_.subgroups[g];
+  const fs::path dir = out_ / "subgroups" / sg.name;
+  std::string ids;
+  for (std::size_t i : fg.members) ids += (ids.empty() ? "" : ",") + study_.participants[i].id;
+  heatmap::SetWriteOptions wo;
+  wo.color = study_.pipeline.color;
+  wo.emissive = true;
+  // The PNGs show the mean per member: the sum's top is the shared mean top times the members.
+  wo.top = f_.top_mean * static_cast<double>(std::max<std::size_t>(1, fg.members.size()));
+  wo.metadata = {{"units", "seconds of attention per texel, summed over the subgroup's members"},
+                 {"subgroup", sg.name},
+                 {"filter", sg.filter.expression()},
+                 {"members", std::to_string(fg.members.size())},
+                 {"viewers", ids},
+                 {"study_hash", summary_.study_hash},
+                 {"version", REGARD_VERSION}};
+  REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(fg.sum, f_.coverage, dir, wo));
+  std::vector<std::size_t> every(f_.empty.textures.size());
+  for (std::size_t t = 0; t < every.size(); ++t) every[t] = t;
+  REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir, ".emissive.png", "attention ", every));
+  REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
+  // Pictures of the mean per member, on the shared scale.
+  REGARD_ASSIGN_OR_RETURN(subgroup_pictures_[g], renders_.Write(fg.mean, f_.top_mean, false, dir / "renders"));
+  const std::vector<fs::path>& pictures = subgroup_pictures_[g];
+  const std::string key = "subgroup:" + sg.name;
+  views_.push_back({{"key", key},
+                    {"kind", "subgroup"},
+                    {"label", sg.name + " (" + std::to_string(fg.members.size()) + " viewers)"},
+                    {"glb", "subgroups/" + sg.name + "/scene_attention.glb"},
+                    {"page", "subgroups/" + sg.name + "/viewer.html"},
+                    {"top", Number(f_.top_mean)},
+                    {"units", "seconds of attention per texel, mean per viewer (one scale for every subgroup)"},
+                    {"units_short", "s"},
+                    {"signed", false}});
+  for (const SubgroupObject& o : fg.objects) {
+    if (o.lookers == 0) continue;
+    std::map<std::string, double> mean;
+    for (const MeasureStats& m : o.measures) mean[m.measure] = m.mean;
+    view_stats_[key][o.object] = json::array(
+        {json::array({"dwell time, mean per viewer", Number(mean["dwell_s"]), 2, "s"}),
+         json::array({"fixations, mean per viewer", Number(mean["fixations"]), 1, ""}),
+         json::array({"first fixation after (those who looked)", Number(mean["time_to_first_s"]), 2, "s"}),
+         json::array({"share of dwell, mean", Number(100 * mean["share"]), 1, "%"}),
+         json::array({"viewers who looked", o.lookers, 0, "of " + std::to_string(fg.members.size())})});
+  }
+  subgroup_rows_ +=
+      "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) + "</td><td>" +
+      std::to_string(fg.members.size()) + "</td><td><a href=\"subgroups/" + Escape(sg.name) +
+      "/scene_attention.glb\">scene_attention.glb</a></td><td>" +
+      renders_.Figures({pictures.begin(), pictures.begin() + std::min<std::ptrdiff_t>(1, std::ssize(pictures))}, 320) +
+      "</td></tr>";
+  return OkStatus();
+}
+
+// The comparison's difference textures, scene and renders, its report.html and its rows of the
+// index and run.json.
+Status Pages::Comparison(const ComparisonFigures& c) {
+  const studies::Subgroup &A = study_.subgroups[c.a], &B = study_.subgroups[c.b];
+  const std::vector<std::size_t>&a = f_.subgroups[c.a].members, &b = f_.subgroups[c.b].members;
+  const fs::path dir = out_ / "comparisons" / c.name;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  std::string table;
+  json jrows = json::array();
+  std::vector<std::size_t> compared;
+  for (const ComparisonRow& r : c.rows) {
+    const Similarity& s = r.similarity;
+    jrows.push_back({{"object", r.object},
+                     {"cc", Number(s.cc)},
+                     {"sim", Number(s.sim)},
+                     {"kl_ab", Number(s.kl_ab)},
+                     {"kl_ba", Number(s.kl_ba)},
+                     {"js", Number(s.js)},
+                     {"p_js", Number(r.p)}});
+    std::string images = "<td></td><td></td><td></td>";
+    if (r.target != kSceneRow && r.target != kObjectsRow) {
+      const std::size_t t = r.target;
+      const heatmap::AttentionTexture& diff = c.difference.textures[t];
+      REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionExr(
+          diff, (dir / (SafeFileName(r.object) + ".diff.exr")).string(),
+          {{"units", "seconds of attention per texel per viewer: mean of " + A.name + " minus mean of " + B.name},
+           {"target", r.object},
+           {"study_hash", summary_.study_hash},
+           {"version", REGARD_VERSION}}));
+      const fs::path diff_png = dir / (SafeFileName(r.object) + ".diff.png");
+      REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, c.diff_top, diff_png.string(), f_.coverage[t]));
+      REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, c.diff_top,
+                                                         (dir / (SafeFileName(r.object) + ".diff.emissive.png")).string(),
+                                                         f_.coverage[t], /*emissive=*/true));
+      compared.push_back(t);
+      images.clear();
+      for (const fs::path& file : {out_ / "subgroups" / A.name / (SafeFileName(r.object) + ".png"),
+                                   out_ / "subgroups" / B.name / (SafeFileName(r.object) + ".png"), diff_png}) {
+        auto png = ReadWholeFile(file);
+        images += "<td>" + (png.ok() ? PngImage(*png, file.filename().string(), 96) : std::string()) + "</td>";
+      }
+    }
+    table += "<tr><td>" + Escape(r.object) + "</td>" + images + "<td>" + Cell(s.cc) + "</td><td>" + Cell(s.sim) +
+             "</td><td>" + Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" + Cell(s.js) + "</td><td>" +
+             Cell(r.p, 3) + "</td></tr>";
+  }
+  const std::size_t viewers = a.size() + b.size();
+  std::string note =
+      c.exact ? "Exact permutation test: all " + Cell(c.splits, 0) + " splits of the " + std::to_string(viewers) +
+                    " viewers between the subgroups; p is the share of splits whose JS is at least the "
+                    "observed one."
+      : c.testable
+          ? std::to_string(study_.permutations) + " random splits of the " + std::to_string(viewers) +
+                " viewers between the subgroups (seed " + std::to_string(study_.seed) +
+                "); p = (1 + splits whose JS is at least the observed one) / (1 + splits)."
+          : std::string(c.disjoint ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
+                                   : "No permutation test: the subgroups share members.");
+  REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir, ".diff.emissive.png", "difference ", compared));
+  REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_difference.glb").string()));
+  if (c.diff_top > 0)
+    views_.push_back({{"key", "difference:" + c.name},
+                      {"kind", "difference"},
+                      {"label", A.name + " − " + B.name},
+                      {"glb", "comparisons/" + c.name + "/scene_difference.glb"},
+                      {"page", "comparisons/" + c.name + "/viewer.html"},
+                      {"top", Number(c.diff_top)},
+                      {"units", "seconds per texel and viewer: red where " + A.name + " looked more, blue where " +
+                                    B.name + " did"},
+                      {"units_short", "s"},
+                      {"signed", true},
+                      {"stats_from", {"subgroup:" + A.name, "subgroup:" + B.name}}});
+  // The same views of both subgroups and of their difference.
+  std::string pictures_html;
+  if (c.diff_top > 0) {
+    // The subgroups' pictures (same cameras, same scale) as their own folders hold them.
+    const std::vector<fs::path>&pa = subgroup_pictures_[c.a], &pb = subgroup_pictures_[c.b];
+    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd, renders_.Write(c.difference, c.diff_top, true, dir / "renders"));
+    for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
+      pictures_html += "<tr><td>" + renders_.Figures({pa[k]}, 320, k) + "</td><td>" +
+                       renders_.Figures({pb[k]}, 320, k) + "</td><td>" + renders_.Figures({pd[k]}, 320, k) +
+                       "</td></tr>";
+    if (!pictures_html.empty())
+      pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A.name) + "</th><th>" + Escape(B.name) +
+                      "</th><th>" + Escape(A.name) + " − " + Escape(B.name) + "</th></tr>" + pictures_html +
+                      "</table>";
+  }
+  const std::string body =
+      "<h1>" + Escape(A.name) + " vs " + Escape(B.name) + "</h1><p>" + Escape(A.name) + ": " +
+      Escape(A.filter.expression()) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B.name) + ": " +
+      Escape(B.filter.expression()) + " (" + std::to_string(b.size()) + " viewers).</p><p class=\"note\">" +
+      Escape(note) + " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " +
+      Escape(A.name) + " looked more, blue where " + Escape(B.name) + " did (full colour: " + Cell(c.diff_top, 4) +
+      " s per texel and viewer).</p>"
+      "<table><tr><th>target</th><th>" +
+      Escape(A.name) + "</th><th>" + Escape(B.name) + "</th><th>" + Escape(A.name) + " − " + Escape(B.name) +
+      "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th></tr>" + table +
+      "</table>" + pictures_html + renders_note_ + (c.diff_top > 0 ? ViewerFrame("viewer.html") : std::string());
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + c.name, body)));
+  comparisons_.push_back({{"comparison", c.name},
+                          {"a", A.name},
+                          {"b", B.name},
+                          {"viewers_a", a.size()},
+                          {"viewers_b", b.size()},
+                          {"permutations", c.testable ? (c.exact ? c.splits : study_.permutations) : 0},
+                          {"exact", c.exact},
+                          {"objects", jrows}});
+  const ComparisonRow &ro = c.objects_row(), &rs = c.scene_row();
+  comparison_rows_ += "<tr><td><a href=\"comparisons/" + Escape(c.name) + "/report.html\">" + Escape(A.name) +
+                      " vs " + Escape(B.name) + "</a></td><td>" + Cell(ro.js_tested) + "</td><td>" + Cell(ro.p) +
+                      "</td><td>" + Cell(rs.js_tested) + "</td><td>" + Cell(rs.p) + "</td></tr>";
+  return OkStatus();
+}
+
+// index.html, run.json (provenance, outcomes, comparisons, the viewer's views) and the viewer.
+Status Pages::IndexAndViewer() {
+  const std::size_t N = study_.participants.size();
+  std::string body = "<h1>Study " + Escape(study_.name) + "</h1><p>" + std::to_string(f_.ok.size()) + " of " +
+                     std::to_string(N) + " participants done. Scene: " + Escape(study_.scene) + ".</p>";
+  if (!f_.scene_warnings.empty()) {
+    body += "<p class=\"note\">The scene:";
+    for (const std::string& w : f_.scene_warnings) body += "<br>" + Escape(w);
+    body += "</p>";
+  }
+  body +=
+      "<h2>Participants</h2><table><tr><th>participant</th><th>attributes</th><th>recording</"
+      "th><th>fixations</th><th>on "
+      "an object</th><th>objects</th></tr>" +
+      index_rows_ + "</table>";
+  body +=
+      "<h2>Subgroups</h2><table><tr><th>subgroup</th><th>filter</th><th>viewers</th><th>heat-mapped "
+      "scene</th><th>mean per viewer</th></tr>" +
+      subgroup_rows_ + "</table>" + renders_note_;
+  if (!comparison_rows_.empty())
+    body +=
+        "<h2>Comparisons</h2><p class=\"note\">JS between the subgroups' mean attention: over the objects "
+        "(each "
+        "target's total: where in the scene) and over every texel (where on each object), with permutation "
+        "p-values."
+        "</p><table><tr><th>comparison</th><th>JS objects</th><th>p</th><th>JS texels</th><th>p</th></tr>" +
+        comparison_rows_ + "</table>";
+  body +=
+      "<h2>Tables</h2><p><a href=\"tables/participants.csv\">participants.csv</a>, <a "
+      "href=\"tables/objects.csv\">objects.csv</a>, "
+      "<a href=\"tables/subgroup_objects.csv\">subgroup_objects.csv</a>, <a "
+      "href=\"tables/similarity.csv\">similarity.csv</a> "
+      "(long format: read.csv or pandas.read_csv).</p><p class=\"note\">regard " REGARD_VERSION
+      ", study file " +
+      Escape(study_.path) + " (" + summary_.study_hash + ").</p>";
+  json run = {{"provenance", provenance_},
+              {"participants", json::array()},
+              {"comparisons", comparisons_},
+              {"scene_warnings", f_.scene_warnings}};
+  for (const ParticipantOutcome& o : summary_.participants)
+    run["participants"].push_back({{"id", o.id},
+                                   {"status", o.status.ok() ? "ok" : "failed"},
+                                   {"error", o.status.ok() ? "" : o.status.message()},
+                                   {"samples", o.samples},
+                                   {"fixations", o.fixations},
+                                   {"on_object", o.on_object}});
+  // The web viewer: subgroups first, then differences, then participants.
+  std::stable_sort(views_.begin(), views_.end(), [](const json& a, const json& b) {
+    auto rank = [](const json& v) {
+      const std::string k = v["kind"];
+      return k == "subgroup" ? 0 : k == "difference" ? 1 : 2;
+    };
+    return rank(a) < rank(b);
+  });
+  for (json& v : views_) v["stats"] = view_stats_.count(v["key"]) ? view_stats_[v["key"]] : json::object();
+  auto css = [](const std::string& map) {
+    json stops = json::array();
+    auto colours = heatmap::ColormapColours(map, 16);
+    if (!colours.ok()) return stops;
+    for (const auto& c : *colours) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "#%02x%02x%02x", c[0], c[1], c[2]);
+      stops.push_back(hex);
+    }
+    return stops;
+  };
+  run["viewer"] = {{"colormap", css(study_.pipeline.color.colormap)}, {"diverging", css("coolwarm")}, {"views", views_}};
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(out_ / "run.json", run.dump(2)));
+  const Status viewer = viewer_script_.ok() ? WriteViewer(out_) : viewer_script_.status();
+  body += viewer.ok() ? "<h2>In 3D</h2><p><a href=\"viewer.html\">Open the web viewer</a>: every subgroup, "
+                        "difference and participant on the heat-mapped scene, in any browser.</p>"
+                      : "<p class=\"note\">No web viewer: " + Escape(viewer.message()) + ".</p>";
+  return WriteFileAtomically(out_ / "index.html", Page("regard: " + study_.name, body));
+}
+
+}  // namespace
+
+Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
+                         const StudySummary& f, const RunSummary& summary, const std::vector<ParticipantInput>& in,
+                         const fs::path& out, const std::function<void(const std::string&)>& progress) {
+  Pages pages(study, scene, targets, f, summary, in, out);
+  for (std::size_t i = 0; i < study.participants.size(); ++i) {
+    REGARD_RETURN_IF_ERROR(pages.Participant(i));
+    if (summary.participants[i].status.ok() && progress) progress(study.participants[i].id);
+  }
+  for (std::size_t g = 0; g < study.subgroups.size(); ++g) REGARD_RETURN_IF_ERROR(pages.Subgroup(g));
+  for (const ComparisonFigures& c : f.comparisons) REGARD_RETURN_IF_ERROR(pages.Comparison(c));
+  return pages.IndexAndViewer();
+}
+
+}  // namespace regard::studies::internal

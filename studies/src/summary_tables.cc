@@ -1,0 +1,108 @@
+// WriteSummaryTables: the study's tidy tables (long format, for R and pandas) from its figures.
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "regard/core/files.h"
+#include "summary.h"
+
+namespace regard::studies::internal {
+namespace {
+
+namespace fs = std::filesystem;
+
+// CSV: a field quoted where it must be; numbers in the shortest form that reads back, NA for NaN.
+std::string Csv(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+std::string Csv(double v) {
+  if (!std::isfinite(v)) return "NA";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// One row a participant: its attributes (NA where it has none), outcome and counts.
+std::string ParticipantsCsv(const Study& study, const StudySummary& f, const RunSummary& summary) {
+  std::set<std::string> attribute_names;
+  for (const Participant& p : study.participants)
+    for (const auto& [k, v] : p.attributes)
+      if (k != "id") attribute_names.insert(k);
+  std::string csv = "participant";
+  for (const std::string& a : attribute_names) csv += ',', csv += Csv(a);
+  csv += ",status,samples,duration_s,fixations,located,on_object,objects,error\n";
+  for (std::size_t i = 0; i < study.participants.size(); ++i) {
+    const Participant& p = study.participants[i];
+    const ParticipantOutcome& o = summary.participants[i];
+    csv += Csv(p.id);
+    for (const std::string& a : attribute_names) {
+      const auto it = p.attributes.find(a);
+      csv += ',';
+      csv += it == p.attributes.end() ? std::string("NA") : Csv(it->second.text);
+    }
+    csv += o.status.ok() ? ",ok," : ",failed,";
+    csv += Csv(static_cast<double>(o.samples)) + "," +
+           Csv(o.duration_s) + "," + Csv(static_cast<double>(o.fixations)) + "," +
+           Csv(static_cast<double>(o.located)) + "," + Csv(static_cast<double>(o.on_object)) + "," +
+           Csv(static_cast<double>(f.participants[i].objects.size())) + "," +
+           Csv(o.status.ok() ? "" : o.status.message()) + "\n";
+  }
+  return csv;
+}
+
+// Per participant × object × measure, the objects of each by dwell.
+std::string ObjectsCsv(const Study& study, const StudySummary& f) {
+  std::string csv = "participant,object,measure,value\n";
+  for (std::size_t i : f.ok)
+    for (const auto& [object, m] : f.participants[i].by_dwell)
+      for (const auto& [k, v] : MeasureList(m))
+        csv += Csv(study.participants[i].id) + "," + Csv(object) + "," + k + "," + Csv(v) + "\n";
+  return csv;
+}
+
+// Per subgroup × object × measure: members counted, mean and SD.
+std::string SubgroupObjectsCsv(const Study& study, const StudySummary& f) {
+  std::string csv = "subgroup,object,measure,n,mean,sd\n";
+  for (std::size_t g = 0; g < f.subgroups.size(); ++g)
+    for (const SubgroupObject& o : f.subgroups[g].objects)
+      for (const MeasureStats& m : o.measures)
+        csv += Csv(study.subgroups[g].name) + "," + Csv(o.object) + "," + m.measure + "," +
+               Csv(static_cast<double>(m.n)) + "," + Csv(m.mean) + "," + Csv(m.sd) + "\n";
+  return csv;
+}
+
+// Per comparison × object (each target, "objects", "scene") × measure.
+std::string SimilarityCsv(const Study& study, const StudySummary& f) {
+  std::string csv = "comparison,a,b,object,measure,value\n";
+  for (const ComparisonFigures& c : f.comparisons) {
+    const std::string lead =
+        Csv(c.name) + "," + Csv(study.subgroups[c.a].name) + "," + Csv(study.subgroups[c.b].name) + ",";
+    for (const ComparisonRow& r : c.rows) {
+      const Similarity& s = r.similarity;
+      for (const auto& [k, v] : std::vector<std::pair<std::string, double>>{
+               {"cc", s.cc}, {"sim", s.sim}, {"kl_ab", s.kl_ab}, {"kl_ba", s.kl_ba}, {"js", s.js}, {"p_js", r.p}})
+        csv += lead + Csv(r.object) + "," + k + "," + Csv(v) + "\n";
+    }
+  }
+  return csv;
+}
+
+}  // namespace
+
+Status WriteSummaryTables(const Study& study, const StudySummary& f, const RunSummary& summary,
+                          const fs::path& out) {
+  const fs::path tables = out / "tables";
+  std::error_code ec;
+  fs::create_directories(tables, ec);
+  if (ec) return IoError(tables.string() + ": cannot create the folder: " + ec.message());
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "participants.csv", ParticipantsCsv(study, f, summary)));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "objects.csv", ObjectsCsv(study, f)));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "subgroup_objects.csv", SubgroupObjectsCsv(study, f)));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "similarity.csv", SimilarityCsv(study, f)));
+  return WriteFileAtomically(tables / "provenance.json", Provenance(study, summary).dump(2));
+}
+
+}  // namespace regard::studies::internal
