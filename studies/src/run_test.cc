@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -98,6 +99,15 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   // Each participant's measured dwell shares follow the planted ones (the detector splits and
   // merges some fixations, and a few land on a neighbour: within 0.12).
   const auto dwell = DwellTable(out);
+  // Every participant has a row for every target (20 products) and for every other object anyone
+  // looked at, zeros where it did not look.
+  std::set<std::string> union_of_objects;
+  std::size_t zeros = 0;
+  for (const auto& [who, objects] : dwell)
+    for (const auto& [object, s] : objects) union_of_objects.insert(object), zeros += s == 0;
+  EXPECT_GE(union_of_objects.size(), 20u);
+  for (const auto& [who, objects] : dwell) EXPECT_EQ(objects.size(), union_of_objects.size()) << who;
+  EXPECT_GT(zeros, 0u);
   double experts_cans = 0, novices_cans = 0, experts_cereal = 0, novices_cereal = 0;
   for (const SimulatedParticipant& p : f.sim.participants) {
     ASSERT_TRUE(dwell.count(p.id)) << p.id;
@@ -421,8 +431,11 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   EXPECT_TRUE(fs::exists(fs::path(o.out) / "subgroups" / "novices" / "scene_attention.glb"));
   auto table = ReadWholeFile(fs::path(o.out) / "tables" / "participants.csv");
   ASSERT_TRUE(table.ok());
-  EXPECT_NE(table->find("novice-01,"), std::string::npos);
-  EXPECT_NE(table->find(",failed,"), std::string::npos);
+  // Its figures are missing (NA), not zero.
+  const std::size_t row = table->find("\nnovice-01,");
+  ASSERT_NE(row, std::string::npos) << *table;
+  const std::string line = table->substr(row + 1, table->find('\n', row + 1) - row - 1);
+  EXPECT_NE(line.find(",failed,NA,NA,NA,NA,NA,NA,events: "), std::string::npos) << line;
   // Strict: the run fails, naming the participant.
   o.strict = true;
   o.jobs = 1;

@@ -307,9 +307,12 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
   }
 
   // Subgroups: sums, and the mean per member on one colour scale over all of them.
-  std::set<std::string> objects;  // every object anyone looked at
+  std::set<std::string> objects;
+  for (const scene::Target& t : targets.targets)
+    for (int node : t.nodes) objects.insert(scene.nodes[static_cast<std::size_t>(node)].name);
   for (const ParticipantFigures& p : f.participants)
     for (const auto& [name, m] : p.objects) objects.insert(name);
+  f.objects.assign(objects.begin(), objects.end());
   std::vector<const heatmap::AttentionTexture*> all_means;
   for (const Subgroup& sg : study.subgroups) {
     SubgroupFigures g;

@@ -61,7 +61,7 @@ struct SubgroupObject {
 struct SubgroupFigures {
   std::vector<std::size_t> members;  // the participants done, of the subgroup's
   heatmap::AttentionSet sum, mean;   // over its members; the mean per member
-  std::vector<SubgroupObject> objects;  // every object anyone in the study looked at
+  std::vector<SubgroupObject> objects;  // StudySummary::objects' figures over the members
 };
 
 // Where a comparison's statistics are taken: a target, every target's total ("objects": where in
@@ -99,6 +99,9 @@ struct StudySummary {
   std::vector<std::string> scene_warnings;  // the loader's, the target selection's and the baker's
   std::vector<Maps> maps;                   // per participant
   std::vector<ParticipantFigures> participants;  // per participant (empty where not done)
+  // Every object a participant could have looked at (each target's nodes) and any other anyone
+  // did look at, sorted: the rows of every per-object table, zeros included.
+  std::vector<std::string> objects;
   std::vector<SubgroupFigures> subgroups;
   double top_mean = 0;  // the colour scale's top, shared by every subgroup's mean
   std::vector<ComparisonFigures> comparisons;

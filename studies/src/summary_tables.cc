@@ -43,23 +43,31 @@ std::string ParticipantsCsv(const Study& study, const StudySummary& f, const Run
       csv += ',';
       csv += it == p.attributes.end() ? std::string("NA") : Csv(it->second.text);
     }
-    csv += o.status.ok() ? ",ok," : ",failed,";
-    csv += Csv(static_cast<double>(o.samples)) + "," +
-           Csv(o.duration_s) + "," + Csv(static_cast<double>(o.fixations)) + "," +
-           Csv(static_cast<double>(o.located)) + "," + Csv(static_cast<double>(o.on_object)) + "," +
-           Csv(static_cast<double>(f.participants[i].objects.size())) + "," +
-           Csv(o.status.ok() ? "" : o.status.message()) + "\n";
+    if (!o.status.ok()) {  // no figures: NA, not 0
+      csv += ",failed,NA,NA,NA,NA,NA,NA," + Csv(o.status.message()) + "\n";
+      continue;
+    }
+    csv += ",ok," + Csv(static_cast<double>(o.samples)) + "," + Csv(o.duration_s) + "," +
+           Csv(static_cast<double>(o.fixations)) + "," + Csv(static_cast<double>(o.located)) + "," +
+           Csv(static_cast<double>(o.on_object)) + "," + Csv(static_cast<double>(f.participants[i].objects.size())) +
+           ",\n";
   }
   return csv;
 }
 
-// Per participant × object × measure, the objects of each by dwell.
+// Per participant done × object × measure: the objects it looked at by dwell, then every other
+// object it could have looked at, at zero (0 s, 0 fixations, times NA), as mixed models need them.
 std::string ObjectsCsv(const Study& study, const StudySummary& f) {
   std::string csv = "participant,object,measure,value\n";
-  for (std::size_t i : f.ok)
-    for (const auto& [object, m] : f.participants[i].by_dwell)
-      for (const auto& [k, v] : MeasureList(m))
-        csv += Csv(study.participants[i].id) + "," + Csv(object) + "," + k + "," + Csv(v) + "\n";
+  auto rows = [&](const std::string& id, const std::string& object, const ObjectMeasures& m) {
+    for (const auto& [k, v] : MeasureList(m)) csv += Csv(id) + "," + Csv(object) + "," + k + "," + Csv(v) + "\n";
+  };
+  for (std::size_t i : f.ok) {
+    const ParticipantFigures& p = f.participants[i];
+    for (const auto& [object, m] : p.by_dwell) rows(study.participants[i].id, object, m);
+    for (const std::string& object : f.objects)
+      if (!p.objects.count(object)) rows(study.participants[i].id, object, ObjectMeasures{});
+  }
   return csv;
 }
 

@@ -16,13 +16,14 @@ namespace regard::studies {
 struct ObjectMeasures {
   double dwell_s = 0;              // total duration of the fixations on the object
   int fixations = 0;               // how many
-  double time_to_first_s = kNaN;   // from the recording's start to the first one's onset
+  double time_to_first_s = kNaN;   // from `recording_start` (a study: the analysed part's) to the first one's onset
   double first_fixation_s = kNaN;  // the first one's duration
   int visits = 0;                  // runs of consecutive fixations on the object (revisits: visits − 1)
   double share = 0;                // dwell / the dwell on all objects
 };
 
-// Fixations (and pursuits) with an object, in time order; other events are skipped.
+// Fixations and smooth pursuits with an object (a pursuit of a moving object is looking at it), in
+// time order; other events are skipped. `recording_start`: what times count from.
 std::map<std::string, ObjectMeasures> MeasureObjects(const std::vector<ViewingEvent>& events,
                                                      Timestamp recording_start);
 
