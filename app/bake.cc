@@ -4,6 +4,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -25,11 +26,53 @@
 
 namespace regard::app {
 
+namespace {
+
+// Each events file's viewer id: `given` (--viewer-ids) where there are any; else the files' stems
+// (events.tsv: its folder's name); where two of those are the same (participants/*/por.tsv), every
+// file's folder name. Ids that still clash are refused where each viewer gets a folder
+// (`own_folders`): no viewer's textures may overwrite another's.
+Result<std::vector<std::string>> ViewerIds(const std::vector<std::string>& files,
+                                           const std::vector<std::string>& given, bool own_folders) {
+  auto unique = [](std::vector<std::string> ids) {
+    std::sort(ids.begin(), ids.end());
+    return std::adjacent_find(ids.begin(), ids.end()) == ids.end();
+  };
+  std::vector<std::string> ids;
+  if (!given.empty()) {
+    if (given.size() != files.size())
+      return InvalidArgument("--viewer-ids: " + std::to_string(given.size()) + " id(s) for " +
+                             std::to_string(files.size()) + " events file(s); give one per file, in their order");
+    for (const std::string& id : given) ids.push_back(FileName(id));
+    if (!unique(ids)) return InvalidArgument("--viewer-ids: an id is given twice (each names a viewer's folder)");
+    return ids;
+  }
+  for (const std::string& file : files) {
+    const std::filesystem::path path(file);
+    std::string name = path.stem().string();
+    if (name.rfind("events", 0) == 0 && path.has_parent_path()) name = path.parent_path().filename().string();
+    ids.push_back(FileName(name));
+  }
+  if (unique(ids)) return ids;
+  std::vector<std::string> folders;
+  for (const std::string& file : files)
+    folders.push_back(FileName(std::filesystem::absolute(file).parent_path().filename().string()));
+  if (unique(folders)) return folders;
+  if (!own_folders) return ids;
+  return InvalidArgument("--events: two files would both be viewer '" + [&] {
+    std::vector<std::string> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    return *std::adjacent_find(sorted.begin(), sorted.end());
+  }() + "' (by their names and by their folders'); name the viewers with --viewer-ids, one per file");
+}
+
+}  // namespace
+
 void AddBake(CLI::App& app) {
   struct Args {
     std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses,
                             backend = "cpu";
-    std::vector<std::string> targets, events;
+    std::vector<std::string> targets, events, viewer_ids;
     scene::LoadOptions load;
     bool share_instances = false, loop = false, per_viewer = false;
     heatmap::BakeOptions options;
@@ -44,8 +87,10 @@ void AddBake(CLI::App& app) {
                   "events.tsv files with points of regard (from regard gaze), one per viewer; all are summed")
       ->required();
   cmd->add_flag("--per-viewer", args->per_viewer,
-                "also write each events file's own textures under OUT/viewers/<name>/ (the name: the file's "
-                "stem, or its folder's for events.tsv)");
+                "also write each events file's own textures under OUT/viewers/<id>/ (the id: the file's "
+                "stem, or its folder's for events.tsv or where stems repeat, as in participants/*/por.tsv)");
+  cmd->add_option("--viewer-ids", args->viewer_ids, "the viewers' ids, one per --events file, in their order")
+      ->type_name("ID");
   AddResourceFolders(cmd, &args->load);
   cmd->add_option("--targets", args->targets,
                   "name patterns of the target nodes (default: every node with UVs)");
@@ -110,7 +155,9 @@ void AddBake(CLI::App& app) {
     const scene::TargetSet* targets = &loaded->targets;
     // One set of events per file: a viewer (or a session) each.
     std::vector<std::vector<ViewingEvent>> viewers;
-    std::vector<std::string> names;
+    auto ids = ViewerIds(args->events, args->viewer_ids, args->per_viewer);
+    if (!ids.ok()) return fail(ids.status());
+    const std::vector<std::string>& names = *ids;
     std::size_t total_events = 0;
     progress.Step("reading " + std::to_string(args->events.size()) + " events file(s)", args->events.size());
     for (const std::string& file : args->events) {
@@ -121,11 +168,6 @@ void AddBake(CLI::App& app) {
       if (with_por == 0)
         return fail(InvalidArgument(file + ": no event has a point of regard (run regard gaze on it first)"));
       total_events += events->size();
-      const std::filesystem::path path(file);
-      std::string name = path.stem().string();
-      if (name.rfind("events", 0) == 0 && path.has_parent_path())
-        name = path.parent_path().filename().string();
-      names.push_back(FileName(name));
       viewers.push_back(std::move(*events));
       progress.Add(1);
     }

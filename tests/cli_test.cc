@@ -379,6 +379,39 @@ TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
   auto again = regard::heatmap::ReadAttentionExr((dir / "attention" / target).string());
   ASSERT_TRUE(again.ok());
   EXPECT_NE(again->metadata["inputs_hash"], hash);
+  // Files of one name in the participants' folders (participants/*/por.tsv) are the folders'
+  // viewers, each in its own folder; where folders clash too, --viewer-ids names them, and without
+  // it nothing is written.
+  for (const char* who : {"p1", "p2"}) {
+    std::filesystem::create_directories(dir / "participants" / who);
+    std::filesystem::copy_file(std::string(who) == std::string("p1") ? a : b, dir / "participants" / who / "por.tsv");
+  }
+  const std::string p1 = (dir / "participants" / "p1" / "por.tsv").string(),
+                    p2 = (dir / "participants" / "p2" / "por.tsv").string();
+  const std::string folders = (dir / "by_folder").string();
+  CliRun by_folder = Regard("bake --scene " + shelf + " --events " + p1 + " " + p2 +
+                            " --per-viewer --targets 'product_*' --resolution 16 --out " + folders);
+  ASSERT_EQ(by_folder.code, 0) << by_folder.out;
+  auto p1_sum = regard::heatmap::ReadAttentionExr((dir / "by_folder" / "viewers" / "p1" / target).string());
+  auto p2_sum = regard::heatmap::ReadAttentionExr((dir / "by_folder" / "viewers" / "p2" / target).string());
+  ASSERT_TRUE(p1_sum.ok() && p2_sum.ok());
+  EXPECT_EQ(p1_sum->metadata["viewers"], "p1");
+  EXPECT_EQ(p2_sum->metadata["viewers"], "p2");
+  EXPECT_FALSE(std::filesystem::exists(dir / "by_folder" / "viewers" / "por"));
+  const std::string same = (dir / "same").string();
+  CliRun clash = Regard("bake --scene " + shelf + " --events " + p1 + " " + p1 +
+                        " --per-viewer --targets 'product_*' --resolution 16 --out " + same);
+  EXPECT_EQ(clash.code, 1);
+  EXPECT_NE(clash.out.find("two files would both be viewer 'por'"), std::string::npos) << clash.out;
+  EXPECT_FALSE(std::filesystem::exists(same));
+  CliRun named = Regard("bake --scene " + shelf + " --events " + p1 + " " + p1 +
+                        " --per-viewer --viewer-ids first second --targets 'product_*' --resolution 16 --out " + same);
+  ASSERT_EQ(named.code, 0) << named.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "same" / "viewers" / "second" / target));
+  CliRun too_few = Regard("bake --scene " + shelf + " --events " + p1 + " " + p2 +
+                          " --viewer-ids first --targets 'product_*' --resolution 16 --out " + same);
+  EXPECT_EQ(too_few.code, 1);
+  EXPECT_NE(too_few.out.find("--viewer-ids: 1 id(s) for 2 events file(s)"), std::string::npos) << too_few.out;
   // A missing events file and an impossible shelf are named.
   CliRun missing = Regard("bake --scene " + shelf + " --events " + a + " " + (dir / "nobody.tsv").string() +
                           " --out " + out);
