@@ -204,7 +204,7 @@ void AddGaze(CLI::App& app) {
 void AddCalibrate(CLI::App& app) {
   struct Args {
     ReaderArgs reader;
-    std::string targets, out, head_poses;
+    std::string targets, out, head_poses, targets_frame = "auto";
     scene::PoseFileOptions pose_options;
     gaze::CalibrationOptions options;
     double prior_mm = 5.0;
@@ -218,6 +218,10 @@ void AddCalibrate(CLI::App& app) {
       ->required();
   cmd->add_option("--head-poses", args->head_poses,
                   "world_from_head over time (targets are then in the world frame)");
+  cmd->add_option("--targets-frame", args->targets_frame,
+                  "auto (the world's with head poses, else the head's), head or world (needs head poses)")
+      ->check(CLI::IsMember({"auto", "head", "world"}))
+      ->capture_default_str();
   cmd->add_option("--pupil-marker-size-m", args->pose_options.pupil_marker_size_m,
                   "edge length of Pupil's markers");
   cmd->add_flag("--fit-positions", args->options.fit_positions,
@@ -233,6 +237,9 @@ void AddCalibrate(CLI::App& app) {
   cmd->callback([args] {
     const char* name = "calibrate";
     args->options.position_prior_m = args->prior_mm / 1000.0;
+    args->options.targets_frame = args->targets_frame == "head"    ? gaze::TargetsFrame::kHead
+                                  : args->targets_frame == "world" ? gaze::TargetsFrame::kWorld
+                                                                   : gaze::TargetsFrame::kAuto;
     ProgressLine progress;
     auto rec = args->reader.Read(args->reader.file, &progress);
     if (!rec.ok()) return void(g_exit_code = Fail(name, rec.status()));
@@ -248,6 +255,7 @@ void AddCalibrate(CLI::App& app) {
     auto fit = gaze::FitCalibration(*rec, *targets, args->options);
     if (!fit.ok()) return void(g_exit_code = Fail(name, fit.status()));
     std::printf("%s", fit->summary.BriefReport().c_str());
+    for (const std::string& w : fit->summary.warnings) std::fprintf(stderr, "regard calibrate: warning: %s\n", w.c_str());
     if (!args->out.empty()) {
       if (Status w = gaze::WriteCalibration(fit->calibration, args->out); !w.ok())
         return void(g_exit_code = Fail(name, w));

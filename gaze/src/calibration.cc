@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -129,6 +130,7 @@ std::string CalibrationSummary::BriefReport() const {
   o << "\n";
   for (const std::string& f : fitted) o << "  fitted  " << f << "\n";
   for (const std::string& f : frozen) o << "  frozen  " << f << "\n";
+  for (const std::string& w : warnings) o << "  warning " << w << "\n";
   for (const TargetResidual& t : targets) {
     o << "  target  " << t.name << (t.held_out ? " (held out)" : "") << ": " << t.samples << " samples, left "
       << t.mean_deg[0] << " deg, right " << t.mean_deg[1] << " deg";
@@ -142,7 +144,27 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
                                          const CalibrationOptions& o) {
   if (std::string e = o.Check(); !e.empty()) return InvalidArgument("calibration options: " + e);
   const GazeSamples& s = rec.samples;
-  const std::vector<PoseSample> poses = SortedHeadPoses(rec);
+  if (o.targets_frame == TargetsFrame::kWorld && rec.head_poses.empty())
+    return InvalidArgument(
+        "calibration targets in the world frame need the head's pose over time, and the recording has none: "
+        "give the head poses (--head-poses, or head_poses in a study file), or give the targets in the head "
+        "frame");
+  const std::vector<PoseSample> poses =
+      o.targets_frame == TargetsFrame::kHead ? std::vector<PoseSample>{} : SortedHeadPoses(rec);
+  if (poses.empty())
+    for (const CalibrationTarget& t : targets) {
+      if (!IsFinite(t.position)) continue;  // named below
+      const double distance = glm::length(t.position);
+      const double off_deg = distance > 0 ? RadToDeg(std::acos(std::clamp(-t.position.z / distance, -1.0, 1.0))) : 0;
+      if (distance >= 0.05 && off_deg <= 60) continue;
+      char where[160];
+      std::snprintf(where, sizeof where, "(%.3g, %.3g, %.3g) m is %s", t.position.x, t.position.y, t.position.z,
+                    distance < 0.05 ? "at the eyes" : (std::to_string(static_cast<int>(off_deg)) + "° from straight ahead").c_str());
+      return InvalidArgument("calibration target '" + t.name + "' at " + where +
+                             " in the head frame (x right, y up, −z forward): a calibration target lies in front "
+                             "of the eyes. Targets in the world frame need the head's poses (--head-poses, or "
+                             "head_poses in a study file); targets in the head frame may be at most 60° off");
+    }
   const std::vector<Timestamp>& time = s.time();
   std::vector<Obs> obs;
   std::vector<std::size_t> per_target(targets.size(), 0);
@@ -370,6 +392,15 @@ Result<CalibrationResult> FitCalibration(const Recording& rec, const std::vector
     t.depth_error_m = Median(err);
   }
   if (fit_n) sum.fit_rms_deg = std::sqrt(fit_sq / static_cast<double>(fit_n));
+  if (sum.fit_rms_deg > CalibrationSummary::kSuspectFitRmsDeg) {
+    char rms[32];
+    std::snprintf(rms, sizeof rms, "%.1f", sum.fit_rms_deg);
+    sum.warnings.push_back(std::string("the fit leaves ") + rms +
+                           "° RMS, far more than a tracker's error after calibration (0.5–2°): check that the "
+                           "targets are in the frame they are read in (" +
+                           (poses.empty() ? "the head's: the recording has no head pose" : "the world's") +
+                           ") and that their time spans are the looks at them");
+  }
   if (held_n) {
     sum.held_out_rms_deg = std::sqrt(held_sq / static_cast<double>(held_n));
     sum.held_out_mean_deg = held_sum / static_cast<double>(held_n);

@@ -164,6 +164,41 @@ TEST(FitCalibration, BadInputIsNamed) {
   auto r = FitCalibration(s.rec, late, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("calibration target 'late': no valid eye samples"), std::string::npos);
+  // World-frame positions read as head-frame ones (no head pose): refused, saying what to add.
+  std::vector<CalibrationTarget> world = s.targets;
+  for (auto& t : world) t.position = Vec3d(t.position.x, 1.6 + t.position.y, 2.0);  // 1.6 m up, 2 m behind
+  auto behind = FitCalibration(s.rec, world, {});
+  ASSERT_FALSE(behind.ok());
+  EXPECT_NE(behind.status().message().find("in the head frame (x right, y up, −z forward): a calibration target lies "
+                                           "in front of the eyes"),
+            std::string::npos)
+      << behind.status().message();
+  EXPECT_NE(behind.status().message().find("° from straight ahead"), std::string::npos);
+  EXPECT_NE(behind.status().message().find("--head-poses"), std::string::npos);
+  // Ahead but 1.6 m up (38° and more): within the targets' allowed angle, so fitted — and the
+  // fit's RMS, far above a tracker's error, is said.
+  for (auto& t : world) t.position = Vec3d(t.position.x, t.position.y, -2.0);
+  auto up = FitCalibration(s.rec, world, {});
+  ASSERT_TRUE(up.ok()) << up.status().ToString();
+  EXPECT_GT(up->summary.fit_rms_deg, CalibrationSummary::kSuspectFitRmsDeg);
+  ASSERT_EQ(up->summary.warnings.size(), 1u);
+  EXPECT_NE(up->summary.warnings[0].find("check that the targets are in the frame they are read in (the head's"),
+            std::string::npos)
+      << up->summary.warnings[0];
+  EXPECT_NE(up->summary.BriefReport().find("  warning the fit leaves "), std::string::npos);
+  auto good = FitCalibration(s.rec, s.targets, {});
+  ASSERT_TRUE(good.ok());
+  EXPECT_TRUE(good->summary.warnings.empty()) << good->summary.warnings[0];
+  CalibrationOptions in_world;
+  in_world.targets_frame = TargetsFrame::kWorld;
+  auto no_poses = FitCalibration(s.rec, s.targets, in_world);
+  ASSERT_FALSE(no_poses.ok());
+  EXPECT_NE(no_poses.status().message().find("in the world frame need the head's pose over time, and the recording "
+                                             "has none"),
+            std::string::npos);
+  CalibrationOptions in_head;
+  in_head.targets_frame = TargetsFrame::kHead;
+  EXPECT_TRUE(FitCalibration(s.rec, s.targets, in_head).ok());
   std::vector<CalibrationTarget> all_held = s.targets;
   for (auto& t : all_held) t.held_out = true;
   EXPECT_FALSE(FitCalibration(s.rec, all_held, {}).ok());

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,19 @@ struct CalibrationTarget {
   bool held_out = false;         // a validation target: not fitted, its residual reported
 };
 
+// The frame the targets' positions are given in.
+enum class TargetsFrame : std::uint8_t {
+  kAuto,   // the world where the recording has head poses, else the head
+  kHead,   // the head (x right, y up, −z forward, metres from the eyes' middle); head poses unused
+  kWorld,  // the world: the recording must have head poses, or the fit is refused
+};
+
 struct CalibrationOptions {
+  // A target taken in the head frame (kHead, or kAuto without head poses) must lie in front of the
+  // eyes — at least 5 cm away and at most 60° from straight ahead, as calibration targets do —
+  // or the fit is refused: a world-frame position read as a head-frame one (a target 1.6 m up and
+  // 2 m behind) fits a "calibration" of 10° and more without a word otherwise.
+  TargetsFrame targets_frame = TargetsFrame::kAuto;
   bool fit_rotations = true;
   bool fit_positions = false;
   double position_prior_m = 0.005;  // σ of the prior pulling position offsets to zero
@@ -73,6 +86,10 @@ struct TargetResidual {
 struct CalibrationSummary {
   std::vector<std::string> fitted;  // what was fitted
   std::vector<std::string> frozen;  // what was held fixed, each with the reason
+  // What makes the fit suspect, for a person to read: a fit RMS over kSuspectFitRmsDeg (a
+  // tracker's error after calibration is 0.5–2°; more says the targets' frame or spans are wrong).
+  std::vector<std::string> warnings;
+  static constexpr double kSuspectFitRmsDeg = 3.0;
   std::vector<TargetResidual> targets;
   double fit_rms_deg = kNaN;        // over the fitted targets' samples, both eyes
   double held_out_rms_deg = kNaN;   // over the held-out targets' samples
