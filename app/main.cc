@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "progress.h"
 #include "regard/core/files.h"
+#include "regard/core/suggest.h"
 
 namespace regard::app {
 int g_exit_code = 0;
@@ -83,6 +84,49 @@ void ReexecWithHugePages(int argc, char** argv) {
   unsetenv("GLIBC_TUNABLES");  // execv returned: it failed; carry on as we are
 }
 
+// A command line regard cannot run: what is wrong (an unknown command or option with the closest
+// one, or CLI11's own message), where the help is, and exit status 2 as other tools use.
+int UsageError(CLI::App& app, int argc, char** argv, const CLI::ParseError& e) {
+  std::vector<std::string> commands;
+  CLI::App* sub = nullptr;
+  for (CLI::App* c : app.get_subcommands([](CLI::App*) { return true; })) {
+    commands.push_back(c->get_name());
+    if (argc > 1 && c->get_name() == argv[1]) sub = c;
+  }
+  const bool no_command = std::string(e.what()).find("subcommand is required") != std::string::npos;
+  if (argc < 2) {
+    std::fprintf(stderr, "regard: a command is required (regard --help lists them)\n");
+    return 2;
+  }
+  if (argv[1][0] != '-' && !sub) {
+    std::fprintf(stderr, "regard: unknown command '%s'%s (regard --help lists them)\n", argv[1],
+                 regard::DidYouMean(argv[1], commands).c_str());
+    return 2;
+  }
+  const std::string who = sub ? "regard " + sub->get_name() : std::string("regard");
+  // An option the command does not have, wherever CLI11 stopped (it names a missing required
+  // option before an unknown one).
+  const CLI::App* owner = sub ? sub : &app;
+  std::vector<std::string> options;
+  for (const CLI::Option* o : owner->get_options())
+    for (const std::string& n : o->get_lnames()) options.push_back("--" + n);
+  for (int i = sub ? 2 : 1; i < argc; ++i) {
+    std::string word = argv[i];
+    if (word == "--") break;
+    if (word.rfind("--", 0) != 0) continue;
+    word = word.substr(0, word.find('='));
+    if (std::find(options.begin(), options.end(), word) != options.end()) continue;
+    std::fprintf(stderr, "%s: unknown option '%s'%s (%s --help lists them)\n", who.c_str(), word.c_str(),
+                 regard::DidYouMean(word, options).c_str(), who.c_str());
+    return 2;
+  }
+  if (no_command)
+    std::fprintf(stderr, "regard: a command is required (regard --help lists them)\n");
+  else
+    std::fprintf(stderr, "%s: %s (%s --help)\n", who.c_str(), e.what(), who.c_str());
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -116,7 +160,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    return UsageError(app, argc, argv, e);
   } catch (const std::bad_alloc&) {
     // Out of memory at any depth of any command: said plainly, with what there was, not an abort.
     std::string command = "regard";

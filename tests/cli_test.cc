@@ -53,7 +53,21 @@ TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(h.code, 0);
   EXPECT_NE(h.out.find("inspect"), std::string::npos);
   EXPECT_NE(h.out.find("simulate"), std::string::npos);
-  EXPECT_NE(Regard("").code, 0);  // a subcommand is required
+  // A command line regard cannot run exits 2 (as other tools do), saying what is wrong.
+  const CliRun none = Regard("");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_EQ(none.out, "regard: a command is required (regard --help lists them)\n");
+  const CliRun typo = Regard("inspec x.tsv");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_EQ(typo.out, "regard: unknown command 'inspec'; did you mean 'inspect'? (regard --help lists them)\n");
+  EXPECT_EQ(Regard("frobnicate").out, "regard: unknown command 'frobnicate' (regard --help lists them)\n");
+  // An unknown option is named with the closest, even where CLI11 would first name a missing one.
+  const CliRun flag = Regard("bake --scnee room.gltf --events e.tsv");
+  EXPECT_EQ(flag.code, 2);
+  EXPECT_EQ(flag.out, "regard bake: unknown option '--scnee'; did you mean '--scene'? (regard bake --help lists them)\n");
+  const CliRun value = Regard("bake --scene a.glb --events e.tsv --resolution many");
+  EXPECT_EQ(value.code, 2);
+  EXPECT_NE(value.out.find("regard bake: Could not convert: --resolution = many"), std::string::npos) << value.out;
 }
 
 TEST(Cli, SimulateThenInspectJsonFindsThePlantedFigures) {

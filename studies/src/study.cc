@@ -12,38 +12,12 @@
 #include <sstream>
 
 #include "regard/core/files.h"
+#include "regard/core/suggest.h"
 
 namespace regard::studies {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Levenshtein distance, for "did you mean" on unknown keys and names.
-std::size_t Distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string Suggest(const std::string& word, const std::vector<std::string>& choices) {
-  std::string best;
-  std::size_t best_d = 3;  // at most two edits away
-  for (const std::string& c : choices)
-    if (const std::size_t d = Distance(word, c); d < best_d) best_d = d, best = c;
-  // A word cut short ("shadow" for "shadowmap").
-  for (const std::string& c : choices)
-    if (best.empty() && word.size() >= 3 && c.rfind(word, 0) == 0) best = c;
-  return best.empty() ? "" : "; did you mean '" + best + "'?";
-}
 
 std::string Join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;
@@ -84,7 +58,7 @@ class Checker {
       const std::string k = kv.first.Scalar();
       if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
         Error(kv.first, Path(key, k),
-              "unknown key (expected one of: " + Join(allowed) + ")" + Suggest(k, allowed));
+              "unknown key (expected one of: " + Join(allowed) + ")" + DidYouMean(k, allowed));
     }
     return true;
   }
@@ -176,7 +150,7 @@ class Checker {
     if (!Text(map, parent, k, &v)) return false;
     if (std::find(choices.begin(), choices.end(), v) == choices.end()) {
       Error(map[k], Path(parent, k),
-            "expected one of " + Join(choices) + ", got '" + v + "'" + Suggest(v, choices));
+            "expected one of " + Join(choices) + ", got '" + v + "'" + DidYouMean(v, choices));
       return false;
     }
     *out = v;
@@ -363,7 +337,7 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
         std::find(formats.begin(), formats.end(), part.format) == formats.end())
       c.Error(p["format"], key + ".format",
               "unknown format '" + part.format + "' (expected one of: " + Join(formats) + ")" +
-                  Suggest(part.format, formats));
+                  DidYouMean(part.format, formats));
     c.FilePath(p, key, "head_poses", dir, &part.head_poses);
     c.FilePath(p, key, "calibration", dir, &part.calibration);
     if (c.FilePath(p, key, "calibration_targets", dir, &part.calibration_targets) &&
@@ -399,7 +373,7 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
         const std::vector<std::string> names(known.begin(), known.end());
         return c.Error(at, "subgroups." + name,
                        "no participant has the attribute '" + a + "' (they have: " + Join(names) + ")" +
-                           Suggest(a, names));
+                           DidYouMean(a, names));
       }
     failed.erase(name);
     Subgroup g{name, std::move(*f), {}};
@@ -449,7 +423,7 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
       if (it == names.end()) {
         if (!failed.count(g))
           c.Error(pair[side], key,
-                  "no subgroup named '" + g + "' (subgroups: " + Join(names) + ")" + Suggest(g, names));
+                  "no subgroup named '" + g + "' (subgroups: " + Join(names) + ")" + DidYouMean(g, names));
         ok = false;
         continue;
       }
