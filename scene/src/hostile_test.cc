@@ -126,6 +126,21 @@ class Hostile : public ::testing::Test {
   }
 };
 
+// Other 3D formats, passed by mistake, are named as what they are, with how to convert them.
+TEST_F(Hostile, OtherModelFormatsAreNamedWithHowToConvertThem) {
+  const std::string convert = ", not glTF 2.0; regard reads glTF 2.0 (.gltf, .glb): convert it, e.g. in Blender";
+  ExpectRefused("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "tri.obj: is a Wavefront OBJ file" + convert);
+  ExpectRefused("model.stl", "solid model\nendsolid model\n", "is an STL file" + convert);
+  ExpectRefused("shop.fbx", std::string("Kaydara FBX Binary  \0\x1a\0", 23), "is an FBX file" + convert);
+  ExpectRefused("scan.ply", "ply\nformat ascii 1.0\n", "is a PLY file" + convert);
+  ExpectRefused("room.dae", "<?xml version=\"1.0\"?><COLLADA/>", "is an XML file (COLLADA?)" + convert);
+  ExpectRefused("room.blend", "BLENDER-v300", "is a Blender file" + convert);
+  ExpectRefused("notes.gltf", "hello", "notes.gltf: not a glTF 2.0 file (neither a .glb nor JSON)");
+  // A byte-order mark and white space before the JSON are fine.
+  auto bom = LoadScene(Write("bom.gltf", "\xEF\xBB\xBF\n  " + Triangle().dump()).string());
+  EXPECT_TRUE(bom.ok()) << bom.status().message();
+}
+
 TEST_F(Hostile, TheTriangleItselfLoads) {
   auto s = LoadScene(Write("tri.gltf", Triangle().dump()).string());
   ASSERT_TRUE(s.ok()) << s.status().message();

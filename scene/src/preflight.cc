@@ -280,6 +280,24 @@ std::string JoinUri(const std::string& base_dir, const std::string& uri) {
   return base_dir.back() == '/' ? base_dir + uri : base_dir + "/" + uri;
 }
 
+// What a file that is neither a .glb nor JSON is, by its first bytes or its name: other 3D formats
+// are common by mistake ("the model" exported from Blender, Unity or a CAD tool).
+std::string OtherFormat(const std::string& path, const std::string& b) {
+  auto starts = [&](const char* magic) { return b.rfind(magic, 0) == 0; };
+  std::string ext = fs::path(path).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (starts("Kaydara FBX Binary") || ext == ".fbx") return "an FBX file";
+  if (starts("BLENDER")) return "a Blender file";
+  if (starts("ply\n") || starts("ply\r")) return "a PLY file";
+  if (starts("#usda") || starts("PXR-USDC") || ext == ".usd" || ext == ".usdz" || ext == ".usda" || ext == ".usdc")
+    return "a USD file";
+  if (ext == ".obj") return "a Wavefront OBJ file";
+  if (ext == ".stl" || starts("solid")) return "an STL file";
+  if (ext == ".dae" || starts("<?xml")) return "an XML file (COLLADA?)";
+  if (ext == ".3ds" || ext == ".max") return "a 3ds Max file";
+  return "";
+}
+
 Result<Preflight> PreflightGltf(const std::string& path, const std::vector<fs::path>& folders) {
   Preflight out;
   REGARD_ASSIGN_OR_RETURN(out.bytes, ReadWholeFile(path, kMaxFileBytes));
@@ -289,6 +307,14 @@ Result<Preflight> PreflightGltf(const std::string& path, const std::vector<fs::p
   std::vector<fs::path> allowed{out.base_dir};
   allowed.insert(allowed.end(), folders.begin(), folders.end());
   Checker c(path, allowed, &out);
+  // A glTF is a GLB (magic "glTF") or a JSON object: anything else is said to be what it is.
+  const std::size_t first = out.bytes.find_first_not_of(" \t\r\n\xEF\xBB\xBF");
+  if (out.bytes.rfind("glTF", 0) != 0 && (first == std::string::npos || out.bytes[first] != '{')) {
+    const std::string what = OtherFormat(path, out.bytes);
+    return Unsupported(path + ": " + (what.empty() ? std::string("not a glTF 2.0 file (neither a .glb nor JSON)") : "is " + what + ", not glTF 2.0") +
+                       "; regard reads glTF 2.0 (.gltf, .glb): convert it, e.g. in Blender (File > Import, then "
+                       "File > Export > glTF 2.0), or with assimp (assimp export FILE scene.glb)");
+  }
   std::string text;
   REGARD_RETURN_IF_ERROR(c.Container(&text));
   REGARD_RETURN_IF_ERROR(c.Depth(text));
