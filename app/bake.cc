@@ -73,6 +73,7 @@ void AddBake(CLI::App& app) {
     std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses,
                             backend = "cpu";
     std::vector<std::string> targets, events, viewer_ids;
+    std::string registration;
     scene::LoadOptions load;
     bool share_instances = false, loop = false, per_viewer = false;
     heatmap::BakeOptions options;
@@ -134,6 +135,7 @@ void AddBake(CLI::App& app) {
   cmd->add_option("--percentile", args->color.percentile, "for --scale percentile")->capture_default_str();
   cmd->add_option("--absolute-s", args->color.absolute_s, "for --scale absolute: seconds at the top");
   cmd->add_option("--object-poses", args->object_poses, "tracked poses of scene nodes (a pose file)");
+  AddRegistration(cmd, &args->registration);
   cmd->add_option("--animation-start-s", args->animation_start_s,
                   "seconds from the first event at which the glTF animations start");
   cmd->add_flag("--loop", args->loop, "loop the glTF animations");
@@ -179,7 +181,9 @@ void AddBake(CLI::App& app) {
         (first == std::numeric_limits<Timestamp>::max() ? 0 : first) + FromSeconds(args->animation_start_s);
     motion.loop = args->loop;
     if (!args->object_poses.empty()) {
-      auto tracks = scene::ReadNodeTracks(*s, args->object_poses);
+      scene::PoseFileOptions po;
+      if (Status r = ReadRegistration(args->registration, &po); !r.ok()) return fail(r);
+      auto tracks = scene::ReadNodeTracks(*s, args->object_poses, po);
       if (!tracks.ok()) return fail(tracks.status());
       motion.tracks = std::move(*tracks);
     }

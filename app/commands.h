@@ -7,6 +7,7 @@
 
 #include "regard/core/status.h"
 #include "regard/heatmap/export.h"
+#include "regard/scene/poses.h"
 #include "regard/scene/targets.h"
 
 namespace regard::app {
@@ -42,6 +43,11 @@ void AddFormats(CLI::App& app);
 void AddEvents(CLI::App& app);
 void AddAgreement(CLI::App& app);
 void AddScene(CLI::App& app);
+void AddRegister(CLI::App& app);
+// --registration FILE: the pose files' frame into the scene's (regard register); read into `options`
+// before the poses are.
+void AddRegistration(CLI::App* cmd, std::string* file);
+Status ReadRegistration(const std::string& file, scene::PoseFileOptions* options);
 void AddGaze(CLI::App& app);
 void AddCalibrate(CLI::App& app);
 void AddBake(CLI::App& app);

@@ -42,7 +42,8 @@ Result<scene::TimedPoses> HeadTrack(const std::string& path, const scene::PoseFi
 void AddGaze(CLI::App& app) {
   struct Args {
     ReaderArgs reader;
-    std::string scene, method = "raycast", calibration, out, head_poses, object_poses, eye = "cyclopean";
+    std::string scene, method = "raycast", calibration, out, head_poses, object_poses, eye = "cyclopean",
+        registration;
     std::vector<std::string> targets;
     scene::LoadOptions load;
     scene::PoseFileOptions pose_options;
@@ -65,6 +66,7 @@ void AddGaze(CLI::App& app) {
                   "clock-rate difference of the pose source");
   cmd->add_option("--pupil-marker-size-m", args->pose_options.pupil_marker_size_m,
                   "edge length of Pupil's head-pose markers, metres");
+  AddRegistration(cmd, &args->registration);
   cmd->add_flag(
       "--head-fixed", args->head_fixed,
       "take the head frame as the world frame (a chin rest, head-locked content, or comparing with the "
@@ -107,6 +109,8 @@ void AddGaze(CLI::App& app) {
       po.correct_depth = cal->has_depth_correction;
       po.depth_alpha = cal->depth_alpha, po.depth_beta = cal->depth_beta;
     }
+    if (Status r = ReadRegistration(args->registration, &args->pose_options); !r.ok())
+      return void(g_exit_code = Fail(name, r));
     std::optional<scene::TimedPoses> head;
     if (!args->head_poses.empty()) {
       auto h = HeadTrack(args->head_poses, args->pose_options);
@@ -168,7 +172,9 @@ void AddGaze(CLI::App& app) {
       motion.animation_start = start + FromSeconds(args->animation_start_s);
       motion.loop = args->loop;
       if (!args->object_poses.empty()) {
-        auto tracks = scene::ReadNodeTracks(*sc, args->object_poses);
+        scene::PoseFileOptions object_options;
+        object_options.world_from_tracker = args->pose_options.world_from_tracker;
+        auto tracks = scene::ReadNodeTracks(*sc, args->object_poses, object_options);
         if (!tracks.ok()) return void(g_exit_code = Fail(name, tracks.status()));
         motion.tracks = std::move(*tracks);
       }
@@ -204,7 +210,7 @@ void AddGaze(CLI::App& app) {
 void AddCalibrate(CLI::App& app) {
   struct Args {
     ReaderArgs reader;
-    std::string targets, out, head_poses, targets_frame = "auto";
+    std::string targets, out, head_poses, targets_frame = "auto", registration;
     scene::PoseFileOptions pose_options;
     gaze::CalibrationOptions options;
     double prior_mm = 5.0;
@@ -218,6 +224,7 @@ void AddCalibrate(CLI::App& app) {
       ->required();
   cmd->add_option("--head-poses", args->head_poses,
                   "world_from_head over time (targets are then in the world frame)");
+  AddRegistration(cmd, &args->registration);
   cmd->add_option("--targets-frame", args->targets_frame,
                   "auto (the world's with head poses, else the head's), head or world (needs head poses)")
       ->check(CLI::IsMember({"auto", "head", "world"}))
@@ -243,6 +250,8 @@ void AddCalibrate(CLI::App& app) {
     ProgressLine progress;
     auto rec = args->reader.Read(args->reader.file, &progress);
     if (!rec.ok()) return void(g_exit_code = Fail(name, rec.status()));
+    if (Status r = ReadRegistration(args->registration, &args->pose_options); !r.ok())
+      return void(g_exit_code = Fail(name, r));
     if (!args->head_poses.empty()) {
       auto h = HeadTrack(args->head_poses, args->pose_options);
       if (!h.ok()) return void(g_exit_code = Fail(name, h.status()));

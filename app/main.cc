@@ -34,6 +34,19 @@ void AddResourceFolders(CLI::App* cmd, scene::LoadOptions* options) {
       ->type_name("DIR");
 }
 
+void AddRegistration(CLI::App* cmd, std::string* file) {
+  cmd->add_option("--registration", *file,
+                  "the pose files are in a tracker's frame: its transform into the scene's (regard register --out)")
+      ->type_name("FILE");
+}
+
+Status ReadRegistration(const std::string& file, scene::PoseFileOptions* options) {
+  if (file.empty()) return OkStatus();
+  REGARD_ASSIGN_OR_RETURN(scene::WorldFromTracker w, scene::ReadWorldFromTracker(file));
+  options->world_from_tracker = w;
+  return OkStatus();
+}
+
 Result<SceneTargets> LoadSceneTargets(const std::string& path, const scene::LoadOptions& load,
                                       const std::vector<std::string>& patterns, bool share_instances,
                                       const std::string& what) {
@@ -148,6 +161,7 @@ int main(int argc, char** argv) {
   regard::app::AddSimulateStudy(app);
   regard::app::AddInspect(app);
   regard::app::AddScene(app);
+  regard::app::AddRegister(app);
   regard::app::AddGaze(app);
   regard::app::AddCalibrate(app);
   regard::app::AddBake(app);

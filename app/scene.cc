@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "regard/scene/registration.h"
 #include "regard/scene/state.h"
 #include "regard/scene/targets.h"
 
@@ -161,6 +162,33 @@ void AddScene(CLI::App& app) {
     std::printf("targets     %zu\n", targets->targets.size());
     for (const std::string& l : lines) std::printf("  %s\n", l.c_str());
     for (const std::string& w : warnings) std::printf("warning     %s\n", w.c_str());
+  });
+}
+
+void AddRegister(CLI::App& app) {
+  struct Args {
+    std::string points, out;
+    scene::RegistrationOptions options;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "register", "Fit the transform from a tracker's frame into the scene's from points measured in both");
+  cmd->add_option("POINTS", args->points, "CSV: name,tracker_x,tracker_y,tracker_z,world_x,world_y,world_z (metres)")
+      ->required();
+  cmd->add_option("--out", args->out, "the transform to write (JSON: --registration of gaze, calibrate, bake)");
+  cmd->add_flag("--scale", args->options.fit_scale, "also fit a scale (a tracker in other units)");
+  cmd->add_option("--huber-m", args->options.huber_m, "the robust loss's scale (metres)")->capture_default_str();
+  cmd->callback([args] {
+    auto fail = [](const Status& s) { g_exit_code = Fail("register", s); };
+    auto points = scene::ReadPointPairs(args->points);
+    if (!points.ok()) return fail(points.status());
+    auto r = scene::FitRegistration(*points, args->options);
+    if (!r.ok()) return fail(Status(r.status().code(), args->points + ": " + r.status().message()));
+    std::printf("%s", r->BriefReport().c_str());
+    if (!args->out.empty()) {
+      if (Status w = scene::WriteRegistration(*r, args->out); !w.ok()) return fail(w);
+      std::printf("wrote       %s\n", args->out.c_str());
+    }
   });
 }
 

@@ -53,8 +53,10 @@ Result<Quatd> Quaternion(double x, double y, double z, double w, const std::stri
 
 }  // namespace
 
-Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, const PoseFileOptions& o) {
-  if (std::string e = o.Check(); !e.empty()) return InvalidArgument("pose file options: " + e);
+namespace {
+
+// The file's poses as it gives them (in its own frame), times aligned.
+Result<std::map<std::string, TimedPoses>> ParsePoseFile(const std::string& path, const PoseFileOptions& o) {
   std::ifstream f(path, std::ios::binary);
   if (!f) return NotFound(path + ": cannot open the pose file");
   std::stringstream ss;
@@ -164,6 +166,17 @@ Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, 
   }
   if (out.empty()) return ParseError(path + ": no poses");
   return out;
+}
+
+}  // namespace
+
+Result<std::map<std::string, TimedPoses>> ReadPoseFile(const std::string& path, const PoseFileOptions& o) {
+  if (std::string e = o.Check(); !e.empty()) return InvalidArgument("pose file options: " + e);
+  REGARD_ASSIGN_OR_RETURN(auto poses, ParsePoseFile(path, o));
+  if (o.world_from_tracker)
+    for (auto& [node, track] : poses)
+      for (Rigid3d& pose : track.world_from_node) pose = o.world_from_tracker->Apply(pose);
+  return poses;
 }
 
 Result<std::vector<PoseTrack>> ReadNodeTracks(const Scene& scene, const std::string& path,

@@ -35,6 +35,25 @@ TEST(ReadPoseFile, CsvAndJsonWithOffsetAndDrift) {
   EXPECT_EQ(j->at("head").time[0], FromSeconds(0.5));
 }
 
+TEST(ReadPoseFile, PosesInATrackersFrameAreBroughtIntoTheWorld) {
+  const auto dir = testing::TempDir();
+  testing::WriteFile(dir / "p.csv",
+                     "time_s,node,px,py,pz,qx,qy,qz,qw\n"
+                     "1.0,head,1,1.6,0,0,0,0,1\n");
+  PoseFileOptions o;
+  WorldFromTracker w;
+  w.rigid = {glm::angleAxis(kPi / 2, Vec3d(0, 1, 0)), Vec3d(10, 0, 0)};  // 90° about +Y, then 10 m along x
+  o.world_from_tracker = w;
+  auto p = ReadPoseFile((dir / "p.csv").string(), o);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  const Rigid3d& head = p->at("head").world_from_node[0];
+  // (1, 1.6, 0) turned 90° about +Y is (0, 1.6, −1); then shifted to (10, 1.6, −1).
+  EXPECT_NEAR(head.translation.x, 10.0, 1e-12);
+  EXPECT_NEAR(head.translation.y, 1.6, 1e-12);
+  EXPECT_NEAR(head.translation.z, -1.0, 1e-12);
+  EXPECT_NEAR(glm::angle(head.rotation), kPi / 2, 1e-9);  // the head turned with the frame
+}
+
 TEST(ReadPoseFile, PupilHeadPoseExportTurnsCameraAxesIntoTheHeadFrame) {
   const auto dir = testing::TempDir();
   // Identity Rodrigues vector: the camera looks along the model's +Z with its y down; the head

@@ -140,6 +140,7 @@ class Runner {
     REGARD_RETURN_IF_ERROR(h.AddFile(recording));
     h.Add("format=" + p.format + " head_fixed=" + std::to_string(p.head_fixed) + "\n");
     if (!p.head_poses.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.head_poses));
+    if (!p.head_poses.empty() && !study.registration.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(study.registration));
     if (!p.calibration.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.calibration));
     if (!p.calibration_targets.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.calibration_targets));
     h.Add(FixationSettings(study.pipeline));
@@ -165,7 +166,11 @@ class Runner {
     io.format = p.format;
     REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, io));
     if (!p.head_poses.empty()) {
-      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, {}));
+      scene::PoseFileOptions po;
+      if (!study.registration.empty()) {
+        REGARD_ASSIGN_OR_RETURN(po.world_from_tracker, scene::ReadWorldFromTracker(study.registration));
+      }
+      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, po));
       if (!poses.count("head") && poses.size() != 1)
         return InvalidArgument(p.head_poses + ": no node named 'head' (the head track must be called head)");
       rec.head_poses = scene::ToPoseSamples(poses.count("head") ? poses.at("head") : poses.begin()->second);

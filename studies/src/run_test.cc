@@ -15,6 +15,7 @@
 #include "regard/fixations/events_tsv.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/render.h"
+#include "regard/scene/registration.h"
 #include "regard/scene/synth.h"
 #include "regard/studies/simulate.h"
 #include "regard/studies/viewer.h"
@@ -442,6 +443,70 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   auto strict = RunStudy(*study, o);
   ASSERT_FALSE(strict.ok());
   EXPECT_EQ(strict.status().message().rfind("novice-01: events: ", 0), 0u) << strict.status().message();
+}
+
+// Head poses measured in a tracker's frame, with the registration that brings them into the
+// scene's (scene.registration): the same points of regard, to round-off, as the poses given in the
+// scene's frame.
+TEST(RunStudy, HeadPosesInATrackersFrameWithTheirRegistrationGiveTheSameResults) {
+  const Fixture f = MakeStudy(1, 5);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok());
+  study->renders = false;
+  RunOptions o;
+  o.out = (f.dir / "in_world").string();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  // world_from_tracker: 30° about +Y and a shift; each pose file rewritten as tracker_from_head.
+  scene::WorldFromTracker w;
+  w.rigid = {glm::angleAxis(DegToRad(30.0), Vec3d(0, 1, 0)), Vec3d(1.5, 0.2, -3.0)};
+  const Rigid3d tracker_from_world = w.rigid.Inverse();
+  for (Participant& p : study->participants) {
+    auto text = ReadWholeFile(p.head_poses);
+    ASSERT_TRUE(text.ok());
+    std::stringstream in(*text), out;
+    std::string line;
+    std::getline(in, line);
+    out << line << "\n";
+    while (std::getline(in, line)) {
+      double t, px, py, pz, qx, qy, qz, qw;
+      char node[32];
+      ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%31[^,],%lf,%lf,%lf,%lf,%lf,%lf,%lf", &t, node, &px, &py, &pz, &qx, &qy,
+                            &qz, &qw),
+                9);
+      const Rigid3d pose = tracker_from_world * Rigid3d{Quatd(qw, qx, qy, qz), Vec3d(px, py, pz)};
+      char row[256];
+      std::snprintf(row, sizeof row, "%.6f,%s,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f\n", t, node, pose.translation.x,
+                    pose.translation.y, pose.translation.z, pose.rotation.x, pose.rotation.y, pose.rotation.z,
+                    pose.rotation.w);
+      out << row;
+    }
+    p.head_poses = (f.dir / (p.id + "_tracker.csv")).string();
+    ASSERT_TRUE(WriteFileAtomically(p.head_poses, out.str()).ok());
+  }
+  scene::Registration reg;
+  reg.world_from_tracker = w;
+  study->registration = (f.dir / "world_from_tracker.json").string();
+  ASSERT_TRUE(scene::WriteRegistration(reg, study->registration).ok());
+  o.out = (f.dir / "in_tracker").string();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  const auto a = DwellTable(f.dir / "in_world"), b = DwellTable(f.dir / "in_tracker");
+  ASSERT_EQ(a.size(), 2u);
+  double total = 0;
+  for (const auto& [who, objects] : a)
+    for (const auto& [object, s] : objects) {
+      EXPECT_NEAR(b.at(who).at(object), s, 1e-6) << who << " " << object;
+      total += s;
+    }
+  EXPECT_GT(total, 1.0);
+  // Without the registration the same poses land elsewhere.
+  study->registration.clear();
+  o.out = (f.dir / "unregistered").string();
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  const auto c = DwellTable(f.dir / "unregistered");
+  double moved = 0;
+  for (const auto& [who, objects] : a)
+    for (const auto& [object, s] : objects) moved += std::abs((c.count(who) && c.at(who).count(object) ? c.at(who).at(object) : 0) - s);
+  EXPECT_GT(moved, 0.5);
 }
 
 // A participant whose textures cannot be read back at the summary (a file cut behind a record that

@@ -491,7 +491,7 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
     c.Error(root["study"], "study", "'" + Excerpt(s.name, 40) + "' " + why);
   if (const YAML::Node sc = root["scene"]; !sc) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
-  } else if (c.Map(sc, "scene", {"file", "targets", "resources", "loop_animations"})) {
+  } else if (c.Map(sc, "scene", {"file", "targets", "resources", "registration", "loop_animations"})) {
     c.FilePath(sc, "scene", "file", s.dir, &s.scene, true);
     if (const YAML::Node t = sc["targets"]) {
       if (t.IsScalar()) {
@@ -507,6 +507,7 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
       }
     }
     if (const YAML::Node r = sc["resources"]) ReadResourceFolders(r, s.dir, c, &s.scene_resources);
+    c.FilePath(sc, "scene", "registration", s.dir, &s.registration);
     c.Bool(sc, "scene", "loop_animations", &s.loop_animations);
   }
   ReadParticipants(root, s.dir, c, &s);

@@ -177,7 +177,7 @@ comparisons:
   ASSERT_FALSE(s.ok());
   const std::vector<std::string> want = {
       path +
-          ":2:3: scene.fille: unknown key (expected one of: file, targets, resources, loop_animations); did you mean "
+          ":2:3: scene.fille: unknown key (expected one of: file, targets, resources, registration, loop_animations); did you mean "
           "'file'?",
       path + ":2:3: scene.file: missing (required)",
       path + ":7:13: participants[0].format: unknown format 'tobi-g3' (expected one of: ",

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,7 @@
 #include "regard/core/recording.h"
 #include "regard/core/status.h"
 #include "regard/core/time.h"
+#include "regard/scene/registration.h"
 #include "regard/scene/state.h"
 
 namespace regard::scene {
@@ -31,6 +33,8 @@ struct PoseFileOptions {
   double offset_ms = 0;            // added to every time after the drift
   double drift_ppm = 0;            // clock-rate difference of the pose source, parts per million
   double pupil_marker_size_m = 0;  // Pupil head-pose exports: the markers' edge length (required there)
+  // The poses are in a tracker's frame: each becomes world_from_tracker · pose (regard register).
+  std::optional<WorldFromTracker> world_from_tracker;
   std::string Check() const;
 };
 

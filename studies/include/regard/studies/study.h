@@ -69,6 +69,9 @@ struct Study {
   // Folders (resolved) where the scene's external buffers and images may also lie, besides its own
   // (scene.resources; scene::LoadOptions::resource_folders).
   std::vector<std::string> scene_resources;
+  // The participants' head poses are in a tracker's frame: its transform into the scene's (resolved;
+  // scene.registration, from regard register); "" where they are in the scene's frame already.
+  std::string registration;
   bool loop_animations = false;
   std::vector<Participant> participants;
   Pipeline pipeline;
