@@ -199,6 +199,36 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
     else
       EXPECT_FALSE(v["stats"].empty()) << v["key"];
   }
+  // similarity.csv: each target's p, its Benjamini–Hochberg q (never below p) and Holm's p (never
+  // below q); the objects and scene rows keep their plain p only.
+  {
+    std::ifstream in(out / "tables" / "similarity.csv");
+    std::map<std::string, std::map<std::string, std::string>> by_object;
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<std::string> field;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) field.push_back(x);
+      ASSERT_EQ(field.size(), 6u) << line;
+      by_object[field[3]][field[4]] = field[5];
+    }
+    std::size_t tested = 0;
+    for (const auto& [object, m] : by_object) {
+      ASSERT_EQ(m.size(), 8u) << object;  // cc sim kl_ab kl_ba js p_js q_js p_js_holm
+      if (object == "objects" || object == "scene") {
+        EXPECT_EQ(m.at("q_js"), "NA") << object;
+        continue;
+      }
+      if (m.at("p_js") == "NA") continue;
+      ++tested;
+      const double p = std::stod(m.at("p_js")), q = std::stod(m.at("q_js")), h = std::stod(m.at("p_js_holm"));
+      EXPECT_GE(q, p - 1e-12) << object;
+      EXPECT_GE(h, q - 1e-12) << object;
+      EXPECT_LE(h, 1.0) << object;
+    }
+    EXPECT_GT(tested, 5u);
+  }
   // An expert's figures for a can they looked at: the dwell in objects.csv.
   const nlohmann::json& e1 = views[4];
   const std::string who = e1["key"].get<std::string>().substr(std::string("participant:").size());

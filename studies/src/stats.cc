@@ -88,4 +88,39 @@ Similarity CompareMaps(const std::vector<double>& a, const std::vector<double>& 
   return s;
 }
 
+namespace {
+// The indices of the finite p-values, smallest p first.
+std::vector<std::size_t> Ranked(const std::vector<double>& p) {
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (std::isfinite(p[i])) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p[a] < p[b]; });
+  return order;
+}
+}  // namespace
+
+std::vector<double> BenjaminiHochberg(const std::vector<double>& p) {
+  std::vector<double> q(p.size(), kNaN);
+  const std::vector<std::size_t> order = Ranked(p);
+  const double m = static_cast<double>(order.size());
+  double smallest = 1.0;  // q_(k) = min over j ≥ k of m · p_(j) / j
+  for (std::size_t k = order.size(); k-- > 0;) {
+    smallest = std::min(smallest, m * p[order[k]] / static_cast<double>(k + 1));
+    q[order[k]] = smallest;
+  }
+  return q;
+}
+
+std::vector<double> Holm(const std::vector<double>& p) {
+  std::vector<double> h(p.size(), kNaN);
+  const std::vector<std::size_t> order = Ranked(p);
+  const double m = static_cast<double>(order.size());
+  double largest = 0.0;  // p_adj(k) = max over j ≤ k of (m − j + 1) · p_(j), at most 1
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    largest = std::max(largest, std::min(1.0, (m - static_cast<double>(k)) * p[order[k]]));
+    h[order[k]] = largest;
+  }
+  return h;
+}
+
 }  // namespace regard::studies

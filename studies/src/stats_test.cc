@@ -77,5 +77,28 @@ TEST(CompareMaps, AnEmptyMapHasNoSimilarity) {
   EXPECT_TRUE(std::isnan(JensenShannon({0, 0}, {0, 0})));
 }
 
+// Worked by hand: p = 0.01, 0.04, 0.03, 0.005 and one untested.
+TEST(MultipleTesting, BenjaminiHochbergAndHolmByHand) {
+  const std::vector<double> p = {0.01, 0.04, 0.03, 0.005, kNaN};
+  // Sorted 0.005, 0.01, 0.03, 0.04; m = 4: m·p/rank = 0.02, 0.02, 0.04, 0.04 (already monotone).
+  const std::vector<double> q = BenjaminiHochberg(p);
+  EXPECT_DOUBLE_EQ(q[3], 0.02);
+  EXPECT_DOUBLE_EQ(q[0], 0.02);
+  EXPECT_DOUBLE_EQ(q[2], 0.04);
+  EXPECT_DOUBLE_EQ(q[1], 0.04);
+  EXPECT_TRUE(std::isnan(q[4]));
+  // Holm: 4·0.005 = 0.02, 3·0.01 = 0.03, 2·0.03 = 0.06, then 1·0.04 held up to 0.06.
+  const std::vector<double> h = Holm(p);
+  EXPECT_DOUBLE_EQ(h[3], 0.02);
+  EXPECT_DOUBLE_EQ(h[0], 0.03);
+  EXPECT_DOUBLE_EQ(h[2], 0.06);
+  EXPECT_DOUBLE_EQ(h[1], 0.06);
+  EXPECT_TRUE(std::isnan(h[4]));
+  // A step-up: a large p late pulls nothing up, a small one late pulls the earlier q down.
+  const std::vector<double> q2 = BenjaminiHochberg({0.04, 0.045, 0.05});  // 0.12, 0.0675, 0.05 → 0.05 each
+  for (double x : q2) EXPECT_DOUBLE_EQ(x, 0.05);
+  EXPECT_DOUBLE_EQ(Holm({0.6, 0.7})[1], 1.0);  // capped at 1
+}
+
 }  // namespace
 }  // namespace regard::studies

@@ -228,6 +228,10 @@ ComparisonFigures Compare(const Study& study, const Comparison& cmp, const Study
   c.rows.push_back({kObjectsRow, "objects", {}, kNaN, kNaN});
   c.rows.push_back({kSceneRow, "scene", {}, kNaN, kNaN});
   PermutationTest(study, sparse, a, b, &c);
+  std::vector<double> target_p;
+  for (std::size_t r = 0; r + 2 < c.rows.size(); ++r) target_p.push_back(c.rows[r].p);
+  const std::vector<double> q = BenjaminiHochberg(target_p), holm = Holm(target_p);
+  for (std::size_t r = 0; r + 2 < c.rows.size(); ++r) c.rows[r].q = q[r], c.rows[r].p_holm = holm[r];
   const heatmap::AttentionSet &ma = f.subgroups[cmp.a].mean, &mb = f.subgroups[cmp.b].mean;
   c.difference = f.empty;
   for (ComparisonRow& r : c.rows) {

@@ -75,6 +75,9 @@ struct ComparisonRow {
   Similarity similarity;   // of the two subgroups' mean maps
   double js_tested = kNaN;  // JS of the mean attention masses the permutation test compares
   double p = kNaN;          // its permutation p-value (NaN: untested)
+  // Over the comparison's targets (not the objects and scene rows, each a test of its own): the
+  // Benjamini–Hochberg q-value and Holm's adjusted p.
+  double q = kNaN, p_holm = kNaN;
 };
 
 struct ComparisonFigures {

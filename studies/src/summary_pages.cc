@@ -416,7 +416,9 @@ Status Pages::Comparison(const ComparisonFigures& c) {
                      {"kl_ab", Number(s.kl_ab)},
                      {"kl_ba", Number(s.kl_ba)},
                      {"js", Number(s.js)},
-                     {"p_js", Number(r.p)}});
+                     {"p_js", Number(r.p)},
+                     {"q_js", Number(r.q)},
+                     {"p_js_holm", Number(r.p_holm)}});
     std::string images = "<td></td><td></td><td></td>";
     if (r.target != kSceneRow && r.target != kObjectsRow) {
       const std::size_t t = r.target;
@@ -442,7 +444,7 @@ Status Pages::Comparison(const ComparisonFigures& c) {
     }
     table += "<tr><td>" + Escape(r.object) + "</td>" + images + "<td>" + Cell(s.cc) + "</td><td>" + Cell(s.sim) +
              "</td><td>" + Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" + Cell(s.js) + "</td><td>" +
-             Cell(r.p, 3) + "</td></tr>";
+             Cell(r.p, 3) + "</td><td>" + Cell(r.q, 3) + (r.q <= 0.05 ? " ✓" : "") + "</td></tr>";
   }
   const std::size_t viewers = a.size() + b.size();
   std::string note =
@@ -490,10 +492,12 @@ Status Pages::Comparison(const ComparisonFigures& c) {
       Escape(B.filter.expression()) + " (" + std::to_string(b.size()) + " viewers).</p><p class=\"note\">" +
       Escape(note) + " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " +
       Escape(A.name) + " looked more, blue where " + Escape(B.name) + " did (full colour: " + Cell(c.diff_top, 4) +
-      " s per texel and viewer).</p>"
+      " s per texel and viewer). q: the targets' p-values adjusted for testing them all at once "
+      "(Benjamini–Hochberg; ✓ where q ≤ 0.05, a false discovery rate of 5 %; similarity.csv also has Holm's "
+      "adjusted p).</p>"
       "<table><tr><th>target</th><th>" +
       Escape(A.name) + "</th><th>" + Escape(B.name) + "</th><th>" + Escape(A.name) + " − " + Escape(B.name) +
-      "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th></tr>" + table +
+      "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th><th>q</th></tr>" + table +
       "</table>" + pictures_html + renders_note_ + (c.diff_top > 0 ? ViewerFrame("viewer.html") : std::string());
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + c.name, body)));
   comparisons_.push_back({{"comparison", c.name},

@@ -91,7 +91,8 @@ std::string SimilarityCsv(const Study& study, const StudySummary& f) {
     for (const ComparisonRow& r : c.rows) {
       const Similarity& s = r.similarity;
       for (const auto& [k, v] : std::vector<std::pair<std::string, double>>{
-               {"cc", s.cc}, {"sim", s.sim}, {"kl_ab", s.kl_ab}, {"kl_ba", s.kl_ba}, {"js", s.js}, {"p_js", r.p}})
+               {"cc", s.cc}, {"sim", s.sim}, {"kl_ab", s.kl_ab}, {"kl_ba", s.kl_ba}, {"js", s.js}, {"p_js", r.p},
+               {"q_js", r.q}, {"p_js_holm", r.p_holm}})
         csv += lead + Csv(r.object) + "," + k + "," + Csv(v) + "\n";
     }
   }

@@ -43,4 +43,11 @@ Similarity CompareMaps(const std::vector<double>& a, const std::vector<double>& 
 // Only the Jensen–Shannon divergence (the permutation test's statistic).
 double JensenShannon(const std::vector<double>& a, const std::vector<double>& b);
 
+// p-values of several tests at once (a comparison's targets), adjusted so that a threshold α holds
+// for the family: Benjamini–Hochberg q-values (the false discovery rate: of the tests with q ≤ α,
+// at most a share α are false finds on average), and Holm's step-down adjusted p (the family-wise
+// error: the chance of any false find ≤ α). NaN p-values (untested) stay NaN and do not count.
+std::vector<double> BenjaminiHochberg(const std::vector<double>& p);
+std::vector<double> Holm(const std::vector<double>& p);
+
 }  // namespace regard::studies
