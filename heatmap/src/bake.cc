@@ -671,10 +671,8 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
     }
   };
   place();
-  constexpr std::size_t kReportEvery = 16;  // events between progress reports
-  std::size_t reported = 0;
   for (std::size_t ei = 0; ei < count; ++ei) {
-    if (ei > 0 && ei % kReportEvery == 0) Report(kReportEvery), reported += kReportEvery;
+    ReportAt(ei);
     const ViewingEvent& e = *events[ei];
     ++stats.events;
     internal::EventKernel ek;
@@ -948,7 +946,7 @@ BakeStats CpuBaker::BakeRun(const ViewingEvent* const* events, std::size_t count
       for (int j = 0; j < n_eyes; ++j) stats.shadow_rays += maps[j].rays, maps[j].rays = 0;
     stats.baked += painted;
   }
-  Report(count - reported);
+  ReportEnd(count);
   return stats;
 }
 

@@ -142,10 +142,8 @@ class GlBaker : public Baker {
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_CULL_FACE);
     int since_flush = 0;
-    constexpr std::size_t kReportEvery = 16;  // events between progress reports
-    std::size_t reported = 0;
     for (std::size_t ei = 0; ei < events.size(); ++ei) {
-      if (ei > 0 && ei % kReportEvery == 0) Report(kReportEvery), reported += kReportEvery;
+      ReportAt(ei);
       const ViewingEvent& e = events[ei];
       if (!internal::Bakeable(e)) continue;
       ++stats.events;
@@ -222,7 +220,7 @@ class GlBaker : public Baker {
     }
     Flush(out, &stats);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    Report(events.size() - reported);
+    ReportEnd(events.size());
     return stats;
   }
 

@@ -182,6 +182,15 @@ class Baker {
   void Report(std::size_t events) const {
     if (progress_ && events > 0) progress_(events);
   }
+  // In a bake's loop over its events: ReportAt(i) before event i reports every kReportEvery
+  // events done; ReportEnd(count) after the loop reports the ones since the last report.
+  static constexpr std::size_t kReportEvery = 16;
+  void ReportAt(std::size_t i) const {
+    if (i > 0 && i % kReportEvery == 0) Report(kReportEvery);
+  }
+  void ReportEnd(std::size_t count) const {
+    if (count > 0) Report((count - 1) % kReportEvery + 1);
+  }
 
  private:
   std::function<void(std::size_t)> progress_;
