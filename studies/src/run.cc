@@ -83,6 +83,7 @@ struct Context {
   std::optional<scene::RayCaster> caster;  // shared where nothing moves
   bool moves = false;
   std::vector<char> accept;  // target nodes, for the point of regard
+  scene::PoseFileOptions head_pose_options;  // the study's registration of the head poses, if any
 };
 
 struct Worker {
@@ -166,11 +167,7 @@ class Runner {
     io.format = p.format;
     REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, io));
     if (!p.head_poses.empty()) {
-      scene::PoseFileOptions po;
-      if (!study.registration.empty()) {
-        REGARD_ASSIGN_OR_RETURN(po.world_from_tracker, scene::ReadWorldFromTracker(study.registration));
-      }
-      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, po));
+      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, c_.head_pose_options));
       if (!poses.count("head") && poses.size() != 1)
         return InvalidArgument(p.head_poses + ": no node named 'head' (the head track must be called head)");
       rec.head_poses = scene::ToPoseSamples(poses.count("head") ? poses.at("head") : poses.begin()->second);
@@ -395,6 +392,9 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
       REGARD_RETURN_IF_ERROR(sh.AddFile(f));
     }
     c.scene_hash = sh.Hex();
+  }
+  if (!study.registration.empty()) {
+    REGARD_ASSIGN_OR_RETURN(c.head_pose_options.world_from_tracker, scene::ReadWorldFromTracker(study.registration));
   }
   scene::TargetOptions to;
   to.patterns = study.targets;
