@@ -34,10 +34,13 @@ namespace {
 // (`own_folders`): no viewer's textures may overwrite another's.
 Result<std::vector<std::string>> ViewerIds(const std::vector<std::string>& files,
                                            const std::vector<std::string>& given, bool own_folders) {
-  auto unique = [](std::vector<std::string> ids) {
+  // The first id (in sorted order) that two files share; "" where all differ.
+  auto repeated = [](std::vector<std::string> ids) {
     std::sort(ids.begin(), ids.end());
-    return std::adjacent_find(ids.begin(), ids.end()) == ids.end();
+    const auto it = std::adjacent_find(ids.begin(), ids.end());
+    return it == ids.end() ? std::string() : *it;
   };
+  auto unique = [&](const std::vector<std::string>& ids) { return repeated(ids).empty(); };
   std::vector<std::string> ids;
   if (!given.empty()) {
     if (given.size() != files.size())
@@ -59,11 +62,8 @@ Result<std::vector<std::string>> ViewerIds(const std::vector<std::string>& files
     folders.push_back(FileName(std::filesystem::absolute(file).parent_path().filename().string()));
   if (unique(folders)) return folders;
   if (!own_folders) return ids;
-  return InvalidArgument("--events: two files would both be viewer '" + [&] {
-    std::vector<std::string> sorted = ids;
-    std::sort(sorted.begin(), sorted.end());
-    return *std::adjacent_find(sorted.begin(), sorted.end());
-  }() + "' (by their names and by their folders'); name the viewers with --viewer-ids, one per file");
+  return InvalidArgument("--events: two files would both be viewer '" + repeated(ids) +
+                         "' (by their names and by their folders'); name the viewers with --viewer-ids, one per file");
 }
 
 }  // namespace

@@ -76,7 +76,6 @@ void AddInspect(CLI::App& app) {
   AddReaderOptions(cmd, &args->reader);
   cmd->add_flag("--json", args->json, "print the summary as JSON");
   cmd->callback([args] {
-    const ingest::IngestOptions o = args->reader.Build();
     ProgressLine progress;
     Result<Recording> rec = args->reader.Read(args->reader.file, &progress);
     if (!rec.ok()) {
@@ -85,7 +84,7 @@ void AddInspect(CLI::App& app) {
       return;
     }
     ingest::QualityOptions qo;
-    qo.timestamps = o.timestamps;
+    qo.timestamps = args->reader.options.timestamps;
     progress.Step("measuring the quality of " + std::to_string(rec->samples.size()) + " samples");
     const ingest::QualityReport q = ingest::MeasureQuality(*rec, qo);
     progress.End();
