@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <set>
@@ -77,6 +78,23 @@ class Checker {
         return "'" + n.Scalar() + "'";
       default:
         return "nothing";
+    }
+  }
+  // A value that may be one scalar or a list of them (scene.targets, scene.resources): `each` is
+  // called with its scalars in the file's order; an item that is not one is an error "expected
+  // <item>", a value neither scalar nor list "expected <whole>".
+  void ScalarOrList(const YAML::Node& n, const std::string& key, const std::string& item, const std::string& whole,
+                    const std::function<void(const YAML::Node&)>& each) {
+    if (n.IsScalar()) {
+      each(n);
+    } else if (n.IsSequence()) {
+      for (const auto& x : n)
+        if (x.IsScalar())
+          each(x);
+        else
+          Error(x, key, "expected " + item + ", got " + Kind(x));
+    } else {
+      Error(n, key, "expected " + whole + ", got " + Kind(n));
     }
   }
   // Scalars of a map by key; a missing key leaves *out as it is (unless required).
@@ -445,24 +463,14 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
 
 // scene.resources: a folder or a list of folders, each relative to the study file's.
 void ReadResourceFolders(const YAML::Node& r, const std::string& dir, Checker& c, std::vector<std::string>* out) {
-  std::vector<YAML::Node> items;
-  if (r.IsSequence())
-    for (const auto& x : r) items.push_back(x);
-  else
-    items.push_back(r);
-  for (const YAML::Node& x : items) {
-    if (!x.IsScalar() || x.Scalar().empty()) {
-      c.Error(x, "scene.resources", "expected a folder, or a list of folders, got " + Checker::Kind(x));
-      continue;
-    }
+  const std::string folders = "a folder, or a list of folders";
+  c.ScalarOrList(r, "scene.resources", folders, folders, [&](const YAML::Node& x) {
+    if (x.Scalar().empty()) return c.Error(x, "scene.resources", "expected " + folders + ", got " + Checker::Kind(x));
     const std::string path = Resolve(dir, x.Scalar());
     std::error_code ec;
-    if (!fs::is_directory(path, ec)) {
-      c.Error(x, "scene.resources", "no such folder: " + path);
-      continue;
-    }
+    if (!fs::is_directory(path, ec)) return c.Error(x, "scene.resources", "no such folder: " + path);
     out->push_back(path);
-  }
+  });
 }
 
 }  // namespace
@@ -493,19 +501,9 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
   } else if (c.Map(sc, "scene", {"file", "targets", "resources", "registration", "loop_animations"})) {
     c.FilePath(sc, "scene", "file", s.dir, &s.scene, true);
-    if (const YAML::Node t = sc["targets"]) {
-      if (t.IsScalar()) {
-        s.targets.push_back(t.Scalar());
-      } else if (t.IsSequence()) {
-        for (const auto& x : t)
-          if (x.IsScalar())
-            s.targets.push_back(x.Scalar());
-          else
-            c.Error(x, "scene.targets", "expected a node name pattern, got " + Checker::Kind(x));
-      } else {
-        c.Error(t, "scene.targets", "expected a pattern or a list of patterns, got " + Checker::Kind(t));
-      }
-    }
+    if (const YAML::Node t = sc["targets"])
+      c.ScalarOrList(t, "scene.targets", "a node name pattern", "a pattern or a list of patterns",
+                     [&](const YAML::Node& x) { s.targets.push_back(x.Scalar()); });
     if (const YAML::Node r = sc["resources"]) ReadResourceFolders(r, s.dir, c, &s.scene_resources);
     c.FilePath(sc, "scene", "registration", s.dir, &s.registration);
     c.Bool(sc, "scene", "loop_animations", &s.loop_animations);
