@@ -213,7 +213,6 @@ void AddCalibrate(CLI::App& app) {
     std::string targets, out, head_poses, targets_frame = "auto", registration;
     scene::PoseFileOptions pose_options;
     gaze::CalibrationOptions options;
-    double prior_mm = 5.0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -243,7 +242,6 @@ void AddCalibrate(CLI::App& app) {
   cmd->add_option("--out", args->out, "the calibration file to write (JSON)");
   cmd->callback([args] {
     const char* name = "calibrate";
-    args->options.position_prior_m = args->prior_mm / 1000.0;
     args->options.targets_frame = args->targets_frame == "head"    ? gaze::TargetsFrame::kHead
                                   : args->targets_frame == "world" ? gaze::TargetsFrame::kWorld
                                                                    : gaze::TargetsFrame::kAuto;

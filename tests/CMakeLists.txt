@@ -6,6 +6,14 @@ target_compile_definitions(regard_integration_tests PRIVATE
   REGARD_CLI="$<TARGET_FILE:regard>")
 add_dependencies(regard_integration_tests regard)
 
+# The study file against the commands' options (every option has a key, each key documented).
+regard_add_test(NAME regard_study_options_tests LABEL integration
+  SOURCES study_options_test.cc
+  DEPS regard_studies yaml-cpp)
+target_compile_definitions(regard_study_options_tests PRIVATE
+  REGARD_CLI="$<TARGET_FILE:regard>" REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(regard_study_options_tests regard)
+
 # The stability suite (ctest -L stability): every method pushed past its limits must say so, never
 # answer with garbage (docs/accuracy.md, "At the limits").
 regard_add_test(NAME regard_stability_tests LABEL stability

@@ -42,35 +42,14 @@ std::vector<fs::path> SummaryOutputs(const fs::path& out) {
   return files;
 }
 
-// The settings of each stage as text, for its key and for provenance.
-std::string FixationSettings(const Pipeline& p) {
-  std::string s = "method=" + p.fixation_method + " preset=" + p.fixation_preset;
-  for (const std::string& o : p.fixation_options) s += " " + o;
-  return s;
-}
-std::string GazeSettings(const Pipeline& p) {
-  const gaze::PorOptions& g = p.gaze;
-  return std::string("method=") + gaze::ToString(g.method) +
-         " eye=" + std::to_string(static_cast<int>(g.eye)) +
-         " cone=" + (g.use_cone ? std::to_string(g.cone.tolerance_deg) : "off") +
-         " max_depth_m=" + std::to_string(g.vergence.max_depth_m) +
-         " precision_deg=" + std::to_string(g.vergence.precision_deg);
-}
-std::string BakeSettings(const Pipeline& p) {
-  const heatmap::BakeOptions& o = p.bake;
-  return std::string("backend=") + heatmap::ToString(p.backend) +
-         " kernel=" + (o.model.kernel == heatmap::Kernel::kCone ? "cone" : "gaussian") +
-         " theta_deg=" + std::to_string(o.model.theta_deg) +
-         " cutoff_sigmas=" + std::to_string(o.model.cutoff_sigmas) +
-         " along_depth=" + std::to_string(o.model.along_depth) +
-         " visibility=" + heatmap::ToString(o.visibility) +
-         " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution) +
-         " resolution=" + std::to_string(o.resolution) + " near_m=" + std::to_string(o.near_m) +
-         " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
-}
-std::string ColorSettings(const heatmap::ColorOptions& c) {
-  return "colormap=" + c.colormap + " scale=" + std::to_string(static_cast<int>(c.scale)) +
-         " percentile=" + std::to_string(c.percentile) + " absolute_s=" + std::to_string(c.absolute_s);
+// A reader's advice names the command line's option; in a study the key does the same.
+Status InStudyTerms(Status s) {
+  std::string m = s.message();
+  const std::string flag = "--on-malformed skip";
+  const std::size_t at = m.find(flag);
+  if (s.ok() || at == std::string::npos) return s;
+  m.replace(at, flag.size(), "on_malformed: skip in the study file's participant or defaults");
+  return Status(s.code(), m);
 }
 
 // What every participant's stages share.
@@ -83,7 +62,7 @@ struct Context {
   std::optional<scene::RayCaster> caster;  // shared where nothing moves
   bool moves = false;
   std::vector<char> accept;  // target nodes, for the point of regard
-  scene::PoseFileOptions head_pose_options;  // the study's registration of the head poses, if any
+  std::optional<scene::WorldFromTracker> registration;  // the study's, of head and object poses, if any
 };
 
 struct Worker {
@@ -92,11 +71,23 @@ struct Worker {
 };
 
 struct ParticipantData {
+  StageSettings settings;
   std::string key_events, key_gaze, key_bake;
+  scene::Motion motion;  // the scene's animations and the participant's object poses
+  bool moves = false;    // whether anything in the scene moves for this participant
   std::vector<ViewingEvent> events;  // with points of regard
   Timestamp start = 0;
   json quality, calibration;
 };
+
+// The bytes of each "role=path" of a stage's input files, with its role.
+Status AddFiles(const std::vector<std::string>& files, Hasher* h) {
+  for (const std::string& f : files) {
+    h->Add(f.substr(0, f.find('=') + 1) + "\n");
+    REGARD_RETURN_IF_ERROR(h->AddFile(f.substr(f.find('=') + 1)));
+  }
+  return OkStatus();
+}
 
 Status Stage(const char* stage, Status s) {
   if (s.ok()) return s;
@@ -115,7 +106,8 @@ class Runner {
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
-    REGARD_RETURN_IF_ERROR(Stage("events", Events(p, dir, out, data)));
+    data->settings = SettingsOf(study, i);
+    REGARD_RETURN_IF_ERROR(Stage("events", InStudyTerms(Events(p, dir, out, data))));
     Progress("events", p.id, out->events_cached);
     REGARD_RETURN_IF_ERROR(Stage("gaze", Gaze(p, dir, w, out, data)));
     Progress("gaze", p.id, out->gaze_cached);
@@ -134,17 +126,12 @@ class Runner {
  private:
   Status Events(const studies::Participant& p, const fs::path& dir, ParticipantOutcome* out,
                 ParticipantData* data) {
-    const Study& study = *c_.study;
     REGARD_ASSIGN_OR_RETURN(fs::path recording, ingest::ResolveRecordingPath(p.recording));
     Hasher h;
     h.Add("regard " REGARD_VERSION " events\n");
     REGARD_RETURN_IF_ERROR(h.AddFile(recording));
-    h.Add("format=" + p.format + " head_fixed=" + std::to_string(p.head_fixed) + "\n");
-    if (!p.head_poses.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.head_poses));
-    if (!p.head_poses.empty() && !study.registration.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(study.registration));
-    if (!p.calibration.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.calibration));
-    if (!p.calibration_targets.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(p.calibration_targets));
-    h.Add(FixationSettings(study.pipeline));
+    h.Add(data->settings.events + "\n");
+    REGARD_RETURN_IF_ERROR(AddFiles(data->settings.events_files, &h));
     data->key_events = h.Hex();
     const fs::path events = dir / "events.tsv", info = dir / "events.json", quality = dir / "quality.json";
     if (internal::StageUnchanged(dir / "events.key", data->key_events, dir, {events, info, quality})) {
@@ -163,11 +150,11 @@ class Runner {
         }
       }
     }
-    ingest::IngestOptions io;
-    io.format = p.format;
-    REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, io));
+    REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, p.reading));
     if (!p.head_poses.empty()) {
-      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, c_.head_pose_options));
+      scene::PoseFileOptions po = p.head_pose_options;
+      po.world_from_tracker = c_.registration;
+      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, po));
       if (!poses.count("head") && poses.size() != 1)
         return InvalidArgument(p.head_poses + ": no node named 'head' (the head track must be called head)");
       rec.head_poses = scene::ToPoseSamples(poses.count("head") ? poses.at("head") : poses.begin()->second);
@@ -181,7 +168,7 @@ class Runner {
       // Fitted on this recording's own calibration segment; held-out targets validate it.
       const Timestamp first = rec.samples.time().empty() ? 0 : rec.samples.time().front();
       REGARD_ASSIGN_OR_RETURN(auto targets, gaze::ReadCalibrationTargets(p.calibration_targets, first));
-      REGARD_ASSIGN_OR_RETURN(gaze::CalibrationResult fit, gaze::FitCalibration(rec, targets));
+      REGARD_ASSIGN_OR_RETURN(gaze::CalibrationResult fit, gaze::FitCalibration(rec, targets, PipelineOf(*c_.study, p).calibration));
       gaze::ApplyCalibration(fit.calibration, &rec);
       REGARD_RETURN_IF_ERROR(gaze::WriteCalibration(fit.calibration, (dir / "calibration.json").string()));
       const gaze::CalibrationSummary& cs = fit.summary;
@@ -202,7 +189,7 @@ class Runner {
                            {"ceres", cs.ceres_report}};
     }
     const ingest::QualityReport q = ingest::MeasureQuality(rec);
-    REGARD_ASSIGN_OR_RETURN(fixations::Detection d, fixations::Detect(rec, study.pipeline.detector));
+    REGARD_ASSIGN_OR_RETURN(fixations::Detection d, fixations::Detect(rec, PipelineOf(*c_.study, p).detector));
     data->start = rec.samples.time().empty() ? 0 : rec.samples.time().front();
     out->samples = static_cast<std::size_t>(q.samples);
     out->duration_s = q.duration_s;
@@ -213,7 +200,7 @@ class Runner {
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(quality, data->quality.dump(2)));
     const json ji = {{"recording_start_ns", data->start}, {"samples", q.samples},
                      {"duration_s", q.duration_s},        {"detector", d.method},
-                     {"calibration", data->calibration},  {"settings", FixationSettings(study.pipeline)},
+                     {"calibration", data->calibration},  {"settings", data->settings.events},
                      {"version", REGARD_VERSION},         {"study_hash", c_.study_hash}};
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(info, ji.dump(2)));
     std::vector<fs::path> outputs{events, info, quality};
@@ -225,12 +212,19 @@ class Runner {
               ParticipantData* data) {
     const Study& study = *c_.study;
     Hasher h;
-    h.Add("regard " REGARD_VERSION " gaze\n" + data->key_events + "\n" + c_.scene_hash + "\n");
-    for (const std::string& t : study.targets) h.Add("target=" + t + "\n");
-    h.Add(GazeSettings(study.pipeline) + " analysis_s=" + std::to_string(p.analysis_start_s) + "-" +
-          std::to_string(p.analysis_end_s) + " animation_start_s=" + std::to_string(p.animation_start_s) +
-          " loop=" + std::to_string(study.loop_animations) + " head_fixed=" + std::to_string(p.head_fixed));
+    h.Add("regard " REGARD_VERSION " gaze\n" + data->key_events + "\n" + c_.scene_hash + "\n" +
+          data->settings.gaze + "\n");
+    REGARD_RETURN_IF_ERROR(AddFiles(data->settings.gaze_files, &h));
     data->key_gaze = h.Hex();
+    // The scene as it moves for this participant (the bake needs it too, cached gaze or not).
+    data->motion.animation_start = data->start + FromSeconds(p.animation_start_s);
+    data->motion.loop = study.loop_animations;
+    if (!p.object_poses.empty()) {
+      scene::PoseFileOptions po;
+      po.world_from_tracker = c_.registration;
+      REGARD_ASSIGN_OR_RETURN(data->motion.tracks, scene::ReadNodeTracks(c_.scene, p.object_poses, po));
+    }
+    data->moves = c_.moves || !data->motion.tracks.empty();
     const fs::path por = dir / "por.tsv";
     if (internal::StageUnchanged(dir / "gaze.key", data->key_gaze, dir, {por})) {
       REGARD_ASSIGN_OR_RETURN(data->events, fixations::ReadEventsTsv(por));
@@ -244,15 +238,12 @@ class Runner {
       std::erase_if(data->events, [&](const ViewingEvent& e) { return e.start < from || e.start >= to; });
       if (p.head_fixed)
         for (ViewingEvent& e : data->events) e.world_from_head = Rigid3d{};
-      scene::Motion motion;
-      motion.animation_start = data->start + FromSeconds(p.animation_start_s);
-      motion.loop = study.loop_animations;
       gaze::SceneView view;
       view.scene = &c_.scene;
-      view.caster = Caster(w);
-      view.motion = c_.moves ? &motion : nullptr;
+      view.caster = Caster(w, data->moves);
+      view.motion = data->moves ? &data->motion : nullptr;
       view.accept = c_.accept;
-      gaze::LocateEvents(&data->events, &view, study.pipeline.gaze);
+      gaze::LocateEvents(&data->events, &view, PipelineOf(*c_.study, p).gaze);
       REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(data->events, data->start, por));
       REGARD_RETURN_IF_ERROR(internal::WriteStageRecord(dir / "gaze.key", data->key_gaze, dir, {por}));
     }
@@ -270,29 +261,26 @@ class Runner {
               ParticipantData* data) {
     const Study& study = *c_.study;
     Hasher h;
-    h.Add("regard " REGARD_VERSION " bake\n" + data->key_gaze + "\n" + BakeSettings(study.pipeline));
+    h.Add("regard " REGARD_VERSION " bake\n" + data->key_gaze + "\n" + data->settings.bake);
     data->key_bake = h.Hex();
     const fs::path att = dir / "attention";
     if (internal::StageUnchanged(dir / "bake.key", data->key_bake, dir, {att})) {
       out->bake_cached = true;
       return OkStatus();
     }
-    scene::Motion motion;
-    motion.animation_start = data->start + FromSeconds(p.animation_start_s);
-    motion.loop = study.loop_animations;
     heatmap::BakeOptions bo = study.pipeline.bake;
     bo.jobs = jobs_per_bake_;
     const heatmap::Backend backend = study.pipeline.backend;
     std::unique_ptr<heatmap::Baker> local;
     heatmap::Baker* baker = nullptr;
-    if (c_.moves) {
-      REGARD_ASSIGN_OR_RETURN(local,
-                              heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w), &motion, bo));
+    if (data->moves) {
+      REGARD_ASSIGN_OR_RETURN(local, heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w, true),
+                                                        &data->motion, bo));
       baker = local.get();
     } else {
       if (!w->baker) {
         REGARD_ASSIGN_OR_RETURN(w->baker,
-                                heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w), nullptr, bo));
+                                heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w, false), nullptr, bo));
       }
       baker = w->baker.get();
     }
@@ -312,7 +300,7 @@ class Runner {
     wo.jobs = 1;
     wo.metadata = {{"units", "seconds of attention per texel"},
                    {"viewers", p.id},
-                   {"settings", BakeSettings(study.pipeline)},
+                   {"settings", data->settings.bake},
                    {"baker", baker->backend()},
                    {"inputs_hash", data->key_bake},
                    {"study_hash", c_.study_hash},
@@ -328,8 +316,9 @@ class Runner {
     return internal::WriteStageRecord(dir / "bake.key", data->key_bake, dir, {att});
   }
 
-  scene::RayCaster* Caster(Worker* w) {
-    if (!c_.moves) return &*c_.caster;
+  // The shared caster where nothing moves; where the scene moves, the worker's own (it is refitted).
+  scene::RayCaster* Caster(Worker* w, bool moves) {
+    if (!moves) return &*c_.caster;
     if (!w->own_caster) {
       auto rc = scene::RayCaster::Create(c_.scene);
       if (rc.ok()) w->own_caster.emplace(std::move(*rc));
@@ -394,11 +383,12 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
     c.scene_hash = sh.Hex();
   }
   if (!study.registration.empty()) {
-    REGARD_ASSIGN_OR_RETURN(c.head_pose_options.world_from_tracker, scene::ReadWorldFromTracker(study.registration));
+    REGARD_ASSIGN_OR_RETURN(c.registration, scene::ReadWorldFromTracker(study.registration));
   }
   scene::TargetOptions to;
   to.patterns = study.targets;
   to.uv_set = study.pipeline.bake.uv_set;
+  to.share_instances = study.share_instances;
   REGARD_ASSIGN_OR_RETURN(c.targets, scene::SelectTargets(c.scene, to));
   if (c.targets.targets.empty())
     return InvalidArgument(study.scene + ": no target node has UVs to bake into (scene.targets in " +
@@ -468,8 +458,7 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
 
   // Everything after the participants depends on their keys and the study's summary settings.
   Hasher hs;
-  hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + ColorSettings(study.pipeline.color) +
-         "\n");
+  hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + SettingsOf(study, 0).summary + "\n");
   for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_bake + "\n");
   const std::string summary_key = hs.Hex();
   if (internal::StageUnchanged(c.out / "summary.key", summary_key, c.out, {c.out / "index.html", c.out / "run.json"})) {

@@ -454,6 +454,11 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
     if (p.id == "novice-01") {
       EXPECT_FALSE(p.status.ok());
       EXPECT_EQ(p.status.message().rfind("events: " + rec.string() + ":", 0), 0u) << p.status.message();
+      // The advice names the study file's key, not the option of a command the run does not take.
+      EXPECT_NE(p.status.message().find("use on_malformed: skip in the study file's participant or defaults"),
+                std::string::npos)
+          << p.status.message();
+      EXPECT_EQ(p.status.message().find("--on-malformed"), std::string::npos);
     } else {
       EXPECT_TRUE(p.status.ok()) << p.id << ": " << p.status.ToString();
     }
@@ -473,6 +478,66 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   auto strict = RunStudy(*study, o);
   ASSERT_FALSE(strict.ok());
   EXPECT_EQ(strict.status().message().rfind("novice-01: events: ", 0), 0u) << strict.status().message();
+  // What the advice says, said in the study file: the rows before the cut are kept, and it runs.
+  auto text = ReadWholeFile(f.sim.study_file);
+  ASSERT_TRUE(text.ok());
+  ASSERT_TRUE(WriteFileAtomically(f.sim.study_file, *text + "defaults: {on_malformed: skip}\n").ok());
+  auto skipping = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(skipping.ok()) << skipping.status().ToString();
+  auto kept = RunStudy(*skipping, o);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  EXPECT_EQ(kept->failed, 0u);
+  for (const ParticipantOutcome& p : kept->participants) {
+    if (p.id == "novice-01") {
+      // The first half: about 11 s of 100 Hz (its calibration, before its analysed part).
+      EXPECT_GT(p.samples, 1000u);
+      EXPECT_LT(p.samples, 1200u);
+    }
+  }
+}
+
+// participants[].object_poses: a node tracked away from where the scene has it gets no look of
+// that participant's, and only that participant's gaze and bake run again.
+TEST(RunStudy, ObjectPosesMoveTheirNodesForTheirParticipantOnly) {
+  const Fixture f = MakeStudy(1, 10);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  o.jobs = 1;
+  ASSERT_TRUE(RunStudy(*study, o).ok());
+  const auto before = DwellTable(o.out);
+  const std::map<std::string, double>& novice = before.at("novice-01");
+  const auto most = std::max_element(novice.begin(), novice.end(),
+                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  ASSERT_GT(most->second, 0.5) << most->first;
+  const std::string moved = most->first;
+  auto text = ReadWholeFile(f.sim.study_file);
+  ASSERT_TRUE(text.ok());
+  std::string yaml = *text;
+  const std::string anchor = "head_poses: novice-01/head_poses.csv\n";
+  ASSERT_NE(yaml.find(anchor), std::string::npos) << yaml;
+  yaml.insert(yaml.find(anchor) + anchor.size(), "    object_poses: novice-01/objects.csv\n");
+  std::string poses = "time_s,node,px,py,pz,qx,qy,qz,qw\n";
+  for (const char* t : {"0", "1000"}) poses += std::string(t) + "," + moved + ",0,-100,0,0,0,0,1\n";
+  regard::testing::WriteFile(f.dir / "study" / "novice-01" / "objects.csv", poses);
+  ASSERT_TRUE(WriteFileAtomically(f.sim.study_file, yaml).ok());
+  auto tracked = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(tracked.ok()) << tracked.status().ToString();
+  std::map<std::string, std::set<std::string>> ran;
+  o.progress = [&](const std::string& stage, const std::string& who, std::size_t, std::size_t, bool cached) {
+    if (!cached) ran[stage].insert(who);
+  };
+  auto r = RunStudy(*tracked, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->failed, 0u);
+  EXPECT_EQ(ran["events"].size(), 0u);
+  EXPECT_EQ(ran["gaze"], std::set<std::string>{"novice-01"});
+  EXPECT_EQ(ran["bake"], std::set<std::string>{"novice-01"});
+  const auto after = DwellTable(o.out);
+  EXPECT_EQ(after.at("novice-01").at(moved), 0.0);
+  for (const auto& [object, dwell] : before.at("expert-01")) EXPECT_EQ(after.at("expert-01").at(object), dwell) << object;
+  EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants" / "novice-01" / "attention" / (moved + ".exr")));
 }
 
 // Head poses measured in a tracker's frame, with the registration that brings them into the

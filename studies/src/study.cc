@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "regard/core/files.h"
 #include "regard/core/suggest.h"
@@ -41,13 +43,22 @@ class Checker {
     const YAML::Mark m = at.Mark();
     std::string where = file_;
     if (!m.is_null()) where += ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-    errors_.push_back(where + ": " + key + ": " + what);
+    Add(m.is_null() ? 0 : m.line + 1, m.is_null() ? 0 : m.column + 1, where + ": " + key + ": " + what);
   }
   void ErrorAtLine(int line, const std::string& key, const std::string& what) {
-    errors_.push_back(file_ + ":" + std::to_string(line) + ": " + key + ": " + what);
+    Add(line, 0, file_ + ":" + std::to_string(line) + ": " + key + ": " + what);
   }
   bool ok() const { return errors_.empty(); }
-  const std::vector<std::string>& errors() const { return errors_; }
+  // In the file's order (the parts are read in another), each once.
+  std::vector<std::string> errors() const {
+    std::vector<std::tuple<int, int, std::size_t, std::string>> sorted;
+    for (std::size_t i = 0; i < errors_.size(); ++i)
+      sorted.emplace_back(errors_[i].line, errors_[i].column, i, errors_[i].text);
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<std::string> out;
+    for (const auto& e : sorted) out.push_back(std::get<3>(e));
+    return out;
+  }
 
   // A map whose keys are among `allowed`; false (with an error) if it is not a map.
   bool Map(const YAML::Node& n, const std::string& key, const std::vector<std::string>& allowed) {
@@ -176,8 +187,18 @@ class Checker {
   }
 
  private:
+  struct Problem {
+    int line, column;  // 1-based; 0: the file as a whole
+    std::string text;
+  };
+  void Add(int line, int column, std::string text) {
+    // A default that is wrong is read once per participant: said once.
+    for (const Problem& e : errors_)
+      if (e.text == text) return;
+    errors_.push_back({line, column, std::move(text)});
+  }
   std::string file_;
-  std::vector<std::string> errors_;
+  std::vector<Problem> errors_;
 };
 
 // Ids name folders and files of the results (participants/<id>/, subgroups/<name>/), on any file
@@ -206,58 +227,101 @@ std::string Lower(std::string s) {
   return s;
 }
 
-void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
-  p->gaze.method = gaze::PorMethod::kRaycast;
-  p->bake.resolution = 0;  // a study models each target no finer than its nearest look resolves
-  const YAML::Node n = root["pipeline"];
-  if (n && !c.Map(n, "pipeline", {"fixations", "gaze", "attention", "textures", "baker", "colors"})) return;
-  if (!n) {
-    p->detector = *fixations::MakeDetectorConfig(p->fixation_method, p->fixation_preset, {});
-    return;
-  }
-  if (const YAML::Node f = n["fixations"];
-      f && c.Map(f, "pipeline.fixations", {"method", "preset", "options"})) {
-    c.Text(f, "pipeline.fixations", "method", &p->fixation_method);
-    c.Text(f, "pipeline.fixations", "preset", &p->fixation_preset);
-    if (f["method"] && !f["preset"]) p->fixation_preset.clear();
-    if (const YAML::Node o = f["options"]) {
-      if (!o.IsMap()) {
-        c.Error(o, "pipeline.fixations.options", "expected a map of option: value, got " + Checker::Kind(o));
-      } else {
-        for (const auto& kv : o) {
-          if (!kv.second.IsScalar()) {
-            c.Error(kv.second, "pipeline.fixations.options." + kv.first.Scalar(),
-                    "expected a number or true/false, got " + Checker::Kind(kv.second));
-            continue;
-          }
-          p->fixation_options.push_back(kv.first.Scalar() + "=" + kv.second.Scalar());
+// pipeline.fixations, or a participant's override of it: the keys given replace the pipeline's;
+// options add to its options (the later of two with one name wins), unless the override names
+// another method or preset: the pipeline's options were for its own detector, and are dropped.
+void ReadFixations(const YAML::Node& f, const std::string& key, Checker& c, Pipeline* p) {
+  if (!c.Map(f, key, {"method", "preset", "options", "frame", "eyes", "vendor_blinks"})) return;
+  c.Text(f, key, "method", &p->fixation_method);
+  c.Text(f, key, "preset", &p->fixation_preset);
+  if (f["method"] && !f["preset"]) p->fixation_preset.clear();
+  if (f["method"] || f["preset"]) p->fixation_options.clear();
+  if (const YAML::Node o = f["options"]) {
+    if (!o.IsMap()) {
+      c.Error(o, key + ".options", "expected a map of option: value, got " + Checker::Kind(o));
+    } else {
+      for (const auto& kv : o) {
+        if (!kv.second.IsScalar()) {
+          c.Error(kv.second, key + ".options." + kv.first.Scalar(),
+                  "expected a number or true/false, got " + Checker::Kind(kv.second));
+          continue;
         }
+        p->fixation_options.push_back(kv.first.Scalar() + "=" + kv.second.Scalar());
       }
     }
   }
+  std::string frame = p->fixation_frame.empty() ? "auto" : p->fixation_frame;
+  if (c.Choice(f, key, "frame", {"auto", "head", "world"}, &frame)) p->fixation_frame = frame == "auto" ? "" : frame;
+  c.Choice(f, key, "eyes", {"mean", "left", "right", "combined"}, &p->fixation_eyes);
+  c.Bool(f, key, "vendor_blinks", &p->vendor_blinks);
+}
+
+// The detector that the fixation settings make; a problem is named at `at`.
+void MakeDetector(const YAML::Node& at, const std::string& key, Checker& c, Pipeline* p) {
   auto detector = fixations::MakeDetectorConfig(p->fixation_method, p->fixation_preset, p->fixation_options);
   if (!detector.ok()) {
     std::string m = detector.status().message();
     if (m.rfind("--set ", 0) == 0) m = "options." + m.substr(6);  // the command line's wording
-    c.Error(n["fixations"] ? n["fixations"] : n, "pipeline.fixations", m);
-  } else
-    p->detector = *detector;
-  if (const YAML::Node g = n["gaze"];
-      g && c.Map(g, "pipeline.gaze", {"method", "eye", "cone_deg", "max_depth_m", "precision_deg"})) {
-    std::string method = gaze::ToString(p->gaze.method), eye = "cyclopean";
-    if (c.Choice(g, "pipeline.gaze", "method", {"raycast", "vergence", "hybrid"}, &method))
-      gaze::ParsePorMethod(method, &p->gaze.method);
-    if (c.Choice(g, "pipeline.gaze", "eye", {"cyclopean", "left", "right"}, &eye))
-      p->gaze.eye = eye == "left"    ? gaze::RayEye::kLeft
-                    : eye == "right" ? gaze::RayEye::kRight
-                                     : gaze::RayEye::kCyclopean;
-    double cone = 0;
-    c.Number(g, "pipeline.gaze", "cone_deg", &cone);
-    p->gaze.use_cone = cone > 0, p->gaze.cone.tolerance_deg = cone > 0 ? cone : p->gaze.cone.tolerance_deg;
-    c.Number(g, "pipeline.gaze", "max_depth_m", &p->gaze.vergence.max_depth_m);
-    c.Number(g, "pipeline.gaze", "precision_deg", &p->gaze.vergence.precision_deg);
-    if (std::string e = p->gaze.Check(); !e.empty()) c.Error(g, "pipeline.gaze", e);
+    return c.Error(at, key, m);
   }
+  p->detector = *detector;
+  fixations::AngleOptions& a = p->detector.angles;
+  if (p->fixation_frame == "head") a.frame = GazeFrame::kHead;
+  if (p->fixation_frame == "world") a.frame = GazeFrame::kWorld;
+  a.vendor_blinks = p->vendor_blinks;
+  a.eyes = p->fixation_eyes == "left"       ? fixations::EyeChoice::kLeft
+           : p->fixation_eyes == "right"    ? fixations::EyeChoice::kRight
+           : p->fixation_eyes == "combined" ? fixations::EyeChoice::kCombined
+                                            : fixations::EyeChoice::kMean;
+}
+
+// pipeline.gaze, or a participant's override: the keys given replace the pipeline's.
+void ReadGaze(const YAML::Node& g, const std::string& key, Checker& c, gaze::PorOptions* o) {
+  if (!c.Map(g, key, {"method", "eye", "cone_deg", "max_depth_m", "precision_deg"})) return;
+  std::string method = gaze::ToString(o->method);
+  std::string eye = o->eye == gaze::RayEye::kLeft ? "left" : o->eye == gaze::RayEye::kRight ? "right" : "cyclopean";
+  if (c.Choice(g, key, "method", {"raycast", "vergence", "hybrid"}, &method)) gaze::ParsePorMethod(method, &o->method);
+  if (c.Choice(g, key, "eye", {"cyclopean", "left", "right"}, &eye))
+    o->eye = eye == "left" ? gaze::RayEye::kLeft : eye == "right" ? gaze::RayEye::kRight : gaze::RayEye::kCyclopean;
+  double cone = o->use_cone ? o->cone.tolerance_deg : 0;
+  c.Number(g, key, "cone_deg", &cone);
+  o->use_cone = cone > 0, o->cone.tolerance_deg = cone > 0 ? cone : o->cone.tolerance_deg;
+  c.Number(g, key, "max_depth_m", &o->vergence.max_depth_m);
+  c.Number(g, key, "precision_deg", &o->vergence.precision_deg);
+  if (std::string e = o->Check(); !e.empty()) c.Error(g, key, e);
+}
+
+// pipeline.calibration (how calibration_targets are fitted), or a participant's override.
+void ReadCalibrationOptions(const YAML::Node& k, const std::string& key, Checker& c, gaze::CalibrationOptions* o) {
+  if (!c.Map(k, key, {"targets_frame", "fit_positions", "position_prior_mm", "fit_depth", "robust_loss_deg", "skip_ms"}))
+    return;
+  std::string frame = o->targets_frame == gaze::TargetsFrame::kHead    ? "head"
+                      : o->targets_frame == gaze::TargetsFrame::kWorld ? "world"
+                                                                       : "auto";
+  if (c.Choice(k, key, "targets_frame", {"auto", "head", "world"}, &frame))
+    o->targets_frame = frame == "head"    ? gaze::TargetsFrame::kHead
+                       : frame == "world" ? gaze::TargetsFrame::kWorld
+                                          : gaze::TargetsFrame::kAuto;
+  c.Bool(k, key, "fit_positions", &o->fit_positions);
+  double prior_mm = o->position_prior_m * 1000.0;
+  if (c.Number(k, key, "position_prior_mm", &prior_mm)) o->position_prior_m = prior_mm / 1000.0;
+  c.Bool(k, key, "fit_depth", &o->fit_depth);
+  c.Number(k, key, "robust_loss_deg", &o->robust_loss_deg);
+  c.Number(k, key, "skip_ms", &o->skip_ms);
+  if (std::string e = o->Check(); !e.empty()) c.Error(k, key, e);
+}
+
+void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
+  p->gaze.method = gaze::PorMethod::kRaycast;
+  p->bake.resolution = 0;  // a study models each target no finer than its nearest look resolves
+  const YAML::Node n = root["pipeline"];
+  if (n && !c.Map(n, "pipeline", {"fixations", "gaze", "calibration", "attention", "textures", "baker", "colors"}))
+    return MakeDetector(root, "pipeline.fixations", c, p);
+  if (n && n["fixations"]) ReadFixations(n["fixations"], "pipeline.fixations", c, p);
+  MakeDetector(n && n["fixations"] ? n["fixations"] : root, "pipeline.fixations", c, p);
+  if (!n) return;
+  if (const YAML::Node g = n["gaze"]) ReadGaze(g, "pipeline.gaze", c, &p->gaze);
+  if (const YAML::Node k = n["calibration"]) ReadCalibrationOptions(k, "pipeline.calibration", c, &p->calibration);
   heatmap::BakeOptions& b = p->bake;
   if (const YAML::Node a = n["attention"];
       a && c.Map(a, "pipeline.attention", {"kernel", "theta_deg", "cutoff_sigmas", "along_depth"})) {
@@ -277,7 +341,7 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     c.Int(t, "pipeline.textures", "uv_set", &b.uv_set);
   }
   if (const YAML::Node k = n["baker"];
-      k && c.Map(k, "pipeline.baker", {"backend", "visibility", "shadow_map_resolution"})) {
+      k && c.Map(k, "pipeline.baker", {"backend", "visibility", "shadow_map_resolution", "max_memory_gb"})) {
     std::string backend = heatmap::ToString(p->backend);
     if (c.Choice(k, "pipeline.baker", "backend", {"cpu", "gl", "auto"}, &backend))
       heatmap::ParseBackend(backend, &p->backend);
@@ -285,6 +349,11 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     if (c.Choice(k, "pipeline.baker", "visibility", {"exact", "shadowmap", "none"}, &vis))
       heatmap::ParseVisibility(vis, &b.visibility);
     c.Int(k, "pipeline.baker", "shadow_map_resolution", &b.shadow_map_resolution);
+    double gb = 0;
+    if (c.Number(k, "pipeline.baker", "max_memory_gb", &gb)) {
+      if (gb < 0) c.Error(k["max_memory_gb"], "pipeline.baker.max_memory_gb", "must be ≥ 0 (0: what the machine has)");
+      b.max_memory_bytes = static_cast<std::uint64_t>(std::max(0.0, gb) * 1e9);
+    }
     if (p->backend == heatmap::Backend::kGl && b.visibility == heatmap::Visibility::kExact)
       c.Error(k, "pipeline.baker",
               "the gl backend has depth maps, not exact rays: give visibility: shadowmap (or none)");
@@ -305,6 +374,144 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
   }
 }
 
+// A participant's own pipeline: the study's, with the fixations, gaze and calibration it gives.
+void ReadParticipantPipeline(const YAML::Node& pp, const std::string& key, Checker& c, Pipeline* p) {
+  if (!pp.IsMap()) return c.Error(pp, key, "expected a map of fixations, gaze, calibration, got " + Checker::Kind(pp));
+  const std::vector<std::string> own = {"fixations", "gaze", "calibration"};
+  for (const auto& kv : pp) {
+    const std::string k = kv.first.Scalar();
+    if (k == "attention" || k == "textures" || k == "baker" || k == "colors")
+      c.Error(kv.first, Checker::Path(key, k),
+              "is the study's, the same for every participant (their textures are summed and compared on one "
+              "scale): set it in pipeline." + k);
+    else if (std::find(own.begin(), own.end(), k) == own.end())
+      c.Error(kv.first, Checker::Path(key, k), "unknown key (expected one of: " + Join(own) + ")" + DidYouMean(k, own));
+  }
+  if (const YAML::Node f = pp["fixations"]) {
+    ReadFixations(f, key + ".fixations", c, p);
+    MakeDetector(f, key + ".fixations", c, p);
+  }
+  if (const YAML::Node g = pp["gaze"]) ReadGaze(g, key + ".gaze", c, &p->gaze);
+  if (const YAML::Node k = pp["calibration"]) ReadCalibrationOptions(k, key + ".calibration", c, &p->calibration);
+}
+
+// The keys a participant may give, and `defaults` for all of them (besides id and recording).
+const std::vector<std::string> kSettingKeys = {
+    "attributes",          "format",          "mapping",       "screen",         "min_confidence",
+    "on_malformed",        "non_monotonic",   "duplicates",    "clock_jumps",    "head_poses",
+    "head_fixed",          "head_pose_offset_ms", "head_pose_drift_ppm", "pupil_marker_size_m",
+    "object_poses",        "calibration",     "calibration_targets", "analysis_start_s", "analysis_end_s",
+    "animation_start_s"};
+
+// A reader policy by name (the command line's choices).
+template <class E>
+void Policy(const YAML::Node& map, const std::string& key, const char* k, Checker& c,
+            const std::vector<std::pair<std::string, E>>& choices, E* out) {
+  std::vector<std::string> names;
+  std::string now;
+  for (const auto& [name, v] : choices) {
+    names.push_back(name);
+    if (v == *out) now = name;
+  }
+  if (!c.Choice(map, key, k, names, &now)) return;
+  for (const auto& [name, v] : choices)
+    if (name == now) *out = v;
+}
+
+// The reading keys of a participant or of defaults, onto `o`.
+void ReadReading(const YAML::Node& p, const std::string& key, const std::string& dir,
+                 const std::vector<std::string>& formats, Checker& c, ingest::IngestOptions* o) {
+  if (c.Text(p, key, "format", &o->format) && !o->format.empty() &&
+      std::find(formats.begin(), formats.end(), o->format) == formats.end())
+    c.Error(p["format"], key + ".format",
+            "unknown format '" + o->format + "' (expected one of: " + Join(formats) + ")" + DidYouMean(o->format, formats));
+  std::string mapping;
+  if (c.FilePath(p, key, "mapping", dir, &mapping) && !mapping.empty()) o->mapping_file = mapping;
+  if (const YAML::Node sc = p["screen"]) {
+    const std::string k = key + ".screen";
+    if (c.Map(sc, k, {"width_m", "height_m", "width_px", "height_px", "distance_m"})) {
+      ScreenGeometry g;
+      for (const char* f : {"width_m", "height_m", "width_px", "height_px", "distance_m"})
+        if (!sc[f]) c.Error(sc, k + "." + f, "missing (a screen needs width_m, height_m, width_px, height_px, distance_m)");
+      c.Number(sc, k, "width_m", &g.width_m);
+      c.Number(sc, k, "height_m", &g.height_m);
+      c.Int(sc, k, "width_px", &g.width_px);
+      c.Int(sc, k, "height_px", &g.height_px);
+      c.Number(sc, k, "distance_m", &g.distance_m);
+      if (g.valid())
+        o->screen = g;
+      else
+        c.Error(sc, k, "every size and the distance must be > 0");
+    }
+  }
+  if (c.Number(p, key, "min_confidence", &o->min_confidence) && !(o->min_confidence >= 0 && o->min_confidence <= 1))
+    c.Error(p["min_confidence"], key + ".min_confidence", "must be in [0, 1]");
+  using ingest::AnomalyPolicy;
+  using ingest::MalformedRowPolicy;
+  Policy<MalformedRowPolicy>(p, key, "on_malformed", c,
+                             {{"error", MalformedRowPolicy::kError}, {"skip", MalformedRowPolicy::kSkip}}, &o->on_malformed);
+  const std::vector<std::pair<std::string, AnomalyPolicy>> policies = {
+      {"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}, {"repair", AnomalyPolicy::kRepair}};
+  Policy(p, key, "non_monotonic", c, policies, &o->timestamps.non_monotonic);
+  Policy(p, key, "duplicates", c, policies, &o->timestamps.duplicates);
+  Policy<AnomalyPolicy>(p, key, "clock_jumps", c, {{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
+                        &o->timestamps.clock_jumps);
+}
+
+void ReadAttributes(const YAML::Node& a, const std::string& key, Checker& c, Attributes* out) {
+  if (!a.IsMap()) return c.Error(a, key, "expected a map of name: value, got " + Checker::Kind(a));
+  for (const auto& kv : a) {
+    if (!kv.second.IsScalar()) {
+      c.Error(kv.second, key + "." + kv.first.Scalar(), "expected a text or a number, got " + Checker::Kind(kv.second));
+      continue;
+    }
+    Attribute at{kv.second.Scalar(), std::nullopt};
+    double v = 0;
+    if (YAML::convert<double>::decode(kv.second, v) && std::isfinite(v)) at.number = v;
+    (*out)[kv.first.Scalar()] = at;
+  }
+}
+
+// The setting keys (kSettingKeys) of a participant or of defaults, onto `part`: what the node does
+// not give stays as it is (the defaults').
+void ReadSettings(const YAML::Node& p, const std::string& key, const std::string& dir,
+                  const std::vector<std::string>& formats, Checker& c, Participant* part) {
+  if (const YAML::Node a = p["attributes"]) ReadAttributes(a, key + ".attributes", c, &part->attributes);
+  ReadReading(p, key, dir, formats, c, &part->reading);
+  c.FilePath(p, key, "head_poses", dir, &part->head_poses);
+  c.Bool(p, key, "head_fixed", &part->head_fixed);
+  c.Number(p, key, "head_pose_offset_ms", &part->head_pose_options.offset_ms);
+  c.Number(p, key, "head_pose_drift_ppm", &part->head_pose_options.drift_ppm);
+  c.Number(p, key, "pupil_marker_size_m", &part->head_pose_options.pupil_marker_size_m);
+  if (std::string e = part->head_pose_options.Check(); !e.empty()) c.Error(p, key, e);
+  c.FilePath(p, key, "object_poses", dir, &part->object_poses);
+  c.FilePath(p, key, "calibration", dir, &part->calibration);
+  c.FilePath(p, key, "calibration_targets", dir, &part->calibration_targets);
+  c.Number(p, key, "analysis_start_s", &part->analysis_start_s);
+  c.Number(p, key, "analysis_end_s", &part->analysis_end_s);
+  c.Number(p, key, "animation_start_s", &part->animation_start_s);
+}
+
+// What only the whole of a participant's settings (its own over the defaults) can break; each
+// problem is named where the participant gives the key, else where defaults do.
+void CheckSettings(const YAML::Node& p, const YAML::Node& defaults, const std::string& key, Checker& c,
+                   const Participant& part) {
+  auto at = [&](const char* k) -> std::pair<YAML::Node, std::string> {
+    if (p[k]) return {p[k], key + "." + k};
+    return {defaults && defaults[k] ? defaults[k] : p, std::string("defaults.") + k};
+  };
+  auto error = [&](const char* k, const std::string& what) {
+    const auto [node, path] = at(k);
+    c.Error(node, path, what);
+  };
+  if (!part.calibration.empty() && !part.calibration_targets.empty())
+    error("calibration_targets", "give calibration (a fitted file) or calibration_targets (fit it here), not both");
+  if (part.analysis_start_s < 0) error("analysis_start_s", "must be ≥ 0 (seconds from the recording's start)");
+  if (part.analysis_end_s != 0 && !(part.analysis_end_s > part.analysis_start_s))
+    error("analysis_end_s", "must be after analysis_start_s");
+  if (part.head_fixed && !part.head_poses.empty()) error("head_fixed", "give head_poses or head_fixed, not both");
+}
+
 void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c, Study* s) {
   const YAML::Node ps = root["participants"];
   if (!ps) return c.Error(root, "participants", "missing (required): a list of participants");
@@ -312,15 +519,18 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
     return c.Error(ps, "participants", "expected a list of participants, got " + Checker::Kind(ps));
   std::vector<std::string> formats;
   for (const ingest::FormatInfo& f : ingest::ListFormats()) formats.push_back(f.name);
+  // What every participant has unless it gives its own.
+  Participant base;
+  const YAML::Node defaults = root["defaults"];
+  if (defaults && c.Map(defaults, "defaults", kSettingKeys)) ReadSettings(defaults, "defaults", dir, formats, c, &base);
+  std::vector<std::string> keys = {"id", "recording", "pipeline"};
+  keys.insert(keys.end(), kSettingKeys.begin(), kSettingKeys.end());
   std::map<std::string, int> first_line;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const YAML::Node p = ps[i];
     const std::string key = "participants[" + std::to_string(i) + "]";
-    if (!c.Map(p, key,
-               {"id", "attributes", "recording", "format", "head_poses", "head_fixed", "calibration",
-                "calibration_targets", "analysis_start_s", "analysis_end_s", "animation_start_s"}))
-      continue;
-    Participant part;
+    if (!c.Map(p, key, keys)) continue;
+    Participant part = base;
     part.line = static_cast<int>(p.Mark().line) + 1;
     if (c.Text(p, key, "id", &part.id, true)) {
       if (const std::string why = IdProblem(part.id); !why.empty()) {
@@ -332,47 +542,14 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
                 ", letter case aside)");
       }
     }
-    if (const YAML::Node a = p["attributes"]) {
-      if (!a.IsMap()) {
-        c.Error(a, key + ".attributes", "expected a map of name: value, got " + Checker::Kind(a));
-      } else {
-        for (const auto& kv : a) {
-          if (!kv.second.IsScalar()) {
-            c.Error(kv.second, key + ".attributes." + kv.first.Scalar(),
-                    "expected a text or a number, got " + Checker::Kind(kv.second));
-            continue;
-          }
-          Attribute at{kv.second.Scalar(), std::nullopt};
-          double v = 0;
-          if (YAML::convert<double>::decode(kv.second, v) && std::isfinite(v)) at.number = v;
-          part.attributes[kv.first.Scalar()] = at;
-        }
-      }
-    }
-    part.attributes["id"] = Attribute{part.id, std::nullopt};
     c.FilePath(p, key, "recording", dir, &part.recording, true, /*folder=*/true);
-    if (c.Text(p, key, "format", &part.format) && !part.format.empty() &&
-        std::find(formats.begin(), formats.end(), part.format) == formats.end())
-      c.Error(p["format"], key + ".format",
-              "unknown format '" + part.format + "' (expected one of: " + Join(formats) + ")" +
-                  DidYouMean(part.format, formats));
-    c.FilePath(p, key, "head_poses", dir, &part.head_poses);
-    c.FilePath(p, key, "calibration", dir, &part.calibration);
-    if (c.FilePath(p, key, "calibration_targets", dir, &part.calibration_targets) &&
-        !part.calibration.empty() && !part.calibration_targets.empty())
-      c.Error(p["calibration_targets"], key + ".calibration_targets",
-              "give calibration (a fitted file) or calibration_targets (fit it here), not both");
-    c.Number(p, key, "analysis_start_s", &part.analysis_start_s);
-    c.Number(p, key, "analysis_end_s", &part.analysis_end_s);
-    if (part.analysis_start_s < 0)
-      c.Error(p["analysis_start_s"], key + ".analysis_start_s",
-              "must be ≥ 0 (seconds from the recording's start)");
-    if (p["analysis_end_s"] && !(part.analysis_end_s > part.analysis_start_s))
-      c.Error(p["analysis_end_s"], key + ".analysis_end_s", "must be after analysis_start_s");
-    c.Bool(p, key, "head_fixed", &part.head_fixed);
-    if (part.head_fixed && !part.head_poses.empty())
-      c.Error(p["head_fixed"], key + ".head_fixed", "give head_poses or head_fixed, not both");
-    c.Number(p, key, "animation_start_s", &part.animation_start_s);
+    ReadSettings(p, key, dir, formats, c, &part);
+    part.attributes["id"] = Attribute{part.id, std::nullopt};
+    CheckSettings(p, defaults, key, c, part);
+    if (const YAML::Node pp = p["pipeline"]) {
+      part.pipeline = s->pipeline;
+      ReadParticipantPipeline(pp, key + ".pipeline", c, &*part.pipeline);
+    }
     s->participants.push_back(std::move(part));
   }
 }
@@ -492,14 +669,14 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
                       ": expected a study (a map with scene, participants, pipeline, subgroups, ...), got " +
                       Checker::Kind(root));
   c.Map(root, "",
-        {"study", "scene", "participants", "pipeline", "subgroups", "comparisons", "statistics", "outputs"});
+        {"study", "scene", "defaults", "participants", "pipeline", "subgroups", "comparisons", "statistics", "outputs"});
   s.name = fs::path(path).stem().string();
   c.Text(root, "", "study", &s.name);
   if (const std::string why = IdProblem(s.name); !why.empty())
     c.Error(root["study"], "study", "'" + Excerpt(s.name, 40) + "' " + why);
   if (const YAML::Node sc = root["scene"]; !sc) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
-  } else if (c.Map(sc, "scene", {"file", "targets", "resources", "registration", "loop_animations"})) {
+  } else if (c.Map(sc, "scene", {"file", "targets", "resources", "registration", "loop_animations", "share_instances"})) {
     c.FilePath(sc, "scene", "file", s.dir, &s.scene, true);
     if (const YAML::Node t = sc["targets"])
       c.ScalarOrList(t, "scene.targets", "a node name pattern", "a pattern or a list of patterns",
@@ -507,9 +684,10 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
     if (const YAML::Node r = sc["resources"]) ReadResourceFolders(r, s.dir, c, &s.scene_resources);
     c.FilePath(sc, "scene", "registration", s.dir, &s.registration);
     c.Bool(sc, "scene", "loop_animations", &s.loop_animations);
+    c.Bool(sc, "scene", "share_instances", &s.share_instances);
   }
-  ReadParticipants(root, s.dir, c, &s);
   ReadPipeline(root, c, &s.pipeline);
+  ReadParticipants(root, s.dir, c, &s);
   ReadSubgroups(root, c, &s);
   if (const YAML::Node st = root["statistics"]; st && c.Map(st, "statistics", {"permutations", "seed"})) {
     c.Int(st, "statistics", "permutations", &s.permutations);
@@ -538,6 +716,96 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
     for (const std::string& e : c.errors()) all += (all.empty() ? "" : "\n") + e;
     return InvalidArgument(all);
   }
+  return s;
+}
+
+namespace {
+
+// A number as text that tells every two doubles apart (the cache keys').
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string ReadingSettings(const ingest::IngestOptions& o) {
+  std::string s = "format=" + o.format + " on_malformed=" + std::to_string(static_cast<int>(o.on_malformed)) +
+                  " non_monotonic=" + std::to_string(static_cast<int>(o.timestamps.non_monotonic)) +
+                  " duplicates=" + std::to_string(static_cast<int>(o.timestamps.duplicates)) +
+                  " clock_jumps=" + std::to_string(static_cast<int>(o.timestamps.clock_jumps)) +
+                  " min_confidence=" + Num(o.min_confidence);
+  if (o.screen) {
+    const ScreenGeometry& g = *o.screen;
+    s += " screen=" + Num(g.width_m) + "," + Num(g.height_m) + "," + std::to_string(g.width_px) + "," +
+         std::to_string(g.height_px) + "," + Num(g.distance_m);
+  }
+  return s;
+}
+
+std::string FixationSettings(const Pipeline& p) {
+  std::string s = "method=" + p.fixation_method + " preset=" + p.fixation_preset;
+  for (const std::string& o : p.fixation_options) s += " " + o;
+  s += " frame=" + p.fixation_frame + " eyes=" + p.fixation_eyes + " vendor_blinks=" + std::to_string(p.vendor_blinks);
+  return s;
+}
+
+std::string CalibrationSettings(const gaze::CalibrationOptions& o) {
+  return "targets_frame=" + std::to_string(static_cast<int>(o.targets_frame)) +
+         " fit_positions=" + std::to_string(o.fit_positions) + " position_prior_m=" + Num(o.position_prior_m) +
+         " fit_depth=" + std::to_string(o.fit_depth) + " robust_loss_deg=" + Num(o.robust_loss_deg) +
+         " skip_ms=" + Num(o.skip_ms);
+}
+
+std::string GazeSettings(const gaze::PorOptions& g) {
+  return std::string("method=") + gaze::ToString(g.method) + " eye=" + std::to_string(static_cast<int>(g.eye)) +
+         " cone=" + (g.use_cone ? Num(g.cone.tolerance_deg) : "off") + " max_depth_m=" + Num(g.vergence.max_depth_m) +
+         " precision_deg=" + Num(g.vergence.precision_deg);
+}
+
+std::string BakeSettings(const Pipeline& p) {
+  const heatmap::BakeOptions& o = p.bake;
+  return std::string("backend=") + heatmap::ToString(p.backend) +
+         " kernel=" + (o.model.kernel == heatmap::Kernel::kCone ? "cone" : "gaussian") +
+         " theta_deg=" + Num(o.model.theta_deg) + " cutoff_sigmas=" + Num(o.model.cutoff_sigmas) +
+         " along_depth=" + std::to_string(o.model.along_depth) + " visibility=" + heatmap::ToString(o.visibility) +
+         " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution) +
+         " resolution=" + std::to_string(o.resolution) + " near_m=" + Num(o.near_m) +
+         " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
+}
+
+}  // namespace
+
+const Pipeline& PipelineOf(const Study& study, const Participant& p) {
+  return p.pipeline ? *p.pipeline : study.pipeline;
+}
+
+StageSettings SettingsOf(const Study& study, std::size_t i) {
+  const Participant& p = study.participants.at(i);
+  const Pipeline& pipeline = PipelineOf(study, p);
+  StageSettings s;
+  const scene::PoseFileOptions& hp = p.head_pose_options;
+  s.events = ReadingSettings(p.reading) + " head_fixed=" + std::to_string(p.head_fixed) +
+             " head_pose_offset_ms=" + Num(hp.offset_ms) + " head_pose_drift_ppm=" + Num(hp.drift_ppm) +
+             " pupil_marker_size_m=" + Num(hp.pupil_marker_size_m) + " " + FixationSettings(pipeline);
+  s.events += " " + CalibrationSettings(pipeline.calibration);
+  auto file = [](std::vector<std::string>* to, const char* role, const std::string& path) {
+    if (!path.empty()) to->push_back(std::string(role) + "=" + path);
+  };
+  file(&s.events_files, "mapping", p.reading.mapping_file.string());
+  file(&s.events_files, "head_poses", p.head_poses);
+  if (!p.head_poses.empty()) file(&s.events_files, "registration", study.registration);
+  file(&s.events_files, "calibration", p.calibration);
+  file(&s.events_files, "calibration_targets", p.calibration_targets);
+  file(&s.gaze_files, "object_poses", p.object_poses);
+  if (!p.object_poses.empty()) file(&s.gaze_files, "registration", study.registration);
+  s.gaze = GazeSettings(pipeline.gaze) + " analysis_s=" + Num(p.analysis_start_s) + "-" + Num(p.analysis_end_s) +
+           " animation_start_s=" + Num(p.animation_start_s) + " loop=" + std::to_string(study.loop_animations) +
+           " head_fixed=" + std::to_string(p.head_fixed) + " share_instances=" + std::to_string(study.share_instances);
+  for (const std::string& t : study.targets) s.gaze += " target=" + t;
+  s.bake = BakeSettings(study.pipeline) + " share_instances=" + std::to_string(study.share_instances);
+  const heatmap::ColorOptions& c = study.pipeline.color;
+  s.summary = "colormap=" + c.colormap + " scale=" + std::to_string(static_cast<int>(c.scale)) +
+              " percentile=" + Num(c.percentile) + " absolute_s=" + Num(c.absolute_s);
   return s;
 }
 

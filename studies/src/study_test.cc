@@ -79,7 +79,7 @@ TEST(Study, ReadsACompleteFile) {
   EXPECT_EQ(p1.id, "p01");
   EXPECT_EQ(p1.line, 6);
   EXPECT_EQ(p1.recording, (dir / "p01" / "gazedata.gz").string());
-  EXPECT_EQ(p1.format, "tobii-g3");
+  EXPECT_EQ(p1.reading.format, "tobii-g3");
   EXPECT_EQ(p1.head_poses, (dir / "p01" / "head.csv").string());
   EXPECT_EQ(p1.attributes.at("group").text, "expert");
   EXPECT_EQ(*p1.attributes.at("age").number, 34.0);
@@ -177,7 +177,7 @@ comparisons:
   ASSERT_FALSE(s.ok());
   const std::vector<std::string> want = {
       path +
-          ":2:3: scene.fille: unknown key (expected one of: file, targets, resources, registration, loop_animations); did you mean "
+          ":2:3: scene.fille: unknown key (expected one of: file, targets, resources, registration, loop_animations, share_instances); did you mean "
           "'file'?",
       path + ":2:3: scene.file: missing (required)",
       path + ":7:13: participants[0].format: unknown format 'tobi-g3' (expected one of: ",
@@ -185,12 +185,12 @@ comparisons:
       path + ":9:16: participants[1].recording: no such file or folder: " +
           (dir / "p09" / "gazedata.gz").string(),
       path + ":10:17: participants[1].head_fixed: expected true or false, got 'maybe'",
-      path + ":14:14: pipeline.fixations: options.treshold_deg_s: unknown option for ivt (expected one of: ",
-      path + ":13:26: pipeline.attention.theta_deg: expected a number, got 'fast'",
       path +
           ":12:23: pipeline.baker.visibility: expected one of exact, shadowmap, none, got 'shadow'; did you "
           "mean "
           "'shadowmap'?",
+      path + ":13:26: pipeline.attention.theta_deg: expected a number, got 'fast'",
+      path + ":14:14: pipeline.fixations: options.treshold_deg_s: unknown option for ivt (expected one of: ",
       path +
           ":16:12: subgroups.experts: no participant has the attribute 'grup' (they have: age, group, id); "
           "did you "
@@ -287,6 +287,147 @@ TEST(Study, CalibrationTargetsAndTheAnalysedPart) {
   EXPECT_NE(both.status().message().find("participants[0].analysis_end_s: must be after analysis_start_s"),
             std::string::npos)
       << both.status().message();
+}
+
+// defaults: what every participant has unless it gives its own; a participant's pipeline overrides
+// the study's fixations, gaze and calibration, never what is summed across participants.
+TEST(Study, DefaultsAndEachParticipantsOwnSettings) {
+  const fs::path dir = StudyDir();
+  regard::testing::WriteFile(dir / "map.yaml", "time: {column: t}\n");
+  regard::testing::WriteFile(dir / "p02" / "objects.csv", "time_s,node,px,py,pz,qx,qy,qz,qw\n");
+  auto s = ParseStudy(R"(scene: {file: shelf.glb, share_instances: true}
+defaults:
+  attributes: {site: lab-a}
+  format: delimited
+  mapping: map.yaml
+  screen: {width_m: 0.53, height_m: 0.3, width_px: 1920, height_px: 1080, distance_m: 0.65}
+  on_malformed: skip
+  duplicates: repair
+  head_pose_offset_ms: 12.5
+  analysis_start_s: 10
+participants:
+  - id: a
+    recording: p01/gazedata.gz
+  - id: b
+    attributes: {site: lab-b, age: 30}
+    recording: p02/gazedata.gz
+    on_malformed: error
+    min_confidence: 0.8
+    clock_jumps: error
+    head_pose_drift_ppm: -40
+    pupil_marker_size_m: 0.05
+    object_poses: p02/objects.csv
+    analysis_start_s: 0
+    pipeline:
+      fixations: {preset: pupil-3d, eyes: left, vendor_blinks: false}
+      gaze: {eye: right}
+      calibration: {fit_depth: true, position_prior_mm: 2}
+pipeline:
+  fixations: {frame: head, options: {threshold_deg_s: 80}}
+  gaze: {cone_deg: 2}
+  calibration: {targets_frame: head, skip_ms: 150}
+  baker: {max_memory_gb: 4}
+)",
+                      (dir / "defaults.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->share_instances);
+  EXPECT_EQ(s->pipeline.bake.max_memory_bytes, 4'000'000'000u);
+  const Participant& a = s->participants[0];
+  const Participant& b = s->participants[1];
+  EXPECT_EQ(a.attributes.at("site").text, "lab-a");
+  EXPECT_EQ(b.attributes.at("site").text, "lab-b");
+  for (const Participant* p : {&a, &b}) {
+    EXPECT_EQ(p->reading.format, "delimited");
+    EXPECT_EQ(p->reading.mapping_file, dir / "map.yaml");
+    ASSERT_TRUE(p->reading.screen.has_value());
+    EXPECT_EQ(p->reading.screen->width_px, 1920);
+    EXPECT_EQ(p->reading.screen->distance_m, 0.65);
+    EXPECT_EQ(p->reading.timestamps.duplicates, ingest::AnomalyPolicy::kRepair);
+    EXPECT_EQ(p->head_pose_options.offset_ms, 12.5);
+  }
+  EXPECT_EQ(a.reading.on_malformed, ingest::MalformedRowPolicy::kSkip);
+  EXPECT_EQ(b.reading.on_malformed, ingest::MalformedRowPolicy::kError);
+  EXPECT_EQ(a.reading.min_confidence, 0.6);
+  EXPECT_EQ(b.reading.min_confidence, 0.8);
+  EXPECT_EQ(a.reading.timestamps.clock_jumps, ingest::AnomalyPolicy::kWarn);
+  EXPECT_EQ(b.reading.timestamps.clock_jumps, ingest::AnomalyPolicy::kError);
+  EXPECT_EQ(b.head_pose_options.drift_ppm, -40);
+  EXPECT_EQ(b.head_pose_options.pupil_marker_size_m, 0.05);
+  EXPECT_EQ(b.object_poses, (dir / "p02" / "objects.csv").string());
+  EXPECT_EQ(a.analysis_start_s, 10);
+  EXPECT_EQ(b.analysis_start_s, 0);
+  // The study's pipeline, and b's own over it (a's is the study's itself: a change to it after
+  // reading reaches a).
+  EXPECT_EQ(&PipelineOf(*s, a), &s->pipeline);
+  ASSERT_TRUE(b.pipeline.has_value());
+  EXPECT_EQ(PipelineOf(*s, a).detector.preset, "tobii-glasses");
+  EXPECT_EQ(PipelineOf(*s, a).detector.angles.frame, GazeFrame::kHead);
+  EXPECT_EQ(PipelineOf(*s, a).detector.angles.eyes, fixations::EyeChoice::kMean);
+  EXPECT_TRUE(PipelineOf(*s, a).detector.angles.vendor_blinks);
+  EXPECT_EQ(PipelineOf(*s, a).detector.ivt.threshold_deg_s, 80);
+  EXPECT_EQ(PipelineOf(*s, b).detector.preset, "pupil-3d");
+  EXPECT_EQ(PipelineOf(*s, b).detector.angles.frame, GazeFrame::kHead);  // the study's, kept
+  EXPECT_EQ(PipelineOf(*s, b).detector.angles.eyes, fixations::EyeChoice::kLeft);
+  EXPECT_FALSE(PipelineOf(*s, b).detector.angles.vendor_blinks);
+  EXPECT_EQ(PipelineOf(*s, a).gaze.eye, gaze::RayEye::kCyclopean);
+  EXPECT_EQ(PipelineOf(*s, b).gaze.eye, gaze::RayEye::kRight);
+  EXPECT_TRUE(PipelineOf(*s, b).gaze.use_cone);  // the study's cone, kept
+  EXPECT_EQ(PipelineOf(*s, b).gaze.cone.tolerance_deg, 2);
+  EXPECT_EQ(PipelineOf(*s, a).calibration.targets_frame, gaze::TargetsFrame::kHead);
+  EXPECT_EQ(PipelineOf(*s, a).calibration.skip_ms, 150);
+  EXPECT_FALSE(PipelineOf(*s, a).calibration.fit_depth);
+  EXPECT_TRUE(PipelineOf(*s, b).calibration.fit_depth);
+  EXPECT_DOUBLE_EQ(PipelineOf(*s, b).calibration.position_prior_m, 0.002);
+  EXPECT_EQ(PipelineOf(*s, b).calibration.skip_ms, 150);
+  // Every one of them reaches the stages' settings (the cache keys): a and b differ in each stage
+  // the overrides touch.
+  const StageSettings sa = SettingsOf(*s, 0), sb = SettingsOf(*s, 1);
+  EXPECT_NE(sa.events, sb.events);
+  EXPECT_NE(sa.gaze, sb.gaze);
+  EXPECT_EQ(sa.bake, sb.bake);
+  EXPECT_EQ(sb.gaze_files, std::vector<std::string>{"object_poses=" + (dir / "p02" / "objects.csv").string()});
+  EXPECT_EQ(sa.events_files, std::vector<std::string>{"mapping=" + (dir / "map.yaml").string()});
+}
+
+TEST(Study, BadDefaultsAndOverridesAreNamed) {
+  const fs::path dir = StudyDir();
+  auto s = ParseStudy(R"(scene: {file: shelf.glb}
+defaults:
+  on_malformed: skp
+  screen: {width_m: 0.5, height_m: 0.3, width_px: 1920}
+  id: x
+  head_fixed: true
+participants:
+  - id: a
+    recording: p01/gazedata.gz
+    head_poses: p01/head.csv
+    pipeline:
+      attention: {theta_deg: 2}
+      gaze: {eye: centre}
+      fixatons: {}
+  - id: b
+    recording: p02/gazedata.gz
+    pipeline: {fixations: {frame: screen, options: {treshold_deg_s: 80}}}
+)",
+                      (dir / "bad.yaml").string());
+  ASSERT_FALSE(s.ok());
+  const std::string path = (dir / "bad.yaml").string();
+  ExpectLinesStartWith(
+      s.status().message(),
+      {path + ":3:17: defaults.on_malformed: expected one of error, skip, got 'skp'; did you mean 'skip'?",
+       path + ":4:11: defaults.screen.height_px: missing (a screen needs width_m, height_m, width_px, height_px, "
+              "distance_m)",
+       path + ":4:11: defaults.screen.distance_m: missing",
+       path + ":4:11: defaults.screen: every size and the distance must be > 0",
+       path + ":5:3: defaults.id: unknown key (expected one of: attributes, format, ",
+       path + ":6:15: defaults.head_fixed: give head_poses or head_fixed, not both",
+       path + ":12:7: participants[0].pipeline.attention: is the study's, the same for every participant (their "
+              "textures are summed and compared on one scale): set it in pipeline.attention",
+       path + ":13:19: participants[0].pipeline.gaze.eye: expected one of cyclopean, left, right, got 'centre'",
+       path + ":14:7: participants[0].pipeline.fixatons: unknown key (expected one of: fixations, gaze, "
+              "calibration); did you mean 'fixations'?",
+       path + ":17:27: participants[1].pipeline.fixations: options.treshold_deg_s: unknown option for ivt",
+       path + ":17:35: participants[1].pipeline.fixations.frame: expected one of auto, head, world, got 'screen'"});
 }
 
 TEST(Study, NotYamlNamesTheLine) {

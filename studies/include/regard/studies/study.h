@@ -8,27 +8,53 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "regard/core/status.h"
 #include "regard/fixations/detect.h"
+#include "regard/gaze/calibration.h"
 #include "regard/gaze/por.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/export.h"
 #include "regard/ingest/ingest.h"
+#include "regard/scene/poses.h"
 #include "regard/studies/filter.h"
 
 namespace regard::studies {
 
+struct Pipeline {
+  // Fixations: a method and/or preset with option overrides ("threshold_deg_s=80"), the frame the
+  // angles are measured in ("" automatic: world with head poses; "head", "world"), which eyes
+  // ("mean", "left", "right", "combined") and whether the vendor's blink events count as blinks.
+  std::string fixation_method, fixation_preset = "tobii-glasses";
+  std::vector<std::string> fixation_options;
+  std::string fixation_frame, fixation_eyes = "mean";
+  bool vendor_blinks = true;
+  fixations::DetectorConfig detector;  // what those make
+  gaze::PorOptions gaze;               // method raycast by default in a study
+  // How calibration_targets are fitted (pipeline.calibration; regard calibrate's options).
+  gaze::CalibrationOptions calibration;
+  heatmap::BakeOptions bake;  // attention model, texture policy, baker, visibility, memory limit
+  heatmap::Backend backend = heatmap::Backend::kCpu;  // which baker: cpu, gl or auto
+  heatmap::ColorOptions color;                        // normalization and colour map of the pictures
+};
+
 struct Participant {
   std::string id;  // unique in the study; letters, digits, '-', '_', '.'
   Attributes attributes;
-  std::string recording;    // the recording file or export folder (resolved)
-  std::string format;       // reader name; empty: detected from the file
+  std::string recording;  // the recording file or export folder (resolved)
+  // How the recording is read: format (empty: detected), mapping_file (resolved), screen,
+  // min_confidence and the malformed-row and timestamp policies.
+  ingest::IngestOptions reading;
   std::string head_poses;   // a pose file with the node "head" (resolved); empty with head_fixed
   bool head_fixed = false;  // the head frame is the world frame (VR logs in world, a chin rest)
-  std::string calibration;  // per-eye corrections from `regard calibrate` (resolved), optional
+  // The head pose file's clock (offset_ms, drift_ppm) and Pupil marker size; the study's
+  // registration is added by the run.
+  scene::PoseFileOptions head_pose_options;
+  std::string object_poses;  // tracked poses of scene nodes during this recording (resolved), optional
+  std::string calibration;   // per-eye corrections from `regard calibrate` (resolved), optional
   // Or the calibration (and validation) targets looked at during the recording, to fit the
   // corrections here: a targets CSV as `regard calibrate --targets` reads (held-out rows validate).
   std::string calibration_targets;
@@ -36,18 +62,12 @@ struct Participant {
   // calibration, gets no point of regard and no attention); end 0: to the end.
   double analysis_start_s = 0, analysis_end_s = 0;
   double animation_start_s = 0;  // seconds from the recording's first sample to the scene's t = 0
-  int line = 0;                  // where the participant starts in the study file (1-based)
-};
-
-struct Pipeline {
-  // Fixations: a method and/or preset with option overrides ("threshold_deg_s=80").
-  std::string fixation_method, fixation_preset = "tobii-glasses";
-  std::vector<std::string> fixation_options;
-  fixations::DetectorConfig detector;  // what those make
-  gaze::PorOptions gaze;               // method hybrid by default in a study (vergence picks the surface)
-  heatmap::BakeOptions bake;           // attention model, texture policy, baker and visibility
-  heatmap::Backend backend = heatmap::Backend::kCpu;  // which baker: cpu, gl or auto
-  heatmap::ColorOptions color;                        // normalization and colour map of the pictures
+  // Where the participant gives a pipeline of its own (participants[].pipeline): the study's as read,
+  // with its overrides of fixations, gaze and calibration; attention, textures, baker and colors are
+  // always the study's. Unset: the study's (PipelineOf), so that a change to Study::pipeline after
+  // reading reaches every participant without overrides.
+  std::optional<Pipeline> pipeline;
+  int line = 0;  // where the participant starts in the study file (1-based)
 };
 
 struct Subgroup {
@@ -73,6 +93,7 @@ struct Study {
   // scene.registration, from regard register); "" where they are in the scene's frame already.
   std::string registration;
   bool loop_animations = false;
+  bool share_instances = false;  // nodes showing the same mesh share one texture (scene.share_instances)
   std::vector<Participant> participants;
   Pipeline pipeline;
   std::vector<Subgroup> subgroups;  // in file order; "all" (everyone) first unless the file names one
@@ -85,6 +106,19 @@ struct Study {
   bool renders = true;
   int render_width = 960, render_height = 600, render_targets = 3;
 };
+
+// The pipeline participant `p` of `study` is run with: its own, or the study's.
+const Pipeline& PipelineOf(const Study& study, const Participant& p);
+
+// What participant i's stages depend on besides the recording's and the scene's bytes: each
+// stage's settings as text and the input files by role ("head_poses=/data/p01/head.csv"; the run
+// hashes their bytes, not their paths). regard run's cache keys are made of these, so a setting
+// missing here would leave stale results behind when it changes.
+struct StageSettings {
+  std::string events, gaze, bake, summary;
+  std::vector<std::string> events_files, gaze_files;
+};
+StageSettings SettingsOf(const Study& study, std::size_t participant);
 
 // Reads and validates; every error of the file is reported at once, one per line.
 Result<Study> LoadStudy(const std::string& path);
