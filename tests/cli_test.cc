@@ -215,7 +215,7 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
   ASSERT_EQ(v.code, 0) << v.out;
   EXPECT_NE(v.out.find("events      1476 located of 1487"), std::string::npos) << v.out;
   const std::string tsv = regard::testing::ReadGunzip(out);
-  EXPECT_NE(tsv.find("\tvergence\n"), std::string::npos);
+  EXPECT_NE(tsv.find("\tvergence\tn/a\tn/a\n"), std::string::npos);
   // The events.tsv it wrote is an input too: ray casting it against a 1 m box centred on the head
   // frame's origin, every ray from inside meets the inside of a (one-sided) face — a head inside
   // an object — and is flagged, not placed on the box.
@@ -227,7 +227,7 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
                        "nothing, 1487 met a surface from behind"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(regard::testing::ReadGunzip(dir / "por2.tsv").find("\tback face\n"), std::string::npos);
+  EXPECT_NE(regard::testing::ReadGunzip(dir / "por2.tsv").find("\tback face\tn/a\tn/a\n"), std::string::npos);
 }
 
 TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {

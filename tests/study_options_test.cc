@@ -253,9 +253,12 @@ TEST(StudyOptions, TheDocumentedExampleReads) {
     fs::create_directories((dir / f).parent_path());
     regard::testing::WriteFile(dir / f, "x");
   }
+  regard::testing::WriteFile(dir / "trials.csv",
+                             "participant,trial,condition,start_s,end_s\nexpert-01,1,a,12,20\nnovice-01,1,b,0,9\n");
   auto s = regard::studies::ParseStudy(yaml, (dir / "study.yaml").string());
   ASSERT_TRUE(s.ok()) << s.status().ToString();
   ASSERT_EQ(s->participants.size(), 2u);
+  EXPECT_EQ(s->participants[1].trials.rows.at(0).condition, "b");
   EXPECT_EQ(s->participants[1].reading.on_malformed, regard::ingest::MalformedRowPolicy::kSkip);
   EXPECT_EQ(regard::studies::PipelineOf(*s, s->participants[1]).gaze.eye, regard::gaze::RayEye::kLeft);
   EXPECT_EQ(regard::studies::PipelineOf(*s, s->participants[0]).gaze.eye, regard::gaze::RayEye::kCyclopean);

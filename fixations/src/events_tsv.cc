@@ -55,8 +55,12 @@ const char* const kColumns[] = {"onset",
                                 "local_z",
                                 "depth_m",
                                 "depth_sigma_m",
-                                "por_status"};
+                                "por_status",
+                                "trial",
+                                "condition"};
 constexpr std::size_t kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
+// Files written before the trial and condition columns were added end after por_status.
+constexpr std::size_t kNumColumnsV2 = kNumColumns - 2;
 // Files written before the point-of-regard columns were added end after head_qz.
 constexpr std::size_t kNumColumnsV1 = 35;
 
@@ -133,6 +137,10 @@ Status WriteEventsTsv(const std::vector<ViewingEvent>& events, Timestamp recordi
     }
     out += '\t';
     out += Cell(e.por_status);
+    out += '\t';
+    out += Cell(e.trial);
+    out += '\t';
+    out += Cell(e.condition);
     out += '\n';
   }
   return WriteFileAtomically(path, out);
@@ -157,7 +165,7 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
     return ParseError(path.string() + ": empty file (expected an events.tsv header)");
   split(line);
   const std::size_t columns = cells.size();
-  if (columns != kNumColumns && columns != kNumColumnsV1)
+  if (columns != kNumColumns && columns != kNumColumnsV2 && columns != kNumColumnsV1)
     return ParseError(path.string() + ":1: expected the " + std::to_string(kNumColumns) +
                       " regard events.tsv columns");
   for (std::size_t c = 0; c < columns; ++c)
@@ -232,13 +240,17 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
     const Vec3d t = vec(col);
     const Quatd q(num(col + 3), num(col + 4), num(col + 5), num(col + 6));
     if (std::isfinite(t.x) && std::isfinite(q.w)) e.world_from_head = Rigid3d{q, t};
-    if (columns == kNumColumns) {
+    if (columns >= kNumColumnsV2) {
       col += 7;
       e.uv = Vec2d(num(col), num(col + 1));
       e.local_point = vec(col + 2);
       e.depth_m = num(col + 5);
       e.depth_sigma_m = num(col + 6);
       e.por_status = cells[col + 7] == "n/a" ? "" : std::string(cells[col + 7]);
+    }
+    if (columns == kNumColumns) {
+      e.trial = cells[col + 8] == "n/a" ? "" : std::string(cells[col + 8]);
+      e.condition = cells[col + 9] == "n/a" ? "" : std::string(cells[col + 9]);
     }
     if (!problem.empty()) return ParseError(where + problem);
     events.push_back(e);

@@ -29,6 +29,8 @@ TEST(EventsTsv, RoundTripIsLossless) {
   d.events[0].depth_m = 2.5;
   d.events[0].depth_sigma_m = 0.4;
   d.events[0].por_status = "hybrid";
+  d.events[0].trial = "TRIAL 3";
+  d.events[0].condition = "easy";
   auto path = testing::TempDir() / "events.tsv";
   ASSERT_TRUE(WriteEventsTsv(d.events, 0, path).ok());
   auto back = ReadEventsTsv(path);
@@ -61,6 +63,9 @@ TEST(EventsTsv, RoundTripIsLossless) {
   EXPECT_EQ((*back)[0].por_status, "hybrid");
   EXPECT_TRUE(std::isnan((*back)[1].depth_m));
   EXPECT_EQ((*back)[1].por_status, "");
+  EXPECT_EQ((*back)[0].trial, "TRIAL 3");
+  EXPECT_EQ((*back)[0].condition, "easy");
+  EXPECT_EQ((*back)[1].trial, "");
   // onset and duration columns are seconds from the first sample.
   const std::string text = testing::ReadGunzip(path);
   EXPECT_EQ(text.substr(0, text.find('\t')), "onset");
@@ -88,6 +93,24 @@ TEST(EventsTsv, FilesWithoutThePointOfRegardColumnsStillRead) {
   ASSERT_EQ(r->size(), 1u);
   EXPECT_EQ((*r)[0].object, "sign");
   EXPECT_TRUE(std::isnan((*r)[0].uv.x));
+  // Files written before the trial and condition columns end after por_status.
+  e.trial = "t1";
+  e.por_status = "raycast";
+  ASSERT_TRUE(WriteEventsTsv({e}, 0, dir / "v3.tsv").ok());
+  text = testing::ReadGunzip(dir / "v3.tsv");
+  std::string v2;
+  for (std::size_t b = 0; b < text.size();) {
+    const std::size_t nl = text.find('\n', b);
+    std::string line = text.substr(b, nl - b);
+    line = line.substr(0, line.rfind('\t'));
+    v2 += line.substr(0, line.rfind('\t')) + "\n";
+    b = nl + 1;
+  }
+  testing::WriteFile(dir / "v2.tsv", v2);
+  auto r2 = ReadEventsTsv(dir / "v2.tsv");
+  ASSERT_TRUE(r2.ok()) << r2.status().message();
+  EXPECT_EQ((*r2)[0].por_status, "raycast");
+  EXPECT_EQ((*r2)[0].trial, "");
 }
 
 TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
@@ -109,7 +132,7 @@ TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
   EXPECT_NE(ReadEventsTsv(dir / "hdr.tsv")
                 .status()
                 .message()
-                .find("hdr.tsv:1: expected the 43 regard events.tsv columns"),
+                .find("hdr.tsv:1: expected the 45 regard events.tsv columns"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "e.tsv.tmp"));
 }

@@ -2,6 +2,8 @@
 // crafted layouts (remote mode, velocity and resolution columns).
 #include <gtest/gtest.h>
 
+#include "regard/core/segments.h"
+
 #include "regard/ingest/ingest.h"
 #include "regard/testing/support.h"
 
@@ -23,6 +25,30 @@ Counts Count(const Recording& r) {
     c.blocks += m.kind == "block_start";
   }
   return c;
+}
+
+// The trials of an EyeLink recording from its own messages: TRIALID <n> ... TRIAL_RESULT <r>.
+TEST(EyeLinkReader, Mono500TrialsFromItsMessages) {
+  REGARD_DATA_OR_SKIP(path, "eyelink/mono500.asc.gz");
+  auto rec = ReadRecording(path);
+  ASSERT_TRUE(rec.ok()) << rec.status().ToString();
+  std::vector<std::string> warnings;
+  auto trials = SegmentsFromMarkers(rec->markers, {"^TRIALID (\\S+)", "^TRIAL_RESULT", "", "message"},
+                                    rec->samples.time().back(), &warnings);
+  ASSERT_TRUE(trials.ok()) << trials.status().ToString();
+  ASSERT_EQ(trials->size(), 4u);
+  EXPECT_TRUE(warnings.empty());
+  const Timestamp ms = kNanosecondsPerMillisecond;
+  // MSG 7196664 TRIALID 0 ... MSG 7197861 TRIAL_RESULT 0; MSG 7204481 TRIALID 3 ... 7205442.
+  EXPECT_EQ((*trials)[0].trial, "0");
+  EXPECT_EQ((*trials)[0].start, 7196664 * ms);
+  EXPECT_EQ((*trials)[0].end, 7197861 * ms);
+  EXPECT_EQ((*trials)[3].trial, "3");
+  EXPECT_EQ((*trials)[3].start, 7204481 * ms);
+  EXPECT_EQ((*trials)[3].end, 7205442 * ms);
+  EXPECT_EQ(CheckSegments(*trials), "");
+  // Every sample lies in a trial (the recording blocks sit inside them).
+  for (Timestamp t : rec->samples.time()) ASSERT_GE(SegmentAt(*trials, t), 0) << t;
 }
 
 TEST(EyeLinkReader, Mono500EventsReproducedExactly) {

@@ -42,6 +42,27 @@ std::vector<fs::path> SummaryOutputs(const fs::path& out) {
   return files;
 }
 
+// A recording's trials in events.json: seconds from its first sample, and the exact times.
+json TrialsJson(const std::vector<Segment>& trials, Timestamp start) {
+  json j = json::array();
+  for (const Segment& t : trials)
+    j.push_back({{"trial", t.trial},
+                 {"condition", t.condition},
+                 {"start_s", ToSeconds(t.start - start)},
+                 {"end_s", ToSeconds(t.end - start)},
+                 {"start_ns", t.start},
+                 {"end_ns", t.end}});
+  return j;
+}
+std::vector<Segment> TrialsFromJson(const json& j, Timestamp) {
+  std::vector<Segment> out;
+  if (!j.is_array()) return out;
+  for (const json& t : j)
+    out.push_back({t.value("trial", std::string()), t.value("condition", std::string()),
+                   t.value("start_ns", Timestamp{0}), t.value("end_ns", Timestamp{0})});
+  return out;
+}
+
 // A reader's advice names the command line's option; in a study the key does the same.
 Status InStudyTerms(Status s) {
   std::string m = s.message();
@@ -73,6 +94,7 @@ struct Worker {
 struct ParticipantData {
   StageSettings settings;
   std::string key_events, key_gaze, key_bake;
+  std::vector<Segment> trials;  // the recording's, in time order (none: one analysed part)
   scene::Motion motion;  // the scene's animations and the participant's object poses
   bool moves = false;    // whether anything in the scene moves for this participant
   std::vector<ViewingEvent> events;  // with points of regard
@@ -145,6 +167,7 @@ class Runner {
           data->calibration = ji.value("calibration", json(nullptr));
           out->samples = ji.value("samples", std::size_t{0});
           out->duration_s = ji.value("duration_s", 0.0);
+          data->trials = TrialsFromJson(ji.value("trials", json::array()), data->start);
           out->events_cached = true;
           return OkStatus();
         }
@@ -191,6 +214,12 @@ class Runner {
     const ingest::QualityReport q = ingest::MeasureQuality(rec);
     REGARD_ASSIGN_OR_RETURN(fixations::Detection d, fixations::Detect(rec, PipelineOf(*c_.study, p).detector));
     data->start = rec.samples.time().empty() ? 0 : rec.samples.time().front();
+    // Each event knows the trial it starts in.
+    REGARD_ASSIGN_OR_RETURN(data->trials, SegmentRecording(rec, p.trials));
+    for (ViewingEvent& e : d.events)
+      if (const int k = SegmentAt(data->trials, e.start); k >= 0)
+        e.trial = data->trials[static_cast<std::size_t>(k)].trial,
+        e.condition = data->trials[static_cast<std::size_t>(k)].condition;
     out->samples = static_cast<std::size_t>(q.samples);
     out->duration_s = q.duration_s;
     REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(d.events, data->start, events));
@@ -201,6 +230,7 @@ class Runner {
     const json ji = {{"recording_start_ns", data->start}, {"samples", q.samples},
                      {"duration_s", q.duration_s},        {"detector", d.method},
                      {"calibration", data->calibration},  {"settings", data->settings.events},
+                     {"trials", TrialsJson(data->trials, data->start)},
                      {"version", REGARD_VERSION},         {"study_hash", c_.study_hash}};
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(info, ji.dump(2)));
     std::vector<fs::path> outputs{events, info, quality};
@@ -236,6 +266,9 @@ class Runner {
                       to = p.analysis_end_s > 0 ? data->start + FromSeconds(p.analysis_end_s)
                                                 : std::numeric_limits<Timestamp>::max();
       std::erase_if(data->events, [&](const ViewingEvent& e) { return e.start < from || e.start >= to; });
+      // With trials, only what happened in one.
+      if (p.trials.kind != TrialSource::Kind::kNone)
+        std::erase_if(data->events, [](const ViewingEvent& e) { return e.trial.empty(); });
       if (p.head_fixed)
         for (ViewingEvent& e : data->events) e.world_from_head = Rigid3d{};
       gaze::SceneView view;
@@ -469,7 +502,8 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   std::vector<internal::ParticipantInput> inputs;
   for (std::size_t i = 0; i < n; ++i)
     inputs.push_back(
-        {&study.participants[i], &data[i].events, data[i].start, &data[i].quality, &data[i].calibration});
+        {&study.participants[i], &data[i].events, data[i].start, &data[i].quality, &data[i].calibration,
+         &data[i].trials});
   const std::size_t failed_before = summary.failed;
   REGARD_ASSIGN_OR_RETURN(internal::StudySummary figures,
                           internal::ComputeSummary(study, c.scene, c.targets, *c.caster, c.out, inputs, &summary));

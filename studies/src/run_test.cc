@@ -70,11 +70,12 @@ std::map<std::string, std::map<std::string, double>> DwellTable(const fs::path& 
   std::ifstream in(out / "tables" / "objects.csv");
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "participant,object,measure,value");
+  EXPECT_EQ(line, "participant,trial,condition,object,measure,value");
   while (std::getline(in, line)) {
     std::stringstream ss(line);
-    std::string p, o, m, v;
-    std::getline(ss, p, ','), std::getline(ss, o, ','), std::getline(ss, m, ','), std::getline(ss, v, ',');
+    std::string p, trial, condition, o, m, v;
+    std::getline(ss, p, ','), std::getline(ss, trial, ','), std::getline(ss, condition, ',');
+    std::getline(ss, o, ','), std::getline(ss, m, ','), std::getline(ss, v, ',');
     if (m == "dwell_s") t[p][o] = std::stod(v);
   }
   return t;
@@ -494,6 +495,104 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
       EXPECT_LT(p.samples, 1200u);
     }
   }
+}
+
+// Trials from a table (with conditions) for one participant and fixed windows for the other: each
+// event is tagged with its trial, the tables hold a row set per trial, and the trials' dwell adds
+// up to the participant's.
+TEST(RunStudy, TrialsFromATableOrWindowsGiveTablesPerTrialAndCondition) {
+  const Fixture f = MakeStudy(1, 10);
+  regard::testing::WriteFile(f.dir / "study" / "trials.csv",
+                             "participant,trial,condition,start_s,end_s\n"
+                             "expert-01,shelf-left,A,11.75,16.75\n"
+                             "expert-01,shelf-right,B,16.75,21.7\n"
+                             "other,x,A,0,1\n");
+  auto text = ReadWholeFile(f.sim.study_file);
+  ASSERT_TRUE(text.ok());
+  std::string yaml = *text;
+  for (const auto& [id, trials] : {std::pair<std::string, std::string>{"expert-01", "{table: trials.csv}"},
+                                   {"novice-01", "{window_s: 5}"}}) {
+    const std::string anchor = "head_poses: " + id + "/head_poses.csv\n";
+    ASSERT_NE(yaml.find(anchor), std::string::npos);
+    yaml.insert(yaml.find(anchor) + anchor.size(), "    trials: " + trials + "\n");
+  }
+  ASSERT_TRUE(WriteFileAtomically(f.sim.study_file, yaml).ok());
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  ASSERT_EQ(study->participants[0].trials.rows.size(), 2u);
+  RunOptions o;
+  o.out = (f.dir / "results").string();
+  auto r = RunStudy(*study, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->failed, 0u) << r->BriefReport();
+  // The events know their trials.
+  auto events = fixations::ReadEventsTsv(fs::path(o.out) / "participants" / "expert-01" / "por.tsv");
+  ASSERT_TRUE(events.ok());
+  ASSERT_GT(events->size(), 10u);
+  std::map<std::string, int> per_trial;
+  for (const ViewingEvent& e : *events) {
+    ++per_trial[e.trial + "/" + e.condition];
+    EXPECT_GE(ToSeconds(e.start - events->front().start), 0);
+  }
+  EXPECT_EQ(per_trial.size(), 2u);
+  EXPECT_GT(per_trial["shelf-left/A"], 3);
+  EXPECT_GT(per_trial["shelf-right/B"], 3);
+  // tables/trials.csv: each trial, its span and analysed part, and its dwell.
+  std::ifstream in(fs::path(o.out) / "tables" / "trials.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "participant,trial,condition,start_s,end_s,analysed_s,fixations,dwell_s");
+  std::map<std::string, double> trial_dwell;
+  std::vector<std::string> names;
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_EQ(c.size(), 8u) << line;
+    names.push_back(c[0] + "/" + c[1] + "/" + c[2]);
+    trial_dwell[c[0]] += std::stod(c[7]);
+    if (c[1] == "shelf-left") {
+      EXPECT_EQ(c[3], "11.75");
+      EXPECT_EQ(c[4], "16.75");
+      EXPECT_NEAR(std::stod(c[5]), 5.0, 1e-9);
+    }
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"expert-01/shelf-left/A", "expert-01/shelf-right/B", "novice-01/1/",
+                                             "novice-01/2/", "novice-01/3/", "novice-01/4/", "novice-01/5/"}));
+  // objects.csv: a row set per trial, zeros included; their dwell adds up to the participant's.
+  std::ifstream objects(fs::path(o.out) / "tables" / "objects.csv");
+  std::getline(objects, line);
+  ASSERT_EQ(line, "participant,trial,condition,object,measure,value");
+  std::map<std::string, std::set<std::string>> objects_per_trial;
+  std::map<std::string, double> object_dwell;
+  while (std::getline(objects, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_EQ(c.size(), 6u) << line;
+    objects_per_trial[c[0] + "/" + c[1] + "/" + c[2]].insert(c[3]);
+    if (c[4] == "dwell_s") object_dwell[c[0]] += std::stod(c[5]);
+  }
+  EXPECT_EQ(objects_per_trial.size(), 7u);
+  EXPECT_EQ(objects_per_trial["expert-01/shelf-left/A"], objects_per_trial["novice-01/1/"]);
+  for (const std::string id : {"expert-01", "novice-01"}) {
+    EXPECT_GT(trial_dwell[id], 1.0) << id;
+    EXPECT_NEAR(trial_dwell[id], object_dwell[id], 1e-6) << id;
+  }
+  // A table without a row for a participant, and a trial named twice, are named before anything runs.
+  regard::testing::WriteFile(f.dir / "study" / "trials.csv",
+                             "participant,trial,start_s,end_s\nnovice-01,a,0,1\nnovice-01,a,2,3\n");
+  auto twice = LoadStudy(f.sim.study_file);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.status().message().find("participants[0].trials.table: " + (f.dir / "study" / "trials.csv").string() +
+                                          ":3: participant 'novice-01' has trial 'a' twice"),
+            std::string::npos)
+      << twice.status().message();
+  regard::testing::WriteFile(f.dir / "study" / "trials.csv", "participant,trial,start_s,end_s\nnovice-01,a,0,1\n");
+  auto none = LoadStudy(f.sim.study_file);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("has no row for participant 'expert-01'"), std::string::npos)
+      << none.status().message();
 }
 
 // participants[].object_poses: a node tracked away from where the scene has it gets no look of

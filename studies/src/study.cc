@@ -401,7 +401,7 @@ const std::vector<std::string> kSettingKeys = {
     "on_malformed",        "non_monotonic",   "duplicates",    "clock_jumps",    "head_poses",
     "head_fixed",          "head_pose_offset_ms", "head_pose_drift_ppm", "pupil_marker_size_m",
     "object_poses",        "calibration",     "calibration_targets", "analysis_start_s", "analysis_end_s",
-    "animation_start_s"};
+    "animation_start_s",   "trials"};
 
 // A reader policy by name (the command line's choices).
 template <class E>
@@ -458,6 +458,46 @@ void ReadReading(const YAML::Node& p, const std::string& key, const std::string&
                         &o->timestamps.clock_jumps);
 }
 
+// participants[].trials (or defaults'): one of markers, table, labels, window_s.
+void ReadTrials(const YAML::Node& t, const std::string& key, const std::string& dir, Checker& c, TrialSource* out) {
+  if (!c.Map(t, key, {"markers", "table", "clock", "labels", "window_s"})) return;
+  int given = 0;
+  for (const char* k : {"markers", "table", "labels", "window_s"}) given += t[k] ? 1 : 0;
+  if (given != 1)
+    return c.Error(t, key, "give one of markers, table, labels or window_s (got " + std::to_string(given) + ")");
+  *out = TrialSource{};
+  if (const YAML::Node m = t["markers"]) {
+    const std::string mk = key + ".markers";
+    if (!c.Map(m, mk, {"start", "end", "condition", "kind"})) return;
+    out->kind = TrialSource::Kind::kMarkers;
+    c.Text(m, mk, "start", &out->markers.start, true);
+    c.Text(m, mk, "end", &out->markers.end);
+    c.Text(m, mk, "condition", &out->markers.condition);
+    c.Text(m, mk, "kind", &out->markers.kind);
+    // A pattern that does not compile is named here, not once per participant's run.
+    for (const char* k : {"start", "end", "condition"}) {
+      const YAML::Node x = m[k];
+      if (!x || !x.IsScalar()) continue;
+      if (auto r = SegmentsFromMarkers({}, {x.Scalar(), "", "", ""}, 0); !r.ok() && !x.Scalar().empty())
+        c.Error(x, mk + "." + k, "'" + x.Scalar() + "' is not a regular expression (ECMAScript, as JavaScript's)");
+    }
+  } else if (t["table"]) {
+    out->kind = TrialSource::Kind::kTable;
+    c.FilePath(t, key, "table", dir, &out->table, true);
+    std::string clock = "start";
+    if (c.Choice(t, key, "clock", {"start", "recording"}, &clock)) out->recording_clock = clock == "recording";
+  } else if (t["labels"]) {
+    out->kind = TrialSource::Kind::kLabels;
+    c.Text(t, key, "labels", &out->labels, true);
+  } else {
+    out->kind = TrialSource::Kind::kWindows;
+    if (c.Number(t, key, "window_s", &out->window_s) && !(out->window_s > 0))
+      c.Error(t["window_s"], key + ".window_s", "must be > 0 seconds");
+  }
+  if (t["clock"] && out->kind != TrialSource::Kind::kTable)
+    c.Error(t["clock"], key + ".clock", "is for a trials table's times");
+}
+
 void ReadAttributes(const YAML::Node& a, const std::string& key, Checker& c, Attributes* out) {
   if (!a.IsMap()) return c.Error(a, key, "expected a map of name: value, got " + Checker::Kind(a));
   for (const auto& kv : a) {
@@ -490,6 +530,7 @@ void ReadSettings(const YAML::Node& p, const std::string& key, const std::string
   c.Number(p, key, "analysis_start_s", &part->analysis_start_s);
   c.Number(p, key, "analysis_end_s", &part->analysis_end_s);
   c.Number(p, key, "animation_start_s", &part->animation_start_s);
+  if (const YAML::Node t = p["trials"]) ReadTrials(t, key + ".trials", dir, c, &part->trials);
 }
 
 // What only the whole of a participant's settings (its own over the defaults) can break; each
@@ -512,6 +553,19 @@ void CheckSettings(const YAML::Node& p, const YAML::Node& defaults, const std::s
   if (part.head_fixed && !part.head_poses.empty()) error("head_fixed", "give head_poses or head_fixed, not both");
 }
 
+// A participant's rows of its trials table (read once per table); none is an error.
+void TableRows(const YAML::Node& at, const std::string& key, Checker& c,
+               std::map<std::string, Result<std::vector<TrialRow>>>* tables, Participant* part) {
+  const std::string& path = part->trials.table;
+  auto it = tables->find(path);
+  if (it == tables->end()) it = tables->emplace(path, ReadTrialsTable(path)).first;
+  if (!it->second.ok()) return c.Error(at, key + ".table", it->second.status().message());
+  for (const TrialRow& r : *it->second)
+    if (r.participant == part->id) part->trials.rows.push_back(r);
+  if (part->trials.rows.empty())
+    c.Error(at, key + ".table", path + " has no row for participant '" + part->id + "'");
+}
+
 void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c, Study* s) {
   const YAML::Node ps = root["participants"];
   if (!ps) return c.Error(root, "participants", "missing (required): a list of participants");
@@ -526,6 +580,7 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
   std::vector<std::string> keys = {"id", "recording", "pipeline"};
   keys.insert(keys.end(), kSettingKeys.begin(), kSettingKeys.end());
   std::map<std::string, int> first_line;
+  std::map<std::string, Result<std::vector<TrialRow>>> tables;  // each read once
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const YAML::Node p = ps[i];
     const std::string key = "participants[" + std::to_string(i) + "]";
@@ -546,6 +601,9 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
     ReadSettings(p, key, dir, formats, c, &part);
     part.attributes["id"] = Attribute{part.id, std::nullopt};
     CheckSettings(p, defaults, key, c, part);
+    if (part.trials.kind == TrialSource::Kind::kTable && !part.trials.table.empty())
+      TableRows(p["trials"] ? p["trials"] : defaults["trials"], p["trials"] ? key + ".trials" : "defaults.trials",
+                c, &tables, &part);
     if (const YAML::Node pp = p["pipeline"]) {
       part.pipeline = s->pipeline;
       ReadParticipantPipeline(pp, key + ".pipeline", c, &*part.pipeline);
@@ -788,6 +846,14 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
              " head_pose_offset_ms=" + Num(hp.offset_ms) + " head_pose_drift_ppm=" + Num(hp.drift_ppm) +
              " pupil_marker_size_m=" + Num(hp.pupil_marker_size_m) + " " + FixationSettings(pipeline);
   s.events += " " + CalibrationSettings(pipeline.calibration);
+  const TrialSource& tr = p.trials;
+  s.events += " trials=" + std::to_string(static_cast<int>(tr.kind));
+  if (tr.kind == TrialSource::Kind::kMarkers)
+    s.events += " start=" + tr.markers.start + " end=" + tr.markers.end + " condition=" + tr.markers.condition +
+                " kind=" + tr.markers.kind;
+  if (tr.kind == TrialSource::Kind::kTable) s.events += " clock=" + std::to_string(tr.recording_clock);
+  if (tr.kind == TrialSource::Kind::kLabels) s.events += " labels=" + tr.labels;
+  if (tr.kind == TrialSource::Kind::kWindows) s.events += " window_s=" + Num(tr.window_s);
   auto file = [](std::vector<std::string>* to, const char* role, const std::string& path) {
     if (!path.empty()) to->push_back(std::string(role) + "=" + path);
   };
@@ -796,6 +862,7 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
   if (!p.head_poses.empty()) file(&s.events_files, "registration", study.registration);
   file(&s.events_files, "calibration", p.calibration);
   file(&s.events_files, "calibration_targets", p.calibration_targets);
+  file(&s.events_files, "trials", p.trials.table);
   file(&s.gaze_files, "object_poses", p.object_poses);
   if (!p.object_poses.empty()) file(&s.gaze_files, "registration", study.registration);
   s.gaze = GazeSettings(pipeline.gaze) + " analysis_s=" + Num(p.analysis_start_s) + "-" + Num(p.analysis_end_s) +

@@ -430,6 +430,57 @@ participants:
        path + ":17:35: participants[1].pipeline.fixations.frame: expected one of auto, head, world, got 'screen'"});
 }
 
+// participants[].trials: one source, each checked before anything runs.
+TEST(Study, TrialsComeFromOneSourceAndBadOnesAreNamed) {
+  const fs::path dir = StudyDir();
+  regard::testing::WriteFile(dir / "trials.csv", "trial,participant,start_s,end_s,note\nt1,a,0,5,x\nt2,a,5,9,y\n");
+  auto s = ParseStudy(R"(scene: {file: shelf.glb}
+defaults:
+  trials: {markers: {start: '^TRIALID (\S+)', end: '^TRIAL_RESULT', condition: 'cond=(\w+)', kind: message}}
+participants:
+  - {id: a, recording: p01/gazedata.gz, trials: {table: trials.csv, clock: recording}}
+  - {id: b, recording: p02/gazedata.gz}
+  - {id: c, recording: p03/gazedata.gz, trials: {labels: trial}}
+  - {id: d, recording: p03/gazedata.gz, trials: {window_s: 30}}
+)",
+                      (dir / "trials.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const TrialSource& a = s->participants[0].trials;
+  EXPECT_EQ(a.kind, TrialSource::Kind::kTable);
+  EXPECT_TRUE(a.recording_clock);
+  ASSERT_EQ(a.rows.size(), 2u);
+  EXPECT_EQ(a.rows[1].trial, "t2");
+  EXPECT_EQ(a.rows[1].end_s, 9);
+  EXPECT_EQ(a.rows[1].line, 3);
+  EXPECT_EQ(s->participants[1].trials.kind, TrialSource::Kind::kMarkers);
+  EXPECT_EQ(s->participants[1].trials.markers.condition, "cond=(\\w+)");
+  EXPECT_EQ(s->participants[2].trials.labels, "trial");
+  EXPECT_EQ(s->participants[3].trials.window_s, 30);
+  EXPECT_NE(SettingsOf(*s, 1).events, SettingsOf(*s, 2).events);
+  EXPECT_EQ(SettingsOf(*s, 0).events_files, std::vector<std::string>{"trials=" + (dir / "trials.csv").string()});
+
+  auto bad = ParseStudy(R"(scene: {file: shelf.glb}
+participants:
+  - {id: a, recording: p01/gazedata.gz, trials: {markers: {start: 'TRIALID ('}}}
+  - {id: b, recording: p02/gazedata.gz, trials: {window_s: 0}}
+  - {id: c, recording: p03/gazedata.gz, trials: {window_s: 5, labels: x}}
+  - {id: d, recording: p03/gazedata.gz, trials: {labels: x, clock: recording}}
+  - {id: e, recording: p03/gazedata.gz, trials: {tabel: t.csv}}
+)",
+                        (dir / "bad.yaml").string());
+  ASSERT_FALSE(bad.ok());
+  const std::string path = (dir / "bad.yaml").string();
+  ExpectLinesStartWith(
+      bad.status().message(),
+      {path + ":3:67: participants[0].trials.markers.start: 'TRIALID (' is not a regular expression",
+       path + ":4:60: participants[1].trials.window_s: must be > 0 seconds",
+       path + ":5:49: participants[2].trials: give one of markers, table, labels or window_s (got 2)",
+       path + ":6:68: participants[3].trials.clock: is for a trials table's times",
+       path + ":7:49: participants[4].trials: give one of markers, table, labels or window_s (got 0)",
+       path + ":7:50: participants[4].trials.tabel: unknown key (expected one of: markers, table, clock, labels, "
+              "window_s); did you mean 'table'?"});
+}
+
 TEST(Study, NotYamlNamesTheLine) {
   auto s = ParseStudy("scene: {file: a.glb\nparticipants: [\n", "broken.yaml");
   ASSERT_FALSE(s.ok());

@@ -110,6 +110,28 @@ Status ReadMaps(const fs::path& dir, const heatmap::AttentionSet& empty, Maps* m
   return OkStatus();
 }
 
+// Each trial's figures, over its part of the analysed part [from, to).
+std::vector<TrialFigures> TrialsOf(const std::vector<Segment>& trials, const std::vector<ViewingEvent>& events,
+                                   Timestamp start, Timestamp from, Timestamp to) {
+  std::vector<TrialFigures> out;
+  for (const Segment& t : trials) {
+    TrialFigures tf;
+    tf.trial = t.trial, tf.condition = t.condition;
+    tf.start_s = ToSeconds(t.start - start), tf.end_s = ToSeconds(t.end - start);
+    const Timestamp a = std::max(t.start, from), b = std::min(t.end, to);
+    tf.analysed_s = b > a ? ToSeconds(b - a) : 0.0;
+    std::vector<ViewingEvent> own;
+    for (const ViewingEvent& e : events)
+      if (e.trial == t.trial) {
+        own.push_back(e);
+        tf.fixations += e.type == EventKind::kFixation || e.type == EventKind::kPursuit;
+      }
+    tf.objects = MeasureObjects(own, a);
+    out.push_back(std::move(tf));
+  }
+  return out;
+}
+
 ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, const ParticipantInput& in) {
   ParticipantFigures f;
   const std::vector<ViewingEvent>& events = *in.events;
@@ -123,6 +145,7 @@ ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, 
             [](const auto& a, const auto& b) { return a.second.dwell_s > b.second.dwell_s; });
   for (const ViewingEvent& e : events)
     if (e.type == EventKind::kFixation) f.fixation_ms.push_back(1e3 * e.duration_s());
+  if (in.trials) f.trials = TrialsOf(*in.trials, events, in.start, f.from, f.from + FromSeconds(f.analysed_s));
   std::vector<double> sorted = f.fixation_ms;
   std::sort(sorted.begin(), sorted.end());
   if (!sorted.empty()) {

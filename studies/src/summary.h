@@ -30,11 +30,22 @@ struct ParticipantInput {
   Timestamp start = 0;                                // the recording's first sample
   const nlohmann::json* quality = nullptr;            // QualityJson, parsed
   const nlohmann::json* calibration = nullptr;        // the fit's summary, or null
+  const std::vector<Segment>* trials = nullptr;       // the recording's trials (empty: none)
 };
 
 // A participant's attention per target, read back from its EXRs (resolution², row-major), empty
 // where it attended nothing.
 using Maps = std::vector<std::vector<float>>;
+
+// One trial of a participant: its measures count from its start (or the analysed part's, if that
+// is later), over its events inside the analysed part.
+struct TrialFigures {
+  std::string trial, condition;
+  double start_s = 0, end_s = 0;  // seconds from the recording's first sample
+  double analysed_s = 0;          // how much of it lies in the analysed part
+  std::size_t fixations = 0;      // fixations and pursuits
+  std::map<std::string, ObjectMeasures> objects;  // the objects looked at in it
+};
 
 struct ParticipantFigures {
   Timestamp from = 0;     // the start of the analysed part: what times count from
@@ -43,6 +54,7 @@ struct ParticipantFigures {
   std::vector<std::pair<std::string, ObjectMeasures>> by_dwell;  // the same, longest dwell first
   std::vector<double> fixation_ms;                               // each fixation's duration, in order
   double mean_ms = kNaN, median_ms = kNaN;
+  std::vector<TrialFigures> trials;  // in time order; empty where the recording has none
 };
 
 // One measure of one object over a subgroup's members: an object a member never looked at counts

@@ -1,4 +1,5 @@
 // WriteSummaryTables: the study's tidy tables (long format, for R and pandas) from its figures.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -55,19 +56,43 @@ std::string ParticipantsCsv(const Study& study, const StudySummary& f, const Run
   return csv;
 }
 
-// Per participant done × object × measure: the objects it looked at by dwell, then every other
-// object it could have looked at, at zero (0 s, 0 fixations, times NA), as mixed models need them.
+// Per participant done × trial × object × measure: the objects it looked at by dwell, then every
+// other object it could have looked at, at zero (0 s, 0 fixations, times NA), as mixed models need
+// them. A recording without trials has one row set, with trial and condition empty.
 std::string ObjectsCsv(const Study& study, const StudySummary& f) {
-  std::string csv = "participant,object,measure,value\n";
-  auto rows = [&](const std::string& id, const std::string& object, const ObjectMeasures& m) {
-    for (const auto& [k, v] : MeasureList(m)) csv += Csv(id) + "," + Csv(object) + "," + k + "," + Csv(v) + "\n";
+  std::string csv = "participant,trial,condition,object,measure,value\n";
+  auto rows = [&](const std::string& lead, const std::map<std::string, ObjectMeasures>& objects) {
+    std::vector<std::pair<std::string, ObjectMeasures>> by_dwell(objects.begin(), objects.end());
+    std::stable_sort(by_dwell.begin(), by_dwell.end(),
+                     [](const auto& a, const auto& b) { return a.second.dwell_s > b.second.dwell_s; });
+    auto add = [&](const std::string& object, const ObjectMeasures& m) {
+      for (const auto& [k, v] : MeasureList(m)) csv += lead + Csv(object) + "," + k + "," + Csv(v) + "\n";
+    };
+    for (const auto& [object, m] : by_dwell) add(object, m);
+    for (const std::string& object : f.objects)
+      if (!objects.count(object)) add(object, ObjectMeasures{});
   };
   for (std::size_t i : f.ok) {
     const ParticipantFigures& p = f.participants[i];
-    for (const auto& [object, m] : p.by_dwell) rows(study.participants[i].id, object, m);
-    for (const std::string& object : f.objects)
-      if (!p.objects.count(object)) rows(study.participants[i].id, object, ObjectMeasures{});
+    const std::string id = Csv(study.participants[i].id) + ",";
+    if (p.trials.empty()) rows(id + ",,", p.objects);
+    for (const TrialFigures& t : p.trials) rows(id + Csv(t.trial) + "," + Csv(t.condition) + ",", t.objects);
   }
+  return csv;
+}
+
+// Per participant done × trial: where it lies, how much of it was analysed, its fixations and the
+// dwell on objects in it.
+std::string TrialsCsv(const Study& study, const StudySummary& f) {
+  std::string csv = "participant,trial,condition,start_s,end_s,analysed_s,fixations,dwell_s\n";
+  for (std::size_t i : f.ok)
+    for (const TrialFigures& t : f.participants[i].trials) {
+      double dwell = 0;
+      for (const auto& [o, m] : t.objects) dwell += m.dwell_s;
+      csv += Csv(study.participants[i].id) + "," + Csv(t.trial) + "," + Csv(t.condition) + "," + Csv(t.start_s) +
+             "," + Csv(t.end_s) + "," + Csv(t.analysed_s) + "," + Csv(static_cast<double>(t.fixations)) + "," +
+             Csv(dwell) + "\n";
+    }
   return csv;
 }
 
@@ -109,6 +134,7 @@ Status WriteSummaryTables(const Study& study, const StudySummary& f, const RunSu
   if (ec) return IoError(tables.string() + ": cannot create the folder: " + ec.message());
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "participants.csv", ParticipantsCsv(study, f, summary)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "objects.csv", ObjectsCsv(study, f)));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "trials.csv", TrialsCsv(study, f)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "subgroup_objects.csv", SubgroupObjectsCsv(study, f)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "similarity.csv", SimilarityCsv(study, f)));
   return WriteFileAtomically(tables / "provenance.json", Provenance(study, summary).dump(2));

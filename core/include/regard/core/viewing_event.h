@@ -62,6 +62,10 @@ struct ViewingEvent {
   double depth_sigma_m = kNaN;
   std::string por_status;
 
+  // The trial the event starts in and its condition (core/segments.h); "" outside every trial, or
+  // where the recording was not divided into trials.
+  std::string trial, condition;
+
   double duration_s() const { return ToSeconds(duration); }
 };
 

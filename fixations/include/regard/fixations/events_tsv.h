@@ -4,7 +4,8 @@
 // saccade, pursuit, blink), first_sample, last_sample (0-based, inclusive), then start_ns and
 // duration_ns (exact), frame, direction_x/y/z, dispersion_deg, por_x/y/z, object, the eyes
 // (left_/right_ origin_x/y/z in metres and direction_x/y/z, head frame) and the head pose
-// (head_tx/ty/tz, head_qw/qx/qy/qz: world_from_head). Missing values are "n/a"; numbers are
+// (head_tx/ty/tz, head_qw/qx/qy/qz: world_from_head), where on the object (uv_u/v, local_x/y/z),
+// depth_m, depth_sigma_m, por_status, and the trial and condition it starts in. Missing values are "n/a"; numbers are
 // written in the shortest form that reads back to the same double.
 #pragma once
 

@@ -21,6 +21,7 @@
 #include "regard/ingest/ingest.h"
 #include "regard/scene/poses.h"
 #include "regard/studies/filter.h"
+#include "regard/studies/trials.h"
 
 namespace regard::studies {
 
@@ -62,6 +63,8 @@ struct Participant {
   // calibration, gets no point of regard and no attention); end 0: to the end.
   double analysis_start_s = 0, analysis_end_s = 0;
   double animation_start_s = 0;  // seconds from the recording's first sample to the scene's t = 0
+  // Its recording's trials and their conditions (participants[].trials); none: one analysed part.
+  TrialSource trials;
   // Where the participant gives a pipeline of its own (participants[].pipeline): the study's as read,
   // with its overrides of fixations, gaze and calibration; attention, textures, baker and colors are
   // always the study's. Unset: the study's (PipelineOf), so that a change to Study::pipeline after
