@@ -15,6 +15,8 @@
 #include <limits>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
 #include "progress.h"
 #include "regard/core/files.h"
@@ -79,6 +81,7 @@ void AddBake(CLI::App& app) {
     heatmap::BakeOptions options;
     heatmap::ColorOptions color;
     double animation_start_s = 0, max_memory_gb = 0;
+    bool json = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -140,8 +143,12 @@ void AddBake(CLI::App& app) {
                   "seconds from the first event at which the glTF animations start");
   cmd->add_flag("--loop", args->loop, "loop the glTF animations");
   cmd->add_option("--out", args->out, "the folder for <target>.exr and <target>.png")->required();
+  cmd->add_flag("--json", args->json, "print the summary as JSON (on stdout; progress and warnings stay on stderr)");
   cmd->callback([args] {
     auto fail = [](const Status& s) { g_exit_code = Fail("bake", s); };
+    const bool text = !args->json;
+    nlohmann::json report = {{"out", args->out}, {"targets", nlohmann::json::array()},
+                             {"viewers", nlohmann::json::array()}, {"warnings", nlohmann::json::array()}};
     heatmap::BakeOptions& o = args->options;
     o.max_memory_bytes = static_cast<std::uint64_t>(args->max_memory_gb * 1e9);
     o.model.kernel = args->kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
@@ -204,7 +211,8 @@ void AddBake(CLI::App& app) {
     if (made_out) return fail(IoError(args->out + ": cannot create the folder (" + made_out.message() + ")"));
     auto lock = FolderLock::Acquire(args->out, "regard bake --out " + args->out);
     if (!lock.ok()) return fail(lock.status());
-    if (!note.empty()) std::printf("backend     %s\n", note.c_str());
+    if (!note.empty() && text) std::printf("backend     %s\n", note.c_str());
+    report["backend_note"] = note;
     // Provenance: the scene's and events' bytes and every setting that shapes the textures.
     Hasher inputs;
     if (Status h = inputs.AddFile(args->scene); !h.ok()) return fail(h);
@@ -231,7 +239,11 @@ void AddBake(CLI::App& app) {
     }
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progress.End();
-    std::printf(
+    report["events"] = {{"with_point_of_regard", st.events}, {"total", total_events}, {"files", viewers.size()},
+                        {"painted", st.baked},       {"texel_updates", st.texel_updates},
+                        {"visibility_rays", st.visibility_rays}, {"shadow_maps", st.shadow_maps},
+                        {"bake_s", bake_s}};
+    if (text) std::printf(
         "events      %zu with a point of regard of %zu in %zu file(s); %zu painted (%zu texel updates, %zu "
         "visibility rays, %zu shadow maps) in %.3f s\n",
         st.events, total_events, viewers.size(), st.baked, st.texel_updates, st.visibility_rays,
@@ -270,7 +282,14 @@ void AddBake(CLI::App& app) {
         if (!verbose) continue;
         std::size_t attended = 0;
         for (float x : set.textures[i].ToFloat()) attended += x > 0;
-        std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu blocks  -> %s.exr, .png\n",
+        if (overlays)
+          report["targets"].push_back({{"name", set.names[i]},
+                                       {"peak_s", set.textures[i].Max()},
+                                       {"texels_attended", attended},
+                                       {"blocks", set.textures[i].blocks_allocated()},
+                                       {"exr", base + ".exr"},
+                                       {"png", base + ".png"}});
+        if (text) std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu blocks  -> %s.exr, .png\n",
                     set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].blocks_allocated(),
                     base.c_str());
       }
@@ -279,40 +298,47 @@ void AddBake(CLI::App& app) {
     std::string everyone;
     for (const std::string& n : names) everyone += (everyone.empty() ? "" : ",") + n;
     std::vector<scene::TextureOverlay> overlays;
-    const bool verbose = sum.textures.size() <= 24;
+    const bool verbose = sum.textures.size() <= 24 || args->json;
     if (Status w = write_set(sum, args->out, everyone, &overlays, verbose); !w.ok()) return fail(w);
-    if (!verbose)
+    if (!verbose && text)
       std::printf("targets     %zu textures -> %s/<target>.exr, .png\n", sum.textures.size(),
                   args->out.c_str());
     if (args->per_viewer)
       for (std::size_t v = 0; v < sets.size(); ++v) {
         const auto dir = std::filesystem::path(args->out) / "viewers" / names[v];
         if (Status w = write_set(sets[v], dir, names[v], nullptr, false); !w.ok()) return fail(w);
-        std::printf("viewer      %-24s %zu events -> %s/\n", names[v].c_str(), viewers[v].size(),
-                    dir.string().c_str());
+        report["viewers"].push_back({{"id", names[v]}, {"events", viewers[v].size()}, {"dir", dir.string()}});
+        if (text)
+          std::printf("viewer      %-24s %zu events -> %s/\n", names[v].c_str(), viewers[v].size(),
+                      dir.string().c_str());
       }
     const std::string glb = (std::filesystem::path(args->out) / "scene_attention.glb").string();
     progress.Step("writing " + glb);
     if (Status w = scene::WriteSceneWithOverlays(*s, overlays, glb); !w.ok()) return fail(w);
     progress.End();
-    std::printf("scene       %s (each target's heat map as an emissive layer over its own material)\n",
-                glb.c_str());
+    if (text)
+      std::printf("scene       %s (each target's heat map as an emissive layer over its own material)\n",
+                  glb.c_str());
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
-    std::printf(
-        "memory      %.0f MB peak (textures %.1f MB, texel surfaces %.1f MB; %s baker)\n",
-        static_cast<double>(usage.ru_maxrss) / 1024.0,
-        [&] {
-          std::size_t b = 0;
-          for (const auto& t : sum.textures) b += t.bytes();
-          return static_cast<double>(b) / 1e6;
-        }(),
-        [&] {
-          const auto* cpu = dynamic_cast<const heatmap::CpuBaker*>(baker.get());
-          return cpu ? static_cast<double>(cpu->surface_bytes()) / 1e6 : 0.0;
-        }(),
-        baker->backend().c_str());
-    for (const std::string& w : baker->warnings()) std::printf("warning     %s\n", w.c_str());
+    const double peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+    std::size_t texture_bytes = 0;
+    for (const auto& t : sum.textures) texture_bytes += t.bytes();
+    const auto* cpu = dynamic_cast<const heatmap::CpuBaker*>(baker.get());
+    const double surface_mb = cpu ? static_cast<double>(cpu->surface_bytes()) / 1e6 : 0.0;
+    if (text)
+      std::printf("memory      %.0f MB peak (textures %.1f MB, texel surfaces %.1f MB; %s baker)\n", peak_mb,
+                  static_cast<double>(texture_bytes) / 1e6, surface_mb, baker->backend().c_str());
+    for (const std::string& w : baker->warnings()) {
+      if (text) std::printf("warning     %s\n", w.c_str());
+      report["warnings"].push_back(w);
+    }
+    report["scene"] = glb;
+    report["baker"] = baker->backend();
+    report["memory"] = {{"peak_mb", peak_mb},
+                        {"textures_mb", static_cast<double>(texture_bytes) / 1e6},
+                        {"texel_surfaces_mb", surface_mb}};
+    if (args->json) std::printf("%s\n", report.dump(2).c_str());
   });
 }
 

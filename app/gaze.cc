@@ -6,6 +6,8 @@
 #include <iostream>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
 #include "progress.h"
 #include "reader_options.h"
@@ -48,7 +50,7 @@ void AddGaze(CLI::App& app) {
     scene::LoadOptions load;
     scene::PoseFileOptions pose_options;
     double animation_start_s = 0, cone_deg = 0, max_depth_m = 10, precision_deg = 0.5;
-    bool loop = false, head_fixed = false;
+    bool loop = false, head_fixed = false, json = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -86,6 +88,7 @@ void AddGaze(CLI::App& app) {
                   "per-eye angular precision for the depth uncertainty");
   cmd->add_option("--out", args->out, "the events.tsv to write (points of regard in its por_* columns)")
       ->required();
+  cmd->add_flag("--json", args->json, "print the summary as JSON (on stdout; progress and warnings stay on stderr)");
   cmd->callback([args] {
     const char* name = "gaze";
     gaze::PorOptions po;
@@ -197,6 +200,21 @@ void AddGaze(CLI::App& app) {
     std::map<std::string, std::size_t> objects;
     for (const ViewingEvent& e : events)
       if (!e.object.empty()) ++objects[e.object];
+    if (args->json) {
+      const nlohmann::json j = {{"events",
+                                 {{"total", sum.events},
+                                  {"located", sum.located},
+                                  {"on_object", sum.on_object},
+                                  {"no_head_pose", sum.no_head_pose},
+                                  {"no_hit", sum.no_hit},
+                                  {"back_face", sum.back_face},
+                                  {"depth_flagged", sum.depth_flagged}}},
+                                {"method", args->method},
+                                {"objects", objects},
+                                {"out", args->out}};
+      std::printf("%s\n", j.dump(2).c_str());
+      return;
+    }
     std::printf(
         "events      %zu located of %zu (%zu on an object; %zu without head pose, %zu rays hit nothing, %zu "
         "met a surface from behind, %zu vergence estimates flagged)\n",

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
 #include "regard/studies/simulate.h"
 #include "regard/studies/study.h"
@@ -16,10 +18,43 @@
 
 namespace regard::app {
 
+namespace {
+
+// regard run --json: the study, where its results are, and each participant's outcome and figures.
+nlohmann::json RunJson(const studies::Study& study, const studies::RunSummary& summary) {
+  nlohmann::json ps = nlohmann::json::array();
+  for (const studies::ParticipantOutcome& p : summary.participants)
+    ps.push_back({{"id", p.id},
+                  {"status", p.status.ok() ? "ok" : "failed"},
+                  {"error", p.status.ok() ? "" : p.status.message()},
+                  {"samples", p.samples},
+                  {"duration_s", p.duration_s},
+                  {"fixations", p.fixations},
+                  {"located", p.located},
+                  {"on_object", p.on_object},
+                  {"back_face", p.back_face},
+                  {"unchanged", {{"events", p.events_cached}, {"gaze", p.gaze_cached}, {"bake", p.bake_cached}}}});
+  nlohmann::json subgroups = nlohmann::json::array();
+  for (const studies::Subgroup& g : study.subgroups) subgroups.push_back(g.name);
+  return {{"study", study.name},
+          {"study_file", study.path},
+          {"study_hash", summary.study_hash},
+          {"out", summary.out},
+          {"report", summary.out + "/index.html"},
+          {"run_json", summary.out + "/run.json"},
+          {"participants", ps},
+          {"failed", summary.failed},
+          {"subgroups", subgroups},
+          {"summary_unchanged", summary.summary_cached}};
+}
+
+}  // namespace
+
 void AddRun(CLI::App& app) {
   struct Args {
     std::string study;
     studies::RunOptions options;
+    bool json = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -31,6 +66,8 @@ void AddRun(CLI::App& app) {
   cmd->add_option("--jobs", args->options.jobs, "participants side by side (0: one per core)")
       ->capture_default_str();
   cmd->add_flag("--strict", args->options.strict, "stop at the first participant that fails");
+  cmd->add_flag("--json", args->json,
+                "print the outcome as JSON on stdout (each participant's figures and status; progress goes to stderr)");
   cmd->callback([args] {
     auto study = studies::LoadStudy(args->study);
     if (!study.ok()) {
@@ -38,22 +75,24 @@ void AddRun(CLI::App& app) {
       g_exit_code = 1;
       return;
     }
-    std::printf("study       %s: %zu participants, %zu subgroups, %zu comparisons -> %s\n",
+    // With --json, stdout holds the JSON alone: what is said on the way goes to stderr.
+    FILE* say = args->json ? stderr : stdout;
+    std::fprintf(say, "study       %s: %zu participants, %zu subgroups, %zu comparisons -> %s\n",
                 study->name.c_str(), study->participants.size(), study->subgroups.size(),
                 study->comparisons.size(),
                 (args->options.out.empty() ? study->out : args->options.out).c_str());
-    std::fflush(stdout);
+    std::fflush(say);
     // On a terminal, one line of counters per stage, redrawn; otherwise a line per stage done.
-    const bool tty = ::isatty(STDOUT_FILENO) != 0;
+    const bool tty = ::isatty(fileno(say)) != 0;
     std::map<std::string, int> counts;
     const std::size_t n = study->participants.size();
     args->options.progress = [&, tty, n](const std::string& stage, const std::string& who, std::size_t,
                                          std::size_t, bool cached) {
       ++counts[stage];
       if (!tty) {
-        std::printf("%-11s %2d/%zu %s%s\n", stage.c_str(), counts[stage], n, who.c_str(),
-                    cached ? " (unchanged)" : "");
-        std::fflush(stdout);
+        std::fprintf(say, "%-11s %2d/%zu %s%s\n", stage.c_str(), counts[stage], n, who.c_str(),
+                     cached ? " (unchanged)" : "");
+        std::fflush(say);
         return;
       }
       std::string line = "\r";
@@ -64,18 +103,22 @@ void AddRun(CLI::App& app) {
                 std::string(static_cast<std::size_t>(width - fill), ' ') + "] " + std::to_string(done) + "/" +
                 std::to_string(n) + "  ";
       }
-      std::fputs(line.c_str(), stdout);
-      std::fflush(stdout);
+      std::fputs(line.c_str(), say);
+      std::fflush(say);
     };
     auto summary = studies::RunStudy(*study, args->options);
-    if (tty) std::printf("\n");
+    if (tty) std::fprintf(say, "\n");
     if (!summary.ok()) {
       g_exit_code = Fail("run", summary.status());
       return;
     }
-    std::printf("%s\n", summary->BriefReport().c_str());
-    std::printf("report      %s/index.html%s\n", summary->out.c_str(),
-                summary->summary_cached ? " (unchanged)" : "");
+    if (args->json) {
+      std::printf("%s\n", RunJson(*study, *summary).dump(2).c_str());
+    } else {
+      std::printf("%s\n", summary->BriefReport().c_str());
+      std::printf("report      %s/index.html%s\n", summary->out.c_str(),
+                  summary->summary_cached ? " (unchanged)" : "");
+    }
     if (summary->failed > 0) g_exit_code = 1;
   });
 }

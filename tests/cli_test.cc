@@ -20,8 +20,9 @@ struct CliRun {
   std::string out;  // stdout and stderr
 };
 
-CliRun RegardOnce(const std::string& args) {
-  std::string cmd = std::string(REGARD_CLI) + " " + args + " 2>&1";
+// `stderr_to`: where the command's stderr goes ("&1": with stdout, into `out`).
+CliRun RegardOnce(const std::string& args, const std::string& stderr_to = "&1") {
+  std::string cmd = std::string(REGARD_CLI) + " " + args + " 2>" + stderr_to;
   FILE* p = popen(cmd.c_str(), "r");
   CliRun r{-1, ""};
   std::array<char, 4096> buf;
@@ -43,6 +44,15 @@ CliRun Regard(const std::string& args) {
        retry < 2 && r.out.find("LeakSanitizer has encountered a fatal error") != std::string::npos; ++retry)
     r = RegardOnce(args);
   return r;
+}
+
+// stdout alone (a --json summary), the rest thrown away.
+nlohmann::json RegardJson(const std::string& args) {
+  const CliRun r = RegardOnce(args, "/dev/null");
+  EXPECT_EQ(r.code, 0) << args << "\n" << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+  EXPECT_FALSE(j.is_discarded()) << "not JSON alone on stdout: " << r.out;
+  return j;
 }
 
 TEST(Cli, VersionAndHelp) {
@@ -228,6 +238,13 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
             std::string::npos)
       << r.out;
   EXPECT_NE(regard::testing::ReadGunzip(dir / "por2.tsv").find("\tback face\tn/a\tn/a\n"), std::string::npos);
+  // The same figures as JSON.
+  const nlohmann::json j = RegardJson("gaze " + out + " --scene " + box.string() + " --head-fixed --json --out " +
+                                      (dir / "por3.tsv").string());
+  EXPECT_EQ(j["events"]["total"], 1487);
+  EXPECT_EQ(j["events"]["back_face"], 1487);
+  EXPECT_EQ(j["events"]["located"], 0);
+  EXPECT_EQ(j["out"], (dir / "por3.tsv").string());
 }
 
 TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
@@ -250,6 +267,16 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
     EXPECT_TRUE(std::filesystem::exists(dir / "attention" / (std::string(t) + ".exr"))) << t;
     EXPECT_TRUE(std::filesystem::exists(dir / "attention" / (std::string(t) + ".png"))) << t;
   }
+  // As JSON: each target's figures and files, the events' counts.
+  const nlohmann::json bj = RegardJson("bake --scene " + room + " --events " + por +
+                                       " --targets 'Poster.*' --resolution 128 --json --out " + (dir / "again").string());
+  ASSERT_EQ(bj["targets"].size(), 3u);
+  EXPECT_EQ(bj["targets"][0]["name"], "Poster.A");
+  EXPECT_GT(bj["targets"][0]["peak_s"].get<double>(), 0);
+  EXPECT_EQ(bj["targets"][0]["exr"], (dir / "again" / "Poster.A").string() + ".exr");
+  EXPECT_GT(bj["events"]["painted"].get<int>(), 5);
+  EXPECT_EQ(bj["events"]["files"], 1);
+  EXPECT_EQ(bj["scene"], (dir / "again" / "scene_attention.glb").string());
   // The room written back with the three posters' heat maps as emissive layers.
   CliRun glb = Regard("scene " + (dir / "attention" / "scene_attention.glb").string() + " --json");
   ASSERT_EQ(glb.code, 0) << glb.out;
@@ -499,6 +526,14 @@ TEST(Cli, RunAStudyThenRunItAgainAndReportATypoWithItsLine) {
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_NE(again.out.find("4 of 4 participants done (4 unchanged)"), std::string::npos) << again.out;
   EXPECT_NE(again.out.find("index.html (unchanged)"), std::string::npos) << again.out;
+  const nlohmann::json j = RegardJson("run " + study + " --out " + out + " --json");
+  ASSERT_EQ(j["participants"].size(), 4u);
+  EXPECT_EQ(j["failed"], 0);
+  EXPECT_EQ(j["participants"][0]["status"], "ok");
+  EXPECT_GT(j["participants"][0]["fixations"].get<int>(), 5);
+  EXPECT_EQ(j["participants"][0]["unchanged"]["bake"], true);
+  EXPECT_EQ(j["report"], out + "/index.html");
+  EXPECT_EQ(j["summary_unchanged"], true);
   // A typo in the study file: exit 1, the file, line and key, nothing run.
   auto text = regard::testing::ReadGunzip(study);
   const std::size_t at = text.find("baker: {visibility: exact}");
