@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "regard/core/status.h"
 
@@ -87,6 +88,67 @@ Similarity CompareMaps(const std::vector<double>& a, const std::vector<double>& 
   s.js = JensenShannon(a, b);
   return s;
 }
+
+// GCC 12 at -O3 warns of freeing a non-heap pointer in this function's vectors' destructors (a
+// false positive of its inlining, -Wfree-nonheap-object; GCC bug 108088).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wfree-nonheap-object"
+PairedTest PairedPermutationTest(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
+                                 int permutations, std::uint32_t seed) {
+  REGARD_CHECK(a.size() == b.size());
+  PairedTest t;
+  const std::size_t n = a.size();
+  if (n == 0) return t;
+  const std::size_t texels = a[0].size();
+  // A flip swaps a participant's maps: the sum of side a is the sum of b plus the differences of
+  // the participants not flipped; side b is the rest of the total.
+  // Per texel: side b's sum, both sides' total; per participant and texel: a − b (row-major).
+  std::vector<double> sum_b(texels, 0.0), total(texels, 0.0), d(n * texels, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    REGARD_CHECK(a[k].size() == texels && b[k].size() == texels);
+    for (std::size_t i = 0; i < texels; ++i) {
+      sum_b[i] += b[k][i], total[i] += a[k][i] + b[k][i];
+      d[k * texels + i] = a[k][i] - b[k][i];
+    }
+  }
+  std::vector<double> sa(texels, 0.0), sb(texels, 0.0);
+  std::vector<std::uint8_t> flipped(n, 0);
+  auto statistic = [&] {
+    std::copy(sum_b.begin(), sum_b.end(), sa.begin());
+    for (std::size_t k = 0; k < n; ++k)
+      if (!flipped[k])
+        for (std::size_t i = 0; i < texels; ++i) sa[i] += d[k * texels + i];
+    for (std::size_t i = 0; i < texels; ++i) sb[i] = total[i] - sa[i];
+    return JensenShannon(sa, sb);  // of the sums: the same distributions as the means
+  };
+  t.js = statistic();
+  if (!std::isfinite(t.js) || permutations <= 0) return t;
+  double exceed = 0;
+  auto tally = [&] {
+    const double js = statistic();
+    // A flip that leaves a side without attention counts as at least as different (conservative).
+    exceed += !std::isfinite(js) || js >= t.js - 1e-12;
+  };
+  if (n < 31 && (std::size_t{1} << n) <= static_cast<std::size_t>(permutations)) {
+    t.exact = true;
+    t.flips = static_cast<double>(std::size_t{1} << n);
+    for (std::size_t mask = 0; mask < (std::size_t{1} << n); ++mask) {
+      for (std::size_t k = 0; k < n; ++k) flipped[k] = static_cast<std::uint8_t>((mask >> k) & 1);
+      tally();
+    }
+    t.p = exceed / t.flips;
+    return t;
+  }
+  std::mt19937_64 rng(seed);
+  for (int r = 0; r < permutations; ++r) {
+    for (std::size_t k = 0; k < n; ++k) flipped[k] = static_cast<std::uint8_t>(rng() & 1);
+    tally();
+  }
+  t.flips = permutations;
+  t.p = (1 + exceed) / (1.0 + permutations);
+  return t;
+}
+#pragma GCC diagnostic pop
 
 namespace {
 // The indices of the finite p-values, smallest p first.

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 namespace regard::studies {
 namespace {
@@ -98,6 +101,127 @@ TEST(MultipleTesting, BenjaminiHochbergAndHolmByHand) {
   const std::vector<double> q2 = BenjaminiHochberg({0.04, 0.045, 0.05});  // 0.12, 0.0675, 0.05 → 0.05 each
   for (double x : q2) EXPECT_DOUBLE_EQ(x, 0.05);
   EXPECT_DOUBLE_EQ(Holm({0.6, 0.7})[1], 1.0);  // capped at 1
+}
+
+}  // namespace
+}  // namespace regard::studies
+
+namespace regard::studies {
+namespace {
+
+// Participant k's two maps over `texels` texels: its own map (participants differ a lot) times
+// noise, and in condition b, `effect` of its attention moved onto the first quarter of the texels.
+struct PairedData {
+  std::vector<std::vector<double>> a, b;
+};
+PairedData Simulate(std::mt19937_64& g, int n, int texels, double effect) {
+  std::gamma_distribution<double> own(0.5, 1.0), noise(8.0, 1.0 / 8.0);
+  PairedData d;
+  for (int k = 0; k < n; ++k) {
+    std::vector<double> base(texels);
+    for (double& x : base) x = own(g);
+    std::vector<double> a(texels), b(texels);
+    double total = 0;
+    for (int i = 0; i < texels; ++i) a[i] = base[i] * noise(g), b[i] = base[i] * noise(g), total += b[i];
+    for (int i = 0; i < texels; ++i) b[i] *= 1 - effect;
+    for (int i = 0; i < texels / 4; ++i) b[i] += effect * total / (texels / 4);
+    d.a.push_back(a), d.b.push_back(b);
+  }
+  return d;
+}
+
+// The unpaired test on the same maps, as a between-subject comparison would run it: the 2n maps
+// split at random into two groups of n.
+double UnpairedP(const PairedData& d, int permutations, std::mt19937_64& g) {
+  const std::size_t n = d.a.size(), texels = d.a[0].size();
+  std::vector<const std::vector<double>*> all;
+  for (std::size_t k = 0; k < n; ++k) all.push_back(&d.a[k]);
+  for (std::size_t k = 0; k < n; ++k) all.push_back(&d.b[k]);
+  auto js = [&](const std::vector<const std::vector<double>*>& maps) {
+    std::vector<double> x(texels, 0.0), y(texels, 0.0);
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t i = 0; i < texels; ++i) x[i] += (*maps[k])[i], y[i] += (*maps[n + k])[i];
+    return JensenShannon(x, y);
+  };
+  const double observed = js(all);
+  double exceed = 0;
+  for (int r = 0; r < permutations; ++r) {
+    std::shuffle(all.begin(), all.end(), g);
+    exceed += js(all) >= observed - 1e-12;
+  }
+  return (1 + exceed) / (1.0 + permutations);
+}
+
+TEST(PairedPermutationTest, AWorkedExampleIsExact) {
+  // Three participants, each all on texel 0 in a and all on texel 1 in b: JS 1; of the 8 flips only
+  // none and all keep the sides disjoint.
+  const std::vector<std::vector<double>> a(3, {1, 0}), b(3, {0, 1});
+  const PairedTest t = PairedPermutationTest(a, b, 1000, 1);
+  EXPECT_DOUBLE_EQ(t.js, 1.0);
+  EXPECT_TRUE(t.exact);
+  EXPECT_EQ(t.flips, 8);
+  EXPECT_DOUBLE_EQ(t.p, 2.0 / 8.0);
+  // Too many flips to count: random ones, p = (1 + k) / (1 + 100).
+  const PairedTest r = PairedPermutationTest(std::vector<std::vector<double>>(12, {1, 0}),
+                                             std::vector<std::vector<double>>(12, {0, 1}), 100, 1);
+  EXPECT_FALSE(r.exact);
+  EXPECT_NEAR(r.p, 1.0 / 101.0, 1e-12);
+  EXPECT_TRUE(std::isnan(PairedPermutationTest({{0, 0}}, {{1, 0}}, 10, 1).js));
+}
+
+// Calibrated: over null data (the conditions do not differ), p < 0.05 in 5 % of the studies.
+TEST(PairedPermutationTest, IsCalibratedOnNullStudies) {
+  std::mt19937_64 g(7);
+  const int studies = 1000;
+  int below = 0;
+  for (int s = 0; s < studies; ++s) {
+    const PairedData d = Simulate(g, 10, 40, 0.0);
+    below += PairedPermutationTest(d.a, d.b, 2000, 1).p < 0.05;  // exact: 1024 flips
+  }
+  const double rate = static_cast<double>(below) / studies;
+  std::printf("null studies with p < 0.05: %.3f of %d\n", rate, studies);
+  EXPECT_NEAR(rate, 0.05, 0.02);
+}
+
+// The paired test finds a planted within-subject effect at a sample size where the unpaired test
+// on the same maps does not: the participants' own differences hide it from the unpaired one.
+TEST(PairedPermutationTest, FindsAPlantedEffectTheUnpairedTestMisses) {
+  std::mt19937_64 g(11);
+  int paired_found = 0, unpaired_found = 0;
+  const int studies = 50;
+  for (int s = 0; s < studies; ++s) {
+    const PairedData d = Simulate(g, 8, 40, 0.15);
+    paired_found += PairedPermutationTest(d.a, d.b, 1000, 1).p < 0.05;
+    unpaired_found += UnpairedP(d, 1000, g) < 0.05;
+  }
+  std::printf("planted effect found in %d of %d studies paired, %d unpaired\n", paired_found, studies,
+              unpaired_found);
+  EXPECT_GE(paired_found, 0.8 * studies);
+  EXPECT_LE(unpaired_found, 0.3 * studies);
+}
+
+// Over null studies of 20 targets each, Benjamini–Hochberg leaves at most 5 % of the studies
+// with any target significant (q ≤ 0.05), where the raw p-values would in most of them.
+TEST(PairedPermutationTest, BenjaminiHochbergKeepsNullStudiesClean) {
+  std::mt19937_64 g(13);
+  const int studies = 200, targets = 20;
+  int any_raw = 0, any_bh = 0;
+  for (int s = 0; s < studies; ++s) {
+    std::vector<double> p;
+    for (int t = 0; t < targets; ++t) {
+      // Ten participants: exact over 1024 flips, so that a p-value can pass BH's first threshold
+      // (0.05 / 20); with eight (256 flips) none could, and the test would say nothing.
+      const PairedData d = Simulate(g, 10, 20, 0.0);
+      p.push_back(PairedPermutationTest(d.a, d.b, 1024, 1).p);
+    }
+    const std::vector<double> q = BenjaminiHochberg(p);
+    any_raw += std::any_of(p.begin(), p.end(), [](double x) { return x < 0.05; });
+    any_bh += std::any_of(q.begin(), q.end(), [](double x) { return x <= 0.05; });
+  }
+  std::printf("null studies with a target at p < 0.05: %d of %d; with q <= 0.05: %d\n", any_raw, studies, any_bh);
+  EXPECT_GT(any_raw, studies / 2);
+  // 5 % and two standard errors of a share over 200 studies (1.5 %).
+  EXPECT_LE(static_cast<double>(any_bh) / studies, 0.05 + 2 * std::sqrt(0.05 * 0.95 / studies));
 }
 
 }  // namespace

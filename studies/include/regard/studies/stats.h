@@ -43,6 +43,21 @@ Similarity CompareMaps(const std::vector<double>& a, const std::vector<double>& 
 // Only the Jensen–Shannon divergence (the permutation test's statistic).
 double JensenShannon(const std::vector<double>& a, const std::vector<double>& b);
 
+// The within-subject (paired) permutation test: participant k looked under two conditions, with
+// maps a[k] and b[k] over the same texels. The statistic is the Jensen–Shannon divergence of the
+// two conditions' mean maps; under the null the conditions are exchangeable within each
+// participant, so the permutations swap a participant's two maps (sign flips of its difference).
+// Where 2^n flips are no more than `permutations`, every flip once (exact: p = flips at least as
+// different, the observed included / 2^n); else `permutations` random flips from `seed`
+// (p = (1 + flips at least as different) / (1 + permutations)). p is NaN where a mean map is zero.
+struct PairedTest {
+  double js = kNaN, p = kNaN;
+  bool exact = false;
+  double flips = 0;  // how many were counted
+};
+PairedTest PairedPermutationTest(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
+                                 int permutations, std::uint32_t seed);
+
 // p-values of several tests at once (a comparison's targets), adjusted so that a threshold α holds
 // for the family: Benjamini–Hochberg q-values (the false discovery rate: of the tests with q ≤ α,
 // at most a share α are false finds on average), and Holm's step-down adjusted p (the family-wise
