@@ -82,6 +82,7 @@ std::vector<Row> Table() {
   rows.push_back({"gaze", "--max-depth-m", "pipeline.gaze.max_depth_m", "5"});
   rows.push_back({"gaze", "--precision-deg", "pipeline.gaze.precision_deg", "1"});
   rows.push_back({"gaze", "--out", "", "the run writes participants/<id>/por.tsv"});
+  rows.push_back({"gaze", "--json", "", "regard run --json, and run.json"});
 
   reader("calibrate");
   poses("calibrate");
@@ -117,6 +118,7 @@ std::vector<Row> Table() {
   rows.push_back({"bake", "--viewer-ids", "", "the viewers are the participants, named by participants[].id"});
   rows.push_back({"bake", "--jobs", "", "regard run --jobs: each bake gets the cores the participants side by side leave"});
   rows.push_back({"bake", "--out", "", "the run writes participants/<id>/attention/, subgroups/ and comparisons/"});
+  rows.push_back({"bake", "--json", "", "regard run --json, and run.json"});
   rows.push_back({"bake", "--help", "", "not a setting"});
   return rows;
 }

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <optional>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "regard/core/files.h"
@@ -317,17 +318,6 @@ class Runner {
       }
       baker = w->baker.get();
     }
-    heatmap::AttentionSet set;
-    baker->Bake(data->events, &set);
-    // Only the targets this participant attended: an absent file is zero attention.
-    heatmap::AttentionSet attended;
-    std::vector<std::vector<std::uint8_t>> coverage;
-    for (std::size_t t = 0; t < set.textures.size(); ++t)
-      if (set.textures[t].Max() > 0) {
-        attended.names.push_back(set.names[t]);
-        attended.textures.push_back(std::move(set.textures[t]));
-        coverage.push_back(baker->Coverage(t));
-      }
     heatmap::SetWriteOptions wo;
     wo.color = study.pipeline.color;
     wo.jobs = 1;
@@ -338,11 +328,36 @@ class Runner {
                    {"inputs_hash", data->key_bake},
                    {"study_hash", c_.study_hash},
                    {"version", REGARD_VERSION}};
+    // Bakes `events` and writes the targets they attended into `folder` (an absent file is zero).
+    auto bake_into = [&](const std::vector<ViewingEvent>& events, const fs::path& folder) -> Status {
+      heatmap::AttentionSet set;
+      baker->Bake(events, &set);
+      heatmap::AttentionSet attended;
+      std::vector<std::vector<std::uint8_t>> coverage;
+      for (std::size_t t = 0; t < set.textures.size(); ++t)
+        if (set.textures[t].Max() > 0) {
+          attended.names.push_back(set.names[t]);
+          attended.textures.push_back(std::move(set.textures[t]));
+          coverage.push_back(baker->Coverage(t));
+        }
+      return heatmap::WriteAttentionSet(attended, coverage, folder, wo);
+    };
     // Into a fresh folder, then swapped in: the attention folder is always one whole bake.
     const fs::path tmp = dir / "attention.partial";
     std::error_code ec;
     fs::remove_all(tmp, ec);
-    REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(attended, coverage, tmp, wo));
+    REGARD_RETURN_IF_ERROR(bake_into(data->events, tmp));
+    // And each condition's own, for the comparisons within participants.
+    std::set<std::string> conditions;
+    for (const ViewingEvent& e : data->events)
+      if (!e.condition.empty()) conditions.insert(e.condition);
+    for (const std::string& cond : conditions) {
+      std::vector<ViewingEvent> own;
+      for (const ViewingEvent& e : data->events)
+        if (e.condition == cond) own.push_back(e);
+      wo.metadata["condition"] = cond;
+      REGARD_RETURN_IF_ERROR(bake_into(own, internal::ConditionFolder(tmp, cond)));
+    }
     fs::remove_all(att, ec);
     fs::rename(tmp, att, ec);
     if (ec) return IoError(att.string() + ": cannot move the finished textures into place: " + ec.message());

@@ -34,8 +34,7 @@ struct Fixture {
   SimulatedStudy sim;
 };
 
-Fixture MakeStudy(int per_group, double seconds, std::uint32_t seed = 3,
-                  const std::string& novices_prefer = "cereal") {
+Fixture MakeStudy(const StudySimulationOptions& o) {
   Fixture f;
   f.dir = regard::testing::TempDir();
   scene::SupermarketOptions so;
@@ -43,15 +42,20 @@ Fixture MakeStudy(int per_group, double seconds, std::uint32_t seed = 3,
   so.products = 20;
   so.label_resolution = 32;
   EXPECT_TRUE(scene::WriteSupermarket(so, (f.dir / "shelf.glb").string()).ok());
+  auto sim = SimulateStudy((f.dir / "shelf.glb").string(), (f.dir / "study").string(), o);
+  EXPECT_TRUE(sim.ok()) << sim.status().ToString();
+  if (sim.ok()) f.sim = *sim;
+  return f;
+}
+
+Fixture MakeStudy(int per_group, double seconds, std::uint32_t seed = 3,
+                  const std::string& novices_prefer = "cereal") {
   StudySimulationOptions o;
   o.seed = seed;
   o.duration_s = seconds;
   for (SimulatedGroup& g : o.groups) g.participants = per_group;
   o.groups[1].preferred_kind = novices_prefer;
-  auto sim = SimulateStudy((f.dir / "shelf.glb").string(), (f.dir / "study").string(), o);
-  EXPECT_TRUE(sim.ok()) << sim.status().ToString();
-  if (sim.ok()) f.sim = *sim;
-  return f;
+  return MakeStudy(o);
 }
 
 // The share of `kind` in the dwell of `per_object` (object name -> seconds).
@@ -593,6 +597,67 @@ TEST(RunStudy, TrialsFromATableOrWindowsGiveTablesPerTrialAndCondition) {
   ASSERT_FALSE(none.ok());
   EXPECT_NE(none.status().message().find("has no row for participant 'expert-01'"), std::string::npos)
       << none.status().message();
+}
+
+// A within-subject design from the simulator: trials of 5 s take conditions A and B in turn, and
+// in B everyone prefers jars. Each condition is baked per participant, and the comparison within
+// participants (condition labels swapped inside each) finds the planted effect.
+TEST(RunStudy, AWithinSubjectComparisonFindsThePlantedConditionEffect) {
+  StudySimulationOptions o;
+  o.seed = 5;
+  o.duration_s = 20;
+  for (SimulatedGroup& g : o.groups) g.participants = 3;
+  o.conditions = {{"A", "", 4.0}, {"B", "jar", 12.0}};
+  const Fixture f = MakeStudy(o);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  ASSERT_EQ(study->comparisons.size(), 2u);
+  ASSERT_TRUE(study->comparisons[1].within());
+  RunOptions ro;
+  ro.out = (f.dir / "results").string();
+  auto r = RunStudy(*study, ro);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->failed, 0u) << r->BriefReport();
+  // Each participant's attention in each condition.
+  const fs::path att = fs::path(ro.out) / "participants" / "expert-01" / "attention";
+  EXPECT_TRUE(fs::is_directory(att / "conditions" / "A"));
+  EXPECT_TRUE(fs::is_directory(att / "conditions" / "B"));
+  // The comparison: six participants, all 64 swaps; the planted effect shows in where in the scene
+  // attention went (the objects row) and on the jars.
+  auto run = ReadWholeFile(fs::path(ro.out) / "run.json");
+  ASSERT_TRUE(run.ok());
+  const nlohmann::json j = nlohmann::json::parse(*run);
+  nlohmann::json within;
+  for (const nlohmann::json& c : j["comparisons"])
+    if (c["kind"] == "within") within = c;
+  ASSERT_FALSE(within.is_null()) << j["comparisons"].dump();
+  EXPECT_EQ(within["comparison"], "A-vs-B");
+  EXPECT_EQ(within["viewers_a"], 6);
+  EXPECT_EQ(within["exact"], true);
+  EXPECT_EQ(within["permutations"], 64);
+  double p_objects = 1;
+  for (const nlohmann::json& row : within["objects"])
+    if (row["object"] == "objects") p_objects = row["p_js"];
+  std::printf("within-subject comparison, objects row: p = %.4f\n", p_objects);
+  EXPECT_LT(p_objects, 0.05);
+  // The same participants' dwell on jars, per condition: higher in B for every one of them.
+  std::map<std::string, std::map<std::string, double>> jar;  // participant -> condition -> dwell
+  std::ifstream in(fs::path(ro.out) / "tables" / "objects.csv");
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    if (c.size() == 6 && c[4] == "dwell_s" && c[3].find("_jar") != std::string::npos) jar[c[0]][c[2]] += std::stod(c[5]);
+  }
+  ASSERT_EQ(jar.size(), 6u);
+  for (const auto& [who, by] : jar) EXPECT_GT(by.at("B"), by.at("A")) << who;
+  // The report says what was tested.
+  auto page = ReadWholeFile(fs::path(ro.out) / "comparisons" / "A-vs-B" / "report.html");
+  ASSERT_TRUE(page.ok());
+  EXPECT_NE(page->find("Exact within-subject permutation test: all 64 ways of swapping the 6 participants"),
+            std::string::npos);
 }
 
 // participants[].object_poses: a node tracked away from where the scene has it gets no look of

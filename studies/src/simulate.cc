@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -47,6 +48,12 @@ std::string StudySimulationOptions::Check() const {
   if (!(noise_deg >= 0 && noise_deg < 5)) return "noise_deg: must be in [0, 5)";
   if (!(loss_share >= 0 && loss_share < 0.5)) return "loss_share: must be in [0, 0.5)";
   if (!(tracker_error_deg >= 0 && tracker_error_deg < 10)) return "tracker_error_deg: must be in [0, 10)";
+  for (const SimulatedCondition& c : conditions) {
+    if (c.name.empty() || c.name.find_first_of(",\"\n") != std::string::npos)
+      return "conditions.name: must be a non-empty name without commas or quotes";
+    if (!(c.preference > 0)) return "conditions.preference: must be > 0";
+  }
+  if (!conditions.empty() && !(trial_s >= 0.5)) return "trial_s: must be ≥ 0.5";
   return "";
 }
 
@@ -82,6 +89,7 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
   const double dt = 1.0 / o.rate_hz;
   const Vec3d eye_pos[2] = {Vec3d(-0.0315, 0, 0), Vec3d(0.0315, 0, 0)};
   int index = 0;
+  std::string trials_csv = "participant,trial,condition,start_s,end_s\n";
   for (const SimulatedGroup& group : o.groups) {
     for (int k = 0; k < group.participants; ++k, ++index) {
       std::mt19937_64 g(static_cast<std::uint64_t>(o.seed) * 1'000'003ULL +
@@ -108,10 +116,20 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
                      zfront + dist + 0.05 * std::sin(0.3 * t + phase));
       };
       // The plan: fixations on visible product points, saccades between them.
-      std::vector<double> weight(products.size());
-      double total = 0;
-      for (std::size_t i = 0; i < products.size(); ++i)
-        total += weight[i] = products[i].kind == group.preferred_kind ? group.preference : 1.0;
+      // The choice weights: the group's preference, or in a condition with its own, that one's.
+      auto weights = [&](const std::string& kind, double preference) {
+        std::vector<double> w(products.size());
+        for (std::size_t i = 0; i < products.size(); ++i) w[i] = products[i].kind == kind ? preference : 1.0;
+        return w;
+      };
+      std::vector<std::vector<double>> weight_of = {weights(group.preferred_kind, group.preference)};
+      for (const SimulatedCondition& c : o.conditions)
+        weight_of.push_back(c.preferred_kind.empty() ? weight_of[0] : weights(c.preferred_kind, c.preference));
+      // The condition at time t (0: the group's own, before the trials or without conditions).
+      auto condition_at = [&](double t) -> std::size_t {
+        if (o.conditions.empty() || t < cal_s) return 0;
+        return 1 + static_cast<std::size_t>(std::floor((t - cal_s) / o.trial_s)) % o.conditions.size();
+      };
       struct Fixation {
         double start, end;  // s
         Vec3d point, aim;   // the target, and where the head points meanwhile
@@ -141,6 +159,8 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
         // A product by preference, then a point on it that the eye line reaches.
         std::optional<scene::Hit> hit;
         std::size_t chosen = 0;
+        const std::vector<double>& weight = weight_of[condition_at(t)];
+        const double total = std::accumulate(weight.begin(), weight.end(), 0.0);
         for (int tries = 0; tries < 40 && !hit; ++tries) {
           double r = U01(g) * total;
           chosen = 0;
@@ -244,6 +264,13 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
       }
       for (const Fixation& x : plan) part.fixations += !x.node.empty();
       part.calibration_s = cal_s;
+      for (int trial = 0; !o.conditions.empty() && cal_s + trial * o.trial_s < total_s; ++trial) {
+        char row[256];
+        std::snprintf(row, sizeof row, "%s,%d,%s,%.3f,%.3f\n", part.id.c_str(), trial + 1,
+                      o.conditions[static_cast<std::size_t>(trial) % o.conditions.size()].name.c_str(),
+                      cal_s + trial * o.trial_s, std::min(total_s, cal_s + (trial + 1) * o.trial_s));
+        trials_csv += row;
+      }
       const fs::path pdir = fs::path(dir) / part.id;
       fs::create_directories(pdir, ec);
       if (ec) return IoError(pdir.string() + ": cannot create the folder: " + ec.message());
@@ -262,6 +289,11 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
        "): groups prefer one kind of product each.\n";
   y += "study: supermarket\n";
   y += "scene:\n  file: " + scene_rel + "\n  targets: [\"" + o.node_prefix + "*\"]\n";
+  if (!o.conditions.empty()) {
+    REGARD_RETURN_IF_ERROR(WriteFileAtomically(fs::path(dir) / "trials.csv", trials_csv));
+    y += "defaults:\n  trials: {table: trials.csv}   # trials of " + std::to_string(o.trial_s) +
+         " s taking the conditions in turn\n";
+  }
   y += "participants:\n";
   for (const SimulatedParticipant& p : out.participants) {
     y += "  - id: " + p.id + "\n";
@@ -279,7 +311,10 @@ Result<SimulatedStudy> SimulateStudy(const std::string& scene_path, const std::s
        "exact}\n";
   y += "subgroups:\n";
   for (const SimulatedGroup& g : o.groups) y += "  " + g.name + "s: group == \"" + g.name + "\"\n";
-  if (o.groups.size() >= 2) y += "comparisons:\n  - [" + o.groups[0].name + "s, " + o.groups[1].name + "s]\n";
+  if (o.groups.size() >= 2 || o.conditions.size() >= 2) y += "comparisons:\n";
+  if (o.groups.size() >= 2) y += "  - [" + o.groups[0].name + "s, " + o.groups[1].name + "s]\n";
+  if (o.conditions.size() >= 2)
+    y += "  - {conditions: [" + o.conditions[0].name + ", " + o.conditions[1].name + "]}   # within participants\n";
   y += "statistics: {permutations: 200, seed: 1}\n";
   out.study_file = (fs::path(dir) / "study.yaml").string();
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(out.study_file, y));

@@ -612,6 +612,38 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
   }
 }
 
+// A within-subject comparison: {conditions: [a, b], subgroup: name (default all)}.
+void ReadWithin(const YAML::Node& n, const std::string& key, const std::vector<std::string>& names,
+                const std::set<std::string>& failed, Checker& c, Study* s) {
+  if (!c.Map(n, key, {"conditions", "subgroup"})) return;
+  const YAML::Node conds = n["conditions"];
+  if (!conds || !conds.IsSequence() || conds.size() != 2 || !conds[0].IsScalar() || !conds[1].IsScalar() ||
+      conds[0].Scalar().empty() || conds[1].Scalar().empty())
+    return c.Error(conds ? conds : n, key + ".conditions",
+                   "expected a pair of condition names, [a, b], got " + (conds ? Checker::Kind(conds) : "nothing"));
+  Comparison comp;
+  comp.condition_a = conds[0].Scalar(), comp.condition_b = conds[1].Scalar();
+  if (comp.condition_a == comp.condition_b)
+    return c.Error(conds, key + ".conditions", "compares condition '" + comp.condition_a + "' with itself");
+  std::string group = "all";
+  c.Text(n, key, "subgroup", &group);
+  const auto it = std::find(names.begin(), names.end(), group);
+  if (it == names.end()) {
+    if (!failed.count(group))
+      c.Error(n["subgroup"] ? n["subgroup"] : n, key + ".subgroup",
+              "no subgroup named '" + group + "' (subgroups: " + Join(names) + ")" + DidYouMean(group, names));
+    return;
+  }
+  comp.a = comp.b = static_cast<std::size_t>(it - names.begin());
+  bool trials = false;
+  for (std::size_t m : s->subgroups[comp.a].members) trials |= s->participants[m].trials.kind != TrialSource::Kind::kNone;
+  if (!trials)
+    return c.Error(n, key,
+                   "compares conditions, but no participant of '" + group +
+                       "' has trials (participants[].trials gives them, with their conditions)");
+  s->comparisons.push_back(comp);
+}
+
 void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
   std::set<std::string> known;
   for (const Participant& p : s->participants)
@@ -664,8 +696,14 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
   for (std::size_t i = 0; i < cmp.size(); ++i) {
     const YAML::Node pair = cmp[i];
     const std::string key = "comparisons[" + std::to_string(i) + "]";
+    if (pair.IsMap()) {
+      ReadWithin(pair, key, names, failed, c, s);
+      continue;
+    }
     if (!pair.IsSequence() || pair.size() != 2 || !pair[0].IsScalar() || !pair[1].IsScalar()) {
-      c.Error(pair, key, "expected a pair of subgroup names, [a, b], got " + Checker::Kind(pair));
+      c.Error(pair, key,
+              "expected a pair of subgroup names, [a, b], or {conditions: [a, b], subgroup: name}, got " +
+                  Checker::Kind(pair));
       continue;
     }
     Comparison comp;

@@ -237,25 +237,92 @@ void PermutationTest(const Study& study, const Sparse& sparse, const std::vector
     if (std::isfinite(c->rows[r].js_tested)) c->rows[r].p = (p_add + exceed[r]) / p_den;
 }
 
-// Comparison `cmp`: per target and over the whole scene, the similarity of the two subgroups'
-// mean maps, the permutation test of their Jensen–Shannon divergence over viewers, and the
-// difference of the means.
-ComparisonFigures Compare(const Study& study, const Comparison& cmp, const StudySummary& f, const Sparse& sparse) {
-  ComparisonFigures c;
-  c.a = cmp.a, c.b = cmp.b;
-  c.name = study.subgroups[cmp.a].name + "-vs-" + study.subgroups[cmp.b].name;
-  const std::vector<std::size_t>&a = f.subgroups[cmp.a].members, &b = f.subgroups[cmp.b].members;
+// The within-subject test of every row: per participant its two conditions' maps of the row.
+void PairedTests(const Study& study, const Sparse& sparse, ComparisonFigures* c) {
+  c->testable = !c->units_a.empty() && study.permutations > 0;
+  for (ComparisonRow& r : c->rows) {
+    std::vector<std::vector<double>> a, b;
+    for (std::size_t k = 0; k < c->units_a.size(); ++k)
+      a.push_back(MeanOf(sparse, {c->units_a[k]}, r.target)), b.push_back(MeanOf(sparse, {c->units_b[k]}, r.target));
+    const PairedTest t = PairedPermutationTest(a, b, c->testable ? study.permutations : 0, study.seed);
+    r.js_tested = t.js;
+    r.p = t.p;
+    if (t.flips > 0) c->exact = t.exact, c->splits = t.flips;
+  }
+}
+
+// The mean of the units `who` per target, as `empty` is laid out.
+heatmap::AttentionSet MeanSet(const std::vector<std::size_t>& who, const std::vector<Maps>& maps,
+                              const heatmap::AttentionSet& empty) {
+  heatmap::AttentionSet sum = SumOf(who, maps, empty), mean = empty;
+  for (std::size_t t = 0; t < sum.textures.size() && !who.empty(); ++t) {
+    const int r = mean.textures[t].resolution();
+    for (int y = 0; y < r; ++y)
+      for (int x = 0; x < r; ++x)
+        if (const double v = sum.textures[t].At(x, y); v != 0)
+          mean.textures[t].Add(x, y, v / static_cast<double>(who.size()));
+  }
+  return mean;
+}
+
+// The two sides of comparison `cmp`: a subgroup each (between), or within one subgroup its
+// members' attention in either condition, read from their condition folders into f->maps.
+Status Sides(const Study& study, const Comparison& cmp, const fs::path& out, StudySummary* f, ComparisonFigures* c) {
+  const Subgroup &A = study.subgroups[cmp.a], &B = study.subgroups[cmp.b];
+  c->a = cmp.a, c->b = cmp.b;
+  if (!cmp.within()) {
+    c->name = A.name + "-vs-" + B.name;
+    c->label_a = A.name, c->label_b = B.name;
+    c->about_a = A.filter.expression(), c->about_b = B.filter.expression();
+    c->units_a = f->subgroups[cmp.a].members, c->units_b = f->subgroups[cmp.b].members;
+    c->mean_a = f->subgroups[cmp.a].mean, c->mean_b = f->subgroups[cmp.b].mean;
+    return OkStatus();
+  }
+  c->paired = true;
+  // Conditions are named by the data (markers, tables): the folder gets a safe name.
+  c->name = SafeFileName((A.name == "all" ? std::string() : A.name + ".") + cmp.condition_a + "-vs-" +
+                         cmp.condition_b);
+  c->label_a = cmp.condition_a, c->label_b = cmp.condition_b;
+  const std::string of = A.name == "all" ? std::string("every participant") : "subgroup " + A.name;
+  c->about_a = "condition " + cmp.condition_a + " of " + of;
+  c->about_b = "condition " + cmp.condition_b + " of " + of;
+  for (std::size_t i : f->subgroups[cmp.a].members) {
+    bool in_a = false, in_b = false;
+    for (const TrialFigures& t : f->participants[i].trials)
+      in_a |= t.condition == cmp.condition_a, in_b |= t.condition == cmp.condition_b;
+    if (!in_a || !in_b) continue;  // a participant without both conditions has no pair
+    const fs::path att = out / "participants" / study.participants[i].id / "attention";
+    for (const std::string* cond : {&cmp.condition_a, &cmp.condition_b}) {
+      Maps m(f->empty.textures.size());
+      REGARD_RETURN_IF_ERROR(ReadMaps(ConditionFolder(att, *cond), f->empty, &m));
+      (cond == &cmp.condition_a ? c->units_a : c->units_b).push_back(f->maps.size());
+      f->maps.push_back(std::move(m));
+    }
+  }
+  c->mean_a = MeanSet(c->units_a, f->maps, f->empty);
+  c->mean_b = MeanSet(c->units_b, f->maps, f->empty);
+  return OkStatus();
+}
+
+// Comparison `c` (its sides set): per target and over the whole scene, the similarity of the two
+// sides' mean maps, the permutation test of their Jensen–Shannon divergence (over viewers, or
+// within viewers), and the difference of the means.
+void Compare(const Study& study, const StudySummary& f, const Sparse& sparse, ComparisonFigures* cp) {
+  ComparisonFigures& c = *cp;
+  const std::vector<std::size_t>&a = c.units_a, &b = c.units_b;
   const std::size_t T = f.empty.textures.size();
   for (std::size_t t = 0; t < T; ++t)
     if (!sparse.texels[t].empty()) c.rows.push_back({t, f.empty.names[t], {}, kNaN, kNaN});
   c.rows.push_back({kObjectsRow, "objects", {}, kNaN, kNaN});
   c.rows.push_back({kSceneRow, "scene", {}, kNaN, kNaN});
-  PermutationTest(study, sparse, a, b, &c);
+  if (c.paired)
+    PairedTests(study, sparse, &c);
+  else
+    PermutationTest(study, sparse, a, b, &c);
   std::vector<double> target_p;
   for (std::size_t r = 0; r + 2 < c.rows.size(); ++r) target_p.push_back(c.rows[r].p);
   const std::vector<double> q = BenjaminiHochberg(target_p), holm = Holm(target_p);
   for (std::size_t r = 0; r + 2 < c.rows.size(); ++r) c.rows[r].q = q[r], c.rows[r].p_holm = holm[r];
-  const heatmap::AttentionSet &ma = f.subgroups[cmp.a].mean, &mb = f.subgroups[cmp.b].mean;
   c.difference = f.empty;
   for (ComparisonRow& r : c.rows) {
     if (r.target == kSceneRow || r.target == kObjectsRow) {
@@ -268,15 +335,18 @@ ComparisonFigures Compare(const Study& study, const Comparison& cmp, const Study
     const int res = diff.resolution();
     for (int y = 0; y < res; ++y)
       for (int x = 0; x < res; ++x) {
-        const double v = ma.textures[t].At(x, y) - mb.textures[t].At(x, y);
+        const double v = c.mean_a.textures[t].At(x, y) - c.mean_b.textures[t].At(x, y);
         c.diff_top = std::max(c.diff_top, std::abs(v));
         if (v != 0) diff.Add(x, y, v);
       }
   }
-  return c;
 }
 
 }  // namespace
+
+fs::path ConditionFolder(const fs::path& attention, const std::string& condition) {
+  return attention / "conditions" / SafeFileName(condition);
+}
 
 heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vector<Maps>& maps,
                             const heatmap::AttentionSet& empty) {
@@ -346,14 +416,7 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
     for (std::size_t i : sg.members)
       if (std::find(f.ok.begin(), f.ok.end(), i) != f.ok.end()) g.members.push_back(i);
     g.sum = SumOf(g.members, f.maps, f.empty);
-    g.mean = f.empty;
-    for (std::size_t t = 0; t < T && !g.members.empty(); ++t) {
-      const int r = g.mean.textures[t].resolution();
-      for (int y = 0; y < r; ++y)
-        for (int x = 0; x < r; ++x)
-          if (const double v = g.sum.textures[t].At(x, y); v != 0)
-            g.mean.textures[t].Add(x, y, v / static_cast<double>(g.members.size()));
-    }
+    g.mean = MeanSet(g.members, f.maps, f.empty);
     g.objects = SubgroupObjects(g.members, f.participants, objects);
     f.subgroups.push_back(std::move(g));
   }
@@ -361,8 +424,11 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
     for (const auto& t : g.mean.textures) all_means.push_back(&t);
   f.top_mean = heatmap::TopValue(all_means, study.pipeline.color);
 
+  f.comparisons.resize(study.comparisons.size());
+  for (std::size_t k = 0; k < study.comparisons.size(); ++k)
+    REGARD_RETURN_IF_ERROR(Sides(study, study.comparisons[k], out, &f, &f.comparisons[k]));
   const Sparse sparse = MakeSparse(f.maps, T, f.texel_area);
-  for (const Comparison& cmp : study.comparisons) f.comparisons.push_back(Compare(study, cmp, f, sparse));
+  for (ComparisonFigures& c : f.comparisons) Compare(study, f, sparse, &c);
   return f;
 }
 

@@ -93,8 +93,17 @@ struct ComparisonRow {
 };
 
 struct ComparisonFigures {
-  std::string name;             // "<a>-vs-<b>"
-  std::size_t a = 0, b = 0;     // indices into Study::subgroups
+  std::string name;             // "<a>-vs-<b>" (within a subgroup other than all: "<subgroup>.<a>-vs-<b>")
+  std::size_t a = 0, b = 0;     // indices into Study::subgroups (within: both the subgroup's)
+  // Within-subject (Comparison::within): each side is the members' attention in one condition,
+  // paired by participant, and the test flips conditions inside each participant.
+  bool paired = false;
+  std::string label_a, label_b;  // the subgroups' names, or the conditions'
+  std::string about_a, about_b;  // who each side is: the subgroup's filter, or "condition X of ..."
+  // The units whose maps each side averages: participants (between), or a participant's attention
+  // in one condition (StudySummary::maps beyond the participants'), units_a[k] paired with units_b[k].
+  std::vector<std::size_t> units_a, units_b;
+  heatmap::AttentionSet mean_a, mean_b;  // within: the sides' means (between: the subgroups' own)
   bool disjoint = true;         // the subgroups share no member
   bool testable = false;        // a permutation test was run
   bool exact = false;           // over every split of the viewers (else random splits)
@@ -112,7 +121,8 @@ struct StudySummary {
   std::vector<std::vector<std::uint8_t>> coverage;  // per target: its charts' texels
   std::vector<double> texel_area;                    // per target (m², TexelArea)
   std::vector<std::string> scene_warnings;  // the loader's, the target selection's and the baker's
-  std::vector<Maps> maps;                   // per participant
+  // Per participant, then (for comparisons within participants) per participant and condition.
+  std::vector<Maps> maps;
   std::vector<ParticipantFigures> participants;  // per participant (empty where not done)
   // Every object a participant could have looked at (each target's nodes) and any other anyone
   // did look at, sorted: the rows of every per-object table, zeros included.
@@ -121,6 +131,10 @@ struct StudySummary {
   double top_mean = 0;  // the colour scale's top, shared by every subgroup's mean
   std::vector<ComparisonFigures> comparisons;
 };
+
+// A participant's attention in one condition, beside its attention folder's own files:
+// attention/conditions/<condition>/.
+std::filesystem::path ConditionFolder(const std::filesystem::path& attention, const std::string& condition);
 
 // Sums of the participants `who` per target, as `empty` (the summary's) is laid out.
 heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vector<Maps>& maps,

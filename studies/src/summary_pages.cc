@@ -400,8 +400,8 @@ Status Pages::Subgroup(std::size_t g) {
 // The comparison's difference textures, scene and renders, its report.html and its rows of the
 // index and run.json.
 Status Pages::Comparison(const ComparisonFigures& c) {
-  const studies::Subgroup &A = study_.subgroups[c.a], &B = study_.subgroups[c.b];
-  const std::vector<std::size_t>&a = f_.subgroups[c.a].members, &b = f_.subgroups[c.b].members;
+  const std::string &A = c.label_a, &B = c.label_b;
+  const std::vector<std::size_t>&a = c.units_a, &b = c.units_b;
   const fs::path dir = out_ / "comparisons" / c.name;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -425,7 +425,7 @@ Status Pages::Comparison(const ComparisonFigures& c) {
       const heatmap::AttentionTexture& diff = c.difference.textures[t];
       REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionExr(
           diff, (dir / (SafeFileName(r.object) + ".diff.exr")).string(),
-          {{"units", "seconds of attention per texel per viewer: mean of " + A.name + " minus mean of " + B.name},
+          {{"units", "seconds of attention per texel per viewer: mean of " + A + " minus mean of " + B},
            {"target", r.object},
            {"study_hash", summary_.study_hash},
            {"version", REGARD_VERSION}}));
@@ -436,9 +436,12 @@ Status Pages::Comparison(const ComparisonFigures& c) {
                                                          f_.coverage[t], /*emissive=*/true));
       compared.push_back(t);
       images.clear();
-      for (const fs::path& file : {out_ / "subgroups" / A.name / (SafeFileName(r.object) + ".png"),
-                                   out_ / "subgroups" / B.name / (SafeFileName(r.object) + ".png"), diff_png}) {
-        auto png = ReadWholeFile(file);
+      // Between subgroups, their own pictures (one colour scale); within, the difference only.
+      const fs::path none;
+      for (const fs::path& file :
+           {c.paired ? none : out_ / "subgroups" / A / (SafeFileName(r.object) + ".png"),
+            c.paired ? none : out_ / "subgroups" / B / (SafeFileName(r.object) + ".png"), diff_png}) {
+        auto png = file.empty() ? Result<std::string>(NotFound("")) : ReadWholeFile(file);
         images += "<td>" + (png.ok() ? PngImage(*png, file.filename().string(), 96) : std::string()) + "</td>";
       }
     }
@@ -446,34 +449,44 @@ Status Pages::Comparison(const ComparisonFigures& c) {
              "</td><td>" + Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" + Cell(s.js) + "</td><td>" +
              Cell(r.p, 3) + "</td><td>" + Cell(r.q, 3) + (r.q <= 0.05 ? " ✓" : "") + "</td></tr>";
   }
-  const std::size_t viewers = a.size() + b.size();
-  std::string note =
-      c.exact ? "Exact permutation test: all " + Cell(c.splits, 0) + " splits of the " + std::to_string(viewers) +
-                    " viewers between the subgroups; p is the share of splits whose JS is at least the "
-                    "observed one."
-      : c.testable
-          ? std::to_string(study_.permutations) + " random splits of the " + std::to_string(viewers) +
-                " viewers between the subgroups (seed " + std::to_string(study_.seed) +
-                "); p = (1 + splits whose JS is at least the observed one) / (1 + splits)."
-          : std::string(c.disjoint ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
-                                   : "No permutation test: the subgroups share members.");
+  const std::size_t viewers = c.paired ? a.size() : a.size() + b.size();
+  std::string note;
+  if (c.paired)
+    note = !c.testable ? std::string("No permutation test (no participant has trials in both conditions, or "
+                                     "statistics.permutations is 0).")
+           : c.exact   ? "Exact within-subject permutation test: all " + Cell(c.splits, 0) + " ways of swapping the " +
+                           std::to_string(viewers) +
+                           " participants' two conditions; p is the share whose JS is at least the observed one."
+                       : std::to_string(study_.permutations) + " random swaps of the " + std::to_string(viewers) +
+                           " participants' two conditions (seed " + std::to_string(study_.seed) +
+                           "); p = (1 + swaps whose JS is at least the observed one) / (1 + swaps).";
+  else
+    note = c.exact ? "Exact permutation test: all " + Cell(c.splits, 0) + " splits of the " + std::to_string(viewers) +
+                         " viewers between the subgroups; p is the share of splits whose JS is at least the "
+                         "observed one."
+           : c.testable
+               ? std::to_string(study_.permutations) + " random splits of the " + std::to_string(viewers) +
+                     " viewers between the subgroups (seed " + std::to_string(study_.seed) +
+                     "); p = (1 + splits whose JS is at least the observed one) / (1 + splits)."
+               : std::string(c.disjoint ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
+                                        : "No permutation test: the subgroups share members.");
   REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir, ".diff.emissive.png", "difference ", compared));
   REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_difference.glb").string()));
   if (c.diff_top > 0)
     views_.push_back({{"key", "difference:" + c.name},
                       {"kind", "difference"},
-                      {"label", A.name + " − " + B.name},
+                      {"label", A + " − " + B},
                       {"glb", "comparisons/" + c.name + "/scene_difference.glb"},
                       {"page", "comparisons/" + c.name + "/viewer.html"},
                       {"top", Number(c.diff_top)},
-                      {"units", "seconds per texel and viewer: red where " + A.name + " looked more, blue where " +
-                                    B.name + " did"},
+                      {"units", "seconds per texel and viewer: red where " + A + " looked more, blue where " +
+                                    B + " did"},
                       {"units_short", "s"},
                       {"signed", true},
-                      {"stats_from", {"subgroup:" + A.name, "subgroup:" + B.name}}});
+                      {"stats_from", c.paired ? json::array() : json::array({"subgroup:" + A, "subgroup:" + B})}});
   // The same views of both subgroups and of their difference.
   std::string pictures_html;
-  if (c.diff_top > 0) {
+  if (c.diff_top > 0 && !c.paired) {
     // The subgroups' pictures (same cameras, same scale) as their own folders hold them.
     const std::vector<fs::path>&pa = subgroup_pictures_[c.a], &pb = subgroup_pictures_[c.b];
     REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd, renders_.Write(c.difference, c.diff_top, true, dir / "renders"));
@@ -482,35 +495,38 @@ Status Pages::Comparison(const ComparisonFigures& c) {
                        renders_.Figures({pb[k]}, 320, k) + "</td><td>" + renders_.Figures({pd[k]}, 320, k) +
                        "</td></tr>";
     if (!pictures_html.empty())
-      pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A.name) + "</th><th>" + Escape(B.name) +
-                      "</th><th>" + Escape(A.name) + " − " + Escape(B.name) + "</th></tr>" + pictures_html +
-                      "</table>";
+      pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A) + "</th><th>" + Escape(B) + "</th><th>" +
+                      Escape(A) + " − " + Escape(B) + "</th></tr>" + pictures_html + "</table>";
   }
+  const std::string sides =
+      c.paired ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " + std::to_string(a.size()) +
+                     " participants (those with trials in both)."
+               : Escape(A) + ": " + Escape(c.about_a) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B) +
+                     ": " + Escape(c.about_b) + " (" + std::to_string(b.size()) + " viewers).";
   const std::string body =
-      "<h1>" + Escape(A.name) + " vs " + Escape(B.name) + "</h1><p>" + Escape(A.name) + ": " +
-      Escape(A.filter.expression()) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B.name) + ": " +
-      Escape(B.filter.expression()) + " (" + std::to_string(b.size()) + " viewers).</p><p class=\"note\">" +
-      Escape(note) + " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " +
-      Escape(A.name) + " looked more, blue where " + Escape(B.name) + " did (full colour: " + Cell(c.diff_top, 4) +
+      "<h1>" + Escape(A) + " vs " + Escape(B) + "</h1><p>" + sides + "</p><p class=\"note\">" + Escape(note) +
+      " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " + Escape(A) +
+      " looked more, blue where " + Escape(B) + " did (full colour: " + Cell(c.diff_top, 4) +
       " s per texel and viewer). q: the targets' p-values adjusted for testing them all at once "
       "(Benjamini–Hochberg; ✓ where q ≤ 0.05, a false discovery rate of 5 %; similarity.csv also has Holm's "
       "adjusted p).</p>"
       "<table><tr><th>target</th><th>" +
-      Escape(A.name) + "</th><th>" + Escape(B.name) + "</th><th>" + Escape(A.name) + " − " + Escape(B.name) +
+      Escape(A) + "</th><th>" + Escape(B) + "</th><th>" + Escape(A) + " − " + Escape(B) +
       "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th><th>q</th></tr>" + table +
       "</table>" + pictures_html + renders_note_ + (c.diff_top > 0 ? ViewerFrame("viewer.html") : std::string());
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + c.name, body)));
   comparisons_.push_back({{"comparison", c.name},
-                          {"a", A.name},
-                          {"b", B.name},
+                          {"kind", c.paired ? "within" : "between"},
+                          {"a", A},
+                          {"b", B},
                           {"viewers_a", a.size()},
                           {"viewers_b", b.size()},
                           {"permutations", c.testable ? (c.exact ? c.splits : study_.permutations) : 0},
                           {"exact", c.exact},
                           {"objects", jrows}});
   const ComparisonRow &ro = c.objects_row(), &rs = c.scene_row();
-  comparison_rows_ += "<tr><td><a href=\"comparisons/" + Escape(c.name) + "/report.html\">" + Escape(A.name) +
-                      " vs " + Escape(B.name) + "</a></td><td>" + Cell(ro.js_tested) + "</td><td>" + Cell(ro.p) +
+  comparison_rows_ += "<tr><td><a href=\"comparisons/" + Escape(c.name) + "/report.html\">" + Escape(A) +
+                      " vs " + Escape(B) + (c.paired ? " (within)" : "") + "</a></td><td>" + Cell(ro.js_tested) + "</td><td>" + Cell(ro.p) +
                       "</td><td>" + Cell(rs.js_tested) + "</td><td>" + Cell(rs.p) + "</td></tr>";
   return OkStatus();
 }

@@ -108,11 +108,11 @@ std::string SubgroupObjectsCsv(const Study& study, const StudySummary& f) {
 }
 
 // Per comparison × object (each target, "objects", "scene") × measure.
-std::string SimilarityCsv(const Study& study, const StudySummary& f) {
+std::string SimilarityCsv(const StudySummary& f) {
   std::string csv = "comparison,a,b,object,measure,value\n";
   for (const ComparisonFigures& c : f.comparisons) {
     const std::string lead =
-        Csv(c.name) + "," + Csv(study.subgroups[c.a].name) + "," + Csv(study.subgroups[c.b].name) + ",";
+        Csv(c.name) + "," + Csv(c.label_a) + "," + Csv(c.label_b) + ",";
     for (const ComparisonRow& r : c.rows) {
       const Similarity& s = r.similarity;
       for (const auto& [k, v] : std::vector<std::pair<std::string, double>>{
@@ -136,7 +136,7 @@ Status WriteSummaryTables(const Study& study, const StudySummary& f, const RunSu
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "objects.csv", ObjectsCsv(study, f)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "trials.csv", TrialsCsv(study, f)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "subgroup_objects.csv", SubgroupObjectsCsv(study, f)));
-  REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "similarity.csv", SimilarityCsv(study, f)));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "similarity.csv", SimilarityCsv(f)));
   return WriteFileAtomically(tables / "provenance.json", Provenance(study, summary).dump(2));
 }
 

@@ -26,6 +26,14 @@ struct SimulatedGroup {
   int participants = 3;
 };
 
+// A condition of a within-subject design: with its own preferred kind, every participant prefers
+// that kind in it instead of its group's (a planted within-subject effect); without, the group's.
+struct SimulatedCondition {
+  std::string name;
+  std::string preferred_kind;
+  double preference = 4.0;
+};
+
 struct StudySimulationOptions {
   std::uint32_t seed = 1;
   std::vector<SimulatedGroup> groups = {{"expert", "can", 4.0, 3}, {"novice", "cereal", 4.0, 3}};
@@ -40,6 +48,11 @@ struct StudySimulationOptions {
   double tracker_error_deg = 1.0;
   bool calibrate = true;
   std::string node_prefix = "product_";
+  // Conditions: each walk is cut into trials of trial_s that take the conditions in turn (A, B, A,
+  // B, ...), written as <dir>/trials.csv; the study file reads it (defaults.trials) and compares
+  // the first two conditions within participants.
+  std::vector<SimulatedCondition> conditions;
+  double trial_s = 5.0;
   std::string Check() const;  // "" or "field: rule"
 };
 

@@ -79,8 +79,12 @@ struct Subgroup {
   std::vector<std::size_t> members;  // indices into Study::participants
 };
 
+// Between two subgroups (a, b), or, with conditions, within subgroup a: each of its participants
+// with trials in both conditions, its attention in condition_a against its own in condition_b.
 struct Comparison {
-  std::size_t a = 0, b = 0;  // indices into Study::subgroups
+  std::size_t a = 0, b = 0;  // indices into Study::subgroups (b unused within)
+  std::string condition_a, condition_b;  // both set: within-subject
+  bool within() const { return !condition_a.empty(); }
 };
 
 struct Study {
