@@ -39,6 +39,14 @@ if(REGARD_BUILD_TESTS)
   endforeach()
 endif()
 
+# docs/your-own-study.md, every shell block of it, run as a researcher would (skipped without the
+# shared data).
+add_test(NAME Docs.YourOwnStudyWalkthroughRuns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walkthrough_test.sh $<TARGET_FILE:regard>
+                 ${PROJECT_SOURCE_DIR}/docs/your-own-study.md ${CMAKE_CURRENT_BINARY_DIR}/walkthrough
+                 ${PROJECT_SOURCE_DIR}/../shared/data)
+set_tests_properties(Docs.YourOwnStudyWalkthroughRuns PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # The web viewer in a real browser (Debian's Chromium, Playwright): a small simulated study run,
 # then its pages checked (viewer/test/browser_test.mjs). Skipped (77) where Chromium is missing;
 # not in the sanitizer build (it tests the pages, not the C++).
