@@ -653,6 +653,28 @@ TEST(RunStudy, AWithinSubjectComparisonFindsThePlantedConditionEffect) {
   }
   ASSERT_EQ(jar.size(), 6u);
   for (const auto& [who, by] : jar) EXPECT_GT(by.at("B"), by.at("A")) << who;
+  // Each subgroup's sums per condition, and its members' measures per condition: the experts'
+  // mean dwell on jars is higher in B, and it is the mean of the members' own (objects.csv).
+  EXPECT_TRUE(fs::is_directory(fs::path(ro.out) / "subgroups" / "experts" / "conditions" / "B"));
+  std::ifstream sub(fs::path(ro.out) / "tables" / "subgroup_objects.csv");
+  std::getline(sub, line);
+  EXPECT_EQ(line, "subgroup,condition,object,measure,n,mean,sd");
+  std::map<std::string, double> expert_jar;  // condition -> sum over jars of the mean dwell
+  while (std::getline(sub, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_EQ(c.size(), 7u) << line;
+    if (c[0] == "experts" && c[3] == "dwell_s" && c[2].find("_jar") != std::string::npos) {
+      EXPECT_EQ(c[4], "3") << line;
+      expert_jar[c[1]] += std::stod(c[5]);
+    }
+  }
+  double from_members_b = 0;
+  for (const auto& [who, by] : jar)
+    if (who.rfind("expert", 0) == 0) from_members_b += by.at("B") / 3;
+  EXPECT_GT(expert_jar["B"], expert_jar["A"]);
+  EXPECT_NEAR(expert_jar["B"], from_members_b, 1e-6);
   // The report says what was tested.
   auto page = ReadWholeFile(fs::path(ro.out) / "comparisons" / "A-vs-B" / "report.html");
   ASSERT_TRUE(page.ok());

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <random>
 #include <set>
@@ -146,6 +147,13 @@ ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, 
   for (const ViewingEvent& e : events)
     if (e.type == EventKind::kFixation) f.fixation_ms.push_back(1e3 * e.duration_s());
   if (in.trials) f.trials = TrialsOf(*in.trials, events, in.start, f.from, f.from + FromSeconds(f.analysed_s));
+  for (const Segment& t : in.trials ? *in.trials : std::vector<Segment>{}) {
+    if (t.condition.empty() || f.by_condition.count(t.condition)) continue;
+    std::vector<ViewingEvent> own;
+    for (const ViewingEvent& e : events)
+      if (e.condition == t.condition) own.push_back(e);
+    f.by_condition[t.condition] = MeasureObjects(own, std::max(t.start, f.from));  // trials in time order
+  }
   std::vector<double> sorted = f.fixation_ms;
   std::sort(sorted.begin(), sorted.end());
   if (!sorted.empty()) {
@@ -156,19 +164,22 @@ ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, 
 }
 
 // The subgroup's members' measures of each object, as mean and SD over the members.
-std::vector<SubgroupObject> SubgroupObjects(const std::vector<std::size_t>& members,
-                                            const std::vector<ParticipantFigures>& participants,
-                                            const std::set<std::string>& objects) {
+// `of(i)`: participant i's objects (over its whole analysed part, or in one condition).
+std::vector<SubgroupObject> SubgroupObjects(
+    const std::vector<std::size_t>& members,
+    const std::function<const std::map<std::string, ObjectMeasures>&(std::size_t)>& of,
+    const std::set<std::string>& objects) {
   std::vector<SubgroupObject> out;
   for (const std::string& obj : objects) {
     SubgroupObject so{obj, {}, 0};
     std::map<std::string, std::vector<double>> values;
     for (std::size_t i : members) {
-      const auto it = participants[i].objects.find(obj);
-      const ObjectMeasures m = it == participants[i].objects.end() ? ObjectMeasures{} : it->second;
+      const std::map<std::string, ObjectMeasures>& own = of(i);
+      const auto it = own.find(obj);
+      const ObjectMeasures m = it == own.end() ? ObjectMeasures{} : it->second;
       for (const auto& [k, v] : MeasureList(m))
         if (std::isfinite(v)) values[k].push_back(v);
-      so.lookers += it != participants[i].objects.end() && it->second.dwell_s > 0;
+      so.lookers += it != own.end() && it->second.dwell_s > 0;
     }
     for (const auto& [k, zero] : MeasureList(ObjectMeasures{})) {
       const std::vector<double>& v = values[k];
@@ -266,8 +277,8 @@ heatmap::AttentionSet MeanSet(const std::vector<std::size_t>& who, const std::ve
 }
 
 // The two sides of comparison `cmp`: a subgroup each (between), or within one subgroup its
-// members' attention in either condition, read from their condition folders into f->maps.
-Status Sides(const Study& study, const Comparison& cmp, const fs::path& out, StudySummary* f, ComparisonFigures* c) {
+// members' attention in either condition (their condition units).
+Status Sides(const Study& study, const Comparison& cmp, StudySummary* f, ComparisonFigures* c) {
   const Subgroup &A = study.subgroups[cmp.a], &B = study.subgroups[cmp.b];
   c->a = cmp.a, c->b = cmp.b;
   if (!cmp.within()) {
@@ -287,17 +298,10 @@ Status Sides(const Study& study, const Comparison& cmp, const fs::path& out, Stu
   c->about_a = "condition " + cmp.condition_a + " of " + of;
   c->about_b = "condition " + cmp.condition_b + " of " + of;
   for (std::size_t i : f->subgroups[cmp.a].members) {
-    bool in_a = false, in_b = false;
-    for (const TrialFigures& t : f->participants[i].trials)
-      in_a |= t.condition == cmp.condition_a, in_b |= t.condition == cmp.condition_b;
-    if (!in_a || !in_b) continue;  // a participant without both conditions has no pair
-    const fs::path att = out / "participants" / study.participants[i].id / "attention";
-    for (const std::string* cond : {&cmp.condition_a, &cmp.condition_b}) {
-      Maps m(f->empty.textures.size());
-      REGARD_RETURN_IF_ERROR(ReadMaps(ConditionFolder(att, *cond), f->empty, &m));
-      (cond == &cmp.condition_a ? c->units_a : c->units_b).push_back(f->maps.size());
-      f->maps.push_back(std::move(m));
-    }
+    const std::map<std::string, std::size_t>& units = f->participants[i].condition_unit;
+    const auto ua = units.find(cmp.condition_a), ub = units.find(cmp.condition_b);
+    if (ua == units.end() || ub == units.end()) continue;  // a participant without both conditions has no pair
+    c->units_a.push_back(ua->second), c->units_b.push_back(ub->second);
   }
   c->mean_a = MeanSet(c->units_a, f->maps, f->empty);
   c->mean_b = MeanSet(c->units_b, f->maps, f->empty);
@@ -402,6 +406,18 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
     f.ok.push_back(i);
     f.participants[i] = FiguresOf(study.participants[i], o, in[i]);
   }
+  // Each participant's attention in each of its conditions: units after the participants' maps.
+  std::set<std::string> conditions;
+  for (std::size_t i : f.ok) {
+    const fs::path att = out / "participants" / study.participants[i].id / "attention";
+    for (const auto& [cond, objects_in] : f.participants[i].by_condition) {
+      Maps m(T);
+      REGARD_RETURN_IF_ERROR(ReadMaps(ConditionFolder(att, cond), f.empty, &m));
+      f.participants[i].condition_unit[cond] = f.maps.size();
+      f.maps.push_back(std::move(m));
+      conditions.insert(cond);
+    }
+  }
 
   // Subgroups: sums, and the mean per member on one colour scale over all of them.
   std::set<std::string> objects;
@@ -417,7 +433,27 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
       if (std::find(f.ok.begin(), f.ok.end(), i) != f.ok.end()) g.members.push_back(i);
     g.sum = SumOf(g.members, f.maps, f.empty);
     g.mean = MeanSet(g.members, f.maps, f.empty);
-    g.objects = SubgroupObjects(g.members, f.participants, objects);
+    g.objects = SubgroupObjects(
+        g.members, [&](std::size_t i) -> const std::map<std::string, ObjectMeasures>& { return f.participants[i].objects; },
+        objects);
+    for (const std::string& cond : conditions) {
+      ConditionFigures cf;
+      cf.condition = cond;
+      std::vector<std::size_t> units;
+      for (std::size_t i : g.members)
+        if (const auto it = f.participants[i].condition_unit.find(cond); it != f.participants[i].condition_unit.end())
+          cf.members.push_back(i), units.push_back(it->second);
+      if (cf.members.empty()) continue;
+      cf.sum = SumOf(units, f.maps, f.empty);
+      cf.mean = MeanSet(units, f.maps, f.empty);
+      cf.objects = SubgroupObjects(
+          cf.members,
+          [&](std::size_t i) -> const std::map<std::string, ObjectMeasures>& {
+            return f.participants[i].by_condition.at(cond);
+          },
+          objects);
+      g.conditions.push_back(std::move(cf));
+    }
     f.subgroups.push_back(std::move(g));
   }
   for (const SubgroupFigures& g : f.subgroups)
@@ -426,7 +462,7 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
 
   f.comparisons.resize(study.comparisons.size());
   for (std::size_t k = 0; k < study.comparisons.size(); ++k)
-    REGARD_RETURN_IF_ERROR(Sides(study, study.comparisons[k], out, &f, &f.comparisons[k]));
+    REGARD_RETURN_IF_ERROR(Sides(study, study.comparisons[k], &f, &f.comparisons[k]));
   const Sparse sparse = MakeSparse(f.maps, T, f.texel_area);
   for (ComparisonFigures& c : f.comparisons) Compare(study, f, sparse, &c);
   return f;

@@ -55,6 +55,10 @@ struct ParticipantFigures {
   std::vector<double> fixation_ms;                               // each fixation's duration, in order
   double mean_ms = kNaN, median_ms = kNaN;
   std::vector<TrialFigures> trials;  // in time order; empty where the recording has none
+  // Per condition of its trials: the objects looked at in that condition's trials, times counted
+  // from the first of them (or the analysed part's start, if later).
+  std::map<std::string, std::map<std::string, ObjectMeasures>> by_condition;
+  std::map<std::string, std::size_t> condition_unit;  // its attention in each, in StudySummary::maps
 };
 
 // One measure of one object over a subgroup's members: an object a member never looked at counts
@@ -70,10 +74,19 @@ struct SubgroupObject {
   std::size_t lookers = 0;             // members who looked at it
 };
 
+// A subgroup in one condition: its members who have trials in it.
+struct ConditionFigures {
+  std::string condition;
+  std::vector<std::size_t> members;     // participants
+  heatmap::AttentionSet sum, mean;      // of their attention in the condition
+  std::vector<SubgroupObject> objects;  // their measures in the condition
+};
+
 struct SubgroupFigures {
   std::vector<std::size_t> members;  // the participants done, of the subgroup's
   heatmap::AttentionSet sum, mean;   // over its members; the mean per member
   std::vector<SubgroupObject> objects;  // StudySummary::objects' figures over the members
+  std::vector<ConditionFigures> conditions;  // the study's conditions in which any member has trials
 };
 
 // Where a comparison's statistics are taken: a target, every target's total ("objects": where in

@@ -360,6 +360,18 @@ Status Pages::Subgroup(std::size_t g) {
                  {"study_hash", summary_.study_hash},
                  {"version", REGARD_VERSION}};
   REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(fg.sum, f_.coverage, dir, wo));
+  // And in each condition: the members with trials in it, summed, on the same scale per member.
+  for (const ConditionFigures& cf : fg.conditions) {
+    heatmap::SetWriteOptions cw = wo;
+    cw.emissive = false;
+    cw.top = f_.top_mean * static_cast<double>(cf.members.size());
+    cw.metadata["condition"] = cf.condition;
+    cw.metadata["members"] = std::to_string(cf.members.size());
+    std::string who;
+    for (std::size_t i : cf.members) who += (who.empty() ? "" : ",") + study_.participants[i].id;
+    cw.metadata["viewers"] = who;
+    REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(cf.sum, f_.coverage, ConditionFolder(dir, cf.condition), cw));
+  }
   std::vector<std::size_t> every(f_.empty.textures.size());
   for (std::size_t t = 0; t < every.size(); ++t) every[t] = t;
   REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir, ".emissive.png", "attention ", every));

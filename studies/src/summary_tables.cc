@@ -96,14 +96,21 @@ std::string TrialsCsv(const Study& study, const StudySummary& f) {
   return csv;
 }
 
-// Per subgroup × object × measure: members counted, mean and SD.
+// Per subgroup × condition × object × measure: members counted, mean and SD; condition empty over
+// the whole analysed part, else over the members with trials in that condition.
 std::string SubgroupObjectsCsv(const Study& study, const StudySummary& f) {
-  std::string csv = "subgroup,object,measure,n,mean,sd\n";
-  for (std::size_t g = 0; g < f.subgroups.size(); ++g)
-    for (const SubgroupObject& o : f.subgroups[g].objects)
+  std::string csv = "subgroup,condition,object,measure,n,mean,sd\n";
+  auto rows = [&](const std::string& lead, const std::vector<SubgroupObject>& objects) {
+    for (const SubgroupObject& o : objects)
       for (const MeasureStats& m : o.measures)
-        csv += Csv(study.subgroups[g].name) + "," + Csv(o.object) + "," + m.measure + "," +
-               Csv(static_cast<double>(m.n)) + "," + Csv(m.mean) + "," + Csv(m.sd) + "\n";
+        csv += lead + Csv(o.object) + "," + m.measure + "," + Csv(static_cast<double>(m.n)) + "," + Csv(m.mean) + "," +
+               Csv(m.sd) + "\n";
+  };
+  for (std::size_t g = 0; g < f.subgroups.size(); ++g) {
+    const std::string name = Csv(study.subgroups[g].name) + ",";
+    rows(name + ",", f.subgroups[g].objects);
+    for (const ConditionFigures& c : f.subgroups[g].conditions) rows(name + Csv(c.condition) + ",", c.objects);
+  }
   return csv;
 }
 
