@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 
 #include <nlohmann/json.hpp>
@@ -146,6 +147,7 @@ void AddSimulateStudy(CLI::App& app) {
     std::string scene, out;
     studies::StudySimulationOptions options;
     int per_group = 3;
+    std::vector<std::string> conditions;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -160,8 +162,28 @@ void AddSimulateStudy(CLI::App& app) {
   cmd->add_option("--duration", args->options.duration_s, "seconds per recording")->capture_default_str();
   cmd->add_option("--noise-deg", args->options.noise_deg, "per-axis angular noise per eye")
       ->capture_default_str();
+  cmd->add_option("--conditions", args->conditions,
+                  "a within-subject design: conditions NAME[:KIND[:PREFERENCE]] that trials take in turn; with "
+                  "a KIND, everyone prefers it in that condition (e.g. --conditions A B:jar:8)")
+      ->type_name("CONDITION");
+  cmd->add_option("--trial-s", args->options.trial_s, "the trials' length with --conditions")->capture_default_str();
   cmd->callback([args] {
     for (studies::SimulatedGroup& g : args->options.groups) g.participants = args->per_group;
+    for (const std::string& c : args->conditions) {
+      studies::SimulatedCondition sc;
+      const std::size_t a = c.find(':'), b = a == std::string::npos ? a : c.find(':', a + 1);
+      sc.name = c.substr(0, a);
+      if (a != std::string::npos) sc.preferred_kind = c.substr(a + 1, b == std::string::npos ? b : b - a - 1);
+      if (b != std::string::npos) {
+        char* end = nullptr;
+        sc.preference = std::strtod(c.c_str() + b + 1, &end);
+        if (end == c.c_str() + b + 1 || *end != '\0')
+          return void(g_exit_code = Fail("simulate-study", InvalidArgument("--conditions " + c +
+                                                                           ": the preference after the second ':' "
+                                                                           "is not a number")));
+      }
+      args->options.conditions.push_back(sc);
+    }
     auto sim = studies::SimulateStudy(args->scene, args->out, args->options);
     if (!sim.ok()) {
       g_exit_code = Fail("simulate-study", sim.status());

@@ -509,6 +509,28 @@ TEST(Cli, BenchWritesTablesAndNamesAnUnknownTradeOff) {
   EXPECT_TRUE(std::filesystem::exists(out + "/bench.json"));
 }
 
+// simulate-study --conditions: trials that take the conditions in turn, a trials table and a
+// comparison within participants in the study file; a bad preference is named.
+TEST(Cli, SimulateStudyWithConditionsWritesItsTrialsAndTheirComparison) {
+  auto dir = regard::testing::TempDir();
+  const std::string shelf = (dir / "shelf.glb").string();
+  ASSERT_EQ(Regard("synth-scene " + shelf + " --bays 1 --products 12 --label-resolution 32").code, 0);
+  CliRun sim = Regard("simulate-study --scene " + shelf + " --out " + (dir / "study").string() +
+                      " --per-group 1 --duration 12 --conditions A B:jar:8 --trial-s 4");
+  ASSERT_EQ(sim.code, 0) << sim.out;
+  const std::string trials = regard::testing::ReadGunzip(dir / "study" / "trials.csv");
+  EXPECT_EQ(trials.substr(0, trials.find('\n')), "participant,trial,condition,start_s,end_s");
+  EXPECT_NE(trials.find("expert-01,2,B,15.750,19.750\n"), std::string::npos) << trials;
+  EXPECT_NE(trials.find("novice-01,3,A,19.750,23.750\n"), std::string::npos) << trials;
+  const std::string study = regard::testing::ReadGunzip(dir / "study" / "study.yaml");
+  EXPECT_NE(study.find("  trials: {table: trials.csv}"), std::string::npos) << study;
+  EXPECT_NE(study.find("  - {conditions: [A, B]}"), std::string::npos) << study;
+  CliRun bad = Regard("simulate-study --scene " + shelf + " --out " + (dir / "bad").string() + " --conditions A B:jar:x");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("--conditions B:jar:x: the preference after the second ':' is not a number"), std::string::npos)
+      << bad.out;
+}
+
 TEST(Cli, RunAStudyThenRunItAgainAndReportATypoWithItsLine) {
   auto dir = regard::testing::TempDir();
   const std::string shelf = (dir / "shop" / "shelf.glb").string();  // the folder is created

@@ -358,6 +358,15 @@ class Runner {
       wo.metadata["condition"] = cond;
       REGARD_RETURN_IF_ERROR(bake_into(own, internal::ConditionFolder(tmp, cond)));
     }
+    // And each trial's, where the study asks (outputs.trial_textures).
+    for (const Segment& trial : study.trial_textures ? data->trials : std::vector<Segment>{}) {
+      std::vector<ViewingEvent> own;
+      for (const ViewingEvent& e : data->events)
+        if (e.trial == trial.trial) own.push_back(e);
+      wo.metadata["condition"] = trial.condition;
+      wo.metadata["trial"] = trial.trial;
+      REGARD_RETURN_IF_ERROR(bake_into(own, tmp / "trials" / SafeFileName(trial.trial)));
+    }
     fs::remove_all(att, ec);
     fs::rename(tmp, att, ec);
     if (ec) return IoError(att.string() + ": cannot move the finished textures into place: " + ec.message());

@@ -583,6 +583,36 @@ TEST(RunStudy, TrialsFromATableOrWindowsGiveTablesPerTrialAndCondition) {
     EXPECT_GT(trial_dwell[id], 1.0) << id;
     EXPECT_NEAR(trial_dwell[id], object_dwell[id], 1e-6) << id;
   }
+  // Per-trial textures on request: only the bakes run again, and each trial's attention adds up to
+  // the participant's.
+  ASSERT_TRUE(WriteFileAtomically(f.sim.study_file, yaml + "outputs: {trial_textures: true}\n").ok());
+  auto with_trials = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(with_trials.ok()) << with_trials.status().ToString();
+  std::map<std::string, int> ran;
+  o.progress = [&](const std::string& stage, const std::string&, std::size_t, std::size_t, bool cached) {
+    if (!cached) ++ran[stage];
+  };
+  ASSERT_TRUE(RunStudy(*with_trials, o).ok());
+  EXPECT_EQ(ran["events"], 0);
+  EXPECT_EQ(ran["gaze"], 0);
+  EXPECT_EQ(ran["bake"], 2);
+  const fs::path att = fs::path(o.out) / "participants" / "expert-01" / "attention";
+  double whole = 0, trials_sum = 0;
+  for (const auto& file : fs::directory_iterator(att))
+    if (file.path().extension() == ".exr") {
+      auto e = heatmap::ReadAttentionExr(file.path().string());
+      ASSERT_TRUE(e.ok());
+      for (float v : e->values) whole += v;
+      for (const char* trial : {"shelf-left", "shelf-right"}) {
+        const fs::path part = att / "trials" / trial / file.path().filename();
+        if (!fs::exists(part)) continue;
+        auto t = heatmap::ReadAttentionExr(part.string());
+        ASSERT_TRUE(t.ok());
+        for (float v : t->values) trials_sum += v;
+      }
+    }
+  EXPECT_GT(whole, 0);
+  EXPECT_NEAR(trials_sum, whole, 1e-4 * whole);
   // A table without a row for a participant, and a trial named twice, are named before anything runs.
   regard::testing::WriteFile(f.dir / "study" / "trials.csv",
                              "participant,trial,start_s,end_s\nnovice-01,a,0,1\nnovice-01,a,2,3\n");

@@ -795,10 +795,11 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
   }
   s.out = (fs::path(s.dir) / (s.name + "-results")).string();
   if (const YAML::Node o = root["outputs"];
-      o && c.Map(o, "outputs", {"dir", "renders", "render_width", "render_height", "render_targets"})) {
+      o && c.Map(o, "outputs", {"dir", "renders", "render_width", "render_height", "render_targets", "trial_textures"})) {
     std::string dir;
     if (c.Text(o, "outputs", "dir", &dir) && !dir.empty()) s.out = Resolve(s.dir, dir);
     c.Bool(o, "outputs", "renders", &s.renders);
+    c.Bool(o, "outputs", "trial_textures", &s.trial_textures);
     for (auto [k, v] :
          {std::pair<const char*, int*>{"render_width", &s.render_width}, {"render_height", &s.render_height}})
       if (c.Int(o, "outputs", k, v) && (*v < 16 || *v > 8192))
@@ -907,7 +908,8 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
            " animation_start_s=" + Num(p.animation_start_s) + " loop=" + std::to_string(study.loop_animations) +
            " head_fixed=" + std::to_string(p.head_fixed) + " share_instances=" + std::to_string(study.share_instances);
   for (const std::string& t : study.targets) s.gaze += " target=" + t;
-  s.bake = BakeSettings(study.pipeline) + " share_instances=" + std::to_string(study.share_instances);
+  s.bake = BakeSettings(study.pipeline) + " share_instances=" + std::to_string(study.share_instances) +
+           " trial_textures=" + std::to_string(study.trial_textures);
   const heatmap::ColorOptions& c = study.pipeline.color;
   s.summary = "colormap=" + c.colormap + " scale=" + std::to_string(static_cast<int>(c.scale)) +
               " percentile=" + Num(c.percentile) + " absolute_s=" + Num(c.absolute_s);

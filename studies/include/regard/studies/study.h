@@ -112,6 +112,8 @@ struct Study {
   // the scene and the `render_targets` most attended targets, the same cameras for every map.
   bool renders = true;
   int render_width = 960, render_height = 600, render_targets = 3;
+  // Each participant's Attention Textures per trial too (participants/<id>/attention/trials/<trial>/).
+  bool trial_textures = false;
 };
 
 // The pipeline participant `p` of `study` is run with: its own, or the study's.
