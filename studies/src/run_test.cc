@@ -710,6 +710,12 @@ TEST(RunStudy, AWithinSubjectComparisonFindsThePlantedConditionEffect) {
   ASSERT_TRUE(page.ok());
   EXPECT_NE(page->find("Exact within-subject permutation test: all 64 ways of swapping the 6 participants"),
             std::string::npos);
+  // Each condition's mean, beside the difference.
+  std::size_t pngs = 0;
+  for (const char* side : {"A", "B"})
+    for (const auto& file : fs::directory_iterator(fs::path(ro.out) / "comparisons" / "A-vs-B" / side))
+      pngs += file.path().extension() == ".png";
+  EXPECT_GE(pngs, 2u * 20u);  // every target, in both
 }
 
 // participants[].object_poses: a node tracked away from where the scene has it gets no look of

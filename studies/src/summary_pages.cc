@@ -417,6 +417,23 @@ Status Pages::Comparison(const ComparisonFigures& c) {
   const fs::path dir = out_ / "comparisons" / c.name;
   std::error_code ec;
   fs::create_directories(dir, ec);
+  // Each side's pictures: the subgroups' own (between), or, within, the mean of the members'
+  // attention in each condition, written here on the subgroups' shared scale.
+  fs::path side_a = out_ / "subgroups" / A, side_b = out_ / "subgroups" / B;
+  if (c.paired) {
+    side_a = dir / SafeFileName(A), side_b = dir / SafeFileName(B);
+    for (const auto& [mean, folder] : {std::pair{&c.mean_a, side_a}, std::pair{&c.mean_b, side_b}}) {
+      heatmap::SetWriteOptions wo;
+      wo.color = study_.pipeline.color;
+      wo.top = f_.top_mean;
+      wo.metadata = {{"units", "seconds of attention per texel, the mean per participant in the condition"},
+                     {"condition", folder == side_a ? A : B},
+                     {"participants", std::to_string(a.size())},
+                     {"study_hash", summary_.study_hash},
+                     {"version", REGARD_VERSION}};
+      REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(*mean, f_.coverage, folder, wo));
+    }
+  }
   std::string table;
   json jrows = json::array();
   std::vector<std::size_t> compared;
@@ -448,12 +465,9 @@ Status Pages::Comparison(const ComparisonFigures& c) {
                                                          f_.coverage[t], /*emissive=*/true));
       compared.push_back(t);
       images.clear();
-      // Between subgroups, their own pictures (one colour scale); within, the difference only.
-      const fs::path none;
       for (const fs::path& file :
-           {c.paired ? none : out_ / "subgroups" / A / (SafeFileName(r.object) + ".png"),
-            c.paired ? none : out_ / "subgroups" / B / (SafeFileName(r.object) + ".png"), diff_png}) {
-        auto png = file.empty() ? Result<std::string>(NotFound("")) : ReadWholeFile(file);
+           {side_a / (SafeFileName(r.object) + ".png"), side_b / (SafeFileName(r.object) + ".png"), diff_png}) {
+        auto png = ReadWholeFile(file);
         images += "<td>" + (png.ok() ? PngImage(*png, file.filename().string(), 96) : std::string()) + "</td>";
       }
     }
