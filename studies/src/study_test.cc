@@ -128,7 +128,7 @@ TEST(Study, RenderSettingsOutOfRangeAreNamed) {
   EXPECT_NE(m.find("outputs.render_width: must be 16 to 8192 pixels"), std::string::npos) << m;
   EXPECT_NE(m.find("outputs.render_targets: must be in [0, 100]"), std::string::npos) << m;
   EXPECT_NE(m.find("outputs.render_size: unknown key (expected one of: dir, renders, render_width, "
-                   "render_height, render_targets)"),
+                   "render_height, render_targets, trial_textures)"),
             std::string::npos)
       << m;
 }
