@@ -220,12 +220,7 @@ void AddBake(CLI::App& app) {
       if (Status h = inputs.AddFile(f); !h.ok()) return fail(h);
     for (const std::string& file : args->events)
       if (Status h = inputs.AddFile(file); !h.ok()) return fail(h);
-    const std::string settings =
-        "kernel=" + args->kernel + " theta_deg=" + std::to_string(o.model.theta_deg) +
-        " cutoff_sigmas=" + std::to_string(o.model.cutoff_sigmas) + " visibility=" + args->visibility +
-        " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution) +
-        " resolution=" + std::to_string(o.resolution) + " near_m=" + std::to_string(o.near_m) +
-        " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
+    const std::string settings = heatmap::SettingsText(o, backend);
     inputs.Add(settings);
     heatmap::AttentionSet sum;
     std::vector<heatmap::AttentionSet> sets(viewers.size());

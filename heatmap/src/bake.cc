@@ -147,6 +147,28 @@ const char* ToString(Backend b) {
   return "?";
 }
 
+std::string SettingsText(const BakeOptions& o, Backend backend) {
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  std::string s = "backend=";
+  s += ToString(backend);
+  s += " kernel=";
+  s += o.model.kernel == Kernel::kCone ? "cone" : "gaussian";
+  s += " theta_deg=" + num(o.model.theta_deg) + " cutoff_sigmas=" + num(o.model.cutoff_sigmas);
+  s += " along_depth=" + std::to_string(o.model.along_depth);
+  s += " visibility=";
+  s += ToString(o.visibility);
+  s += " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution);
+  s += " shadow_map_stride=" + std::to_string(o.shadow_map_stride);
+  s += " resolution=" + std::to_string(o.resolution) + " near_m=" + num(o.near_m);
+  s += " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
+  s += " whole_uv_space=" + std::to_string(o.whole_uv_space);
+  return s;
+}
+
 bool ParseBackend(const std::string& s, Backend* out) {
   for (Backend b : {Backend::kCpu, Backend::kGl, Backend::kAuto})
     if (s == ToString(b)) return *out = b, true;

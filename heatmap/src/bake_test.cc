@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <atomic>
 #include <optional>
 
@@ -783,6 +785,42 @@ TEST(AttentionSet, SummingByMoveEqualsSummingByCopy) {
   by_move += std::move(by_move);
   EXPECT_EQ(by_move.textures[0].At(1, 1), 3.0);
   EXPECT_EQ(by_move.textures[1].At(3, 60), 8.0);
+}
+
+}  // namespace
+}  // namespace regard::heatmap
+
+namespace regard::heatmap {
+namespace {
+
+// One text of a bake's settings for provenance and cache keys: every option that shapes a texel
+// changes it, threads and the memory limit do not.
+TEST(SettingsText, EveryOptionThatShapesTheTexturesIsInIt) {
+  const BakeOptions base;
+  const std::string text = SettingsText(base, Backend::kCpu);
+  std::vector<std::function<void(BakeOptions*)>> shaping = {
+      [](BakeOptions* o) { o->model.kernel = Kernel::kCone; },
+      [](BakeOptions* o) { o->model.theta_deg = 1.0000001; },
+      [](BakeOptions* o) { o->model.cutoff_sigmas = 2; },
+      [](BakeOptions* o) { o->model.along_depth = true; },
+      [](BakeOptions* o) { o->visibility = Visibility::kShadowMap; },
+      [](BakeOptions* o) { o->shadow_map_resolution = 128; },
+      [](BakeOptions* o) { o->shadow_map_stride = 2; },
+      [](BakeOptions* o) { o->resolution = 256; },
+      [](BakeOptions* o) { o->near_m = 0.7; },
+      [](BakeOptions* o) { o->max_resolution = 1024; },
+      [](BakeOptions* o) { o->uv_set = 1; },
+      [](BakeOptions* o) { o->whole_uv_space = true; }};
+  for (std::size_t k = 0; k < shaping.size(); ++k) {
+    BakeOptions o = base;
+    shaping[k](&o);
+    EXPECT_NE(SettingsText(o, Backend::kCpu), text) << k;
+  }
+  EXPECT_NE(SettingsText(base, Backend::kGl), text);
+  BakeOptions threads = base;
+  threads.jobs = 7;
+  threads.max_memory_bytes = 1'000'000;
+  EXPECT_EQ(SettingsText(threads, Backend::kCpu), text);
 }
 
 }  // namespace

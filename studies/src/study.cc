@@ -859,16 +859,7 @@ std::string GazeSettings(const gaze::PorOptions& g) {
          " precision_deg=" + Num(g.vergence.precision_deg);
 }
 
-std::string BakeSettings(const Pipeline& p) {
-  const heatmap::BakeOptions& o = p.bake;
-  return std::string("backend=") + heatmap::ToString(p.backend) +
-         " kernel=" + (o.model.kernel == heatmap::Kernel::kCone ? "cone" : "gaussian") +
-         " theta_deg=" + Num(o.model.theta_deg) + " cutoff_sigmas=" + Num(o.model.cutoff_sigmas) +
-         " along_depth=" + std::to_string(o.model.along_depth) + " visibility=" + heatmap::ToString(o.visibility) +
-         " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution) +
-         " resolution=" + std::to_string(o.resolution) + " near_m=" + Num(o.near_m) +
-         " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
-}
+std::string BakeSettings(const Pipeline& p) { return heatmap::SettingsText(p.bake, p.backend); }
 
 }  // namespace
 

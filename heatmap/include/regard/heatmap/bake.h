@@ -204,6 +204,12 @@ enum class Backend : std::uint8_t {
 const char* ToString(Backend b);
 bool ParseBackend(const std::string& s, Backend* out);
 
+// Every option that shapes a bake's textures, as one text ("backend=cpu kernel=gaussian
+// theta_deg=1 ..."; doubles written so that any two differ): regard bake's provenance (the EXRs'
+// regard:settings) and regard run's bake keys are both this. Threads, the memory limit and
+// progress shape no texel and are left out.
+std::string SettingsText(const BakeOptions& options, Backend backend);
+
 // The baker for `backend`. With kAuto, `*note` (if given) says which one runs and why.
 Result<std::unique_ptr<Baker>> MakeBaker(Backend backend, const scene::Scene& scene,
                                          const scene::TargetSet& targets, scene::RayCaster* caster,
