@@ -57,7 +57,7 @@ inline Status FinishInput(const LineReader& in, const IngestOptions& options, Re
     return OkStatus();
   }
   return Status(in.status().code(),
-                in.status().message() + " (use --on-malformed skip to keep the rows read before it)");
+                in.status().message() + " (use " + options.skip_advice + " to keep the rows read before it)");
 }
 
 // Reads the header line of a delimited file into *columns, calls `header(columns) -> Status` (which

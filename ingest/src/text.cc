@@ -125,7 +125,7 @@ Timestamp Row::RequiredTime(int col, double ns_per_unit) {
 Status MalformedRows::Report(std::int64_t line, const std::string& what) {
   std::string message = At(file_, line) + what;
   if (policy_ == MalformedRowPolicy::kError)
-    return ParseError(message + " (use --on-malformed skip to drop such rows and keep the rest)");
+    return ParseError(message + " (use " + advice_ + " to drop such rows and keep the rest)");
   if (first_.size() < 3) first_.push_back(message);
   ++skipped_;
   return OkStatus();

@@ -77,7 +77,7 @@ class Row {
 class MalformedRows {
  public:
   MalformedRows(const IngestOptions& options, std::string file)
-      : policy_(options.on_malformed), file_(std::move(file)) {}
+      : policy_(options.on_malformed), advice_(options.skip_advice), file_(std::move(file)) {}
   // `what` says what was expected; the message becomes "file:line: what".
   Status Report(std::int64_t line, const std::string& what);
   // Adds a warning about skipped rows (if any) to `info`.
@@ -86,6 +86,7 @@ class MalformedRows {
 
  private:
   MalformedRowPolicy policy_;
+  std::string advice_;
   std::string file_;
   std::int64_t skipped_ = 0;
   std::vector<std::string> first_;

@@ -55,23 +55,13 @@ json TrialsJson(const std::vector<Segment>& trials, Timestamp start) {
                  {"end_ns", t.end}});
   return j;
 }
-std::vector<Segment> TrialsFromJson(const json& j, Timestamp) {
+std::vector<Segment> TrialsFromJson(const json& j) {
   std::vector<Segment> out;
   if (!j.is_array()) return out;
   for (const json& t : j)
     out.push_back({t.value("trial", std::string()), t.value("condition", std::string()),
                    t.value("start_ns", Timestamp{0}), t.value("end_ns", Timestamp{0})});
   return out;
-}
-
-// A reader's advice names the command line's option; in a study the key does the same.
-Status InStudyTerms(Status s) {
-  std::string m = s.message();
-  const std::string flag = "--on-malformed skip";
-  const std::size_t at = m.find(flag);
-  if (s.ok() || at == std::string::npos) return s;
-  m.replace(at, flag.size(), "on_malformed: skip in the study file's participant or defaults");
-  return Status(s.code(), m);
 }
 
 // What every participant's stages share.
@@ -130,7 +120,7 @@ class Runner {
     fs::create_directories(dir, ec);
     if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
     data->settings = SettingsOf(study, i);
-    REGARD_RETURN_IF_ERROR(Stage("events", InStudyTerms(Events(p, dir, out, data))));
+    REGARD_RETURN_IF_ERROR(Stage("events", Events(p, dir, out, data)));
     Progress("events", p.id, out->events_cached);
     REGARD_RETURN_IF_ERROR(Stage("gaze", Gaze(p, dir, w, out, data)));
     Progress("gaze", p.id, out->gaze_cached);
@@ -168,13 +158,15 @@ class Runner {
           data->calibration = ji.value("calibration", json(nullptr));
           out->samples = ji.value("samples", std::size_t{0});
           out->duration_s = ji.value("duration_s", 0.0);
-          data->trials = TrialsFromJson(ji.value("trials", json::array()), data->start);
+          data->trials = TrialsFromJson(ji.value("trials", json::array()));
           out->events_cached = true;
           return OkStatus();
         }
       }
     }
-    REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, p.reading));
+    ingest::IngestOptions reading = p.reading;
+    reading.skip_advice = "on_malformed: skip in the study file's participant or defaults";
+    REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, reading));
     if (!p.head_poses.empty()) {
       scene::PoseFileOptions po = p.head_pose_options;
       po.world_from_tracker = c_.registration;

@@ -37,6 +37,9 @@ struct IngestOptions {
   std::filesystem::path mapping_file;
 
   MalformedRowPolicy on_malformed = MalformedRowPolicy::kError;
+  // How an error's advice names the skip policy: the command line's option by default; a study
+  // run names its study-file key instead.
+  std::string skip_advice = "--on-malformed skip";
   // Timestamp checks and their repair policies (checks.h).
   TimestampCheckOptions timestamps;
 
