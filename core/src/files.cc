@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 
@@ -116,6 +117,12 @@ Result<std::filesystem::path> ResolveInside(const std::filesystem::path& path,
                                           : "the folder " + folders.front().string() +
                                                 (folders.size() > 1 ? " and the other allowed folders" : "")) +
                          " (resolved to " + resolved.string() + "); files are read only from inside it");
+}
+
+std::string ExactText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
 }
 
 std::string Excerpt(std::string_view text, std::size_t max_chars) {

@@ -19,6 +19,7 @@
 #if REGARD_WITH_GL
 #include "gl/baker.h"
 #endif
+#include "regard/core/files.h"
 #include "regard/scene/uv_raster.h"
 
 namespace regard::heatmap {
@@ -148,22 +149,17 @@ const char* ToString(Backend b) {
 }
 
 std::string SettingsText(const BakeOptions& o, Backend backend) {
-  auto num = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return std::string(buf);
-  };
   std::string s = "backend=";
   s += ToString(backend);
   s += " kernel=";
   s += o.model.kernel == Kernel::kCone ? "cone" : "gaussian";
-  s += " theta_deg=" + num(o.model.theta_deg) + " cutoff_sigmas=" + num(o.model.cutoff_sigmas);
+  s += " theta_deg=" + ExactText(o.model.theta_deg) + " cutoff_sigmas=" + ExactText(o.model.cutoff_sigmas);
   s += " along_depth=" + std::to_string(o.model.along_depth);
   s += " visibility=";
   s += ToString(o.visibility);
   s += " shadow_map_resolution=" + std::to_string(o.shadow_map_resolution);
   s += " shadow_map_stride=" + std::to_string(o.shadow_map_stride);
-  s += " resolution=" + std::to_string(o.resolution) + " near_m=" + num(o.near_m);
+  s += " resolution=" + std::to_string(o.resolution) + " near_m=" + ExactText(o.near_m);
   s += " max_resolution=" + std::to_string(o.max_resolution) + " uv_set=" + std::to_string(o.uv_set);
   s += " whole_uv_space=" + std::to_string(o.whole_uv_space);
   return s;

@@ -818,23 +818,17 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
 
 namespace {
 
-// A number as text that tells every two doubles apart (the cache keys').
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 std::string ReadingSettings(const ingest::IngestOptions& o) {
   std::string s = "format=" + o.format + " on_malformed=" + std::to_string(static_cast<int>(o.on_malformed)) +
                   " non_monotonic=" + std::to_string(static_cast<int>(o.timestamps.non_monotonic)) +
                   " duplicates=" + std::to_string(static_cast<int>(o.timestamps.duplicates)) +
                   " clock_jumps=" + std::to_string(static_cast<int>(o.timestamps.clock_jumps)) +
-                  " min_confidence=" + Num(o.min_confidence);
+                  " min_confidence=" + ExactText(o.min_confidence);
   if (o.screen) {
     const ScreenGeometry& g = *o.screen;
-    s += " screen=" + Num(g.width_m) + "," + Num(g.height_m) + "," + std::to_string(g.width_px) + "," +
-         std::to_string(g.height_px) + "," + Num(g.distance_m);
+    s += " screen=" + ExactText(g.width_m) + "," + ExactText(g.height_m) + "," + std::to_string(g.width_px) + "," +
+         std::to_string(g.height_px) + "," + ExactText(g.distance_m);
   }
   return s;
 }
@@ -848,15 +842,15 @@ std::string FixationSettings(const Pipeline& p) {
 
 std::string CalibrationSettings(const gaze::CalibrationOptions& o) {
   return "targets_frame=" + std::to_string(static_cast<int>(o.targets_frame)) +
-         " fit_positions=" + std::to_string(o.fit_positions) + " position_prior_m=" + Num(o.position_prior_m) +
-         " fit_depth=" + std::to_string(o.fit_depth) + " robust_loss_deg=" + Num(o.robust_loss_deg) +
-         " skip_ms=" + Num(o.skip_ms);
+         " fit_positions=" + std::to_string(o.fit_positions) + " position_prior_m=" + ExactText(o.position_prior_m) +
+         " fit_depth=" + std::to_string(o.fit_depth) + " robust_loss_deg=" + ExactText(o.robust_loss_deg) +
+         " skip_ms=" + ExactText(o.skip_ms);
 }
 
 std::string GazeSettings(const gaze::PorOptions& g) {
   return std::string("method=") + gaze::ToString(g.method) + " eye=" + std::to_string(static_cast<int>(g.eye)) +
-         " cone=" + (g.use_cone ? Num(g.cone.tolerance_deg) : "off") + " max_depth_m=" + Num(g.vergence.max_depth_m) +
-         " precision_deg=" + Num(g.vergence.precision_deg);
+         " cone=" + (g.use_cone ? ExactText(g.cone.tolerance_deg) : "off") + " max_depth_m=" + ExactText(g.vergence.max_depth_m) +
+         " precision_deg=" + ExactText(g.vergence.precision_deg);
 }
 
 std::string BakeSettings(const Pipeline& p) { return heatmap::SettingsText(p.bake, p.backend); }
@@ -873,8 +867,8 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
   StageSettings s;
   const scene::PoseFileOptions& hp = p.head_pose_options;
   s.events = ReadingSettings(p.reading) + " head_fixed=" + std::to_string(p.head_fixed) +
-             " head_pose_offset_ms=" + Num(hp.offset_ms) + " head_pose_drift_ppm=" + Num(hp.drift_ppm) +
-             " pupil_marker_size_m=" + Num(hp.pupil_marker_size_m) + " " + FixationSettings(pipeline);
+             " head_pose_offset_ms=" + ExactText(hp.offset_ms) + " head_pose_drift_ppm=" + ExactText(hp.drift_ppm) +
+             " pupil_marker_size_m=" + ExactText(hp.pupil_marker_size_m) + " " + FixationSettings(pipeline);
   s.events += " " + CalibrationSettings(pipeline.calibration);
   const TrialSource& tr = p.trials;
   s.events += " trials=" + std::to_string(static_cast<int>(tr.kind));
@@ -883,7 +877,7 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
                 " kind=" + tr.markers.kind;
   if (tr.kind == TrialSource::Kind::kTable) s.events += " clock=" + std::to_string(tr.recording_clock);
   if (tr.kind == TrialSource::Kind::kLabels) s.events += " labels=" + tr.labels;
-  if (tr.kind == TrialSource::Kind::kWindows) s.events += " window_s=" + Num(tr.window_s);
+  if (tr.kind == TrialSource::Kind::kWindows) s.events += " window_s=" + ExactText(tr.window_s);
   auto file = [](std::vector<std::string>* to, const char* role, const std::string& path) {
     if (!path.empty()) to->push_back(std::string(role) + "=" + path);
   };
@@ -895,15 +889,15 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
   file(&s.events_files, "trials", p.trials.table);
   file(&s.gaze_files, "object_poses", p.object_poses);
   if (!p.object_poses.empty()) file(&s.gaze_files, "registration", study.registration);
-  s.gaze = GazeSettings(pipeline.gaze) + " analysis_s=" + Num(p.analysis_start_s) + "-" + Num(p.analysis_end_s) +
-           " animation_start_s=" + Num(p.animation_start_s) + " loop=" + std::to_string(study.loop_animations) +
+  s.gaze = GazeSettings(pipeline.gaze) + " analysis_s=" + ExactText(p.analysis_start_s) + "-" + ExactText(p.analysis_end_s) +
+           " animation_start_s=" + ExactText(p.animation_start_s) + " loop=" + std::to_string(study.loop_animations) +
            " head_fixed=" + std::to_string(p.head_fixed) + " share_instances=" + std::to_string(study.share_instances);
   for (const std::string& t : study.targets) s.gaze += " target=" + t;
   s.bake = BakeSettings(study.pipeline) + " share_instances=" + std::to_string(study.share_instances) +
            " trial_textures=" + std::to_string(study.trial_textures);
   const heatmap::ColorOptions& c = study.pipeline.color;
   s.summary = "colormap=" + c.colormap + " scale=" + std::to_string(static_cast<int>(c.scale)) +
-              " percentile=" + Num(c.percentile) + " absolute_s=" + Num(c.absolute_s);
+              " percentile=" + ExactText(c.percentile) + " absolute_s=" + ExactText(c.absolute_s);
   return s;
 }
 

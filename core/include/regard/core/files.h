@@ -37,6 +37,9 @@ Result<std::filesystem::path> ResolveInside(const std::filesystem::path& path,
 // At most `max_chars` of `text`, cut at a character boundary and marked with "…" and the full
 // length where it was cut: for quoting untrusted input in an error message.
 std::string Excerpt(std::string_view text, std::size_t max_chars = 80);
+// A number as text that reads back to the same double ("%.17g"), so that any two settings that
+// differ have texts that differ (cache keys, provenance).
+std::string ExactText(double v);
 
 // A name safe as a file name, the same for the same name wherever it is made: every character but
 // letters, digits, '-', '_' and '.' becomes '_', and so does a leading '.'. Where that changed the
