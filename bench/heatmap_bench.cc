@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 
 #include "regard/heatmap/bake.h"
@@ -80,6 +81,29 @@ const Shelf& TheShelf() {
   return s;
 }
 
+// A hash of every texel's value (FNV-1a over the targets' indices, texel coordinates and the doubles'
+// bits, non-zero texels only): two bakes that agree to the last bit have the same hash.
+std::string TextureHash(const hm::AttentionSet& set) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](std::uint64_t v) {
+    for (int b = 0; b < 8; ++b) h = (h ^ (v >> (8 * b) & 0xFF)) * 1099511628211ull;
+  };
+  for (std::size_t i = 0; i < set.textures.size(); ++i) {
+    const hm::AttentionTexture& t = set.textures[i];
+    for (int y = 0; y < t.resolution(); ++y)
+      for (int x = 0; x < t.resolution(); ++x)
+        if (const double v = t.At(x, y); v != 0) {
+          std::uint64_t bits = 0;
+          std::memcpy(&bits, &v, sizeof bits);
+          mix(i << 32 | static_cast<std::uint64_t>(y) << 16 | static_cast<std::uint64_t>(x));
+          mix(bits);
+        }
+  }
+  char text[20];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
 double PeakRssMb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -105,11 +129,15 @@ void BM_Bake(benchmark::State& state) {
   }
   hm::BakeStats st;
   std::size_t set_bytes = 0;
+  std::string hash;
   for (auto _ : state) {
     hm::AttentionSet set;
     st = baker->Bake(looks, &set);
+    state.PauseTiming();
     set_bytes = 0;
     for (const auto& t : set.textures) set_bytes += t.bytes();
+    hash = TextureHash(set);
+    state.ResumeTiming();
     benchmark::DoNotOptimize(set.textures.data());
   }
   std::string label = hm::ToString(o.visibility);
@@ -119,7 +147,7 @@ void BM_Bake(benchmark::State& state) {
                                          : std::string("automatic resolution"));
   label.append(warm ? ", warm" : ", cold");
   label.append(", ").append(std::to_string(s.triangles)).append(" triangles, ");
-  label.append(std::to_string(s.targets.targets.size())).append(" targets");
+  label.append(std::to_string(s.targets.targets.size())).append(" targets, textures ").append(hash);
   state.SetLabel(label);
   state.counters["events_per_s"] =
       benchmark::Counter(static_cast<double>(looks.size()), benchmark::Counter::kIsRate);
