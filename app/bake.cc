@@ -1,6 +1,7 @@
 // regard bake: viewing events with their points of regard (from `regard gaze`) into one Attention
 // Texture per target — raw float32 EXR and a coloured PNG for each.
 #include "regard/heatmap/bake.h"
+#include "regard/heatmap/cpu_baker.h"
 
 #include <sys/resource.h>
 

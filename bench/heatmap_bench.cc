@@ -30,6 +30,7 @@
 #include <filesystem>
 
 #include "regard/heatmap/bake.h"
+#include "regard/heatmap/cpu_baker.h"
 #include "regard/heatmap/render.h"
 #include "regard/scene/synth.h"
 #include "regard/scene/targets.h"
@@ -280,12 +281,14 @@ void BM_TouchBlocks(benchmark::State& state) {
   const bool warm = state.range(0) != 0;
   std::size_t bytes = 0;
   auto touch = [&bytes] {
+    // One texel of each 8 × 8 block, in the blocks' order in memory (tile by tile of 32 × 32).
     hm::AttentionTexture t(kResolution);
-    for (std::size_t b = 0; b < t.tile_count() * hm::AttentionTexture::kTileBlocks; ++b)
-      t.BlockData(b)[0] += 1;
-    bytes = t.tile_count() * hm::AttentionTexture::kTileBlocks * hm::AttentionTexture::kBlockValues *
-            sizeof(double);
-    benchmark::DoNotOptimize(t.BlockIfAny(0));
+    for (int ty = 0; ty < kResolution; ty += 32)
+      for (int tx = 0; tx < kResolution; tx += 32)
+        for (int by = 0; by < 32; by += 8)
+          for (int bx = 0; bx < 32; bx += 8) t.Add(tx + bx, ty + by, 1);
+    bytes = t.blocks_allocated() * 64 * sizeof(double);
+    benchmark::DoNotOptimize(t.At(0, 0));
   };
   if (warm)
     touch();

@@ -6,7 +6,7 @@ set_target_properties(regard_image_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJ
 regard_apply_flags(regard_image_io)
 
 regard_add_library(NAME heatmap
-  SOURCES src/texture.cc src/bake.cc src/block_kernel.cc src/export.cc src/seams.cc src/render.cc
+  SOURCES src/texture.cc src/bake.cc src/texel_surface.cc src/cpu_baker.cc src/block_sight.cc src/block_kernel.cc src/export.cc src/seams.cc src/render.cc
   PUBLIC_DEPS regard_core regard_scene
   PRIVATE_DEPS ${CMAKE_DL_LIBS} regard_opencv)
 if(REGARD_FUZZ)
@@ -18,7 +18,7 @@ target_compile_definitions(regard_heatmap PRIVATE REGARD_IMAGE_IO_PATH="$<TARGET
 add_dependencies(regard_heatmap regard_image_io)
 
 regard_add_test(NAME regard_heatmap_tests LABEL heatmap
-  SOURCES src/bake_test.cc src/block_kernel_test.cc src/depth_map_test.cc src/export_test.cc src/seams_test.cc src/render_test.cc
+  SOURCES src/bake_test.cc src/block_sight_test.cc src/block_kernel_test.cc src/depth_map_test.cc src/export_test.cc src/seams_test.cc src/render_test.cc
   DEPS regard_heatmap OpenImageIO::OpenImageIO)
 
 # The OpenGL side (headless EGL): built unless REGARD_WITH_GL is off.

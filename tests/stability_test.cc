@@ -16,6 +16,7 @@
 #include "regard/gaze/por.h"
 #include "regard/gaze/vergence.h"
 #include "regard/heatmap/bake.h"
+#include "regard/heatmap/cpu_baker.h"
 #include "regard/ingest/synthetic.h"
 #include "regard/scene/raycast.h"
 #include "regard/scene/shapes.h"

@@ -2,21 +2,26 @@
 
 #include <gtest/gtest.h>
 
-#include <functional>
-
 #include <atomic>
+#include <functional>
 #include <optional>
 
+#include "regard/heatmap/cpu_baker.h"
 #include "regard/scene/shapes.h"
 #include "regard/scene/synth.h"
 #include "regard/scene/targets.h"
 #include "regard/testing/support.h"
 #include "runs.h"
 #include "test_scenes.h"
+#include "texel_surface.h"
 
 namespace regard::heatmap {
 namespace {
 
+using internal::AutoResolution;
+using internal::BuildTexelSurface;
+using internal::CoverageOf;
+using internal::TexelSurface;
 using test_scenes::Bench;
 using test_scenes::Look;
 using test_scenes::RelativeL1;
@@ -165,7 +170,7 @@ TEST(TexelSurface, BlocksOf64SlotsHoldExactlyTheTexelsAChartCovers) {
       // The slots in the order of the texture block's memory: row-major.
       ASSERT_EQ(x, x0 + q % 8);
       ASSERT_EQ(y, y0 + q / 8);
-      ASSERT_EQ(AttentionTexture::PlaceInBlock(x, y), q);
+      ASSERT_EQ(internal::TextureBlocks::PlaceInBlock(x, y), q);
       const bool inside = x + y <= 98;
       ASSERT_EQ(s.Covered(i), inside) << x << "," << y;
       if (!inside) {
@@ -213,7 +218,8 @@ TEST(EstimateBakeBytes, IsTheClosedFormAndMakeBakerRefusesWhatCannotFit) {
   o.max_memory_bytes = static_cast<std::uint64_t>(54 * texels) - 1;
   auto refused = MakeBaker(Backend::kCpu, s, *t, nullptr, nullptr, o);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("bake: 2 target(s) at 1024² need about 0.1 GB, more than the 0.1 GB allowed"),
+  EXPECT_NE(refused.status().message().find(
+                "bake: 2 target(s) at 1024² need about 0.1 GB, more than the 0.1 GB allowed"),
             std::string::npos)
       << refused.status().message();
   o.max_memory_bytes += 1;
@@ -550,7 +556,8 @@ TEST(CpuBaker, ProgressCountsEveryEventItWasGivenOnce) {
   scene::AddNode(&b.scene, scene::Rectangle(1, 1), "plane", Vec3d(0, 0, -1));
   b.Finish({"plane"});
   std::vector<ViewingEvent> looks;
-  for (int i = 0; i < 400; ++i) looks.push_back(Look(Vec3d(0.3 * std::sin(1.7 * i), 0.3 * std::cos(2.3 * i), -1)));
+  for (int i = 0; i < 400; ++i)
+    looks.push_back(Look(Vec3d(0.3 * std::sin(1.7 * i), 0.3 * std::cos(2.3 * i), -1)));
   looks.push_back(Look(Vec3d(0, 0, -1)));
   looks.back().type = EventKind::kSaccade;
   looks.push_back(Look(Vec3d(0, 0, -1)));

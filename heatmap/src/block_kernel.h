@@ -106,8 +106,7 @@ struct ShadowEye {
 // the eye falls in (j · n + i, clamped to the map), or −1 where the point faces away from the eye
 // or lies behind it; its distance r from the eye; and the bias, which grows with the pixel's
 // footprint at r and the surface's slant there: footprint · r · (0.5 + (1 − cos²)/cos), cos =
-// facing · scale / r ≥ 0.03 (with 0.1 and a factor of 0.75, grazing box sides showed streaks of
-// false shadow). The point is seen where r ≤ depth(pixel) + bias.
+// facing · scale / r ≥ 0.03. The point is seen where r ≤ depth(pixel) + bias.
 void ShadowLookups(const float* x, const float* y, const float* z, const float* nx, const float* ny,
                    const float* nz, const ShadowEye& m, std::int32_t* pixel, float* r, float* bias,
                    Isa isa = BestIsa());

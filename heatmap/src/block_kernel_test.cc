@@ -11,6 +11,7 @@
 
 #include "regard/core/geometry.h"
 #include "regard/heatmap/texture.h"
+#include "texture_blocks.h"
 
 namespace regard::heatmap::internal {
 namespace {
@@ -267,28 +268,28 @@ TEST(DiscPixels, EveryBuildListsThePixelsOfTheDiscBelowTheLimitOrUnknownInRowOrd
 }
 
 TEST(AttentionTexture, EachBlockHoldsItsTexelsRowMajor) {
-  constexpr int kB = AttentionTexture::kBlock;
+  constexpr int kB = TextureBlocks::kBlock;
   std::set<std::size_t> places;
   for (std::uint32_t y = 0; y < kB; ++y)
     for (std::uint32_t x = 0; x < kB; ++x) {
-      const std::size_t p = AttentionTexture::PlaceInBlock(x + 3 * kB, y + 5 * kB);  // any block
+      const std::size_t p = TextureBlocks::PlaceInBlock(x + 3 * kB, y + 5 * kB);  // any block
       places.insert(p);
       EXPECT_EQ(p, y * kB + x);
     }
   EXPECT_EQ(places.size(), static_cast<std::size_t>(kB * kB));
   AttentionTexture t(100);  // 4 tiles of 4 × 4 blocks a side, the last ones partly outside
-  EXPECT_EQ(t.tiles_per_side(), 4);
-  EXPECT_EQ(t.BlockOf(37, 70), (2u * 4u + 1u) * 16u + 0u);  // tile (1, 2), its first block
-  EXPECT_EQ(t.BlockOf(99, 99), (3u * 4u + 3u) * 16u + 0u);  // tile (3, 3): texels 96–99
-  EXPECT_EQ(t.BlockOf(63, 40), (1u * 4u + 1u) * 16u + 7u);  // tile (1, 1), block (3, 1)
+  EXPECT_EQ(TextureBlocks::TilesPerSide(t), 4);
+  EXPECT_EQ(TextureBlocks::Of(t, 37, 70), (2u * 4u + 1u) * 16u + 0u);  // tile (1, 2), its first block
+  EXPECT_EQ(TextureBlocks::Of(t, 99, 99), (3u * 4u + 3u) * 16u + 0u);  // tile (3, 3): texels 96–99
+  EXPECT_EQ(TextureBlocks::Of(t, 63, 40), (1u * 4u + 1u) * 16u + 7u);  // tile (1, 1), block (3, 1)
   // Values written through Add come back through At, BlockIfAny and ToFloat.
   t.Add(37, 70, 2.5);
   t.Add(99, 99, 1.0);
   EXPECT_EQ(t.At(37, 70), 2.5);
   EXPECT_EQ(t.At(99, 99), 1.0);
   EXPECT_EQ(t.At(38, 70), 0.0);
-  EXPECT_EQ(t.BlockIfAny(t.BlockOf(37, 70))[6 * 8 + 5], 2.5);
-  EXPECT_EQ(t.BlockIfAny(t.BlockOf(0, 0)), nullptr);
+  EXPECT_EQ(TextureBlocks::IfAny(t, TextureBlocks::Of(t, 37, 70))[6 * 8 + 5], 2.5);
+  EXPECT_EQ(TextureBlocks::IfAny(t, TextureBlocks::Of(t, 0, 0)), nullptr);
   EXPECT_EQ(t.blocks_allocated(), 2u);
   const std::vector<float> f = t.ToFloat();
   EXPECT_EQ(f[70 * 100 + 37], 2.5f);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "image_io_module.h"
+#include "texel_surface.h"
 
 namespace regard::heatmap {
 
@@ -53,7 +54,7 @@ void SampleTarget(const scene::Scene& scene, const scene::Target& target, const 
   if (!mesh.HasUv(uv_set)) return;
   const int full = texture ? texture->resolution() : 64;
   const int r = std::min(64, full);
-  const TexelSurface s = BuildTexelSurface(mesh, r, uv_set);
+  const internal::TexelSurface s = internal::BuildTexelSurface(mesh, r, uv_set);
   for (int node : target.nodes) {
     const scene::Mat4d& w = state.world_from_node[static_cast<std::size_t>(node)];
     const glm::dmat3 lin(w);

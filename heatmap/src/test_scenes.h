@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "regard/heatmap/bake.h"
+#include "regard/heatmap/cpu_baker.h"
 
 namespace regard::heatmap::test_scenes {
 

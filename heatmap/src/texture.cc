@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "regard/core/status.h"
+#include "texture_blocks.h"
 
 namespace regard::heatmap {
 namespace {
@@ -24,7 +25,7 @@ namespace {
 // its blocks then cost a memset instead of the system's page faults. ReleaseFreeBlocks returns them.
 class BlockPool {
  public:
-  static constexpr std::size_t kChunk = 2u << 20, kSlot = sizeof(double) * AttentionTexture::kBlockValues,
+  static constexpr std::size_t kChunk = 2u << 20, kSlot = sizeof(double) * internal::TextureBlocks::kBlockValues,
                                kSlots = kChunk / kSlot, kKeep = 512;
 
   static BlockPool& Get() {
@@ -130,7 +131,7 @@ class BlockPool {
   std::vector<Chunk*> empty_;  // chunks with no block in use, kept for the next ones
 };
 
-constexpr std::size_t kValues = AttentionTexture::kBlockValues;
+constexpr std::size_t kValues = internal::TextureBlocks::kBlockValues;
 
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "regard/core/files.h"
+#include "regard/heatmap/cpu_baker.h"
 #include "regard/heatmap/export.h"
 
 namespace regard::studies::internal {

@@ -16,6 +16,7 @@
 #include "regard/fixations/events_tsv.h"
 #include "regard/gaze/por.h"
 #include "regard/heatmap/bake.h"
+#include "regard/heatmap/cpu_baker.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/seams.h"
 #include "regard/ingest/ingest.h"

@@ -6,6 +6,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "../event_kernel.h"
+#include "../texel_surface.h"
 #include "context.h"
 
 namespace regard::heatmap::gl {
@@ -322,8 +323,8 @@ class GlBaker : public Baker {
       m.splat_vertices = static_cast<GLsizei>(v.size() / 8);
     }
     Target tg;
-    tg.resolution = options_.resolution > 0 ? options_.resolution : AutoResolution(mesh, options_);
-    tg.coverage = CoverageOf(BuildTexelSurface(mesh, tg.resolution, uv_set));
+    tg.resolution = options_.resolution > 0 ? options_.resolution : internal::AutoResolution(mesh, options_);
+    tg.coverage = internal::CoverageOf(internal::BuildTexelSurface(mesh, tg.resolution, uv_set));
     glGenTextures(1, &tg.texture);
     glBindTexture(GL_TEXTURE_2D, tg.texture);
     glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32F, tg.resolution, tg.resolution);

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "../image_io_module.h"
+#include "../texel_surface.h"
 #include "context.h"
 #include "regard/heatmap/render.h"
 #include "regard/heatmap/seams.h"
@@ -162,7 +163,7 @@ class GlRenderer final : public Renderer {
       std::vector<float> v = tex.ToFloat();
       std::vector<std::uint8_t> mask = t < coverage.size() ? coverage[t] : std::vector<std::uint8_t>{};
       if (mask.size() != v.size())
-        mask = CoverageOf(BuildTexelSurface(
+        mask = internal::CoverageOf(internal::BuildTexelSurface(
             scene_->meshes[static_cast<std::size_t>(targets_->targets[t].mesh)], res, options_.uv_set));
       DilateIntoGutters(&v, res, mask, options_.color.dilate_texels);
       glGenTextures(1, &heat_[t]);

@@ -69,49 +69,6 @@ struct BakeOptions {
   std::string Check() const;
 };
 
-// The surface points behind a target mesh's texels, in the mesh's own frame, as flat arrays: tile
-// by tile (32 × 32 texels), the 8 × 8 blocks of a tile row-major, each block with a bounding sphere
-// (and each tile one around its blocks), so that a bake visits only blocks within reach of the point
-// of regard. A block's texels are one block of the Attention Texture, written with one vector add.
-struct TexelSurface {
-  static constexpr int kBlock = AttentionTexture::kBlock, kTile = 32;
-  int resolution = 0, tiles_per_side = 0;
-  // 64 slots a block, one per texel in the order of the texture block's memory (row-major), so
-  // that a block's points are read 64 at a time and its values added as 64 consecutive doubles:
-  // the texel centre's surface point (mesh frame, metres) and the triangle's unit normal
-  // there (counter-clockwise front); NaN in the slots of texels no chart covers (their Gaussian
-  // weight is 0, and they face no eye).
-  std::vector<float> px, py, pz;
-  std::vector<float> nx, ny, nz;
-  std::vector<std::uint32_t> texel;  // each slot's texel: y << 16 | x
-  std::size_t texels = 0;            // the covered texels
-  // Texel centres that a later triangle also covers (overlapping UVs: the first triangle keeps the
-  // texel, the later one's surface there gets none), and triangles of zero area left out.
-  std::size_t overlapped = 0, degenerate = 0;
-  struct Block {
-    Vec3f centre;
-    float radius;
-    std::uint32_t first;    // its slots [first, first + 64)
-    std::uint32_t block;    // the texture's block it writes to (AttentionTexture::BlockOf)
-    std::uint64_t covered;  // bit q: slot first + q is a covered texel
-    Vec3f axis;             // the mean normal
-    // The cosine and sine of the largest angle of a normal from the axis (cosine ≤ 0: π/2 or more).
-    float cos_spread, sin_spread;
-  };
-  struct Tile {
-    Vec3f centre;
-    float radius;
-    std::uint32_t first_block, block_end;
-    Vec3f axis;  // the mean normal, and the spread of its texels' normals about it, as a block's
-    float cos_spread, sin_spread;
-  };
-  std::vector<Block> blocks;  // the non-empty blocks, tile by tile
-  std::vector<Tile> tiles;    // the non-empty tiles
-  std::size_t slots() const { return texel.size(); }
-  bool Covered(std::size_t slot) const { return blocks[slot / 64].covered >> (slot % 64) & 1; }
-  std::size_t bytes() const;
-};
-
 // The surface one texel of a resolution² texture stands for (m², in the mesh's own frame): the
 // mesh's area over the share of UV space its charts cover, over resolution². Texel values are
 // attention densities (seconds of looking at that point); a texel's value times its area is the
@@ -128,16 +85,6 @@ std::uint64_t EstimateBakeBytes(const scene::Scene& scene, const scene::TargetSe
 std::uint64_t AvailableMemoryBytes();
 // What bakes with `options` may take: its max_memory_bytes, or AvailableMemoryBytes() where that is 0.
 std::uint64_t AllowedBakeBytes(const BakeOptions& options);
-
-// The automatic resolution (BakeOptions::resolution = 0) of a mesh: √(area / UV share) / (σ/2) with
-// σ = near_m · tan θ, rounded up to a power of two and clamped to [16, max_resolution].
-int AutoResolution(const scene::Mesh& mesh, const BakeOptions& options);
-
-// Every texel centre covered by the mesh's UV set; where UVs overlap, the first triangle wins.
-TexelSurface BuildTexelSurface(const scene::Mesh& mesh, int resolution, int uv_set = 0);
-// The surface's texels as a mask, resolution², row-major: 1 where a chart covers the texel, 0 in
-// the gutters (the mask of seam dilation).
-std::vector<std::uint8_t> CoverageOf(const TexelSurface& surface);
 
 struct BakeStats {
   std::size_t events = 0, baked = 0;  // events considered, events that painted at least one texel
@@ -215,38 +162,5 @@ Result<std::unique_ptr<Baker>> MakeBaker(Backend backend, const scene::Scene& sc
                                          const scene::TargetSet& targets, scene::RayCaster* caster,
                                          const scene::Motion* motion, const BakeOptions& options,
                                          std::string* note = nullptr);
-
-class CpuBaker : public Baker {
- public:
-  // The scene, its targets and ray caster must outlive the baker; motion may be null (a static scene).
-  static Result<CpuBaker> Create(const scene::Scene& scene, const scene::TargetSet& targets,
-                                 scene::RayCaster* caster, const scene::Motion* motion,
-                                 const BakeOptions& options);
-  // Bakes the events into `out` (created empty on first use).
-  BakeStats Bake(const std::vector<ViewingEvent>& events, AttentionSet* out) override;
-
-  // The texels of target `i`'s texture that its UV charts cover (1) or that lie in gutters (0),
-  // resolution², row-major: the mask for seam dilation.
-  std::vector<std::uint8_t> Coverage(std::size_t i) const override;
-  std::string backend() const override { return "cpu"; }
-  std::vector<std::string> warnings() const override;
-
-  // Memory held by the texel surfaces (shared by meshes with the same triangles and UVs).
-  std::size_t surface_bytes() const;
-  // The memory of target i's texel surface alone (what it would hold with a mesh of its own).
-  std::size_t surface_bytes(std::size_t i) const;
-
- private:
-  CpuBaker() = default;
-  BakeStats BakeRun(const ViewingEvent* const* events, std::size_t n, scene::RayCaster* caster,
-                    AttentionSet* out) const;
-  const scene::Scene* scene_ = nullptr;
-  const scene::TargetSet* targets_ = nullptr;
-  scene::RayCaster* caster_ = nullptr;
-  const scene::Motion* motion_ = nullptr;
-  BakeOptions options_;
-  std::vector<std::shared_ptr<const TexelSurface>> surfaces_;  // per mesh index, for meshes of targets
-  std::vector<std::pair<Vec3d, double>> bounds_;               // per mesh: local bounding sphere
-};
 
 }  // namespace regard::heatmap
