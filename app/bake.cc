@@ -1,7 +1,6 @@
 // regard bake: viewing events with their points of regard (from `regard gaze`) into one Attention
 // Texture per target — raw float32 EXR and a coloured PNG for each.
 #include "regard/heatmap/bake.h"
-#include "regard/heatmap/cpu_baker.h"
 
 #include <sys/resource.h>
 
@@ -14,15 +13,15 @@
 #include <iostream>
 #include <iterator>
 #include <limits>
-#include <thread>
-
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "commands.h"
 #include "progress.h"
+#include "regard/core/events_tsv.h"
 #include "regard/core/files.h"
 #include "regard/core/hash.h"
-#include "regard/fixations/events_tsv.h"
+#include "regard/heatmap/cpu_baker.h"
 #include "regard/heatmap/export.h"
 #include "regard/scene/poses.h"
 #include "regard/scene/write.h"
@@ -48,9 +47,11 @@ Result<std::vector<std::string>> ViewerIds(const std::vector<std::string>& files
   if (!given.empty()) {
     if (given.size() != files.size())
       return InvalidArgument("--viewer-ids: " + std::to_string(given.size()) + " id(s) for " +
-                             std::to_string(files.size()) + " events file(s); give one per file, in their order");
+                             std::to_string(files.size()) +
+                             " events file(s); give one per file, in their order");
     for (const std::string& id : given) ids.push_back(FileName(id));
-    if (!unique(ids)) return InvalidArgument("--viewer-ids: an id is given twice (each names a viewer's folder)");
+    if (!unique(ids))
+      return InvalidArgument("--viewer-ids: an id is given twice (each names a viewer's folder)");
     return ids;
   }
   for (const std::string& file : files) {
@@ -65,26 +66,250 @@ Result<std::vector<std::string>> ViewerIds(const std::vector<std::string>& files
     folders.push_back(FileName(std::filesystem::absolute(file).parent_path().filename().string()));
   if (unique(folders)) return folders;
   if (!own_folders) return ids;
-  return InvalidArgument("--events: two files would both be viewer '" + repeated(ids) +
-                         "' (by their names and by their folders'); name the viewers with --viewer-ids, one per file");
+  return InvalidArgument(
+      "--events: two files would both be viewer '" + repeated(ids) +
+      "' (by their names and by their folders'); name the viewers with --viewer-ids, one per file");
 }
 
+struct BakeArgs {
+  std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses,
+                          backend = "cpu";
+  std::vector<std::string> targets, events, viewer_ids;
+  std::string registration;
+  scene::LoadOptions load;
+  bool share_instances = false, loop = false, per_viewer = false;
+  heatmap::BakeOptions options;
+  heatmap::ColorOptions color;
+  double animation_start_s = 0, max_memory_gb = 0;
+  bool json = false;
+};
+
+// The events files, one viewer each, in their order; a file without any point of regard is refused
+// (regard gaze places them). *total: the events in them all.
+Result<std::vector<std::vector<ViewingEvent>>> ReadViewers(const std::vector<std::string>& files,
+                                                           ProgressLine* progress, std::size_t* total) {
+  std::vector<std::vector<ViewingEvent>> viewers;
+  *total = 0;
+  progress->Step("reading " + std::to_string(files.size()) + " events file(s)", files.size());
+  for (const std::string& file : files) {
+    REGARD_ASSIGN_OR_RETURN(std::vector<ViewingEvent> events, ReadEventsTsv(file));
+    if (std::none_of(events.begin(), events.end(), [](const ViewingEvent& e) { return e.point_of_regard; }))
+      return InvalidArgument(file + ": no event has a point of regard (run regard gaze on it first)");
+    *total += events.size();
+    viewers.push_back(std::move(events));
+    progress->Add(1);
+  }
+  return viewers;
+}
+
+// How the scene moves during these events: its animations from the first event on (plus
+// --animation-start-s), looped or not, and the tracked poses of --object-poses.
+Result<scene::Motion> MotionOf(const BakeArgs& args, const scene::Scene& s,
+                               const std::vector<std::vector<ViewingEvent>>& viewers) {
+  scene::Motion motion;
+  Timestamp first = std::numeric_limits<Timestamp>::max();
+  for (const auto& v : viewers)
+    if (!v.empty()) first = std::min(first, v.front().start);
+  motion.animation_start =
+      (first == std::numeric_limits<Timestamp>::max() ? 0 : first) + FromSeconds(args.animation_start_s);
+  motion.loop = args.loop;
+  if (!args.object_poses.empty()) {
+    scene::PoseFileOptions po;
+    REGARD_RETURN_IF_ERROR(ReadRegistration(args.registration, &po));
+    REGARD_ASSIGN_OR_RETURN(motion.tracks, scene::ReadNodeTracks(s, args.object_poses, po));
+  }
+  return motion;
+}
+
+// The bake's provenance: the scene's bytes (with its external files), each events file's, and the
+// settings text (heatmap::SettingsText), hashed.
+Result<std::string> InputsHash(const BakeArgs& args, const scene::Scene& s, const std::string& settings) {
+  Hasher inputs;
+  REGARD_RETURN_IF_ERROR(inputs.AddFile(args.scene));
+  for (const std::string& f : s.external_files) REGARD_RETURN_IF_ERROR(inputs.AddFile(f));
+  for (const std::string& file : args.events) REGARD_RETURN_IF_ERROR(inputs.AddFile(file));
+  inputs.Add(settings);
+  return inputs.Hex();
+}
+
+// What a bake's output says, on stdout (lines) or as JSON at the end (--json).
+struct BakeReport {
+  bool text = true;
+  nlohmann::json json;
+  void Line(const char* format, auto... values) const {
+    if (text) std::printf(format, values...);
+  }
+};
+
+// One set's EXR and PNGs in `dir` (heatmap::WriteBakedSet); with `overlays`, also the emissive
+// layers, read back as the scene's overlays; with `verbose`, a line (and a JSON entry) per target.
+Status WriteSet(const BakeArgs& args, const heatmap::Baker& baker, const scene::TargetSet& targets,
+                const heatmap::AttentionSet& set, heatmap::SetWriteOptions wo,
+                const std::filesystem::path& dir, std::vector<scene::TextureOverlay>* overlays, bool verbose,
+                ProgressLine* progress, BakeReport* report) {
+  wo.emissive = overlays != nullptr;
+  progress->Step("writing " + std::to_string(set.textures.size()) + " textures to " + dir.string());
+  REGARD_ASSIGN_OR_RETURN(std::vector<std::size_t> written, heatmap::WriteBakedSet(baker, set, dir, wo));
+  progress->End();
+  if (overlays) {
+    REGARD_ASSIGN_OR_RETURN(*overlays, heatmap::ReadOverlays(targets, written, dir, ".emissive.png",
+                                                             "attention ", args.options.uv_set));
+  }
+  if (!verbose) return OkStatus();
+  for (std::size_t i : written) {
+    const heatmap::AttentionTexture& t = set.textures[i];
+    const std::string base = (dir / FileName(set.names[i])).string();
+    std::size_t attended = 0;
+    for (float x : t.ToFloat()) attended += x > 0;
+    report->json["targets"].push_back({{"name", set.names[i]},
+                                       {"peak_s", t.Max()},
+                                       {"texels_attended", attended},
+                                       {"blocks", t.blocks_allocated()},
+                                       {"exr", base + ".exr"},
+                                       {"png", base + ".png"}});
+    report->Line("target      %-24s peak %.4f s  %zu texels attended  %zu blocks  -> %s.exr, .png\n",
+                 set.names[i].c_str(), t.Max(), attended, t.blocks_allocated(), base.c_str());
+  }
+  return OkStatus();
+}
+
+// The memory the bake took: this process's peak, the textures', and the texel surfaces' (cpu).
+void ReportMemory(const heatmap::Baker& baker, const heatmap::AttentionSet& sum, BakeReport* report) {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  std::size_t texture_bytes = 0;
+  for (const auto& t : sum.textures) texture_bytes += t.bytes();
+  const auto* cpu = dynamic_cast<const heatmap::CpuBaker*>(&baker);
+  const double surface_mb = cpu ? static_cast<double>(cpu->surface_bytes()) / 1e6 : 0.0;
+  report->Line("memory      %.0f MB peak (textures %.1f MB, texel surfaces %.1f MB; %s baker)\n", peak_mb,
+               static_cast<double>(texture_bytes) / 1e6, surface_mb, baker.backend().c_str());
+  report->json["memory"] = {{"peak_mb", peak_mb},
+                            {"textures_mb", static_cast<double>(texture_bytes) / 1e6},
+                            {"texel_surfaces_mb", surface_mb}};
+}
+
+// regard bake: the events files baked into one set (and one a viewer with --per-viewer), written
+// with their provenance, the heat-mapped scene beside them.
+Status Bake(BakeArgs& args) {
+  BakeReport report;
+  report.text = !args.json;
+  report.json = {{"out", args.out},
+                 {"targets", nlohmann::json::array()},
+                 {"viewers", nlohmann::json::array()},
+                 {"warnings", nlohmann::json::array()}};
+  heatmap::BakeOptions& o = args.options;
+  o.max_memory_bytes = static_cast<std::uint64_t>(args.max_memory_gb * 1e9);
+  o.model.kernel = args.kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
+  heatmap::ParseVisibility(args.visibility, &o.visibility);
+  args.color.scale = ParseScale(args.scale);
+  if (std::string e = o.Check(); !e.empty()) return InvalidArgument("options: " + e);
+  if (std::string e = args.color.Check(); !e.empty()) return InvalidArgument("--" + e);
+  ProgressLine progress;
+  progress.Step("loading " + args.scene);
+  REGARD_ASSIGN_OR_RETURN(SceneTargets loaded, LoadSceneTargets(args.scene, args.load, args.targets,
+                                                                args.share_instances, "to bake into"));
+  const scene::Scene& s = loaded.scene;
+  const scene::TargetSet& targets = loaded.targets;
+  REGARD_ASSIGN_OR_RETURN(const std::vector<std::string> names,
+                          ViewerIds(args.events, args.viewer_ids, args.per_viewer));
+  std::size_t total_events = 0;
+  REGARD_ASSIGN_OR_RETURN(const auto viewers, ReadViewers(args.events, &progress, &total_events));
+  REGARD_ASSIGN_OR_RETURN(const scene::Motion motion, MotionOf(args, s, viewers));
+  REGARD_ASSIGN_OR_RETURN(scene::RayCaster caster, scene::RayCaster::Create(s));
+  const bool moves = !s.animations.empty() || !motion.tracks.empty();
+  heatmap::Backend backend = heatmap::Backend::kCpu;
+  heatmap::ParseBackend(args.backend, &backend);
+  std::string note;
+  progress.Step("preparing the texel surfaces of " + std::to_string(targets.targets.size()) + " target(s)");
+  REGARD_ASSIGN_OR_RETURN(
+      const std::unique_ptr<heatmap::Baker> baker,
+      heatmap::MakeBaker(backend, s, targets, &caster, moves ? &motion : nullptr, o, &note));
+  progress.End();
+  // One writer an output folder: a second bake (or a study run) into it is refused, not interleaved.
+  std::error_code made_out;
+  std::filesystem::create_directories(args.out, made_out);
+  if (made_out) return IoError(args.out + ": cannot create the folder (" + made_out.message() + ")");
+  REGARD_ASSIGN_OR_RETURN(FolderLock lock, FolderLock::Acquire(args.out, "regard bake --out " + args.out));
+  if (!note.empty()) report.Line("backend     %s\n", note.c_str());
+  report.json["backend_note"] = note;
+  const std::string settings = heatmap::SettingsText(o, backend);
+  REGARD_ASSIGN_OR_RETURN(const std::string inputs_hash, InputsHash(args, s, settings));
+
+  heatmap::AttentionSet sum;
+  std::vector<heatmap::AttentionSet> sets(viewers.size());
+  heatmap::BakeStats st;
+  const auto t0 = std::chrono::steady_clock::now();
+  progress.Step("baking " + std::to_string(total_events) + " events", total_events);
+  baker->SetProgress(progress.Adder());
+  for (std::size_t v = 0; v < viewers.size(); ++v) {
+    st += baker->Bake(viewers[v], &sets[v]);
+    sum += sets[v];
+  }
+  const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.End();
+  report.json["events"] = {{"with_point_of_regard", st.events}, {"total", total_events},
+                           {"files", viewers.size()},           {"painted", st.baked},
+                           {"texel_updates", st.texel_updates}, {"visibility_rays", st.visibility_rays},
+                           {"shadow_maps", st.shadow_maps},     {"bake_s", bake_s}};
+  report.Line(
+      "events      %zu with a point of regard of %zu in %zu file(s); %zu painted (%zu texel updates, %zu "
+      "visibility rays, %zu shadow maps) in %.3f s\n",
+      st.events, total_events, viewers.size(), st.baked, st.texel_updates, st.visibility_rays, st.shadow_maps,
+      bake_s);
+
+  heatmap::SetWriteOptions wo;
+  wo.color = args.color;
+  wo.jobs = o.jobs;
+  wo.metadata = {{"units", "seconds of attention per texel"},
+                 {"kernel", args.kernel},
+                 {"theta_deg", std::to_string(o.model.theta_deg)},
+                 {"cutoff_sigmas", std::to_string(o.model.cutoff_sigmas)},
+                 {"visibility", args.visibility},
+                 {"settings", settings},
+                 {"inputs_hash", inputs_hash},
+                 {"scene", args.scene},
+                 {"version", REGARD_VERSION}};
+  std::string everyone;
+  for (const std::string& n : names) everyone += (everyone.empty() ? "" : ",") + n;
+  wo.metadata["viewers"] = everyone;
+  std::vector<scene::TextureOverlay> overlays;
+  const bool verbose = sum.textures.size() <= 24 || args.json;
+  REGARD_RETURN_IF_ERROR(
+      WriteSet(args, *baker, targets, sum, wo, args.out, &overlays, verbose, &progress, &report));
+  if (!verbose)
+    report.Line("targets     %zu textures -> %s/<target>.exr, .png\n", sum.textures.size(), args.out.c_str());
+  if (args.per_viewer)
+    for (std::size_t v = 0; v < sets.size(); ++v) {
+      const auto dir = std::filesystem::path(args.out) / "viewers" / names[v];
+      wo.metadata["viewers"] = names[v];
+      REGARD_RETURN_IF_ERROR(
+          WriteSet(args, *baker, targets, sets[v], wo, dir, nullptr, false, &progress, &report));
+      report.json["viewers"].push_back(
+          {{"id", names[v]}, {"events", viewers[v].size()}, {"dir", dir.string()}});
+      report.Line("viewer      %-24s %zu events -> %s/\n", names[v].c_str(), viewers[v].size(),
+                  dir.string().c_str());
+    }
+  const std::string glb = (std::filesystem::path(args.out) / "scene_attention.glb").string();
+  progress.Step("writing " + glb);
+  REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(s, overlays, glb));
+  progress.End();
+  report.Line("scene       %s (each target's heat map as an emissive layer over its own material)\n",
+              glb.c_str());
+  ReportMemory(*baker, sum, &report);
+  for (const std::string& w : baker->warnings()) {
+    report.Line("warning     %s\n", w.c_str());
+    report.json["warnings"].push_back(w);
+  }
+  report.json["scene"] = glb;
+  report.json["baker"] = baker->backend();
+  if (args.json) std::printf("%s\n", report.json.dump(2).c_str());
+  return OkStatus();
+}
 }  // namespace
 
 void AddBake(CLI::App& app) {
-  struct Args {
-    std::string scene, out, kernel = "gaussian", visibility = "exact", scale = "max", object_poses,
-                            backend = "cpu";
-    std::vector<std::string> targets, events, viewer_ids;
-    std::string registration;
-    scene::LoadOptions load;
-    bool share_instances = false, loop = false, per_viewer = false;
-    heatmap::BakeOptions options;
-    heatmap::ColorOptions color;
-    double animation_start_s = 0, max_memory_gb = 0;
-    bool json = false;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<BakeArgs>();
   CLI::App* cmd =
       app.add_subcommand("bake", "Bake viewing events into per-target Attention Textures (EXR and PNG)");
   cmd->add_option("--scene", args->scene, "the scene (.gltf/.glb)")->required();
@@ -144,197 +369,10 @@ void AddBake(CLI::App& app) {
                   "seconds from the first event at which the glTF animations start");
   cmd->add_flag("--loop", args->loop, "loop the glTF animations");
   cmd->add_option("--out", args->out, "the folder for <target>.exr and <target>.png")->required();
-  cmd->add_flag("--json", args->json, "print the summary as JSON (on stdout; progress and warnings stay on stderr)");
+  cmd->add_flag("--json", args->json,
+                "print the summary as JSON (on stdout; progress and warnings stay on stderr)");
   cmd->callback([args] {
-    auto fail = [](const Status& s) { g_exit_code = Fail("bake", s); };
-    const bool text = !args->json;
-    nlohmann::json report = {{"out", args->out}, {"targets", nlohmann::json::array()},
-                             {"viewers", nlohmann::json::array()}, {"warnings", nlohmann::json::array()}};
-    heatmap::BakeOptions& o = args->options;
-    o.max_memory_bytes = static_cast<std::uint64_t>(args->max_memory_gb * 1e9);
-    o.model.kernel = args->kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
-    heatmap::ParseVisibility(args->visibility, &o.visibility);
-    args->color.scale = ParseScale(args->scale);
-    if (std::string e = o.Check(); !e.empty()) return fail(InvalidArgument("options: " + e));
-    if (std::string e = args->color.Check(); !e.empty()) return fail(InvalidArgument("--" + e));
-    ProgressLine progress;
-    progress.Step("loading " + args->scene);
-    auto loaded = LoadSceneTargets(args->scene, args->load, args->targets, args->share_instances, "to bake into");
-    if (!loaded.ok()) return fail(loaded.status());
-    const scene::Scene* s = &loaded->scene;
-    const scene::TargetSet* targets = &loaded->targets;
-    // One set of events per file: a viewer (or a session) each.
-    std::vector<std::vector<ViewingEvent>> viewers;
-    auto ids = ViewerIds(args->events, args->viewer_ids, args->per_viewer);
-    if (!ids.ok()) return fail(ids.status());
-    const std::vector<std::string>& names = *ids;
-    std::size_t total_events = 0;
-    progress.Step("reading " + std::to_string(args->events.size()) + " events file(s)", args->events.size());
-    for (const std::string& file : args->events) {
-      auto events = fixations::ReadEventsTsv(file);
-      if (!events.ok()) return fail(events.status());
-      std::size_t with_por = 0;
-      for (const ViewingEvent& e : *events) with_por += e.point_of_regard.has_value();
-      if (with_por == 0)
-        return fail(InvalidArgument(file + ": no event has a point of regard (run regard gaze on it first)"));
-      total_events += events->size();
-      viewers.push_back(std::move(*events));
-      progress.Add(1);
-    }
-    scene::Motion motion;
-    Timestamp first = std::numeric_limits<Timestamp>::max();
-    for (const auto& v : viewers)
-      if (!v.empty()) first = std::min(first, v.front().start);
-    motion.animation_start =
-        (first == std::numeric_limits<Timestamp>::max() ? 0 : first) + FromSeconds(args->animation_start_s);
-    motion.loop = args->loop;
-    if (!args->object_poses.empty()) {
-      scene::PoseFileOptions po;
-      if (Status r = ReadRegistration(args->registration, &po); !r.ok()) return fail(r);
-      auto tracks = scene::ReadNodeTracks(*s, args->object_poses, po);
-      if (!tracks.ok()) return fail(tracks.status());
-      motion.tracks = std::move(*tracks);
-    }
-    auto caster = scene::RayCaster::Create(*s);
-    if (!caster.ok()) return fail(caster.status());
-    const bool moves = !s->animations.empty() || !motion.tracks.empty();
-    heatmap::Backend backend = heatmap::Backend::kCpu;
-    heatmap::ParseBackend(args->backend, &backend);
-    std::string note;
-    progress.Step("preparing the texel surfaces of " + std::to_string(targets->targets.size()) + " target(s)");
-    auto made = heatmap::MakeBaker(backend, *s, *targets, &*caster, moves ? &motion : nullptr, o, &note);
-    if (!made.ok()) return fail(made.status());
-    const std::unique_ptr<heatmap::Baker>& baker = *made;
-    progress.End();
-    // One writer an output folder: a second bake (or a study run) into it is refused, not interleaved.
-    std::error_code made_out;
-    std::filesystem::create_directories(args->out, made_out);
-    if (made_out) return fail(IoError(args->out + ": cannot create the folder (" + made_out.message() + ")"));
-    auto lock = FolderLock::Acquire(args->out, "regard bake --out " + args->out);
-    if (!lock.ok()) return fail(lock.status());
-    if (!note.empty() && text) std::printf("backend     %s\n", note.c_str());
-    report["backend_note"] = note;
-    // Provenance: the scene's and events' bytes and every setting that shapes the textures.
-    Hasher inputs;
-    if (Status h = inputs.AddFile(args->scene); !h.ok()) return fail(h);
-    for (const std::string& f : s->external_files)
-      if (Status h = inputs.AddFile(f); !h.ok()) return fail(h);
-    for (const std::string& file : args->events)
-      if (Status h = inputs.AddFile(file); !h.ok()) return fail(h);
-    const std::string settings = heatmap::SettingsText(o, backend);
-    inputs.Add(settings);
-    heatmap::AttentionSet sum;
-    std::vector<heatmap::AttentionSet> sets(viewers.size());
-    heatmap::BakeStats st;
-    const auto t0 = std::chrono::steady_clock::now();
-    progress.Step("baking " + std::to_string(total_events) + " events", total_events);
-    baker->SetProgress(progress.Adder());
-    for (std::size_t v = 0; v < viewers.size(); ++v) {
-      st += baker->Bake(viewers[v], &sets[v]);
-      sum += sets[v];
-    }
-    const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress.End();
-    report["events"] = {{"with_point_of_regard", st.events}, {"total", total_events}, {"files", viewers.size()},
-                        {"painted", st.baked},       {"texel_updates", st.texel_updates},
-                        {"visibility_rays", st.visibility_rays}, {"shadow_maps", st.shadow_maps},
-                        {"bake_s", bake_s}};
-    if (text) std::printf(
-        "events      %zu with a point of regard of %zu in %zu file(s); %zu painted (%zu texel updates, %zu "
-        "visibility rays, %zu shadow maps) in %.3f s\n",
-        st.events, total_events, viewers.size(), st.baked, st.texel_updates, st.visibility_rays,
-        st.shadow_maps, bake_s);
-    std::vector<std::vector<std::uint8_t>> coverage;
-    for (std::size_t i = 0; i < sum.textures.size(); ++i) coverage.push_back(baker->Coverage(i));
-    // Writes one set's EXR and PNGs into `dir`; `overlays`, if given, receives the emissive layers.
-    auto write_set = [&](const heatmap::AttentionSet& set, const std::filesystem::path& dir,
-                         const std::string& who, std::vector<scene::TextureOverlay>* overlays,
-                         bool verbose) -> Status {
-      heatmap::SetWriteOptions wo;
-      wo.color = args->color;
-      wo.emissive = overlays != nullptr;
-      wo.jobs = o.jobs;
-      wo.metadata = {{"units", "seconds of attention per texel"},
-                     {"viewers", who},
-                     {"kernel", args->kernel},
-                     {"theta_deg", std::to_string(o.model.theta_deg)},
-                     {"cutoff_sigmas", std::to_string(o.model.cutoff_sigmas)},
-                     {"visibility", args->visibility},
-                     {"settings", settings},
-                     {"inputs_hash", inputs.Hex()},
-                     {"scene", args->scene},
-                     {"version", REGARD_VERSION}};
-      progress.Step("writing " + std::to_string(set.textures.size()) + " textures to " + dir.string());
-      REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(set, coverage, dir, wo));
-      progress.End();
-      for (std::size_t i = 0; i < set.textures.size(); ++i) {
-        const std::string base = (dir / FileName(set.names[i])).string();
-        if (overlays) {
-          auto png = ReadWholeFile(base + ".emissive.png");
-          if (!png.ok()) return png.status();
-          overlays->push_back(scene::TextureOverlay{
-              targets->targets[i].nodes, {png->begin(), png->end()}, "attention " + set.names[i], o.uv_set});
-        }
-        if (!verbose) continue;
-        std::size_t attended = 0;
-        for (float x : set.textures[i].ToFloat()) attended += x > 0;
-        if (overlays)
-          report["targets"].push_back({{"name", set.names[i]},
-                                       {"peak_s", set.textures[i].Max()},
-                                       {"texels_attended", attended},
-                                       {"blocks", set.textures[i].blocks_allocated()},
-                                       {"exr", base + ".exr"},
-                                       {"png", base + ".png"}});
-        if (text) std::printf("target      %-24s peak %.4f s  %zu texels attended  %zu blocks  -> %s.exr, .png\n",
-                    set.names[i].c_str(), set.textures[i].Max(), attended, set.textures[i].blocks_allocated(),
-                    base.c_str());
-      }
-      return OkStatus();
-    };
-    std::string everyone;
-    for (const std::string& n : names) everyone += (everyone.empty() ? "" : ",") + n;
-    std::vector<scene::TextureOverlay> overlays;
-    const bool verbose = sum.textures.size() <= 24 || args->json;
-    if (Status w = write_set(sum, args->out, everyone, &overlays, verbose); !w.ok()) return fail(w);
-    if (!verbose && text)
-      std::printf("targets     %zu textures -> %s/<target>.exr, .png\n", sum.textures.size(),
-                  args->out.c_str());
-    if (args->per_viewer)
-      for (std::size_t v = 0; v < sets.size(); ++v) {
-        const auto dir = std::filesystem::path(args->out) / "viewers" / names[v];
-        if (Status w = write_set(sets[v], dir, names[v], nullptr, false); !w.ok()) return fail(w);
-        report["viewers"].push_back({{"id", names[v]}, {"events", viewers[v].size()}, {"dir", dir.string()}});
-        if (text)
-          std::printf("viewer      %-24s %zu events -> %s/\n", names[v].c_str(), viewers[v].size(),
-                      dir.string().c_str());
-      }
-    const std::string glb = (std::filesystem::path(args->out) / "scene_attention.glb").string();
-    progress.Step("writing " + glb);
-    if (Status w = scene::WriteSceneWithOverlays(*s, overlays, glb); !w.ok()) return fail(w);
-    progress.End();
-    if (text)
-      std::printf("scene       %s (each target's heat map as an emissive layer over its own material)\n",
-                  glb.c_str());
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    const double peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
-    std::size_t texture_bytes = 0;
-    for (const auto& t : sum.textures) texture_bytes += t.bytes();
-    const auto* cpu = dynamic_cast<const heatmap::CpuBaker*>(baker.get());
-    const double surface_mb = cpu ? static_cast<double>(cpu->surface_bytes()) / 1e6 : 0.0;
-    if (text)
-      std::printf("memory      %.0f MB peak (textures %.1f MB, texel surfaces %.1f MB; %s baker)\n", peak_mb,
-                  static_cast<double>(texture_bytes) / 1e6, surface_mb, baker->backend().c_str());
-    for (const std::string& w : baker->warnings()) {
-      if (text) std::printf("warning     %s\n", w.c_str());
-      report["warnings"].push_back(w);
-    }
-    report["scene"] = glb;
-    report["baker"] = baker->backend();
-    report["memory"] = {{"peak_mb", peak_mb},
-                        {"textures_mb", static_cast<double>(texture_bytes) / 1e6},
-                        {"texel_surfaces_mb", surface_mb}};
-    if (args->json) std::printf("%s\n", report.dump(2).c_str());
+    if (Status s = Bake(*args); !s.ok()) g_exit_code = Fail("bake", s);
   });
 }
 

@@ -13,7 +13,7 @@
 #include "regard/core/files.h"
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
-#include "regard/fixations/events_tsv.h"
+#include "regard/core/events_tsv.h"
 #include "regard/ingest/ingest.h"
 
 namespace regard::app {
@@ -151,7 +151,7 @@ void AddEvents(CLI::App& app) {
     const Recording* rec = &run->recording;
     const fx::Detection* det = &run->detection;
     const Timestamp t0 = rec->samples.empty() ? 0 : rec->samples.time().front();
-    if (Status s = fx::WriteEventsTsv(det->events, t0, args->out); !s.ok())
+    if (Status s = WriteEventsTsv(det->events, t0, args->out); !s.ok())
       return void(g_exit_code = Fail("events", s));
     std::array<std::int64_t, kNumEventKinds> counts{};
     double fix_ms = 0;
@@ -224,7 +224,7 @@ void AddAgreement(CLI::App& app) {
     std::vector<fx::Interval> vendor_fixations;
     std::vector<ViewingEvent> ref_events;
     if (!args->events.empty()) {
-      auto read = fx::ReadEventsTsv(args->events);
+      auto read = ReadEventsTsv(args->events);
       if (!read.ok()) return void(g_exit_code = Fail("agreement", read.status()));
       ref_events = std::move(*read);
       ref.assign(rec->samples.size(), fx::SampleClass::kUnclassified);

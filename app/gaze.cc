@@ -12,7 +12,7 @@
 #include "progress.h"
 #include "reader_options.h"
 #include "regard/fixations/detect.h"
-#include "regard/fixations/events_tsv.h"
+#include "regard/core/events_tsv.h"
 #include "regard/gaze/calibration.h"
 #include "regard/gaze/por.h"
 #include "regard/scene/poses.h"
@@ -126,7 +126,7 @@ void AddGaze(CLI::App& app) {
     Timestamp start = 0;
     const std::string& input = args->reader.file;
     if (IsEventsTsv(input)) {
-      auto e = fixations::ReadEventsTsv(input);
+      auto e = ReadEventsTsv(input);
       if (!e.ok()) return void(g_exit_code = Fail(name, e.status()));
       events = std::move(*e);
       if (!events.empty()) start = events.front().start;
@@ -194,7 +194,7 @@ void AddGaze(CLI::App& app) {
     progress.Step("locating " + std::to_string(events.size()) + " events");
     const gaze::PorSummary sum = gaze::LocateEvents(&events, view.scene ? &view : nullptr, po);
     progress.Step("writing " + args->out);
-    if (Status w = fixations::WriteEventsTsv(events, start, args->out); !w.ok())
+    if (Status w = WriteEventsTsv(events, start, args->out); !w.ok())
       return void(g_exit_code = Fail(name, w));
     progress.End();
     std::map<std::string, std::size_t> objects;

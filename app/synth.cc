@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "commands.h"
-#include "regard/fixations/events_tsv.h"
+#include "regard/core/events_tsv.h"
 #include "regard/scene/targets.h"
 
 namespace regard::app {
@@ -89,7 +89,7 @@ void AddSynthScene(CLI::App& app) {
     std::error_code ec;
     if (!parent.empty()) std::filesystem::create_directories(parent, ec);
     if (ec) return fail(IoError(parent.string() + ": cannot create the folder: " + ec.message()));
-    if (Status w = fixations::WriteEventsTsv(looks, 0, args->looks_out); !w.ok()) return fail(w);
+    if (Status w = WriteEventsTsv(looks, 0, args->looks_out); !w.ok()) return fail(w);
     std::printf("looks       %s: %zu fixations with points of regard\n", args->looks_out.c_str(),
                 looks.size());
   });

@@ -41,43 +41,25 @@ namespace fs = std::filesystem;
 namespace sc = regard::scene;
 namespace hm = regard::heatmap;
 
-struct Shelf {
-  sc::Scene scene;
-  sc::TargetSet targets;
-  std::optional<sc::RayCaster> caster;
-  std::vector<regard::ViewingEvent> looks;
-  std::size_t triangles = 0;
-};
+using Shelf = sc::Shelf;
 
 const Shelf& TheShelf() {
   static Shelf s = [] {
-    Shelf out;
     // A file of this process's own: benchmarks run side by side must not read each other's half-written
     // scene.
     const fs::path path =
         fs::temp_directory_path() / ("regard_heatmap_bench_" + std::to_string(getpid()) + ".glb");
     sc::SupermarketOptions o;
     o.triangles = 800'000;
-    auto info = sc::WriteSupermarket(o, path.string());
-    auto scene = info.ok() ? sc::LoadScene(path.string()) : regard::Result<sc::Scene>(info.status());
-    fs::remove(path);
-    if (!scene.ok()) {
-      std::fprintf(stderr, "heatmap_bench: the benchmark's shelf: %s\n", scene.status().message().c_str());
-      std::exit(1);
-    }
-    out.scene = std::move(*scene);
-    out.triangles = info->triangles;
-    sc::TargetOptions to;
-    to.patterns = {"product_*"};
-    out.targets = *sc::SelectTargets(out.scene, to);
-    auto rc = sc::RayCaster::Create(out.scene);
-    out.caster.emplace(std::move(*rc));
-    std::vector<int> nodes;
-    for (const sc::Target& t : out.targets.targets) nodes.push_back(t.nodes[0]);
     sc::LookOptions lo;
     lo.count = 6000;
-    out.looks = sc::SimulateLooks(out.scene, *out.caster, nodes, lo);
-    return out;
+    auto made = sc::MakeShelf(o, lo, path.string());
+    fs::remove(path);
+    if (!made.ok()) {
+      std::fprintf(stderr, "heatmap_bench: the benchmark's shelf: %s\n", made.status().message().c_str());
+      std::exit(1);
+    }
+    return std::move(*made);
   }();
   return s;
 }
@@ -147,7 +129,7 @@ void BM_Bake(benchmark::State& state) {
   label.append(", ").append(o.resolution ? std::to_string(o.resolution) + "²"
                                          : std::string("automatic resolution"));
   label.append(warm ? ", warm" : ", cold");
-  label.append(", ").append(std::to_string(s.triangles)).append(" triangles, ");
+  label.append(", ").append(std::to_string(s.info.triangles)).append(" triangles, ");
   label.append(std::to_string(s.targets.targets.size())).append(" targets, textures ").append(hash);
   state.SetLabel(label);
   state.counters["events_per_s"] =

@@ -2,10 +2,10 @@
 #include <cstdint>
 
 #include "common.h"
-#include "regard/fixations/events_tsv.h"
+#include "regard/core/events_tsv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = regard::fuzz::WriteInput("events.tsv", data, size);
-  (void)regard::fixations::ReadEventsTsv(path);
+  (void)regard::ReadEventsTsv(path);
   return 0;
 }

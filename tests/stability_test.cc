@@ -135,8 +135,8 @@ TEST(VergenceAtItsLimits, ParallelRaysAreFlaggedAndHybridFallsBackToTheFirstSurf
   const gaze::PorSummary v = gaze::LocateEvents(&events, nullptr, vergence);
   EXPECT_EQ(v.depth_flagged, 2u);
   EXPECT_EQ(v.located, 0u);
-  EXPECT_EQ(events[0].por_status, "parallel");
-  EXPECT_EQ(events[1].por_status, "divergent");
+  EXPECT_EQ(events[0].por_status, PorStatus::kParallel);
+  EXPECT_EQ(events[1].por_status, PorStatus::kDivergent);
   EXPECT_FALSE(events[0].point_of_regard.has_value());
   // Hybrid: no vergence depth to choose with, so the first surface along the ray, as ray casting.
   gaze::PorOptions hybrid;
@@ -145,7 +145,7 @@ TEST(VergenceAtItsLimits, ParallelRaysAreFlaggedAndHybridFallsBackToTheFirstSurf
   EXPECT_EQ(h.depth_flagged, 2u);
   EXPECT_EQ(h.located, 2u);
   for (const ViewingEvent& e : events) {
-    EXPECT_EQ(e.por_status, "raycast");
+    EXPECT_EQ(e.por_status, PorStatus::kRaycast);
     ASSERT_TRUE(e.point_of_regard.has_value());
     EXPECT_NEAR(e.point_of_regard->z, -2.0, 1e-6);
     EXPECT_EQ(e.object, "wall");
@@ -273,7 +273,7 @@ TEST(RayCastingAtItsLimits, FromInsideAnObjectTheLookMeetsABackFaceAndIsFlagged)
   const gaze::PorSummary s = Locate(b, &events);
   EXPECT_EQ(s.back_face, 1u);
   EXPECT_EQ(s.located, 0u);
-  EXPECT_EQ(events[0].por_status, "back face");
+  EXPECT_EQ(events[0].por_status, PorStatus::kBackFace);
   EXPECT_TRUE(events[0].object.empty());
   // A double-sided ball (glTF doubleSided) has no inside: the same look lands on it.
   b.scene.materials.push_back(scene::Material{});
@@ -283,13 +283,13 @@ TEST(RayCastingAtItsLimits, FromInsideAnObjectTheLookMeetsABackFaceAndIsFlagged)
   for (scene::Primitive& p : ball) p.material = static_cast<int>(b.scene.materials.size()) - 1;
   std::vector<ViewingEvent> two_sided = events;
   Locate(b, &two_sided);
-  EXPECT_EQ(two_sided[0].por_status, "raycast");
+  EXPECT_EQ(two_sided[0].por_status, PorStatus::kRaycast);
   EXPECT_EQ(two_sided[0].object, "ball");
   for (scene::Primitive& p : ball) p.material = -1;
   // Outside the ball, the same look lands on the inward sphere's front (the inside of a 360° video).
   std::vector<ViewingEvent> outside = {Binocular(Vec3d(0, 0, -1), Vec3d(0, 0, -1), Vec3d(0, 0, -1))};
   Locate(b, &outside);
-  EXPECT_EQ(outside[0].por_status, "raycast");
+  EXPECT_EQ(outside[0].por_status, PorStatus::kRaycast);
   EXPECT_EQ(outside[0].object, "video");
   // And a bake from inside the ball paints nothing on it: every point the eyes see is a back face.
   auto baker = heatmap::CpuBaker::Create(b.scene, b.targets, &*b.caster, nullptr, heatmap::BakeOptions{});
@@ -312,7 +312,7 @@ TEST(RayCastingAtItsLimits, HybridChoosesAmongFrontFacesNotWhereTheRayLeavesAnOb
   hybrid.method = gaze::PorMethod::kHybrid;
   const gaze::PorSummary s = Locate(b, &events, hybrid);
   EXPECT_EQ(s.located, 1u);
-  EXPECT_EQ(events[0].por_status, "hybrid");
+  EXPECT_EQ(events[0].por_status, PorStatus::kHybrid);
   ASSERT_TRUE(events[0].point_of_regard.has_value());
   EXPECT_NEAR(events[0].point_of_regard->z, -0.8, 2e-3);
 }
@@ -330,7 +330,7 @@ TEST(RayCastingAtItsLimits, IntoEmptySpaceNothingIsHitAndTheLookIsCounted) {
   const gaze::PorSummary s = Locate(b, &events);
   EXPECT_EQ(s.no_hit, 1u);
   EXPECT_EQ(s.located, 1u);
-  EXPECT_EQ(events[0].por_status, "no hit");
+  EXPECT_EQ(events[0].por_status, PorStatus::kNoHit);
   EXPECT_FALSE(events[0].point_of_regard.has_value());
   EXPECT_EQ(events[1].object, "plane");
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 namespace regard {
 
@@ -89,6 +91,45 @@ Vec3f ScreenPixelToDirection(const ScreenGeometry& screen, Vec2f pixel) {
 namespace regard {
 
 const char* ToString(GazeFrame f) { return f == GazeFrame::kHead ? "head" : "world"; }
+
+namespace {
+// Every PorStatus with its name, in the enum's order.
+constexpr std::pair<PorStatus, const char*> kPorStatusNames[] = {
+    {PorStatus::kNone, ""},
+    {PorStatus::kRaycast, "raycast"},
+    {PorStatus::kHybrid, "hybrid"},
+    {PorStatus::kVergence, "vergence"},
+    {PorStatus::kNoHit, "no hit"},
+    {PorStatus::kBackFace, "back face"},
+    {PorStatus::kNoHeadPose, "no head pose"},
+    {PorStatus::kNoGazeRay, "no gaze ray"},
+    {PorStatus::kNeedsBothEyes, "needs both eyes"},
+    {PorStatus::kInvalid, "invalid"},
+    {PorStatus::kParallel, "parallel"},
+    {PorStatus::kDivergent, "divergent"},
+    {PorStatus::kBehind, "behind"},
+    {PorStatus::kTooFar, "too far"},
+};
+}  // namespace
+
+const char* ToString(PorStatus s) {
+  for (const auto& [status, name] : kPorStatusNames)
+    if (status == s) return name;
+  return "?";
+}
+
+bool ParsePorStatus(std::string_view name, PorStatus* out) {
+  for (const auto& [status, n] : kPorStatusNames)
+    if (name == n) return *out = status, true;
+  return false;
+}
+
+std::string PorStatusNames() {
+  std::string out;
+  for (const auto& [status, name] : kPorStatusNames)
+    if (status != PorStatus::kNone) out += (out.empty() ? "" : ", ") + std::string(name);
+  return out;
+}
 
 std::optional<Rigid3d> HeadPoseAt(const std::vector<PoseSample>& poses, Timestamp t, Duration max_gap) {
   if (poses.empty() || t < poses.front().time || t > poses.back().time) return std::nullopt;

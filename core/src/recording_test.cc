@@ -2,6 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "regard/core/viewing_event.h"
+
 namespace regard {
 namespace {
 
@@ -22,6 +28,26 @@ TEST(ScreenPixelToDirection, EdgesMatchTheBenchmarkGeometry) {
   Vec3f top = ScreenPixelToDirection(kScreen, Vec2f(512, 0));
   EXPECT_GT(top.y, 0.0f);
   EXPECT_NEAR(RadToDeg(std::atan2(top.y, -top.z)), RadToDeg(std::atan(0.15 / 0.67)), 1e-4);
+}
+
+TEST(PorStatus, EveryStatusReadsBackFromItsOwnNameAndNoOtherNameReads) {
+  std::vector<std::string> names;
+  for (int k = 0; k <= static_cast<int>(PorStatus::kTooFar); ++k) {
+    const auto s = static_cast<PorStatus>(k);
+    const std::string name = ToString(s);
+    EXPECT_NE(name, "?") << k;
+    PorStatus back = PorStatus::kTooFar;
+    ASSERT_TRUE(ParsePorStatus(name, &back)) << name;
+    EXPECT_EQ(back, s) << name;
+    EXPECT_EQ(std::find(names.begin(), names.end(), name), names.end()) << name << " twice";
+    names.push_back(name);
+  }
+  EXPECT_EQ(ToString(PorStatus::kNone), std::string());
+  EXPECT_EQ(ToString(PorStatus::kBackFace), std::string("back face"));
+  PorStatus out = PorStatus::kNone;
+  EXPECT_FALSE(ParsePorStatus("Raycast", &out));
+  EXPECT_FALSE(ParsePorStatus("ok", &out));
+  EXPECT_EQ(PorStatusNames().substr(0, 23), "raycast, hybrid, vergen");
 }
 
 TEST(EyeSample, DefaultsToNotRecordedWithNaNValues) {

@@ -75,7 +75,7 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
     const WorldRays rays = RaysOf(e);
     if (!e.world_from_head) {
       ++sum.no_head_pose;
-      e.por_status = por_status::kNoHeadPose;
+      e.por_status = PorStatus::kNoHeadPose;
       continue;
     }
     // Vergence in the world frame (methods vergence and hybrid).
@@ -100,13 +100,13 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
     }
     if (o.method == PorMethod::kVergence) {
       if (!v.ok()) {
-        e.por_status = rays.left && rays.right ? ToString(v.status) : por_status::kNeedsBothEyes;
+        e.por_status = rays.left && rays.right ? PorStatusOf(v.status) : PorStatus::kNeedsBothEyes;
         continue;
       }
       e.point_of_regard = v.point;
       e.depth_m = v.depth_m;
       e.depth_sigma_m = v.depth_sigma_m;
-      e.por_status = por_status::kVergence;
+      e.por_status = PorStatus::kVergence;
       ++sum.located;
       continue;
     }
@@ -114,7 +114,7 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
                                            : o.eye == RayEye::kRight ? rays.right
                                                                      : rays.cyclopean;
     if (!ray) {
-      e.por_status = por_status::kNoGazeRay;
+      e.por_status = PorStatus::kNoGazeRay;
       continue;
     }
     if (view->motion) {
@@ -147,7 +147,7 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
     }
     if (!hit.hit()) {
       ++sum.no_hit;
-      e.por_status = por_status::kNoHit;
+      e.por_status = PorStatus::kNoHit;
       continue;
     }
     if (hit.back_face && !DoubleSided(hit, *view->scene)) {
@@ -155,12 +155,12 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
       // land (the bakers give back faces nothing); most often a head pose inside the geometry, or
       // a model whose winding is turned round. Double-sided materials have no back.
       ++sum.back_face;
-      e.por_status = por_status::kBackFace;
+      e.por_status = PorStatus::kBackFace;
       continue;
     }
     TakeHit(hit, *view->scene, eyes, &e);
     if (v.ok()) e.depth_sigma_m = v.depth_sigma_m;
-    e.por_status = o.method == PorMethod::kHybrid && v.ok() ? por_status::kHybrid : por_status::kRaycast;
+    e.por_status = o.method == PorMethod::kHybrid && v.ok() ? PorStatus::kHybrid : PorStatus::kRaycast;
     ++sum.located;
     ++sum.on_object;
   }

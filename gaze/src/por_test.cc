@@ -44,7 +44,7 @@ TEST(LocateEvents, RaycastTakesTheFirstSurfaceHybridTheOneTheEyesConvergedOn) {
   PorSummary sum = LocateEvents(&events, &view, o);
   EXPECT_EQ(sum.located, 1u);
   EXPECT_EQ(events[0].object, "fence");
-  EXPECT_EQ(events[0].por_status, "raycast");
+  EXPECT_EQ(events[0].por_status, PorStatus::kRaycast);
   EXPECT_NEAR(events[0].point_of_regard->z, -1.0, 1e-5);
   // The cyclopean ray passes (0.1, 0.05) at 3 m, so (0.0333, 0.0167) at 1 m: uv = 0.5 + x / 2.
   EXPECT_NEAR(events[0].uv.x, 0.5 + 0.1 / 3 / 2, 1e-5);
@@ -52,7 +52,7 @@ TEST(LocateEvents, RaycastTakesTheFirstSurfaceHybridTheOneTheEyesConvergedOn) {
   o.method = PorMethod::kHybrid;
   LocateEvents(&events, &view, o);
   EXPECT_EQ(events[0].object, "poster");
-  EXPECT_EQ(events[0].por_status, "hybrid");
+  EXPECT_EQ(events[0].por_status, PorStatus::kHybrid);
   EXPECT_NEAR(events[0].point_of_regard->z, -3.0, 1e-4);
   EXPECT_NEAR(events[0].local_point.x, 0.1, 1e-4);
   EXPECT_GT(events[0].depth_sigma_m, 0);
@@ -75,7 +75,7 @@ TEST(LocateEvents, VergenceNeedsNoSceneAndMissingHeadPosesAreNamed) {
   EXPECT_EQ(sum.no_head_pose, 1u);
   EXPECT_NEAR(glm::distance(*events[0].point_of_regard, Vec3d(0.1, 1.65, -2.0)), 0, 1e-9);
   EXPECT_TRUE(events[0].object.empty());
-  EXPECT_EQ(events[1].por_status, "no head pose");
+  EXPECT_EQ(events[1].por_status, PorStatus::kNoHeadPose);
   EXPECT_FALSE(events[1].point_of_regard);
 }
 
@@ -96,7 +96,7 @@ TEST(LocateEvents, MovingObjectsAreEvaluatedAtEachEventsTime) {
   events[1].start = FromSeconds(2.5);
   LocateEvents(&events, &view, PorOptions{});
   EXPECT_EQ(events[0].object, "poster");
-  EXPECT_EQ(events[1].por_status, "no hit");
+  EXPECT_EQ(events[1].por_status, PorStatus::kNoHit);
 }
 
 }  // namespace

@@ -23,6 +23,24 @@ const char* ToString(DepthStatus s) {
   return "unknown";
 }
 
+PorStatus PorStatusOf(DepthStatus s) {
+  switch (s) {
+    case DepthStatus::kOk:
+      return PorStatus::kVergence;
+    case DepthStatus::kInvalid:
+      return PorStatus::kInvalid;
+    case DepthStatus::kParallel:
+      return PorStatus::kParallel;
+    case DepthStatus::kDivergent:
+      return PorStatus::kDivergent;
+    case DepthStatus::kBehind:
+      return PorStatus::kBehind;
+    case DepthStatus::kTooFar:
+      return PorStatus::kTooFar;
+  }
+  return PorStatus::kInvalid;
+}
+
 std::string VergenceOptions::Check() const {
   if (!(max_depth_m > 0)) return "max_depth_m: must be > 0";
   if (!(min_vergence_deg >= 0)) return "min_vergence_deg: must be >= 0";

@@ -257,35 +257,19 @@ TEST(TexelArea, MakesTexelSumsOfDifferentResolutionsCompare) {
 // A synthetic shelf written and loaded again, every product a target, and `looks` simulated
 // fixations on its products; false where a step fails.
 struct Shelf {
-  std::optional<scene::Scene> scene;
-  scene::TargetSet targets;
-  std::optional<scene::RayCaster> caster;
-  std::vector<ViewingEvent> looks;
+  scene::Shelf s;
 
   bool Make(const scene::SupermarketOptions& so, std::size_t looks_count, const std::string& file) {
-    const std::string path = (testing::TempDir() / file).string();
-    if (!scene::WriteSupermarket(so, path).ok()) return false;
-    auto s = scene::LoadScene(path);
-    if (!s.ok()) return false;
-    scene.emplace(std::move(*s));
-    scene::TargetOptions to;
-    to.patterns = {"product_*"};
-    auto t = scene::SelectTargets(*scene, to);
-    auto rc = scene::RayCaster::Create(*scene);
-    if (!t.ok() || !rc.ok()) return false;
-    targets = std::move(*t);
-    caster.emplace(std::move(*rc));
-    std::vector<int> nodes;
-    for (const scene::Target& target : targets.targets) nodes.push_back(target.nodes[0]);
     scene::LookOptions lo;
     lo.count = looks_count;
-    looks = scene::SimulateLooks(*scene, *caster, nodes, lo);
-    return true;
+    auto made = scene::MakeShelf(so, lo, (testing::TempDir() / file).string());
+    if (made.ok()) s = std::move(*made);
+    return made.ok();
   }
   AttentionSet Bake(const BakeOptions& o) {
-    auto baker = CpuBaker::Create(*scene, targets, &*caster, nullptr, o);
+    auto baker = CpuBaker::Create(s.scene, s.targets, &*s.caster, nullptr, o);
     AttentionSet set;
-    baker->Bake(looks, &set);
+    baker->Bake(s.looks, &set);
     return set;
   }
 };

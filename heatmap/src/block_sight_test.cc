@@ -30,43 +30,32 @@ class BlockSight : public ::testing::Test {
     so.products = 40;
     so.triangles = 60'000;
     so.occluder = scene::Occluder::kFence;
-    const std::string path = (testing::TempDir() / "block_sight_shelf.glb").string();
-    ASSERT_TRUE(scene::WriteSupermarket(so, path).ok());
-    auto s = scene::LoadScene(path);
-    ASSERT_TRUE(s.ok()) << s.status().message();
-    scene_.emplace(std::move(*s));
-    scene::TargetOptions to;
-    to.patterns = {"product_*"};
-    targets_ = *scene::SelectTargets(*scene_, to);
-    auto rc = scene::RayCaster::Create(*scene_);
-    ASSERT_TRUE(rc.ok());
-    caster_.emplace(std::move(*rc));
-    std::vector<int> nodes;
-    for (const scene::Target& t : targets_.targets) nodes.push_back(t.nodes[0]);
     scene::LookOptions lo;
     lo.count = 400;
-    looks_ = scene::SimulateLooks(*scene_, *caster_, nodes, lo);
-    for (const scene::Target& t : targets_.targets)
-      surfaces_.push_back(BuildTexelSurface(scene_->meshes[static_cast<std::size_t>(t.mesh)], 256));
+    auto made = scene::MakeShelf(so, lo, (testing::TempDir() / "block_sight_shelf.glb").string());
+    ASSERT_TRUE(made.ok()) << made.status().message();
+    shelf_.emplace(std::move(*made));
+    for (const scene::Target& t : shelf_->targets.targets)
+      surfaces_.push_back(BuildTexelSurface(shelf_->scene.meshes[static_cast<std::size_t>(t.mesh)], 256));
   }
 
   static Counts Compare(Visibility vis) {
     BakeOptions o;
     o.visibility = vis;
-    const scene::SceneState state = scene::RestState(*scene_);
+    const scene::SceneState state = scene::RestState(shelf_->scene);
     DepthMap maps[2];
     Counts c;
     BakeStats stats;
-    for (const ViewingEvent& e : looks_) {
+    for (const ViewingEvent& e : shelf_->looks) {
       EventKernel ek;
       if (!Bakeable(e) || !KernelOf(e, o.model, &ek)) continue;
       EventSight sight{vis, false, maps};
-      sight.Prepare(&*caster_, ek, o, &stats);
-      for (std::size_t t = 0; t < targets_.targets.size(); ++t) {
+      sight.Prepare(&*shelf_->caster, ek, o, &stats);
+      for (std::size_t t = 0; t < shelf_->targets.targets.size(); ++t) {
         const TexelSurface& surf = surfaces_[t];
-        for (int node : targets_.targets[t].nodes) {
+        for (int node : shelf_->targets.targets[t].nodes) {
           const NodeEvent v =
-              InNodeFrame(ek, state.world_from_node[static_cast<std::size_t>(node)], sight, &*caster_);
+              InNodeFrame(ek, state.world_from_node[static_cast<std::size_t>(node)], sight, &*shelf_->caster);
           const Gaussian g = GaussianOf(v, o.model);
           for (const TexelSurface::Block& b : surf.blocks) {
             float w[kBlockTexels];
@@ -106,21 +95,15 @@ class BlockSight : public ::testing::Test {
       }
       sight.Finish(ek, &stats);
     }
-    std::printf("%s: %zu blocks, %zu whole; %zu texels seen one by one, %zu missed, %zu extra\n", ToString(vis),
-                c.blocks, c.whole, c.per_texel, c.missed, c.extra);
+    std::printf("%s: %zu blocks, %zu whole; %zu texels seen one by one, %zu missed, %zu extra\n",
+                ToString(vis), c.blocks, c.whole, c.per_texel, c.missed, c.extra);
     return c;
   }
 
-  static std::optional<scene::Scene> scene_;
-  static scene::TargetSet targets_;
-  static std::optional<scene::RayCaster> caster_;
-  static std::vector<ViewingEvent> looks_;
+  static std::optional<scene::Shelf> shelf_;  // made once for the suite
   static std::vector<TexelSurface> surfaces_;
 };
-std::optional<scene::Scene> BlockSight::scene_;
-scene::TargetSet BlockSight::targets_;
-std::optional<scene::RayCaster> BlockSight::caster_;
-std::vector<ViewingEvent> BlockSight::looks_;
+std::optional<scene::Shelf> BlockSight::shelf_;
 std::vector<TexelSurface> BlockSight::surfaces_;
 
 TEST_F(BlockSight, WithoutShadowMapsTheBlockStepIsTheTexelTestExactly) {

@@ -196,16 +196,20 @@ Status WriteAttentionSet(const AttentionSet& set, const std::vector<std::vector<
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+  std::vector<std::size_t> which = o.only;
+  if (which.empty())
+    for (std::size_t i = 0; i < set.textures.size(); ++i) which.push_back(i);
   double top = o.top;
   if (!(top > 0)) {
     std::vector<const AttentionTexture*> all;
-    for (const AttentionTexture& t : set.textures) all.push_back(&t);
+    for (std::size_t i : which) all.push_back(&set.textures.at(i));
     top = TopValue(all, o.color);
   }
   static const std::vector<std::uint8_t> kNoMask;
-  const std::size_t n = set.textures.size();
+  const std::size_t n = which.size();
   std::vector<Status> status(n);
-  auto write_one = [&](std::size_t i) -> Status {
+  auto write_one = [&](std::size_t k) -> Status {
+    const std::size_t i = which[k];
     const std::string base = (dir / SafeFileName(set.names[i])).string();
     std::map<std::string, std::string> meta = o.metadata;
     meta["target"] = set.names[i];
@@ -228,6 +232,42 @@ Status WriteAttentionSet(const AttentionSet& set, const std::vector<std::vector<
   for (std::thread& t : threads) t.join();
   for (const Status& st : status) REGARD_RETURN_IF_ERROR(st);
   return OkStatus();
+}
+
+Result<std::vector<std::size_t>> WriteBakedSet(const Baker& baker, const AttentionSet& set,
+                                               const std::filesystem::path& dir,
+                                               const SetWriteOptions& options, bool attended_only) {
+  SetWriteOptions o = options;
+  o.only.clear();
+  std::vector<std::vector<std::uint8_t>> coverage(set.textures.size());
+  for (std::size_t t = 0; t < set.textures.size(); ++t) {
+    if (attended_only && !(set.textures[t].Max() > 0)) continue;
+    o.only.push_back(t);
+    coverage[t] = baker.Coverage(t);
+  }
+  if (o.only.empty()) {  // nothing attended: an empty folder
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+    return o.only;
+  }
+  REGARD_RETURN_IF_ERROR(WriteAttentionSet(set, coverage, dir, o));
+  return o.only;
+}
+
+Result<std::vector<scene::TextureOverlay>> ReadOverlays(const scene::TargetSet& targets,
+                                                        const std::vector<std::size_t>& which,
+                                                        const std::filesystem::path& dir,
+                                                        const std::string& suffix, const std::string& label,
+                                                        int uv_set) {
+  std::vector<scene::TextureOverlay> overlays;
+  for (std::size_t t : which) {
+    REGARD_CHECK(t < targets.targets.size());
+    const scene::Target& target = targets.targets[t];
+    REGARD_ASSIGN_OR_RETURN(std::string png, ReadWholeFile(dir / (SafeFileName(target.name) + suffix)));
+    overlays.push_back({target.nodes, {png.begin(), png.end()}, label + target.name, uv_set});
+  }
+  return overlays;
 }
 
 }  // namespace regard::heatmap

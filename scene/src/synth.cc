@@ -4,6 +4,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -578,9 +579,33 @@ std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& cas
     e.uv = Vec2d(h.uv);
     e.local_point = h.local_point;
     e.depth_m = h.distance;
-    e.por_status = por_status::kRaycast;
+    e.por_status = PorStatus::kRaycast;
     out.push_back(std::move(e));
   }
+  return out;
+}
+
+Result<Shelf> LoadShelf(const std::string& path, const LookOptions& looks) {
+  Shelf out;
+  REGARD_ASSIGN_OR_RETURN(out.scene, LoadScene(path));
+  TargetOptions to;
+  to.patterns = {"product_*"};
+  REGARD_ASSIGN_OR_RETURN(out.targets, SelectTargets(out.scene, to));
+  const auto t0 = std::chrono::steady_clock::now();
+  REGARD_ASSIGN_OR_RETURN(RayCaster rc, RayCaster::Create(out.scene));
+  out.caster_build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.caster.emplace(std::move(rc));
+  std::vector<int> nodes;
+  for (const Target& t : out.targets.targets) nodes.push_back(t.nodes[0]);
+  out.looks = SimulateLooks(out.scene, *out.caster, nodes, looks);
+  return out;
+}
+
+Result<Shelf> MakeShelf(const SupermarketOptions& options, const LookOptions& looks,
+                        const std::string& path) {
+  REGARD_ASSIGN_OR_RETURN(SupermarketInfo info, WriteSupermarket(options, path));
+  REGARD_ASSIGN_OR_RETURN(Shelf out, LoadShelf(path, looks));
+  out.info = info;
   return out;
 }
 

@@ -13,15 +13,15 @@
 #include <set>
 #include <thread>
 
+#include "cache.h"
+#include "regard/core/events_tsv.h"
 #include "regard/core/files.h"
 #include "regard/core/hash.h"
-#include "regard/fixations/events_tsv.h"
 #include "regard/gaze/calibration.h"
 #include "regard/ingest/quality.h"
 #include "regard/scene/poses.h"
 #include "regard/scene/write.h"
 #include "regard/studies/stats.h"
-#include "cache.h"
 #include "summary.h"
 
 namespace regard::studies {
@@ -38,7 +38,8 @@ std::vector<fs::path> SummaryOutputs(const fs::path& out) {
   std::vector<fs::path> files = internal::FilesUnder(out);
   std::erase_if(files, [](const fs::path& f) {
     const std::string name = f.filename().string();
-    return f.extension() == ".key" || name == FolderLock::kFileName || name.find(".tmp-") != std::string::npos;
+    return f.extension() == ".key" || name == FolderLock::kFileName ||
+           name.find(".tmp-") != std::string::npos;
   });
   return files;
 }
@@ -73,7 +74,7 @@ struct Context {
   scene::TargetSet targets;
   std::optional<scene::RayCaster> caster;  // shared where nothing moves
   bool moves = false;
-  std::vector<char> accept;  // target nodes, for the point of regard
+  std::vector<char> accept;                             // target nodes, for the point of regard
   std::optional<scene::WorldFromTracker> registration;  // the study's, of head and object poses, if any
 };
 
@@ -85,9 +86,9 @@ struct Worker {
 struct ParticipantData {
   StageSettings settings;
   std::string key_events, key_gaze, key_bake;
-  std::vector<Segment> trials;  // the recording's, in time order (none: one analysed part)
-  scene::Motion motion;  // the scene's animations and the participant's object poses
-  bool moves = false;    // whether anything in the scene moves for this participant
+  std::vector<Segment> trials;       // the recording's, in time order (none: one analysed part)
+  scene::Motion motion;              // the scene's animations and the participant's object poses
+  bool moves = false;                // whether anything in the scene moves for this participant
   std::vector<ViewingEvent> events;  // with points of regard
   Timestamp start = 0;
   json quality, calibration;
@@ -184,7 +185,8 @@ class Runner {
       // Fitted on this recording's own calibration segment; held-out targets validate it.
       const Timestamp first = rec.samples.time().empty() ? 0 : rec.samples.time().front();
       REGARD_ASSIGN_OR_RETURN(auto targets, gaze::ReadCalibrationTargets(p.calibration_targets, first));
-      REGARD_ASSIGN_OR_RETURN(gaze::CalibrationResult fit, gaze::FitCalibration(rec, targets, PipelineOf(*c_.study, p).calibration));
+      REGARD_ASSIGN_OR_RETURN(gaze::CalibrationResult fit,
+                              gaze::FitCalibration(rec, targets, PipelineOf(*c_.study, p).calibration));
       gaze::ApplyCalibration(fit.calibration, &rec);
       REGARD_RETURN_IF_ERROR(gaze::WriteCalibration(fit.calibration, (dir / "calibration.json").string()));
       const gaze::CalibrationSummary& cs = fit.summary;
@@ -205,7 +207,8 @@ class Runner {
                            {"ceres", cs.ceres_report}};
     }
     const ingest::QualityReport q = ingest::MeasureQuality(rec);
-    REGARD_ASSIGN_OR_RETURN(fixations::Detection d, fixations::Detect(rec, PipelineOf(*c_.study, p).detector));
+    REGARD_ASSIGN_OR_RETURN(fixations::Detection d,
+                            fixations::Detect(rec, PipelineOf(*c_.study, p).detector));
     data->start = rec.samples.time().empty() ? 0 : rec.samples.time().front();
     // Each event knows the trial it starts in.
     REGARD_ASSIGN_OR_RETURN(data->trials, SegmentRecording(rec, p.trials));
@@ -215,16 +218,20 @@ class Runner {
         e.condition = data->trials[static_cast<std::size_t>(k)].condition;
     out->samples = static_cast<std::size_t>(q.samples);
     out->duration_s = q.duration_s;
-    REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(d.events, data->start, events));
+    REGARD_RETURN_IF_ERROR(WriteEventsTsv(d.events, data->start, events));
     const std::string qj = ingest::QualityJson(rec, q);
     data->quality = json::parse(qj);
     data->quality["detector_warnings"] = d.warnings;  // the detector's limits, beside the recording's
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(quality, data->quality.dump(2)));
-    const json ji = {{"recording_start_ns", data->start}, {"samples", q.samples},
-                     {"duration_s", q.duration_s},        {"detector", d.method},
-                     {"calibration", data->calibration},  {"settings", data->settings.events},
+    const json ji = {{"recording_start_ns", data->start},
+                     {"samples", q.samples},
+                     {"duration_s", q.duration_s},
+                     {"detector", d.method},
+                     {"calibration", data->calibration},
+                     {"settings", data->settings.events},
                      {"trials", TrialsJson(data->trials, data->start)},
-                     {"version", REGARD_VERSION},         {"study_hash", c_.study_hash}};
+                     {"version", REGARD_VERSION},
+                     {"study_hash", c_.study_hash}};
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(info, ji.dump(2)));
     std::vector<fs::path> outputs{events, info, quality};
     if (!p.calibration_targets.empty()) outputs.push_back(dir / "calibration.json");
@@ -250,10 +257,10 @@ class Runner {
     data->moves = c_.moves || !data->motion.tracks.empty();
     const fs::path por = dir / "por.tsv";
     if (internal::StageUnchanged(dir / "gaze.key", data->key_gaze, dir, {por})) {
-      REGARD_ASSIGN_OR_RETURN(data->events, fixations::ReadEventsTsv(por));
+      REGARD_ASSIGN_OR_RETURN(data->events, ReadEventsTsv(por));
       out->gaze_cached = true;
     } else {
-      REGARD_ASSIGN_OR_RETURN(data->events, fixations::ReadEventsTsv(dir / "events.tsv"));
+      REGARD_ASSIGN_OR_RETURN(data->events, ReadEventsTsv(dir / "events.tsv"));
       // Only the analysed part of the recording (not its calibration, say).
       const Timestamp from = data->start + FromSeconds(p.analysis_start_s),
                       to = p.analysis_end_s > 0 ? data->start + FromSeconds(p.analysis_end_s)
@@ -270,7 +277,7 @@ class Runner {
       view.motion = data->moves ? &data->motion : nullptr;
       view.accept = c_.accept;
       gaze::LocateEvents(&data->events, &view, PipelineOf(*c_.study, p).gaze);
-      REGARD_RETURN_IF_ERROR(fixations::WriteEventsTsv(data->events, data->start, por));
+      REGARD_RETURN_IF_ERROR(WriteEventsTsv(data->events, data->start, por));
       REGARD_RETURN_IF_ERROR(internal::WriteStageRecord(dir / "gaze.key", data->key_gaze, dir, {por}));
     }
     for (const ViewingEvent& e : data->events) {
@@ -278,7 +285,7 @@ class Runner {
       ++out->fixations;
       out->located += e.point_of_regard.has_value();
       out->on_object += !e.object.empty();
-      out->back_face += e.por_status == por_status::kBackFace;
+      out->back_face += e.por_status == PorStatus::kBackFace;
     }
     return OkStatus();
   }
@@ -300,13 +307,13 @@ class Runner {
     std::unique_ptr<heatmap::Baker> local;
     heatmap::Baker* baker = nullptr;
     if (data->moves) {
-      REGARD_ASSIGN_OR_RETURN(local, heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w, true),
-                                                        &data->motion, bo));
+      REGARD_ASSIGN_OR_RETURN(
+          local, heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w, true), &data->motion, bo));
       baker = local.get();
     } else {
       if (!w->baker) {
-        REGARD_ASSIGN_OR_RETURN(w->baker,
-                                heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w, false), nullptr, bo));
+        REGARD_ASSIGN_OR_RETURN(
+            w->baker, heatmap::MakeBaker(backend, c_.scene, c_.targets, Caster(w, false), nullptr, bo));
       }
       baker = w->baker.get();
     }
@@ -324,15 +331,7 @@ class Runner {
     auto bake_into = [&](const std::vector<ViewingEvent>& events, const fs::path& folder) -> Status {
       heatmap::AttentionSet set;
       baker->Bake(events, &set);
-      heatmap::AttentionSet attended;
-      std::vector<std::vector<std::uint8_t>> coverage;
-      for (std::size_t t = 0; t < set.textures.size(); ++t)
-        if (set.textures[t].Max() > 0) {
-          attended.names.push_back(set.names[t]);
-          attended.textures.push_back(std::move(set.textures[t]));
-          coverage.push_back(baker->Coverage(t));
-        }
-      return heatmap::WriteAttentionSet(attended, coverage, folder, wo);
+      return heatmap::WriteBakedSet(*baker, set, folder, wo, /*attended_only=*/true).status();
     };
     // Into a fresh folder, then swapped in: the attention folder is always one whole bake.
     const fs::path tmp = dir / "attention.partial";
@@ -465,9 +464,11 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
     const std::uint64_t have = heatmap::AllowedBakeBytes(bo);
     if (need > have)
       return InvalidArgument(study.path + ": pipeline.textures: " + std::to_string(jobs) +
-                             " bake(s) at once and the summary's need about " + std::to_string(need / 1000000) +
-                             " MB, more than the " + std::to_string(have / 1000000) +
-                             (bo.max_memory_bytes > 0 ? " MB allowed" : " MB this machine has") + "; lower textures.resolution or max_resolution, or run with "
+                             " bake(s) at once and the summary's need about " +
+                             std::to_string(need / 1000000) + " MB, more than the " +
+                             std::to_string(have / 1000000) +
+                             (bo.max_memory_bytes > 0 ? " MB allowed" : " MB this machine has") +
+                             "; lower textures.resolution or max_resolution, or run with "
                              "fewer --jobs");
   }
   std::atomic<std::size_t> next{0};
@@ -510,22 +511,24 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + SettingsOf(study, 0).summary + "\n");
   for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_bake + "\n");
   const std::string summary_key = hs.Hex();
-  if (internal::StageUnchanged(c.out / "summary.key", summary_key, c.out, {c.out / "index.html", c.out / "run.json"})) {
+  if (internal::StageUnchanged(c.out / "summary.key", summary_key, c.out,
+                               {c.out / "index.html", c.out / "run.json"})) {
     summary.summary_cached = true;
     for (std::size_t i : ok) runner.Progress("report", study.participants[i].id, true);
     return summary;
   }
   std::vector<internal::ParticipantInput> inputs;
   for (std::size_t i = 0; i < n; ++i)
-    inputs.push_back(
-        {&study.participants[i], &data[i].events, data[i].start, &data[i].quality, &data[i].calibration,
-         &data[i].trials});
+    inputs.push_back({&study.participants[i], &data[i].events, data[i].start, &data[i].quality,
+                      &data[i].calibration, &data[i].trials});
   const std::size_t failed_before = summary.failed;
-  REGARD_ASSIGN_OR_RETURN(internal::StudySummary figures,
-                          internal::ComputeSummary(study, c.scene, c.targets, *c.caster, c.out, inputs, &summary));
+  REGARD_ASSIGN_OR_RETURN(
+      internal::StudySummary figures,
+      internal::ComputeSummary(study, c.scene, c.targets, *c.caster, c.out, inputs, &summary));
   REGARD_RETURN_IF_ERROR(internal::WriteSummaryTables(study, figures, summary, c.out));
-  REGARD_RETURN_IF_ERROR(internal::WriteSummaryPages(study, c.scene, c.targets, figures, summary, inputs, c.out,
-                                                     [&](const std::string& who) { runner.Progress("report", who, false); }));
+  REGARD_RETURN_IF_ERROR(
+      internal::WriteSummaryPages(study, c.scene, c.targets, figures, summary, inputs, c.out,
+                                  [&](const std::string& who) { runner.Progress("report", who, false); }));
   // A participant the summary failed (its textures unreadable though its stages' records hold) is
   // failed in these results only: no record, so that the next run looks again.
   if (summary.failed == failed_before)

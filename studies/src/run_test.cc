@@ -12,7 +12,7 @@
 
 #include "regard/core/files.h"
 #include "regard/core/geometry.h"
-#include "regard/fixations/events_tsv.h"
+#include "regard/core/events_tsv.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/render.h"
 #include "regard/scene/registration.h"
@@ -530,7 +530,7 @@ TEST(RunStudy, TrialsFromATableOrWindowsGiveTablesPerTrialAndCondition) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(r->failed, 0u) << r->BriefReport();
   // The events know their trials.
-  auto events = fixations::ReadEventsTsv(fs::path(o.out) / "participants" / "expert-01" / "por.tsv");
+  auto events = ReadEventsTsv(fs::path(o.out) / "participants" / "expert-01" / "por.tsv");
   ASSERT_TRUE(events.ok());
   ASSERT_GT(events->size(), 10u);
   std::map<std::string, int> per_trial;
@@ -948,7 +948,7 @@ TEST(RunStudy, RealViveTrialsOnAVideoSphere) {
     EXPECT_EQ(p.located, p.fixations) << p.id;
     EXPECT_EQ(p.on_object, p.fixations) << p.id;
     EXPECT_EQ(p.back_face, 0u) << p.id;  // the inward sphere's front faces the viewer
-    auto events = fixations::ReadEventsTsv(fs::path(o.out) / "participants" / p.id / "por.tsv");
+    auto events = ReadEventsTsv(fs::path(o.out) / "participants" / p.id / "por.tsv");
     ASSERT_TRUE(events.ok());
     double s = 0, c = 0;
     for (const ViewingEvent& e : *events) {

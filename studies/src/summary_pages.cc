@@ -106,7 +106,8 @@ class Pages {
         renders_(study, scene, targets, SumOf(f.ok, f.maps, f.empty), f.coverage),
         viewer_script_(FindViewerScript()),
         subgroup_pictures_(study.subgroups.size()) {
-    if (!renders_.why().empty()) renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(renders_.why()) + ".</p>";
+    if (!renders_.why().empty())
+      renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(renders_.why()) + ".</p>";
   }
 
   Status Participant(std::size_t i);
@@ -117,23 +118,18 @@ class Pages {
  private:
   // The viewer's frame on a page, where the viewer can be written.
   std::string ViewerFrame(const std::string& page) const {
-    return viewer_script_.ok() ? "<h2>In 3D</h2><iframe src=\"" + page +
-                                     "\" style=\"width:100%;height:560px;border:1px solid #ddd\"></iframe><p><a "
-                                     "href=\"" +
-                                     page + "\">Open the viewer on its own</a></p>"
-                               : std::string();
+    return viewer_script_.ok()
+               ? "<h2>In 3D</h2><iframe src=\"" + page +
+                     "\" style=\"width:100%;height:560px;border:1px solid #ddd\"></iframe><p><a "
+                     "href=\"" +
+                     page + "\">Open the viewer on its own</a></p>"
+               : std::string();
   }
   // The targets' emissive layers in `dir` (those of `which`) as the overlays of a scene GLB.
   Result<std::vector<scene::TextureOverlay>> Overlays(const fs::path& dir, const std::string& suffix,
                                                       const std::string& label,
                                                       const std::vector<std::size_t>& which) const {
-    std::vector<scene::TextureOverlay> overlays;
-    for (std::size_t t : which) {
-      REGARD_ASSIGN_OR_RETURN(std::string png, ReadWholeFile(dir / (SafeFileName(f_.empty.names[t]) + suffix)));
-      overlays.push_back({targets_.targets[t].nodes, {png.begin(), png.end()}, label + f_.empty.names[t],
-                          study_.pipeline.bake.uv_set});
-    }
-    return overlays;
+    return heatmap::ReadOverlays(targets_, which, dir, suffix, label, study_.pipeline.bake.uv_set);
   }
   std::string ParticipantBody(std::size_t i, const json& report) const;
   Status ParticipantScene(std::size_t i, const fs::path& dir, const heatmap::AttentionSet& own);
@@ -167,7 +163,8 @@ Status Pages::Participant(std::size_t i) {
     if (k != "id") attrs += (attrs.empty() ? "" : ", ") + k + " " + v.text;
   if (!o.status.ok()) {
     index_rows_ += "<tr><td>" + Escape(p.id) + "</td><td>" + Escape(attrs) +
-                   "</td><td class=\"bad\" colspan=\"4\">failed: " + Escape(o.status.message()) + "</td></tr>";
+                   "</td><td class=\"bad\" colspan=\"4\">failed: " + Escape(o.status.message()) +
+                   "</td></tr>";
     return OkStatus();
   }
   const ParticipantFigures& pf = f_.participants[i];
@@ -195,20 +192,22 @@ Status Pages::Participant(std::size_t i) {
                        {"objects", objects}};
   const fs::path dir = out_ / "participants" / p.id;
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "participant.json", report.dump(2)));
-  std::string body = "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(attrs) + "</p>" + ParticipantBody(i, report);
+  std::string body =
+      "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(attrs) + "</p>" + ParticipantBody(i, report);
   const heatmap::AttentionSet own = SumOf({i}, f_.maps, f_.empty);
   REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures, renders_.Write(own, 0, false, dir / "renders"));
   REGARD_RETURN_IF_ERROR(ParticipantScene(i, dir, own));
-  if (!pictures.empty()) body += "</div><h2>The scene</h2><div class=\"maps\">" + renders_.Figures(pictures, 480);
-  body += "</div>" + renders_note_ + ViewerFrame("viewer.html") + "<p class=\"note\">Colours: " +
-          Escape(study_.pipeline.color.colormap) + ", this participant's own maximum at the top. regard " REGARD_VERSION
-          ", study " +
+  if (!pictures.empty())
+    body += "</div><h2>The scene</h2><div class=\"maps\">" + renders_.Figures(pictures, 480);
+  body += "</div>" + renders_note_ + ViewerFrame("viewer.html") +
+          "<p class=\"note\">Colours: " + Escape(study_.pipeline.color.colormap) +
+          ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " +
           summary_.study_hash + ".</p>";
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + p.id, body)));
   index_rows_ += "<tr><td><a href=\"participants/" + Escape(p.id) + "/report.html\">" + Escape(p.id) +
                  "</a></td><td>" + Escape(attrs) + "</td><td>" + Cell(o.duration_s, 1) + " s</td><td>" +
-                 std::to_string(pf.fixation_ms.size()) + "</td><td>" + std::to_string(o.on_object) + "</td><td>" +
-                 std::to_string(pf.objects.size()) + "</td></tr>";
+                 std::to_string(pf.fixation_ms.size()) + "</td><td>" + std::to_string(o.on_object) +
+                 "</td><td>" + std::to_string(pf.objects.size()) + "</td></tr>";
   return OkStatus();
 }
 
@@ -226,14 +225,16 @@ std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
   };
   if (q.is_object()) {
     row("device / format", q.value("device", std::string()) + " / " + q.value("format", std::string()));
-    row("duration", Cell(q.value("duration_s", 0.0), 1) + " s, " + std::to_string(q.value("samples", 0)) + " samples");
+    row("duration",
+        Cell(q.value("duration_s", 0.0), 1) + " s, " + std::to_string(q.value("samples", 0)) + " samples");
     row("measured rate", Cell(q.value("measured_rate_hz", kNaN), 1) + " Hz");
     if (q.contains("eyes"))
       for (const auto& [eye, e] : q["eyes"].items()) {
-        const double s2s = e["precision_rms_s2s_deg"].is_number() ? e["precision_rms_s2s_deg"].get<double>() : kNaN;
+        const double s2s =
+            e["precision_rms_s2s_deg"].is_number() ? e["precision_rms_s2s_deg"].get<double>() : kNaN;
         const double sd = e["precision_std_deg"].is_number() ? e["precision_std_deg"].get<double>() : kNaN;
-        row(eye + " eye", "data loss " + Cell(100 * e.value("loss_share", 0.0), 1) + " %, precision RMS-S2S " +
-                              Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
+        row(eye + " eye", "data loss " + Cell(100 * e.value("loss_share", 0.0), 1) +
+                              " %, precision RMS-S2S " + Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
       }
   }
   if (q.is_object() && q.contains("detector_warnings"))
@@ -241,8 +242,8 @@ std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
       if (w.is_string()) row("detector warning", w.get<std::string>());
   if (!p.calibration.empty()) row("calibration", p.calibration);
   if (p.analysis_start_s > 0 || p.analysis_end_s > 0)
-    row("analysed",
-        Cell(p.analysis_start_s, 1) + " s to " + (p.analysis_end_s > 0 ? Cell(p.analysis_end_s, 1) + " s" : "the end"));
+    row("analysed", Cell(p.analysis_start_s, 1) + " s to " +
+                        (p.analysis_end_s > 0 ? Cell(p.analysis_end_s, 1) + " s" : "the end"));
   body += "</table>";
   const json* cal = in_[i].calibration;
   if (cal && cal->is_object()) {
@@ -256,25 +257,27 @@ std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
     for (const json& t : (*cal)["targets"]) {
       auto eye = [&](const char* k, int e) { return t[k][e].is_number() ? t[k][e].get<double>() : kNaN; };
       body += "<tr><td>" + Escape(t.value("name", std::string())) + "</td><td>" +
-              (t.value("held_out", false) ? "validation" : "fit") + "</td><td>" + std::to_string(t.value("samples", 0)) +
-              "</td><td>" + Cell(eye("mean_deg", 0), 2) + "</td><td>" + Cell(eye("mean_deg", 1), 2) + "</td><td>" +
-              Cell(eye("rms_deg", 0), 2) + "</td><td>" + Cell(eye("rms_deg", 1), 2) + "</td></tr>";
+              (t.value("held_out", false) ? "validation" : "fit") + "</td><td>" +
+              std::to_string(t.value("samples", 0)) + "</td><td>" + Cell(eye("mean_deg", 0), 2) +
+              "</td><td>" + Cell(eye("mean_deg", 1), 2) + "</td><td>" + Cell(eye("rms_deg", 0), 2) +
+              "</td><td>" + Cell(eye("rms_deg", 1), 2) + "</td></tr>";
     }
     std::string fitted, frozen;
     for (const json& fj : (*cal)["fitted"]) fitted += (fitted.empty() ? "" : "; ") + fj.get<std::string>();
     for (const json& fj : (*cal)["frozen"]) frozen += (frozen.empty() ? "" : "; ") + fj.get<std::string>();
     body += "</table><p class=\"note\">Fitted: " + Escape(fitted) +
-            (frozen.empty() ? "" : ". Held fixed: " + Escape(frozen)) + ". " + Escape(cal->value("ceres", std::string())) +
-            "</p>";
+            (frozen.empty() ? "" : ". Held fixed: " + Escape(frozen)) + ". " +
+            Escape(cal->value("ceres", std::string())) + "</p>";
   }
-  body += "<h2>Fixations</h2><p>" + std::to_string(pf.fixation_ms.size()) + " fixations, mean " + Cell(pf.mean_ms, 0) +
-          " ms, median " + Cell(pf.median_ms, 0) + " ms; " + std::to_string(o.located) + " placed in the scene, " +
-          std::to_string(o.on_object) + " on an object." +
-          (o.back_face ? " " + std::to_string(o.back_face) +
-                             " met a surface from behind and were not placed: the head inside an object, or a "
-                             "model whose faces point the wrong way (docs/gaze.md)."
-                       : std::string()) +
-          "</p>" + Histogram(pf.fixation_ms, 50, "ms");
+  body +=
+      "<h2>Fixations</h2><p>" + std::to_string(pf.fixation_ms.size()) + " fixations, mean " +
+      Cell(pf.mean_ms, 0) + " ms, median " + Cell(pf.median_ms, 0) + " ms; " + std::to_string(o.located) +
+      " placed in the scene, " + std::to_string(o.on_object) + " on an object." +
+      (o.back_face ? " " + std::to_string(o.back_face) +
+                         " met a surface from behind and were not placed: the head inside an object, or a "
+                         "model whose faces point the wrong way (docs/gaze.md)."
+                   : std::string()) +
+      "</p>" + Histogram(pf.fixation_ms, 50, "ms");
   std::vector<std::pair<std::string, double>> bars;
   std::vector<std::string> rows;
   for (const auto& [name, m] : pf.by_dwell)
@@ -287,9 +290,10 @@ std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
       "s</th><th>first "
       "fixation s</th><th>revisits</th><th>share</th></tr>";
   for (const auto& [name, m] : pf.by_dwell)
-    body += "<tr><td>" + Escape(name) + "</td><td>" + Cell(m.dwell_s, 2) + "</td><td>" + std::to_string(m.fixations) +
-            "</td><td>" + Cell(m.time_to_first_s, 2) + "</td><td>" + Cell(m.first_fixation_s, 3) + "</td><td>" +
-            std::to_string(std::max(0, m.visits - 1)) + "</td><td>" + Cell(100 * m.share, 1) + " %</td></tr>";
+    body += "<tr><td>" + Escape(name) + "</td><td>" + Cell(m.dwell_s, 2) + "</td><td>" +
+            std::to_string(m.fixations) + "</td><td>" + Cell(m.time_to_first_s, 2) + "</td><td>" +
+            Cell(m.first_fixation_s, 3) + "</td><td>" + std::to_string(std::max(0, m.visits - 1)) +
+            "</td><td>" + Cell(100 * m.share, 1) + " %</td></tr>";
   body += "</table><h2>Attention on each attended target</h2><div class=\"maps\">";
   for (std::size_t t = 0; t < f_.empty.textures.size(); ++t) {
     if (f_.maps[i][t].empty()) continue;
@@ -312,12 +316,14 @@ Status Pages::ParticipantScene(std::size_t i, const fs::path& dir, const heatmap
   for (std::size_t t = 0; t < f_.empty.textures.size(); ++t) {
     if (f_.maps[i][t].empty()) continue;
     const fs::path file = dir / "attention" / (SafeFileName(f_.empty.names[t]) + ".emissive.png");
-    REGARD_RETURN_IF_ERROR(
-        heatmap::WriteEmissivePng(own.textures[t], own_top, study_.pipeline.color, file.string(), f_.coverage[t]));
+    REGARD_RETURN_IF_ERROR(heatmap::WriteEmissivePng(own.textures[t], own_top, study_.pipeline.color,
+                                                     file.string(), f_.coverage[t]));
     attended.push_back(t);
   }
-  REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir / "attention", ".emissive.png", "attention ", attended));
-  REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
+  REGARD_ASSIGN_OR_RETURN(auto overlays,
+                          Overlays(dir / "attention", ".emissive.png", "attention ", attended));
+  REGARD_RETURN_IF_ERROR(
+      scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
   const std::string key = "participant:" + p.id;
   views_.push_back({{"key", key},
                     {"kind", "participant"},
@@ -370,25 +376,29 @@ Status Pages::Subgroup(std::size_t g) {
     std::string who;
     for (std::size_t i : cf.members) who += (who.empty() ? "" : ",") + study_.participants[i].id;
     cw.metadata["viewers"] = who;
-    REGARD_RETURN_IF_ERROR(heatmap::WriteAttentionSet(cf.sum, f_.coverage, ConditionFolder(dir, cf.condition), cw));
+    REGARD_RETURN_IF_ERROR(
+        heatmap::WriteAttentionSet(cf.sum, f_.coverage, ConditionFolder(dir, cf.condition), cw));
   }
   std::vector<std::size_t> every(f_.empty.textures.size());
   for (std::size_t t = 0; t < every.size(); ++t) every[t] = t;
   REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir, ".emissive.png", "attention ", every));
-  REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
+  REGARD_RETURN_IF_ERROR(
+      scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
   // Pictures of the mean per member, on the shared scale.
-  REGARD_ASSIGN_OR_RETURN(subgroup_pictures_[g], renders_.Write(fg.mean, f_.top_mean, false, dir / "renders"));
+  REGARD_ASSIGN_OR_RETURN(subgroup_pictures_[g],
+                          renders_.Write(fg.mean, f_.top_mean, false, dir / "renders"));
   const std::vector<fs::path>& pictures = subgroup_pictures_[g];
   const std::string key = "subgroup:" + sg.name;
-  views_.push_back({{"key", key},
-                    {"kind", "subgroup"},
-                    {"label", sg.name + " (" + std::to_string(fg.members.size()) + " viewers)"},
-                    {"glb", "subgroups/" + sg.name + "/scene_attention.glb"},
-                    {"page", "subgroups/" + sg.name + "/viewer.html"},
-                    {"top", Number(f_.top_mean)},
-                    {"units", "seconds of attention per texel, mean per viewer (one scale for every subgroup)"},
-                    {"units_short", "s"},
-                    {"signed", false}});
+  views_.push_back(
+      {{"key", key},
+       {"kind", "subgroup"},
+       {"label", sg.name + " (" + std::to_string(fg.members.size()) + " viewers)"},
+       {"glb", "subgroups/" + sg.name + "/scene_attention.glb"},
+       {"page", "subgroups/" + sg.name + "/viewer.html"},
+       {"top", Number(f_.top_mean)},
+       {"units", "seconds of attention per texel, mean per viewer (one scale for every subgroup)"},
+       {"units_short", "s"},
+       {"signed", false}});
   for (const SubgroupObject& o : fg.objects) {
     if (o.lookers == 0) continue;
     std::map<std::string, double> mean;
@@ -404,7 +414,8 @@ Status Pages::Subgroup(std::size_t g) {
       "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) + "</td><td>" +
       std::to_string(fg.members.size()) + "</td><td><a href=\"subgroups/" + Escape(sg.name) +
       "/scene_attention.glb\">scene_attention.glb</a></td><td>" +
-      renders_.Figures({pictures.begin(), pictures.begin() + std::min<std::ptrdiff_t>(1, std::ssize(pictures))}, 320) +
+      renders_.Figures(
+          {pictures.begin(), pictures.begin() + std::min<std::ptrdiff_t>(1, std::ssize(pictures))}, 320) +
       "</td></tr>";
   return OkStatus();
 }
@@ -459,87 +470,98 @@ Status Pages::Comparison(const ComparisonFigures& c) {
            {"study_hash", summary_.study_hash},
            {"version", REGARD_VERSION}}));
       const fs::path diff_png = dir / (SafeFileName(r.object) + ".diff.png");
-      REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, c.diff_top, diff_png.string(), f_.coverage[t]));
-      REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(diff, c.diff_top,
-                                                         (dir / (SafeFileName(r.object) + ".diff.emissive.png")).string(),
-                                                         f_.coverage[t], /*emissive=*/true));
+      REGARD_RETURN_IF_ERROR(
+          heatmap::WriteDifferencePng(diff, c.diff_top, diff_png.string(), f_.coverage[t]));
+      REGARD_RETURN_IF_ERROR(heatmap::WriteDifferencePng(
+          diff, c.diff_top, (dir / (SafeFileName(r.object) + ".diff.emissive.png")).string(), f_.coverage[t],
+          /*emissive=*/true));
       compared.push_back(t);
       images.clear();
-      for (const fs::path& file :
-           {side_a / (SafeFileName(r.object) + ".png"), side_b / (SafeFileName(r.object) + ".png"), diff_png}) {
+      for (const fs::path& file : {side_a / (SafeFileName(r.object) + ".png"),
+                                   side_b / (SafeFileName(r.object) + ".png"), diff_png}) {
         auto png = ReadWholeFile(file);
-        images += "<td>" + (png.ok() ? PngImage(*png, file.filename().string(), 96) : std::string()) + "</td>";
+        images +=
+            "<td>" + (png.ok() ? PngImage(*png, file.filename().string(), 96) : std::string()) + "</td>";
       }
     }
-    table += "<tr><td>" + Escape(r.object) + "</td>" + images + "<td>" + Cell(s.cc) + "</td><td>" + Cell(s.sim) +
-             "</td><td>" + Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" + Cell(s.js) + "</td><td>" +
-             Cell(r.p, 3) + "</td><td>" + Cell(r.q, 3) + (r.q <= 0.05 ? " ✓" : "") + "</td></tr>";
+    table += "<tr><td>" + Escape(r.object) + "</td>" + images + "<td>" + Cell(s.cc) + "</td><td>" +
+             Cell(s.sim) + "</td><td>" + Cell(s.kl_ab) + "</td><td>" + Cell(s.kl_ba) + "</td><td>" +
+             Cell(s.js) + "</td><td>" + Cell(r.p, 3) + "</td><td>" + Cell(r.q, 3) +
+             (r.q <= 0.05 ? " ✓" : "") + "</td></tr>";
   }
   const std::size_t viewers = c.paired ? a.size() : a.size() + b.size();
   std::string note;
   if (c.paired)
-    note = !c.testable ? std::string("No permutation test (no participant has trials in both conditions, or "
-                                     "statistics.permutations is 0).")
-           : c.exact   ? "Exact within-subject permutation test: all " + Cell(c.splits, 0) + " ways of swapping the " +
-                           std::to_string(viewers) +
-                           " participants' two conditions; p is the share whose JS is at least the observed one."
-                       : std::to_string(study_.permutations) + " random swaps of the " + std::to_string(viewers) +
-                           " participants' two conditions (seed " + std::to_string(study_.seed) +
-                           "); p = (1 + swaps whose JS is at least the observed one) / (1 + swaps).";
+    note = !c.testable ? std::string(
+                             "No permutation test (no participant has trials in both conditions, or "
+                             "statistics.permutations is 0).")
+           : c.exact
+               ? "Exact within-subject permutation test: all " + Cell(c.splits, 0) +
+                     " ways of swapping the " + std::to_string(viewers) +
+                     " participants' two conditions; p is the share whose JS is at least the observed one."
+               : std::to_string(study_.permutations) + " random swaps of the " + std::to_string(viewers) +
+                     " participants' two conditions (seed " + std::to_string(study_.seed) +
+                     "); p = (1 + swaps whose JS is at least the observed one) / (1 + swaps).";
   else
-    note = c.exact ? "Exact permutation test: all " + Cell(c.splits, 0) + " splits of the " + std::to_string(viewers) +
-                         " viewers between the subgroups; p is the share of splits whose JS is at least the "
-                         "observed one."
-           : c.testable
-               ? std::to_string(study_.permutations) + " random splits of the " + std::to_string(viewers) +
-                     " viewers between the subgroups (seed " + std::to_string(study_.seed) +
-                     "); p = (1 + splits whose JS is at least the observed one) / (1 + splits)."
-               : std::string(c.disjoint ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
-                                        : "No permutation test: the subgroups share members.");
+    note =
+        c.exact ? "Exact permutation test: all " + Cell(c.splits, 0) + " splits of the " +
+                      std::to_string(viewers) +
+                      " viewers between the subgroups; p is the share of splits whose JS is at least the "
+                      "observed one."
+        : c.testable
+            ? std::to_string(study_.permutations) + " random splits of the " + std::to_string(viewers) +
+                  " viewers between the subgroups (seed " + std::to_string(study_.seed) +
+                  "); p = (1 + splits whose JS is at least the observed one) / (1 + splits)."
+            : std::string(c.disjoint
+                              ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
+                              : "No permutation test: the subgroups share members.");
   REGARD_ASSIGN_OR_RETURN(auto overlays, Overlays(dir, ".diff.emissive.png", "difference ", compared));
-  REGARD_RETURN_IF_ERROR(scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_difference.glb").string()));
+  REGARD_RETURN_IF_ERROR(
+      scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_difference.glb").string()));
   if (c.diff_top > 0)
-    views_.push_back({{"key", "difference:" + c.name},
-                      {"kind", "difference"},
-                      {"label", A + " − " + B},
-                      {"glb", "comparisons/" + c.name + "/scene_difference.glb"},
-                      {"page", "comparisons/" + c.name + "/viewer.html"},
-                      {"top", Number(c.diff_top)},
-                      {"units", "seconds per texel and viewer: red where " + A + " looked more, blue where " +
-                                    B + " did"},
-                      {"units_short", "s"},
-                      {"signed", true},
-                      {"stats_from", c.paired ? json::array() : json::array({"subgroup:" + A, "subgroup:" + B})}});
+    views_.push_back(
+        {{"key", "difference:" + c.name},
+         {"kind", "difference"},
+         {"label", A + " − " + B},
+         {"glb", "comparisons/" + c.name + "/scene_difference.glb"},
+         {"page", "comparisons/" + c.name + "/viewer.html"},
+         {"top", Number(c.diff_top)},
+         {"units", "seconds per texel and viewer: red where " + A + " looked more, blue where " + B + " did"},
+         {"units_short", "s"},
+         {"signed", true},
+         {"stats_from", c.paired ? json::array() : json::array({"subgroup:" + A, "subgroup:" + B})}});
   // The same views of both subgroups and of their difference.
   std::string pictures_html;
   if (c.diff_top > 0 && !c.paired) {
     // The subgroups' pictures (same cameras, same scale) as their own folders hold them.
     const std::vector<fs::path>&pa = subgroup_pictures_[c.a], &pb = subgroup_pictures_[c.b];
-    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd, renders_.Write(c.difference, c.diff_top, true, dir / "renders"));
+    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd,
+                            renders_.Write(c.difference, c.diff_top, true, dir / "renders"));
     for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
       pictures_html += "<tr><td>" + renders_.Figures({pa[k]}, 320, k) + "</td><td>" +
                        renders_.Figures({pb[k]}, 320, k) + "</td><td>" + renders_.Figures({pd[k]}, 320, k) +
                        "</td></tr>";
     if (!pictures_html.empty())
-      pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A) + "</th><th>" + Escape(B) + "</th><th>" +
-                      Escape(A) + " − " + Escape(B) + "</th></tr>" + pictures_html + "</table>";
+      pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A) + "</th><th>" + Escape(B) +
+                      "</th><th>" + Escape(A) + " − " + Escape(B) + "</th></tr>" + pictures_html + "</table>";
   }
   const std::string sides =
-      c.paired ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " + std::to_string(a.size()) +
-                     " participants (those with trials in both)."
-               : Escape(A) + ": " + Escape(c.about_a) + " (" + std::to_string(a.size()) + " viewers); " + Escape(B) +
-                     ": " + Escape(c.about_b) + " (" + std::to_string(b.size()) + " viewers).";
+      c.paired ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " +
+                     std::to_string(a.size()) + " participants (those with trials in both)."
+               : Escape(A) + ": " + Escape(c.about_a) + " (" + std::to_string(a.size()) + " viewers); " +
+                     Escape(B) + ": " + Escape(c.about_b) + " (" + std::to_string(b.size()) + " viewers).";
   const std::string body =
       "<h1>" + Escape(A) + " vs " + Escape(B) + "</h1><p>" + sides + "</p><p class=\"note\">" + Escape(note) +
-      " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " + Escape(A) +
-      " looked more, blue where " + Escape(B) + " did (full colour: " + Cell(c.diff_top, 4) +
+      " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " +
+      Escape(A) + " looked more, blue where " + Escape(B) + " did (full colour: " + Cell(c.diff_top, 4) +
       " s per texel and viewer). q: the targets' p-values adjusted for testing them all at once "
       "(Benjamini–Hochberg; ✓ where q ≤ 0.05, a false discovery rate of 5 %; similarity.csv also has Holm's "
       "adjusted p).</p>"
       "<table><tr><th>target</th><th>" +
       Escape(A) + "</th><th>" + Escape(B) + "</th><th>" + Escape(A) + " − " + Escape(B) +
-      "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th><th>q</th></tr>" + table +
-      "</table>" + pictures_html + renders_note_ + (c.diff_top > 0 ? ViewerFrame("viewer.html") : std::string());
+      "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th><th>q</th></tr>" +
+      table + "</table>" + pictures_html + renders_note_ +
+      (c.diff_top > 0 ? ViewerFrame("viewer.html") : std::string());
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + c.name, body)));
   comparisons_.push_back({{"comparison", c.name},
                           {"kind", c.paired ? "within" : "between"},
@@ -552,8 +574,9 @@ Status Pages::Comparison(const ComparisonFigures& c) {
                           {"objects", jrows}});
   const ComparisonRow &ro = c.objects_row(), &rs = c.scene_row();
   comparison_rows_ += "<tr><td><a href=\"comparisons/" + Escape(c.name) + "/report.html\">" + Escape(A) +
-                      " vs " + Escape(B) + (c.paired ? " (within)" : "") + "</a></td><td>" + Cell(ro.js_tested) + "</td><td>" + Cell(ro.p) +
-                      "</td><td>" + Cell(rs.js_tested) + "</td><td>" + Cell(rs.p) + "</td></tr>";
+                      " vs " + Escape(B) + (c.paired ? " (within)" : "") + "</a></td><td>" +
+                      Cell(ro.js_tested) + "</td><td>" + Cell(ro.p) + "</td><td>" + Cell(rs.js_tested) +
+                      "</td><td>" + Cell(rs.p) + "</td></tr>";
   return OkStatus();
 }
 
@@ -623,7 +646,8 @@ Status Pages::IndexAndViewer() {
     }
     return stops;
   };
-  run["viewer"] = {{"colormap", css(study_.pipeline.color.colormap)}, {"diverging", css("coolwarm")}, {"views", views_}};
+  run["viewer"] = {
+      {"colormap", css(study_.pipeline.color.colormap)}, {"diverging", css("coolwarm")}, {"views", views_}};
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(out_ / "run.json", run.dump(2)));
   const Status viewer = viewer_script_.ok() ? WriteViewer(out_) : viewer_script_.status();
   body += viewer.ok() ? "<h2>In 3D</h2><p><a href=\"viewer.html\">Open the web viewer</a>: every subgroup, "
@@ -635,8 +659,9 @@ Status Pages::IndexAndViewer() {
 }  // namespace
 
 Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-                         const StudySummary& f, const RunSummary& summary, const std::vector<ParticipantInput>& in,
-                         const fs::path& out, const std::function<void(const std::string&)>& progress) {
+                         const StudySummary& f, const RunSummary& summary,
+                         const std::vector<ParticipantInput>& in, const fs::path& out,
+                         const std::function<void(const std::string&)>& progress) {
   Pages pages(study, scene, targets, f, summary, in, out);
   for (std::size_t i = 0; i < study.participants.size(); ++i) {
     REGARD_RETURN_IF_ERROR(pages.Participant(i));

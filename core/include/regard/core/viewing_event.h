@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "regard/core/geometry.h"
 #include "regard/core/recording.h"
@@ -22,19 +23,30 @@ enum class GazeFrame : std::uint8_t {
 };
 const char* ToString(GazeFrame frame);
 
-// The values of ViewingEvent::por_status that gaze/ writes (events.tsv's por_status column, read
-// back as written) and other layers test for; a vergence estimate that failed gives its own reason
-// instead ("parallel", "divergent", ...: gaze/vergence.h).
-namespace por_status {
-inline constexpr const char kRaycast[] = "raycast";     // the gaze ray's first hit
-inline constexpr const char kHybrid[] = "hybrid";       // the hit, its depth checked by vergence
-inline constexpr const char kVergence[] = "vergence";   // where the eyes' rays meet, no scene
-inline constexpr const char kNoHit[] = "no hit";        // the ray met nothing (within range)
-inline constexpr const char kBackFace[] = "back face";  // it met the back of a one-sided surface
-inline constexpr const char kNoHeadPose[] = "no head pose";
-inline constexpr const char kNoGazeRay[] = "no gaze ray";
-inline constexpr const char kNeedsBothEyes[] = "needs both eyes";  // vergence asked, one eye known
-}  // namespace por_status
+// How an event's point of regard was found, or why it was not: set by gaze/, tested by the layers
+// after it, written in events.tsv's por_status column by name and read back by name.
+enum class PorStatus : std::uint8_t {
+  kNone,           // not located (gaze/ has not run): "" (events.tsv: n/a)
+  kRaycast,        // "raycast": the gaze ray's first hit
+  kHybrid,         // "hybrid": the hit, its depth checked by vergence
+  kVergence,       // "vergence": where the eyes' rays meet, no scene
+  kNoHit,          // "no hit": the ray met nothing (within range)
+  kBackFace,       // "back face": it met the back of a one-sided surface
+  kNoHeadPose,     // "no head pose"
+  kNoGazeRay,      // "no gaze ray"
+  kNeedsBothEyes,  // "needs both eyes": vergence asked, one eye known
+  // A vergence estimate that failed, by its reason (gaze/vergence.h's DepthStatus):
+  kInvalid,    // "invalid": an eye's origin or direction is missing
+  kParallel,   // "parallel": the rays' vergence angle is too small
+  kDivergent,  // "divergent": they meet behind the eyes
+  kBehind,     // "behind": they meet behind one eye only
+  kTooFar,     // "too far": beyond the largest depth
+};
+// The status's name ("" for kNone), and the status of a name (false for a name that is none).
+const char* ToString(PorStatus s);
+bool ParsePorStatus(std::string_view name, PorStatus* out);
+// Every name ParsePorStatus takes, comma-separated (for an error message).
+std::string PorStatusNames();
 
 struct ViewingEvent {
   EventKind type = EventKind::kFixation;
@@ -53,14 +65,14 @@ struct ViewingEvent {
   // Filled by gaze/: the 3D point of regard (world, metres), the scene object (node name) it lands
   // on, where on the object (texture coordinates, and the point in the object's own frame), the
   // depth from the eyes' midpoint with its uncertainty (vergence), and how it was found or why not
-  // (por_status above).
+  // (PorStatus above).
   std::optional<Vec3d> point_of_regard;
   std::string object;
   Vec2d uv{kNaN};
   Vec3d local_point{kNaN};
   double depth_m = kNaN;
   double depth_sigma_m = kNaN;
-  std::string por_status;
+  PorStatus por_status = PorStatus::kNone;
 
   // The trial the event starts in and its condition (core/segments.h); "" outside every trial, or
   // where the recording was not divided into trials.

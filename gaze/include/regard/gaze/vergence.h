@@ -16,6 +16,7 @@
 #include <string>
 
 #include "regard/core/geometry.h"
+#include "regard/core/viewing_event.h"
 
 namespace regard::gaze {
 
@@ -30,6 +31,9 @@ enum class DepthStatus : std::uint8_t {
   kTooFar,     // beyond max_depth_m
 };
 const char* ToString(DepthStatus s);
+// The point-of-regard status of a failed estimate (kParallel → PorStatus::kParallel, …; kOk, which
+// is no failure, → PorStatus::kVergence).
+PorStatus PorStatusOf(DepthStatus s);
 
 struct VergenceOptions {
   VergenceMethod method = VergenceMethod::kProjection;

@@ -12,6 +12,8 @@
 #include "regard/core/status.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/texture.h"
+#include "regard/scene/targets.h"
+#include "regard/scene/write.h"
 
 namespace regard::heatmap {
 
@@ -86,13 +88,33 @@ struct SetWriteOptions {
   std::map<std::string, std::string> metadata;  // into every EXR; "target" is added per file
   bool emissive = false;                        // also <target>.emissive.png (the glTF layer)
   int jobs = 0;                                 // files written side by side; 0: one per core
+  // The targets to write (indices into the set, its own scale taken over them alone); empty: all.
+  std::vector<std::size_t> only;
 };
 
-// For each target i of `set`: <dir>/<name>.exr (raw), <name>.png (coloured) and, if asked,
-// <name>.emissive.png, with <name> the target's name made safe for file systems; coverage[i] (may
-// be empty) is the texel mask for seam dilation. Creates `dir`. The first error (naming its file)
-// is returned after every file was tried.
+// For each target i of `set` (of options.only, where given): <dir>/<name>.exr (raw), <name>.png (coloured)
+// and, if asked, <name>.emissive.png, with <name> the target's name made safe for file systems; coverage[i]
+// (may be empty) is the texel mask for seam dilation. Creates `dir`. The first error (naming its file) is
+// returned after every file was tried.
 Status WriteAttentionSet(const AttentionSet& set, const std::vector<std::vector<std::uint8_t>>& coverage,
                          const std::filesystem::path& dir, const SetWriteOptions& options);
+
+// What `regard bake` and a study's bake stage write of one bake: the set's targets (all of them, or
+// with `attended_only` those holding any attention: an absent file then reads as zero) through
+// WriteAttentionSet into `dir`, each with `baker`'s coverage mask for seam dilation. Returns the
+// indices into set.textures of the targets written.
+Result<std::vector<std::size_t>> WriteBakedSet(const Baker& baker, const AttentionSet& set,
+                                               const std::filesystem::path& dir,
+                                               const SetWriteOptions& options, bool attended_only = false);
+
+// The heat maps that writers left in `dir` as <target name><suffix> (e.g. ".emissive.png") for the
+// targets `which` (indices into targets.targets, whose names they carry) as the overlays of a
+// heat-mapped scene (scene::WriteSceneWithOverlays), each called `label` + the target's name and
+// mapped through UV set `uv_set`. Errors name the file that cannot be read.
+Result<std::vector<scene::TextureOverlay>> ReadOverlays(const scene::TargetSet& targets,
+                                                        const std::vector<std::size_t>& which,
+                                                        const std::filesystem::path& dir,
+                                                        const std::string& suffix, const std::string& label,
+                                                        int uv_set);
 
 }  // namespace regard::heatmap

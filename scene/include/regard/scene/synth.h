@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "regard/core/viewing_event.h"
 #include "regard/scene/raycast.h"
 #include "regard/scene/scene.h"
+#include "regard/scene/targets.h"
 
 namespace regard::scene {
 
@@ -85,5 +87,21 @@ struct LookOptions {
 // `nodes`: the nodes to look at (each must have a mesh). Looks whose ray hits nothing are left out.
 std::vector<ViewingEvent> SimulateLooks(const Scene& scene, const RayCaster& caster,
                                         const std::vector<int>& nodes, const LookOptions& options);
+
+// The bakers' test and benchmark scene: a supermarket shelf, its products (nodes product_*) as
+// targets, its ray caster (which holds its own copy of the geometry) and simulated fixations on the
+// products.
+struct Shelf {
+  Scene scene;
+  TargetSet targets;
+  std::optional<RayCaster> caster;
+  std::vector<ViewingEvent> looks;
+  SupermarketInfo info;       // what WriteSupermarket made (MakeShelf only)
+  double caster_build_s = 0;  // the seconds the ray caster took to build
+};
+// Loads the shelf at `path`: its targets, caster and looks.count looks (LookOptions).
+Result<Shelf> LoadShelf(const std::string& path, const LookOptions& looks);
+// Writes a shelf with `options` to `path`, then loads it (LoadShelf).
+Result<Shelf> MakeShelf(const SupermarketOptions& options, const LookOptions& looks, const std::string& path);
 
 }  // namespace regard::scene

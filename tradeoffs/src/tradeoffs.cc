@@ -10,10 +10,10 @@
 #include <optional>
 #include <thread>
 
+#include "regard/core/events_tsv.h"
 #include "regard/core/random.h"
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
-#include "regard/fixations/events_tsv.h"
 #include "regard/gaze/por.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/cpu_baker.h"
@@ -33,32 +33,16 @@ namespace {
 namespace fs = std::filesystem;
 namespace hm = heatmap;
 
-// A shelf with its targets, ray caster and simulated looks.
-struct Shelf {
-  scene::Scene scene;
-  scene::TargetSet targets;
-  std::optional<scene::RayCaster> caster;
-  std::vector<ViewingEvent> looks;
+// A shelf with its targets, ray caster and simulated looks, and what it is, for the charts.
+struct Shelf : scene::Shelf {
   std::string description;
 };
 
-// Loads the shelf written at `path`: its products as targets, its ray caster (built in
-// *caster_build_s seconds, if asked) and `looks` simulated fixations on them.
-Status LoadShelf(const std::string& path, std::size_t looks, Shelf* s, double* caster_build_s = nullptr) {
-  REGARD_ASSIGN_OR_RETURN(s->scene, scene::LoadScene(path));
-  scene::TargetOptions to;
-  to.patterns = {"product_*"};
-  REGARD_ASSIGN_OR_RETURN(s->targets, scene::SelectTargets(s->scene, to));
-  const auto t0 = std::chrono::steady_clock::now();
-  REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(s->scene));
-  if (caster_build_s)
-    *caster_build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  s->caster.emplace(std::move(rc));
-  std::vector<int> nodes;
-  for (const scene::Target& t : s->targets.targets) nodes.push_back(t.nodes[0]);
+// Loads the shelf written at `path` (scene::LoadShelf) with `looks` simulated fixations.
+Status LoadShelf(const std::string& path, std::size_t looks, Shelf* s) {
   scene::LookOptions lo;
   lo.count = looks;
-  s->looks = scene::SimulateLooks(s->scene, *s->caster, nodes, lo);
+  REGARD_ASSIGN_OR_RETURN(static_cast<scene::Shelf&>(*s), scene::LoadShelf(path, lo));
   return OkStatus();
 }
 
@@ -603,7 +587,7 @@ Result<TradeOff> DwellMode(const Options& opt) {
     std::vector<ViewingEvent> events;
     for (const studies::Participant& p : study.participants) {
       REGARD_ASSIGN_OR_RETURN(std::vector<ViewingEvent> e,
-                              fixations::ReadEventsTsv(fs::path(ro.out) / "participants" / p.id / "por.tsv"));
+                              ReadEventsTsv(fs::path(ro.out) / "participants" / p.id / "por.tsv"));
       events.insert(events.end(), e.begin(), e.end());
     }
     REGARD_ASSIGN_OR_RETURN(scene::Scene sc, scene::LoadScene(study.scene));
@@ -713,7 +697,8 @@ Result<TradeOff> SceneGrowth(const Options& opt, bool triangles) {
     REGARD_ASSIGN_OR_RETURN(scene::SupermarketInfo info, scene::WriteSupermarket(o, path));
     Shelf s;
     double bvh_s = 0;
-    REGARD_RETURN_IF_ERROR(LoadShelf(path, looks, &s, &bvh_s));
+    REGARD_RETURN_IF_ERROR(LoadShelf(path, looks, &s));
+    bvh_s = s.caster_build_s;
     hm::BakeOptions bo;
     bo.visibility = hm::Visibility::kShadowMap;
     bo.resolution = 0;

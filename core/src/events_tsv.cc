@@ -1,4 +1,4 @@
-#include "regard/fixations/events_tsv.h"
+#include "regard/core/events_tsv.h"
 
 #include <unistd.h>
 
@@ -10,7 +10,7 @@
 
 #include "regard/core/files.h"
 
-namespace regard::fixations {
+namespace regard {
 namespace {
 
 const char* const kColumns[] = {"onset",
@@ -136,7 +136,7 @@ Status WriteEventsTsv(const std::vector<ViewingEvent>& events, Timestamp recordi
       Put(&out, v);
     }
     out += '\t';
-    out += Cell(e.por_status);
+    out += Cell(ToString(e.por_status));
     out += '\t';
     out += Cell(e.trial);
     out += '\t';
@@ -246,7 +246,10 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
       e.local_point = vec(col + 2);
       e.depth_m = num(col + 5);
       e.depth_sigma_m = num(col + 6);
-      e.por_status = cells[col + 7] == "n/a" ? "" : std::string(cells[col + 7]);
+      if (const std::string_view status = cells[col + 7];
+          status != "n/a" && !ParsePorStatus(status, &e.por_status))
+        return ParseError(where + "column 'por_status': expected n/a or one of " + PorStatusNames() + ", got '" +
+                          std::string(status) + "'");
     }
     if (columns == kNumColumns) {
       e.trial = cells[col + 8] == "n/a" ? "" : std::string(cells[col + 8]);
@@ -258,4 +261,4 @@ Result<std::vector<ViewingEvent>> ReadEventsTsv(const std::filesystem::path& pat
   return events;
 }
 
-}  // namespace regard::fixations
+}  // namespace regard
