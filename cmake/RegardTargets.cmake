@@ -20,8 +20,12 @@ function(regard_apply_flags target)
   # regard never reads errno after a math function: sqrt and friends compile to one instruction.
   target_compile_options(${target} PRIVATE -fno-math-errno)
   if(REGARD_SANITIZE)
+    # -O1: the sanitizers find the same faults (stack frames and use-after-scope kept), and the tests
+    # run about twice as fast as at -O0; -g stays from the Debug build type for the reports' lines.
+    # GCC 12 at -O1 with the sanitizers warns of libstdc++'s own <regex> as maybe uninitialized (a
+    # false positive); the Release build keeps the warning for our code.
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                           -fno-sanitize-recover=undefined)
+                           -fno-sanitize-recover=undefined -O1 -Wno-maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()

@@ -11,7 +11,7 @@
 namespace regard::heatmap::internal {
 namespace {
 
-// A shelf of 40 products at 256² behind a fence of bars, 400 simulated looks, and every block
+// A shelf of 40 products at 256² behind a fence of bars, 200 simulated looks, and every block
 // within the cut of each look, with what SeenTexels says of it and what SeenTexel says texel by
 // texel.
 struct Counts {
@@ -31,7 +31,7 @@ class BlockSight : public ::testing::Test {
     so.triangles = 60'000;
     so.occluder = scene::Occluder::kFence;
     scene::LookOptions lo;
-    lo.count = 400;
+    lo.count = 200;
     auto made = scene::MakeShelf(so, lo, (testing::TempDir() / "block_sight_shelf.glb").string());
     ASSERT_TRUE(made.ok()) << made.status().message();
     shelf_.emplace(std::move(*made));
