@@ -53,7 +53,6 @@ function(regard_add_test)
   target_link_libraries(${A_NAME} PRIVATE ${A_DEPS} regard_test_support GTest::gmock GTest::gtest_main)
   # Unit tests may use the layer's internal headers in src/.
   target_include_directories(${A_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_compile_definitions(${A_NAME} PRIVATE REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   regard_apply_flags(${A_NAME})
   gtest_discover_tests(${A_NAME} PROPERTIES LABELS "${A_LABEL}" DISCOVERY_TIMEOUT 60
                        ENVIRONMENT "REGARD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

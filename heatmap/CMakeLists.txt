@@ -14,7 +14,9 @@ if(REGARD_FUZZ)
   # the fuzz build, which never bakes, compiles the file for AVX-512 so that clang accepts it.
   set_source_files_properties(src/block_kernel.cc PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;-mavx2;-mfma")
 endif()
-target_compile_definitions(regard_heatmap PRIVATE REGARD_IMAGE_IO_PATH="$<TARGET_FILE:regard_image_io>")
+# The module's absolute path only where it is loaded (export.cc): in every file's compile line it
+# would make each checkout's compiles differ, and ccache could not share them between clones.
+set_property(SOURCE src/export.cc APPEND PROPERTY COMPILE_DEFINITIONS REGARD_IMAGE_IO_PATH="$<TARGET_FILE:regard_image_io>")
 add_dependencies(regard_heatmap regard_image_io)
 
 regard_add_test(NAME regard_heatmap_tests LABEL heatmap
@@ -27,6 +29,5 @@ if(REGARD_WITH_GL)
   target_link_libraries(regard_heatmap PRIVATE regard_glad)
   target_compile_definitions(regard_heatmap PUBLIC REGARD_WITH_GL=1)
   target_sources(regard_heatmap_tests PRIVATE src/gl/context_test.cc src/gl/baker_test.cc src/gl/renderer_test.cc)
-  target_compile_definitions(regard_heatmap_tests PRIVATE REGARD_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
   target_link_libraries(regard_heatmap_tests PRIVATE regard_glad)
 endif()

@@ -11,7 +11,7 @@ regard_add_test(NAME regard_study_options_tests LABEL integration
   SOURCES study_options_test.cc
   DEPS regard_studies yaml-cpp)
 target_compile_definitions(regard_study_options_tests PRIVATE
-  REGARD_CLI="$<TARGET_FILE:regard>" REGARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  REGARD_CLI="$<TARGET_FILE:regard>")
 add_dependencies(regard_study_options_tests regard)
 
 # The stability suite (ctest -L stability): every method pushed past its limits must say so, never

@@ -117,7 +117,7 @@ TEST(Cli, BadInputExitsOneWithTheMessage) {
 
 TEST(Cli, EventsWritesTsvAndSidecarAndAgreementReadsCoders) {
   REGARD_DATA_OR_SKIP(path, "andersson2017/img/TL20_img_konijntjes_labelled_MN.tsv");
-  const std::string mapping = std::string(REGARD_SOURCE_DIR) + "/bench/data/andersson2017.format.yaml";
+  const std::string mapping = (regard::testing::SourceDir() / "bench/data/andersson2017.format.yaml").string();
   auto dir = regard::testing::TempDir();
   const std::string out = (dir / "e.tsv").string();
   CliRun e = Regard("events " + path.string() + " --mapping " + mapping +
@@ -250,7 +250,7 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
 TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
   // The demo's pipeline on its own room: simulate, detect, locate, bake.
   const auto dir = regard::testing::TempDir();
-  const std::string room = std::string(REGARD_SOURCE_DIR) + "/examples/room.gltf";
+  const std::string room = (regard::testing::SourceDir() / "examples/room.gltf").string();
   const std::string rec = (dir / "gazedata.gz").string(), ev = (dir / "events.tsv").string(),
                     por = (dir / "por.tsv").string(), out = (dir / "attention").string();
   ASSERT_EQ(Regard("simulate " + rec + " --format tobii-g3 --duration 10 --seed 3").code, 0);
@@ -305,7 +305,7 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
 // final count); off: nothing, and stdout is the same either way.
 TEST(Cli, CommandsReportTheirStepsAndCountsOnStderr) {
   const auto dir = regard::testing::TempDir();
-  const std::string room = std::string(REGARD_SOURCE_DIR) + "/examples/room.gltf";
+  const std::string room = (regard::testing::SourceDir() / "examples/room.gltf").string();
   const std::string rec = (dir / "gazedata.gz").string(), ev = (dir / "events.tsv").string(),
                     por = (dir / "por.tsv").string(), out = (dir / "attention").string();
   ASSERT_EQ(Regard("simulate " + rec + " --format tobii-g3 --duration 20 --rate 50 --seed 4").code, 0);
@@ -339,7 +339,7 @@ TEST(Cli, CommandsReportTheirStepsAndCountsOnStderr) {
 // anyway (under ulimit -v) is reported as such, not an abort.
 TEST(Cli, ABakeTooLargeIsRefusedAndRunningOutOfMemoryIsSaidPlainly) {
   const auto dir = regard::testing::TempDir();
-  const std::string room = std::string(REGARD_SOURCE_DIR) + "/examples/room.gltf";
+  const std::string room = (regard::testing::SourceDir() / "examples/room.gltf").string();
   const std::string rec = (dir / "gazedata.gz").string(), ev = (dir / "events.tsv").string(),
                     por = (dir / "por.tsv").string(), out = (dir / "attention").string();
   ASSERT_EQ(Regard("simulate " + rec + " --format tobii-g3 --duration 5 --seed 3").code, 0);

@@ -204,7 +204,7 @@ TEST(StudyOptions, EveryKeyIsReadReachesTheCacheKeysAndIsDocumented) {
   auto base = regard::studies::ParseStudy(kBase, (dir / "study.yaml").string());
   ASSERT_TRUE(base.ok()) << base.status().ToString();
   const std::string before = Fingerprint(*base);
-  std::ifstream in(fs::path(REGARD_SOURCE_DIR) / "docs" / "study-file.md");
+  std::ifstream in(regard::testing::SourceDir() / "docs" / "study-file.md");
   std::vector<std::string> doc_rows;
   for (std::string line; std::getline(in, line);)
     if (line.rfind("| `", 0) == 0) doc_rows.push_back(line);
@@ -242,7 +242,7 @@ namespace {
 
 // The complete example of docs/study-file.md is a study file that reads (with its files there).
 TEST(StudyOptions, TheDocumentedExampleReads) {
-  std::ifstream in(fs::path(REGARD_SOURCE_DIR) / "docs" / "study-file.md");
+  std::ifstream in(regard::testing::SourceDir() / "docs" / "study-file.md");
   std::stringstream all;
   all << in.rdbuf();
   const std::string doc = all.str();

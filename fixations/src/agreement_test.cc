@@ -45,7 +45,7 @@ TEST(Andersson, CodersAgreeAsPublished) {
   REGARD_DATA_OR_SKIP(mn, "andersson2017/img/TL20_img_konijntjes_labelled_MN.tsv");
   REGARD_DATA_OR_SKIP(ra, "andersson2017/img/TL20_img_konijntjes_labelled_RA.tsv");
   ingest::IngestOptions o;
-  o.mapping_file = std::filesystem::path(REGARD_SOURCE_DIR) / "bench/data/andersson2017.format.yaml";
+  o.mapping_file = testing::SourceDir() / "bench/data/andersson2017.format.yaml";
   auto a = ingest::ReadRecording(mn, o), b = ingest::ReadRecording(ra, o);
   ASSERT_TRUE(a.ok() && b.ok());
   auto ca = ClassesFromLabels(a->labels[0], AnderssonClasses());

@@ -9,7 +9,7 @@ namespace regard::ingest {
 namespace {
 
 std::filesystem::path AnderssonMapping() {
-  return std::filesystem::path(REGARD_SOURCE_DIR) / "bench/data/andersson2017.format.yaml";
+  return testing::SourceDir() / "bench/data/andersson2017.format.yaml";
 }
 
 TEST(DelimitedReader, AnderssonMappingReadsSamplesLossLabelsAndDegrees) {

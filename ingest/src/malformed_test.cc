@@ -225,7 +225,7 @@ TEST(Malformed, NonFiniteAndOutOfRangeTimesAreMalformedRows) {
   // The generic reader, with the mapping of the Andersson et al. files (time in samples).
   IngestOptions mapped;
   mapped.format = "delimited";
-  mapped.mapping_file = std::filesystem::path(REGARD_SOURCE_DIR) / "bench/data/andersson2017.format.yaml";
+  mapped.mapping_file = testing::SourceDir() / "bench/data/andersson2017.format.yaml";
   auto d = ReadRecordingFromMemory("sample\tx_px\ty_px\tpupil_col3_vertical_px\tlabel\n0\t1\t2\t3\t1\n1e308\t1\t2\t3\t1\n",
                                    "a.tsv", mapped);
   EXPECT_NE(Error(d).find("a.tsv:3: column 'sample': '1e308' is not a time"), std::string::npos) << Error(d);

@@ -155,7 +155,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(LoadScene, TheDemoRoomLoadsWithCleanUvs) {
   // examples/room.gltf, written by examples/make_room.py: a room, three posters, a shelf.
-  auto s = LoadScene((std::filesystem::path(REGARD_SOURCE_DIR) / "examples/room.gltf").string());
+  auto s = LoadScene((testing::SourceDir() / "examples/room.gltf").string());
   ASSERT_TRUE(s.ok()) << s.status().message();
   EXPECT_EQ(s->nodes.size(), 5u);
   EXPECT_EQ(s->triangle_count(), 12u + 3 * 2u + 12u);

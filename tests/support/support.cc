@@ -12,6 +12,8 @@ namespace regard::testing {
 
 namespace fs = std::filesystem;
 
+fs::path SourceDir() { return fs::path(REGARD_SOURCE_DIR); }
+
 std::optional<fs::path> DataDir() {
   if (const char* env = std::getenv("REGARD_DATA_DIR"); env && *env) {
     if (fs::is_directory(env)) return fs::path(env);

@@ -238,7 +238,7 @@ TEST(Renderer, TheSupermarketLooksAsItsReferencePicture) {
   ASSERT_TRUE(im.ok()) << im.status().ToString();
   const std::string got = (testing::TempDir() / "supermarket_render.png").string();
   ASSERT_TRUE(WriteRenderPng(*im, got).ok());
-  const std::string reference = std::string(REGARD_TESTDATA_DIR) + "/supermarket_render.png";
+  const std::string reference = (testing::SourceDir() / "heatmap/testdata/supermarket_render.png").string();
   if (const char* u = std::getenv("REGARD_UPDATE_REFERENCES"); u && std::string(u) == "1") {
     std::filesystem::copy_file(got, reference, std::filesystem::copy_options::overwrite_existing);
     GTEST_SKIP() << "wrote " << reference;

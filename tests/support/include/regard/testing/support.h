@@ -13,6 +13,9 @@ namespace regard::testing {
 // The shared data folder: $REGARD_DATA_DIR, else ../shared/data beside the source tree.
 // nullopt when neither exists.
 std::optional<std::filesystem::path> DataDir();
+// The checkout the tests were built from (its examples/, docs/, bench/data/); the one file that knows
+// it is support.cc, so that no other compile depends on where the checkout lies (ccache shares them).
+std::filesystem::path SourceDir();
 
 // `relative` inside DataDir(), or nullopt (with the reason in *why) when it is absent.
 std::optional<std::filesystem::path> DataFile(const std::string& relative, std::string* why);
