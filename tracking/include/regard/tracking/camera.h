@@ -1,0 +1,36 @@
+// A scene camera: its intrinsics (pinhole and lens distortion, in OpenCV's models) and its frame.
+//
+// Frames: the camera's own frame here is OpenCV's — x right, y down, z forward (into the picture),
+// metres — the frame that pixels are projected from. regard's head frame is a glTF camera's (x right,
+// y up, −z forward); `HeadFromCamera()` turns one into the other. Pixels: (0, 0) is the centre of
+// the top-left pixel (OpenCV's convention), x to the right, y down.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "regard/core/geometry.h"
+
+namespace regard::tracking {
+
+enum class LensModel : std::uint8_t {
+  kRadialTangential,  // Brown–Conrady: k1 k2 p1 p2 [k3 [k4 k5 k6]] (OpenCV's default model)
+  kFisheye,           // equidistant: k1 k2 k3 k4 (OpenCV's fisheye module)
+};
+const char* ToString(LensModel m);
+
+struct CameraIntrinsics {
+  int width = 0, height = 0;              // the image's pixels
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // focal lengths and principal point, pixels
+  LensModel model = LensModel::kRadialTangential;
+  std::vector<double> distortion;  // the model's coefficients in OpenCV's order; empty: none
+  std::string Check() const;       // "" or "field: rule"
+};
+
+// The pixel a point in the camera frame (metres, z > 0) falls on, with the lens's distortion.
+Vec2d Project(const CameraIntrinsics& camera, const Vec3d& point_in_camera);
+
+// head_from_camera: OpenCV's camera frame into regard's head frame (y and z turned round).
+Rigid3d HeadFromCamera();
+
+}  // namespace regard::tracking

@@ -1,0 +1,41 @@
+// Where a room's printed fiducial markers are: each marker's four corners in the scene's world frame.
+//
+// From a scene (MarkerMapFromScene): every node named `marker_<family>_<id>` is a marker — family one
+// of MarkerFamilies() (markers.h), e.g. `marker_apriltag36h11_3` or `marker_aruco4x4_50_12` — whose
+// mesh is the printed square (its black border's outer edge, the white margin around it left out)
+// in the node's own x-y plane, facing +Z (as scene/shapes.h's Rectangle and a Blender plane rotated
+// upright). Its side is the larger extent of the mesh's x and y; a mesh that is not square (within
+// 2 %) or not flat is refused, naming the node. Corners are in OpenCV's order as the marker is read:
+// top-left, top-right, bottom-right, bottom-left, seen from the front with the node's +Y up.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "regard/core/geometry.h"
+#include "regard/core/status.h"
+#include "regard/scene/scene.h"
+
+namespace regard::tracking {
+
+struct Marker {
+  std::string family;  // MarkerFamilies()' name
+  int id = 0;
+  std::array<Vec3d, 4> corners{};  // world, metres: top-left, top-right, bottom-right, bottom-left
+  double side_m = 0;
+  std::string node;  // the scene node it came from ("" where it came from elsewhere)
+};
+
+struct MarkerMap {
+  std::vector<Marker> markers;
+  // The marker of `family` with `id`, or null.
+  const Marker* Find(const std::string& family, int id) const;
+};
+
+// The markers among the scene's nodes (at rest: the scene's own transforms, not its animations).
+// A scene without any is an error that says how markers are named; two nodes for one marker, an
+// unknown family or a bad mesh are errors naming the node.
+Result<MarkerMap> MarkerMapFromScene(const scene::Scene& scene);
+
+}  // namespace regard::tracking
