@@ -1,9 +1,9 @@
 # The head pose from the scene camera: camera intrinsics, fiducial markers (OpenCV aruco: ArUco and
 # AprilTag families), the marker map of a scene, and the camera's pose per frame (solvePnP).
 regard_add_library(NAME tracking
-  SOURCES src/camera.cc src/marker_map.cc src/markers.cc src/pose.cc
+  SOURCES src/camera.cc src/marker_map.cc src/marker_file.cc src/markers.cc src/pose.cc
   PUBLIC_DEPS regard_core regard_scene
-  PRIVATE_DEPS regard_opencv_tracking)
+  PRIVATE_DEPS regard_opencv_tracking yaml-cpp)
 
 regard_add_test(NAME regard_tracking_tests LABEL tracking
   SOURCES src/marker_map_test.cc src/pose_test.cc

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "regard/scene/shapes.h"
+#include "regard/testing/support.h"
 #include "test_frames.h"
 
 namespace regard::tracking {
@@ -82,6 +83,70 @@ TEST(MarkerMap, BadMarkerNodesAreNamedWithWhatIsWrong) {
   scene::Scene almost;
   scene::AddNode(&almost, scene::Rectangle(0.1, 0.1), "marker_board", Vec3d(0));
   EXPECT_NE(message(almost).find("the scene has no markers"), std::string::npos) << message(almost);
+}
+
+TEST(MarkerMap, AFileGivesTheSameCornersAsTheSceneByCornersOrByCentreNormalAndUp) {
+  // Marker 1 of the room by its centre, normal and up; marker 6 (on the left wall, facing +X) by
+  // its corners as the scene has them: both equal the scene's map.
+  const MarkerMap from_scene = *MarkerMapFromScene(test_frames::MarkerRoom(0.15));
+  const auto path = testing::TempDir() / "markers.yaml";
+  testing::WriteFile(path, R"(markers:
+  - {family: apriltag36h11, id: 1, centre: [0, 1.3, -3.5], normal: [0, 0, 1], up: [0, 1, 0], side_m: 0.15}
+  - family: apriltag36h11
+    id: 6
+    corners: [[-1.5, 1.675, -1.925], [-1.5, 1.675, -2.075], [-1.5, 1.525, -2.075], [-1.5, 1.525, -1.925]]
+)");
+  auto map = ReadMarkerMap(path.string());
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  ASSERT_EQ(map->markers.size(), 2u);
+  for (int id : {1, 6}) {
+    const Marker* a = map->Find("apriltag36h11", id);
+    const Marker* b = from_scene.Find("apriltag36h11", id);
+    ASSERT_NE(a, nullptr);
+    for (std::size_t k = 0; k < 4; ++k) ExpectNear(a->corners[k], b->corners[k], 1e-6);
+    EXPECT_NEAR(a->side_m, 0.15, 1e-9);
+    EXPECT_EQ(a->node, "");
+  }
+}
+
+TEST(MarkerMap, ABadFileIsNamedWithItsLineAndKey) {
+  auto message = [](const std::string& text) {
+    const auto path = testing::TempDir() / "bad_markers.yaml";
+    testing::WriteFile(path, text);
+    auto map = ReadMarkerMap(path.string());
+    return map.ok() ? std::string("ok") : map.status().message();
+  };
+  const std::string head = "markers:\n  - {family: apriltag36h11, id: 1, ";
+  std::string m = message(head + "centre: [0, 1, 0], normal: [0, 0, 1], up: [0, 1, 0], side_mm: 0.1}\n");
+  EXPECT_NE(m.find("bad_markers.yaml:2: markers[0].side_mm: unknown key; did you mean 'side_m'?"),
+            std::string::npos)
+      << m;
+  m = message(head + "centre: [0, 1, 0], normal: [0, 0, 1], up: [0, 1, 0.5], side_m: 0.1}\n");
+  EXPECT_NE(m.find(":2: markers[0].up: must be at right angles to the normal"), std::string::npos) << m;
+  m = message(head + "corners: [[0, 0, 0], [0.2, 0, 0], [0.2, -0.1, 0], [0, -0.1, 0]]}\n");
+  EXPECT_NE(m.find(":2: markers[0].corners: the four sides differ by more than 2 % (not a square)"),
+            std::string::npos)
+      << m;
+  m = message(head + "corners: [[0, 0, 0], [0.1, 0, 0], [0.1, -0.1, 0]]}\n");
+  EXPECT_NE(m.find("markers[0].corners: expected four [x, y, z]"), std::string::npos) << m;
+  m = message(head + "centre: [0, 1, zero], normal: [0, 0, 1], up: [0, 1, 0], side_m: 0.1}\n");
+  EXPECT_NE(m.find("markers[0].centre: expected [x, y, z] (metres), got a value that is not a number"),
+            std::string::npos)
+      << m;
+  m = message(
+      "markers:\n  - {family: apriltag36h11, id: 2, centre: [0, 1, 0], normal: [0, 0, 1], up: [0, 1, 0], "
+      "side_m: 0.1}\n  - {family: apriltag36h11, id: 2, centre: [1, 1, 0], normal: [0, 0, 1], up: [0, 1, "
+      "0], side_m: 0.1}\n");
+  EXPECT_NE(m.find(":3: markers[1]: marker apriltag36h11 2 is listed twice"), std::string::npos) << m;
+  m = message("markers:\n  - {family: tag36h11, id: 2}\n");
+  EXPECT_NE(m.find(":2: markers[0].family: unknown family 'tag36h11'"), std::string::npos) << m;
+  m = message("marker:\n  - {family: apriltag36h11, id: 2}\n");
+  EXPECT_NE(m.find("expected a map with a list under 'markers'"), std::string::npos) << m;
+  m = message("markers: [\n");
+  EXPECT_NE(m.find("not valid YAML"), std::string::npos) << m;
+  m = message("markers: " + std::string(60'000, '['));  // nested past any stack: an error, not a crash
+  EXPECT_NE(m.find("not valid YAML"), std::string::npos) << m;
+  EXPECT_FALSE(ReadMarkerMap((testing::TempDir() / "absent.yaml").string()).ok());
 }
 
 }  // namespace

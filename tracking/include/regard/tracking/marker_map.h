@@ -38,4 +38,19 @@ struct MarkerMap {
 // unknown family or a bad mesh are errors naming the node.
 Result<MarkerMap> MarkerMapFromScene(const scene::Scene& scene);
 
+// A marker map from a YAML file (world frame, metres): a list under `markers`, each with `family`,
+// `id` and either its four `corners` ([x, y, z] each, in Marker::corners' order) or its `centre`,
+// the unit `normal` it faces along, its `up` (the printed top's direction, at right angles to the
+// normal) and `side_m`:
+//   markers:
+//     - {family: apriltag36h11, id: 3, centre: [0, 1.3, -3.5], normal: [0, 0, 1], up: [0, 1, 0],
+//        side_m: 0.15}
+//     - family: apriltag36h11
+//       id: 4
+//       corners: [[-0.9, 1.4, -3.5], [-0.7, 1.4, -3.5], [-0.7, 1.2, -3.5], [-0.9, 1.2, -3.5]]
+// Errors name the file, the line and the key: an unknown key (with the nearest known one), an
+// unknown family, a marker listed twice, corners that are not a square (sides and diagonals within
+// 2 %, flat), a normal and up not at right angles (within about 1°).
+Result<MarkerMap> ReadMarkerMap(const std::string& path);
+
 }  // namespace regard::tracking
