@@ -196,9 +196,12 @@ Status WriteAttentionSet(const AttentionSet& set, const std::vector<std::vector<
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
-  std::vector<std::size_t> which = o.only;
-  if (which.empty())
+  std::vector<std::size_t> which;
+  if (o.only) {
+    which = *o.only;
+  } else {
     for (std::size_t i = 0; i < set.textures.size(); ++i) which.push_back(i);
+  }
   double top = o.top;
   if (!(top > 0)) {
     std::vector<const AttentionTexture*> all;
@@ -238,21 +241,16 @@ Result<std::vector<std::size_t>> WriteBakedSet(const Baker& baker, const Attenti
                                                const std::filesystem::path& dir,
                                                const SetWriteOptions& options, bool attended_only) {
   SetWriteOptions o = options;
-  o.only.clear();
+  std::vector<std::size_t> written;
   std::vector<std::vector<std::uint8_t>> coverage(set.textures.size());
   for (std::size_t t = 0; t < set.textures.size(); ++t) {
     if (attended_only && !(set.textures[t].Max() > 0)) continue;
-    o.only.push_back(t);
+    written.push_back(t);
     coverage[t] = baker.Coverage(t);
   }
-  if (o.only.empty()) {  // nothing attended: an empty folder
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
-    return o.only;
-  }
+  o.only = written;
   REGARD_RETURN_IF_ERROR(WriteAttentionSet(set, coverage, dir, o));
-  return o.only;
+  return written;
 }
 
 Result<std::vector<scene::TextureOverlay>> ReadOverlays(const scene::TargetSet& targets,

@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -88,8 +89,9 @@ struct SetWriteOptions {
   std::map<std::string, std::string> metadata;  // into every EXR; "target" is added per file
   bool emissive = false;                        // also <target>.emissive.png (the glTF layer)
   int jobs = 0;                                 // files written side by side; 0: one per core
-  // The targets to write (indices into the set, its own scale taken over them alone); empty: all.
-  std::vector<std::size_t> only;
+  // The targets to write (indices into the set, its own scale taken over them alone; none: an empty
+  // folder); unset: all.
+  std::optional<std::vector<std::size_t>> only;
 };
 
 // For each target i of `set` (of options.only, where given): <dir>/<name>.exr (raw), <name>.png (coloured)
