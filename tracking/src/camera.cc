@@ -1,7 +1,6 @@
 #include "regard/tracking/camera.h"
 
 #include <cmath>
-#include <opencv2/calib3d.hpp>
 
 #include "opencv_types.h"
 
@@ -26,17 +25,9 @@ std::string CameraIntrinsics::Check() const {
 }
 
 Vec2d Project(const CameraIntrinsics& camera, const Vec3d& p) {
-  const std::vector<cv::Point3d> points{cv::Point3d(p.x, p.y, p.z)};
-  std::vector<cv::Point2d> pixels;
   const cv::Vec3d zero(0, 0, 0);
-  const cv::Matx33d k = internal::CameraMatrix(camera);
-  if (camera.model == LensModel::kFisheye) {
-    const cv::Vec4d d = internal::FisheyeCoefficients(camera);
-    cv::fisheye::projectPoints(points, pixels, zero, zero, k, d);
-  } else {
-    cv::projectPoints(points, zero, zero, k, internal::DistortionCoefficients(camera), pixels);
-  }
-  return {pixels[0].x, pixels[0].y};
+  const cv::Point2d px = internal::ProjectPoints(camera, {cv::Point3d(p.x, p.y, p.z)}, zero, zero)[0];
+  return {px.x, px.y};
 }
 
 Rigid3d HeadFromCamera() { return {Quatd(0.0, 1.0, 0.0, 0.0), Vec3d(0.0)}; }

@@ -1,6 +1,7 @@
 // regard's camera types as OpenCV's (internal to tracking/: OpenCV's types stay inside src/).
 #pragma once
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -17,6 +18,19 @@ inline cv::Vec4d FisheyeCoefficients(const CameraIntrinsics& c) {
   cv::Vec4d d(0, 0, 0, 0);
   for (std::size_t i = 0; i < 4 && i < c.distortion.size(); ++i) d[static_cast<int>(i)] = c.distortion[i];
   return d;
+}
+
+// The pixels of points in the frame that (rvec, tvec) takes into the camera's, through the
+// camera's lens model.
+inline std::vector<cv::Point2d> ProjectPoints(const CameraIntrinsics& c,
+                                              const std::vector<cv::Point3d>& points, const cv::Vec3d& rvec,
+                                              const cv::Vec3d& tvec) {
+  std::vector<cv::Point2d> pixels;
+  if (c.model == LensModel::kFisheye)
+    cv::fisheye::projectPoints(points, pixels, rvec, tvec, CameraMatrix(c), FisheyeCoefficients(c));
+  else
+    cv::projectPoints(points, rvec, tvec, CameraMatrix(c), DistortionCoefficients(c), pixels);
+  return pixels;
 }
 
 }  // namespace regard::tracking::internal

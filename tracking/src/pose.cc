@@ -51,14 +51,7 @@ void ToOpenCv(const Rigid3d& camera_from_world, cv::Vec3d* rvec, cv::Vec3d* tvec
 
 double Rms(const std::vector<cv::Point3d>& world, const std::vector<cv::Point2d>& image,
            const cv::Vec3d& rvec, const cv::Vec3d& tvec, const CameraIntrinsics& camera) {
-  std::vector<cv::Point2d> projected;
-  if (camera.model == LensModel::kFisheye) {
-    cv::fisheye::projectPoints(world, projected, rvec, tvec, internal::CameraMatrix(camera),
-                               internal::FisheyeCoefficients(camera));
-  } else {
-    cv::projectPoints(world, rvec, tvec, internal::CameraMatrix(camera),
-                      internal::DistortionCoefficients(camera), projected);
-  }
+  const std::vector<cv::Point2d> projected = internal::ProjectPoints(camera, world, rvec, tvec);
   double sum = 0;
   for (std::size_t i = 0; i < image.size(); ++i) {
     const cv::Point2d d = projected[i] - image[i];
@@ -95,7 +88,6 @@ FramePose EstimatePose(const std::vector<MarkerSighting>& sightings, const std::
   }
   const cv::Matx33d identity = cv::Matx33d::eye();
   std::vector<cv::Vec3d> rvecs, tvecs;
-  cv::Vec3d rvec, tvec;
   if (out.markers == 1) {
     // The square in its own frame (OpenCV's IPPE_SQUARE order), its two poses carried into the world.
     const Vec3d tl(world[0].x, world[0].y, world[0].z), tr(world[1].x, world[1].y, world[1].z),
@@ -130,8 +122,7 @@ FramePose EstimatePose(const std::vector<MarkerSighting>& sightings, const std::
   std::size_t best = 0;
   for (std::size_t i = 1; i < rms.size(); ++i)
     if (rms[i] < rms[best]) best = i;
-  rvec = rvecs[best], tvec = tvecs[best];
-  out.world_from_camera = WorldFromCamera(rvec, tvec);
+  out.world_from_camera = WorldFromCamera(rvecs[best], tvecs[best]);
   out.rms_px = rms[best];
   if (!(out.rms_px <= options.max_rms_px)) {
     out.status = PoseStatus::kRejected;
