@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -37,12 +38,15 @@ CliRun RegardOnce(const std::string& args, const std::string& stderr_to = "&1") 
 // process's exit under load ("Tracer caught signal 11" then "LeakSanitizer has encountered a fatal
 // error", google/sanitizers#1353) after the command did all its work. That is the checker failing,
 // not a leak (a leak is reported as "detected memory leaks" and fails as before): run it again,
-// twice at most.
-CliRun Regard(const std::string& args) {
+// twice at most. A command whose output depends on what an earlier try left (a study run's cache)
+// passes `undo`, which puts back what the try found before each retry.
+CliRun Regard(const std::string& args, const std::function<void()>& undo = {}) {
   CliRun r = RegardOnce(args);
   for (int retry = 0;
-       retry < 2 && r.out.find("LeakSanitizer has encountered a fatal error") != std::string::npos; ++retry)
+       retry < 2 && r.out.find("LeakSanitizer has encountered a fatal error") != std::string::npos; ++retry) {
+    if (undo) undo();
     r = RegardOnce(args);
+  }
   return r;
 }
 
@@ -540,7 +544,7 @@ TEST(Cli, RunAStudyThenRunItAgainAndReportATypoWithItsLine) {
   ASSERT_EQ(sim.code, 0) << sim.out;
   EXPECT_NE(sim.out.find("participant expert-02"), std::string::npos) << sim.out;
   const std::string study = (dir / "study" / "study.yaml").string(), out = (dir / "results").string();
-  CliRun run = Regard("run " + study + " --out " + out);
+  CliRun run = Regard("run " + study + " --out " + out, [&] { std::filesystem::remove_all(out); });
   ASSERT_EQ(run.code, 0) << run.out;
   EXPECT_NE(run.out.find("4 of 4 participants done (0 unchanged), 0 failed"), std::string::npos) << run.out;
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "index.html"));
