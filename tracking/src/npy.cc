@@ -37,7 +37,8 @@ std::string_view DictValue(std::string_view header, std::string_view key) {
 
 std::uint32_t LittleEndian(std::string_view bytes, std::size_t at, std::size_t n) {
   std::uint32_t v = 0;
-  for (std::size_t i = 0; i < n; ++i) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + i])) << (8 * i);
+  for (std::size_t i = 0; i < n; ++i)
+    v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + i])) << (8 * i);
   return v;
 }
 
@@ -54,13 +55,15 @@ Result<std::vector<double>> ParseNpy(std::string_view bytes, std::string_view na
   if (bytes.size() < header_at) return ParseError(where + ": the .npy header is cut off");
   const std::uint64_t header_len = LittleEndian(bytes, 8, len_bytes);
   if (header_len > bytes.size() - header_at)
-    return ParseError(where + ": the .npy header declares " + std::to_string(header_len) + " bytes, the file has " +
-                      std::to_string(bytes.size() - header_at) + " after it");
+    return ParseError(where + ": the .npy header declares " + std::to_string(header_len) +
+                      " bytes, the file has " + std::to_string(bytes.size() - header_at) + " after it");
   const std::string_view header = bytes.substr(header_at, header_len);
   const std::string_view descr = DictValue(header, "descr");
   std::size_t item = 0;
-  if (descr == "'<f8'") item = 8;
-  else if (descr == "'<f4'") item = 4;
+  if (descr == "'<f8'")
+    item = 8;
+  else if (descr == "'<f4'")
+    item = 4;
   else
     return ParseError(where + ": 'descr' is " + Excerpt(descr.empty() ? "missing" : descr) +
                       " (expected '<f8' or '<f4': little-endian floats)");
@@ -68,7 +71,8 @@ Result<std::vector<double>> ParseNpy(std::string_view bytes, std::string_view na
     return ParseError(where + ": 'fortran_order' must be False");
   std::string_view shape = DictValue(header, "shape");
   if (shape.size() < 3 || shape.front() != '(' || shape.back() != ')')
-    return ParseError(where + ": 'shape' is " + Excerpt(shape.empty() ? "missing" : shape) + " (expected (n,))");
+    return ParseError(where + ": 'shape' is " + Excerpt(shape.empty() ? "missing" : shape) +
+                      " (expected (n,))");
   shape = shape.substr(1, shape.size() - 2);
   if (!shape.empty() && shape.back() == ',') shape.remove_suffix(1);
   std::uint64_t n = 0;

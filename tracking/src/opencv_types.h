@@ -33,4 +33,16 @@ inline std::vector<cv::Point2d> ProjectPoints(const CameraIntrinsics& c,
   return pixels;
 }
 
+// Pixels as normalized, undistorted image coordinates (x/z, y/z of the ray), through the lens model.
+inline std::vector<cv::Point2d> Normalized(const CameraIntrinsics& c,
+                                           const std::vector<cv::Point2d>& pixels) {
+  std::vector<cv::Point2d> out;
+  if (pixels.empty()) return out;
+  if (c.model == LensModel::kFisheye)
+    cv::fisheye::undistortPoints(pixels, out, CameraMatrix(c), FisheyeCoefficients(c));
+  else
+    cv::undistortPoints(pixels, out, CameraMatrix(c), DistortionCoefficients(c));
+  return out;
+}
+
 }  // namespace regard::tracking::internal

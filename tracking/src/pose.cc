@@ -78,14 +78,7 @@ FramePose EstimatePose(const std::vector<MarkerSighting>& sightings, const std::
   }
   if (out.markers == 0) return out;
   // Pixels into normalized, undistorted image coordinates once, so that the solvers see a pinhole.
-  std::vector<cv::Point2d> normalized;
-  if (camera.model == LensModel::kFisheye) {
-    cv::fisheye::undistortPoints(image, normalized, internal::CameraMatrix(camera),
-                                 internal::FisheyeCoefficients(camera));
-  } else {
-    cv::undistortPoints(image, normalized, internal::CameraMatrix(camera),
-                        internal::DistortionCoefficients(camera));
-  }
+  const std::vector<cv::Point2d> normalized = internal::Normalized(camera, image);
   const cv::Matx33d identity = cv::Matx33d::eye();
   std::vector<cv::Vec3d> rvecs, tvecs;
   if (out.markers == 1) {
@@ -131,7 +124,10 @@ FramePose EstimatePose(const std::vector<MarkerSighting>& sightings, const std::
   out.status = PoseStatus::kOk;
   if (out.markers == 1 && rms.size() > 1) {
     const double second = rms[1 - best];
-    if (out.rms_px > options.ambiguity_ratio * second) out.status = PoseStatus::kAmbiguous;
+    if (out.rms_px > options.ambiguity_ratio * second) {
+      out.status = PoseStatus::kAmbiguous;
+      out.alternative = WorldFromCamera(rvecs[1 - best], tvecs[1 - best]);
+    }
   }
   return out;
 }

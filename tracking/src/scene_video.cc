@@ -34,7 +34,8 @@ const char* ToString(SceneVideoLayout layout) {
 }
 
 Timestamp VideoClock::ClockOf(Timestamp video_time) const {
-  return clock_at_zero + video_time + static_cast<Timestamp>(std::llround(static_cast<double>(video_time) * drift));
+  return clock_at_zero + video_time +
+         static_cast<Timestamp>(std::llround(static_cast<double>(video_time) * drift));
 }
 
 namespace {
@@ -44,8 +45,8 @@ Status CheckIncreasing(const std::vector<Timestamp>& t, const std::string& file)
   for (std::size_t i = 1; i < t.size(); ++i)
     if (t[i] <= t[i - 1])
       return ParseError(file + ": frame " + std::to_string(i) + "'s time is not after frame " +
-                        std::to_string(i - 1) + "'s (" + std::to_string(t[i]) + " ns after " + std::to_string(t[i - 1]) +
-                        " ns): the frame times must increase");
+                        std::to_string(i - 1) + "'s (" + std::to_string(t[i]) + " ns after " +
+                        std::to_string(t[i - 1]) + " ns): the frame times must increase");
   return OkStatus();
 }
 
@@ -129,8 +130,8 @@ fs::path OnlyFileEndingWith(const fs::path& dir, const std::string& suffix, std:
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
-        e.is_regular_file(ec))
+    if (name.size() >= suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 && e.is_regular_file(ec))
       found = e.path(), ++*count;
   }
   return *count == 1 ? found : fs::path();
@@ -158,7 +159,8 @@ Result<SceneVideo> FindInFolder(const fs::path& dir, bool* recognized) {
     if (IsFile(dir / (std::string(name) + ".mp4"))) {
       v.video = dir / (std::string(name) + ".mp4"), v.layout = layout;
       const fs::path times = dir / (std::string(name) + ".time");
-      if (!IsFile(times)) return NotFound(times.string() + ": missing (the frame times of " + v.video.string() + ")");
+      if (!IsFile(times))
+        return NotFound(times.string() + ": missing (the frame times of " + v.video.string() + ")");
       return WithTimes(std::move(v), times, ReadTimeFile);
     }
   }
@@ -179,17 +181,19 @@ Result<SceneVideo> FindInFolder(const fs::path& dir, bool* recognized) {
     if (!IsFile(seg / "fullstream.mp4")) continue;
     v.video = seg / "fullstream.mp4", v.layout = SceneVideoLayout::kTobiiGlasses2;
     const fs::path live = IsFile(seg / "livedata.json.gz") ? seg / "livedata.json.gz" : seg / "livedata.json";
-    if (!IsFile(live)) return NotFound(live.string() + ": missing (its sync lines put the video on the data clock)");
+    if (!IsFile(live))
+      return NotFound(live.string() + ": missing (its sync lines put the video on the data clock)");
     REGARD_ASSIGN_OR_RETURN(v.clock, ReadGlasses2VideoClock(live));
     v.times_file = live.string();
     return v;
   }
   *recognized = false;
-  return NotFound(dir.string() +
-                  ": no scene video found (expected world.mp4 with world_timestamps.npy (Pupil Core), 'PI world v1 "
-                  "ps1.mp4' or 'Neon Scene Camera v1 ps1.mp4' with its .time (Pupil Invisible, Neon), an .mp4 with "
-                  "world_timestamps.csv (Pupil Cloud), scenevideo.mp4 (Tobii Glasses 3) or segments/1/fullstream.mp4 "
-                  "(Tobii Glasses 2))");
+  return NotFound(
+      dir.string() +
+      ": no scene video found (expected world.mp4 with world_timestamps.npy (Pupil Core), 'PI world v1 "
+      "ps1.mp4' or 'Neon Scene Camera v1 ps1.mp4' with its .time (Pupil Invisible, Neon), an .mp4 with "
+      "world_timestamps.csv (Pupil Cloud), scenevideo.mp4 (Tobii Glasses 3) or segments/1/fullstream.mp4 "
+      "(Tobii Glasses 2))");
 }
 
 }  // namespace
@@ -211,7 +215,8 @@ Result<VideoClock> ReadGlasses2VideoClock(const fs::path& livedata) {
   }
   REGARD_RETURN_IF_ERROR(in.status());
   if (sync.empty())
-    return ParseError(livedata.string() + ": no video sync line ({\"ts\": µs, \"vts\": µs}) to put the video on the data clock");
+    return ParseError(livedata.string() +
+                      ": no video sync line ({\"ts\": µs, \"vts\": µs}) to put the video on the data clock");
   double mv = 0, mt = 0;
   for (const auto& [v, t] : sync) mv += v, mt += t;
   mv /= static_cast<double>(sync.size()), mt /= static_cast<double>(sync.size());

@@ -71,22 +71,33 @@ TEST(Npy, ValuesAndEveryDeclaredLengthChecked) {
   ASSERT_TRUE(ok.ok()) << ok.status().message();
   EXPECT_EQ(*ok, (std::vector<double>{1.5, 2.25, 329367.125}));
   const std::string good = Npy({1, 2, 3});
-  EXPECT_NE(internal::ParseNpy(good.substr(0, good.size() - 4), "t.npy").status().message().find(
-                "t.npy: the shape says 3 values of 8 bytes, the file holds 20 bytes of data"),
+  EXPECT_NE(internal::ParseNpy(good.substr(0, good.size() - 4), "t.npy")
+                .status()
+                .message()
+                .find("t.npy: the shape says 3 values of 8 bytes, the file holds 20 bytes of data"),
             std::string::npos);
-  EXPECT_NE(internal::ParseNpy(Npy({1, 2}, "'>f8'"), "t.npy").status().message().find(
-                "'descr' is '>f8' (expected '<f8' or '<f4'"),
+  EXPECT_NE(internal::ParseNpy(Npy({1, 2}, "'>f8'"), "t.npy")
+                .status()
+                .message()
+                .find("'descr' is '>f8' (expected '<f8' or '<f4'"),
             std::string::npos);
-  EXPECT_NE(internal::ParseNpy(Npy({1, 2}, "'<f8'", "1, 2"), "t.npy").status().message().find(
-                "'shape' is (1, 2) (expected one dimension, (n,))"),
+  EXPECT_NE(internal::ParseNpy(Npy({1, 2}, "'<f8'", "1, 2"), "t.npy")
+                .status()
+                .message()
+                .find("'shape' is (1, 2) (expected one dimension, (n,))"),
             std::string::npos);
   // A shape of 2^61 values in a small file is refused before anything is allocated.
-  EXPECT_NE(internal::ParseNpy(Npy({1}, "'<f8'", "2305843009213693952,"), "t.npy").status().message().find(
-                "the shape says 2305843009213693952 values"),
+  EXPECT_NE(internal::ParseNpy(Npy({1}, "'<f8'", "2305843009213693952,"), "t.npy")
+                .status()
+                .message()
+                .find("the shape says 2305843009213693952 values"),
             std::string::npos);
   std::string long_header = good;
   long_header[8] = '\xff', long_header[9] = '\x7f';
-  EXPECT_NE(internal::ParseNpy(long_header, "t.npy").status().message().find("the .npy header declares 32767 bytes"),
+  EXPECT_NE(internal::ParseNpy(long_header, "t.npy")
+                .status()
+                .message()
+                .find("the .npy header declares 32767 bytes"),
             std::string::npos);
   EXPECT_NE(internal::ParseNpy("PK\x03\x04 zip", "t.npy").status().message().find("not a NumPy .npy file"),
             std::string::npos);
@@ -124,8 +135,10 @@ TEST(SceneVideo, PupilCoreFramesTakeWorldTimestampsOnPupilsClock) {
       << cut.status.message();
   // Times that go backward are named by frame; so is a file named directly whose times are broken.
   regard::testing::WriteFile(dir / "world_timestamps.npy", Npy({1.0, 2.0, 1.5}));
-  EXPECT_NE(FindSceneVideo(dir / "world.mp4").status().message().find(
-                "world_timestamps.npy: frame 2's time is not after frame 1's"),
+  EXPECT_NE(FindSceneVideo(dir / "world.mp4")
+                .status()
+                .message()
+                .find("world_timestamps.npy: frame 2's time is not after frame 1's"),
             std::string::npos);
 }
 
@@ -154,19 +167,22 @@ TEST(SceneVideo, PupilInvisibleAndNeonTimeFiles) {
 TEST(SceneVideo, PupilCloudExportTimestampsCsv) {
   const fs::path dir = regard::testing::TempDir();
   WriteVideo(dir / "2021-11-04_14-16-56-a1b2c3d4.mp4", 3);
-  regard::testing::WriteFile(dir / "world_timestamps.csv",
-                             "section id,recording id,timestamp [ns]\n"
-                             "s1,r1,1636035416000000000\ns1,r1,1636035416050000000\ns1,r1,1636035416100000000\n");
+  regard::testing::WriteFile(
+      dir / "world_timestamps.csv",
+      "section id,recording id,timestamp [ns]\n"
+      "s1,r1,1636035416000000000\ns1,r1,1636035416050000000\ns1,r1,1636035416100000000\n");
   auto v = FindSceneVideo(dir);
   ASSERT_TRUE(v.ok()) << v.status().message();
   EXPECT_EQ(v->layout, SceneVideoLayout::kPupilCloud);
   ASSERT_EQ(v->frame_times.size(), 3u);
   EXPECT_EQ(v->frame_times[1], 1636035416050000000);
-  regard::testing::WriteFile(dir / "world_timestamps.csv",
-                             "section id,recording id,timestamp [ns]\ns1,r1,1636035416000000000\ns1,r1,16360e9\n");
-  EXPECT_NE(FindSceneVideo(dir).status().message().find(
-                "world_timestamps.csv:3: timestamp [ns]: expected a whole number of nanoseconds, got '16360e9'"),
-            std::string::npos)
+  regard::testing::WriteFile(
+      dir / "world_timestamps.csv",
+      "section id,recording id,timestamp [ns]\ns1,r1,1636035416000000000\ns1,r1,16360e9\n");
+  EXPECT_NE(
+      FindSceneVideo(dir).status().message().find(
+          "world_timestamps.csv:3: timestamp [ns]: expected a whole number of nanoseconds, got '16360e9'"),
+      std::string::npos)
       << FindSceneVideo(dir).status().message();
   WriteVideo(dir / "second.mp4", 1);
   EXPECT_NE(FindSceneVideo(dir).status().message().find("a Pupil Cloud export with 2 .mp4 files"),
@@ -182,7 +198,8 @@ TEST(SceneVideo, TobiiGlasses3FramesKeepTheVideosOwnSeconds) {
   const Read r = ReadAll(*v);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
   ASSERT_EQ(r.times.size(), 4u);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(static_cast<double>(r.times[static_cast<std::size_t>(i)]), i * 1e9 / 30, 1e3);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(static_cast<double>(r.times[static_cast<std::size_t>(i)]), i * 1e9 / 30, 1e3);
 }
 
 constexpr const char* kG2Live =
@@ -230,8 +247,9 @@ TEST(SceneVideo, AVideoAloneAndWhatIsNotOne) {
   regard::testing::WriteFile(dir / "notes.mp4", "this is not a video\n");
   auto bad = FindSceneVideo(dir / "notes.mp4");
   ASSERT_TRUE(bad.ok());
-  EXPECT_NE(SceneVideoReader::Open(*bad).status().message().find("notes.mp4: not a video that FFmpeg can decode"),
-            std::string::npos);
+  EXPECT_NE(
+      SceneVideoReader::Open(*bad).status().message().find("notes.mp4: not a video that FFmpeg can decode"),
+      std::string::npos);
   EXPECT_FALSE(FindSceneVideo(dir / "missing.mp4").ok());
 }
 

@@ -39,6 +39,23 @@ inline scene::Scene MarkerRoom(double side = 0.15) {
   return s;
 }
 
+// MarkerRoom with more markers, for walks that turn: ids 8 and 9 on the right wall (x = 1.5, facing
+// −X, at z −2 and −1, 1.6 m high) and ids 10 and 11 on a table's front (z = −2, facing +Z, at x −0.4
+// and 0.4, 0.75 m high). Looking back (toward +Z) no marker is in view.
+inline scene::Scene MarkerRoomAround(double side = 0.15) {
+  scene::Scene s = MarkerRoom(side);
+  int id = 8;
+  for (double z : {-2.0, -1.0}) {
+    const int n = scene::AddNode(&s, scene::Rectangle(side, side),
+                                 "marker_apriltag36h11_" + std::to_string(id++), Vec3d(1.5, 1.6, z));
+    s.nodes[static_cast<std::size_t>(n)].rotation = glm::angleAxis(-kPi / 2, Vec3d(0, 1, 0));  // +Z to −X
+  }
+  for (double x : {-0.4, 0.4})
+    scene::AddNode(&s, scene::Rectangle(side, side), "marker_apriltag36h11_" + std::to_string(id++),
+                   Vec3d(x, 0.75, -2.0));
+  return s;
+}
+
 // world_from_camera (OpenCV's camera frame) for a head at `position` turned by `yaw_deg` (to the
 // left, about +Y) and `pitch_deg` (up), looking along the head's −Z.
 inline Rigid3d CameraAt(const Vec3d& position, double yaw_deg, double pitch_deg) {

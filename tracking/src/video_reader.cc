@@ -34,7 +34,8 @@ Result<SceneVideoReader> SceneVideoReader::Open(const SceneVideo& video) {
   s->fps = s->capture.get(cv::CAP_PROP_FPS);
   const double n = s->capture.get(cv::CAP_PROP_FRAME_COUNT);
   s->container_frames = std::isfinite(n) && n > 0 ? static_cast<std::size_t>(n) : 0;
-  if (s->width <= 0 || s->height <= 0) return ParseError(video.video.string() + ": the video has no picture size");
+  if (s->width <= 0 || s->height <= 0)
+    return ParseError(video.video.string() + ": the video has no picture size");
   return SceneVideoReader(std::move(s));
 }
 
@@ -53,8 +54,8 @@ Result<bool> SceneVideoReader::Next(VideoFrame* frame) {
   }
   if (s.decoded.cols != s.width || s.decoded.rows != s.height)
     return ParseError(s.video.video.string() + ": frame " + std::to_string(index) + " is " +
-                      std::to_string(s.decoded.cols) + " x " + std::to_string(s.decoded.rows) + ", the video " +
-                      std::to_string(s.width) + " x " + std::to_string(s.height));
+                      std::to_string(s.decoded.cols) + " x " + std::to_string(s.decoded.rows) +
+                      ", the video " + std::to_string(s.width) + " x " + std::to_string(s.height));
   if (s.decoded.type() == CV_8UC3) {
     cv::cvtColor(s.decoded, s.gray, cv::COLOR_BGR2GRAY);
   } else if (s.decoded.type() == CV_8UC1) {

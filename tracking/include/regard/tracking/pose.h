@@ -38,6 +38,8 @@ struct FramePose {
   // The camera in the world (OpenCV's camera frame: x right, y down, z forward; HeadFromCamera turns
   // it into regard's head frame). Identity where status is kNoMarkers.
   Rigid3d world_from_camera;
+  // kAmbiguous: the other mirror-image pose (world_from_camera is the better fit).
+  Rigid3d alternative;
   double rms_px = 0;  // the corners' reprojection RMS (pixels)
   int markers = 0;    // markers of the map used
 };
