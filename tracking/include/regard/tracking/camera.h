@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "regard/core/geometry.h"
+#include "regard/core/status.h"
 
 namespace regard::tracking {
 
@@ -26,6 +27,16 @@ struct CameraIntrinsics {
   std::vector<double> distortion;  // the model's coefficients in OpenCV's order; empty: none
   std::string Check() const;       // "" or "field: rule"
 };
+
+// A camera's intrinsics from a file, by its content:
+//  - regard's YAML: `width`, `height`, `fx`, `fy`, `cx`, `cy` (pixels), `model` (radial-tangential,
+//    the default, or fisheye) and `distortion` (the model's coefficients in OpenCV's order);
+//  - Tobii Pro Glasses 3's recording.g3 (JSON): scenecamera.camera-calibration's focal-length,
+//    principal-point, radial-distortion (k1 k2 k3), tangential-distortion (p1 p2) and resolution.
+// Errors name the file, the line where there is one, the key and what was expected.
+Result<CameraIntrinsics> ReadCameraIntrinsics(const std::string& path);
+// The intrinsics as regard's YAML (what ReadCameraIntrinsics reads back to the same doubles).
+std::string CameraIntrinsicsYaml(const CameraIntrinsics& camera);
 
 // The pixel a point in the camera frame (metres, z > 0) falls on, with the lens's distortion.
 Vec2d Project(const CameraIntrinsics& camera, const Vec3d& point_in_camera);
