@@ -57,5 +57,6 @@ void AddRun(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddView(CLI::App& app);
 void AddSimulateStudy(CLI::App& app);
+void AddTrackMarkers(CLI::App& app);
 
 }  // namespace regard::app

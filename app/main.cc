@@ -162,6 +162,7 @@ int main(int argc, char** argv) {
   regard::app::AddInspect(app);
   regard::app::AddScene(app);
   regard::app::AddRegister(app);
+  regard::app::AddTrackMarkers(app);
   regard::app::AddGaze(app);
   regard::app::AddCalibrate(app);
   regard::app::AddBake(app);

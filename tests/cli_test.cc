@@ -4,15 +4,18 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "regard/core/files.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/render.h"
+#include "regard/scene/poses.h"
 #include "regard/testing/support.h"
+#include "regard/tracking/marker_map.h"
+#include "regard/tracking/synth.h"
 
 namespace {
 
@@ -73,15 +76,19 @@ TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(none.out, "regard: a command is required (regard --help lists them)\n");
   const CliRun typo = Regard("inspec x.tsv");
   EXPECT_EQ(typo.code, 2);
-  EXPECT_EQ(typo.out, "regard: unknown command 'inspec'; did you mean 'inspect'? (regard --help lists them)\n");
+  EXPECT_EQ(typo.out,
+            "regard: unknown command 'inspec'; did you mean 'inspect'? (regard --help lists them)\n");
   EXPECT_EQ(Regard("frobnicate").out, "regard: unknown command 'frobnicate' (regard --help lists them)\n");
   // An unknown option is named with the closest, even where CLI11 would first name a missing one.
   const CliRun flag = Regard("bake --scnee room.gltf --events e.tsv");
   EXPECT_EQ(flag.code, 2);
-  EXPECT_EQ(flag.out, "regard bake: unknown option '--scnee'; did you mean '--scene'? (regard bake --help lists them)\n");
+  EXPECT_EQ(
+      flag.out,
+      "regard bake: unknown option '--scnee'; did you mean '--scene'? (regard bake --help lists them)\n");
   const CliRun value = Regard("bake --scene a.glb --events e.tsv --resolution many");
   EXPECT_EQ(value.code, 2);
-  EXPECT_NE(value.out.find("regard bake: Could not convert: --resolution = many"), std::string::npos) << value.out;
+  EXPECT_NE(value.out.find("regard bake: Could not convert: --resolution = many"), std::string::npos)
+      << value.out;
 }
 
 TEST(Cli, SimulateThenInspectJsonFindsThePlantedFigures) {
@@ -121,7 +128,8 @@ TEST(Cli, BadInputExitsOneWithTheMessage) {
 
 TEST(Cli, EventsWritesTsvAndSidecarAndAgreementReadsCoders) {
   REGARD_DATA_OR_SKIP(path, "andersson2017/img/TL20_img_konijntjes_labelled_MN.tsv");
-  const std::string mapping = (regard::testing::SourceDir() / "bench/data/andersson2017.format.yaml").string();
+  const std::string mapping =
+      (regard::testing::SourceDir() / "bench/data/andersson2017.format.yaml").string();
   auto dir = regard::testing::TempDir();
   const std::string out = (dir / "e.tsv").string();
   CliRun e = Regard("events " + path.string() + " --mapping " + mapping +
@@ -194,7 +202,8 @@ TEST(Cli, ASceneReadsExternalFilesOnlyFromFoldersItIsGiven) {
   namespace fs = std::filesystem;
   const auto dir = regard::testing::TempDir();
   fs::create_directories(dir / "scene"), fs::create_directories(dir / "assets");
-  for (const char* f : {"BoxTextured0.bin", "CesiumLogoFlat.png"}) fs::copy_file(box.parent_path() / f, dir / "assets" / f);
+  for (const char* f : {"BoxTextured0.bin", "CesiumLogoFlat.png"})
+    fs::copy_file(box.parent_path() / f, dir / "assets" / f);
   std::ifstream in(box);
   nlohmann::json doc = nlohmann::json::parse(in);
   doc["buffers"][0]["uri"] = "../assets/BoxTextured0.bin";
@@ -243,8 +252,8 @@ TEST(Cli, GazeWritesPointsOfRegardAndNamesWhatIsMissing) {
       << r.out;
   EXPECT_NE(regard::testing::ReadGunzip(dir / "por2.tsv").find("\tback face\tn/a\tn/a\n"), std::string::npos);
   // The same figures as JSON.
-  const nlohmann::json j = RegardJson("gaze " + out + " --scene " + box.string() + " --head-fixed --json --out " +
-                                      (dir / "por3.tsv").string());
+  const nlohmann::json j = RegardJson("gaze " + out + " --scene " + box.string() +
+                                      " --head-fixed --json --out " + (dir / "por3.tsv").string());
   EXPECT_EQ(j["events"]["total"], 1487);
   EXPECT_EQ(j["events"]["back_face"], 1487);
   EXPECT_EQ(j["events"]["located"], 0);
@@ -272,8 +281,9 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
     EXPECT_TRUE(std::filesystem::exists(dir / "attention" / (std::string(t) + ".png"))) << t;
   }
   // As JSON: each target's figures and files, the events' counts.
-  const nlohmann::json bj = RegardJson("bake --scene " + room + " --events " + por +
-                                       " --targets 'Poster.*' --resolution 128 --json --out " + (dir / "again").string());
+  const nlohmann::json bj =
+      RegardJson("bake --scene " + room + " --events " + por +
+                 " --targets 'Poster.*' --resolution 128 --json --out " + (dir / "again").string());
   ASSERT_EQ(bj["targets"].size(), 3u);
   EXPECT_EQ(bj["targets"][0]["name"], "Poster.A");
   EXPECT_GT(bj["targets"][0]["peak_s"].get<double>(), 0);
@@ -297,9 +307,11 @@ TEST(Cli, BakeWritesExrAndPngPerTargetAndRefusesEventsWithoutPoints) {
   {
     auto held = regard::FolderLock::Acquire(out, "regard run elsewhere.yaml");
     ASSERT_TRUE(held.ok()) << held.status().ToString();
-    CliRun busy = Regard("bake --scene " + room + " --events " + por + " --targets 'Poster.*' --resolution 128 --out " + out);
+    CliRun busy = Regard("bake --scene " + room + " --events " + por +
+                         " --targets 'Poster.*' --resolution 128 --out " + out);
     EXPECT_EQ(busy.code, 1);
-    EXPECT_NE(busy.out.find("another regard process is writing into this folder"), std::string::npos) << busy.out;
+    EXPECT_NE(busy.out.find("another regard process is writing into this folder"), std::string::npos)
+        << busy.out;
     EXPECT_NE(busy.out.find("regard run elsewhere.yaml"), std::string::npos) << busy.out;
   }
   EXPECT_EQ(std::filesystem::last_write_time(dir / "attention" / "Poster.A.exr"), before);
@@ -319,11 +331,11 @@ TEST(Cli, CommandsReportTheirStepsAndCountsOnStderr) {
   EXPECT_NE(events.out.find("reading " + rec + ": "), std::string::npos) << events.out;
   EXPECT_NE(events.out.find("detecting events in 1000 samples: "), std::string::npos) << events.out;
   ASSERT_EQ(Regard("gaze " + ev + " --scene " + room + " --head-fixed --out " + por).code, 0);
-  const CliRun bake =
-      Regard("bake --scene " + room + " --events " + por + " --targets 'Poster.*' --resolution 64 --out " + out);
+  const CliRun bake = Regard("bake --scene " + room + " --events " + por +
+                             " --targets 'Poster.*' --resolution 64 --out " + out);
   ::setenv("REGARD_PROGRESS", "off", 1);
-  const CliRun quiet =
-      Regard("bake --scene " + room + " --events " + por + " --targets 'Poster.*' --resolution 64 --out " + out);
+  const CliRun quiet = Regard("bake --scene " + room + " --events " + por +
+                              " --targets 'Poster.*' --resolution 64 --out " + out);
   ::unsetenv("REGARD_PROGRESS");
   ASSERT_EQ(bake.code, 0) << bake.out;
   // Every event of the file is counted once: as many as the summary line says the file holds.
@@ -331,9 +343,11 @@ TEST(Cli, CommandsReportTheirStepsAndCountsOnStderr) {
   ASSERT_NE(of, std::string::npos) << bake.out;
   const std::string total = bake.out.substr(of + 27, bake.out.find(' ', of + 27) - of - 27);
   EXPECT_GT(std::stoi(total), 10);
-  EXPECT_NE(bake.out.find("baking " + total + " events: " + total + " of " + total + " (100 %)"), std::string::npos)
+  EXPECT_NE(bake.out.find("baking " + total + " events: " + total + " of " + total + " (100 %)"),
+            std::string::npos)
       << bake.out;
-  for (const char* step : {"loading ", "preparing the texel surfaces of 3 target(s)", "writing 3 textures to "})
+  for (const char* step :
+       {"loading ", "preparing the texel surfaces of 3 target(s)", "writing 3 textures to "})
     EXPECT_NE(bake.out.find(step), std::string::npos) << step;
   EXPECT_EQ(quiet.out.find("baking "), std::string::npos) << quiet.out;
   EXPECT_EQ(quiet.out.find("loading "), std::string::npos) << quiet.out;
@@ -349,10 +363,10 @@ TEST(Cli, ABakeTooLargeIsRefusedAndRunningOutOfMemoryIsSaidPlainly) {
   ASSERT_EQ(Regard("simulate " + rec + " --format tobii-g3 --duration 5 --seed 3").code, 0);
   ASSERT_EQ(Regard("events " + rec + " --preset tobii-ivt --out " + ev).code, 0);
   ASSERT_EQ(Regard("gaze " + ev + " --scene " + room + " --head-fixed --out " + por).code, 0);
-  CliRun big = Regard("bake --scene " + room + " --events " + por + " --resolution 16384 --max-memory 4 --out " + out);
+  CliRun big =
+      Regard("bake --scene " + room + " --events " + por + " --resolution 16384 --max-memory 4 --out " + out);
   EXPECT_EQ(big.code, 1);
-  EXPECT_NE(big.out.find(" GB, more than the 4.0 GB allowed; lower the resolution"),
-            std::string::npos)
+  EXPECT_NE(big.out.find(" GB, more than the 4.0 GB allowed; lower the resolution"), std::string::npos)
       << big.out;
   EXPECT_FALSE(std::filesystem::exists(out));
 #if !defined(__SANITIZE_ADDRESS__)  // AddressSanitizer's shadow memory does not live under ulimit -v
@@ -429,7 +443,8 @@ TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
   // it nothing is written.
   for (const char* who : {"p1", "p2"}) {
     std::filesystem::create_directories(dir / "participants" / who);
-    std::filesystem::copy_file(std::string(who) == std::string("p1") ? a : b, dir / "participants" / who / "por.tsv");
+    std::filesystem::copy_file(std::string(who) == std::string("p1") ? a : b,
+                               dir / "participants" / who / "por.tsv");
   }
   const std::string p1 = (dir / "participants" / "p1" / "por.tsv").string(),
                     p2 = (dir / "participants" / "p2" / "por.tsv").string();
@@ -449,8 +464,9 @@ TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
   EXPECT_EQ(clash.code, 1);
   EXPECT_NE(clash.out.find("two files would both be viewer 'por'"), std::string::npos) << clash.out;
   EXPECT_FALSE(std::filesystem::exists(same));
-  CliRun named = Regard("bake --scene " + shelf + " --events " + p1 + " " + p1 +
-                        " --per-viewer --viewer-ids first second --targets 'product_*' --resolution 16 --out " + same);
+  CliRun named =
+      Regard("bake --scene " + shelf + " --events " + p1 + " " + p1 +
+             " --per-viewer --viewer-ids first second --targets 'product_*' --resolution 16 --out " + same);
   ASSERT_EQ(named.code, 0) << named.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "same" / "viewers" / "second" / target));
   CliRun too_few = Regard("bake --scene " + shelf + " --events " + p1 + " " + p2 +
@@ -529,9 +545,11 @@ TEST(Cli, SimulateStudyWithConditionsWritesItsTrialsAndTheirComparison) {
   const std::string study = regard::testing::ReadGunzip(dir / "study" / "study.yaml");
   EXPECT_NE(study.find("  trials: {table: trials.csv}"), std::string::npos) << study;
   EXPECT_NE(study.find("  - {conditions: [A, B]}"), std::string::npos) << study;
-  CliRun bad = Regard("simulate-study --scene " + shelf + " --out " + (dir / "bad").string() + " --conditions A B:jar:x");
+  CliRun bad = Regard("simulate-study --scene " + shelf + " --out " + (dir / "bad").string() +
+                      " --conditions A B:jar:x");
   EXPECT_EQ(bad.code, 1);
-  EXPECT_NE(bad.out.find("--conditions B:jar:x: the preference after the second ':' is not a number"), std::string::npos)
+  EXPECT_NE(bad.out.find("--conditions B:jar:x: the preference after the second ':' is not a number"),
+            std::string::npos)
       << bad.out;
 }
 
@@ -573,4 +591,69 @@ TEST(Cli, RunAStudyThenRunItAgainAndReportATypoWithItsLine) {
             std::string::npos)
       << typo.out;
   EXPECT_NE(typo.out.find("did you mean 'visibility'?"), std::string::npos) << typo.out;
+}
+
+// regard track-markers on a rendered video with planted poses: the head poses it writes are a pose
+// file that regard gaze reads, each within millimetres of the truth; bad input is named.
+TEST(Cli, TrackMarkersWritesHeadPosesOfTheRenderedWalk) {
+  namespace tr = regard::tracking;
+  auto dir = regard::testing::TempDir();
+  std::string markers = "markers:\n";
+  int id = 0;
+  for (double y : {1.3, 1.9})
+    for (double x : {-0.8, 0.0, 0.8})
+      markers += "  - {family: apriltag36h11, id: " + std::to_string(id++) + ", centre: [" +
+                 std::to_string(x) + ", " + std::to_string(y) +
+                 ", -3.5], normal: [0, 0, 1], up: [0, 1, 0], side_m: 0.15}\n";
+  regard::testing::WriteFile(dir / "markers.yaml", markers);
+  regard::testing::WriteFile(dir / "camera.yaml",
+                             "width: 1280\nheight: 720\nfx: 900\nfy: 900\ncx: 639.5\ncy: 359.5\n");
+  auto map = tr::ReadMarkerMap((dir / "markers.yaml").string());
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  tr::CameraIntrinsics cam;
+  cam.width = 1280, cam.height = 720, cam.fx = cam.fy = 900, cam.cx = 639.5, cam.cy = 359.5;
+  // 20 frames at 30/s: walking 0.3 m/s to the right, 3.8 m from the wall, turning slowly left.
+  std::vector<regard::Rigid3d> heads, cameras;
+  for (int i = 0; i < 20; ++i) {
+    const double t = i / 30.0;
+    heads.push_back({glm::angleAxis(regard::DegToRad(6 * t - 3), regard::Vec3d(0, 1, 0)),
+                     regard::Vec3d(-0.1 + 0.3 * t, 1.6, 0.3)});
+    cameras.push_back(heads.back() * tr::HeadFromCamera());
+  }
+  ASSERT_TRUE(tr::WriteMarkerVideo((dir / "walk.mkv").string(), *map, cam, cameras, 30).ok());
+  const std::string out = (dir / "out").string();
+  CliRun run = Regard("track-markers " + (dir / "walk.mkv").string() + " --markers " +
+                      (dir / "markers.yaml").string() + " --intrinsics " + (dir / "camera.yaml").string() +
+                      " --out " + out);
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_NE(run.out.find("poses       20 ok (100.0%; 20 smoothed"), std::string::npos) << run.out;
+  auto poses = regard::scene::ReadPoseFile(out + "/head_poses.csv", {});
+  ASSERT_TRUE(poses.ok()) << poses.status().message();
+  ASSERT_EQ(poses->count("head"), 1u);
+  const regard::scene::TimedPoses& head = poses->at("head");
+  ASSERT_EQ(head.time.size(), 20u);
+  for (std::size_t i = 0; i < 20; ++i) {
+    EXPECT_NEAR(static_cast<double>(head.time[i]), static_cast<double>(i) / 30 * 1e9, 1e6);
+    EXPECT_LT(glm::distance(head.world_from_node[i].translation, heads[i].translation), 0.005) << i;
+  }
+  const std::string frames = regard::testing::ReadGunzip(dir / "out" / "frames.csv");
+  EXPECT_EQ(std::count(frames.begin(), frames.end(), '\n'), 21);
+  EXPECT_EQ(frames.substr(0, frames.find('\n')),
+            "frame,time_ns,status,markers,seen,rms_px,smoothed,resolved,px,py,pz,qx,qy,qz,qw");
+  EXPECT_NE(frames.find("\n0,0,ok,6,6,"), std::string::npos) << frames.substr(0, 300);
+  // A camera of another size than the video, and no marker map at all.
+  regard::testing::WriteFile(dir / "small.yaml",
+                             "width: 640\nheight: 360\nfx: 450\nfy: 450\ncx: 319.5\ncy: 179.5\n");
+  CliRun small = Regard("track-markers " + (dir / "walk.mkv").string() + " --markers " +
+                        (dir / "markers.yaml").string() + " --intrinsics " + (dir / "small.yaml").string() +
+                        " --out " + out);
+  EXPECT_EQ(small.code, 1);
+  EXPECT_NE(small.out.find("the camera's intrinsics are for 640 x 360 pixels, the video is 1280 x 720"),
+            std::string::npos)
+      << small.out;
+  CliRun none = Regard("track-markers " + (dir / "walk.mkv").string() + " --intrinsics " +
+                       (dir / "camera.yaml").string() + " --out " + out);
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.out.find("give --scene (its marker_<family>_<id> nodes) or --markers"), std::string::npos)
+      << none.out;
 }

@@ -33,7 +33,8 @@ Result<CameraIntrinsics> FromYaml(const std::string& path, const std::string& te
   };
   if (!root.IsMap())
     return ParseError(path + ": expected a map of width, height, fx, fy, cx, cy, model and distortion");
-  static const std::vector<std::string> kKeys = {"width", "height", "fx", "fy", "cx", "cy", "model", "distortion"};
+  static const std::vector<std::string> kKeys = {"width", "height", "fx",    "fy",
+                                                 "cx",    "cy",     "model", "distortion"};
   for (const auto& kv : root)
     if (std::find(kKeys.begin(), kKeys.end(), kv.first.Scalar()) == kKeys.end())
       return error(kv.first, kv.first.Scalar(), "unknown key" + DidYouMean(kv.first.Scalar(), kKeys));
@@ -46,8 +47,8 @@ Result<CameraIntrinsics> FromYaml(const std::string& path, const std::string& te
       return error(root[key], key, "expected a whole number of pixels");
     }
   }
-  for (const auto& [key, value] : {std::pair{"fx", &c.fx}, std::pair{"fy", &c.fy}, std::pair{"cx", &c.cx},
-                                   std::pair{"cy", &c.cy}}) {
+  for (const auto& [key, value] :
+       {std::pair{"fx", &c.fx}, std::pair{"fy", &c.fy}, std::pair{"cx", &c.cx}, std::pair{"cy", &c.cy}}) {
     if (!root[key]) return error(root, key, "missing (pixels)");
     try {
       *value = root[key].as<double>();
@@ -57,7 +58,8 @@ Result<CameraIntrinsics> FromYaml(const std::string& path, const std::string& te
   }
   if (root["model"]) {
     const std::string m = root["model"].Scalar();
-    if (m == "fisheye") c.model = LensModel::kFisheye;
+    if (m == "fisheye")
+      c.model = LensModel::kFisheye;
     else if (m != "radial-tangential")
       return error(root["model"], "model", "expected radial-tangential or fisheye, got '" + Excerpt(m) + "'");
   }
@@ -81,8 +83,10 @@ Result<CameraIntrinsics> FromG3(const std::string& path, const std::string& text
   if (root.is_discarded()) return ParseError(path + ": not valid JSON");
   const std::string at = "scenecamera.camera-calibration";
   if (!root.is_object() || !root.contains("scenecamera") || !root["scenecamera"].is_object() ||
-      !root["scenecamera"].contains("camera-calibration") || !root["scenecamera"]["camera-calibration"].is_object())
-    return ParseError(path + ": " + at + ": missing (a Glasses 3 recording.g3 carries the scene camera's calibration there)");
+      !root["scenecamera"].contains("camera-calibration") ||
+      !root["scenecamera"]["camera-calibration"].is_object())
+    return ParseError(path + ": " + at +
+                      ": missing (a Glasses 3 recording.g3 carries the scene camera's calibration there)");
   const nlohmann::json& cal = root["scenecamera"]["camera-calibration"];
   const auto numbers = [&](const char* key, std::size_t n, std::vector<double>* out) -> Status {
     const std::string where = path + ": " + at + "." + key + ": ";
@@ -100,7 +104,8 @@ Result<CameraIntrinsics> FromG3(const std::string& path, const std::string& text
   REGARD_RETURN_IF_ERROR(numbers("radial-distortion", 3, &radial));
   REGARD_RETURN_IF_ERROR(numbers("tangential-distortion", 2, &tangential));
   REGARD_RETURN_IF_ERROR(numbers("resolution", 2, &resolution));
-  if (cal.contains("skew") && cal["skew"].is_number() && std::abs(cal["skew"].get<double>()) > 1e-6 * focal[0])
+  if (cal.contains("skew") && cal["skew"].is_number() &&
+      std::abs(cal["skew"].get<double>()) > 1e-6 * focal[0])
     return ParseError(path + ": " + at + ".skew: " + ExactText(cal["skew"].get<double>()) +
                       " (a skewed pixel grid is not supported; expected 0)");
   CameraIntrinsics c;

@@ -32,15 +32,17 @@ TEST(CameraFile, YamlReadsBackToTheSameDoubles) {
   ASSERT_TRUE(ReadCameraIntrinsics(path).ok());
   EXPECT_EQ(ReadCameraIntrinsics(path)->model, LensModel::kFisheye);
   // Typos and wrong values are named with their line.
-  regard::testing::WriteFile(path, "width: 1280\nheight: 720\nfx: 900\nfy: 900\ncx: 640\ncy: 360\nmodle: fisheye\n");
+  regard::testing::WriteFile(
+      path, "width: 1280\nheight: 720\nfx: 900\nfy: 900\ncx: 640\ncy: 360\nmodle: fisheye\n");
   EXPECT_NE(Error(path).find("camera.yaml:7: modle: unknown key; did you mean 'model'?"), std::string::npos)
       << Error(path);
   regard::testing::WriteFile(path, "width: 1280\nheight: 720\nfx: wide\nfy: 900\ncx: 640\ncy: 360\n");
-  EXPECT_NE(Error(path).find("camera.yaml:3: fx: expected a number (pixels)"), std::string::npos) << Error(path);
+  EXPECT_NE(Error(path).find("camera.yaml:3: fx: expected a number (pixels)"), std::string::npos)
+      << Error(path);
   regard::testing::WriteFile(path, "width: 1280\nheight: 720\nfx: 900\nfy: 900\ncx: 640\n");
   EXPECT_NE(Error(path).find("cy: missing (pixels)"), std::string::npos) << Error(path);
-  regard::testing::WriteFile(path,
-                             "width: 1280\nheight: 720\nfx: 900\nfy: 900\ncx: 640\ncy: 360\ndistortion: [0.1, 0.2, 0.3]\n");
+  regard::testing::WriteFile(
+      path, "width: 1280\nheight: 720\nfx: 900\nfy: 900\ncx: 640\ncy: 360\ndistortion: [0.1, 0.2, 0.3]\n");
   EXPECT_NE(Error(path).find("distortion: the radial-tangential model takes 4, 5 or 8"), std::string::npos)
       << Error(path);
   regard::testing::WriteFile(path, "width: 1280\nheight: 720\nfx: -9\nfy: 900\ncx: 640\ncy: 360\n");
@@ -64,7 +66,8 @@ TEST(CameraFile, TobiiGlasses3RecordingCarriesTheSceneCamera) {
   // OpenCV's order: k1 k2 p1 p2 k3.
   EXPECT_EQ(c->distortion, (std::vector<double>{0.11, -0.23, 0.0004, -0.0007, 0.09}));
   regard::testing::WriteFile(path, R"({"scenecamera": {"camera-calibration": {"focal-length": [913.4]}}})");
-  EXPECT_NE(Error(path).find("scenecamera.camera-calibration.focal-length: expected 2 numbers"), std::string::npos)
+  EXPECT_NE(Error(path).find("scenecamera.camera-calibration.focal-length: expected 2 numbers"),
+            std::string::npos)
       << Error(path);
   regard::testing::WriteFile(path, R"({"scenecamera": {"file": "scenevideo.mp4"}})");
   EXPECT_NE(Error(path).find("scenecamera.camera-calibration: missing"), std::string::npos) << Error(path);

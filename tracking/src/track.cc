@@ -4,10 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <mutex>
 #include <optional>
 #include <thread>
+
+#include "regard/core/files.h"
 
 namespace regard::tracking {
 
@@ -206,6 +209,43 @@ std::vector<PoseSample> HeadPoses(const std::vector<TrackedFrame>& frames) {
   for (const TrackedFrame& f : frames)
     if (f.pose.status == PoseStatus::kOk)
       out.push_back({f.time, f.pose.world_from_camera * camera_from_head});
+  return out;
+}
+
+namespace {
+void AppendPose(const Rigid3d& p, std::string* out) {
+  for (double v : {p.translation.x, p.translation.y, p.translation.z, p.rotation.x, p.rotation.y,
+                   p.rotation.z, p.rotation.w})
+    out->append(1, ',').append(ExactText(v));
+}
+}  // namespace
+
+std::string HeadPoseFileText(const std::vector<TrackedFrame>& frames) {
+  std::string out = "time_ns,node,px,py,pz,qx,qy,qz,qw\n";
+  for (const PoseSample& p : HeadPoses(frames)) {
+    out += std::to_string(p.time) + ",head";
+    AppendPose(p.world_from_head, &out);
+    out += '\n';
+  }
+  return out;
+}
+
+std::string FramesCsvText(const std::vector<TrackedFrame>& frames) {
+  const Rigid3d camera_from_head = HeadFromCamera().Inverse();
+  std::string out = "frame,time_ns,status,markers,seen,rms_px,smoothed,resolved,px,py,pz,qx,qy,qz,qw\n";
+  char rms[32];
+  for (const TrackedFrame& f : frames) {
+    std::snprintf(rms, sizeof rms, "%.3f", f.pose.rms_px);
+    out += std::to_string(f.index) + "," + std::to_string(f.time) + "," + ToString(f.pose.status) + "," +
+           std::to_string(f.pose.markers) + "," + std::to_string(f.seen) + "," +
+           (f.pose.status == PoseStatus::kNoMarkers ? std::string() : std::string(rms)) + "," +
+           (f.smoothed ? "1" : "0") + "," + (f.resolved ? "1" : "0");
+    if (f.pose.status == PoseStatus::kOk)
+      AppendPose(f.pose.world_from_camera * camera_from_head, &out);
+    else
+      out += ",,,,,,,";
+    out += '\n';
+  }
   return out;
 }
 

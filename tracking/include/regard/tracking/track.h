@@ -94,4 +94,12 @@ Result<std::size_t> SmoothTrack(std::vector<TrackedFrame>* frames, const MarkerM
 // (camera.h's HeadFromCamera), at the frames' times.
 std::vector<PoseSample> HeadPoses(const std::vector<TrackedFrame>& frames);
 
+// The ok frames' head poses as a pose file (scene/poses.h: `time_ns,node,px,py,pz,qx,qy,qz,qw`,
+// the node "head"), which `regard gaze --head-poses` and a study's head_poses read.
+std::string HeadPoseFileText(const std::vector<TrackedFrame>& frames);
+
+// Every frame's figures as CSV: frame, time_ns, status, markers (of the map used), seen (of the
+// family found), rms_px, smoothed, resolved, and the head pose (px..qw; empty where there is none).
+std::string FramesCsvText(const std::vector<TrackedFrame>& frames);
+
 }  // namespace regard::tracking

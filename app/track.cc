@@ -1,0 +1,151 @@
+// regard track-markers: a mobile eye tracker's head pose from the printed markers its scene camera
+// saw — every frame's markers and pose, smoothed over the track — written as the pose file that
+// `regard gaze --head-poses` reads, and a CSV of every frame's figures.
+#include "regard/tracking/track.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "progress.h"
+#include "regard/core/files.h"
+#include "regard/scene/scene.h"
+
+namespace regard::app {
+namespace {
+
+struct TrackArgs {
+  std::string recording, scene, markers, intrinsics, out;
+  scene::LoadOptions load;
+  tracking::TrackOptions options;
+  bool no_smooth = false, json = false;
+};
+
+// The marker map: the file's where one is given, else the scene's marker_<family>_<id> nodes.
+Result<tracking::MarkerMap> MapOf(const TrackArgs& a) {
+  if (!a.markers.empty()) return tracking::ReadMarkerMap(a.markers);
+  if (a.scene.empty())
+    return InvalidArgument("give --scene (its marker_<family>_<id> nodes) or --markers (a marker map file)");
+  REGARD_ASSIGN_OR_RETURN(const scene::Scene s, scene::LoadScene(a.scene, a.load));
+  REGARD_ASSIGN_OR_RETURN(tracking::MarkerMap map, tracking::MarkerMapFromScene(s));
+  if (map.markers.empty())
+    return InvalidArgument(a.scene + ": no node named marker_<family>_<id> (e.g. marker_apriltag36h11_0)");
+  return map;
+}
+
+void PrintSummary(const TrackArgs& a, const tracking::SceneVideo& video, const tracking::TrackStats& s,
+                  double seconds) {
+  const auto pct = [&](std::size_t n) {
+    return s.frames ? 100.0 * static_cast<double>(n) / static_cast<double>(s.frames) : 0.0;
+  };
+  std::printf("video       %s (%s), %zu frames\n", video.video.string().c_str(),
+              tracking::ToString(video.layout), s.frames);
+  std::printf(
+      "poses       %zu ok (%.1f%%; %zu smoothed, %zu single-marker ambiguities resolved), %zu ambiguous, "
+      "%zu rejected, %zu without markers\n",
+      s.ok, pct(s.ok), s.smoothed, s.resolved, s.ambiguous, s.rejected, s.no_markers);
+  const double work = s.decode_s + s.detect_s + s.pose_s + s.smooth_s;
+  const auto share = [&](double x) { return work > 0 ? 100 * x / work : 0.0; };
+  std::printf(
+      "speed       %.1f frames/s (%.1f s): decoding %.0f%%, markers %.0f%%, pose %.0f%%, smoother %.0f%% of "
+      "the "
+      "work\n",
+      seconds > 0 ? static_cast<double>(s.frames) / seconds : 0.0, seconds, share(s.decode_s),
+      share(s.detect_s), share(s.pose_s), share(s.smooth_s));
+  std::printf("wrote       %s/head_poses.csv, %s/frames.csv\n", a.out.c_str(), a.out.c_str());
+}
+
+Status Track(TrackArgs& a) {
+  a.options.smooth.enabled = !a.no_smooth;
+  REGARD_ASSIGN_OR_RETURN(const tracking::SceneVideo video, tracking::FindSceneVideo(a.recording));
+  REGARD_ASSIGN_OR_RETURN(const tracking::CameraIntrinsics camera,
+                          tracking::ReadCameraIntrinsics(a.intrinsics));
+  REGARD_ASSIGN_OR_RETURN(const tracking::MarkerMap map, MapOf(a));
+  REGARD_ASSIGN_OR_RETURN(tracking::SceneVideoReader reader, tracking::SceneVideoReader::Open(video));
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec) return IoError(a.out + ": cannot create the folder: " + ec.message());
+  tracking::TrackStats stats;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<tracking::TrackedFrame> frames;
+  {
+    ProgressLine progress;
+    progress.Step("tracking markers in " + video.video.filename().string(), reader.frame_count());
+    REGARD_ASSIGN_OR_RETURN(frames, tracking::TrackMarkers(reader, map, camera, a.options, &stats,
+                                                           [&](std::size_t done, std::size_t total) {
+                                                             progress.Set(done, total);
+                                                           }));
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::filesystem::path out(a.out);
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(out / "head_poses.csv", tracking::HeadPoseFileText(frames)));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(out / "frames.csv", tracking::FramesCsvText(frames)));
+  if (a.json) {
+    const nlohmann::json j = {{"video", video.video.string()},
+                              {"layout", tracking::ToString(video.layout)},
+                              {"frames", stats.frames},
+                              {"ok", stats.ok},
+                              {"smoothed", stats.smoothed},
+                              {"resolved", stats.resolved},
+                              {"ambiguous", stats.ambiguous},
+                              {"rejected", stats.rejected},
+                              {"no_markers", stats.no_markers},
+                              {"seconds", seconds},
+                              {"head_poses", (out / "head_poses.csv").string()},
+                              {"frames_csv", (out / "frames.csv").string()}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    PrintSummary(a, video, stats, seconds);
+  }
+  if (stats.ok == 0)
+    std::fprintf(stderr,
+                 "regard track-markers: warning: no frame has a pose (are --intrinsics, the family and the "
+                 "marker map those of this recording?)\n");
+  return OkStatus();
+}
+
+}  // namespace
+
+void AddTrackMarkers(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "track-markers",
+      "The head pose of a mobile eye tracker from the printed markers its scene camera saw (a pose file for "
+      "regard gaze --head-poses)");
+  cmd->add_option(
+         "RECORDING", args->recording,
+         "the recording folder (Pupil Core, Invisible, Neon, a Pupil Cloud export, Tobii Glasses 2 or 3) "
+         "or its scene video")
+      ->required();
+  cmd->add_option("--scene", args->scene,
+                  "the room's glTF, whose marker_<family>_<id> nodes are the markers");
+  cmd->add_option("--markers", args->markers, "a marker map file (YAML) instead of the scene's nodes");
+  AddResourceFolders(cmd, &args->load);
+  cmd->add_option("--intrinsics", args->intrinsics,
+                  "the scene camera's intrinsics: regard's YAML or a Tobii Glasses 3 recording.g3")
+      ->required();
+  cmd->add_option("--out", args->out, "the folder for head_poses.csv and frames.csv")->required();
+  cmd->add_option("--family", args->options.family, "the markers' family (e.g. apriltag36h11, aruco4x4_50)")
+      ->capture_default_str();
+  cmd->add_option("--max-rms-px", args->options.pose.max_rms_px,
+                  "a pose whose corners fit worse than this (pixels RMS) is rejected")
+      ->capture_default_str();
+  cmd->add_flag("--no-smooth", args->no_smooth, "each frame's own pose, without the smoother over the track");
+  cmd->add_option("--acceleration", args->options.smooth.acceleration_m_s2,
+                  "the smoother's head acceleration, one sigma (m/s²)")
+      ->capture_default_str();
+  cmd->add_option("--angular-acceleration", args->options.smooth.angular_acceleration_deg_s2,
+                  "the smoother's head angular acceleration, one sigma (°/s²)")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->options.threads, "marker searches at once (0: one per core)")
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "print the summary as JSON");
+  cmd->callback([args] {
+    if (Status s = Track(*args); !s.ok()) g_exit_code = Fail("track-markers", s);
+  });
+}
+
+}  // namespace regard::app
