@@ -16,3 +16,7 @@ regard_apply_flags(scene_bench)
 add_executable(heatmap_bench heatmap_bench.cc)
 target_link_libraries(heatmap_bench PRIVATE regard_heatmap regard_scene benchmark::benchmark)
 regard_apply_flags(heatmap_bench)
+
+add_executable(tracking_bench tracking_bench.cc)
+target_link_libraries(tracking_bench PRIVATE regard_tracking regard_opencv_tracking benchmark::benchmark)
+regard_apply_flags(tracking_bench)
