@@ -8,13 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "regard/core/files.h"
 #include "regard/studies/simulate.h"
 #include "regard/studies/study.h"
-#include "regard/core/files.h"
 #include "regard/studies/viewer.h"
 
 namespace regard::app {
@@ -34,7 +33,13 @@ nlohmann::json RunJson(const studies::Study& study, const studies::RunSummary& s
                   {"located", p.located},
                   {"on_object", p.on_object},
                   {"back_face", p.back_face},
-                  {"unchanged", {{"events", p.events_cached}, {"gaze", p.gaze_cached}, {"bake", p.bake_cached}}}});
+                  {"video_frames", p.video_frames},
+                  {"posed_frames", p.posed_frames},
+                  {"unchanged",
+                   {{"markers", p.markers_cached},
+                    {"events", p.events_cached},
+                    {"gaze", p.gaze_cached},
+                    {"bake", p.bake_cached}}}});
   nlohmann::json subgroups = nlohmann::json::array();
   for (const studies::Subgroup& g : study.subgroups) subgroups.push_back(g.name);
   return {{"study", study.name},
@@ -67,8 +72,9 @@ void AddRun(CLI::App& app) {
   cmd->add_option("--jobs", args->options.jobs, "participants side by side (0: one per core)")
       ->capture_default_str();
   cmd->add_flag("--strict", args->options.strict, "stop at the first participant that fails");
-  cmd->add_flag("--json", args->json,
-                "print the outcome as JSON on stdout (each participant's figures and status; progress goes to stderr)");
+  cmd->add_flag(
+      "--json", args->json,
+      "print the outcome as JSON on stdout (each participant's figures and status; progress goes to stderr)");
   cmd->callback([args] {
     auto study = studies::LoadStudy(args->study);
     if (!study.ok()) {
@@ -79,9 +85,9 @@ void AddRun(CLI::App& app) {
     // With --json, stdout holds the JSON alone: what is said on the way goes to stderr.
     FILE* say = args->json ? stderr : stdout;
     std::fprintf(say, "study       %s: %zu participants, %zu subgroups, %zu comparisons -> %s\n",
-                study->name.c_str(), study->participants.size(), study->subgroups.size(),
-                study->comparisons.size(),
-                (args->options.out.empty() ? study->out : args->options.out).c_str());
+                 study->name.c_str(), study->participants.size(), study->subgroups.size(),
+                 study->comparisons.size(),
+                 (args->options.out.empty() ? study->out : args->options.out).c_str());
     std::fflush(say);
     // On a terminal, one line of counters per stage, redrawn; otherwise a line per stage done.
     const bool tty = ::isatty(fileno(say)) != 0;
@@ -162,11 +168,13 @@ void AddSimulateStudy(CLI::App& app) {
   cmd->add_option("--duration", args->options.duration_s, "seconds per recording")->capture_default_str();
   cmd->add_option("--noise-deg", args->options.noise_deg, "per-axis angular noise per eye")
       ->capture_default_str();
-  cmd->add_option("--conditions", args->conditions,
-                  "a within-subject design: conditions NAME[:KIND[:PREFERENCE]] that trials take in turn; with "
-                  "a KIND, everyone prefers it in that condition (e.g. --conditions A B:jar:8)")
+  cmd->add_option(
+         "--conditions", args->conditions,
+         "a within-subject design: conditions NAME[:KIND[:PREFERENCE]] that trials take in turn; with "
+         "a KIND, everyone prefers it in that condition (e.g. --conditions A B:jar:8)")
       ->type_name("CONDITION");
-  cmd->add_option("--trial-s", args->options.trial_s, "the trials' length with --conditions")->capture_default_str();
+  cmd->add_option("--trial-s", args->options.trial_s, "the trials' length with --conditions")
+      ->capture_default_str();
   cmd->callback([args] {
     for (studies::SimulatedGroup& g : args->options.groups) g.participants = args->per_group;
     for (const std::string& c : args->conditions) {
@@ -178,9 +186,10 @@ void AddSimulateStudy(CLI::App& app) {
         char* end = nullptr;
         sc.preference = std::strtod(c.c_str() + b + 1, &end);
         if (end == c.c_str() + b + 1 || *end != '\0')
-          return void(g_exit_code = Fail("simulate-study", InvalidArgument("--conditions " + c +
-                                                                           ": the preference after the second ':' "
-                                                                           "is not a number")));
+          return void(g_exit_code =
+                          Fail("simulate-study", InvalidArgument("--conditions " + c +
+                                                                 ": the preference after the second ':' "
+                                                                 "is not a number")));
       }
       args->options.conditions.push_back(sc);
     }

@@ -85,7 +85,8 @@ struct Worker {
 
 struct ParticipantData {
   StageSettings settings;
-  std::string key_events, key_gaze, key_bake;
+  std::string key_markers, key_events, key_gaze, key_bake;
+  std::string head_poses;            // the head pose file the events stage reads ("": none)
   std::vector<Segment> trials;       // the recording's, in time order (none: one analysed part)
   scene::Motion motion;              // the scene's animations and the participant's object poses
   bool moves = false;                // whether anything in the scene moves for this participant
@@ -121,6 +122,11 @@ class Runner {
     fs::create_directories(dir, ec);
     if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
     data->settings = SettingsOf(study, i);
+    data->head_poses = p.head_poses;
+    if (p.head_from_markers) {
+      REGARD_RETURN_IF_ERROR(Stage("markers", Markers(p, dir, out, data)));
+      Progress("markers", p.id, out->markers_cached);
+    }
     REGARD_RETURN_IF_ERROR(Stage("events", Events(p, dir, out, data)));
     Progress("events", p.id, out->events_cached);
     REGARD_RETURN_IF_ERROR(Stage("gaze", Gaze(p, dir, w, out, data)));
@@ -138,6 +144,58 @@ class Runner {
   void SetTotal(std::size_t t) { total_ = t; }
 
  private:
+  // The head poses from the scene video's markers (regard track-markers' work): head_poses.csv, the
+  // pose file the events stage then reads, and tracking.csv, every frame's figures.
+  Status Markers(const studies::Participant& p, const fs::path& dir, ParticipantOutcome* out,
+                 ParticipantData* data) {
+    const MarkerHeadPoses& m = *p.head_from_markers;
+    REGARD_ASSIGN_OR_RETURN(const tracking::SceneVideo video,
+                            tracking::FindSceneVideo(m.video.empty() ? p.recording : m.video));
+    Hasher h;
+    h.Add("regard " REGARD_VERSION " markers\n");
+    REGARD_RETURN_IF_ERROR(h.AddFile(video.video));
+    if (!video.times_file.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(video.times_file));
+    h.Add(data->settings.markers + "\n");
+    REGARD_RETURN_IF_ERROR(AddFiles(data->settings.markers_files, &h));
+    if (m.markers.empty()) h.Add("scene " + c_.scene_hash + "\n");  // the map is the scene's nodes
+    data->key_markers = h.Hex();
+    const fs::path poses = dir / "head_poses.csv", frames = dir / "tracking.csv";
+    data->head_poses = poses.string();
+    data->settings.events_files.push_back("head_poses=" + poses.string());
+    out->markers_cached =
+        internal::StageUnchanged(dir / "markers.key", data->key_markers, dir, {poses, frames});
+    if (out->markers_cached) {
+      // The figures of the summary, from the frames file's rows (status is its third column).
+      REGARD_ASSIGN_OR_RETURN(const std::string text, ReadWholeFile(frames));
+      for (std::size_t at = text.find('\n'); at != std::string::npos && at + 1 < text.size();
+           at = text.find('\n', at + 1)) {
+        ++out->video_frames;
+        const std::size_t status = text.find(',', text.find(',', at + 1) + 1) + 1;
+        out->posed_frames += text.compare(status, 3, "ok,") == 0;
+      }
+      return OkStatus();
+    }
+    REGARD_ASSIGN_OR_RETURN(const tracking::CameraIntrinsics camera,
+                            tracking::ReadCameraIntrinsics(m.intrinsics));
+    tracking::MarkerMap map;
+    if (!m.markers.empty()) {
+      REGARD_ASSIGN_OR_RETURN(map, tracking::ReadMarkerMap(m.markers));
+    } else {
+      REGARD_ASSIGN_OR_RETURN(map, tracking::MarkerMapFromScene(c_.scene));
+      if (map.markers.empty())
+        return InvalidArgument(
+            "the scene has no node named marker_<family>_<id>, and head_poses gives no markers file");
+    }
+    REGARD_ASSIGN_OR_RETURN(tracking::SceneVideoReader reader, tracking::SceneVideoReader::Open(video));
+    tracking::TrackStats stats;
+    REGARD_ASSIGN_OR_RETURN(const std::vector<tracking::TrackedFrame> track,
+                            tracking::TrackMarkers(reader, map, camera, m.options, &stats));
+    REGARD_RETURN_IF_ERROR(WriteFileAtomically(poses, tracking::HeadPoseFileText(track)));
+    REGARD_RETURN_IF_ERROR(WriteFileAtomically(frames, tracking::FramesCsvText(track)));
+    out->video_frames = stats.frames, out->posed_frames = stats.ok;
+    return internal::WriteStageRecord(dir / "markers.key", data->key_markers, dir, {poses, frames});
+  }
+
   Status Events(const studies::Participant& p, const fs::path& dir, ParticipantOutcome* out,
                 ParticipantData* data) {
     REGARD_ASSIGN_OR_RETURN(fs::path recording, ingest::ResolveRecordingPath(p.recording));
@@ -168,12 +226,16 @@ class Runner {
     ingest::IngestOptions reading = p.reading;
     reading.skip_advice = "on_malformed: skip in the study file's participant or defaults";
     REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, reading));
-    if (!p.head_poses.empty()) {
-      scene::PoseFileOptions po = p.head_pose_options;
-      po.world_from_tracker = c_.registration;
-      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(p.head_poses, po));
+    if (!data->head_poses.empty()) {
+      // Tracked from markers, the poses are in the scene's frame on the recording's clock already.
+      scene::PoseFileOptions po = p.head_from_markers ? scene::PoseFileOptions{} : p.head_pose_options;
+      if (!p.head_from_markers) po.world_from_tracker = c_.registration;
+      REGARD_ASSIGN_OR_RETURN(auto poses, scene::ReadPoseFile(data->head_poses, po));
       if (!poses.count("head") && poses.size() != 1)
-        return InvalidArgument(p.head_poses + ": no node named 'head' (the head track must be called head)");
+        return InvalidArgument(data->head_poses +
+                               ": no node named 'head' (the head track must be called head)");
+      if (poses.empty())
+        return InvalidArgument(data->head_poses + ": no head pose (no frame of the scene video had a pose)");
       rec.head_poses = scene::ToPoseSamples(poses.count("head") ? poses.at("head") : poses.begin()->second);
     }
     if (!p.calibration.empty()) {
@@ -389,7 +451,7 @@ class Runner {
 std::string RunSummary::BriefReport() const {
   std::size_t cached = 0;
   for (const ParticipantOutcome& p : participants)
-    cached += p.events_cached && p.gaze_cached && p.bake_cached;
+    cached += p.markers_cached && p.events_cached && p.gaze_cached && p.bake_cached;
   std::string s = std::to_string(participants.size() - failed) + " of " +
                   std::to_string(participants.size()) + " participants done (" + std::to_string(cached) +
                   " unchanged), " + std::to_string(failed) + " failed; results in " + out;
@@ -451,7 +513,10 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   summary.participants.resize(n);
   std::vector<ParticipantData> data(n);
   Runner runner(&c, o);
-  runner.SetTotal(4 * n);  // events, gaze, bake and report
+  const auto tracked =
+      static_cast<std::size_t>(std::count_if(study.participants.begin(), study.participants.end(),
+                                             [](const auto& p) { return p.head_from_markers.has_value(); }));
+  runner.SetTotal(4 * n + tracked);  // markers (where tracked), events, gaze, bake and report
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const unsigned jobs = std::min<unsigned>(o.jobs > 0 ? static_cast<unsigned>(o.jobs) : cores,
                                            static_cast<unsigned>(std::max<std::size_t>(1, n)));

@@ -6,13 +6,14 @@
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
+#include "cache.h"
+#include "regard/core/events_tsv.h"
 #include "regard/core/files.h"
 #include "regard/core/geometry.h"
-#include "regard/core/events_tsv.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/render.h"
 #include "regard/scene/registration.h"
@@ -20,7 +21,7 @@
 #include "regard/studies/simulate.h"
 #include "regard/studies/viewer.h"
 #include "regard/testing/support.h"
-#include "cache.h"
+#include "regard/tracking/synth.h"
 
 namespace regard::studies {
 namespace {
@@ -385,7 +386,8 @@ TEST(RunStudy, ASceneWithItsBufferInAnotherFolderNeedsThatFolderAndItsBytesAreIn
   };
   auto refused = RunStudy(*study, o);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("buffers[0].uri: "), std::string::npos) << refused.status().message();
+  EXPECT_NE(refused.status().message().find("buffers[0].uri: "), std::string::npos)
+      << refused.status().message();
   EXPECT_NE(refused.status().message().find("lies outside the folder"), std::string::npos);
   study->scene_resources = {(f.dir / "assets").string()};
   auto first = RunStudy(*study, o);
@@ -423,8 +425,9 @@ TEST(RunStudy, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
     ASSERT_TRUE(held.ok()) << held.status().ToString();
     auto refused = RunStudy(*study, o);
     ASSERT_FALSE(refused.ok());
-    EXPECT_NE(refused.status().message().find(o.out + ": another regard process is writing into this folder (pid "),
-              std::string::npos)
+    EXPECT_NE(
+        refused.status().message().find(o.out + ": another regard process is writing into this folder (pid "),
+        std::string::npos)
         << refused.status().message();
     EXPECT_NE(refused.status().message().find("regard run elsewhere.yaml"), std::string::npos);
     EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants"));  // nothing written
@@ -436,7 +439,8 @@ TEST(RunStudy, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
   o.out = (f.dir / "huge").string();
   auto huge = RunStudy(*study, o);
   ASSERT_FALSE(huge.ok());
-  EXPECT_NE(huge.status().message().find(": pipeline.textures: "), std::string::npos) << huge.status().message();
+  EXPECT_NE(huge.status().message().find(": pipeline.textures: "), std::string::npos)
+      << huge.status().message();
   EXPECT_NE(huge.status().message().find(" MB, more than the 8589 MB allowed"), std::string::npos)
       << huge.status().message();
   EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants"));
@@ -561,8 +565,9 @@ TEST(RunStudy, TrialsFromATableOrWindowsGiveTablesPerTrialAndCondition) {
       EXPECT_NEAR(std::stod(c[5]), 5.0, 1e-9);
     }
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"expert-01/shelf-left/A", "expert-01/shelf-right/B", "novice-01/1/",
-                                             "novice-01/2/", "novice-01/3/", "novice-01/4/", "novice-01/5/"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"expert-01/shelf-left/A", "expert-01/shelf-right/B", "novice-01/1/",
+                                      "novice-01/2/", "novice-01/3/", "novice-01/4/", "novice-01/5/"}));
   // objects.csv: a row set per trial, zeros included; their dwell adds up to the participant's.
   std::ifstream objects(fs::path(o.out) / "tables" / "objects.csv");
   std::getline(objects, line);
@@ -618,11 +623,13 @@ TEST(RunStudy, TrialsFromATableOrWindowsGiveTablesPerTrialAndCondition) {
                              "participant,trial,start_s,end_s\nnovice-01,a,0,1\nnovice-01,a,2,3\n");
   auto twice = LoadStudy(f.sim.study_file);
   ASSERT_FALSE(twice.ok());
-  EXPECT_NE(twice.status().message().find("participants[0].trials.table: " + (f.dir / "study" / "trials.csv").string() +
-                                          ":3: participant 'novice-01' has trial 'a' twice"),
+  EXPECT_NE(twice.status().message().find(
+                "participants[0].trials.table: " + (f.dir / "study" / "trials.csv").string() +
+                ":3: participant 'novice-01' has trial 'a' twice"),
             std::string::npos)
       << twice.status().message();
-  regard::testing::WriteFile(f.dir / "study" / "trials.csv", "participant,trial,start_s,end_s\nnovice-01,a,0,1\n");
+  regard::testing::WriteFile(f.dir / "study" / "trials.csv",
+                             "participant,trial,start_s,end_s\nnovice-01,a,0,1\n");
   auto none = LoadStudy(f.sim.study_file);
   ASSERT_FALSE(none.ok());
   EXPECT_NE(none.status().message().find("has no row for participant 'expert-01'"), std::string::npos)
@@ -679,7 +686,8 @@ TEST(RunStudy, AWithinSubjectComparisonFindsThePlantedConditionEffect) {
     std::vector<std::string> c;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
-    if (c.size() == 6 && c[4] == "dwell_s" && c[3].find("_jar") != std::string::npos) jar[c[0]][c[2]] += std::stod(c[5]);
+    if (c.size() == 6 && c[4] == "dwell_s" && c[3].find("_jar") != std::string::npos)
+      jar[c[0]][c[2]] += std::stod(c[5]);
   }
   ASSERT_EQ(jar.size(), 6u);
   for (const auto& [who, by] : jar) EXPECT_GT(by.at("B"), by.at("A")) << who;
@@ -758,7 +766,8 @@ TEST(RunStudy, ObjectPosesMoveTheirNodesForTheirParticipantOnly) {
   EXPECT_EQ(ran["bake"], std::set<std::string>{"novice-01"});
   const auto after = DwellTable(o.out);
   EXPECT_EQ(after.at("novice-01").at(moved), 0.0);
-  for (const auto& [object, dwell] : before.at("expert-01")) EXPECT_EQ(after.at("expert-01").at(object), dwell) << object;
+  for (const auto& [object, dwell] : before.at("expert-01"))
+    EXPECT_EQ(after.at("expert-01").at(object), dwell) << object;
   EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants" / "novice-01" / "attention" / (moved + ".exr")));
 }
 
@@ -787,14 +796,14 @@ TEST(RunStudy, HeadPosesInATrackersFrameWithTheirRegistrationGiveTheSameResults)
     while (std::getline(in, line)) {
       double t, px, py, pz, qx, qy, qz, qw;
       char node[32];
-      ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%31[^,],%lf,%lf,%lf,%lf,%lf,%lf,%lf", &t, node, &px, &py, &pz, &qx, &qy,
-                            &qz, &qw),
+      ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%31[^,],%lf,%lf,%lf,%lf,%lf,%lf,%lf", &t, node, &px, &py, &pz,
+                            &qx, &qy, &qz, &qw),
                 9);
       const Rigid3d pose = tracker_from_world * Rigid3d{Quatd(qw, qx, qy, qz), Vec3d(px, py, pz)};
       char row[256];
-      std::snprintf(row, sizeof row, "%.6f,%s,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f\n", t, node, pose.translation.x,
-                    pose.translation.y, pose.translation.z, pose.rotation.x, pose.rotation.y, pose.rotation.z,
-                    pose.rotation.w);
+      std::snprintf(row, sizeof row, "%.6f,%s,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f\n", t, node,
+                    pose.translation.x, pose.translation.y, pose.translation.z, pose.rotation.x,
+                    pose.rotation.y, pose.rotation.z, pose.rotation.w);
       out << row;
     }
     p.head_poses = (f.dir / (p.id + "_tracker.csv")).string();
@@ -822,7 +831,8 @@ TEST(RunStudy, HeadPosesInATrackersFrameWithTheirRegistrationGiveTheSameResults)
   const auto c = DwellTable(f.dir / "unregistered");
   double moved = 0;
   for (const auto& [who, objects] : a)
-    for (const auto& [object, s] : objects) moved += std::abs((c.count(who) && c.at(who).count(object) ? c.at(who).at(object) : 0) - s);
+    for (const auto& [object, s] : objects)
+      moved += std::abs((c.count(who) && c.at(who).count(object) ? c.at(who).at(object) : 0) - s);
   EXPECT_GT(moved, 0.5);
 }
 
@@ -846,7 +856,9 @@ TEST(RunStudy, ATextureTheSummaryCannotReadFailsItsParticipantOnly) {
   ASSERT_TRUE(WriteFileAtomically(exr, bytes->substr(0, bytes->size() / 3)).ok());
   auto record = ReadWholeFile(p / "bake.key");
   ASSERT_TRUE(record.ok());
-  ASSERT_TRUE(internal::WriteStageRecord(p / "bake.key", record->substr(0, record->find('\n')), p, {p / "attention"}).ok());
+  ASSERT_TRUE(
+      internal::WriteStageRecord(p / "bake.key", record->substr(0, record->find('\n')), p, {p / "attention"})
+          .ok());
   fs::remove(fs::path(o.out) / "summary.key");
   for (int run = 0; run < 2; ++run) {
     SCOPED_TRACE(run);
@@ -977,6 +989,117 @@ TEST(RunStudy, RealViveTrialsOnAVideoSphere) {
   EXPECT_TRUE(warnings.is_array()) << warnings;
   // The sphere has no zero-area triangles at its poles (they are left out when it is built).
   EXPECT_EQ(warnings, nlohmann::json::array());
+}
+
+// Pearson's correlation of two textures' texels.
+double Correlation(const std::vector<float>& a, const std::vector<float>& b) {
+  double ma = 0, mb = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) ma += a[k], mb += b[k];
+  ma /= static_cast<double>(a.size()), mb /= static_cast<double>(b.size());
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma), sbb += (b[k] - mb) * (b[k] - mb);
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
+}
+
+// Mobile eye tracking without motion capture: each simulated wearer's scene camera filmed the
+// printed markers around the shelf along the planted head path; the head poses tracked from those
+// videos (head_poses: {from: markers}) give the Attention Textures of the true poses.
+TEST(RunStudy, HeadPosesTrackedFromMarkersGiveTheTexturesOfTheTruePoses) {
+  StudySimulationOptions so;
+  so.seed = 5;
+  so.duration_s = 5;
+  so.calibrate = false;
+  for (SimulatedGroup& g : so.groups) g.participants = 1;
+  const Fixture f = MakeStudy(so);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  study->renders = false;
+  // Fixations found on the eye-in-head gaze, so that both runs cut the same fixations and the
+  // textures differ only where the head pose puts each one. (Detected on the world-frame gaze, a
+  // fixation at the velocity threshold splits under a change of a few hundredths of a degree in
+  // the head's rotation, and the halves' mean points of regard move by centimetres: that is the
+  // detector's sensitivity, not the pose's error.)
+  study->pipeline.fixation_frame = "head";
+  study->pipeline.detector.angles.frame = GazeFrame::kHead;
+  RunOptions o;
+  o.out = (f.dir / "true_poses").string();
+  auto truth = RunStudy(*study, o);
+  ASSERT_TRUE(truth.ok() && truth->failed == 0)
+      << (truth.ok() ? truth->BriefReport() : truth.status().ToString());
+  // 15 cm markers on the walls either side of the bay and above it, 10 cm ones on its base.
+  std::string yaml = "markers:\n";
+  int id = 0;
+  const auto add = [&](double x, double y, double side) {
+    yaml += "  - {family: apriltag36h11, id: " + std::to_string(id++) + ", centre: [" + ExactText(x) + ", " +
+            ExactText(y) + ", 0.01], normal: [0, 0, 1], up: [0, 1, 0], side_m: " + ExactText(side) + "}\n";
+  };
+  for (double y : {0.3, 0.9, 1.5}) add(-0.12, y, 0.15), add(1.12, y, 0.15);
+  for (double x : {0.15, 0.5, 0.85}) add(x, 2.1, 0.15);
+  for (double x : {0.25, 0.75}) add(x, 0.06, 0.1);
+  ASSERT_TRUE(WriteFileAtomically(f.dir / "markers.yaml", yaml).ok());
+  auto map = tracking::ReadMarkerMap((f.dir / "markers.yaml").string());
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  tracking::CameraIntrinsics cam;  // 85° across
+  cam.width = 1280, cam.height = 720, cam.fx = cam.fy = 700, cam.cx = 639.5, cam.cy = 359.5;
+  ASSERT_TRUE(WriteFileAtomically(f.dir / "camera.yaml", tracking::CameraIntrinsicsYaml(cam)).ok());
+  for (Participant& p : study->participants) {
+    auto poses = scene::ReadPoseFile(p.head_poses, {});
+    ASSERT_TRUE(poses.ok()) << poses.status().message();
+    const std::vector<PoseSample> head = scene::ToPoseSamples(poses->at("head"));
+    std::vector<Rigid3d> frames;
+    for (int i = 0;; ++i) {
+      const std::optional<Rigid3d> at = HeadPoseAt(head, FromSeconds(i / 30.0));
+      if (!at) break;
+      frames.push_back(*at * tracking::HeadFromCamera());
+    }
+    ASSERT_GT(frames.size(), 100u);
+    const fs::path video = f.dir / (p.id + "_scene.mkv");
+    ASSERT_TRUE(tracking::WriteMarkerVideo(video.string(), *map, cam, frames, 30).ok());
+    MarkerHeadPoses m;
+    m.video = video.string(), m.intrinsics = (f.dir / "camera.yaml").string();
+    m.markers = (f.dir / "markers.yaml").string();
+    p.head_from_markers = m;
+    p.head_poses.clear();
+  }
+  o.out = (f.dir / "tracked").string();
+  auto tracked = RunStudy(*study, o);
+  ASSERT_TRUE(tracked.ok()) << tracked.status().ToString();
+  ASSERT_EQ(tracked->failed, 0u) << tracked->BriefReport();
+  for (const ParticipantOutcome& p : tracked->participants) {
+    EXPECT_FALSE(p.markers_cached);
+    EXPECT_GE(static_cast<double>(p.posed_frames), 0.9 * static_cast<double>(p.video_frames)) << p.id;
+    std::printf("%s: %zu of %zu frames posed\n", p.id.c_str(), p.posed_frames, p.video_frames);
+  }
+  int targets = 0;
+  double worst = 1;
+  for (const auto& entry : fs::directory_iterator(f.dir / "true_poses" / "subgroups" / "all")) {
+    if (entry.path().extension() != ".exr") continue;
+    auto a = heatmap::ReadAttentionExr(entry.path().string());
+    auto b = heatmap::ReadAttentionExr(
+        (f.dir / "tracked" / "subgroups" / "all" / entry.path().filename()).string());
+    ASSERT_TRUE(a.ok() && b.ok()) << entry.path();
+    double sum = 0;
+    for (float v : a->values) sum += v;
+    if (sum <= 0) continue;  // a product nobody looked at
+    const double cc = Correlation(a->values, b->values);
+    double sum_b = 0;
+    for (float v : b->values) sum_b += v;
+    std::printf("%-24s CC %.4f  (texel sums %.3f tracked, %.3f true)\n", entry.path().stem().string().c_str(),
+                cc, sum_b, sum);
+    worst = std::min(worst, cc);
+    ++targets;
+    EXPECT_GE(cc, 0.98) << entry.path().filename();
+  }
+  EXPECT_GE(targets, 5);
+  std::printf("%d targets looked at, worst CC %.4f\n", targets, worst);
+  // A second run finds the tracking unchanged.
+  auto again = RunStudy(*study, o);
+  ASSERT_TRUE(again.ok());
+  for (const ParticipantOutcome& p : again->participants) {
+    EXPECT_TRUE(p.markers_cached) << p.id;
+    EXPECT_GT(p.posed_frames, 100u);
+  }
 }
 
 }  // namespace

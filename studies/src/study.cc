@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -94,8 +94,8 @@ class Checker {
   // A value that may be one scalar or a list of them (scene.targets, scene.resources): `each` is
   // called with its scalars in the file's order; an item that is not one is an error "expected
   // <item>", a value neither scalar nor list "expected <whole>".
-  void ScalarOrList(const YAML::Node& n, const std::string& key, const std::string& item, const std::string& whole,
-                    const std::function<void(const YAML::Node&)>& each) {
+  void ScalarOrList(const YAML::Node& n, const std::string& key, const std::string& item,
+                    const std::string& whole, const std::function<void(const YAML::Node&)>& each) {
     if (n.IsScalar()) {
       each(n);
     } else if (n.IsSequence()) {
@@ -213,13 +213,15 @@ std::string IdProblem(const std::string& id) {
         return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
       }))
     return "use letters, digits, '-', '_' and '.' only (it names folders)";
-  if (id.front() == '.') return "may not start with '.' (it names folders: '.' and '..' are not names, '.x' is hidden)";
+  if (id.front() == '.')
+    return "may not start with '.' (it names folders: '.' and '..' are not names, '.x' is hidden)";
   std::string upper = id.substr(0, id.find('.'));
   for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  static const std::set<std::string> kReserved = {"CON", "PRN", "AUX", "NUL", "COM1", "COM2", "COM3", "COM4",
-                                                  "COM5", "COM6", "COM7", "COM8", "COM9", "LPT1", "LPT2", "LPT3",
-                                                  "LPT4", "LPT5", "LPT6", "LPT7", "LPT8", "LPT9"};
-  if (kReserved.count(upper)) return "is a reserved file name on Windows (the results could not be copied there)";
+  static const std::set<std::string> kReserved = {
+      "CON",  "PRN",  "AUX",  "NUL",  "COM1", "COM2", "COM3", "COM4", "COM5", "COM6", "COM7",
+      "COM8", "COM9", "LPT1", "LPT2", "LPT3", "LPT4", "LPT5", "LPT6", "LPT7", "LPT8", "LPT9"};
+  if (kReserved.count(upper))
+    return "is a reserved file name on Windows (the results could not be copied there)";
   return "";
 }
 std::string Lower(std::string s) {
@@ -251,7 +253,8 @@ void ReadFixations(const YAML::Node& f, const std::string& key, Checker& c, Pipe
     }
   }
   std::string frame = p->fixation_frame.empty() ? "auto" : p->fixation_frame;
-  if (c.Choice(f, key, "frame", {"auto", "head", "world"}, &frame)) p->fixation_frame = frame == "auto" ? "" : frame;
+  if (c.Choice(f, key, "frame", {"auto", "head", "world"}, &frame))
+    p->fixation_frame = frame == "auto" ? "" : frame;
   c.Choice(f, key, "eyes", {"mean", "left", "right", "combined"}, &p->fixation_eyes);
   c.Bool(f, key, "vendor_blinks", &p->vendor_blinks);
 }
@@ -279,10 +282,15 @@ void MakeDetector(const YAML::Node& at, const std::string& key, Checker& c, Pipe
 void ReadGaze(const YAML::Node& g, const std::string& key, Checker& c, gaze::PorOptions* o) {
   if (!c.Map(g, key, {"method", "eye", "cone_deg", "max_depth_m", "precision_deg"})) return;
   std::string method = gaze::ToString(o->method);
-  std::string eye = o->eye == gaze::RayEye::kLeft ? "left" : o->eye == gaze::RayEye::kRight ? "right" : "cyclopean";
-  if (c.Choice(g, key, "method", {"raycast", "vergence", "hybrid"}, &method)) gaze::ParsePorMethod(method, &o->method);
+  std::string eye = o->eye == gaze::RayEye::kLeft    ? "left"
+                    : o->eye == gaze::RayEye::kRight ? "right"
+                                                     : "cyclopean";
+  if (c.Choice(g, key, "method", {"raycast", "vergence", "hybrid"}, &method))
+    gaze::ParsePorMethod(method, &o->method);
   if (c.Choice(g, key, "eye", {"cyclopean", "left", "right"}, &eye))
-    o->eye = eye == "left" ? gaze::RayEye::kLeft : eye == "right" ? gaze::RayEye::kRight : gaze::RayEye::kCyclopean;
+    o->eye = eye == "left"    ? gaze::RayEye::kLeft
+             : eye == "right" ? gaze::RayEye::kRight
+                              : gaze::RayEye::kCyclopean;
   double cone = o->use_cone ? o->cone.tolerance_deg : 0;
   c.Number(g, key, "cone_deg", &cone);
   o->use_cone = cone > 0, o->cone.tolerance_deg = cone > 0 ? cone : o->cone.tolerance_deg;
@@ -292,8 +300,11 @@ void ReadGaze(const YAML::Node& g, const std::string& key, Checker& c, gaze::Por
 }
 
 // pipeline.calibration (how calibration_targets are fitted), or a participant's override.
-void ReadCalibrationOptions(const YAML::Node& k, const std::string& key, Checker& c, gaze::CalibrationOptions* o) {
-  if (!c.Map(k, key, {"targets_frame", "fit_positions", "position_prior_mm", "fit_depth", "robust_loss_deg", "skip_ms"}))
+void ReadCalibrationOptions(const YAML::Node& k, const std::string& key, Checker& c,
+                            gaze::CalibrationOptions* o) {
+  if (!c.Map(
+          k, key,
+          {"targets_frame", "fit_positions", "position_prior_mm", "fit_depth", "robust_loss_deg", "skip_ms"}))
     return;
   std::string frame = o->targets_frame == gaze::TargetsFrame::kHead    ? "head"
                       : o->targets_frame == gaze::TargetsFrame::kWorld ? "world"
@@ -315,13 +326,15 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
   p->gaze.method = gaze::PorMethod::kRaycast;
   p->bake.resolution = 0;  // a study models each target no finer than its nearest look resolves
   const YAML::Node n = root["pipeline"];
-  if (n && !c.Map(n, "pipeline", {"fixations", "gaze", "calibration", "attention", "textures", "baker", "colors"}))
+  if (n &&
+      !c.Map(n, "pipeline", {"fixations", "gaze", "calibration", "attention", "textures", "baker", "colors"}))
     return MakeDetector(root, "pipeline.fixations", c, p);
   if (n && n["fixations"]) ReadFixations(n["fixations"], "pipeline.fixations", c, p);
   MakeDetector(n && n["fixations"] ? n["fixations"] : root, "pipeline.fixations", c, p);
   if (!n) return;
   if (const YAML::Node g = n["gaze"]) ReadGaze(g, "pipeline.gaze", c, &p->gaze);
-  if (const YAML::Node k = n["calibration"]) ReadCalibrationOptions(k, "pipeline.calibration", c, &p->calibration);
+  if (const YAML::Node k = n["calibration"])
+    ReadCalibrationOptions(k, "pipeline.calibration", c, &p->calibration);
   heatmap::BakeOptions& b = p->bake;
   if (const YAML::Node a = n["attention"];
       a && c.Map(a, "pipeline.attention", {"kernel", "theta_deg", "cutoff_sigmas", "along_depth"})) {
@@ -351,7 +364,8 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     c.Int(k, "pipeline.baker", "shadow_map_resolution", &b.shadow_map_resolution);
     double gb = 0;
     if (c.Number(k, "pipeline.baker", "max_memory_gb", &gb)) {
-      if (gb < 0) c.Error(k["max_memory_gb"], "pipeline.baker.max_memory_gb", "must be ≥ 0 (0: what the machine has)");
+      if (gb < 0)
+        c.Error(k["max_memory_gb"], "pipeline.baker.max_memory_gb", "must be ≥ 0 (0: what the machine has)");
       b.max_memory_bytes = static_cast<std::uint64_t>(std::max(0.0, gb) * 1e9);
     }
     if (p->backend == heatmap::Backend::kGl && b.visibility == heatmap::Visibility::kExact)
@@ -376,32 +390,51 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
 
 // A participant's own pipeline: the study's, with the fixations, gaze and calibration it gives.
 void ReadParticipantPipeline(const YAML::Node& pp, const std::string& key, Checker& c, Pipeline* p) {
-  if (!pp.IsMap()) return c.Error(pp, key, "expected a map of fixations, gaze, calibration, got " + Checker::Kind(pp));
+  if (!pp.IsMap())
+    return c.Error(pp, key, "expected a map of fixations, gaze, calibration, got " + Checker::Kind(pp));
   const std::vector<std::string> own = {"fixations", "gaze", "calibration"};
   for (const auto& kv : pp) {
     const std::string k = kv.first.Scalar();
     if (k == "attention" || k == "textures" || k == "baker" || k == "colors")
       c.Error(kv.first, Checker::Path(key, k),
               "is the study's, the same for every participant (their textures are summed and compared on one "
-              "scale): set it in pipeline." + k);
+              "scale): set it in pipeline." +
+                  k);
     else if (std::find(own.begin(), own.end(), k) == own.end())
-      c.Error(kv.first, Checker::Path(key, k), "unknown key (expected one of: " + Join(own) + ")" + DidYouMean(k, own));
+      c.Error(kv.first, Checker::Path(key, k),
+              "unknown key (expected one of: " + Join(own) + ")" + DidYouMean(k, own));
   }
   if (const YAML::Node f = pp["fixations"]) {
     ReadFixations(f, key + ".fixations", c, p);
     MakeDetector(f, key + ".fixations", c, p);
   }
   if (const YAML::Node g = pp["gaze"]) ReadGaze(g, key + ".gaze", c, &p->gaze);
-  if (const YAML::Node k = pp["calibration"]) ReadCalibrationOptions(k, key + ".calibration", c, &p->calibration);
+  if (const YAML::Node k = pp["calibration"])
+    ReadCalibrationOptions(k, key + ".calibration", c, &p->calibration);
 }
 
 // The keys a participant may give, and `defaults` for all of them (besides id and recording).
-const std::vector<std::string> kSettingKeys = {
-    "attributes",          "format",          "mapping",       "screen",         "min_confidence",
-    "on_malformed",        "non_monotonic",   "duplicates",    "clock_jumps",    "head_poses",
-    "head_fixed",          "head_pose_offset_ms", "head_pose_drift_ppm", "pupil_marker_size_m",
-    "object_poses",        "calibration",     "calibration_targets", "analysis_start_s", "analysis_end_s",
-    "animation_start_s",   "trials"};
+const std::vector<std::string> kSettingKeys = {"attributes",
+                                               "format",
+                                               "mapping",
+                                               "screen",
+                                               "min_confidence",
+                                               "on_malformed",
+                                               "non_monotonic",
+                                               "duplicates",
+                                               "clock_jumps",
+                                               "head_poses",
+                                               "head_fixed",
+                                               "head_pose_offset_ms",
+                                               "head_pose_drift_ppm",
+                                               "pupil_marker_size_m",
+                                               "object_poses",
+                                               "calibration",
+                                               "calibration_targets",
+                                               "analysis_start_s",
+                                               "analysis_end_s",
+                                               "animation_start_s",
+                                               "trials"};
 
 // A reader policy by name (the command line's choices).
 template <class E>
@@ -424,7 +457,8 @@ void ReadReading(const YAML::Node& p, const std::string& key, const std::string&
   if (c.Text(p, key, "format", &o->format) && !o->format.empty() &&
       std::find(formats.begin(), formats.end(), o->format) == formats.end())
     c.Error(p["format"], key + ".format",
-            "unknown format '" + o->format + "' (expected one of: " + Join(formats) + ")" + DidYouMean(o->format, formats));
+            "unknown format '" + o->format + "' (expected one of: " + Join(formats) + ")" +
+                DidYouMean(o->format, formats));
   std::string mapping;
   if (c.FilePath(p, key, "mapping", dir, &mapping) && !mapping.empty()) o->mapping_file = mapping;
   if (const YAML::Node sc = p["screen"]) {
@@ -432,7 +466,9 @@ void ReadReading(const YAML::Node& p, const std::string& key, const std::string&
     if (c.Map(sc, k, {"width_m", "height_m", "width_px", "height_px", "distance_m"})) {
       ScreenGeometry g;
       for (const char* f : {"width_m", "height_m", "width_px", "height_px", "distance_m"})
-        if (!sc[f]) c.Error(sc, k + "." + f, "missing (a screen needs width_m, height_m, width_px, height_px, distance_m)");
+        if (!sc[f])
+          c.Error(sc, k + "." + f,
+                  "missing (a screen needs width_m, height_m, width_px, height_px, distance_m)");
       c.Number(sc, k, "width_m", &g.width_m);
       c.Number(sc, k, "height_m", &g.height_m);
       c.Int(sc, k, "width_px", &g.width_px);
@@ -444,27 +480,32 @@ void ReadReading(const YAML::Node& p, const std::string& key, const std::string&
         c.Error(sc, k, "every size and the distance must be > 0");
     }
   }
-  if (c.Number(p, key, "min_confidence", &o->min_confidence) && !(o->min_confidence >= 0 && o->min_confidence <= 1))
+  if (c.Number(p, key, "min_confidence", &o->min_confidence) &&
+      !(o->min_confidence >= 0 && o->min_confidence <= 1))
     c.Error(p["min_confidence"], key + ".min_confidence", "must be in [0, 1]");
   using ingest::AnomalyPolicy;
   using ingest::MalformedRowPolicy;
   Policy<MalformedRowPolicy>(p, key, "on_malformed", c,
-                             {{"error", MalformedRowPolicy::kError}, {"skip", MalformedRowPolicy::kSkip}}, &o->on_malformed);
+                             {{"error", MalformedRowPolicy::kError}, {"skip", MalformedRowPolicy::kSkip}},
+                             &o->on_malformed);
   const std::vector<std::pair<std::string, AnomalyPolicy>> policies = {
       {"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}, {"repair", AnomalyPolicy::kRepair}};
   Policy(p, key, "non_monotonic", c, policies, &o->timestamps.non_monotonic);
   Policy(p, key, "duplicates", c, policies, &o->timestamps.duplicates);
-  Policy<AnomalyPolicy>(p, key, "clock_jumps", c, {{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
+  Policy<AnomalyPolicy>(p, key, "clock_jumps", c,
+                        {{"warn", AnomalyPolicy::kWarn}, {"error", AnomalyPolicy::kError}},
                         &o->timestamps.clock_jumps);
 }
 
 // participants[].trials (or defaults'): one of markers, table, labels, window_s.
-void ReadTrials(const YAML::Node& t, const std::string& key, const std::string& dir, Checker& c, TrialSource* out) {
+void ReadTrials(const YAML::Node& t, const std::string& key, const std::string& dir, Checker& c,
+                TrialSource* out) {
   if (!c.Map(t, key, {"markers", "table", "clock", "labels", "window_s"})) return;
   int given = 0;
   for (const char* k : {"markers", "table", "labels", "window_s"}) given += t[k] ? 1 : 0;
   if (given != 1)
-    return c.Error(t, key, "give one of markers, table, labels or window_s (got " + std::to_string(given) + ")");
+    return c.Error(t, key,
+                   "give one of markers, table, labels or window_s (got " + std::to_string(given) + ")");
   *out = TrialSource{};
   if (const YAML::Node m = t["markers"]) {
     const std::string mk = key + ".markers";
@@ -479,13 +520,15 @@ void ReadTrials(const YAML::Node& t, const std::string& key, const std::string& 
       const YAML::Node x = m[k];
       if (!x || !x.IsScalar()) continue;
       if (auto r = SegmentsFromMarkers({}, {x.Scalar(), "", "", ""}, 0); !r.ok() && !x.Scalar().empty())
-        c.Error(x, mk + "." + k, "'" + x.Scalar() + "' is not a regular expression (ECMAScript, as JavaScript's)");
+        c.Error(x, mk + "." + k,
+                "'" + x.Scalar() + "' is not a regular expression (ECMAScript, as JavaScript's)");
     }
   } else if (t["table"]) {
     out->kind = TrialSource::Kind::kTable;
     c.FilePath(t, key, "table", dir, &out->table, true);
     std::string clock = "start";
-    if (c.Choice(t, key, "clock", {"start", "recording"}, &clock)) out->recording_clock = clock == "recording";
+    if (c.Choice(t, key, "clock", {"start", "recording"}, &clock))
+      out->recording_clock = clock == "recording";
   } else if (t["labels"]) {
     out->kind = TrialSource::Kind::kLabels;
     c.Text(t, key, "labels", &out->labels, true);
@@ -502,7 +545,8 @@ void ReadAttributes(const YAML::Node& a, const std::string& key, Checker& c, Att
   if (!a.IsMap()) return c.Error(a, key, "expected a map of name: value, got " + Checker::Kind(a));
   for (const auto& kv : a) {
     if (!kv.second.IsScalar()) {
-      c.Error(kv.second, key + "." + kv.first.Scalar(), "expected a text or a number, got " + Checker::Kind(kv.second));
+      c.Error(kv.second, key + "." + kv.first.Scalar(),
+              "expected a text or a number, got " + Checker::Kind(kv.second));
       continue;
     }
     Attribute at{kv.second.Scalar(), std::nullopt};
@@ -512,13 +556,53 @@ void ReadAttributes(const YAML::Node& a, const std::string& key, Checker& c, Att
   }
 }
 
+// head_poses: {from: markers, ...} onto `out` (what a participant does not give stays as defaults
+// gave it).
+void ReadMarkerHeadPoses(const YAML::Node& h, const std::string& key, const std::string& dir, Checker& c,
+                         std::optional<MarkerHeadPoses>* out) {
+  static const std::vector<std::string> kKeys = {"from",
+                                                 "video",
+                                                 "intrinsics",
+                                                 "markers",
+                                                 "family",
+                                                 "max_rms_px",
+                                                 "smooth",
+                                                 "acceleration_m_s2",
+                                                 "angular_acceleration_deg_s2"};
+  if (!c.Map(h, key, kKeys)) return;
+  std::string from;
+  if (!c.Text(h, key, "from", &from, true)) return;
+  if (from != "markers") return c.Error(h["from"], key + ".from", "expected markers, got '" + from + "'");
+  MarkerHeadPoses m = out->value_or(MarkerHeadPoses{});
+  c.FilePath(h, key, "video", dir, &m.video, false, true);
+  c.FilePath(h, key, "intrinsics", dir, &m.intrinsics, m.intrinsics.empty());
+  c.FilePath(h, key, "markers", dir, &m.markers);
+  if (c.Text(h, key, "family", &m.options.family) && !tracking::IsMarkerFamily(m.options.family))
+    c.Error(
+        h["family"], key + ".family",
+        "unknown family '" + m.options.family + "' (expected one of " + tracking::MarkerFamilyNames() + ")");
+  c.Number(h, key, "max_rms_px", &m.options.pose.max_rms_px);
+  c.Bool(h, key, "smooth", &m.options.smooth.enabled);
+  c.Number(h, key, "acceleration_m_s2", &m.options.smooth.acceleration_m_s2);
+  c.Number(h, key, "angular_acceleration_deg_s2", &m.options.smooth.angular_acceleration_deg_s2);
+  if (std::string e = tracking::IsMarkerFamily(m.options.family) ? m.options.Check() : ""; !e.empty())
+    c.Error(h, key, e);
+  *out = m;
+}
+
 // The setting keys (kSettingKeys) of a participant or of defaults, onto `part`: what the node does
 // not give stays as it is (the defaults').
 void ReadSettings(const YAML::Node& p, const std::string& key, const std::string& dir,
                   const std::vector<std::string>& formats, Checker& c, Participant* part) {
   if (const YAML::Node a = p["attributes"]) ReadAttributes(a, key + ".attributes", c, &part->attributes);
   ReadReading(p, key, dir, formats, c, &part->reading);
-  c.FilePath(p, key, "head_poses", dir, &part->head_poses);
+  if (const YAML::Node h = p["head_poses"]; h && h.IsMap()) {
+    ReadMarkerHeadPoses(h, key + ".head_poses", dir, c, &part->head_from_markers);
+    part->head_poses.clear();
+  } else if (h) {
+    c.FilePath(p, key, "head_poses", dir, &part->head_poses);
+    part->head_from_markers.reset();
+  }
   c.Bool(p, key, "head_fixed", &part->head_fixed);
   c.Number(p, key, "head_pose_offset_ms", &part->head_pose_options.offset_ms);
   c.Number(p, key, "head_pose_drift_ppm", &part->head_pose_options.drift_ppm);
@@ -546,11 +630,14 @@ void CheckSettings(const YAML::Node& p, const YAML::Node& defaults, const std::s
     c.Error(node, path, what);
   };
   if (!part.calibration.empty() && !part.calibration_targets.empty())
-    error("calibration_targets", "give calibration (a fitted file) or calibration_targets (fit it here), not both");
-  if (part.analysis_start_s < 0) error("analysis_start_s", "must be ≥ 0 (seconds from the recording's start)");
+    error("calibration_targets",
+          "give calibration (a fitted file) or calibration_targets (fit it here), not both");
+  if (part.analysis_start_s < 0)
+    error("analysis_start_s", "must be ≥ 0 (seconds from the recording's start)");
   if (part.analysis_end_s != 0 && !(part.analysis_end_s > part.analysis_start_s))
     error("analysis_end_s", "must be after analysis_start_s");
-  if (part.head_fixed && !part.head_poses.empty()) error("head_fixed", "give head_poses or head_fixed, not both");
+  if (part.head_fixed && (!part.head_poses.empty() || part.head_from_markers))
+    error("head_fixed", "give head_poses or head_fixed, not both");
 }
 
 // A participant's rows of its trials table (read once per table); none is an error.
@@ -576,7 +663,8 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
   // What every participant has unless it gives its own.
   Participant base;
   const YAML::Node defaults = root["defaults"];
-  if (defaults && c.Map(defaults, "defaults", kSettingKeys)) ReadSettings(defaults, "defaults", dir, formats, c, &base);
+  if (defaults && c.Map(defaults, "defaults", kSettingKeys))
+    ReadSettings(defaults, "defaults", dir, formats, c, &base);
   std::vector<std::string> keys = {"id", "recording", "pipeline"};
   keys.insert(keys.end(), kSettingKeys.begin(), kSettingKeys.end());
   std::map<std::string, int> first_line;
@@ -594,7 +682,7 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
         // Case-insensitive file systems (macOS, Windows) would merge their folders.
         c.Error(p["id"], key + ".id",
                 "'" + part.id + "' is used twice (first at line " + std::to_string(it->second) +
-                ", letter case aside)");
+                    ", letter case aside)");
       }
     }
     c.FilePath(p, key, "recording", dir, &part.recording, true, /*folder=*/true);
@@ -602,8 +690,8 @@ void ReadParticipants(const YAML::Node& root, const std::string& dir, Checker& c
     part.attributes["id"] = Attribute{part.id, std::nullopt};
     CheckSettings(p, defaults, key, c, part);
     if (part.trials.kind == TrialSource::Kind::kTable && !part.trials.table.empty())
-      TableRows(p["trials"] ? p["trials"] : defaults["trials"], p["trials"] ? key + ".trials" : "defaults.trials",
-                c, &tables, &part);
+      TableRows(p["trials"] ? p["trials"] : defaults["trials"],
+                p["trials"] ? key + ".trials" : "defaults.trials", c, &tables, &part);
     if (const YAML::Node pp = p["pipeline"]) {
       part.pipeline = s->pipeline;
       ReadParticipantPipeline(pp, key + ".pipeline", c, &*part.pipeline);
@@ -619,8 +707,9 @@ void ReadWithin(const YAML::Node& n, const std::string& key, const std::vector<s
   const YAML::Node conds = n["conditions"];
   if (!conds || !conds.IsSequence() || conds.size() != 2 || !conds[0].IsScalar() || !conds[1].IsScalar() ||
       conds[0].Scalar().empty() || conds[1].Scalar().empty())
-    return c.Error(conds ? conds : n, key + ".conditions",
-                   "expected a pair of condition names, [a, b], got " + (conds ? Checker::Kind(conds) : "nothing"));
+    return c.Error(
+        conds ? conds : n, key + ".conditions",
+        "expected a pair of condition names, [a, b], got " + (conds ? Checker::Kind(conds) : "nothing"));
   Comparison comp;
   comp.condition_a = conds[0].Scalar(), comp.condition_b = conds[1].Scalar();
   if (comp.condition_a == comp.condition_b)
@@ -630,13 +719,15 @@ void ReadWithin(const YAML::Node& n, const std::string& key, const std::vector<s
   const auto it = std::find(names.begin(), names.end(), group);
   if (it == names.end()) {
     if (!failed.count(group))
-      c.Error(n["subgroup"] ? n["subgroup"] : n, key + ".subgroup",
-              "no subgroup named '" + group + "' (subgroups: " + Join(names) + ")" + DidYouMean(group, names));
+      c.Error(
+          n["subgroup"] ? n["subgroup"] : n, key + ".subgroup",
+          "no subgroup named '" + group + "' (subgroups: " + Join(names) + ")" + DidYouMean(group, names));
     return;
   }
   comp.a = comp.b = static_cast<std::size_t>(it - names.begin());
   bool trials = false;
-  for (std::size_t m : s->subgroups[comp.a].members) trials |= s->participants[m].trials.kind != TrialSource::Kind::kNone;
+  for (std::size_t m : s->subgroups[comp.a].members)
+    trials |= s->participants[m].trials.kind != TrialSource::Kind::kNone;
   if (!trials)
     return c.Error(n, key,
                    "compares conditions, but no participant of '" + group +
@@ -735,10 +826,12 @@ void ReadSubgroups(const YAML::Node& root, Checker& c, Study* s) {
 }
 
 // scene.resources: a folder or a list of folders, each relative to the study file's.
-void ReadResourceFolders(const YAML::Node& r, const std::string& dir, Checker& c, std::vector<std::string>* out) {
+void ReadResourceFolders(const YAML::Node& r, const std::string& dir, Checker& c,
+                         std::vector<std::string>* out) {
   const std::string folders = "a folder, or a list of folders";
   c.ScalarOrList(r, "scene.resources", folders, folders, [&](const YAML::Node& x) {
-    if (x.Scalar().empty()) return c.Error(x, "scene.resources", "expected " + folders + ", got " + Checker::Kind(x));
+    if (x.Scalar().empty())
+      return c.Error(x, "scene.resources", "expected " + folders + ", got " + Checker::Kind(x));
     const std::string path = Resolve(dir, x.Scalar());
     std::error_code ec;
     if (!fs::is_directory(path, ec)) return c.Error(x, "scene.resources", "no such folder: " + path);
@@ -765,14 +858,16 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
                       ": expected a study (a map with scene, participants, pipeline, subgroups, ...), got " +
                       Checker::Kind(root));
   c.Map(root, "",
-        {"study", "scene", "defaults", "participants", "pipeline", "subgroups", "comparisons", "statistics", "outputs"});
+        {"study", "scene", "defaults", "participants", "pipeline", "subgroups", "comparisons", "statistics",
+         "outputs"});
   s.name = fs::path(path).stem().string();
   c.Text(root, "", "study", &s.name);
   if (const std::string why = IdProblem(s.name); !why.empty())
     c.Error(root["study"], "study", "'" + Excerpt(s.name, 40) + "' " + why);
   if (const YAML::Node sc = root["scene"]; !sc) {
     c.Error(root, "scene", "missing (required): the scene file and its targets");
-  } else if (c.Map(sc, "scene", {"file", "targets", "resources", "registration", "loop_animations", "share_instances"})) {
+  } else if (c.Map(sc, "scene",
+                   {"file", "targets", "resources", "registration", "loop_animations", "share_instances"})) {
     c.FilePath(sc, "scene", "file", s.dir, &s.scene, true);
     if (const YAML::Node t = sc["targets"])
       c.ScalarOrList(t, "scene.targets", "a node name pattern", "a pattern or a list of patterns",
@@ -795,7 +890,8 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
   }
   s.out = (fs::path(s.dir) / (s.name + "-results")).string();
   if (const YAML::Node o = root["outputs"];
-      o && c.Map(o, "outputs", {"dir", "renders", "render_width", "render_height", "render_targets", "trial_textures"})) {
+      o && c.Map(o, "outputs",
+                 {"dir", "renders", "render_width", "render_height", "render_targets", "trial_textures"})) {
     std::string dir;
     if (c.Text(o, "outputs", "dir", &dir) && !dir.empty()) s.out = Resolve(s.dir, dir);
     c.Bool(o, "outputs", "renders", &s.renders);
@@ -818,7 +914,6 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
 
 namespace {
 
-
 std::string ReadingSettings(const ingest::IngestOptions& o) {
   std::string s = "format=" + o.format + " on_malformed=" + std::to_string(static_cast<int>(o.on_malformed)) +
                   " non_monotonic=" + std::to_string(static_cast<int>(o.timestamps.non_monotonic)) +
@@ -827,8 +922,8 @@ std::string ReadingSettings(const ingest::IngestOptions& o) {
                   " min_confidence=" + ExactText(o.min_confidence);
   if (o.screen) {
     const ScreenGeometry& g = *o.screen;
-    s += " screen=" + ExactText(g.width_m) + "," + ExactText(g.height_m) + "," + std::to_string(g.width_px) + "," +
-         std::to_string(g.height_px) + "," + ExactText(g.distance_m);
+    s += " screen=" + ExactText(g.width_m) + "," + ExactText(g.height_m) + "," + std::to_string(g.width_px) +
+         "," + std::to_string(g.height_px) + "," + ExactText(g.distance_m);
   }
   return s;
 }
@@ -836,20 +931,23 @@ std::string ReadingSettings(const ingest::IngestOptions& o) {
 std::string FixationSettings(const Pipeline& p) {
   std::string s = "method=" + p.fixation_method + " preset=" + p.fixation_preset;
   for (const std::string& o : p.fixation_options) s += " " + o;
-  s += " frame=" + p.fixation_frame + " eyes=" + p.fixation_eyes + " vendor_blinks=" + std::to_string(p.vendor_blinks);
+  s += " frame=" + p.fixation_frame + " eyes=" + p.fixation_eyes +
+       " vendor_blinks=" + std::to_string(p.vendor_blinks);
   return s;
 }
 
 std::string CalibrationSettings(const gaze::CalibrationOptions& o) {
   return "targets_frame=" + std::to_string(static_cast<int>(o.targets_frame)) +
-         " fit_positions=" + std::to_string(o.fit_positions) + " position_prior_m=" + ExactText(o.position_prior_m) +
-         " fit_depth=" + std::to_string(o.fit_depth) + " robust_loss_deg=" + ExactText(o.robust_loss_deg) +
-         " skip_ms=" + ExactText(o.skip_ms);
+         " fit_positions=" + std::to_string(o.fit_positions) +
+         " position_prior_m=" + ExactText(o.position_prior_m) + " fit_depth=" + std::to_string(o.fit_depth) +
+         " robust_loss_deg=" + ExactText(o.robust_loss_deg) + " skip_ms=" + ExactText(o.skip_ms);
 }
 
 std::string GazeSettings(const gaze::PorOptions& g) {
-  return std::string("method=") + gaze::ToString(g.method) + " eye=" + std::to_string(static_cast<int>(g.eye)) +
-         " cone=" + (g.use_cone ? ExactText(g.cone.tolerance_deg) : "off") + " max_depth_m=" + ExactText(g.vergence.max_depth_m) +
+  return std::string("method=") + gaze::ToString(g.method) +
+         " eye=" + std::to_string(static_cast<int>(g.eye)) +
+         " cone=" + (g.use_cone ? ExactText(g.cone.tolerance_deg) : "off") +
+         " max_depth_m=" + ExactText(g.vergence.max_depth_m) +
          " precision_deg=" + ExactText(g.vergence.precision_deg);
 }
 
@@ -867,20 +965,30 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
   StageSettings s;
   const scene::PoseFileOptions& hp = p.head_pose_options;
   s.events = ReadingSettings(p.reading) + " head_fixed=" + std::to_string(p.head_fixed) +
-             " head_pose_offset_ms=" + ExactText(hp.offset_ms) + " head_pose_drift_ppm=" + ExactText(hp.drift_ppm) +
+             " head_pose_offset_ms=" + ExactText(hp.offset_ms) +
+             " head_pose_drift_ppm=" + ExactText(hp.drift_ppm) +
              " pupil_marker_size_m=" + ExactText(hp.pupil_marker_size_m) + " " + FixationSettings(pipeline);
   s.events += " " + CalibrationSettings(pipeline.calibration);
   const TrialSource& tr = p.trials;
   s.events += " trials=" + std::to_string(static_cast<int>(tr.kind));
   if (tr.kind == TrialSource::Kind::kMarkers)
-    s.events += " start=" + tr.markers.start + " end=" + tr.markers.end + " condition=" + tr.markers.condition +
-                " kind=" + tr.markers.kind;
+    s.events += " start=" + tr.markers.start + " end=" + tr.markers.end +
+                " condition=" + tr.markers.condition + " kind=" + tr.markers.kind;
   if (tr.kind == TrialSource::Kind::kTable) s.events += " clock=" + std::to_string(tr.recording_clock);
   if (tr.kind == TrialSource::Kind::kLabels) s.events += " labels=" + tr.labels;
   if (tr.kind == TrialSource::Kind::kWindows) s.events += " window_s=" + ExactText(tr.window_s);
   auto file = [](std::vector<std::string>* to, const char* role, const std::string& path) {
     if (!path.empty()) to->push_back(std::string(role) + "=" + path);
   };
+  if (const std::optional<MarkerHeadPoses>& m = p.head_from_markers) {
+    const tracking::TrackOptions& o = m->options;
+    s.markers = "family=" + o.family + " max_rms_px=" + ExactText(o.pose.max_rms_px) +
+                " smooth=" + std::to_string(o.smooth.enabled) +
+                " acceleration_m_s2=" + ExactText(o.smooth.acceleration_m_s2) +
+                " angular_acceleration_deg_s2=" + ExactText(o.smooth.angular_acceleration_deg_s2);
+    file(&s.markers_files, "intrinsics", m->intrinsics);
+    file(&s.markers_files, "markers", m->markers);
+  }
   file(&s.events_files, "mapping", p.reading.mapping_file.string());
   file(&s.events_files, "head_poses", p.head_poses);
   if (!p.head_poses.empty()) file(&s.events_files, "registration", study.registration);
@@ -889,9 +997,10 @@ StageSettings SettingsOf(const Study& study, std::size_t i) {
   file(&s.events_files, "trials", p.trials.table);
   file(&s.gaze_files, "object_poses", p.object_poses);
   if (!p.object_poses.empty()) file(&s.gaze_files, "registration", study.registration);
-  s.gaze = GazeSettings(pipeline.gaze) + " analysis_s=" + ExactText(p.analysis_start_s) + "-" + ExactText(p.analysis_end_s) +
-           " animation_start_s=" + ExactText(p.animation_start_s) + " loop=" + std::to_string(study.loop_animations) +
-           " head_fixed=" + std::to_string(p.head_fixed) + " share_instances=" + std::to_string(study.share_instances);
+  s.gaze = GazeSettings(pipeline.gaze) + " analysis_s=" + ExactText(p.analysis_start_s) + "-" +
+           ExactText(p.analysis_end_s) + " animation_start_s=" + ExactText(p.animation_start_s) +
+           " loop=" + std::to_string(study.loop_animations) + " head_fixed=" + std::to_string(p.head_fixed) +
+           " share_instances=" + std::to_string(study.share_instances);
   for (const std::string& t : study.targets) s.gaze += " target=" + t;
   s.bake = BakeSettings(study.pipeline) + " share_instances=" + std::to_string(study.share_instances) +
            " trial_textures=" + std::to_string(study.trial_textures);

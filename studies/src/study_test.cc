@@ -177,7 +177,8 @@ comparisons:
   ASSERT_FALSE(s.ok());
   const std::vector<std::string> want = {
       path +
-          ":2:3: scene.fille: unknown key (expected one of: file, targets, resources, registration, loop_animations, share_instances); did you mean "
+          ":2:3: scene.fille: unknown key (expected one of: file, targets, resources, registration, "
+          "loop_animations, share_instances); did you mean "
           "'file'?",
       path + ":2:3: scene.file: missing (required)",
       path + ":7:13: participants[0].format: unknown format 'tobi-g3' (expected one of: ",
@@ -210,15 +211,18 @@ TEST(Study, SceneResourcesAreFoldersThatExist) {
   const fs::path dir = StudyDir();
   fs::create_directories(dir / "assets" / "textures");
   const std::string path = (dir / "study.yaml").string();
-  const std::string participants = "participants:\n  - {id: p01, recording: p01/gazedata.gz, head_fixed: true}\n";
+  const std::string participants =
+      "participants:\n  - {id: p01, recording: p01/gazedata.gz, head_fixed: true}\n";
   auto one = ParseStudy("scene: {file: shelf.glb, resources: assets}\n" + participants, path);
   ASSERT_TRUE(one.ok()) << one.status().ToString();
   ASSERT_EQ(one->scene_resources.size(), 1u);
   EXPECT_EQ(fs::path(one->scene_resources[0]), dir / "assets");
-  auto two = ParseStudy("scene: {file: shelf.glb, resources: [assets, assets/textures]}\n" + participants, path);
+  auto two =
+      ParseStudy("scene: {file: shelf.glb, resources: [assets, assets/textures]}\n" + participants, path);
   ASSERT_TRUE(two.ok()) << two.status().ToString();
   EXPECT_EQ(two->scene_resources.size(), 2u);
-  auto bad = ParseStudy("scene:\n  file: shelf.glb\n  resources: [assets, asets, {a: 1}]\n" + participants, path);
+  auto bad =
+      ParseStudy("scene:\n  file: shelf.glb\n  resources: [assets, asets, {a: 1}]\n" + participants, path);
   ASSERT_FALSE(bad.ok());
   ExpectLinesStartWith(bad.status().message(),
                        {path + ":3:23: scene.resources: no such folder: " + (dir / "asets").string(),
@@ -235,7 +239,8 @@ participants:
   - {id: "..", recording: p01/gazedata.gz}
   - {id: ".", recording: p01/gazedata.gz}
   - {id: "", recording: p01/gazedata.gz}
-  - {id: )" + std::string(300, 'a') + R"(, recording: p01/gazedata.gz}
+  - {id: )" + std::string(300, 'a') +
+                           R"(, recording: p01/gazedata.gz}
   - {id: CON, recording: p01/gazedata.gz}
   - {id: P02, recording: p02/gazedata.gz}
   - {id: p02, recording: p02/gazedata.gz}
@@ -250,7 +255,8 @@ subgroups:
       path + ":3:10: participants[0].id: '..' may not start with '.'",
       path + ":4:10: participants[1].id: '.' may not start with '.'",
       path + ":5:10: participants[2].id: '' is empty",
-      path + ":6:10: participants[3].id: '" + std::string(40, 'a') + "… (300 characters)' has 300 characters; at most 64",
+      path + ":6:10: participants[3].id: '" + std::string(40, 'a') +
+          "… (300 characters)' has 300 characters; at most 64",
       path + ":7:10: participants[4].id: 'CON' is a reserved file name on Windows",
       path + ":9:10: participants[6].id: 'p02' is used twice (first at line 8, letter case aside)",
       path + ":10:10: participants[7].id: 'a/b' use letters, digits, '-', '_' and '.' only",
@@ -385,7 +391,8 @@ pipeline:
   EXPECT_NE(sa.events, sb.events);
   EXPECT_NE(sa.gaze, sb.gaze);
   EXPECT_EQ(sa.bake, sb.bake);
-  EXPECT_EQ(sb.gaze_files, std::vector<std::string>{"object_poses=" + (dir / "p02" / "objects.csv").string()});
+  EXPECT_EQ(sb.gaze_files,
+            std::vector<std::string>{"object_poses=" + (dir / "p02" / "objects.csv").string()});
   EXPECT_EQ(sa.events_files, std::vector<std::string>{"mapping=" + (dir / "map.yaml").string()});
 }
 
@@ -415,25 +422,92 @@ participants:
   ExpectLinesStartWith(
       s.status().message(),
       {path + ":3:17: defaults.on_malformed: expected one of error, skip, got 'skp'; did you mean 'skip'?",
-       path + ":4:11: defaults.screen.height_px: missing (a screen needs width_m, height_m, width_px, height_px, "
+       path + ":4:11: defaults.screen.height_px: missing (a screen needs width_m, height_m, width_px, "
+              "height_px, "
               "distance_m)",
        path + ":4:11: defaults.screen.distance_m: missing",
        path + ":4:11: defaults.screen: every size and the distance must be > 0",
        path + ":5:3: defaults.id: unknown key (expected one of: attributes, format, ",
        path + ":6:15: defaults.head_fixed: give head_poses or head_fixed, not both",
-       path + ":12:7: participants[0].pipeline.attention: is the study's, the same for every participant (their "
-              "textures are summed and compared on one scale): set it in pipeline.attention",
-       path + ":13:19: participants[0].pipeline.gaze.eye: expected one of cyclopean, left, right, got 'centre'",
+       path +
+           ":12:7: participants[0].pipeline.attention: is the study's, the same for every participant (their "
+           "textures are summed and compared on one scale): set it in pipeline.attention",
+       path +
+           ":13:19: participants[0].pipeline.gaze.eye: expected one of cyclopean, left, right, got 'centre'",
        path + ":14:7: participants[0].pipeline.fixatons: unknown key (expected one of: fixations, gaze, "
               "calibration); did you mean 'fixations'?",
        path + ":17:27: participants[1].pipeline.fixations: options.treshold_deg_s: unknown option for ivt",
-       path + ":17:35: participants[1].pipeline.fixations.frame: expected one of auto, head, world, got 'screen'"});
+       path + ":17:35: participants[1].pipeline.fixations.frame: expected one of auto, head, world, got "
+              "'screen'"});
+}
+
+// head_poses: {from: markers}: the scene video (the recording by default), its intrinsics and the
+// marker map, given once in defaults; what is wrong is named with its line.
+TEST(Study, HeadPosesFromMarkersAreReadAndTheirMistakesNamed) {
+  const fs::path dir = StudyDir();
+  regard::testing::WriteFile(dir / "camera.yaml", "width: 1280\n");
+  regard::testing::WriteFile(dir / "markers.yaml", "markers: []\n");
+  regard::testing::WriteFile(dir / "p02" / "world.mp4", "x");
+  auto s = ParseStudy(R"(scene: {file: shelf.glb}
+defaults:
+  head_poses: {from: markers, intrinsics: camera.yaml, family: aruco4x4_50}
+participants:
+  - {id: a, recording: p01/gazedata.gz}
+  - id: b
+    recording: p02/gazedata.gz
+    head_poses: {from: markers, video: p02/world.mp4, markers: markers.yaml, smooth: false, max_rms_px: 1.5}
+  - {id: c, recording: p03/gazedata.gz, head_poses: p03/head.csv}
+)",
+                      (dir / "study.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const Participant& a = s->participants[0];
+  ASSERT_TRUE(a.head_from_markers.has_value());
+  EXPECT_EQ(a.head_from_markers->intrinsics, (dir / "camera.yaml").string());
+  EXPECT_EQ(a.head_from_markers->video, "");  // the recording itself
+  EXPECT_EQ(a.head_from_markers->options.family, "aruco4x4_50");
+  EXPECT_TRUE(a.head_from_markers->options.smooth.enabled);
+  const Participant& b = s->participants[1];
+  ASSERT_TRUE(b.head_from_markers.has_value());
+  EXPECT_EQ(b.head_from_markers->video, (dir / "p02" / "world.mp4").string());
+  EXPECT_EQ(b.head_from_markers->markers, (dir / "markers.yaml").string());
+  EXPECT_EQ(b.head_from_markers->intrinsics, (dir / "camera.yaml").string());  // from defaults
+  EXPECT_FALSE(b.head_from_markers->options.smooth.enabled);
+  EXPECT_EQ(b.head_from_markers->options.pose.max_rms_px, 1.5);
+  EXPECT_FALSE(s->participants[2].head_from_markers.has_value());
+  EXPECT_EQ(s->participants[2].head_poses, (dir / "p03" / "head.csv").string());
+  // Each setting reaches the tracking stage's key; the events stage takes the tracked file at run time.
+  EXPECT_NE(SettingsOf(*s, 1).markers.find("smooth=0"), std::string::npos);
+  EXPECT_NE(SettingsOf(*s, 0).markers, SettingsOf(*s, 1).markers);
+  EXPECT_EQ(SettingsOf(*s, 2).markers, "");
+  auto bad = ParseStudy(R"(scene: {file: shelf.glb}
+participants:
+  - id: a
+    recording: p01/gazedata.gz
+    head_poses: {from: mocap, intrinsics: camera.yaml}
+  - id: b
+    recording: p02/gazedata.gz
+    head_poses: {from: markers, familly: apriltag36h11}
+  - id: c
+    recording: p03/gazedata.gz
+    head_fixed: true
+    head_poses: {from: markers, intrinsics: camera.yaml, family: qr}
+)",
+                        (dir / "bad.yaml").string());
+  ASSERT_FALSE(bad.ok());
+  const std::string path = (dir / "bad.yaml").string();
+  ExpectLinesStartWith(bad.status().message(),
+                       {path + ":5:24: participants[0].head_poses.from: expected markers, got 'mocap'",
+                        path + ":8:17: participants[1].head_poses.intrinsics: missing (required)",
+                        path + ":8:33: participants[1].head_poses.familly: unknown key",
+                        path + ":11:17: participants[2].head_fixed: give head_poses or head_fixed, not both",
+                        path + ":12:66: participants[2].head_poses.family: unknown family 'qr'"});
 }
 
 // participants[].trials: one source, each checked before anything runs.
 TEST(Study, TrialsComeFromOneSourceAndBadOnesAreNamed) {
   const fs::path dir = StudyDir();
-  regard::testing::WriteFile(dir / "trials.csv", "trial,participant,start_s,end_s,note\nt1,a,0,5,x\nt2,a,5,9,y\n");
+  regard::testing::WriteFile(dir / "trials.csv",
+                             "trial,participant,start_s,end_s,note\nt1,a,0,5,x\nt2,a,5,9,y\n");
   auto s = ParseStudy(R"(scene: {file: shelf.glb}
 defaults:
   trials: {markers: {start: '^TRIALID (\S+)', end: '^TRIAL_RESULT', condition: 'cond=(\w+)', kind: message}}
@@ -457,7 +531,8 @@ participants:
   EXPECT_EQ(s->participants[2].trials.labels, "trial");
   EXPECT_EQ(s->participants[3].trials.window_s, 30);
   EXPECT_NE(SettingsOf(*s, 1).events, SettingsOf(*s, 2).events);
-  EXPECT_EQ(SettingsOf(*s, 0).events_files, std::vector<std::string>{"trials=" + (dir / "trials.csv").string()});
+  EXPECT_EQ(SettingsOf(*s, 0).events_files,
+            std::vector<std::string>{"trials=" + (dir / "trials.csv").string()});
 
   auto bad = ParseStudy(R"(scene: {file: shelf.glb}
 participants:
@@ -477,7 +552,8 @@ participants:
        path + ":5:49: participants[2].trials: give one of markers, table, labels or window_s (got 2)",
        path + ":6:68: participants[3].trials.clock: is for a trials table's times",
        path + ":7:49: participants[4].trials: give one of markers, table, labels or window_s (got 0)",
-       path + ":7:50: participants[4].trials.tabel: unknown key (expected one of: markers, table, clock, labels, "
+       path + ":7:50: participants[4].trials.tabel: unknown key (expected one of: markers, table, clock, "
+              "labels, "
               "window_s); did you mean 'table'?"});
 }
 

@@ -46,6 +46,10 @@ struct ParticipantOutcome {
   std::size_t back_face = 0;  // fixations whose ray met a one-sided surface from behind (not placed)
   double duration_s = 0;
   bool events_cached = false, gaze_cached = false, bake_cached = false;
+  // With head_poses from markers: the scene video's frames, those with a head pose, and whether
+  // the tracking stage was unchanged (true where there is none).
+  std::size_t video_frames = 0, posed_frames = 0;
+  bool markers_cached = true;
 };
 
 struct RunSummary {

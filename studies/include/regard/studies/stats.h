@@ -14,9 +14,10 @@ namespace regard::studies {
 
 // One participant's looking at one object (a scene node), from fixations that landed on it.
 struct ObjectMeasures {
-  double dwell_s = 0;              // total duration of the fixations on the object
-  int fixations = 0;               // how many
-  double time_to_first_s = kNaN;   // from `recording_start` (a study: the analysed part's) to the first one's onset
+  double dwell_s = 0;  // total duration of the fixations on the object
+  int fixations = 0;   // how many
+  double time_to_first_s =
+      kNaN;  // from `recording_start` (a study: the analysed part's) to the first one's onset
   double first_fixation_s = kNaN;  // the first one's duration
   int visits = 0;                  // runs of consecutive fixations on the object (revisits: visits − 1)
   double share = 0;                // dwell / the dwell on all objects
@@ -55,8 +56,9 @@ struct PairedTest {
   bool exact = false;
   double flips = 0;  // how many were counted
 };
-PairedTest PairedPermutationTest(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
-                                 int permutations, std::uint32_t seed);
+PairedTest PairedPermutationTest(const std::vector<std::vector<double>>& a,
+                                 const std::vector<std::vector<double>>& b, int permutations,
+                                 std::uint32_t seed);
 
 // p-values of several tests at once (a comparison's targets), adjusted so that a threshold α holds
 // for the family: Benjamini–Hochberg q-values (the false discovery rate: of the tests with q ≤ α,

@@ -22,6 +22,7 @@
 #include "regard/scene/poses.h"
 #include "regard/studies/filter.h"
 #include "regard/studies/trials.h"
+#include "regard/tracking/track.h"
 
 namespace regard::studies {
 
@@ -42,6 +43,15 @@ struct Pipeline {
   heatmap::ColorOptions color;                        // normalization and colour map of the pictures
 };
 
+// Head poses tracked from the printed markers the recording's scene camera saw (a participant's
+// `head_poses: {from: markers, ...}`): regard track-markers' work as a stage of the run, cached.
+struct MarkerHeadPoses {
+  std::string video;       // the scene video or recording folder (resolved); default: the recording
+  std::string intrinsics;  // the scene camera's intrinsics (tracking/camera.h; resolved), required
+  std::string markers;     // a marker map file (resolved); empty: the scene's marker_<family>_<id> nodes
+  tracking::TrackOptions options;  // family, max_rms_px, smoothing and its accelerations
+};
+
 struct Participant {
   std::string id;  // unique in the study; letters, digits, '-', '_', '.'
   Attributes attributes;
@@ -49,7 +59,8 @@ struct Participant {
   // How the recording is read: format (empty: detected), mapping_file (resolved), screen,
   // min_confidence and the malformed-row and timestamp policies.
   ingest::IngestOptions reading;
-  std::string head_poses;   // a pose file with the node "head" (resolved); empty with head_fixed
+  std::string head_poses;  // a pose file with the node "head" (resolved); empty with head_fixed
+  std::optional<MarkerHeadPoses> head_from_markers;  // or tracked from the scene video's markers
   bool head_fixed = false;  // the head frame is the world frame (VR logs in world, a chin rest)
   // The head pose file's clock (offset_ms, drift_ppm) and Pupil marker size; the study's
   // registration is added by the run.
@@ -82,7 +93,7 @@ struct Subgroup {
 // Between two subgroups (a, b), or, with conditions, within subgroup a: each of its participants
 // with trials in both conditions, its attention in condition_a against its own in condition_b.
 struct Comparison {
-  std::size_t a = 0, b = 0;  // indices into Study::subgroups (b unused within)
+  std::size_t a = 0, b = 0;              // indices into Study::subgroups (b unused within)
   std::string condition_a, condition_b;  // both set: within-subject
   bool within() const { return !condition_a.empty(); }
 };
@@ -124,8 +135,8 @@ const Pipeline& PipelineOf(const Study& study, const Participant& p);
 // hashes their bytes, not their paths). regard run's cache keys are made of these, so a setting
 // missing here would leave stale results behind when it changes.
 struct StageSettings {
-  std::string events, gaze, bake, summary;
-  std::vector<std::string> events_files, gaze_files;
+  std::string markers, events, gaze, bake, summary;  // markers: "" without head_poses from markers
+  std::vector<std::string> markers_files, events_files, gaze_files;
 };
 StageSettings SettingsOf(const Study& study, std::size_t participant);
 

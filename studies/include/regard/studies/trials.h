@@ -27,12 +27,12 @@ Result<std::vector<TrialRow>> ReadTrialsTable(const std::string& path);
 struct TrialSource {
   enum class Kind { kNone, kMarkers, kTable, kLabels, kWindows };
   Kind kind = Kind::kNone;
-  MarkerTrials markers;        // kMarkers: the recording's markers or messages
-  std::string table;           // kTable: the table (resolved); its rows for this participant:
-  std::vector<TrialRow> rows;  //   their times are seconds from the recording's first sample ...
+  MarkerTrials markers;          // kMarkers: the recording's markers or messages
+  std::string table;             // kTable: the table (resolved); its rows for this participant:
+  std::vector<TrialRow> rows;    //   their times are seconds from the recording's first sample ...
   bool recording_clock = false;  // ... or, with this, seconds on the recording's own clock
-  std::string labels;          // kLabels: the name of a label column (a delimited file's `labels:`)
-  double window_s = 0;         // kWindows: windows of this length from the recording's start
+  std::string labels;            // kLabels: the name of a label column (a delimited file's `labels:`)
+  double window_s = 0;           // kWindows: windows of this length from the recording's start
 };
 
 // The recording's trials as `source` says, in time order, checked (CheckSegments): an error names
