@@ -58,5 +58,6 @@ void AddBenchCommand(CLI::App& app);
 void AddView(CLI::App& app);
 void AddSimulateStudy(CLI::App& app);
 void AddTrackMarkers(CLI::App& app);
+void AddCalibrateCamera(CLI::App& app);
 
 }  // namespace regard::app

@@ -13,6 +13,7 @@
 #include "progress.h"
 #include "regard/core/files.h"
 #include "regard/scene/scene.h"
+#include "regard/tracking/calibrate.h"
 
 namespace regard::app {
 namespace {
@@ -145,6 +146,80 @@ void AddTrackMarkers(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print the summary as JSON");
   cmd->callback([args] {
     if (Status s = Track(*args); !s.ok()) g_exit_code = Fail("track-markers", s);
+  });
+}
+
+void AddCalibrateCamera(CLI::App& app) {
+  struct Args {
+    std::string video, out, model = "radial-tangential";
+    std::vector<int> squares{7, 5};
+    tracking::CameraCalibrationOptions options;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("calibrate-camera",
+                                     "A scene camera's intrinsics from a video of a printed ChArUco board "
+                                     "(the --intrinsics of track-markers)");
+  cmd->add_option("VIDEO", args->video, "the video of the board (or the recording folder holding it)")
+      ->required();
+  cmd->add_option("--out", args->out, "the intrinsics file to write (YAML)")->required();
+  cmd->add_option("--squares", args->squares, "the board's squares across and down")
+      ->expected(2)
+      ->capture_default_str();
+  cmd->add_option("--square-m", args->options.board.square_m, "a square's side as printed, metres")
+      ->capture_default_str();
+  cmd->add_option("--marker-m", args->options.board.marker_m, "a marker's side as printed, metres")
+      ->capture_default_str();
+  cmd->add_option("--family", args->options.board.family, "the board's marker family")->capture_default_str();
+  cmd->add_option("--model", args->model, "the lens model: radial-tangential or fisheye")
+      ->check(CLI::IsMember({"radial-tangential", "fisheye"}))
+      ->capture_default_str();
+  cmd->add_option("--max-views", args->options.max_views, "views used at most, spread over the video")
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "print the summary as JSON");
+  cmd->callback([args] {
+    auto fail = [](const Status& s) { g_exit_code = Fail("calibrate-camera", s); };
+    tracking::CameraCalibrationOptions& o = args->options;
+    o.board.squares_x = args->squares[0], o.board.squares_y = args->squares[1];
+    o.model =
+        args->model == "fisheye" ? tracking::LensModel::kFisheye : tracking::LensModel::kRadialTangential;
+    auto video = tracking::FindSceneVideo(args->video);
+    if (!video.ok()) return fail(video.status());
+    auto reader = tracking::SceneVideoReader::Open(*video);
+    if (!reader.ok()) return fail(reader.status());
+    Result<tracking::CameraCalibration> cal = [&] {
+      ProgressLine progress;
+      progress.Step("finding the board in " + video->video.filename().string(), reader->frame_count());
+      return tracking::CalibrateCamera(
+          *reader, o, [&](std::size_t done, std::size_t total) { progress.Set(done, total); });
+    }();
+    if (!cal.ok()) return fail(cal.status());
+    if (Status s = WriteFileAtomically(args->out, tracking::CameraIntrinsicsYaml(cal->camera)); !s.ok())
+      return fail(s);
+    const tracking::CameraIntrinsics& c = cal->camera;
+    if (args->json) {
+      std::cout << nlohmann::json{{"out", args->out},
+                                  {"frames", cal->frames},
+                                  {"found", cal->found},
+                                  {"views", cal->views},
+                                  {"rms_px", cal->rms_px},
+                                  {"tilt_spread_deg", cal->tilt_spread_deg},
+                                  {"fx", c.fx},
+                                  {"fy", c.fy},
+                                  {"cx", c.cx},
+                                  {"cy", c.cy},
+                                  {"distortion", c.distortion}}
+                       .dump(2)
+                << "\n";
+      return;
+    }
+    std::printf("board       found in %zu of %zu frames; %zu views used, tilted %.0f° apart at most\n",
+                cal->found, cal->frames, cal->views, cal->tilt_spread_deg);
+    std::printf("camera      %d x %d, fx %.2f, fy %.2f, cx %.2f, cy %.2f (%s)\n", c.width, c.height, c.fx,
+                c.fy, c.cx, c.cy, tracking::ToString(c.model));
+    std::printf("fit         %.3f px RMS reprojection%s\n", cal->rms_px,
+                cal->rms_px > 1 ? " (above 1 px: a blurred or bent board, or the wrong lens model?)" : "");
+    std::printf("wrote       %s\n", args->out.c_str());
   });
 }
 

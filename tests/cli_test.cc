@@ -651,6 +651,14 @@ TEST(Cli, TrackMarkersWritesHeadPosesOfTheRenderedWalk) {
   EXPECT_NE(small.out.find("the camera's intrinsics are for 640 x 360 pixels, the video is 1280 x 720"),
             std::string::npos)
       << small.out;
+  // The same video holds no ChArUco board to calibrate the camera from.
+  CliRun board =
+      Regard("calibrate-camera " + (dir / "walk.mkv").string() + " --out " + (dir / "cal.yaml").string());
+  EXPECT_EQ(board.code, 1);
+  EXPECT_NE(board.out.find("0 of 20 frames showed 12 or more of the board's 24 inner corners"),
+            std::string::npos)
+      << board.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "cal.yaml"));
   CliRun none = Regard("track-markers " + (dir / "walk.mkv").string() + " --intrinsics " +
                        (dir / "camera.yaml").string() + " --out " + out);
   EXPECT_EQ(none.code, 1);

@@ -3,6 +3,8 @@
 #include <opencv2/aruco.hpp>
 #include <utility>
 
+#include "aruco.h"
+
 namespace regard::tracking {
 
 namespace {
@@ -35,14 +37,17 @@ const std::vector<std::pair<std::string, cv::aruco::PREDEFINED_DICTIONARY_NAME>>
   return kFamilies;
 }
 
+}  // namespace
+
+namespace internal {
 Result<cv::Ptr<cv::aruco::Dictionary>> DictionaryOf(const std::string& family) {
   for (const auto& [name, dict] : Families())
     if (name == family) return cv::aruco::getPredefinedDictionary(dict);
   return InvalidArgument("unknown marker family '" + family + "' (expected one of " + MarkerFamilyNames() +
                          ")");
 }
-
-}  // namespace
+}  // namespace internal
+using internal::DictionaryOf;
 
 bool IsMarkerFamily(const std::string& family) {
   for (const auto& f : Families())
