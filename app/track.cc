@@ -62,8 +62,11 @@ void PrintSummary(const TrackArgs& a, const tracking::SceneVideo& video, const t
 Status Track(TrackArgs& a) {
   a.options.smooth.enabled = !a.no_smooth;
   REGARD_ASSIGN_OR_RETURN(const tracking::SceneVideo video, tracking::FindSceneVideo(a.recording));
-  REGARD_ASSIGN_OR_RETURN(const tracking::CameraIntrinsics camera,
-                          tracking::ReadCameraIntrinsics(a.intrinsics));
+  if (a.intrinsics.empty() && video.intrinsics_file.empty())
+    return InvalidArgument("give --intrinsics (the recording carries no world.intrinsics or recording.g3)");
+  REGARD_ASSIGN_OR_RETURN(
+      const tracking::CameraIntrinsics camera,
+      tracking::ReadCameraIntrinsics(a.intrinsics.empty() ? video.intrinsics_file : a.intrinsics));
   REGARD_ASSIGN_OR_RETURN(const tracking::MarkerMap map, MapOf(a));
   REGARD_ASSIGN_OR_RETURN(tracking::SceneVideoReader reader, tracking::SceneVideoReader::Open(video));
   std::error_code ec;
@@ -125,9 +128,10 @@ void AddTrackMarkers(CLI::App& app) {
                   "the room's glTF, whose marker_<family>_<id> nodes are the markers");
   cmd->add_option("--markers", args->markers, "a marker map file (YAML) instead of the scene's nodes");
   AddResourceFolders(cmd, &args->load);
-  cmd->add_option("--intrinsics", args->intrinsics,
-                  "the scene camera's intrinsics: regard's YAML or a Tobii Glasses 3 recording.g3")
-      ->required();
+  cmd->add_option(
+      "--intrinsics", args->intrinsics,
+      "the scene camera's intrinsics: regard's YAML, Pupil's world.intrinsics or a Tobii Glasses 3 "
+      "recording.g3 (default: the recording's own, where it has one)");
   cmd->add_option("--out", args->out, "the folder for head_poses.csv and frames.csv")->required();
   cmd->add_option("--family", args->options.family, "the markers' family (e.g. apriltag36h11, aruco4x4_50)")
       ->capture_default_str();

@@ -9,4 +9,4 @@ regard_add_library(NAME tracking
 
 regard_add_test(NAME regard_tracking_tests LABEL tracking
   SOURCES src/calibrate_test.cc src/camera_file_test.cc src/marker_map_test.cc src/pose_test.cc src/scene_video_test.cc src/track_test.cc
-  DEPS regard_tracking regard_scene regard_opencv_tracking)
+  DEPS regard_tracking regard_scene regard_opencv_tracking nlohmann_json::nlohmann_json)

@@ -157,6 +157,13 @@ class Runner {
     if (!video.times_file.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(video.times_file));
     h.Add(data->settings.markers + "\n");
     REGARD_RETURN_IF_ERROR(AddFiles(data->settings.markers_files, &h));
+    // The intrinsics given, else the recording's own (Pupil's world.intrinsics, Tobii's recording.g3).
+    const std::string intrinsics = m.intrinsics.empty() ? video.intrinsics_file : m.intrinsics;
+    if (intrinsics.empty())
+      return InvalidArgument(
+          "head_poses.intrinsics: missing, and the recording carries no world.intrinsics or "
+          "recording.g3");
+    if (m.intrinsics.empty()) REGARD_RETURN_IF_ERROR(h.AddFile(intrinsics));
     if (m.markers.empty()) h.Add("scene " + c_.scene_hash + "\n");  // the map is the scene's nodes
     data->key_markers = h.Hex();
     const fs::path poses = dir / "head_poses.csv", frames = dir / "tracking.csv";
@@ -176,7 +183,7 @@ class Runner {
       return OkStatus();
     }
     REGARD_ASSIGN_OR_RETURN(const tracking::CameraIntrinsics camera,
-                            tracking::ReadCameraIntrinsics(m.intrinsics));
+                            tracking::ReadCameraIntrinsics(intrinsics));
     tracking::MarkerMap map;
     if (!m.markers.empty()) {
       REGARD_ASSIGN_OR_RETURN(map, tracking::ReadMarkerMap(m.markers));

@@ -575,7 +575,7 @@ void ReadMarkerHeadPoses(const YAML::Node& h, const std::string& key, const std:
   if (from != "markers") return c.Error(h["from"], key + ".from", "expected markers, got '" + from + "'");
   MarkerHeadPoses m = out->value_or(MarkerHeadPoses{});
   c.FilePath(h, key, "video", dir, &m.video, false, true);
-  c.FilePath(h, key, "intrinsics", dir, &m.intrinsics, m.intrinsics.empty());
+  c.FilePath(h, key, "intrinsics", dir, &m.intrinsics);
   c.FilePath(h, key, "markers", dir, &m.markers);
   if (c.Text(h, key, "family", &m.options.family) && !tracking::IsMarkerFamily(m.options.family))
     c.Error(

@@ -497,8 +497,7 @@ participants:
   const std::string path = (dir / "bad.yaml").string();
   ExpectLinesStartWith(bad.status().message(),
                        {path + ":5:24: participants[0].head_poses.from: expected markers, got 'mocap'",
-                        path + ":8:17: participants[1].head_poses.intrinsics: missing (required)",
-                        path + ":8:33: participants[1].head_poses.familly: unknown key",
+                                         path + ":8:33: participants[1].head_poses.familly: unknown key",
                         path + ":11:17: participants[2].head_fixed: give head_poses or head_fixed, not both",
                         path + ":12:66: participants[2].head_poses.family: unknown family 'qr'"});
 }

@@ -1,5 +1,5 @@
-// Camera intrinsics files (camera.h, ReadCameraIntrinsics): regard's YAML and Tobii Glasses 3's
-// recording.g3.
+// Camera intrinsics files (camera.h, ReadCameraIntrinsics): regard's YAML, Pupil Core's
+// world.intrinsics and Tobii Glasses 3's recording.g3.
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -118,10 +118,64 @@ Result<CameraIntrinsics> FromG3(const std::string& path, const std::string& text
   return c;
 }
 
+// A list of numbers, flattened one level (Pupil writes [[k1, k2, ...]] and rows of the matrix).
+bool Numbers(const nlohmann::json& j, std::vector<double>* out) {
+  if (!j.is_array()) return false;
+  for (const auto& v : j) {
+    if (v.is_array()) {
+      if (!Numbers(v, out)) return false;
+    } else if (v.is_number()) {
+      out->push_back(v.get<double>());
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Pupil Core's world.intrinsics (msgpack): {"version": 1, "(w, h)": {"camera_matrix": 3 × 3,
+// "dist_coefs": [[...]], "resolution": [w, h], "cam_type": "radial" or "fisheye"}}; one camera
+// resolution in the file.
+Result<CameraIntrinsics> FromPupil(const std::string& path, const std::string& bytes) {
+  const nlohmann::json root = nlohmann::json::from_msgpack(bytes, true, false);
+  if (root.is_discarded() || !root.is_object())
+    return ParseError(path + ": not a msgpack map (Pupil's world.intrinsics)");
+  const nlohmann::json* cam = nullptr;
+  std::size_t found = 0;
+  for (const auto& [key, value] : root.items())
+    if (!key.empty() && key.front() == '(' && value.is_object()) cam = &value, ++found;
+  if (found != 1)
+    return ParseError(path + ": " + std::to_string(found) +
+                      " cameras (keys \"(width, height)\"); expected the scene camera's one");
+  std::vector<double> k, d, res;
+  if (!cam->contains("camera_matrix") || !Numbers((*cam)["camera_matrix"], &k) || k.size() != 9)
+    return ParseError(path + ": camera_matrix: expected 3 rows of 3 numbers");
+  if (!cam->contains("dist_coefs") || !Numbers((*cam)["dist_coefs"], &d))
+    return ParseError(path + ": dist_coefs: expected a list of numbers");
+  if (!cam->contains("resolution") || !Numbers((*cam)["resolution"], &res) || res.size() != 2 ||
+      !(res[0] >= 1 && res[0] <= 1e5 && res[1] >= 1 && res[1] <= 1e5))
+    return ParseError(path + ": resolution: expected [width, height]");
+  CameraIntrinsics c;
+  c.width = static_cast<int>(res[0]), c.height = static_cast<int>(res[1]);
+  c.fx = k[0], c.cx = k[2], c.fy = k[4], c.cy = k[5];
+  const std::string type = cam->value("cam_type", std::string("radial"));
+  if (type == "fisheye")
+    c.model = LensModel::kFisheye;
+  else if (type != "radial")
+    return ParseError(path + ": cam_type: expected radial or fisheye, got '" + Excerpt(type) + "'");
+  c.distortion = d;
+  REGARD_RETURN_IF_ERROR(Checked(path, &c));
+  return c;
+}
+
 }  // namespace
 
 Result<CameraIntrinsics> ReadCameraIntrinsics(const std::string& path) {
   REGARD_ASSIGN_OR_RETURN(const std::string text, ReadWholeFile(path, kMaxBytes));
+  // A msgpack map (fixmap, map 16, map 32) is Pupil's; YAML and JSON begin with text.
+  const auto first_byte = text.empty() ? 0 : static_cast<unsigned char>(text[0]);
+  if ((first_byte >= 0x80 && first_byte <= 0x8f) || first_byte == 0xde || first_byte == 0xdf)
+    return FromPupil(path, text);
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && text[first] == '{' && text.find("\"scenecamera\"") != std::string::npos)
     return FromG3(path, text);

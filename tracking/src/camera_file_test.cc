@@ -2,6 +2,8 @@
 // and what is refused.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "regard/testing/support.h"
 #include "regard/tracking/camera.h"
 
@@ -71,6 +73,42 @@ TEST(CameraFile, TobiiGlasses3RecordingCarriesTheSceneCamera) {
       << Error(path);
   regard::testing::WriteFile(path, R"({"scenecamera": {"file": "scenevideo.mp4"}})");
   EXPECT_NE(Error(path).find("scenecamera.camera-calibration: missing"), std::string::npos) << Error(path);
+}
+
+// Pupil Core's world.intrinsics as Pupil writes it (msgpack; its numbers nested in lists).
+TEST(CameraFile, PupilCoreWorldIntrinsicsMsgpack) {
+  const auto dir = regard::testing::TempDir();
+  const std::string path = (dir / "world.intrinsics").string();
+  const auto write = [&](const nlohmann::json& j) {
+    const std::vector<std::uint8_t> bytes = nlohmann::json::to_msgpack(j);
+    regard::testing::WriteFile(path, std::string(bytes.begin(), bytes.end()));
+  };
+  nlohmann::json cam = {{"camera_matrix", {{794.37, 0.0, 633.08}, {0.0, 793.86, 397.36}, {0.0, 0.0, 1.0}}},
+                        {"dist_coefs", {{-0.3758, 0.1885, 0.0004, -0.0001, -0.0475}}},
+                        {"resolution", {1280, 720}},
+                        {"cam_type", "radial"}};
+  write({{"version", 1}, {"(1280, 720)", cam}});
+  auto c = ReadCameraIntrinsics(path);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->width, 1280);
+  EXPECT_EQ(c->fx, 794.37);
+  EXPECT_EQ(c->fy, 793.86);
+  EXPECT_EQ(c->cx, 633.08);
+  EXPECT_EQ(c->cy, 397.36);
+  EXPECT_EQ(c->distortion, (std::vector<double>{-0.3758, 0.1885, 0.0004, -0.0001, -0.0475}));
+  cam["cam_type"] = "fisheye";
+  cam["dist_coefs"] = {{0.1, -0.02, 0.003, -0.0004}};
+  write({{"version", 1}, {"(1280, 720)", cam}});
+  ASSERT_TRUE(ReadCameraIntrinsics(path).ok());
+  EXPECT_EQ(ReadCameraIntrinsics(path)->model, LensModel::kFisheye);
+  cam["camera_matrix"] = {{794.37, 0.0}, {0.0, 793.86}};
+  write({{"version", 1}, {"(1280, 720)", cam}});
+  EXPECT_NE(Error(path).find("camera_matrix: expected 3 rows of 3 numbers"), std::string::npos)
+      << Error(path);
+  write({{"version", 1}, {"(1280, 720)", cam}, {"(1920, 1080)", cam}});
+  EXPECT_NE(Error(path).find("2 cameras"), std::string::npos) << Error(path);
+  regard::testing::WriteFile(path, std::string("\x82\xa1x", 3));  // a msgpack map cut short
+  EXPECT_NE(Error(path).find("not a msgpack map"), std::string::npos) << Error(path);
 }
 
 }  // namespace

@@ -152,6 +152,7 @@ Result<SceneVideo> FindInFolder(const fs::path& dir, bool* recognized) {
   *recognized = true;
   if (IsFile(dir / "world.mp4") && IsFile(dir / "world_timestamps.npy")) {
     v.video = dir / "world.mp4", v.layout = SceneVideoLayout::kPupilCore;
+    if (IsFile(dir / "world.intrinsics")) v.intrinsics_file = (dir / "world.intrinsics").string();
     return WithTimes(std::move(v), dir / "world_timestamps.npy", ReadNpySeconds);
   }
   for (const auto& [name, layout] : {std::pair{"PI world v1 ps1", SceneVideoLayout::kPupilInvisible},
@@ -174,6 +175,7 @@ Result<SceneVideo> FindInFolder(const fs::path& dir, bool* recognized) {
   }
   if (IsFile(dir / "scenevideo.mp4")) {
     v.video = dir / "scenevideo.mp4", v.layout = SceneVideoLayout::kTobiiGlasses3;
+    if (IsFile(dir / "recording.g3")) v.intrinsics_file = (dir / "recording.g3").string();
     return v;  // gazedata.gz's seconds are the video's
   }
   // Tobii Pro Glasses 2: the segment folder, or the recording folder with segments/1.

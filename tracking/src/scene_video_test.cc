@@ -112,6 +112,9 @@ TEST(SceneVideo, PupilCoreFramesTakeWorldTimestampsOnPupilsClock) {
   ASSERT_TRUE(v.ok()) << v.status().message();
   EXPECT_EQ(v->layout, SceneVideoLayout::kPupilCore);
   EXPECT_EQ(v->video, dir / "world.mp4");
+  EXPECT_EQ(v->intrinsics_file, "");
+  regard::testing::WriteFile(dir / "world.intrinsics", "x");
+  EXPECT_EQ(FindSceneVideo(dir)->intrinsics_file, (dir / "world.intrinsics").string());
   // The video file named directly keeps its folder's times.
   auto by_file = FindSceneVideo(dir / "world.mp4");
   ASSERT_TRUE(by_file.ok());
@@ -195,6 +198,8 @@ TEST(SceneVideo, TobiiGlasses3FramesKeepTheVideosOwnSeconds) {
   auto v = FindSceneVideo(dir);
   ASSERT_TRUE(v.ok()) << v.status().message();
   EXPECT_EQ(v->layout, SceneVideoLayout::kTobiiGlasses3);
+  regard::testing::WriteFile(dir / "recording.g3", "{}");
+  EXPECT_EQ(FindSceneVideo(dir)->intrinsics_file, (dir / "recording.g3").string());
   const Read r = ReadAll(*v);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
   ASSERT_EQ(r.times.size(), 4u);

@@ -47,7 +47,7 @@ struct Pipeline {
 // `head_poses: {from: markers, ...}`): regard track-markers' work as a stage of the run, cached.
 struct MarkerHeadPoses {
   std::string video;       // the scene video or recording folder (resolved); default: the recording
-  std::string intrinsics;  // the scene camera's intrinsics (tracking/camera.h; resolved), required
+  std::string intrinsics;  // the scene camera's intrinsics (tracking/camera.h; resolved); default: the recording's
   std::string markers;     // a marker map file (resolved); empty: the scene's marker_<family>_<id> nodes
   tracking::TrackOptions options;  // family, max_rms_px, smoothing and its accelerations
 };

@@ -31,6 +31,8 @@ struct CameraIntrinsics {
 // A camera's intrinsics from a file, by its content:
 //  - regard's YAML: `width`, `height`, `fx`, `fy`, `cx`, `cy` (pixels), `model` (radial-tangential,
 //    the default, or fisheye) and `distortion` (the model's coefficients in OpenCV's order);
+//  - Pupil Core's world.intrinsics (msgpack): its one camera's camera_matrix, dist_coefs, resolution
+//    and cam_type (radial or fisheye);
 //  - Tobii Pro Glasses 3's recording.g3 (JSON): scenecamera.camera-calibration's focal-length,
 //    principal-point, radial-distortion (k1 k2 k3), tangential-distortion (p1 p2) and resolution.
 // Errors name the file, the line where there is one, the key and what was expected.

@@ -59,6 +59,9 @@ struct SceneVideo {
   // where the frames' own timestamps are used, through `clock`.
   std::vector<Timestamp> frame_times;
   VideoClock clock;
+  // The scene camera's intrinsics where the recording carries them (Pupil Core's world.intrinsics,
+  // Tobii Glasses 3's recording.g3; camera.h reads both); "" where it does not.
+  std::string intrinsics_file;
 };
 
 // The scene video of the recording at `path`: a recording folder (or export folder) of one of the
