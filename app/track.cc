@@ -19,7 +19,7 @@ namespace regard::app {
 namespace {
 
 struct TrackArgs {
-  std::string recording, scene, markers, intrinsics, out;
+  std::string recording, scene, markers, intrinsics, out, overlay;
   scene::LoadOptions load;
   tracking::TrackOptions options;
   bool no_smooth = false, json = false;
@@ -87,6 +87,12 @@ Status Track(TrackArgs& a) {
   const std::filesystem::path out(a.out);
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(out / "head_poses.csv", tracking::HeadPoseFileText(frames)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(out / "frames.csv", tracking::FramesCsvText(frames)));
+  if (!a.overlay.empty()) {
+    ProgressLine progress;
+    progress.Step("writing the overlay " + a.overlay);
+    REGARD_RETURN_IF_ERROR(
+        tracking::WriteOverlayVideo(video, frames, map, a.options.family, camera, a.overlay));
+  }
   if (a.json) {
     const nlohmann::json j = {{"video", video.video.string()},
                               {"layout", tracking::ToString(video.layout)},
@@ -138,6 +144,10 @@ void AddTrackMarkers(CLI::App& app) {
   cmd->add_option("--max-rms-px", args->options.pose.max_rms_px,
                   "a pose whose corners fit worse than this (pixels RMS) is rejected")
       ->capture_default_str();
+  cmd->add_option(
+      "--overlay", args->overlay,
+      "also write the video with the markers found (green), the map's corners reprojected through each "
+      "pose (red) and each frame's status, for checking by eye (.mkv, .mp4 or .avi)");
   cmd->add_flag("--no-smooth", args->no_smooth, "each frame's own pose, without the smoother over the track");
   cmd->add_option("--acceleration", args->options.smooth.acceleration_m_s2,
                   "the smoother's head acceleration, one sigma (m/s²)")

@@ -624,9 +624,10 @@ TEST(Cli, TrackMarkersWritesHeadPosesOfTheRenderedWalk) {
   const std::string out = (dir / "out").string();
   CliRun run = Regard("track-markers " + (dir / "walk.mkv").string() + " --markers " +
                       (dir / "markers.yaml").string() + " --intrinsics " + (dir / "camera.yaml").string() +
-                      " --out " + out);
+                      " --out " + out + " --overlay " + (dir / "overlay.mp4").string());
   ASSERT_EQ(run.code, 0) << run.out;
   EXPECT_NE(run.out.find("poses       20 ok (100.0%; 20 smoothed"), std::string::npos) << run.out;
+  EXPECT_GT(std::filesystem::file_size(dir / "overlay.mp4"), 10000u);
   auto poses = regard::scene::ReadPoseFile(out + "/head_poses.csv", {});
   ASSERT_TRUE(poses.ok()) << poses.status().message();
   ASSERT_EQ(poses->count("head"), 1u);

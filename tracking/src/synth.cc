@@ -5,6 +5,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "regard/tracking/markers.h"
+#include "video_codec.h"
 
 namespace regard::tracking {
 
@@ -54,16 +55,7 @@ std::vector<std::uint8_t> RenderMarkers(const MarkerMap& map, const CameraIntrin
 
 Status WriteMarkerVideo(const std::string& path, const MarkerMap& map, const CameraIntrinsics& camera,
                         const std::vector<Rigid3d>& world_from_camera, double fps) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  int fourcc = 0;
-  if (ext == ".mkv")
-    fourcc = cv::VideoWriter::fourcc('F', 'F', 'V', '1');
-  else if (ext == ".mp4")
-    fourcc = cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-  else if (ext == ".avi")
-    fourcc = cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  else
-    return InvalidArgument(path + ": expected a .mkv, .mp4 or .avi file name (it picks the codec)");
+  REGARD_ASSIGN_OR_RETURN(const int fourcc, internal::FourccFor(path));
   if (!(fps > 0)) return InvalidArgument(path + ": frames per second must be > 0");
   cv::VideoWriter out(path, cv::CAP_FFMPEG, fourcc, fps, cv::Size(camera.width, camera.height), false);
   if (!out.isOpened()) return IoError(path + ": FFmpeg cannot write this video");

@@ -233,6 +233,42 @@ TEST(TrackMarkers, TheSmootherIsNeverWorseThanEachFrameAlone) {
   EXPECT_EQ(raw_errors.mm, single.mm);
 }
 
+// The overlay for checking by eye: the map's corners reprojected through each ok frame's pose are
+// red crosses on the frame, frames without markers are left as they were.
+TEST(TrackMarkers, TheOverlayDrawsEachPosedFramesReprojectedCorners) {
+  const Tracked t = TrackTheWalk({});
+  ASSERT_FALSE(t.frames.empty());
+  const fs::path path = regard::testing::TempDir() / "overlay.mkv";
+  const MarkerMap map = *MarkerMapFromScene(MarkerRoomAround());
+  const CameraIntrinsics cam = Hd720();
+  ASSERT_TRUE(
+      WriteOverlayVideo(*FindSceneVideo(TheWalk().video), t.frames, map, "apriltag36h11", cam, path.string())
+          .ok());
+  cv::VideoCapture in(path.string(), cv::CAP_FFMPEG);
+  cv::Mat bgr;
+  std::size_t frame = 0, crosses = 0, red = 0;
+  while (in.read(bgr)) {
+    const TrackedFrame& f = t.frames[frame++];
+    if (f.pose.status != PoseStatus::kOk || frame % 10 != 1) continue;
+    const Rigid3d camera_from_world = f.pose.world_from_camera.Inverse();
+    for (const Marker& m : map.markers)
+      for (const Vec3d& c : m.corners) {
+        const Vec3d q = camera_from_world * c;
+        const Vec2d px = q.z > 0.05 ? Project(cam, q) : Vec2d(-1);
+        if (px.x < 40 || px.y < 40 || px.x > cam.width - 2 || px.y > cam.height - 2) continue;
+        const cv::Vec3b v = bgr.at<cv::Vec3b>(static_cast<int>(px.y + 0.5), static_cast<int>(px.x + 0.5));
+        ++crosses;
+        red += v[2] > 200 && v[1] < 100 && v[0] < 100;
+      }
+  }
+  EXPECT_EQ(frame, t.frames.size());
+  EXPECT_GT(crosses, 100u);
+  EXPECT_EQ(red, crosses);
+  EXPECT_FALSE(WriteOverlayVideo(*FindSceneVideo(TheWalk().video), t.frames, map, "apriltag36h11", cam,
+                                 (regard::testing::TempDir() / "overlay.gif").string())
+                   .ok());
+}
+
 // A single marker's two mirror poses: the one whose rotation is near the nearest ok frame's is taken,
 // where the other is clearly further; too close to call, or too far in time, it stays ambiguous.
 TEST(TrackMarkers, AmbiguousFramesTakeTheMirrorPoseTheirNeighbourAgreesWith) {

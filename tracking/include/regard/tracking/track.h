@@ -94,6 +94,13 @@ Result<std::size_t> SmoothTrack(std::vector<TrackedFrame>* frames, const MarkerM
 // (camera.h's HeadFromCamera), at the frames' times.
 std::vector<PoseSample> HeadPoses(const std::vector<TrackedFrame>& frames);
 
+// A video for checking the track by eye: each frame of `video` with the markers found (green
+// outlines, their ids) and the map's corners reprojected through the frame's pose (red crosses;
+// on a good pose they sit on the green corners), and a line of the frame's status, markers and RMS.
+// The file's extension picks the codec as WriteMarkerVideo's (synth.h): .mkv, .mp4 or .avi.
+Status WriteOverlayVideo(const SceneVideo& video, const std::vector<TrackedFrame>& frames, const MarkerMap& map,
+                         const std::string& family, const CameraIntrinsics& camera, const std::string& path);
+
 // The ok frames' head poses as a pose file (scene/poses.h: `time_ns,node,px,py,pz,qx,qy,qz,qw`,
 // the node "head"), which `regard gaze --head-poses` and a study's head_poses read.
 std::string HeadPoseFileText(const std::vector<TrackedFrame>& frames);
