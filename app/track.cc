@@ -123,8 +123,8 @@ void AddTrackMarkers(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = app.add_subcommand(
       "track-markers",
-      "The head pose of a mobile eye tracker from the printed markers its scene camera saw (a pose file for "
-      "regard gaze --head-poses)");
+      "The head pose of a mobile eye tracker from the printed markers its scene camera saw (the pose file "
+      "regard gaze reads as its head poses)");
   cmd->add_option(
          "RECORDING", args->recording,
          "the recording folder (Pupil Core, Invisible, Neon, a Pupil Cloud export, Tobii Glasses 2 or 3) "

@@ -1,5 +1,5 @@
 // Everything the command line can do, a study file can do: every option of regard events, gaze,
-// calibrate and bake has a study-file key (or a reason the run sets it itself). Each key is read,
+// calibrate, bake and track-markers has a study-file key (or a reason the run sets it itself). Each key is read,
 // reaches the run's cache keys (a changed setting reruns what depends on it), and is documented in
 // docs/study-file.md. An option added to a command without a key fails here.
 #include <gtest/gtest.h>
@@ -120,6 +120,23 @@ std::vector<Row> Table() {
   rows.push_back({"bake", "--out", "", "the run writes participants/<id>/attention/, subgroups/ and comparisons/"});
   rows.push_back({"bake", "--json", "", "regard run --json, and run.json"});
   rows.push_back({"bake", "--help", "", "not a setting"});
+
+  // track-markers: head_poses: {from: markers, ...}
+  const std::string hp = "participants[].head_poses";
+  rows.push_back({"track-markers", "--scene", "scene.file", "other.glb", false});
+  rows.push_back({"track-markers", "--resource-folder", "scene.resources", "res", false});
+  rows.push_back({"track-markers", "--markers", hp, "{from: markers, markers: map.yaml}"});
+  rows.push_back({"track-markers", "--intrinsics", hp, "{from: markers, intrinsics: cal.json}"});
+  rows.push_back({"track-markers", "--family", hp, "{from: markers, family: aruco4x4_50}"});
+  rows.push_back({"track-markers", "--max-rms-px", hp, "{from: markers, max_rms_px: 1}"});
+  rows.push_back({"track-markers", "--no-smooth", hp, "{from: markers, smooth: false}"});
+  rows.push_back({"track-markers", "--acceleration", hp, "{from: markers, acceleration_m_s2: 3}"});
+  rows.push_back({"track-markers", "--angular-acceleration", hp, "{from: markers, angular_acceleration_deg_s2: 300}"});
+  rows.push_back({"track-markers", "--threads", "", "regard run --jobs shares the cores"});
+  rows.push_back({"track-markers", "--overlay", "", "a video for checking by eye, not a result: regard track-markers"});
+  rows.push_back({"track-markers", "--out", "", "the run writes participants/<id>/head_poses.csv and tracking.csv"});
+  rows.push_back({"track-markers", "--json", "", "regard run --json, and run.json"});
+  rows.push_back({"track-markers", "--help", "", "not a setting"});
   return rows;
 }
 
@@ -161,8 +178,8 @@ participants:
 // Every stage setting of the study's participant, as one text.
 std::string Fingerprint(const regard::studies::Study& s) {
   const regard::studies::StageSettings st = regard::studies::SettingsOf(s, 0);
-  std::string f = st.events + "|" + st.gaze + "|" + st.bake + "|" + st.summary;
-  for (const auto& files : {st.events_files, st.gaze_files})
+  std::string f = st.markers + "|" + st.events + "|" + st.gaze + "|" + st.bake + "|" + st.summary;
+  for (const auto& files : {st.markers_files, st.events_files, st.gaze_files})
     for (const std::string& x : files) f += "|" + x;
   return f;
 }
@@ -177,7 +194,7 @@ regard::Result<regard::studies::Study> With(const fs::path& dir, const std::stri
 
 TEST(StudyOptions, EveryOptionOfTheCommandsHasAStudyKey) {
   const std::vector<Row> table = Table();
-  for (const std::string command : {"events", "gaze", "calibrate", "bake"}) {
+  for (const std::string command : {"events", "gaze", "calibrate", "bake", "track-markers"}) {
     const std::set<std::string> options = Options(command);
     ASSERT_GT(options.size(), 5u) << command;
     for (const std::string& o : options) {
@@ -211,7 +228,7 @@ TEST(StudyOptions, EveryKeyIsReadReachesTheCacheKeysAndIsDocumented) {
   ASSERT_GT(doc_rows.size(), 10u);
   std::set<std::string> seen;
   for (const Row& r : Table()) {
-    if (r.key.empty() || !seen.insert(r.key).second) continue;
+    if (r.key.empty() || !seen.insert(r.key + "=" + r.value).second) continue;
     SCOPED_TRACE(r.key + ": " + r.value);
     auto s = With(dir, r.key, r.value);
     ASSERT_TRUE(s.ok()) << s.status().ToString();
