@@ -1,6 +1,7 @@
 # libFuzzer targets, one per untrusted input (REGARD_FUZZ=ON, built with clang: ./dev fuzz).
 foreach(pair "recording_fuzz|regard_ingest" "gltf_fuzz|regard_scene" "study_fuzz|regard_studies"
-        "events_tsv_fuzz|regard_core" "marker_map_fuzz|regard_tracking")
+        "events_tsv_fuzz|regard_core" "marker_map_fuzz|regard_tracking"
+        "scene_camera_fuzz|regard_tracking")
   string(REPLACE "|" ";" parts "${pair}")
   list(GET parts 0 name)
   list(GET parts 1 lib)

@@ -49,7 +49,7 @@ fi
 
 mkdir -p "$build/findings"
 status=0
-for target in recording_fuzz gltf_fuzz study_fuzz events_tsv_fuzz marker_map_fuzz; do
+for target in recording_fuzz gltf_fuzz study_fuzz events_tsv_fuzz marker_map_fuzz scene_camera_fuzz; do
   mkdir -p "$build/corpus/$target" "$build/seeds/$target"
   if [ -n "${REGARD_FUZZ_RUNS:-}" ]; then
     echo "== $target: $REGARD_FUZZ_RUNS inputs from seed 1"

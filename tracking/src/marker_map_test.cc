@@ -149,5 +149,53 @@ TEST(MarkerMap, ABadFileIsNamedWithItsLineAndKey) {
   EXPECT_FALSE(ReadMarkerMap((testing::TempDir() / "absent.yaml").string()).ok());
 }
 
+// The same markers from CSV, by centre or by corners; bad rows are named by line and column.
+TEST(MarkerMap, ACsvFileByCentreOrByCorners) {
+  const auto dir = regard::testing::TempDir();
+  const std::string path = (dir / "markers.csv").string();
+  regard::testing::WriteFile(path,
+                             "family,id,cx,cy,cz,nx,ny,nz,ux,uy,uz,side_m\n"
+                             "apriltag36h11,3,0,1.3,-3.5,0,0,1,0,1,0,0.15\n"
+                             "apriltag36h11,6,-1.5,1.6,-2,1,0,0,0,1,0,0.15\n");
+  auto map = ReadMarkerMap(path);
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  ASSERT_EQ(map->markers.size(), 2u);
+  ExpectNear(map->Find("apriltag36h11", 3)->corners[0], Vec3d(-0.075, 1.375, -3.5), 1e-12);
+  ExpectNear(map->Find("apriltag36h11", 6)->corners[1], Vec3d(-1.5, 1.675, -2.075), 1e-12);
+  regard::testing::WriteFile(path,
+                             "family,id,tl_x,tl_y,tl_z,tr_x,tr_y,tr_z,br_x,br_y,br_z,bl_x,bl_y,bl_z\n"
+                             "aruco4x4_50,1,-0.9,1.4,-3.5,-0.7,1.4,-3.5,-0.7,1.2,-3.5,-0.9,1.2,-3.5\n");
+  map = ReadMarkerMap(path);
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  EXPECT_NEAR(map->markers[0].side_m, 0.2, 1e-12);
+  const auto error = [&](const std::string& text) {
+    regard::testing::WriteFile(path, text);
+    auto m = ReadMarkerMap(path);
+    return m.ok() ? std::string() : m.status().message();
+  };
+  const std::string head = "family,id,cx,cy,cz,nx,ny,nz,ux,uy,uz,side_m\n";
+  EXPECT_NE(
+      error(head +
+            "apriltag36h11,3,0,1.3,-3.5,0,0,1,0,1,0,0.15\napriltag36h11,3,0,1.9,-3.5,0,0,1,0,1,0,0.15\n")
+          .find("markers.csv:3: marker apriltag36h11 3 is listed twice"),
+      std::string::npos);
+  EXPECT_NE(error(head + "apriltag36h11,3,0,1.3,-3.5,0,0,1,0,1,0.3,0.15\n")
+                .find("markers.csv:2: up: must be at right angles"),
+            std::string::npos);
+  EXPECT_NE(error(head + "apriltag36h11,3,0,1.3,-3.5,0,0,1,0,1,0,wide\n")
+                .find("markers.csv:2: side_m: expected a number, got 'wide'"),
+            std::string::npos);
+  EXPECT_NE(error(head + "qr,3,0,1.3,-3.5,0,0,1,0,1,0,0.15\n").find("markers.csv:2: family: unknown 'qr'"),
+            std::string::npos);
+  EXPECT_NE(error(head + "apriltag36h11,3,0,1.3\n").find("markers.csv:2: 4 columns, the header has 12"),
+            std::string::npos);
+  EXPECT_NE(error("id,x,y,z\n1,0,0,0\n").find("markers.csv:1: expected the header family,id,cx"),
+            std::string::npos);
+  EXPECT_NE(error("family,id,tl_x,tl_y,tl_z,tr_x,tr_y,tr_z,br_x,br_y,br_z,bl_x,bl_y,bl_z\n"
+                  "aruco4x4_50,1,-0.9,1.4,-3.5,-0.6,1.4,-3.5,-0.7,1.2,-3.5,-0.9,1.2,-3.5\n")
+                .find("markers.csv:2: corners: the four sides differ"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace regard::tracking

@@ -48,9 +48,12 @@ Result<MarkerMap> MarkerMapFromScene(const scene::Scene& scene);
 //     - family: apriltag36h11
 //       id: 4
 //       corners: [[-0.9, 1.4, -3.5], [-0.7, 1.4, -3.5], [-0.7, 1.2, -3.5], [-0.9, 1.2, -3.5]]
-// Errors name the file, the line and the key: an unknown key (with the nearest known one), an
-// unknown family, a marker listed twice, corners that are not a square (sides and diagonals within
-// 2 %, flat), a normal and up not at right angles (within about 1°).
+// Or, for a file whose name ends in .csv, a marker a row under one of two headers:
+//   family,id,cx,cy,cz,nx,ny,nz,ux,uy,uz,side_m          (centre, normal, up, side)
+//   family,id,tl_x,tl_y,tl_z,tr_x,...,bl_z                (the four corners, as above)
+// Errors name the file, the line and the key (or column): an unknown key (with the nearest known
+// one), an unknown family, a marker listed twice, corners that are not a square (sides and
+// diagonals within 2 %, flat), a normal and up not at right angles (within about 1°).
 Result<MarkerMap> ReadMarkerMap(const std::string& path);
 
 }  // namespace regard::tracking
