@@ -163,10 +163,8 @@ Tracked TrackTheWalk(const TrackOptions& options) {
 
 // Every frame with a marker wholly in view gets a pose; those without any stay without; the head
 // poses are the ok frames' at the video's times.
-TEST(TrackMarkers, AWalkWithFastTurnsPosesEveryFrameWithMarkersAndInventsNone) {
+void PosesEveryFrameWithMarkersAndInventsNone(const Tracked& t) {
   const Walk& walk = TheWalk();
-  ASSERT_GT(walk.frames, 0) << "FFmpeg could not write " << walk.video;
-  const Tracked t = TrackTheWalk({});
   ASSERT_EQ(t.frames.size(), static_cast<std::size_t>(walk.frames));
   EXPECT_EQ(t.last_progress, t.frames.size());
   const CameraIntrinsics cam = Hd720();
@@ -203,9 +201,7 @@ TEST(TrackMarkers, AWalkWithFastTurnsPosesEveryFrameWithMarkersAndInventsNone) {
 // The smoother against each frame's own solvePnP, side by side on the same frames: it must earn its
 // place. Frames with a single marker 1.5–2 m away are the weak ones (a 15 cm square fixes the
 // distance poorly); with three markers or more in view the pose is within a few millimetres.
-TEST(TrackMarkers, TheSmootherIsNeverWorseThanEachFrameAlone) {
-  const Tracked t = TrackTheWalk({});
-  ASSERT_FALSE(t.frames.empty());
+void TheSmootherIsNeverWorseThanEachFrameAlone(const Tracked& t) {
   const Errors smooth = ErrorsOf(t.frames, false), single = ErrorsOf(t.frames, true);
   const Errors smooth3 = ErrorsOf(t.frames, false, 3), single3 = ErrorsOf(t.frames, true, 3);
   Print("each frame alone", single);
@@ -235,9 +231,7 @@ TEST(TrackMarkers, TheSmootherIsNeverWorseThanEachFrameAlone) {
 
 // The overlay for checking by eye: the map's corners reprojected through each ok frame's pose are
 // red crosses on the frame, frames without markers are left as they were.
-TEST(TrackMarkers, TheOverlayDrawsEachPosedFramesReprojectedCorners) {
-  const Tracked t = TrackTheWalk({});
-  ASSERT_FALSE(t.frames.empty());
+void TheOverlayDrawsEachPosedFramesReprojectedCorners(const Tracked& t) {
   const fs::path path = regard::testing::TempDir() / "overlay.mkv";
   const MarkerMap map = *MarkerMapFromScene(MarkerRoomAround());
   const CameraIntrinsics cam = Hd720();
@@ -267,6 +261,26 @@ TEST(TrackMarkers, TheOverlayDrawsEachPosedFramesReprojectedCorners) {
   EXPECT_FALSE(WriteOverlayVideo(*FindSceneVideo(TheWalk().video), t.frames, map, "apriltag36h11", cam,
                                  (regard::testing::TempDir() / "overlay.gif").string())
                    .ok());
+}
+
+// The walk is rendered and tracked once for these (each test is a process of its own under ctest).
+TEST(TrackMarkers, AWalkWithFastTurnsAndAStretchWithoutMarkers) {
+  const Walk& walk = TheWalk();
+  ASSERT_GT(walk.frames, 0) << "FFmpeg could not write " << walk.video;
+  const Tracked t = TrackTheWalk({});
+  ASSERT_EQ(t.frames.size(), static_cast<std::size_t>(walk.frames));
+  {
+    SCOPED_TRACE("every frame with markers posed, none invented");
+    PosesEveryFrameWithMarkersAndInventsNone(t);
+  }
+  {
+    SCOPED_TRACE("the smoother against each frame alone");
+    TheSmootherIsNeverWorseThanEachFrameAlone(t);
+  }
+  {
+    SCOPED_TRACE("the overlay");
+    TheOverlayDrawsEachPosedFramesReprojectedCorners(t);
+  }
 }
 
 // A single marker's two mirror poses: the one whose rotation is near the nearest ok frame's is taken,
