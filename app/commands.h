@@ -59,5 +59,6 @@ void AddView(CLI::App& app);
 void AddSimulateStudy(CLI::App& app);
 void AddTrackMarkers(CLI::App& app);
 void AddCalibrateCamera(CLI::App& app);
+void AddMapMarkers(CLI::App& app);
 
 }  // namespace regard::app

@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
   regard::app::AddRegister(app);
   regard::app::AddTrackMarkers(app);
   regard::app::AddCalibrateCamera(app);
+  regard::app::AddMapMarkers(app);
   regard::app::AddGaze(app);
   regard::app::AddCalibrate(app);
   regard::app::AddBake(app);

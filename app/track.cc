@@ -14,6 +14,7 @@
 #include "regard/core/files.h"
 #include "regard/scene/scene.h"
 #include "regard/tracking/calibrate.h"
+#include "regard/tracking/map_builder.h"
 
 namespace regard::app {
 namespace {
@@ -160,6 +161,62 @@ void AddTrackMarkers(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print the summary as JSON");
   cmd->callback([args] {
     if (Status s = Track(*args); !s.ok()) g_exit_code = Fail("track-markers", s);
+  });
+}
+
+void AddMapMarkers(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  auto build = std::make_shared<tracking::MapBuildOptions>();
+  CLI::App* cmd = app.add_subcommand("map-markers",
+                                     "A marker map from a scene video: the markers nobody measured placed by "
+                                     "a bundle adjustment against three "
+                                     "or more known ones (the markers file of track-markers)");
+  cmd->add_option("RECORDING", args->recording, "the recording folder or its scene video")->required();
+  cmd->add_option("--scene", args->scene,
+                  "the room's glTF, whose marker_<family>_<id> nodes are the known markers");
+  cmd->add_option("--markers", args->markers, "the known markers as a marker map file instead");
+  AddResourceFolders(cmd, &args->load);
+  cmd->add_option("--intrinsics", args->intrinsics,
+                  "the scene camera's intrinsics (default: the recording's own, where it has one)");
+  cmd->add_option("--family", build->family, "the markers' family")->capture_default_str();
+  cmd->add_option("--side-m", build->side_m, "the printed side of the new markers, metres")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "the marker map to write (YAML: the known markers and the new ones)")
+      ->required();
+  cmd->callback([args, build] {
+    auto fail = [](const Status& s) { g_exit_code = Fail("map-markers", s); };
+    auto video = tracking::FindSceneVideo(args->recording);
+    if (!video.ok()) return fail(video.status());
+    if (args->intrinsics.empty() && video->intrinsics_file.empty())
+      return fail(
+          InvalidArgument("give --intrinsics (the recording carries no world.intrinsics or recording.g3)"));
+    auto camera =
+        tracking::ReadCameraIntrinsics(args->intrinsics.empty() ? video->intrinsics_file : args->intrinsics);
+    if (!camera.ok()) return fail(camera.status());
+    auto known = MapOf(*args);
+    if (!known.ok()) return fail(known.status());
+    auto reader = tracking::SceneVideoReader::Open(*video);
+    if (!reader.ok()) return fail(reader.status());
+    tracking::MapBuildStats st;
+    Result<tracking::MarkerMap> map = [&] {
+      ProgressLine progress;
+      progress.Step("mapping the markers of " + video->video.filename().string());
+      return tracking::BuildMarkerMap(*reader, *known, *camera, *build, &st);
+    }();
+    if (!map.ok()) return fail(map.status());
+    if (Status s = WriteFileAtomically(args->out, tracking::MarkerMapYaml(*map)); !s.ok()) return fail(s);
+    const auto ids = [](const std::vector<int>& v) {
+      std::string out;
+      for (int id : v) out += (out.empty() ? "" : " ") + std::to_string(id);
+      return out.empty() ? std::string("none") : out;
+    };
+    std::printf("video       %zu frames; %zu known markers seen\n", st.frames, st.known_seen);
+    std::printf("placed      %zu new markers (%s), %zu frames adjusted, %.3f px RMS\n", st.placed.size(),
+                ids(st.placed).c_str(), st.adjusted_frames, st.rms_px);
+    if (!st.left_out.empty())
+      std::printf("left out    %s (seen in too few frames whose camera the placed markers pose)\n",
+                  ids(st.left_out).c_str());
+    std::printf("wrote       %s\n", args->out.c_str());
   });
 }
 

@@ -652,6 +652,34 @@ TEST(Cli, TrackMarkersWritesHeadPosesOfTheRenderedWalk) {
   EXPECT_NE(small.out.find("the camera's intrinsics are for 640 x 360 pixels, the video is 1280 x 720"),
             std::string::npos)
       << small.out;
+  // The map from the video: three of the six markers known (two of the lower row, the upper middle),
+  // the other three placed.
+  std::string three = "markers:\n";
+  for (std::size_t i : {0, 2, 4}) {
+    const tr::Marker& m = map->markers[i];
+    three += "  - {family: apriltag36h11, id: " + std::to_string(m.id) + ", corners: [";
+    for (std::size_t k = 0; k < 4; ++k)
+      three += std::string(k ? ", " : "") + "[" + regard::ExactText(m.corners[k].x) + ", " +
+               regard::ExactText(m.corners[k].y) + ", " + regard::ExactText(m.corners[k].z) + "]";
+    three += "]}\n";
+  }
+  regard::testing::WriteFile(dir / "three.yaml", three);
+  CliRun mapped =
+      Regard("map-markers " + (dir / "walk.mkv").string() + " --markers " + (dir / "three.yaml").string() +
+             " --intrinsics " + (dir / "camera.yaml").string() + " --out " + (dir / "built.yaml").string());
+  ASSERT_EQ(mapped.code, 0) << mapped.out;
+  EXPECT_NE(mapped.out.find("placed      3 new markers (1 3 5)"), std::string::npos) << mapped.out;
+  auto built = tr::ReadMarkerMap((dir / "built.yaml").string());
+  ASSERT_TRUE(built.ok()) << built.status().message();
+  ASSERT_EQ(built->markers.size(), 6u);
+  // Placed where they hang to within their apparent size's precision: the walk's 19 cm seen from 3.8 m
+  // hardly triangulates, and a 0.2 px error on a 35 px marker is 2 cm of distance (the tracking tests
+  // measure the adjustment on a walk that does: tracking/src/track_test.cc).
+  for (int placed : {1, 3, 5})
+    EXPECT_LT(glm::distance(built->Find("apriltag36h11", placed)->corners[0],
+                            map->Find("apriltag36h11", placed)->corners[0]),
+              0.05)
+        << placed;
   // The same video holds no ChArUco board to calibrate the camera from.
   CliRun board =
       Regard("calibrate-camera " + (dir / "walk.mkv").string() + " --out " + (dir / "cal.yaml").string());

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "regard/core/geometry.h"
 #include "regard/tracking/camera.h"
 
 namespace regard::tracking::internal {
@@ -31,6 +32,15 @@ inline std::vector<cv::Point2d> ProjectPoints(const CameraIntrinsics& c,
   else
     cv::projectPoints(points, rvec, tvec, CameraMatrix(c), DistortionCoefficients(c), pixels);
   return pixels;
+}
+
+// The transform OpenCV's (rvec, tvec) stands for: target_from_source (camera_from_world for
+// solvePnP's answer), as regard's Rigid3d.
+inline Rigid3d FromRvecTvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
+  cv::Matx33d r;
+  cv::Rodrigues(rvec, r);
+  const glm::dmat3 m(r(0, 0), r(1, 0), r(2, 0), r(0, 1), r(1, 1), r(2, 1), r(0, 2), r(1, 2), r(2, 2));  // column-major
+  return {glm::normalize(glm::quat_cast(m)), Vec3d(tvec[0], tvec[1], tvec[2])};
 }
 
 // Pixels as normalized, undistorted image coordinates (x/z, y/z of the ray), through the lens model.

@@ -31,13 +31,7 @@ namespace {
 
 // world_from_camera from OpenCV's camera_from_world (rvec, tvec).
 Rigid3d WorldFromCamera(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
-  cv::Matx33d r;
-  cv::Rodrigues(rvec, r);
-  const glm::dmat3 camera_from_world(r(0, 0), r(1, 0), r(2, 0), r(0, 1), r(1, 1), r(2, 1), r(0, 2), r(1, 2),
-                                     r(2, 2));  // column-major
-  const Rigid3d cam_from_world{glm::normalize(glm::quat_cast(camera_from_world)),
-                               Vec3d(tvec[0], tvec[1], tvec[2])};
-  return cam_from_world.Inverse();
+  return internal::FromRvecTvec(rvec, tvec).Inverse();
 }
 
 // OpenCV's rvec, tvec of camera_from_world.

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 
+#include "costs.h"
 #include "opencv_types.h"
 #include "regard/tracking/track.h"
 
@@ -41,23 +42,7 @@ Rigid3d FromBlock(const PoseBlock& b) {
   return {glm::normalize(Quatd(b.q[0], b.q[1], b.q[2], b.q[3])), Vec3d(b.c[0], b.c[1], b.c[2])};
 }
 
-// One corner: its normalized image coordinates against the world point seen through the pose,
-// in sigmas of the corner noise (pixels through the focal lengths).
-struct CornerCost {
-  Vec3d world;
-  double u, v, wx, wy;
-  template <typename T>
-  bool operator()(const T* q, const T* c, T* r) const {
-    const T d[3] = {T(world.x) - c[0], T(world.y) - c[1], T(world.z) - c[2]};
-    const T inverse[4] = {q[0], -q[1], -q[2], -q[3]};
-    T p[3];
-    ceres::UnitQuaternionRotatePoint(inverse, d, p);
-    if (!(p[2] > T(1e-6))) return false;  // behind the camera
-    r[0] = (p[0] / p[2] - T(u)) * T(wx);
-    r[1] = (p[1] / p[2] - T(v)) * T(wy);
-    return true;
-  }
-};
+using internal::CornerCost;
 
 // Three neighbouring frames: the change of velocity and of angular velocity (world frame) between
 // their two intervals, in sigmas of the head's acceleration over the intervals' mean.

@@ -10,6 +10,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "regard/testing/support.h"
+#include "regard/tracking/map_builder.h"
 #include "test_frames.h"
 
 namespace regard::tracking {
@@ -263,6 +264,54 @@ void TheOverlayDrawsEachPosedFramesReprojectedCorners(const Tracked& t) {
                    .ok());
 }
 
+// The map built from the walk's video: the far wall's six markers known, the others (side walls and
+// table) placed by the bundle adjustment, against their planted corners.
+void BuildsTheMapOfTheMarkersNobodyMeasured() {
+  const MarkerMap truth = *MarkerMapFromScene(MarkerRoomAround());
+  MarkerMap known;
+  for (const Marker& m : truth.markers)
+    if (m.id < 6) known.markers.push_back(m);
+  auto video = FindSceneVideo(TheWalk().video);
+  auto reader = SceneVideoReader::Open(*video);
+  ASSERT_TRUE(reader.ok());
+  MapBuildStats st;
+  auto built = BuildMarkerMap(*reader, known, Hd720(), {}, &st);
+  ASSERT_TRUE(built.ok()) << built.status().message();
+  std::printf("map: %zu known seen, %zu placed, %zu left out, %zu frames adjusted, RMS %.3f px\n",
+              st.known_seen, st.placed.size(), st.left_out.size(), st.adjusted_frames, st.rms_px);
+  double worst = 0;
+  for (int id : st.placed) {
+    const Marker* b = built->Find("apriltag36h11", id);
+    const Marker* t = truth.Find("apriltag36h11", id);
+    ASSERT_TRUE(b && t) << id;
+    double err = 0;
+    for (std::size_t k = 0; k < 4; ++k) err = std::max(err, glm::distance(b->corners[k], t->corners[k]));
+    std::printf("  marker %d: corners within %.1f mm\n", id, 1e3 * err);
+    worst = std::max(worst, err);
+  }
+  EXPECT_GE(st.placed.size(), 4u);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(st.rms_px, 0.5);
+  EXPECT_EQ(built->markers.size(), known.markers.size() + st.placed.size());
+  // Written as a marker map file, read back to the same corners.
+  const fs::path file = regard::testing::TempDir() / "built.yaml";
+  regard::testing::WriteFile(file, MarkerMapYaml(*built));
+  auto back = ReadMarkerMap(file.string());
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  ASSERT_EQ(back->markers.size(), built->markers.size());
+  for (std::size_t i = 0; i < back->markers.size(); ++i)
+    EXPECT_EQ(back->markers[i].corners[2], built->markers[i].corners[2]);
+  // Two anchors are not enough.
+  known.markers.resize(2);
+  auto again = SceneVideoReader::Open(*video);
+  auto refused = BuildMarkerMap(*again, known, Hd720());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find(
+                "2 of the map's apriltag36h11 markers are seen in the video; three or more"),
+            std::string::npos)
+      << refused.status().message();
+}
+
 // The walk is rendered and tracked once for these (each test is a process of its own under ctest).
 TEST(TrackMarkers, AWalkWithFastTurnsAndAStretchWithoutMarkers) {
   const Walk& walk = TheWalk();
@@ -280,6 +329,10 @@ TEST(TrackMarkers, AWalkWithFastTurnsAndAStretchWithoutMarkers) {
   {
     SCOPED_TRACE("the overlay");
     TheOverlayDrawsEachPosedFramesReprojectedCorners(t);
+  }
+  {
+    SCOPED_TRACE("the map built from the video");
+    BuildsTheMapOfTheMarkersNobodyMeasured();
   }
 }
 
