@@ -115,6 +115,34 @@ TEST(Pose, FromTheMarkersInViewTheCameraIsWhereItWasWithinMillimetres) {
   EXPECT_LT(rotation_deg.back(), 0.2);
 }
 
+// A fisheye lens (OpenCV's equidistant model, a wide scene camera): the corners undistorted through
+// it give the pose as the pinhole does. The frames warp each marker's inside by a homography between
+// its corners, which the fisheye bends a little: corners land right, the code cells nearly so.
+TEST(Pose, AFisheyeLensGivesThePoseToo) {
+  const MarkerMap map = *MarkerMapFromScene(MarkerRoom());
+  CameraIntrinsics cam = Hd720();
+  cam.model = LensModel::kFisheye;
+  cam.fx = cam.fy = 700;
+  cam.distortion = {0.05, -0.02, 0.01, -0.003};
+  ASSERT_EQ(cam.Check(), "");
+  int ok = 0;
+  double worst_mm = 0;
+  for (const double yaw : {-15.0, 0.0, 15.0}) {
+    const Rigid3d truth = CameraAt(Vec3d(0.1, 1.6, 0.2), yaw, 2);
+    const std::vector<std::uint8_t> frame = Render(map, cam, truth);
+    auto seen = DetectMarkers(View(frame, cam), "apriltag36h11");
+    ASSERT_TRUE(seen.ok());
+    const FramePose p = EstimatePose(*seen, "apriltag36h11", map, cam);
+    if (p.status != PoseStatus::kOk) continue;
+    ++ok;
+    worst_mm = std::max(worst_mm, 1000 * glm::distance(p.world_from_camera.translation, truth.translation));
+    EXPECT_LT(AngleDeg(p.world_from_camera.rotation, truth.rotation), 0.3) << yaw;
+  }
+  std::printf("fisheye: %d of 3 ok, position worst %.2f mm\n", ok, worst_mm);
+  EXPECT_EQ(ok, 3);
+  EXPECT_LT(worst_mm, 20.0);
+}
+
 TEST(Pose, OneMarkerFacedSquarelyIsAmbiguousAndNoMarkerGivesNoPose) {
   // Only marker 1 in the map, the camera straight in front of it: its two mirror-image poses fit
   // the corners about as well, so the frame says so rather than pick one.
