@@ -1,4 +1,7 @@
 // regard — 3D eye-tracking studies and Attention Textures. `regard --help` lists the subcommands.
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
 #include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -193,5 +196,12 @@ int main(int argc, char** argv) {
                  static_cast<double>(regard::heatmap::AvailableMemoryBytes()) / 1e6);
     return 1;
   }
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizer build's leak check now, while every thread is alive and idle: at the process's
+  // exit, worker pools (TBB's, under OpenCV) shut down while LeakSanitizer stops the world to scan
+  // them, and its tracer now and then crashes there (google/sanitizers#1353). No check runs at exit
+  // after this one.
+  __lsan_do_leak_check();
+#endif
   return regard::app::g_exit_code;
 }

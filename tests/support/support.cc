@@ -1,5 +1,6 @@
 #include "regard/testing/support.h"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -8,9 +9,27 @@
 #include <fstream>
 #include <stdexcept>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace regard::testing {
 
 namespace fs = std::filesystem;
+
+#if defined(__SANITIZE_ADDRESS__)
+namespace {
+// The sanitizer build's leak check at the end of the tests, while every thread is alive and idle: at
+// the process's exit, worker pools (TBB's, under OpenCV) shut down while LeakSanitizer stops the
+// world to scan them, and its tracer now and then crashes there (google/sanitizers#1353). No check
+// runs at exit after this one.
+class LeakCheckAtTheEnd : public ::testing::Environment {
+  void TearDown() override { __lsan_do_leak_check(); }
+};
+[[maybe_unused]] ::testing::Environment* const kLeakCheck =
+    ::testing::AddGlobalTestEnvironment(new LeakCheckAtTheEnd);
+}  // namespace
+#endif
 
 fs::path SourceDir() { return fs::path(REGARD_SOURCE_DIR); }
 
