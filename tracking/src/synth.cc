@@ -12,7 +12,11 @@ namespace regard::tracking {
 std::vector<std::uint8_t> RenderMarkers(const MarkerMap& map, const CameraIntrinsics& camera,
                                         const Rigid3d& world_from_camera) {
   constexpr int kSuper = 4, kMarkerPx = 10 * 8;  // 10 px a cell for the 8 cells of a 36h11 marker
-  cv::Mat big(camera.height * kSuper, camera.width * kSuper, CV_8UC1, cv::Scalar(150));
+  // The supersampled picture, kept from one frame to the next (each thread its own): 15 MB at 720p
+  // that would otherwise be fresh memory, page by page, for every frame.
+  thread_local cv::Mat big;
+  big.create(camera.height * kSuper, camera.width * kSuper, CV_8UC1);
+  big.setTo(cv::Scalar(150));
   CameraIntrinsics hi = camera;
   hi.width *= kSuper, hi.height *= kSuper;
   hi.fx *= kSuper, hi.fy *= kSuper;
@@ -48,7 +52,7 @@ std::vector<std::uint8_t> RenderMarkers(const MarkerMap& map, const CameraIntrin
     cv::warpPerspective(printed, roi, cv::getPerspectiveTransform(src, dst), roi.size(), cv::INTER_LINEAR,
                         cv::BORDER_TRANSPARENT);
   }
-  cv::Mat frame;
+  thread_local cv::Mat frame;
   cv::resize(big, frame, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
   return std::vector<std::uint8_t>(frame.datastart, frame.dataend);
 }

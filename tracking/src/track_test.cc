@@ -72,11 +72,12 @@ bool MarkerInView(const MarkerMap& map, const CameraIntrinsics& cam, const Rigid
 // together, whatever the detector (docs/tracking.md).
 constexpr double kExposureS = 0.002;
 cv::Mat BlurredFrame(const MarkerMap& map, const CameraIntrinsics& cam, double t) {
-  cv::Mat sum(cam.height, cam.width, CV_32FC1, cv::Scalar(0));
+  static cv::Mat sum, f;  // kept from frame to frame (fresh memory is slow under the sanitizers)
+  sum.create(cam.height, cam.width, CV_32FC1);
+  sum.setTo(cv::Scalar(0));
   for (const double dt : {-0.5, -0.25, 0.0, 0.25, 0.5}) {
     const std::vector<std::uint8_t> px =
         test_frames::Render(map, cam, WorldFromHead(t + dt * kExposureS) * HeadFromCamera());
-    cv::Mat f;
     cv::Mat(cam.height, cam.width, CV_8UC1, const_cast<std::uint8_t*>(px.data())).convertTo(f, CV_32FC1);
     sum += f;
   }

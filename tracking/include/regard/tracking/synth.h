@@ -19,6 +19,7 @@ namespace regard::tracking {
 // world_from_camera (OpenCV's camera frame) through the camera's lens; rendered at 4 × 4 samples a
 // pixel and averaged, so that edges are antialiased as a real lens leaves them. Markers not wholly
 // in front of the camera are left out; the wall is everywhere else (no occlusion, no lighting).
+// Each calling thread keeps its 4 × 4 working picture (16 bytes a pixel of the camera) for the next.
 std::vector<std::uint8_t> RenderMarkers(const MarkerMap& map, const CameraIntrinsics& camera,
                                         const Rigid3d& world_from_camera);
 
