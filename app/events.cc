@@ -10,10 +10,10 @@
 #include "commands.h"
 #include "progress.h"
 #include "reader_options.h"
+#include "regard/core/events_tsv.h"
 #include "regard/core/files.h"
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
-#include "regard/core/events_tsv.h"
 #include "regard/ingest/ingest.h"
 
 namespace regard::app {
@@ -30,11 +30,14 @@ struct DetectorArgs {
 
 void AddDetectorOptions(CLI::App* cmd, DetectorArgs* a) {
   cmd->add_option("--method", a->method,
-                  "ivt, idt, ivdt (labels smooth pursuit) or dwell (default: the preset's, else ivt)")
-      ->check(CLI::IsMember({"ivt", "idt", "ivdt", "dwell"}));
+                  "ivt, idt, ivdt (labels smooth pursuit), adaptive (thresholds from each recording's noise; "
+                  "PSO and pursuit) or dwell (default: the preset's, else ivt)")
+      ->check(CLI::IsMember({"ivt", "idt", "ivdt", "adaptive", "dwell"}));
   cmd->add_option(
       "--preset", a->preset,
-      "tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci, ivdt or ivdt-pursuit (docs/fixations.md)");
+      "tobii-ivt, tobii-glasses, pupil-3d, vr-idt, salvucci, ivdt, ivdt-pursuit, remodnav, nh2010, "
+      "adaptive-static (recommended for pictures) or adaptive-moving (for moving targets; "
+      "docs/fixations.md)");
   cmd->add_option("--set", a->sets, "override one option, KEY=VALUE (repeatable; e.g. threshold_deg_s=50)");
   cmd->add_option("--frame", a->frame, "head or world (default: world when the recording has head poses)")
       ->check(CLI::IsMember({"head", "world"}));
@@ -58,12 +61,6 @@ Result<fx::DetectorConfig> Config(const DetectorArgs& a) {
 }
 
 json OptionsJson(const fx::DetectorConfig& c) {
-  const fx::BlinkOptions& b = c.method == "idt"    ? c.idt.blinks
-                              : c.method == "ivdt" ? c.ivdt.ivt.blinks
-                                                   : c.ivt.blinks;
-  json blinks = {{"loss_blink_min_ms", b.loss_blink_min_ms},
-                 {"loss_blink_max_ms", b.loss_blink_max_ms},
-                 {"margin_ms", b.margin_ms}};
   json j = {{"method", c.method},
             {"preset", c.preset},
             {"vendor_blinks", c.angles.vendor_blinks},
@@ -71,40 +68,23 @@ json OptionsJson(const fx::DetectorConfig& c) {
                      : c.angles.eyes == fx::EyeChoice::kLeft  ? "left"
                      : c.angles.eyes == fx::EyeChoice::kRight ? "right"
                                                               : "combined"}};
-  if (c.method == "ivt") {
-    const fx::IvtOptions& o = c.ivt;
-    j["options"] = {{"gap_fill", o.gap_fill},
-                    {"max_gap_ms", o.max_gap_ms},
-                    {"noise_reduction", o.noise_reduction},
-                    {"median_samples", o.median_samples},
-                    {"velocity_window_ms", o.velocity_window_ms},
-                    {"threshold_deg_s", o.threshold_deg_s},
-                    {"merge", o.merge},
-                    {"merge_max_gap_ms", o.merge_max_gap_ms},
-                    {"merge_max_angle_deg", o.merge_max_angle_deg},
-                    {"discard_short", o.discard_short},
-                    {"min_fixation_ms", o.min_fixation_ms},
-                    {"blinks", blinks}};
-  } else if (c.method == "idt") {
-    const fx::IdtOptions& o = c.idt;
-    j["options"] = {{"max_dispersion_deg", o.max_dispersion_deg},     {"min_duration_ms", o.min_duration_ms},
-                    {"max_duration_ms", o.max_duration_ms},           {"max_gap_ms", o.max_gap_ms},
-                    {"dispersion", fx::DispersionName(o.dispersion)}, {"blinks", blinks}};
-  } else if (c.method == "ivdt") {
-    const fx::IvdtOptions& o = c.ivdt;
-    j["options"] = {{"saccade_threshold_deg_s", o.saccade_threshold_deg_s},
-                    {"min_pursuit_ms", o.min_pursuit_ms},
-                    {"gap_fill", o.ivt.gap_fill},
-                    {"max_gap_ms", o.ivt.max_gap_ms},
-                    {"noise_reduction", o.ivt.noise_reduction},
-                    {"median_samples", o.ivt.median_samples},
-                    {"velocity_window_ms", o.ivt.velocity_window_ms},
-                    {"max_dispersion_deg", o.idt.max_dispersion_deg},
-                    {"min_duration_ms", o.idt.min_duration_ms},
-                    {"max_duration_ms", o.idt.max_duration_ms},
-                    {"dispersion", fx::DispersionName(o.idt.dispersion)},
-                    {"blinks", blinks}};
+  // Every option of the method, typed; "blinks.margin_ms" nests as blinks: {margin_ms}.
+  json options = json::object();
+  for (const auto& [key, text] : fx::OptionValues(c)) {
+    char* end = nullptr;
+    const double x = std::strtod(text.c_str(), &end);
+    const json value = text == "true"    ? json(true)
+                       : text == "false" ? json(false)
+                       : *end == '\0'    ? json(x)
+                                         : json(text);
+    const auto dot = key.find('.');
+    if (dot == std::string::npos) {
+      options[key] = value;
+    } else {
+      options[key.substr(0, dot)][key.substr(dot + 1)] = value;
+    }
   }
+  if (!options.empty()) j["options"] = options;
   return j;
 }
 
@@ -167,8 +147,11 @@ void AddEvents(CLI::App& app) {
     side["recording_start_ns"] = t0;
     side["samples"] = rec->samples.size();
     side["warnings"] = det->warnings;
-    side["counts"] = {
-        {"fixation", counts[0]}, {"saccade", counts[1]}, {"blink", counts[2]}, {"pursuit", counts[3]}};
+    side["counts"] = {{"fixation", counts[0]},
+                      {"saccade", counts[1]},
+                      {"blink", counts[2]},
+                      {"pursuit", counts[3]},
+                      {"pso", counts[4]}};
     side["columns"] = {
         {"onset", {{"Description", "seconds from the recording's first sample"}, {"Units", "s"}}},
         {"duration", {{"Units", "s"}}},
@@ -182,8 +165,10 @@ void AddEvents(CLI::App& app) {
     std::cout << "wrote " << args->out << ": " << counts[0] << " fixations";
     if (counts[0] > 0)
       std::cout << " (mean " << std::lround(fix_ms / static_cast<double>(counts[0])) << " ms)";
-    std::cout << ", " << counts[1] << " saccades, " << counts[2] << " blinks; options in " << json_path
-              << "\n";
+    std::cout << ", " << counts[1] << " saccades, ";
+    if (counts[4] > 0) std::cout << counts[4] << " post-saccadic oscillations, ";
+    if (counts[3] > 0) std::cout << counts[3] << " pursuits, ";
+    std::cout << counts[2] << " blinks; options in " << json_path << "\n";
     for (const std::string& w : det->warnings) std::cout << "warning: " << w << "\n";
   });
 }
@@ -263,7 +248,8 @@ void AddAgreement(CLI::App& app) {
     json out = {
         {"input", rec->info.source_file}, {"samples", ref.size()}, {"detector", OptionsJson(*config)}};
     const fx::SampleClass classes[] = {fx::SampleClass::kFixation, fx::SampleClass::kSaccade,
-                                       fx::SampleClass::kPursuit, fx::SampleClass::kBlink};
+                                       fx::SampleClass::kPso, fx::SampleClass::kPursuit,
+                                       fx::SampleClass::kBlink};
     auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
     for (fx::SampleClass c : classes) {
       std::int64_t in_ref = 0;

@@ -2,7 +2,7 @@
 //
 //   build/bench/fixations_bench
 // Reports samples/s of each stage: gaze angles (combining the eyes), I-VT, I-DT (both dispersion
-// measures), I-VDT; and the
+// measures), I-VDT, the adaptive detector; and the
 // memory of the samples, the angles and the labels.
 #include <benchmark/benchmark.h>
 
@@ -84,6 +84,19 @@ void BM_Ivdt(benchmark::State& state) {
   Report(state, events);
 }
 BENCHMARK(BM_Ivdt)->Unit(benchmark::kMillisecond);
+
+// The adaptive detector: REMoDNaV's defaults (with the median-filtered first pass), and the
+// presets for static and moving stimuli.
+void BM_Adaptive(benchmark::State& state, const char* preset) {
+  HourAngles();
+  const fx::AdaptiveOptions o = fx::FindPreset(preset)->config.adaptive;
+  std::size_t events = 0;
+  for (auto _ : state) events = fx::DetectAdaptive(HourAngles(), Hour(), o).events.size();
+  Report(state, events);
+}
+BENCHMARK_CAPTURE(BM_Adaptive, remodnav, "remodnav")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Adaptive, static, "adaptive-static")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Adaptive, moving, "adaptive-moving")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -126,6 +126,44 @@ TEST(Cli, BadInputExitsOneWithTheMessage) {
   EXPECT_NE(policy.out.find("skipped 1 malformed row(s)"), std::string::npos) << policy.out;
 }
 
+// The adaptive detector from the command line: its PSO class in events.tsv and the agreement, every
+// option in the sidecar, and the events.tsv read back as a reference agreeing with itself.
+TEST(Cli, AdaptiveEventsCarryOscillationsAndEveryOption) {
+  REGARD_DATA_OR_SKIP(path, "andersson2017/img/TL20_img_konijntjes_labelled_MN.tsv");
+  const std::string mapping =
+      (regard::testing::SourceDir() / "bench/data/andersson2017.format.yaml").string();
+  auto dir = regard::testing::TempDir();
+  const std::string out = (dir / "a.tsv").string();
+  CliRun e =
+      Regard("events " + path.string() + " --mapping " + mapping + " --preset adaptive-static --out " + out);
+  ASSERT_EQ(e.code, 0) << e.out;
+  EXPECT_NE(e.out.find("post-saccadic oscillations"), std::string::npos) << e.out;
+  auto side = nlohmann::json::parse(regard::testing::ReadGunzip(dir / "a.json"));
+  EXPECT_EQ(side["method"], "adaptive");
+  EXPECT_EQ(side["preset"], "adaptive-static");
+  EXPECT_EQ(side["options"]["noise_factor"], 6.0);
+  EXPECT_EQ(side["options"]["pursuit_threshold_deg_s"], 0.0);
+  EXPECT_EQ(side["options"]["blinks"]["loss_blink_min_ms"], 75.0);
+  EXPECT_EQ(side["counts"]["pursuit"], 0);
+  EXPECT_GT(side["counts"]["pso"].get<int>(), 5);  // 14 on this picture; the coder marks 18
+  CliRun a = Regard("agreement " + path.string() + " --mapping " + mapping +
+                    " --labels label --preset adaptive-static --json");
+  ASSERT_EQ(a.code, 0) << a.out;
+  auto j = nlohmann::json::parse(a.out);
+  EXPECT_GT(j["classes"]["fixation"]["kappa"].get<double>(), 0.8);  // 0.88 (tobii-ivt: 0.6-0.7)
+  EXPECT_GT(j["classes"]["pso"]["kappa"].get<double>(), 0.5);       // 0.63
+  CliRun self = Regard("agreement " + path.string() + " --mapping " + mapping + " --events " + out +
+                       " --preset adaptive-static --json");
+  ASSERT_EQ(self.code, 0) << self.out;
+  auto js = nlohmann::json::parse(self.out);
+  EXPECT_DOUBLE_EQ(js["classes"]["pso"]["kappa"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(js["classes"]["pso"]["f1"].get<double>(), 1.0);
+  CliRun bad = Regard("events " + path.string() + " --mapping " + mapping +
+                      " --method adaptive --set pursuit_border=2 --out " + out);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("pursuit_border: must be between 0 and 1"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, EventsWritesTsvAndSidecarAndAgreementReadsCoders) {
   REGARD_DATA_OR_SKIP(path, "andersson2017/img/TL20_img_konijntjes_labelled_MN.tsv");
   const std::string mapping =

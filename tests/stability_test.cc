@@ -456,7 +456,7 @@ TEST(FixationsAtTheirLimits, ClockJumpsSplitEventsAndAreCounted) {
   const ingest::Simulation sim = ingest::Simulate(o);
   const std::size_t jump = 700, back = 1300;
   const Recording rec = WithClockJumps(sim.recording, jump, back);
-  for (const char* preset : {"tobii-ivt", "salvucci", "ivdt"}) {
+  for (const char* preset : {"tobii-ivt", "salvucci", "ivdt", "remodnav", "adaptive-moving"}) {
     SCOPED_TRACE(preset);
     const fixations::Detection d = Detect(rec, preset);
     EXPECT_TRUE(Contains(d.warnings, "1 time step(s) back")) << Lines(d.warnings);

@@ -93,7 +93,8 @@ Result<EventKind> KindFrom(std::string_view s) {
   if (s == "saccade") return EventKind::kSaccade;
   if (s == "pursuit") return EventKind::kPursuit;
   if (s == "blink") return EventKind::kBlink;
-  return InvalidArgument("expected fixation, saccade, pursuit or blink");
+  if (s == "pso") return EventKind::kPso;
+  return InvalidArgument("expected fixation, saccade, pso, pursuit or blink");
 }
 
 }  // namespace

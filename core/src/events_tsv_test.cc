@@ -143,10 +143,9 @@ TEST(EventsTsv, BadFilesNameTheLineAndColumn) {
   testing::WriteFile(dir / "bad.tsv", bad);
   auto r = ReadEventsTsv(dir / "bad.tsv");
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(
-      r.status().message().find(
-          "bad.tsv:2: column 'trial_type': expected fixation, saccade, pursuit or blink, got 'fixatoin'"),
-      std::string::npos)
+  EXPECT_NE(r.status().message().find("bad.tsv:2: column 'trial_type': expected fixation, saccade, pso, "
+                                      "pursuit or blink, got 'fixatoin'"),
+            std::string::npos)
       << r.status().message();
   // A point-of-regard status that is none of regard's names is refused by name, line and column.
   ViewingEvent located;

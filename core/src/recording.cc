@@ -53,6 +53,8 @@ const char* ToString(EventKind k) {
       return "blink";
     case EventKind::kPursuit:
       return "pursuit";
+    case EventKind::kPso:
+      return "pso";
   }
   return "?";
 }

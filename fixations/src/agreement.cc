@@ -81,7 +81,7 @@ std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels,
 const std::map<std::string, SampleClass>& AnderssonClasses() {
   static const std::map<std::string, SampleClass> table = {{"1", SampleClass::kFixation},
                                                            {"2", SampleClass::kSaccade},
-                                                           {"3", SampleClass::kSaccade},
+                                                           {"3", SampleClass::kPso},
                                                            {"4", SampleClass::kPursuit},
                                                            {"5", SampleClass::kBlink}};
   return table;

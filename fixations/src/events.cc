@@ -19,6 +19,8 @@ const char* ToString(SampleClass c) {
       return "pursuit";
     case SampleClass::kBlink:
       return "blink";
+    case SampleClass::kPso:
+      return "pso";
   }
   return "?";
 }
@@ -31,6 +33,8 @@ EventKind KindOf(SampleClass c) {
       return EventKind::kPursuit;
     case SampleClass::kBlink:
       return EventKind::kBlink;
+    case SampleClass::kPso:
+      return EventKind::kPso;
     default:
       return EventKind::kFixation;
   }
@@ -46,6 +50,8 @@ SampleClass ClassOf(EventKind k) {
       return SampleClass::kPursuit;
     case EventKind::kBlink:
       return SampleClass::kBlink;
+    case EventKind::kPso:
+      return SampleClass::kPso;
   }
   return SampleClass::kUnclassified;
 }

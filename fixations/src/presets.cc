@@ -1,3 +1,4 @@
+#include <charconv>
 #include <cstdlib>
 #include <map>
 
@@ -38,6 +39,37 @@ const std::vector<Preset>& Presets() {
     moving.saccade_threshold_deg_s = 50.0;
     moving.idt.max_dispersion_deg = 1.0;
     moving.idt.min_duration_ms = 150.0;
+    add("remodnav", "adaptive",
+        "Dar, Wagner & Hanke (2021), REMoDNaV's defaults: adaptive saccade thresholds (noise factor 5, "
+        "1 s context), PSO within 40 ms, pursuit above 2 deg/s (its slow speed over 200 ms)");
+    AdaptiveOptions& nh =
+        add("nh2010", "adaptive",
+            "Nystrom & Holmqvist (2010): peak threshold mean + 6 SD of the velocities below it, onset mean + "
+            "3 SD, glissades within 40 ms, no pursuit")
+            .adaptive;
+    nh.robust = false;
+    nh.noise_factor = 3.0;
+    nh.start_threshold_deg_s = 100.0;
+    nh.context_ms = 0.0;
+    nh.median_ms = 0.0;
+    nh.pursuit_threshold_deg_s = 0.0;
+    // Chosen on the Andersson et al. (2017) development files (bench/andersson2017/evaluate):
+    // the in-sample best of a grid, whose leave-one-participant-out figure docs/accuracy.md gives.
+    AdaptiveOptions& still = add("adaptive-static", "adaptive",
+                                 "adaptive (REMoDNaV's flow) for static stimuli: noise factor 6, no pursuit; "
+                                 "chosen on the Andersson et al. (2017) pictures (docs/accuracy.md)")
+                                 .adaptive;
+    still.noise_factor = 6.0;
+    still.median_ms = 0.0;
+    still.pursuit_threshold_deg_s = 0.0;
+    AdaptiveOptions& targets =
+        add("adaptive-moving", "adaptive",
+            "adaptive (REMoDNaV's flow) for moving stimuli: noise factor 5, pursuit above "
+            "3 deg/s over 400 ms; chosen on the Andersson et al. (2017) dots (docs/accuracy.md)")
+            .adaptive;
+    targets.median_ms = 0.0;
+    targets.pursuit_threshold_deg_s = 3.0;
+    targets.pursuit_window_ms = 400.0;
     return p;
   }();
   return presets;
@@ -104,6 +136,29 @@ std::map<std::string, Field> Fields(DetectorConfig* c) {
     AddDispersion(&c->ivdt.idt, &f);
     f["saccade_threshold_deg_s"] = {&c->ivdt.saccade_threshold_deg_s, nullptr, nullptr};
     f["min_pursuit_ms"] = {&c->ivdt.min_pursuit_ms, nullptr, nullptr};
+  } else if (c->method == "adaptive") {
+    AdaptiveOptions& o = c->adaptive;
+    f["gap_fill"] = {nullptr, &o.gap_fill, nullptr};
+    f["spike_filter"] = {nullptr, &o.spike_filter, nullptr};
+    f["robust"] = {nullptr, &o.robust, nullptr};
+    for (auto [key, field] : {std::pair<const char*, double*>{"max_gap_ms", &o.max_gap_ms},
+                              {"smoothing_ms", &o.smoothing_ms},
+                              {"median_ms", &o.median_ms},
+                              {"max_velocity_deg_s", &o.max_velocity_deg_s},
+                              {"start_threshold_deg_s", &o.start_threshold_deg_s},
+                              {"noise_factor", &o.noise_factor},
+                              {"context_ms", &o.context_ms},
+                              {"max_saccade_rate_hz", &o.max_saccade_rate_hz},
+                              {"min_saccade_ms", &o.min_saccade_ms},
+                              {"min_intersaccade_ms", &o.min_intersaccade_ms},
+                              {"max_pso_ms", &o.max_pso_ms},
+                              {"min_fixation_ms", &o.min_fixation_ms},
+                              {"pursuit_threshold_deg_s", &o.pursuit_threshold_deg_s},
+                              {"min_pursuit_ms", &o.min_pursuit_ms},
+                              {"pursuit_window_ms", &o.pursuit_window_ms},
+                              {"pursuit_border", &o.pursuit_border}})
+      f[key] = {field, nullptr, nullptr};
+    AddBlinks(&o.blinks, &f);
   }
   return f;
 }
@@ -112,10 +167,30 @@ std::string CheckConfig(const DetectorConfig& c) {
   if (c.method == "ivt") return c.ivt.Check();
   if (c.method == "idt") return c.idt.Check();
   if (c.method == "ivdt") return c.ivdt.Check();
+  if (c.method == "adaptive") return c.adaptive.Check();
   return "";
 }
 
+std::string Shortest(double v) {
+  char b[32];
+  auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
+
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> OptionValues(const DetectorConfig& config) {
+  DetectorConfig c = config;
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [key, f] : Fields(&c)) {
+    std::string v = f.dispersion ? DispersionName(*f.dispersion)
+                    : f.flag     ? (*f.flag ? "true" : "false")
+                    : f.integer  ? std::to_string(*f.integer)
+                                 : Shortest(*f.number);
+    out.emplace_back(key, std::move(v));
+  }
+  return out;
+}
 
 Status SetOption(const std::string& assignment, DetectorConfig* c) {
   const auto eq = assignment.find('=');
@@ -164,8 +239,9 @@ Result<DetectorConfig> MakeDetectorConfig(const std::string& method, const std::
   } else if (!method.empty()) {
     c.method = method;
   }
-  if (c.method != "ivt" && c.method != "idt" && c.method != "ivdt" && c.method != "dwell")
-    return InvalidArgument("--method " + c.method + ": expected ivt, idt, ivdt or dwell");
+  if (c.method != "ivt" && c.method != "idt" && c.method != "ivdt" && c.method != "adaptive" &&
+      c.method != "dwell")
+    return InvalidArgument("--method " + c.method + ": expected ivt, idt, ivdt, adaptive or dwell");
   for (const std::string& a : assignments) REGARD_RETURN_IF_ERROR(SetOption(a, &c));
   return c;
 }
@@ -175,6 +251,7 @@ Result<Detection> Detect(const Recording& recording, const DetectorConfig& c) {
   if (c.method == "ivt") return DetectIvt(angles, recording, c.ivt);
   if (c.method == "idt") return DetectIdt(angles, recording, c.idt);
   if (c.method == "ivdt") return DetectIvdt(angles, recording, c.ivdt);
+  if (c.method == "adaptive") return DetectAdaptive(angles, recording, c.adaptive);
   return Dwell(angles, recording);
 }
 

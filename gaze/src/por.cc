@@ -69,7 +69,7 @@ PorSummary LocateEvents(std::vector<ViewingEvent>* events, const SceneView* view
   PorSummary sum;
   scene::SceneState state;
   for (ViewingEvent& e : *events) {
-    if (e.type == EventKind::kSaccade || e.type == EventKind::kBlink) continue;
+    if (!IsLook(e.type)) continue;
     ++sum.events;
     Clear(&e);
     const WorldRays rays = RaysOf(e);

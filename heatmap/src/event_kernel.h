@@ -9,11 +9,10 @@
 
 namespace regard::heatmap::internal {
 
-// Fixations, pursuits and dwell samples with a point of regard and a head pose; not saccades or
-// blinks.
+// Fixations, pursuits and dwell samples with a point of regard and a head pose; not saccades,
+// their oscillations or blinks.
 inline bool Bakeable(const ViewingEvent& e) {
-  return e.type != EventKind::kSaccade && e.type != EventKind::kBlink && e.point_of_regard &&
-         e.world_from_head;
+  return IsLook(e.type) && e.point_of_regard && e.world_from_head;
 }
 
 struct EventKernel {

@@ -276,8 +276,8 @@ class Runner {
                            {"ceres", cs.ceres_report}};
     }
     const ingest::QualityReport q = ingest::MeasureQuality(rec);
-    REGARD_ASSIGN_OR_RETURN(fixations::Detection d,
-                            fixations::Detect(rec, PipelineOf(*c_.study, p).detector));
+    const fixations::DetectorConfig& detector = PipelineOf(*c_.study, p).detector;
+    REGARD_ASSIGN_OR_RETURN(fixations::Detection d, fixations::Detect(rec, detector));
     data->start = rec.samples.time().empty() ? 0 : rec.samples.time().front();
     // Each event knows the trial it starts in.
     REGARD_ASSIGN_OR_RETURN(data->trials, SegmentRecording(rec, p.trials));
@@ -291,6 +291,9 @@ class Runner {
     const std::string qj = ingest::QualityJson(rec, q);
     data->quality = json::parse(qj);
     data->quality["detector_warnings"] = d.warnings;  // the detector's limits, beside the recording's
+    json options = json::object();
+    for (const auto& [key, value] : fixations::OptionValues(detector)) options[key] = value;
+    data->quality["detector"] = {{"method", d.method}, {"preset", detector.preset}, {"options", options}};
     REGARD_RETURN_IF_ERROR(WriteFileAtomically(quality, data->quality.dump(2)));
     const json ji = {{"recording_start_ns", data->start},
                      {"samples", q.samples},
@@ -350,7 +353,7 @@ class Runner {
       REGARD_RETURN_IF_ERROR(internal::WriteStageRecord(dir / "gaze.key", data->key_gaze, dir, {por}));
     }
     for (const ViewingEvent& e : data->events) {
-      if (e.type != EventKind::kFixation && e.type != EventKind::kPursuit) continue;
+      if (!IsLook(e.type)) continue;
       ++out->fixations;
       out->located += e.point_of_regard.has_value();
       out->on_object += !e.object.empty();

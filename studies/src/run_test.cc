@@ -103,6 +103,18 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
         "subgroups/novices/scene_attention.glb", "comparisons/experts-vs-novices/report.html",
         "participants/expert-01/report.html", "participants/novice-03/participant.json"})
     EXPECT_TRUE(fs::exists(out / p)) << p;
+  // Which detector made the events, with every option's value: in quality.json and the report.
+  {
+    std::ifstream in(out / "participants" / "expert-01" / "quality.json");
+    const nlohmann::json q = nlohmann::json::parse(in);
+    EXPECT_EQ(q["detector"]["method"], "ivt");
+    EXPECT_EQ(q["detector"]["preset"], "tobii-glasses");
+    EXPECT_EQ(q["detector"]["options"]["threshold_deg_s"], "100");
+    std::ifstream page(out / "participants" / "expert-01" / "report.html");
+    const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
+    EXPECT_NE(html.find("ivt, preset tobii-glasses ("), std::string::npos);
+    EXPECT_NE(html.find("threshold_deg_s 100"), std::string::npos);
+  }
   // Each participant's measured dwell shares follow the planted ones (the detector splits and
   // merges some fixations, and a few land on a neighbour: within 0.12).
   const auto dwell = DwellTable(out);

@@ -14,7 +14,7 @@ std::map<std::string, ObjectMeasures> MeasureObjects(const std::vector<ViewingEv
   std::string previous;  // the object of the previous fixation ("" for one on no object)
   double total = 0;
   for (const ViewingEvent& e : events) {
-    if (e.type != EventKind::kFixation && e.type != EventKind::kPursuit) continue;
+    if (!IsLook(e.type)) continue;
     if (e.object.empty()) {
       previous.clear();
       continue;

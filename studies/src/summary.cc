@@ -126,7 +126,7 @@ std::vector<TrialFigures> TrialsOf(const std::vector<Segment>& trials, const std
     for (const ViewingEvent& e : events)
       if (e.trial == t.trial) {
         own.push_back(e);
-        tf.fixations += e.type == EventKind::kFixation || e.type == EventKind::kPursuit;
+        tf.fixations += IsLook(e.type);
       }
     tf.objects = MeasureObjects(own, a);
     out.push_back(std::move(tf));

@@ -237,6 +237,19 @@ std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
                               " %, precision RMS-S2S " + Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
       }
   }
+  if (q.is_object() && q.contains("detector") && q["detector"].is_object()) {
+    const json& d = q["detector"];
+    std::string text = d.value("method", std::string());
+    if (!d.value("preset", std::string()).empty()) text += ", preset " + d.value("preset", std::string());
+    if (d.contains("options") && d["options"].is_object()) {
+      std::string options;
+      for (const auto& [key, value] : d["options"].items())
+        if (value.is_string())
+          options += (options.empty() ? "" : ", ") + key + " " + value.get<std::string>();
+      if (!options.empty()) text += " (" + options + ")";
+    }
+    row("detector", text);
+  }
   if (q.is_object() && q.contains("detector_warnings"))
     for (const json& w : q["detector_warnings"])
       if (w.is_string()) row("detector warning", w.get<std::string>());

@@ -1,7 +1,7 @@
 // Viewing events (the event model of viewing_event.h) as a BIDS-style events.tsv, written
 // atomically and read back losslessly. The 45 columns, in order:
-//   onset, duration (s from the recording's first sample), trial_type (fixation, saccade, pursuit,
-//   blink), first_sample, last_sample (0-based, inclusive), start_ns, duration_ns (exact), frame
+//   onset, duration (s from the recording's first sample), trial_type (fixation, saccade, pso —
+//   a post-saccadic oscillation —, pursuit, blink), first_sample, last_sample (0-based, inclusive), start_ns, duration_ns (exact), frame
 //   (head, world), direction_x/y/z, dispersion_deg, por_x/y/z (the point of regard, world, m),
 //   object, left_origin_x/y/z, left_direction_x/y/z, right_origin_x/y/z, right_direction_x/y/z (the
 //   eyes, head frame, m and unit), head_tx/ty/tz, head_qw/qx/qy/qz (world_from_head), uv_u/v,

@@ -44,9 +44,13 @@ struct Marker {
 
 // Events the vendor's own software detected (EyeLink's online parser, Pupil Player, Pupil Cloud),
 // kept as the vendor reported them, so regard's detectors can be compared with them.
-enum class EventKind : std::uint8_t { kFixation, kSaccade, kBlink, kPursuit };
-inline constexpr int kNumEventKinds = 4;
+// kPso: a post-saccadic oscillation (glissade), the wobble of the eye at the end of a saccade.
+enum class EventKind : std::uint8_t { kFixation, kSaccade, kBlink, kPursuit, kPso };
+inline constexpr int kNumEventKinds = 5;
 const char* ToString(EventKind kind);
+// Whether the viewer takes in what is looked at during such an event: fixations and smooth
+// pursuits (and dwell samples, which are fixations), not saccades, their oscillations or blinks.
+inline bool IsLook(EventKind kind) { return kind == EventKind::kFixation || kind == EventKind::kPursuit; }
 
 struct VendorEvent {
   EventKind kind = EventKind::kFixation;

@@ -39,7 +39,7 @@ EventMatch MatchEvents(const std::vector<Interval>& reference, const std::vector
 // are kUnclassified). The Andersson et al. (2017) coding is AnderssonClasses().
 std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels,
                                            const std::map<std::string, SampleClass>& table);
-// 1 fixation, 2 saccade, 3 post-saccadic oscillation (-> saccade), 4 smooth pursuit, 5 blink, 6 undefined.
+// 1 fixation, 2 saccade, 3 post-saccadic oscillation, 4 smooth pursuit, 5 blink, 6 undefined (-> unclassified).
 const std::map<std::string, SampleClass>& AnderssonClasses();
 
 // Sample intervals of the vendor's events of `kind` (of `eye`, or all for kCombined), one per event

@@ -1,6 +1,7 @@
 // Fixation detectors: I-VT after Olsen (2012, the Tobii I-VT filter), I-DT after Salvucci &
-// Goldberg (2000), and dwell mode (Pfeiffer & Memili 2016, section 6.5). Each labels every sample
-// and turns runs of labels into ViewingEvents.
+// Goldberg (2000), I-VDT after Komogortsev & Karpov (2013), an adaptive detector after Nyström &
+// Holmqvist (2010) and REMoDNaV (Dar, Wagner & Hanke 2021), and dwell mode (Pfeiffer & Memili
+// 2016, section 6.5). Each labels every sample and turns runs of labels into ViewingEvents.
 //
 //   auto angles = ComputeGazeAngles(recording);                 // frame and eyes chosen there
 //   Detection d = DetectIvt(*angles, recording, IvtOptions{});  // or Preset("tobii-ivt")
@@ -17,8 +18,9 @@
 namespace regard::fixations {
 
 // What a detector says of one sample.
-enum class SampleClass : std::uint8_t { kUnclassified = 0, kFixation, kSaccade, kPursuit, kBlink };
-inline constexpr int kNumSampleClasses = 5;
+// kPso: a post-saccadic oscillation (glissade), which coders call neither fixation nor saccade.
+enum class SampleClass : std::uint8_t { kUnclassified = 0, kFixation, kSaccade, kPursuit, kBlink, kPso };
+inline constexpr int kNumSampleClasses = 6;
 const char* ToString(SampleClass c);
 // The event type of a run of samples of class c (kUnclassified -> kFixation: callers skip those),
 // and back.
@@ -96,10 +98,60 @@ struct IvdtOptions {
   std::string Check() const;
 };
 
+// Adaptive detection in the manner of REMoDNaV (Dar, Wagner & Hanke 2021), built on Nyström &
+// Holmqvist (2010): no fixed velocity threshold, but one taken from each recording's own velocity
+// noise, so the same settings hold on a quiet and a noisy tracker. Steps:
+//   1. spike filter (Stampe 1993) and Savitzky-Golay smoothing (quadratic, `smoothing_ms`) of the
+//      gaze; velocities between consecutive samples (their own time steps: irregular sampling is fine);
+//   2. the saccade peak threshold iterated from the velocities below it (centre + 2·f·spread until it
+//      moves less than 1°/s), first over the whole recording on median-filtered velocities to find
+//      the clear saccades, then within `context_ms` around each one; the saccade runs from the
+//      velocity minimum below the onset threshold (centre + f·spread) before its peak to the one after;
+//   3. a post-saccadic oscillation: velocity back above a threshold within `max_pso_ms` of the
+//      saccade's end, smaller in amplitude than the saccade;
+//   4. between saccades, more saccades with thresholds of that stretch alone (noise that changes
+//      over a recording), until none is found;
+//   5. what remains: fixation, or smooth pursuit where the gaze's slow speed (a line fitted over
+//      `pursuit_window_ms`) passes `pursuit_threshold_deg_s`; a pursuit's borders lie where that speed
+//      passes a share (`pursuit_border`) of the pursuit's median speed.
+// Durations are in ms and checked against the samples' own times.
+struct AdaptiveOptions {
+  // Gap fill-in, as in I-VT: runs of invalid samples up to max_gap_ms are interpolated.
+  bool gap_fill = true;
+  double max_gap_ms = 75.0;
+  bool spike_filter = true;    // Stampe (1993): a lone sample reversing direction takes a neighbour's value
+  double smoothing_ms = 19.0;  // Savitzky-Golay window (quadratic); 0 or under 5 samples: none
+  double median_ms = 50.0;     // median filter of the velocities that find the first saccades; 0: none
+  double max_velocity_deg_s = 1000.0;  // faster steps are artefacts: the previous velocity is kept
+  // Thresholds (deg/s): start above any saccade's peak; f = noise_factor.
+  double start_threshold_deg_s = 300.0;
+  double noise_factor = 5.0;
+  // Centre and spread of the velocities below the threshold: median and MAD (scaled to σ, 1.4826 ×)
+  // — REMoDNaV; false: mean and standard deviation — Nyström & Holmqvist (2010), with f = 3.
+  bool robust = true;
+  double context_ms = 1000.0;        // window of the per-saccade thresholds; 0: the whole recording's
+  double max_saccade_rate_hz = 2.0;  // the first pass stops at this many saccades per second of data
+  double min_saccade_ms = 10.0;
+  double min_intersaccade_ms = 40.0;  // saccades at least this far apart
+  double max_pso_ms = 40.0;           // 0: no PSO class
+  double min_fixation_ms = 40.0;      // shorter intersaccadic stretches stay unclassified
+  // Smooth pursuit: 0 turns it off (every intersaccadic stretch is a fixation, for static stimuli).
+  double pursuit_threshold_deg_s = 2.0;
+  double min_pursuit_ms = 40.0;
+  // The slow speed is the slope of a straight line fitted to the gaze over this window around each
+  // sample (REMoDNaV low-pass filters at 4 Hz instead; a line's slope stays unbiased at the ends).
+  double pursuit_window_ms = 200.0;
+  // A pursuit's borders: where its slow speed passes this share of its median speed (0.5: where a
+  // step in speed is, after the fit's smoothing), or the threshold where that is higher.
+  double pursuit_border = 0.5;
+  BlinkOptions blinks;
+  std::string Check() const;
+};
+
 struct Detection {
   std::vector<SampleClass> labels;   // one per sample
   std::vector<ViewingEvent> events;  // fixations, saccades, pursuits and blinks, by start time
-  std::string method;                // "ivt", "idt", "ivdt" or "dwell", for sidecars
+  std::string method;                // "ivt", "idt", "ivdt", "adaptive" or "dwell", for sidecars
   // Where the recording is at or past the detector's limits, for a person to read: heavy data loss,
   // clock steps back or pauses (events split there), a sampling rate too slow for the velocity
   // window, the median filter or the shortest event. Empty when none applies.
@@ -109,16 +161,19 @@ struct Detection {
 Detection DetectIvt(const GazeAngles& angles, const Recording& recording, const IvtOptions& options);
 Detection DetectIdt(const GazeAngles& angles, const Recording& recording, const IdtOptions& options);
 Detection DetectIvdt(const GazeAngles& angles, const Recording& recording, const IvdtOptions& options);
+Detection DetectAdaptive(const GazeAngles& angles, const Recording& recording,
+                         const AdaptiveOptions& options);
 // Dwell mode: every valid sample becomes a fixation event of one sample period.
 Detection Dwell(const GazeAngles& angles, const Recording& recording);
 
 // A whole detector setting: method, its options and the gaze angles it classifies.
 struct DetectorConfig {
-  std::string method = "ivt";  // ivt, idt, ivdt or dwell
+  std::string method = "ivt";  // ivt, idt, ivdt, adaptive or dwell
   std::string preset;          // the preset it started from, if any
   IvtOptions ivt;
   IdtOptions idt;
   IvdtOptions ivdt;
+  AdaptiveOptions adaptive;
   AngleOptions angles;
 };
 
@@ -130,6 +185,10 @@ struct DetectorConfig {
 //   salvucci       I-DT, 1°, 100 ms (Salvucci & Goldberg 2000)
 //   ivdt           I-VDT, 70°/s, 1.35°, 110 ms (Komogortsev & Karpov 2013): labels smooth pursuit
 //   ivdt-pursuit   I-VDT, 50°/s, 1°, 150 ms: tuned on the Andersson et al. (2017) development dots
+//   remodnav       adaptive, REMoDNaV's defaults (Dar, Wagner & Hanke 2021): PSO and pursuit
+//   nh2010         adaptive, Nyström & Holmqvist (2010): mean + 6 SD, glissades, no pursuit
+//   adaptive-static  adaptive for static stimuli (pictures): no pursuit; chosen on the benchmark's pictures
+//   adaptive-moving  adaptive for moving stimuli: pursuit above 3°/s; chosen on the benchmark's dots
 struct Preset {
   std::string name, source;
   DetectorConfig config;
@@ -140,6 +199,9 @@ Result<Preset> FindPreset(const std::string& name);
 // Sets one option of the configured method by key ("threshold_deg_s=50", "gap_fill=false",
 // "blinks.margin_ms=20"); an error names the key and what was expected, or lists the method's keys.
 Status SetOption(const std::string& assignment, DetectorConfig* config);
+// Every option of the configured method and its value, by SetOption key, sorted ("blinks.margin_ms",
+// "threshold_deg_s" -> "30"; flags "true"/"false"), for sidecars and reports.
+std::vector<std::pair<std::string, std::string>> OptionValues(const DetectorConfig& config);
 // `method` may be empty when a preset gives it; `assignments` are SetOption() strings applied in
 // order on top of the preset. Errors name the bad method, preset or key.
 Result<DetectorConfig> MakeDetectorConfig(const std::string& method, const std::string& preset,
