@@ -20,3 +20,8 @@ regard_apply_flags(heatmap_bench)
 add_executable(tracking_bench tracking_bench.cc)
 target_link_libraries(tracking_bench PRIVATE regard_tracking regard_opencv_tracking benchmark::benchmark)
 regard_apply_flags(tracking_bench)
+
+# Many detector settings against per-sample labels, each file read once (bench/andersson2017/evaluate.py).
+add_executable(agreement_grid agreement_grid.cc)
+target_link_libraries(agreement_grid PRIVATE regard_fixations regard_ingest nlohmann_json::nlohmann_json)
+regard_apply_flags(agreement_grid)
