@@ -47,20 +47,24 @@ PUBLISHED = [
 
 
 def grid_adaptive(wide=False):
-    """Adaptive settings around REMoDNaV's: noise factor, pursuit threshold and window (borders at
-    half the pursuit's speed, where a smoothed step is; no median filter). `wide` also varies the
-    border share and longer windows: it fits these files better and holds less well on held-out ones."""
+    """Adaptive settings around REMoDNaV's: noise factor, pursuit threshold (fixed, and relative to
+    the recording's pursuit speed) and window (borders at half the pursuit's speed, where a smoothed
+    step is; no median filter). `wide` also varies the border share and longer windows: it fits these
+    files better and holds less well on held-out ones."""
     out = []
     for f in (3, 4, 5, 6):
-        for pursuit in (0, 2, 3, 4, 5, 6, 8):
+        for pursuit in (0, 1.5, 2, 3, 4, 5, 6, 8):
             windows = (200, 400, 600) if wide else (200, 300, 400)
             for w in ((200,) if pursuit == 0 else windows):
                 for b in ((0, 0.25, 0.5) if wide and pursuit > 0 else (0.5,)):
-                    args = (f"--preset remodnav --set median_ms=0 --set noise_factor={f} "
-                            f"--set pursuit_threshold_deg_s={pursuit} --set pursuit_window_ms={w} "
-                            f"--set pursuit_border={b}")
-                    out.append((f"f={f}, pursuit {pursuit}°/s over {w} ms" + (f", border {b}" if wide else ""),
-                                args))
+                    for rel in ((0,) if pursuit == 0 or wide else (0, 0.25, 0.5, 0.75)):
+                        args = (f"--preset remodnav --set median_ms=0 --set noise_factor={f} "
+                                f"--set pursuit_threshold_deg_s={pursuit} --set pursuit_window_ms={w} "
+                                f"--set pursuit_border={b} --set pursuit_relative={rel}")
+                        name = f"f={f}, pursuit {pursuit}°/s"
+                        name += f" or {rel} of the recording's" if rel else ""
+                        name += f" over {w} ms" + (f", border {b}" if wide else "")
+                        out.append((name, args))
     return out
 
 

@@ -30,6 +30,9 @@ struct PlantOptions {
   double noisy_deg = 0.03;
   bool pursuit = true;
   double blink_every_s = 0;  // a 150 ms loss (a blink) at the start of each such interval
+  double drift_deg_s = 0;    // fixations drift at this speed in a random direction
+  double pursuit_min_deg_s = 8, pursuit_max_deg_s = 20;
+  int pursuit_every = 3;  // a pursuit after every n-th saccade
   std::uint32_t seed = 3;
 };
 
@@ -41,9 +44,11 @@ std::vector<Piece> Script(const PlantOptions& o) {
   double t = 0, az = 0, el = 0;
   int k = 0;
   while (t < o.duration_s) {
-    const double fix = 0.18 + 0.25 * u(rng);
-    s.push_back({SampleClass::kFixation, t, t + fix, az, el, az, el});
+    const double fix = 0.18 + 0.25 * u(rng), drift = 2 * kPi * u(rng);
+    const double daz = o.drift_deg_s * fix * std::cos(drift), del = o.drift_deg_s * fix * std::sin(drift);
+    s.push_back({SampleClass::kFixation, t, t + fix, az, el, az + daz, el + del});
     t += fix;
+    az += daz, el += del;
     double naz, nel;
     do {
       naz = -12 + 24 * u(rng), nel = -9 + 18 * u(rng);
@@ -54,11 +59,12 @@ std::vector<Piece> Script(const PlantOptions& o) {
     s.push_back({SampleClass::kPso, t, t + 0.024, naz, nel, naz, nel});
     t += 0.024;
     az = naz, el = nel;
-    if (o.pursuit && ++k % 3 == 0) {
+    if (o.pursuit && ++k % o.pursuit_every == 0) {
       const double fix2 = 0.1 + 0.1 * u(rng);
       s.push_back({SampleClass::kFixation, t, t + fix2, az, el, az, el});
       t += fix2;
-      const double len = 0.4 + 0.4 * u(rng), speed = 8 + 12 * u(rng), dir = 2 * kPi * u(rng);
+      const double len = 0.4 + 0.4 * u(rng), dir = 2 * kPi * u(rng),
+                   speed = o.pursuit_min_deg_s + (o.pursuit_max_deg_s - o.pursuit_min_deg_s) * u(rng);
       double paz = az + speed * len * std::cos(dir), pel = el + speed * len * std::sin(dir);
       paz = std::clamp(paz, -14.0, 14.0), pel = std::clamp(pel, -11.0, 11.0);
       s.push_back({SampleClass::kPursuit, t, t + len, az, el, paz, pel});
@@ -70,13 +76,13 @@ std::vector<Piece> Script(const PlantOptions& o) {
 }
 
 // Gaze at time t (seconds) of a piece: a (1 - cos) velocity profile for saccades, constant velocity
-// for pursuits, a damped 25 Hz oscillation of 6 % of the saccade's size for PSOs.
+// for pursuits and drifting fixations, a damped 25 Hz oscillation of 6 % of the saccade's size for PSOs.
 void GazeOf(const Piece& p, const Piece* before, double t, double* az, double* el) {
   const double u = (t - p.start_s) / (p.end_s - p.start_s);
   if (p.kind == SampleClass::kSaccade) {
     const double w = u - std::sin(2 * kPi * u) / (2 * kPi);
     *az = p.az0 + w * (p.az1 - p.az0), *el = p.el0 + w * (p.el1 - p.el0);
-  } else if (p.kind == SampleClass::kPursuit) {
+  } else if (p.kind == SampleClass::kPursuit || p.kind == SampleClass::kFixation) {
     *az = p.az0 + u * (p.az1 - p.az0), *el = p.el0 + u * (p.el1 - p.el0);
   } else if (p.kind == SampleClass::kPso && before) {
     const double dt = t - p.start_s, a = 0.06 * std::exp(-dt / 0.008) * std::sin(2 * kPi * 25 * dt);
@@ -156,6 +162,34 @@ TEST(Adaptive, WithoutPursuitEveryIntersaccadicStretchIsAFixation) {
   for (SampleClass c : d.labels) EXPECT_NE(c, SampleClass::kPursuit);
   EXPECT_GT(Kappa(p, d, SampleClass::kFixation), 0.92);  // measured 0.946
   EXPECT_GT(Kappa(p, d, SampleClass::kSaccade), 0.87);   // 0.902
+}
+
+// pursuit_relative: a recording of fast pursuits (15-25°/s, after every saccade) whose fixations
+// drift at 2.5°/s, and one of slow pursuits (3-5°/s) whose fixations drift at 0.5°/s. A fixed
+// 1.5°/s threshold calls the first's drift pursuit; half the recording's pursuit speed keeps both
+// right. Where drifting fixations take more time than pursuits, it is no worse than the fixed one.
+TEST(Adaptive, APursuitThresholdRelativeToTheRecordingsPursuitsFitsFastAndSlowOnes) {
+  PlantOptions fast, slow;
+  fast.drift_deg_s = 2.5, fast.pursuit_min_deg_s = 15, fast.pursuit_max_deg_s = 25, fast.pursuit_every = 1;
+  slow.drift_deg_s = 0.5, slow.pursuit_min_deg_s = 3, slow.pursuit_max_deg_s = 5, slow.pursuit_every = 1;
+  AdaptiveOptions fixed = FindPreset("adaptive-moving")->config.adaptive, relative = fixed;
+  fixed.pursuit_relative = 0;
+  EXPECT_EQ(relative.pursuit_relative, 0.5);
+  const Planted pf = Plant(fast), ps = Plant(slow);
+  EXPECT_LT(Kappa(pf, Detected(pf, fixed), SampleClass::kFixation), 0.6) << "drift called pursuit";
+  // Measured 0.79 and 0.83: the 400 ms window blurs the 100-200 ms fixations between a saccade
+  // and a pursuit.
+  EXPECT_GT(Kappa(pf, Detected(pf, relative), SampleClass::kFixation), 0.75);
+  EXPECT_GT(Kappa(pf, Detected(pf, relative), SampleClass::kPursuit), 0.78);
+  for (const AdaptiveOptions& o : {fixed, relative}) {  // slow pursuits: both thresholds stay low
+    const Detection d = Detected(ps, o);
+    EXPECT_GT(Kappa(ps, d, SampleClass::kPursuit), 0.78);   // 0.82, 0.84
+    EXPECT_GT(Kappa(ps, d, SampleClass::kFixation), 0.75);  // 0.79, 0.81
+  }
+  fast.pursuit_every = 3;  // drift takes more time than pursuit
+  const Planted pd = Plant(fast);
+  EXPECT_GE(Kappa(pd, Detected(pd, relative), SampleClass::kFixation),
+            Kappa(pd, Detected(pd, fixed), SampleClass::kFixation) - 0.02);
 }
 
 TEST(Adaptive, ThresholdsFollowNoiseThatChangesWithinARecording) {

@@ -64,11 +64,13 @@ const std::vector<Preset>& Presets() {
     still.pursuit_threshold_deg_s = 0.0;
     AdaptiveOptions& targets =
         add("adaptive-moving", "adaptive",
-            "adaptive (REMoDNaV's flow) for moving stimuli: noise factor 5, pursuit above "
-            "3 deg/s over 400 ms; chosen on the Andersson et al. (2017) dots (docs/accuracy.md)")
+            "adaptive (REMoDNaV's flow) for moving stimuli: noise factor 5, pursuit above 1.5 deg/s "
+            "or half the recording's pursuit speed, over 400 ms; chosen on the Andersson et al. "
+            "(2017) dots (docs/accuracy.md)")
             .adaptive;
     targets.median_ms = 0.0;
-    targets.pursuit_threshold_deg_s = 3.0;
+    targets.pursuit_threshold_deg_s = 1.5;
+    targets.pursuit_relative = 0.5;
     targets.pursuit_window_ms = 400.0;
     return p;
   }();
@@ -156,7 +158,8 @@ std::map<std::string, Field> Fields(DetectorConfig* c) {
                               {"pursuit_threshold_deg_s", &o.pursuit_threshold_deg_s},
                               {"min_pursuit_ms", &o.min_pursuit_ms},
                               {"pursuit_window_ms", &o.pursuit_window_ms},
-                              {"pursuit_border", &o.pursuit_border}})
+                              {"pursuit_border", &o.pursuit_border},
+                              {"pursuit_relative", &o.pursuit_relative}})
       f[key] = {field, nullptr, nullptr};
     AddBlinks(&o.blinks, &f);
   }

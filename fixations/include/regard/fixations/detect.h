@@ -144,6 +144,10 @@ struct AdaptiveOptions {
   // A pursuit's borders: where its slow speed passes this share of its median speed (0.5: where a
   // step in speed is, after the fit's smoothing), or the threshold where that is higher.
   double pursuit_border = 0.5;
+  // Where > 0, the pursuit threshold rises to this share of the recording's typical pursuit speed
+  // (the median slow speed above pursuit_threshold_deg_s), if that is higher: slow-pursuit recordings
+  // keep a low threshold, fast-pursuit ones do not call a fixation's drift pursuit. 0: off.
+  double pursuit_relative = 0.0;
   BlinkOptions blinks;
   std::string Check() const;
 };
@@ -188,7 +192,8 @@ struct DetectorConfig {
 //   remodnav       adaptive, REMoDNaV's defaults (Dar, Wagner & Hanke 2021): PSO and pursuit
 //   nh2010         adaptive, Nyström & Holmqvist (2010): mean + 6 SD, glissades, no pursuit
 //   adaptive-static  adaptive for static stimuli (pictures): no pursuit; chosen on the benchmark's pictures
-//   adaptive-moving  adaptive for moving stimuli: pursuit above 3°/s; chosen on the benchmark's dots
+//   adaptive-moving  adaptive for moving stimuli: pursuit above 1.5°/s or half the recording's pursuit
+//                    speed; chosen on the benchmark's dots
 struct Preset {
   std::string name, source;
   DetectorConfig config;
