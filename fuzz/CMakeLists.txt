@@ -12,4 +12,5 @@ foreach(pair "recording_fuzz|regard_ingest" "gltf_fuzz|regard_scene" "study_fuzz
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   list(APPEND fuzz_targets ${name})
 endforeach()
+target_link_libraries(recording_fuzz PRIVATE regard_fixations)  # what it reads is also detected on
 add_custom_target(fuzz_all DEPENDS ${fuzz_targets})

@@ -1,9 +1,11 @@
 // Every tracker-log reader on arbitrary bytes: the first byte picks the format (or detection from
-// the content), the rest is the file. A reader returns a recording or an error, never crashes.
+// the content), the rest is the file. A reader returns a recording or an error, never crashes; what
+// it reads goes through the quality measures and one detector (the second byte picks which).
 #include <cstdint>
 #include <string>
 #include <string_view>
 
+#include "regard/fixations/detect.h"
 #include "regard/ingest/ingest.h"
 #include "regard/ingest/quality.h"
 
@@ -17,6 +19,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   o.on_malformed = (data[0] & 0x80) ? regard::ingest::MalformedRowPolicy::kSkip : regard::ingest::MalformedRowPolicy::kError;
   const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
   auto r = regard::ingest::ReadRecordingFromMemory(text, "input", o);
-  if (r.ok()) (void)regard::ingest::MeasureQuality(*r);
+  if (!r.ok()) return 0;
+  (void)regard::ingest::MeasureQuality(*r);
+  static const char* presets[] = {"tobii-ivt", "salvucci", "pupil-3d", "ivdt", "remodnav", "nh2010",
+                                  "adaptive-static", "adaptive-moving"};
+  const std::size_t which = size > 1 ? data[1] % (sizeof presets / sizeof *presets) : 0;
+  auto config = regard::fixations::MakeDetectorConfig("", presets[which], {});
+  if (config.ok()) (void)regard::fixations::Detect(*r, *config);
   return 0;
 }
