@@ -28,6 +28,32 @@ std::string AdaptiveOptions::Check() const {
   return blinks.Check();
 }
 
+namespace detail {
+
+void MedianAndMad(const float* v, std::size_t n, double* median, double* mad) {
+  const double med = n % 2 ? v[n / 2] : 0.5 * (static_cast<double>(v[n / 2 - 1]) + v[n / 2]);
+  // The deviations |v - med| in increasing order come from walking out from the median both ways
+  // (v[right...] at or above it, v[...left) below): the (n - 1) / 2-th and n / 2-th give their median.
+  std::size_t right =
+      static_cast<std::size_t>(std::lower_bound(v, v + n, med, [](float x, double m) { return x < m; }) - v);
+  std::size_t left = right;
+  double previous = 0;
+  *median = med;
+  *mad = 0;
+  for (std::size_t k = 0; k <= n / 2; ++k) {  // n / 2 + 1 <= n deviations: never past either end
+    double next;
+    if (left > 0 && (right >= n || med - v[left - 1] <= v[right] - med)) {
+      next = med - v[--left];
+    } else {
+      next = v[right++] - med;
+    }
+    if (k == n / 2) *mad = n % 2 ? next : 0.5 * (previous + next);
+    previous = next;
+  }
+}
+
+}  // namespace detail
+
 namespace {
 
 constexpr float kNoVelocity = std::numeric_limits<float>::quiet_NaN();
@@ -276,24 +302,8 @@ void CentreAndSpread(const std::vector<float>& v, std::size_t n, bool robust, co
     *spread = std::sqrt(std::max(0.0, sum2[n] / static_cast<double>(n) - mean * mean));
     return;
   }
-  const double med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  // The deviations |v - med| in increasing order come from walking out of the middle both ways:
-  // the (n - 1) / 2-th and n / 2-th of them give their median.
-  std::size_t left = n / 2, right = n / 2;  // next candidates: v[left - 1] and v[right]
-  while (left > 0 && v[left - 1] >= med) --left;
-  while (right < n && v[right] < med) ++right;
-  double mad = 0, previous = 0;
-  for (std::size_t k = 0; k <= n / 2; ++k) {
-    double next;
-    if (left > 0 && (right >= n || med - v[left - 1] <= v[right] - med)) {
-      next = med - v[--left];
-    } else {
-      next = v[right++] - med;
-    }
-    if (k == n / 2) mad = n % 2 ? next : 0.5 * (previous + next);
-    previous = next;
-  }
-  *centre = med;
+  double mad = 0;
+  detail::MedianAndMad(v.data(), n, centre, &mad);
   *spread = 1.4826 * mad;
 }
 

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "internal.h"
 #include "regard/fixations/agreement.h"
 #include "regard/fixations/detect.h"
 
@@ -302,6 +303,23 @@ TEST(Adaptive, DegenerateInputsGiveNoEventsOrOneAndNeverCrash) {
     ASSERT_EQ(d.labels.size(), 300u);
     for (const ViewingEvent& e : d.events) EXPECT_NE(e.type, EventKind::kSaccade);
   }
+}
+
+// The MAD on sorted values, ties at the median included (a fuzzed recording found the walk reading
+// past the end where values equal to the median sat below the middle), each array exactly sized.
+TEST(Adaptive, MedianAndMadOfSortedValuesWithTies) {
+  auto of = [](std::vector<float> v) {
+    double median = -1, mad = -1;
+    detail::MedianAndMad(v.data(), v.size(), &median, &mad);
+    return std::pair{median, mad};
+  };
+  EXPECT_EQ(of({0, 0, 0, 0}), (std::pair{0.0, 0.0}));
+  EXPECT_EQ(of({0, 0, 0, 0, 0}), (std::pair{0.0, 0.0}));
+  EXPECT_EQ(of({1, 2, 3, 4, 100}), (std::pair{3.0, 1.0}));      // deviations 2 1 0 1 97
+  EXPECT_EQ(of({1, 1, 2, 2, 4, 6, 9}), (std::pair{2.0, 1.0}));  // 1 1 0 0 2 4 7
+  EXPECT_EQ(of({0, 5, 5, 5, 5, 9}), (std::pair{5.0, 0.0}));
+  EXPECT_EQ(of({1, 2, 3, 4}), (std::pair{2.5, 1.0}));  // 1.5 0.5 0.5 1.5
+  EXPECT_EQ(of({7}), (std::pair{7.0, 0.0}));
 }
 
 TEST(Adaptive, OptionsAreCheckedAndSetByKey) {

@@ -51,4 +51,8 @@ void AddWarnings(const GazeAngles& a, const RateLimits& limits, std::vector<std:
 void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::vector<char>& barrier,
              const IdtOptions& o, std::vector<SampleClass>* labels, std::vector<std::size_t>* starts);
 
+// The median of the sorted values v[0, n) (n > 0; the mean of the middle two for even n) and their
+// median absolute deviation from it (unscaled), in O(n) on the sorted values.
+void MedianAndMad(const float* sorted, std::size_t n, double* median, double* mad);
+
 }  // namespace regard::fixations::detail
