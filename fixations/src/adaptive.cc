@@ -57,6 +57,11 @@ void MedianAndMad(const float* v, std::size_t n, double* median, double* mad) {
 namespace {
 
 constexpr float kNoVelocity = std::numeric_limits<float>::quiet_NaN();
+// The fewest samples max_pso_ms should hold for PSO labels to be more than rough (at 40 ms: 200 Hz).
+// Below, they are still looked for: on the benchmark resampled to 120 Hz their own kappa falls to
+// 0.15, but leaving them out costs the fixations on pictures 0.06 of kappa (the samples right after
+// a saccade are not fixation to the coders either).
+constexpr std::size_t kPsoSamples = 8;
 // The most velocities a context window's or a stretch's thresholds are taken from (ThresholdsOf).
 constexpr std::size_t kWindowValues = 128;
 
@@ -646,6 +651,12 @@ Detection DetectAdaptive(const GazeAngles& a, const Recording& rec, const Adapti
   d.events = BuildEvents(a, rec, d.labels, starts, max_step);
   detail::AddWarnings(a, {max_step, 0, 0, o.min_fixation_ms, 2, "min_fixation_ms"}, &d.warnings);
   const double period_ms = ToMilliseconds(a.sample_period);
+  if (o.max_pso_ms > 0 && period_ms > 0 && o.max_pso_ms < static_cast<double>(kPsoSamples) * period_ms)
+    d.warnings.push_back(
+        "at " + std::to_string(std::lround(1000.0 / period_ms)) + " Hz the " +
+        std::to_string(std::lround(o.max_pso_ms)) + " ms after a saccade hold fewer than " +
+        std::to_string(kPsoSamples) +
+        " samples: post-saccadic oscillations are labelled roughly (their borders are a sample or two off)");
   if (o.smoothing_ms > 0 && period_ms > 0 && o.smoothing_ms < 5 * period_ms)
     d.warnings.push_back("at " + std::to_string(std::lround(1000.0 / period_ms)) + " Hz the " +
                          std::to_string(std::lround(o.smoothing_ms)) +

@@ -233,11 +233,13 @@ TEST(Adaptive, WorksFrom30To2000HzAndOnIrregularSampling) {
     const double k = Kappa(p, d, SampleClass::kFixation);
     // Measured 0.72 at 30 Hz (a saccade spans one or two samples), 0.86 at 60, then 0.90-0.95.
     EXPECT_GT(k, rate < 50 ? 0.65 : rate < 100 ? 0.8 : 0.87) << rate << " Hz";
-    if (rate < 250) {  // 19 ms hold fewer than 5 samples: said
-      bool said = false;
-      for (const std::string& w : d.warnings) said = said || w.find("Savitzky-Golay") != std::string::npos;
-      EXPECT_TRUE(said) << rate << " Hz";
-    }
+    auto said = [&](const char* what) {
+      for (const std::string& w : d.warnings)
+        if (w.find(what) != std::string::npos) return true;
+      return false;
+    };
+    EXPECT_EQ(said("Savitzky-Golay"), rate <= 250) << rate << " Hz";  // 19 ms: < 5 samples below 263 Hz
+    EXPECT_EQ(said("oscillations are labelled roughly"), rate < 200) << rate << " Hz";  // 40 ms, 8
   }
 }
 
