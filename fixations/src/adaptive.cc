@@ -70,7 +70,7 @@ Duration Ms(double ms) { return static_cast<Duration>(ms * 1e6); }
 // Angular speed from a to b over dt, deg/s.
 float Speed(const Vec3f& a, const Vec3f& b, Duration dt) {
   const float chord = glm::length(b - a);
-  // angle = 2 asin(chord / 2); below 0.1 rad its series to the cube is within 1e-7 relative.
+  // angle = 2 asin(chord / 2); below 0.1 rad its series to the cube is within 5e-7 relative.
   const float angle = chord < 0.1f ? chord * (1.0f + chord * chord * (1.0f / 24))
                                    : 2.0f * std::asin(std::min(1.0f, 0.5f * chord));
   return static_cast<float>(RadToDeg(angle) * 1e9 / static_cast<double>(dt));
@@ -123,7 +123,7 @@ void SmoothQuadratic(const std::vector<Timestamp>& t, std::size_t first, std::si
     weight[k] = static_cast<float>((3 * (3 * m * m + 3 * m - 1) - 15 * d * d) /
                                    ((2 * m - 1) * (2 * m + 1) * (2 * m + 3)));
   }
-  // even[i]: the step before sample i is the period (within 1 %); a window is even if all its are.
+  // A step is even if it is the period within 1 %; a window is even if all its steps are.
   std::vector<int> uneven_before(end - first + 1, 0);  // prefix count of uneven steps
   const Duration tolerance = period / 100;
   for (std::size_t i = first; i < end; ++i)
