@@ -289,6 +289,10 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--quick", action="store_true", help="published settings only, no tuning, no rates")
     a = ap.parse_args()
+    if not os.access(a.grid_tool, os.X_OK):
+        sys.exit(f"evaluate: {a.grid_tool}: no such program (build it: cmake --build build --target agreement_grid)")
+    if not os.path.isdir(a.data):
+        sys.exit(f"evaluate: {a.data}: no such folder (the benchmark's dots/ and img/ files; set REGARD_DATA_DIR)")
     kinds = sorted(d for d in os.listdir(a.data) if os.path.isdir(os.path.join(a.data, d)))
     files = {k: sorted(glob.glob(os.path.join(a.data, k, "*.tsv"))) for k in kinds}
     with tempfile.TemporaryDirectory() as tmp:
