@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "regard/fixations/detect.h"
 #include "regard/ingest/ingest.h"
 #include "regard/testing/support.h"
@@ -53,6 +56,37 @@ TEST(Andersson, CodersAgreeAsPublished) {
   const double k = CohensKappa(ca, cb, C::kFixation);
   EXPECT_GT(k, 0.4);
   EXPECT_LE(k, 1.0);
+}
+
+// The recommended presets keep their figures on the benchmark's development files (docs/accuracy.md:
+// pictures 0.73, dots 0.80 / 0.70, mean over files and both coders, files whose coder marks the class),
+// and stay above tobii-ivt and the textbook I-VT there.
+TEST(Andersson, TheRecommendedPresetsKeepTheirAgreement) {
+  REGARD_DATA_OR_SKIP(root, "andersson2017");
+  ingest::IngestOptions o;
+  o.mapping_file = testing::SourceDir() / "bench/data/andersson2017.format.yaml";
+  auto mean_kappa = [&](const char* kind, const char* preset, C c) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& f : std::filesystem::directory_iterator(root / kind)) {
+      auto rec = ingest::ReadRecording(f.path(), o);
+      EXPECT_TRUE(rec.ok()) << f.path();
+      if (!rec.ok()) continue;
+      const auto ref = ClassesFromLabels(rec->labels[0], AnderssonClasses());
+      if (std::find(ref.begin(), ref.end(), c) == ref.end()) continue;
+      auto d = Detect(*rec, *MakeDetectorConfig("", preset, {}));
+      EXPECT_TRUE(d.ok());
+      const double k = CohensKappa(ref, d->labels, c);
+      if (std::isfinite(k)) sum += k, ++n;
+    }
+    return n ? sum / n : kNaN;
+  };
+  const double pictures = mean_kappa("img", "adaptive-static", C::kFixation);
+  EXPECT_GT(pictures, 0.70);                                                 // 0.73
+  EXPECT_GT(pictures, mean_kappa("img", "tobii-ivt", C::kFixation) + 0.04);  // 0.66
+  EXPECT_GT(mean_kappa("dots", "adaptive-moving", C::kFixation), 0.75);      // 0.80; tobii-ivt 0.09
+  EXPECT_GT(mean_kappa("dots", "adaptive-moving", C::kPursuit), 0.65);       // 0.70
+  EXPECT_GT(mean_kappa("img", "adaptive-static", C::kPso), 0.55);            // 0.64; coders 0.66
 }
 
 TEST(VendorEvents, EyeLinkFixationsBecomeSampleClasses) {
