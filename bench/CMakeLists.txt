@@ -25,3 +25,12 @@ regard_apply_flags(tracking_bench)
 add_executable(agreement_grid agreement_grid.cc)
 target_link_libraries(agreement_grid PRIVATE regard_fixations regard_ingest nlohmann_json::nlohmann_json)
 regard_apply_flags(agreement_grid)
+
+# A learned per-sample classifier (OpenCV's random forest) against the adaptive detector, leave one
+# participant out (docs/accuracy.md, "What was tried and dropped").
+find_library(REGARD_OPENCV_ML opencv_ml)  # libopencv-ml-dev
+if(REGARD_OPENCV_ML)
+  add_executable(classifier_cv classifier_cv.cc)
+  target_link_libraries(classifier_cv PRIVATE regard_fixations regard_ingest regard_opencv ${REGARD_OPENCV_ML})
+  regard_apply_flags(classifier_cv)
+endif()
