@@ -247,7 +247,10 @@ class Adaptive {
   std::size_t Onset(std::size_t i, std::size_t lo, float threshold) const;
   std::size_t Offset(std::size_t i, std::size_t hi, float threshold) const;
   std::size_t IndexAt(std::size_t from, Duration offset, std::size_t lo, std::size_t hi) const;
-  bool Marked(std::size_t lo, std::size_t hi) const;
+  bool InSaccade(std::size_t i) const {  // a saccade's or its oscillation's sample
+    return labels_[i] == SampleClass::kSaccade || labels_[i] == SampleClass::kPso;
+  }
+  bool Marked(std::size_t lo, std::size_t hi) const;  // any sample of [lo, hi) InSaccade
   double Amplitude(std::size_t first, std::size_t last) const {
     return RadToDeg(AngleBetween(p_.direction[first], p_.direction[last]));
   }
@@ -257,14 +260,14 @@ class Adaptive {
   void FixationsOrPursuits();
   void MarkPursuits(std::size_t first, std::size_t end, float thr, std::vector<char>* pursuit);
   void LabelPieces(std::size_t first, const std::vector<char>& pursuit);
-  void SlowSpeeds(std::size_t first, std::size_t end, std::vector<float>* speed) const;
+  void SlowSpeeds(std::size_t first, std::size_t end, float* speed) const;  // speed[0, end - first)
 
   const GazeAngles& a_;
   const AdaptiveOptions& o_;
   const std::vector<Timestamp>& t_;
   std::vector<SampleClass>& labels_;
   detail::Prepared p_;             // directions smoothed in place
-  std::vector<float> vel_, fast_;  // velocities of the smoothed and of the median-filtered gaze
+  std::vector<float> vel_, fast_;  // velocities of the smoothed and (median_ms) the median-filtered gaze
   std::vector<float> scratch_;
   std::vector<double> sum_, sum2_;
   std::vector<std::size_t> starts_;
@@ -290,11 +293,7 @@ void Adaptive::Filter() {
   });
   const auto max_v = static_cast<float>(o_.max_velocity_deg_s);
   Velocities(t_, p_, p_.direction, max_v, &vel_);
-  if (med >= 2) {
-    Velocities(t_, p_, medians, max_v, &fast_);
-  } else {
-    fast_ = vel_;
-  }
+  if (med >= 2) Velocities(t_, p_, medians, max_v, &fast_);
 }
 
 // Centre and spread of the sorted values v[0, n): median and MAD (scaled to σ), or mean and SD
@@ -394,7 +393,7 @@ std::size_t Adaptive::IndexAt(std::size_t from, Duration offset, std::size_t lo,
 
 bool Adaptive::Marked(std::size_t lo, std::size_t hi) const {
   for (std::size_t i = lo; i < hi; ++i)
-    if (labels_[i] == SampleClass::kSaccade || labels_[i] == SampleClass::kPso) return true;
+    if (InSaccade(i)) return true;
   return false;
 }
 
@@ -402,7 +401,7 @@ bool Adaptive::Marked(std::size_t lo, std::size_t hi) const {
 int Adaptive::DetectSaccades(std::size_t lo, std::size_t hi, bool first_pass) {
   // The first pass finds peaks on the median-filtered velocities with the whole recording's
   // thresholds, then sets each saccade's own from its context; later passes use the stretch's.
-  const std::vector<float>& find_on = first_pass ? fast_ : vel_;
+  const std::vector<float>& find_on = first_pass && !fast_.empty() ? fast_ : vel_;
   const Thresholds stretch = ThresholdsOf(find_on, lo, hi, first_pass ? 1 << 16 : kWindowValues);
   std::vector<Span> peaks = Peaks(find_on, lo, hi, stretch.peak);
   std::vector<double> sums(peaks.size());
@@ -476,12 +475,12 @@ void Adaptive::ClassifyBetweenSaccades(std::size_t lo, std::size_t hi) {
     ForEachRun(p_, w.first, w.end, [&](std::size_t first, std::size_t end) {
       // The free stretches of this run (between saccades already found).
       for (std::size_t i = first; i < end;) {
-        if (labels_[i] == SampleClass::kSaccade || labels_[i] == SampleClass::kPso) {
+        if (InSaccade(i)) {
           ++i;
           continue;
         }
         std::size_t j = i + 1;
-        while (j < end && labels_[j] != SampleClass::kSaccade && labels_[j] != SampleClass::kPso) ++j;
+        while (j < end && !InSaccade(j)) ++j;
         if (ToMilliseconds(t_[j - 1] - t_[i]) > room_ms && DetectSaccades(i, j, false) > 0) {
           work.push_back({i, j});
         } else {
@@ -496,7 +495,7 @@ void Adaptive::ClassifyBetweenSaccades(std::size_t lo, std::size_t hi) {
 // The gaze's speed in [first, end), deg/s, as the slope of a straight line fitted over
 // pursuit_window_ms around each sample (clipped to the stretch): a low-pass that, unlike a moving
 // average, stays unbiased at the stretch's ends, where a pursuit typically starts and ends.
-void Adaptive::SlowSpeeds(std::size_t first, std::size_t end, std::vector<float>* speed) const {
+void Adaptive::SlowSpeeds(std::size_t first, std::size_t end, float* speed) const {
   const std::size_t m = end - first;
   // Prefix sums of t, t², x and t·x, with t in seconds from the stretch's first sample.
   std::vector<double> st(m + 1, 0.0), stt(m + 1, 0.0);
@@ -508,7 +507,7 @@ void Adaptive::SlowSpeeds(std::size_t first, std::size_t end, std::vector<float>
     sx[k + 1] = sx[k] + x, stx[k + 1] = stx[k] + t * x;
   }
   const Duration half = std::max<Duration>(Ms(0.5 * o_.pursuit_window_ms), a_.sample_period);
-  speed->assign(m, 0.0f);
+  std::fill(speed, speed + m, 0.0f);
   for (std::size_t k = 0, lo = 0, hi = 0; k < m; ++k) {  // the window [lo, hi)
     while (t_[first + k] - t_[first + lo] > half) ++lo;
     while (hi < m && t_[first + hi] - t_[first + k] <= half) ++hi;
@@ -516,13 +515,10 @@ void Adaptive::SlowSpeeds(std::size_t first, std::size_t end, std::vector<float>
     const double sum_t = st[hi] - st[lo], var = n * (stt[hi] - stt[lo]) - sum_t * sum_t;
     if (hi - lo < 2 || !(var > 0)) continue;
     const glm::dvec3 slope = (n * (stx[hi] - stx[lo]) - sum_t * (sx[hi] - sx[lo])) / var;  // rad/s
-    (*speed)[k] = static_cast<float>(RadToDeg(glm::length(slope)));
+    speed[k] = static_cast<float>(RadToDeg(glm::length(slope)));
   }
 }
 
-// [first, end) is one intersaccadic stretch: fixation, or pursuit where the gaze's slow speed
-// (SlowSpeeds) passes the pursuit threshold; stretches and pieces shorter than their minimum are dropped
-// into their neighbours (boundaries in the middle of what was dropped).
 // Every intersaccadic stretch found: fixation, or pursuit where the slow speed passes the
 // threshold — the option's, or where pursuit_relative is set, that share of the recording's typical
 // pursuit speed (the median slow speed of the samples above the option's threshold) if higher.
@@ -534,12 +530,8 @@ void Adaptive::FixationsOrPursuits() {
   const bool pursuit = thr > 0;
   if (pursuit) {
     slow_.assign(t_.size(), 0.0f);
-    std::vector<float> v;
-    for (const Span& s : stretches_) {
-      if (s.end - s.first < 3) continue;
-      SlowSpeeds(s.first, s.end, &v);
-      std::copy(v.begin(), v.end(), slow_.begin() + static_cast<std::ptrdiff_t>(s.first));
-    }
+    for (const Span& s : stretches_)
+      if (s.end - s.first >= 3) SlowSpeeds(s.first, s.end, slow_.data() + s.first);
     if (o_.pursuit_relative > 0) {
       scratch_.clear();
       for (const Span& s : stretches_)
