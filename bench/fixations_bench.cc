@@ -57,6 +57,28 @@ void BM_Ivt(benchmark::State& state) {
 }
 BENCHMARK(BM_Ivt)->Unit(benchmark::kMillisecond);
 
+// The stages every detector shares: blinks from the losses, and the events from the labels (here
+// I-VT's): the direction, dispersion and per-eye averages of each.
+void BM_Blinks(benchmark::State& state) {
+  HourAngles();
+  std::vector<fx::SampleClass> labels;
+  for (auto _ : state) {
+    fx::LabelBlinks(HourAngles(), fx::BlinkOptions{}, &labels);
+    benchmark::DoNotOptimize(labels.data());
+  }
+  Report(state, 0);
+}
+BENCHMARK(BM_Blinks)->Unit(benchmark::kMillisecond);
+
+void BM_Events(benchmark::State& state) {
+  const fx::Detection d = fx::DetectIvt(HourAngles(), Hour(), fx::IvtOptions{});
+  std::size_t events = 0;
+  for (auto _ : state)
+    events = fx::BuildEvents(HourAngles(), Hour(), d.labels, {}, HourAngles().sample_period * 76).size();
+  Report(state, events);
+}
+BENCHMARK(BM_Events)->Unit(benchmark::kMillisecond);
+
 void BM_Idt(benchmark::State& state) {
   HourAngles();
   std::size_t events = 0;

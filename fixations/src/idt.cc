@@ -68,46 +68,89 @@ struct Plane {
   double cos_near = 0.99619469809174553;  // cos(5°)
 };
 
-// Min and max of a sliding window of values, with O(1) amortized updates: monotonic queues of
-// (position, value), kept in flat vectors with a moving head.
+// Min and max of a window of values that grows at the right and now and then drops samples at the
+// left. While it only grows they are a running min and max, with no branch to mispredict on noisy
+// values; from its first drop on, monotonic queues of (position, value) in flat vectors with a
+// moving head, built from the window's values (kept since it began) and turned back into a running
+// min and max by Grow(). Of equal values, the newest position is the one reported, in both modes.
 class Range {
  public:
   void Clear() {
-    lo_.clear(), hi_.clear();
-    lo_head_ = hi_head_ = 0;
+    values_.clear(), lo_.clear(), hi_.clear();
+    values_head_ = lo_head_ = hi_head_ = 0;
+    sliding_ = false;
+    min_ = std::numeric_limits<double>::infinity(), max_ = -min_;
   }
   void Push(std::size_t i, double v) {
+    values_.emplace_back(i, v);
+    if (sliding_) {
+      QueuePush(i, v);
+      return;
+    }
+    if (v <= min_) min_ = v, min_at_ = i;
+    if (v >= max_) max_ = v, max_at_ = i;
+  }
+  void PopBefore(std::size_t i) {
+    while (values_head_ < values_.size() && values_[values_head_].first < i) ++values_head_;
+    Compact(&values_, &values_head_);
+    if (!sliding_) {  // the first drop since the window last only grew: queues of what is left
+      sliding_ = true;
+      BuildQueues();
+    } else {
+      while (lo_head_ < lo_.size() && lo_[lo_head_].first < i) ++lo_head_;
+      while (hi_head_ < hi_.size() && hi_[hi_head_].first < i) ++hi_head_;
+      Compact(&lo_, &lo_head_);
+      Compact(&hi_, &hi_head_);
+    }
+    min_ = lo_[lo_head_].second, min_at_ = lo_[lo_head_].first;
+    max_ = hi_[hi_head_].second, max_at_ = hi_[hi_head_].first;
+  }
+  // From now on the window only grows (until the next PopBefore).
+  void Grow() { sliding_ = false; }
+  // The range if v were added.
+  double With(double v) const { return std::max(max_, v) - std::min(min_, v); }
+  double Get() const { return max_ - min_; }
+  double Min() const { return min_; }
+  double Max() const { return max_; }
+  std::size_t MinAt() const { return min_at_; }  // the window position holding Min()
+  std::size_t MaxAt() const { return max_at_; }
+
+ private:
+  using Queue = std::vector<std::pair<std::size_t, double>>;
+  void QueuePush(std::size_t i, double v) {
     while (lo_.size() > lo_head_ && lo_.back().second >= v) lo_.pop_back();
     while (hi_.size() > hi_head_ && hi_.back().second <= v) hi_.pop_back();
     lo_.emplace_back(i, v);
     hi_.emplace_back(i, v);
+    min_ = lo_[lo_head_].second, min_at_ = lo_[lo_head_].first;
+    max_ = hi_[hi_head_].second, max_at_ = hi_[hi_head_].first;
   }
-  void PopBefore(std::size_t i) {
-    while (lo_head_ < lo_.size() && lo_[lo_head_].first < i) ++lo_head_;
-    while (hi_head_ < hi_.size() && hi_[hi_head_].first < i) ++hi_head_;
-    Compact(&lo_, &lo_head_);
-    Compact(&hi_, &hi_head_);
+  // The queues of the window's values, as pushing them one by one would leave them: a value stays
+  // in the min queue if it is below every later one (in the max queue, above), so one backward
+  // scan finds them, with branches that rarely change (records in noise are few).
+  void BuildQueues() {
+    lo_.clear(), hi_.clear();
+    lo_head_ = hi_head_ = 0;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t k = values_.size(); k-- > values_head_;) {
+      const double v = values_[k].second;
+      if (v < lo) lo = v, lo_.push_back(values_[k]);
+      if (v > hi) hi = v, hi_.push_back(values_[k]);
+    }
+    std::reverse(lo_.begin(), lo_.end());
+    std::reverse(hi_.begin(), hi_.end());
   }
-  // The range if v were added.
-  double With(double v) const {
-    return std::max(hi_[hi_head_].second, v) - std::min(lo_[lo_head_].second, v);
-  }
-  double Get() const { return hi_[hi_head_].second - lo_[lo_head_].second; }
-  double Min() const { return lo_[lo_head_].second; }
-  double Max() const { return hi_[hi_head_].second; }
-  std::size_t MinAt() const { return lo_[lo_head_].first; }  // the window position holding Min()
-  std::size_t MaxAt() const { return hi_[hi_head_].first; }
-
- private:
-  using Queue = std::vector<std::pair<std::size_t, double>>;
   // Drops the popped front once it is most of the storage (a window sliding a long way).
   static void Compact(Queue* q, std::size_t* head) {
     if (*head < 4096 || *head * 2 < q->size()) return;
     q->erase(q->begin(), q->begin() + static_cast<std::ptrdiff_t>(*head));
     *head = 0;
   }
-  Queue lo_, hi_;
-  std::size_t lo_head_ = 0, hi_head_ = 0;
+  Queue values_, lo_, hi_;
+  std::size_t values_head_ = 0, lo_head_ = 0, hi_head_ = 0;
+  bool sliding_ = false;
+  double min_ = 0, max_ = 0;
+  std::size_t min_at_ = 0, max_at_ = 0;
 };
 
 constexpr double kCos2 = 0.99939082701909576;  // cos(2°)
@@ -247,16 +290,8 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
     }
     rx.Push(k, plane.X(dk)), ry.Push(k, plane.Y(dk));
   };
-  // Would the dispersion stay within the threshold if sample k joined the window [i, j], whose own
-  // dispersion is within it?
-  auto join_ok = [&](std::size_t i, std::size_t j, std::size_t k) {
-    const Vec3d dk = dir(k);
-    if (!plane.Near(dk)) {
-      if (centre != i) rebuild(i, j, i);  // centre on the window's first sample and look again
-      // Still far from a member: at least max(20°, 3 × threshold) from it — it breaks the threshold.
-      if (!plane.Near(dk)) return false;
-    }
-    if (!max_angle) return rx.With(plane.X(dk)) + ry.With(plane.Y(dk)) <= o.max_dispersion_deg;
+  // The maximum pairwise angle if sample direction dk joined [i, j]: within the threshold?
+  auto max_angle_joins = [&](std::size_t i, std::size_t j, const Vec3d& dk) {
     for (std::size_t e : {rx.MinAt(), rx.MaxAt(), ry.MinAt(), ry.MaxAt()})
       if (glm::dot(dk, dir(e)) < cos_max) return false;
     Vec3d c[4];
@@ -266,6 +301,24 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
     if (lowest >= cos_max) return true;
     for (std::size_t e : hull_of(i, j))
       if (glm::dot(dk, dir(e)) < cos_max) return false;
+    return true;
+  };
+  // Adds sample k to the fixation window [i, j] if the dispersion stays within the threshold (the
+  // window's own dispersion is within it); whether it did.
+  auto join = [&](std::size_t i, std::size_t j, std::size_t k) {
+    const Vec3d dk = dir(k);
+    if (!plane.Near(dk)) {
+      if (centre != i) rebuild(i, j, i);  // centre on the window's first sample and look again
+      // Still far from a member: at least max(20°, 3 × threshold) from it — it breaks the threshold.
+      if (!plane.Near(dk)) return false;
+    }
+    const double x = plane.X(dk), y = plane.Y(dk);
+    if (!max_angle) {
+      if (rx.With(x) + ry.With(y) > o.max_dispersion_deg) return false;
+    } else if (!max_angle_joins(i, j, dk)) {
+      return false;
+    }
+    rx.Push(k, x), ry.Push(k, y);
     return true;
   };
 
@@ -297,9 +350,9 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
     }
     // A fixation: extend while the next sample keeps the dispersion under the threshold (the sample
     // that breaks it is never included) and the maximum duration allows.
-    while (j + 1 < m && joined(j + 1) && (max_dur == 0 || duration(i, j + 1) <= max_dur) &&
-           join_ok(i, j, j + 1))
-      add(i, ++j);
+    rx.Grow(), ry.Grow();
+    while (j + 1 < m && joined(j + 1) && (max_dur == 0 || duration(i, j + 1) <= max_dur) && join(i, j, j + 1))
+      ++j;
     for (std::size_t k = v[i]; k <= v[j]; ++k)
       if ((*labels)[k] != SampleClass::kBlink) (*labels)[k] = SampleClass::kFixation;
     starts->push_back(v[i]);
