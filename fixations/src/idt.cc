@@ -397,16 +397,19 @@ Detection DetectIvdt(const GazeAngles& a, const Recording& rec, const IvdtOption
   d.method = "ivdt";
   LabelBlinks(a, o.ivt.blinks, &d.labels);
   const detail::Prepared p = detail::Prepare(a, d.labels, o.ivt);
-  std::vector<signed char> above;
-  detail::VelocityAbove(a, p, o.ivt.velocity_window_ms, o.saccade_threshold_deg_s, &above);
   // 1. Saccades by velocity.
   std::vector<char> usable(n), barrier(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const bool saccade = above[i] == 1;
-    if (saccade) d.labels[i] = SampleClass::kSaccade;
-    barrier[i] = saccade || d.labels[i] == SampleClass::kBlink;
+    barrier[i] = d.labels[i] == SampleClass::kBlink;
     usable[i] = a.valid(i) && !barrier[i];
   }
+  detail::ForEachVelocity(a, p, o.ivt.velocity_window_ms, o.saccade_threshold_deg_s,
+                          [&](std::size_t i, bool fast) {
+                            if (!fast) return;
+                            d.labels[i] = SampleClass::kSaccade;
+                            barrier[i] = 1;
+                            usable[i] = 0;
+                          });
   // 2. Fixations by dispersion between the saccades.
   std::vector<std::size_t> starts;
   detail::IdtCore(a, usable, barrier, o.idt, &d.labels, &starts);

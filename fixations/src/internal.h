@@ -1,6 +1,8 @@
 // Internal building blocks shared by the detectors.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -19,10 +21,11 @@ struct Prepared {
 };
 Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, const IvtOptions& o);
 
-// Whether each usable sample's windowed angular velocity exceeds threshold_deg_s: 1 above, 0 at or
-// below, -1 where it has no neighbour (or is not usable).
-void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, double threshold_deg_s,
-                   std::vector<signed char>* above);
+// Whether each usable sample's windowed angular velocity exceeds threshold_deg_s: calls
+// fast(i, above) in sample order for every usable sample that has a neighbour in its run.
+template <class Fn>
+void ForEachVelocity(const GazeAngles& a, const Prepared& p, double window_ms, double threshold_deg_s,
+                     Fn&& fast);
 
 // The longest step between consecutive samples that an event may span.
 inline Duration MaxStep(const GazeAngles& a, double max_gap_ms) {
@@ -54,5 +57,42 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
 // The median of the sorted values v[0, n) (n > 0; the mean of the middle two for even n) and their
 // median absolute deviation from it (unscaled), in O(n) on the sorted values.
 void MedianAndMad(const float* sorted, std::size_t n, double* median, double* mad);
+
+template <class Fn>
+void ForEachVelocity(const GazeAngles& a, const Prepared& p, double window_ms, double threshold_deg_s,
+                     Fn&& fast) {
+  const std::size_t n = a.size();
+  const std::vector<Timestamp>& t = a.time;
+  const std::vector<char>& ok = p.ok;
+  const auto half_window = static_cast<Duration>(window_ms * 0.5e6);
+  const double rad_per_ns = DegToRad(threshold_deg_s) * 1e-9;
+  std::size_t run_start = 0, lo = 0, hi = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!ok[i]) continue;
+    if (!p.joined(i)) run_start = lo = hi = i;
+    while (lo < i && t[i] - t[lo] > half_window) ++lo;
+    if (hi < i) hi = i;
+    while (hi + 1 < n && p.joined(hi + 1) && t[hi + 1] - t[i] <= half_window) ++hi;
+    std::size_t a0 = std::max(lo, run_start), b0 = hi;
+    if (a0 == i && i > run_start) a0 = i - 1;  // the window holds no earlier sample: use the adjacent one
+    if (b0 == i && i + 1 < n && p.joined(i + 1)) b0 = i + 1;
+    if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity
+    // angle(a0, b0) > theta, with theta the angle the threshold allows over the time between them,
+    // tested without trigonometry: atan2(|c|, d) > theta  <=>  d <= 0 or |c|² > d² tan² theta.
+    const Vec3f &da = p.direction[a0], &db = p.direction[b0];
+    const double theta = rad_per_ns * static_cast<double>(t[b0] - t[a0]);
+    const Vec3f c = glm::cross(da, db);
+    const double c2 = glm::dot(c, c), d = glm::dot(da, db);
+    bool above;
+    if (theta >= 0.35) {  // beyond 20°: the exact angle
+      above = std::atan2(std::sqrt(c2), d) > theta;
+    } else {
+      const double t2 = theta * theta,
+                   tan_theta = theta * (1 + t2 * (1.0 / 3 + t2 * (2.0 / 15)));  // < 1e-7 relative
+      above = d <= 0 || c2 > d * d * tan_theta * tan_theta;
+    }
+    fast(i, above);
+  }
+}
 
 }  // namespace regard::fixations::detail

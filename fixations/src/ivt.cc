@@ -22,8 +22,6 @@ std::string IvtOptions::Check() const {
   return blinks.Check();
 }
 
-namespace {}  // namespace
-
 namespace detail {
 
 Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, const IvtOptions& o) {
@@ -108,93 +106,55 @@ Prepared Prepare(const GazeAngles& a, const std::vector<SampleClass>& labels, co
   return p;
 }
 
-void VelocityAbove(const GazeAngles& a, const Prepared& p, double window_ms, double threshold_deg_s,
-                   std::vector<signed char>* above) {
-  const std::size_t n = a.size();
-  const std::vector<Timestamp>& t = a.time;
-  const std::vector<char>& ok = p.ok;
-  above->assign(n, -1);
-  const auto half_window = static_cast<Duration>(window_ms * 0.5e6);
-  const double rad_per_ns = DegToRad(threshold_deg_s) * 1e-9;
-  std::size_t run_start = 0, lo = 0, hi = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!ok[i]) continue;
-    if (!p.joined(i)) run_start = lo = hi = i;
-    while (lo < i && t[i] - t[lo] > half_window) ++lo;
-    if (hi < i) hi = i;
-    while (hi + 1 < n && p.joined(hi + 1) && t[hi + 1] - t[i] <= half_window) ++hi;
-    std::size_t a0 = std::max(lo, run_start), b0 = hi;
-    if (a0 == i && i > run_start) a0 = i - 1;  // the window holds no earlier sample: use the adjacent one
-    if (b0 == i && i + 1 < n && p.joined(i + 1)) b0 = i + 1;
-    if (a0 == b0 || t[b0] <= t[a0]) continue;  // a lone sample: no velocity
-    // angle(a0, b0) > theta, with theta the angle the threshold allows over the time between them,
-    // tested without trigonometry: atan2(|c|, d) > theta  <=>  d <= 0 or |c|² > d² tan² theta.
-    const Vec3f &da = p.direction[a0], &db = p.direction[b0];
-    const double theta = rad_per_ns * static_cast<double>(t[b0] - t[a0]);
-    const Vec3f c = glm::cross(da, db);
-    const double c2 = glm::dot(c, c), d = glm::dot(da, db);
-    bool fast;
-    if (theta >= 0.35) {  // beyond 20°: the exact angle
-      fast = std::atan2(std::sqrt(c2), d) > theta;
-    } else {
-      const double t2 = theta * theta,
-                   tan_theta = theta * (1 + t2 * (1.0 / 3 + t2 * (2.0 / 15)));  // < 1e-7 relative
-      fast = d <= 0 || c2 > d * d * tan_theta * tan_theta;
-    }
-    (*above)[i] = fast ? 1 : 0;
-  }
-}
-
 }  // namespace detail
 
 Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions& o) {
   REGARD_CHECK(o.Check().empty());
-  const std::size_t n = a.size();
   Detection d;
   d.method = "ivt";
   LabelBlinks(a, o.blinks, &d.labels);
   std::vector<SampleClass>& labels = d.labels;
   const std::vector<Timestamp>& t = a.time;
   const detail::Prepared p = detail::Prepare(a, labels, o);
-  const std::vector<char>& ok = p.ok;
   const std::vector<Vec3f>& dir = p.direction;
 
-  // Velocity threshold.
-  std::vector<signed char> above;
-  detail::VelocityAbove(a, p, o.velocity_window_ms, o.threshold_deg_s, &above);
-  for (std::size_t i = 0; i < n; ++i)
-    if (above[i] >= 0) labels[i] = above[i] ? SampleClass::kSaccade : SampleClass::kFixation;
+  // Velocity threshold; the fixation runs it leaves, with their directions' sums.
+  struct Run {
+    std::size_t first, last;
+    Vec3d sum;
+  };
+  std::vector<Run> runs;
+  detail::ForEachVelocity(a, p, o.velocity_window_ms, o.threshold_deg_s, [&](std::size_t i, bool fast) {
+    labels[i] = fast ? SampleClass::kSaccade : SampleClass::kFixation;
+    if (fast) return;
+    if (!runs.empty() && runs.back().last + 1 == i) {
+      runs.back().last = i;
+      runs.back().sum += Vec3d(dir[i]);
+    } else {
+      runs.push_back({i, i, Vec3d(dir[i])});
+    }
+  });
 
-  // 5. Merge adjacent fixations that are close in time and angle (never across a blink). One pass:
-  // each run's direction sum is taken once and carried along a chain of merges, so this is O(n).
-  if (o.merge) {
-    const std::vector<Interval> runs = RunsOf(labels, SampleClass::kFixation);
-    auto sum_of = [&](const Interval& r) {
-      Vec3d sum(0.0);
-      for (std::int64_t k = r.first; k <= r.last; ++k)
-        if (ok[k]) sum += Vec3d(dir[k]);
-      return sum;
-    };
+  // 5. Merge adjacent fixations that are close in time and angle (never across a blink), in place:
+  // runs[0, kept) are the merged ones. Each run's sum is carried along a chain of merges.
+  std::size_t kept = runs.size();
+  if (o.merge && !runs.empty()) {
     const auto max_gap = static_cast<Duration>(o.merge_max_gap_ms * 1e6);
-    Interval cur{};
-    Vec3d cur_sum(0.0);
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      const Interval& next = runs[k];
-      const Vec3d next_sum = sum_of(next);
-      bool merge = k > 0;
+    kept = 1;
+    for (std::size_t k = 1; k < runs.size(); ++k) {
+      Run& cur = runs[kept - 1];
+      const Run& next = runs[k];
+      bool merge = true;
+      for (std::size_t m = cur.last + 1; m < next.first && merge; ++m)
+        merge = labels[m] != SampleClass::kBlink;
+      merge = merge && t[next.first] - t[cur.last] - a.sample_period <= max_gap &&
+              RadToDeg(AngleBetween(cur.sum, next.sum)) <= o.merge_max_angle_deg;
       if (merge) {
-        for (std::int64_t m = cur.last + 1; m < next.first && merge; ++m)
-          merge = labels[m] != SampleClass::kBlink;
-        merge = merge && t[next.first] - t[cur.last] - a.sample_period <= max_gap &&
-                RadToDeg(AngleBetween(cur_sum, next_sum)) <= o.merge_max_angle_deg;
-      }
-      if (merge) {
-        for (std::int64_t m = cur.last + 1; m < next.first; ++m) labels[m] = SampleClass::kFixation;
+        for (std::size_t m = cur.last + 1; m < next.first; ++m) labels[m] = SampleClass::kFixation;
         cur.last = next.last;
-        cur_sum += next_sum;
+        cur.sum += next.sum;
       } else {
-        cur = next;
-        cur_sum = next_sum;
+        runs[kept++] = next;
       }
     }
   }
@@ -202,9 +162,10 @@ Detection DetectIvt(const GazeAngles& a, const Recording& rec, const IvtOptions&
   // 6. Discard short fixations.
   if (o.discard_short) {
     const auto min = static_cast<Duration>(o.min_fixation_ms * 1e6);
-    for (const Interval& r : RunsOf(labels, SampleClass::kFixation))
-      if (t[r.last] - t[r.first] + a.sample_period < min)
-        for (std::int64_t k = r.first; k <= r.last; ++k) labels[k] = SampleClass::kUnclassified;
+    for (std::size_t k = 0; k < kept; ++k)
+      if (t[runs[k].last] - t[runs[k].first] + a.sample_period < min)
+        std::fill(labels.begin() + static_cast<std::ptrdiff_t>(runs[k].first),
+                  labels.begin() + static_cast<std::ptrdiff_t>(runs[k].last) + 1, SampleClass::kUnclassified);
   }
   d.events = BuildEvents(a, rec, labels, {}, detail::MaxStep(a, o.max_gap_ms));
   detail::AddWarnings(
