@@ -156,15 +156,16 @@ class Range {
 constexpr double kCos2 = 0.99939082701909576;  // cos(2°)
 
 // The convex hull (counter-clockwise, no collinear points) of the window positions in `pts`, whose
-// plane coordinates are xy[k]; overwrites pts with the hull's vertices.
-void Hull(const std::vector<std::pair<double, double>>& xy, std::vector<std::size_t>* pts,
+// plane coordinates are at(k) = xy[k - base]; overwrites pts with the hull's vertices.
+void Hull(const std::vector<std::pair<double, double>>& xy, std::size_t base, std::vector<std::size_t>* pts,
           std::vector<std::size_t>* scratch) {
   std::vector<std::size_t>& p = *pts;
-  std::sort(p.begin(), p.end(), [&](std::size_t a, std::size_t b) { return xy[a] < xy[b]; });
+  auto at = [&](std::size_t k) -> const std::pair<double, double>& { return xy[k - base]; };
+  std::sort(p.begin(), p.end(), [&](std::size_t a, std::size_t b) { return at(a) < at(b); });
   if (p.size() < 3) return;
   auto cross = [&](std::size_t o, std::size_t a, std::size_t b) {
-    return (xy[a].first - xy[o].first) * (xy[b].second - xy[o].second) -
-           (xy[a].second - xy[o].second) * (xy[b].first - xy[o].first);
+    return (at(a).first - at(o).first) * (at(b).second - at(o).second) -
+           (at(a).second - at(o).second) * (at(b).first - at(o).first);
   };
   std::vector<std::size_t>& h = *scratch;
   h.assign(2 * p.size(), 0);
@@ -188,10 +189,13 @@ namespace detail {
 void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::vector<char>& barrier,
              const IdtOptions& o, std::vector<SampleClass>* labels, std::vector<std::size_t>* starts) {
   const std::vector<Timestamp>& t = a.time;
-  std::vector<std::size_t> v;  // the usable samples
+  // The usable samples, as 32-bit indices (half the memory to write; a recording of 2^32 samples
+  // would hold 90 GB of gaze angles).
+  REGARD_CHECK(a.size() <= std::numeric_limits<std::uint32_t>::max());
+  std::vector<std::uint32_t> v;
   v.reserve(a.size());
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (usable[i]) v.push_back(i);
+    if (usable[i]) v.push_back(static_cast<std::uint32_t>(i));
   const std::size_t m = v.size();
   const auto max_gap = static_cast<Duration>(o.max_gap_ms * 1e6);
   const auto min_dur = static_cast<Duration>(o.min_duration_ms * 1e6);
@@ -240,7 +244,7 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
   };
   // The hull of [i, j], kept while the window only grows at the right.
   std::vector<std::size_t> hull, scratch;
-  std::vector<std::pair<double, double>> xy(m);
+  std::vector<std::pair<double, double>> xy;  // plane coordinates of [hull_i, hull_j]
   std::size_t hull_i = std::numeric_limits<std::size_t>::max(), hull_j = 0;
   auto hull_of = [&](std::size_t i, std::size_t j) -> const std::vector<std::size_t>& {
     std::size_t from = hull_j + 1;
@@ -249,8 +253,9 @@ void IdtCore(const GazeAngles& a, const std::vector<char>& usable, const std::ve
       hull_i = from = i;
     }
     for (std::size_t k = from; k <= j; ++k) hull.push_back(k);
-    for (std::size_t k : hull) xy[k] = {plane.X(dir(k)), plane.Y(dir(k))};
-    Hull(xy, &hull, &scratch);
+    xy.resize(j - hull_i + 1);
+    for (std::size_t k : hull) xy[k - hull_i] = {plane.X(dir(k)), plane.Y(dir(k))};
+    Hull(xy, hull_i, &hull, &scratch);
     hull_j = j;
     return hull;
   };
