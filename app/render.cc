@@ -48,7 +48,8 @@ void AddRender(CLI::App& app) {
     std::string scene, attention, out, scale = "max";
     std::vector<std::string> targets, cameras;
     scene::LoadOptions load;
-    bool share_instances = false, plain = false;
+    std::string scene_colors = "grey";
+    bool share_instances = false, plain = false, no_color_bar = false;
     int per_target = 3;
     heatmap::RenderOptions options;
   };
@@ -82,11 +83,18 @@ void AddRender(CLI::App& app) {
   cmd->add_option("--opacity", args->options.opacity, "the heat map's cover over the surface")
       ->capture_default_str();
   cmd->add_flag("--no-heatmap", args->plain, "the original materials only");
+  cmd->add_option(
+         "--scene-colors", args->scene_colors,
+         "the scene under the heat map: grey (its colours' luminance, so the map stands out) or original")
+      ->capture_default_str();
+  cmd->add_flag("--no-color-bar", args->no_color_bar, "leave out the colour bar and its scale");
   cmd->add_option("--out", args->out, "the folder for <camera>.png")->required();
   cmd->callback([args] {
     auto fail = [](const Status& s) { g_exit_code = Fail("render", s); };
     heatmap::RenderOptions& o = args->options;
     o.color.scale = ParseScale(args->scale);
+    if (!heatmap::ParseSceneColors(args->scene_colors, &o.scene_colors))
+      return fail(InvalidArgument("--scene-colors '" + args->scene_colors + "': expected grey or original"));
     if (std::string e = o.Check(); !e.empty()) return fail(InvalidArgument("options: " + e));
     std::vector<heatmap::Camera> cameras;
     for (std::size_t i = 0; i < args->cameras.size(); ++i) {
@@ -96,7 +104,8 @@ void AddRender(CLI::App& app) {
     }
     ProgressLine progress;
     progress.Step("loading " + args->scene);
-    auto loaded = LoadSceneTargets(args->scene, args->load, args->targets, args->share_instances, "to show attention on");
+    auto loaded = LoadSceneTargets(args->scene, args->load, args->targets, args->share_instances,
+                                   "to show attention on");
     if (!loaded.ok()) return fail(loaded.status());
     const scene::Scene* s = &loaded->scene;
     const scene::TargetSet* targets = &loaded->targets;
@@ -110,7 +119,13 @@ void AddRender(CLI::App& app) {
     if (!renderer.ok()) return fail(renderer.status());
     progress.End();
     for (const std::string& w : (*renderer)->warnings()) std::printf("warning     %s\n", w.c_str());
-    if (Status a = (*renderer)->SetAttention(args->plain ? nullptr : &*set, 0); !a.ok()) return fail(a);
+    std::vector<const heatmap::AttentionTexture*> all;
+    for (const heatmap::AttentionTexture& t : set->textures) all.push_back(&t);
+    const double top = heatmap::TopValue(all, o.color);
+    if (Status a = (*renderer)->SetAttention(args->plain ? nullptr : &*set, top); !a.ok()) return fail(a);
+    heatmap::ColorBar bar;
+    bar.colormap = o.color.colormap, bar.top = top, bar.opacity = o.opacity;
+    bar.caption = "attention, s per texel";
     const scene::SceneState rest = scene::RestState(*s);
     if (cameras.empty())
       cameras = heatmap::AutoCameras(*s, *targets, rest, &*set, static_cast<double>(o.width) / o.height,
@@ -129,6 +144,8 @@ void AddRender(CLI::App& app) {
       progress.Step("rendering " + c.name);
       auto image = (*renderer)->Render(c, rest);
       if (!image.ok()) return fail(image.status());
+      if (!args->plain && !args->no_color_bar && top > 0)
+        if (Status b = heatmap::DrawColorBar(bar, &*image); !b.ok()) return fail(b);
       const std::string path = (std::filesystem::path(args->out) / (SafeFileName(c.name) + ".png")).string();
       if (Status w = heatmap::WriteRenderPng(*image, path); !w.ok()) return fail(w);
       progress.End();

@@ -11,6 +11,7 @@
 #include "image_io_module.h"
 #include "regard/core/files.h"
 #include "regard/heatmap/seams.h"
+#include "srgb.h"
 
 namespace regard::heatmap {
 namespace detail {
@@ -155,9 +156,7 @@ Result<std::vector<std::array<std::uint8_t, 3>>> ColormapColours(const std::stri
   std::vector<std::array<std::uint8_t, 3>> out(static_cast<std::size_t>(n));
   for (std::size_t i = 0; i < out.size(); ++i)
     for (std::size_t c = 0; c < 3; ++c) {
-      const double l = std::clamp(static_cast<double>(linear[3 * i + c]), 0.0, 1.0);
-      const double v = l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055;
-      out[i][c] = static_cast<std::uint8_t>(std::lround(255 * v));
+      out[i][c] = static_cast<std::uint8_t>(std::lround(255 * internal::EncodeSrgb(linear[3 * i + c])));
     }
   return out;
 }
@@ -174,8 +173,8 @@ Status WriteDifferencePng(const AttentionTexture& t, double top, const std::stri
   std::vector<float> unit(v.size()), alpha(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) {
     const double s = top > 0 ? std::clamp(v[i] / top, -1.0, 1.0) : 0.0;
-    unit[i] = static_cast<float>(0.5 + 0.5 * s);
-    alpha[i] = static_cast<float>(std::min(1.0, 4 * std::abs(s)));
+    unit[i] = s > 0 ? 1.0f : 0.0f;  // the map's end of the difference's sign
+    alpha[i] = static_cast<float>(std::abs(s));
   }
   const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha, "coolwarm", emissive);
   return e.empty() ? OkStatus() : IoError(path + ": " + e);

@@ -57,7 +57,8 @@ TEST(AttentionSetFiles, LongAndCollidingNamesEachGetTheirOwnFile) {
     auto back = ReadAttentionExr(f.path().string());
     ASSERT_TRUE(back.ok()) << back.status().message();
     const std::string name = back->metadata.at("target");
-    const auto k = static_cast<std::size_t>(std::find(set.names.begin(), set.names.end(), name) - set.names.begin());
+    const auto k =
+        static_cast<std::size_t>(std::find(set.names.begin(), set.names.end(), name) - set.names.begin());
     ASSERT_LT(k, 3u) << name;
     EXPECT_EQ(back->values, set.textures[k].ToFloat()) << name;
   }
@@ -68,7 +69,7 @@ TEST(DifferencePng, RedWhereAHoldsMoreBlueWhereBDoesClearWhereEqual) {
   AttentionTexture d(32);
   d.Add(4, 4, 0.2);     // a − b > 0, at full colour
   d.Add(20, 20, -0.2);  // b more
-  d.Add(10, 10, 0.02);  // a tenth of the top: pale, and 40 % opaque
+  d.Add(10, 10, 0.02);  // a tenth of the top: the red end, 10 % opaque
   const auto path = (testing::TempDir() / "diff.png").string();
   ASSERT_TRUE(WriteDifferencePng(d, 0.2, path).ok());
   OIIO_NAMESPACE::ImageSpec raw;  // the file's colours as written, not multiplied by alpha on reading
@@ -86,10 +87,11 @@ TEST(DifferencePng, RedWhereAHoldsMoreBlueWhereBDoesClearWhereEqual) {
   EXPECT_NEAR(at(20, 20)[0], 59, 2);
   EXPECT_NEAR(at(20, 20)[2], 192, 2);
   EXPECT_EQ(at(20, 20)[3], 255);
-  EXPECT_NEAR(at(10, 10)[3], 102, 1);
-  // A tenth of the top: 0.55 along the map, (0.883, 0.813, 0.789), as written (not divided by alpha).
-  EXPECT_NEAR(at(10, 10)[0], 225, 2);
-  EXPECT_NEAR(at(10, 10)[2], 201, 2);
+  // A tenth of the top: the same red end, as written (not divided by alpha), at alpha 0.1 — a faint
+  // tint over the surface, not the map's light middle (0.55 along it, nearly white) at 40 %.
+  EXPECT_NEAR(at(10, 10)[3], 26, 1);
+  EXPECT_NEAR(at(10, 10)[0], 180, 2);
+  EXPECT_NEAR(at(10, 10)[2], 38, 2);
   EXPECT_EQ(at(0, 31)[3], 0);  // no difference: clear
 }
 

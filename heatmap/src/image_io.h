@@ -33,6 +33,12 @@ class ImageIo {
                                    const std::vector<unsigned char>& rgba) = 0;
   virtual std::string ReadRgbaPng(const std::string& path, int* width, int* height,
                                   std::vector<unsigned char>* rgba) = 0;
+  // Writes `text` (ASCII) into 8-bit RGBA pixels (sRGB, row 0 at the top) with the left end of its
+  // baseline at (x, y), `size` pixels high, in DejaVu Sans, colour rgb (0–1), blended by the
+  // glyphs' cover; and the width in pixels the text takes.
+  virtual std::string DrawText(int width, int height, std::vector<unsigned char>* rgba, int x, int y,
+                               const std::string& text, int size, const float rgb[3]) = 0;
+  virtual std::string TextWidth(const std::string& text, int size, int* width) = 0;
 };
 
 }  // namespace regard::heatmap::detail

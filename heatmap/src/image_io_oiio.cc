@@ -128,6 +128,26 @@ class OiioImageIo final : public ImageIo {
           (*rgba)[4 * i + c] = px[i * nc + (nc < 3 ? (c < 3 ? 0 : 1) : (c < nc ? c : 0))];
     return "";
   }
+
+  std::string DrawText(int width, int height, std::vector<unsigned char>* rgba, int x, int y,
+                       const std::string& text, int size, const float rgb[3]) override {
+    OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, 4, OIIO::TypeDesc::UINT8), rgba->data());
+    const float colour[4] = {rgb[0], rgb[1], rgb[2], 1.0f};
+    if (!OIIO::ImageBufAlgo::render_text(buf, x, y, text, size, kFont, colour))
+      return "text: " + buf.geterror();
+    return "";
+  }
+
+  std::string TextWidth(const std::string& text, int size, int* width) override {
+    const OIIO::ROI r = OIIO::ImageBufAlgo::text_size(text, size, kFont);
+    if (!r.defined())
+      return "text: the font " + std::string(kFont) + " was not found (Debian: fonts-dejavu-core)";
+    *width = r.width();
+    return "";
+  }
+
+ private:
+  static constexpr const char* kFont = "DejaVuSans";
 };
 
 }  // namespace

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "image_io_module.h"
+#include "srgb.h"
 #include "texel_surface.h"
 
 namespace regard::heatmap {
@@ -16,6 +18,19 @@ Result<std::unique_ptr<Renderer>> MakeGlRenderer(const scene::Scene& scene, cons
                                                  const RenderOptions& options);
 }  // namespace gl
 #endif
+
+const char* SceneColorsName(SceneColors c) { return c == SceneColors::kGrey ? "grey" : "original"; }
+
+bool ParseSceneColors(const std::string& name, SceneColors* c) {
+  if (name == "grey" || name == "gray") {
+    *c = SceneColors::kGrey;
+  } else if (name == "original") {
+    *c = SceneColors::kOriginal;
+  } else {
+    return false;
+  }
+  return true;
+}
 
 std::string RenderOptions::Check() const {
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
@@ -145,6 +160,86 @@ std::vector<Camera> AutoCameras(const scene::Scene& scene, const scene::TargetSe
     if (Frame(per[totals[i].second], 0.05, aspect, false, &c)) cameras.push_back(c);
   }
   return cameras;
+}
+
+namespace {
+
+// A tick's label: three significant digits, a sign where the scale is signed.
+std::string TickLabel(double v, bool signed_scale) {
+  char b[32];
+  std::snprintf(b, sizeof b, signed_scale && v > 0 ? "+%.3g" : "%.3g", v);
+  return b;
+}
+
+}  // namespace
+
+Status DrawColorBar(const ColorBar& bar, RenderImage* image) {
+  REGARD_CHECK(image->rgba.size() == static_cast<std::size_t>(image->width) * image->height * 4);
+  if (!(bar.top > 0)) return InvalidArgument("colour bar: the top value must be above 0");
+  REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, detail::ImageIoModule());
+  constexpr int kEntries = 256;
+  std::vector<float> map;
+  const std::string name = bar.difference ? "coolwarm" : bar.colormap;
+  if (std::string e = io->ColormapTable(name, kEntries, &map); !e.empty())
+    return InvalidArgument("colour bar: colour map '" + name + "': " + e);
+  // Sizes from the picture's height; the labels' widths from the font.
+  const int font = std::max(10, static_cast<int>(std::lround(image->height / 30.0)));
+  const int pad = font / 2, length = std::clamp(image->width / 4, 6 * font, 24 * font);
+  const double ticks[3] = {bar.difference ? -bar.top : 0.0, bar.difference ? 0.0 : bar.top / 2, bar.top};
+  std::string labels[3];
+  int label_w[3] = {}, caption_w = 0;
+  for (int k = 0; k < 3; ++k) {
+    labels[k] = TickLabel(ticks[k], bar.difference);
+    if (std::string e = io->TextWidth(labels[k], font, &label_w[k]); !e.empty())
+      return IoError("colour bar: " + e);
+  }
+  if (std::string e = io->TextWidth(bar.caption, font, &caption_w); !e.empty())
+    return IoError("colour bar: " + e);
+  const int inner = std::max(length + (label_w[0] + label_w[2]) / 2, caption_w);
+  const int box_w = inner + 2 * pad, box_h = 3 * font + 3 * pad;
+  if (box_w + 2 * pad > image->width || box_h + 2 * pad > image->height) return OkStatus();
+  const int x0 = image->width - pad - box_w, y0 = image->height - pad - box_h;
+  const int bar_x = x0 + pad + label_w[0] / 2, bar_y = y0 + pad + font + pad / 2;
+  auto blend = [&](int x, int y, const double rgb[3], double a) {  // sRGB values, straight alpha
+    std::uint8_t* px = &image->rgba[4 * (static_cast<std::size_t>(y) * image->width + x)];
+    for (int c = 0; c < 3; ++c)
+      px[c] = static_cast<std::uint8_t>(std::lround((1 - a) * px[c] + a * 255 * rgb[c]));
+  };
+  const double white[3] = {1, 1, 1}, ink[3] = {0.1, 0.1, 0.1};
+  for (int y = y0; y < y0 + box_h; ++y)
+    for (int x = x0; x < x0 + box_w; ++x) blend(x, y, white, 0.85);
+  // The bar, column by column, in linear light over the grey of an unlit-neutral surface.
+  constexpr double kGrey = 0.45;
+  for (int i = 0; i < length; ++i) {
+    const double u = static_cast<double>(i) / (length - 1);
+    const double v = bar.difference ? 2 * u - 1 : u;
+    const std::size_t entry = bar.difference ? (v > 0 ? kEntries - 1 : 0)
+                                             : static_cast<std::size_t>(std::lround(u * (kEntries - 1)));
+    const double a = std::min(1.0, bar.difference ? std::abs(v) : 4 * v) * bar.opacity;
+    double rgb[3];
+    for (int c = 0; c < 3; ++c)
+      rgb[c] = internal::EncodeSrgb((1 - a) * kGrey + a * map[3 * entry + static_cast<std::size_t>(c)]);
+    for (int y = bar_y; y < bar_y + font; ++y) blend(bar_x + i, y, rgb, 1);
+  }
+  for (int i = -1; i <= length; ++i)
+    blend(bar_x + i, bar_y - 1, ink, 1), blend(bar_x + i, bar_y + font, ink, 1);
+  for (int y = bar_y; y < bar_y + font; ++y) blend(bar_x - 1, y, ink, 1), blend(bar_x + length, y, ink, 1);
+  // Ticks and their labels under the bar, the caption above it.
+  const float text[3] = {0.1f, 0.1f, 0.1f};
+  for (int k = 0; k < 3; ++k) {
+    const int x = bar_x + (length - 1) * k / 2;
+    for (int y = bar_y + font; y < bar_y + font + pad / 2 + 1; ++y) blend(x, y, ink, 1);
+    const int lx = std::clamp(x - label_w[k] / 2, x0 + pad, x0 + box_w - pad - label_w[k]);
+    if (std::string e = io->DrawText(image->width, image->height, &image->rgba, lx,
+                                     bar_y + 2 * font + pad / 2, labels[k], font, text);
+        !e.empty())
+      return IoError("colour bar: " + e);
+  }
+  if (std::string e = io->DrawText(image->width, image->height, &image->rgba, x0 + pad,
+                                   y0 + pad + font - font / 5, bar.caption, font, text);
+      !e.empty())
+    return IoError("colour bar: " + e);
+  return OkStatus();
 }
 
 Status WriteRenderPng(const RenderImage& image, const std::string& path) {

@@ -891,7 +891,8 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
   s.out = (fs::path(s.dir) / (s.name + "-results")).string();
   if (const YAML::Node o = root["outputs"];
       o && c.Map(o, "outputs",
-                 {"dir", "renders", "render_width", "render_height", "render_targets", "trial_textures"})) {
+                 {"dir", "renders", "render_width", "render_height", "render_targets", "render_colors",
+                  "trial_textures"})) {
     std::string dir;
     if (c.Text(o, "outputs", "dir", &dir) && !dir.empty()) s.out = Resolve(s.dir, dir);
     c.Bool(o, "outputs", "renders", &s.renders);
@@ -900,6 +901,9 @@ Result<Study> ParseStudy(const std::string& text, const std::string& path) {
          {std::pair<const char*, int*>{"render_width", &s.render_width}, {"render_height", &s.render_height}})
       if (c.Int(o, "outputs", k, v) && (*v < 16 || *v > 8192))
         c.Error(o[k], std::string("outputs.") + k, "must be 16 to 8192 pixels");
+    std::string colors = heatmap::SceneColorsName(s.render_scene_colors);
+    if (c.Choice(o, "outputs", "render_colors", {"grey", "original"}, &colors))
+      heatmap::ParseSceneColors(colors, &s.render_scene_colors);
     if (c.Int(o, "outputs", "render_targets", &s.render_targets) &&
         (s.render_targets < 0 || s.render_targets > 100))
       c.Error(o["render_targets"], "outputs.render_targets", "must be in [0, 100]");

@@ -64,7 +64,7 @@ subgroups:
 comparisons:
   - [experts, novices]
 statistics: {permutations: 200, seed: 7}
-outputs: {dir: results, renders: true, render_width: 640, render_height: 400, render_targets: 5}
+outputs: {dir: results, renders: true, render_width: 640, render_height: 400, render_targets: 5, render_colors: original}
 )";
 
 TEST(Study, ReadsACompleteFile) {
@@ -111,6 +111,7 @@ TEST(Study, ReadsACompleteFile) {
   EXPECT_EQ(s->out, (dir / "results").string());
   EXPECT_TRUE(s->renders);
   EXPECT_EQ(s->render_width, 640);
+  EXPECT_EQ(s->render_scene_colors, heatmap::SceneColors::kOriginal);
   EXPECT_EQ(s->render_height, 400);
   EXPECT_EQ(s->render_targets, 5);
 }
@@ -119,7 +120,8 @@ TEST(Study, RenderSettingsOutOfRangeAreNamed) {
   const fs::path dir = StudyDir();
   auto s = ParseStudy(
       "scene: {file: shelf.glb}\nparticipants:\n  - {id: a, recording: p01/gazedata.gz}\n"
-      "outputs: {renders: maybe, render_width: 8, render_targets: -1, render_size: 3}\n",
+      "outputs: {renders: maybe, render_width: 8, render_targets: -1, render_size: 3, render_colors: "
+      "sepia}\n",
       (dir / "r.yaml").string());
   ASSERT_FALSE(s.ok());
   const std::string& m = s.status().message();
@@ -127,8 +129,10 @@ TEST(Study, RenderSettingsOutOfRangeAreNamed) {
       << m;
   EXPECT_NE(m.find("outputs.render_width: must be 16 to 8192 pixels"), std::string::npos) << m;
   EXPECT_NE(m.find("outputs.render_targets: must be in [0, 100]"), std::string::npos) << m;
+  EXPECT_NE(m.find("outputs.render_colors: expected one of grey, original, got 'sepia'"), std::string::npos)
+      << m;
   EXPECT_NE(m.find("outputs.render_size: unknown key (expected one of: dir, renders, render_width, "
-                   "render_height, render_targets, trial_textures)"),
+                   "render_height, render_targets, render_colors, trial_textures)"),
             std::string::npos)
       << m;
 }
@@ -497,7 +501,7 @@ participants:
   const std::string path = (dir / "bad.yaml").string();
   ExpectLinesStartWith(bad.status().message(),
                        {path + ":5:24: participants[0].head_poses.from: expected markers, got 'mocap'",
-                                         path + ":8:33: participants[1].head_poses.familly: unknown key",
+                        path + ":8:33: participants[1].head_poses.familly: unknown key",
                         path + ":11:17: participants[2].head_fixed: give head_poses or head_fixed, not both",
                         path + ":12:66: participants[2].head_poses.family: unknown family 'qr'"});
 }

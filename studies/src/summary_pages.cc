@@ -36,6 +36,8 @@ class Renders {
     o.width = study.render_width, o.height = study.render_height;
     o.color = study.pipeline.color;
     o.uv_set = study.pipeline.bake.uv_set;
+    o.scene_colors = study.render_scene_colors;
+    color_ = o.color, opacity_ = o.opacity;
     auto r = heatmap::Renderer::Create(scene, targets, o);
     if (!r.ok()) {
       why_ = r.status().message();
@@ -48,18 +50,28 @@ class Renders {
   }
   const std::string& why() const { return why_; }  // why there are none ("" where there are)
 
-  // `set` (or a signed difference) from every camera into dir/<camera>.png; top as the
-  // Renderer's. Returns the pictures' files, the scene's first; none where renders are off.
+  // `set` (or a signed difference) from every camera into dir/<camera>.png, each with a colour bar
+  // captioned `caption`; top as the Renderer's (≤ 0: the set's own). Returns the pictures' files,
+  // the scene's first; none where renders are off.
   Result<std::vector<fs::path>> Write(const heatmap::AttentionSet& set, double top, bool difference,
-                                      const fs::path& dir) {
+                                      const std::string& caption, const fs::path& dir) {
     std::vector<fs::path> files;
     if (!renderer_ || cameras_.empty()) return files;
+    if (!difference && !(top > 0)) {
+      std::vector<const heatmap::AttentionTexture*> all;
+      for (const heatmap::AttentionTexture& t : set.textures) all.push_back(&t);
+      top = heatmap::TopValue(all, color_);
+    }
     REGARD_RETURN_IF_ERROR(difference ? renderer_->SetDifference(set, top, coverage_)
                                       : renderer_->SetAttention(&set, top, coverage_));
+    heatmap::ColorBar bar;
+    bar.colormap = color_.colormap, bar.difference = difference, bar.top = top, bar.caption = caption;
+    bar.opacity = opacity_;
     std::error_code ec;
     fs::create_directories(dir, ec);
     for (const heatmap::Camera& c : cameras_) {
       REGARD_ASSIGN_OR_RETURN(heatmap::RenderImage image, renderer_->Render(c, rest_));
+      if (top > 0) REGARD_RETURN_IF_ERROR(heatmap::DrawColorBar(bar, &image));
       files.push_back(dir / (SafeFileName(c.name) + (difference ? ".diff.png" : ".png")));
       REGARD_RETURN_IF_ERROR(heatmap::WriteRenderPng(image, files.back().string()));
     }
@@ -85,6 +97,8 @@ class Renders {
   std::vector<heatmap::Camera> cameras_;
   scene::SceneState rest_;
   const std::vector<std::vector<std::uint8_t>>& coverage_;
+  heatmap::ColorOptions color_;
+  double opacity_ = 0;
   std::string why_;
 };
 
@@ -195,7 +209,8 @@ Status Pages::Participant(std::size_t i) {
   std::string body =
       "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(attrs) + "</p>" + ParticipantBody(i, report);
   const heatmap::AttentionSet own = SumOf({i}, f_.maps, f_.empty);
-  REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures, renders_.Write(own, 0, false, dir / "renders"));
+  REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures,
+                          renders_.Write(own, 0, false, "attention, s per texel", dir / "renders"));
   REGARD_RETURN_IF_ERROR(ParticipantScene(i, dir, own));
   if (!pictures.empty())
     body += "</div><h2>The scene</h2><div class=\"maps\">" + renders_.Figures(pictures, 480);
@@ -398,8 +413,9 @@ Status Pages::Subgroup(std::size_t g) {
   REGARD_RETURN_IF_ERROR(
       scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
   // Pictures of the mean per member, on the shared scale.
-  REGARD_ASSIGN_OR_RETURN(subgroup_pictures_[g],
-                          renders_.Write(fg.mean, f_.top_mean, false, dir / "renders"));
+  REGARD_ASSIGN_OR_RETURN(
+      subgroup_pictures_[g],
+      renders_.Write(fg.mean, f_.top_mean, false, "mean attention per member, s per texel", dir / "renders"));
   const std::vector<fs::path>& pictures = subgroup_pictures_[g];
   const std::string key = "subgroup:" + sg.name;
   views_.push_back(
@@ -549,7 +565,8 @@ Status Pages::Comparison(const ComparisonFigures& c) {
     // The subgroups' pictures (same cameras, same scale) as their own folders hold them.
     const std::vector<fs::path>&pa = subgroup_pictures_[c.a], &pb = subgroup_pictures_[c.b];
     REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd,
-                            renders_.Write(c.difference, c.diff_top, true, dir / "renders"));
+                            renders_.Write(c.difference, c.diff_top, true,
+                                           A + " - " + B + ", s per texel and viewer", dir / "renders"));
     for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
       pictures_html += "<tr><td>" + renders_.Figures({pa[k]}, 320, k) + "</td><td>" +
                        renders_.Figures({pb[k]}, 320, k) + "</td><td>" + renders_.Figures({pd[k]}, 320, k) +

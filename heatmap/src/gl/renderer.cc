@@ -55,6 +55,7 @@ uniform sampler1D colormap;   // linear RGB
 uniform int signed_heat;      // 1: a difference around 0, through the diverging map
 uniform float inv_top;        // 1 / the attention at the top of the map
 uniform float opacity;
+uniform float saturation;     // of the scene's own colours: 0 grey (their luminance), 1 as they are
 out vec4 colour;
 void main() {
   vec3 n = normalize(world_normal);
@@ -62,14 +63,18 @@ void main() {
   vec3 to_camera = normalize(camera - world);
   vec4 base = base_color;
   if (has_texture != 0) base *= texture(base_texture, texture_uv == 0 ? tex0 : tex1);
+  base.rgb = mix(vec3(dot(base.rgb, vec3(0.2126, 0.7152, 0.0722))), base.rgb, saturation);
   float head = max(dot(n, to_camera), 0.0), above = max(dot(n, up), 0.0);
   float diffuse = 0.25 + 0.55 * head + 0.2 * above;
   float specular = 0.08 * pow(max(dot(reflect(-to_camera, n), to_camera), 0.0), 24.0);
   vec3 c = base.rgb * diffuse + vec3(specular);
   if (has_heat != 0) {
     float v = texture(heat, heat_uv == 0 ? tex0 : tex1).r * inv_top;
-    float a = clamp(4.0 * abs(v), 0.0, 1.0) * opacity;
-    float u = signed_heat != 0 ? 0.5 + 0.5 * clamp(v, -1.0, 1.0) : clamp(v, 0.0, 1.0);
+    // Attention: the map's colour, its cover rising to full at a quarter of the top. A difference:
+    // the diverging map's end colour of its sign, its cover rising with |v|, so that zero is the
+    // surface itself and a small difference no more than a tint.
+    float a = clamp(signed_heat != 0 ? abs(v) : 4.0 * v, 0.0, 1.0) * opacity;
+    float u = signed_heat != 0 ? step(0.0, v) : clamp(v, 0.0, 1.0);
     // Entry i of the table holds the map at i / (n − 1): its centre is at (i + 0.5) / n.
     float at = (u * float(textureSize(colormap, 0) - 1) + 0.5) / float(textureSize(colormap, 0));
     vec3 h = texture(colormap, at).rgb * (0.7 + 0.3 * head);
@@ -224,6 +229,8 @@ class GlRenderer final : public Renderer {
     glUniform3f(Loc("up"), up.x, up.y, up.z);
     glUniform1f(Loc("inv_top"), static_cast<float>(inv_top_));
     glUniform1f(Loc("opacity"), static_cast<float>(options_.opacity));
+    const bool grey = !heat_.empty() && options_.scene_colors == SceneColors::kGrey;
+    glUniform1f(Loc("saturation"), grey ? 0.0f : 1.0f);
     glUniform1i(Loc("base_texture"), 0);
     glUniform1i(Loc("heat"), 1);
     glUniform1i(Loc("colormap"), 2);

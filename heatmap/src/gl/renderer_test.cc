@@ -24,6 +24,10 @@ int Srgb8(double linear) {
   const double v = linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1 / 2.4) - 0.055;
   return static_cast<int>(std::lround(255 * std::clamp(v, 0.0, 1.0)));
 }
+double Linear(int srgb8) {
+  const double v = srgb8 / 255.0;
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
 
 int Px(const RenderImage& im, int x, int y, int c) {
   return im.rgba[4 * (static_cast<std::size_t>(y) * im.width + x) + static_cast<std::size_t>(c)];
@@ -132,7 +136,7 @@ TEST(Renderer, TheSpotMovesWithItsObject) {
   EXPECT_NEAR(at.y, 60 - 0.1 * per_m, 1.0);
 }
 
-TEST(Renderer, ADifferenceIsRedWhereTheFirstLookedMoreAndBlueWhereTheSecondDid) {
+TEST(Renderer, ADifferenceIsRedWhereTheFirstLookedMoreAndBlueWhereTheSecondDidAndFadesToTheSurface) {
   Plane p;
   BakeOptions bo;
   bo.resolution = 256;
@@ -164,13 +168,131 @@ TEST(Renderer, ADifferenceIsRedWhereTheFirstLookedMoreAndBlueWhereTheSecondDid) 
   std::vector<float> cw;
   ASSERT_EQ((*io)->ColormapTable("coolwarm", 256, &cw), "");
   const int dx = static_cast<int>(std::lround(0.15 * 60 / std::tan(glm::radians(10.0))));
-  for (int c = 0; c < 3; ++c) {
-    EXPECT_NEAR(Px(*im, 80 - dx, 60, c), Srgb8(cw[3 * 255 + static_cast<std::size_t>(c)]), 3) << c;
-    EXPECT_NEAR(Px(*im, 80 + dx, 60, c), Srgb8(cw[static_cast<std::size_t>(c)]), 3) << c;
-    EXPECT_EQ(Px(*im, 80, 60, c), Px(*plain, 80, 60, c)) << c;  // 8.6σ from both: no difference
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(Px(*im, 80, 60, c), Px(*plain, 80, 60, c)) << c;  // 8.6σ from both
+  EXPECT_GT(Px(*im, 80 - dx, 60, 0), Px(*im, 80 - dx, 60, 2) + 100);                      // red
+  EXPECT_GT(Px(*im, 80 + dx, 60, 2), Px(*im, 80 + dx, 60, 0) + 100);                      // blue
+  // Along the row through each spot the picture is the surface blended toward the cool-warm map's
+  // end colour by |v| / top — the Gaussian exp(−d²/2σ²), σ = tan 1° · 1.011 m · 340 px/m = 6.0 px —
+  // so a small difference is a faint tint of its side's colour, never a light blob (the map's own
+  // middle). The blend read back from the green channel (where surface and end differ most).
+  const double sigma_px =
+      std::tan(glm::radians(1.0)) * std::hypot(1.0, 0.15) * 60 / std::tan(glm::radians(10.0));
+  for (int side : {-1, 1}) {
+    const std::size_t end = side < 0 ? 3 * 255 : 0;  // a's spot (left): red; b's (right): blue
+    for (int d = 0; d <= 12; ++d) {
+      const int x = 80 + side * dx + d;
+      const double surface = Linear(Px(*plain, x, 60, 1)), got = Linear(Px(*im, x, 60, 1));
+      const double blend = (got - surface) / (cw[end + 1] - surface);
+      EXPECT_NEAR(blend, std::exp(-d * d / (2 * sigma_px * sigma_px)), 0.06) << side << " " << d;
+      for (int c = 0; c < 3; ++c)  // every channel on the same line from the surface to the end colour
+        EXPECT_NEAR(Px(*im, x, 60, c),
+                    Srgb8((1 - blend) * Linear(Px(*plain, x, 60, c)) + blend * cw[end + c]), 3)
+            << side << " " << d << " " << c;
+    }
   }
-  EXPECT_GT(Px(*im, 80 - dx, 60, 0), Px(*im, 80 - dx, 60, 2) + 100);  // red
-  EXPECT_GT(Px(*im, 80 + dx, 60, 2), Px(*im, 80 + dx, 60, 0) + 100);  // blue
+}
+
+TEST(Renderer, UnderAHeatMapTheSceneIsGreyUnlessItsOwnColoursAreAskedFor) {
+  Plane p;
+  scene::Material red;
+  red.base_color = scene::Vec4f(0.8f, 0.1f, 0.05f, 1.0f);
+  p.s.scene.materials.push_back(red);
+  p.s.scene.meshes[0].primitives[0].material = 0;
+  Camera cam;
+  cam.eye = Vec3d(0, 0, 0.5), cam.look_at = Vec3d(0, 0, -1);
+  const scene::SceneState rest = scene::RestState(p.s.scene);
+  auto at = [&](SceneColors colours, bool heat) {
+    RenderOptions o;
+    o.width = 160, o.height = 120;
+    o.scene_colors = colours;
+    auto r = Renderer::Create(p.s.scene, p.s.targets, o);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_TRUE((*r)->SetAttention(heat ? &p.set : nullptr, 0).ok());
+    auto im = (*r)->Render(cam, rest);
+    EXPECT_TRUE(im.ok());
+    return std::array<int, 3>{Px(*im, 110, 90, 0), Px(*im, 110, 90, 1), Px(*im, 110, 90, 2)};  // off the spot
+  };
+  const auto grey = at(SceneColors::kGrey, true), own = at(SceneColors::kOriginal, true),
+             plain = at(SceneColors::kGrey, false);
+  // Grey: the material's luminance (Rec. 709 weights, linear light) under the same light.
+  const double luminance = 0.2126 * 0.8 + 0.7152 * 0.1 + 0.0722 * 0.05;
+  const double light = (Linear(own[0]) - Linear(own[2])) / (0.8 - 0.05);  // diffuse term, from two channels
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(grey[c], grey[0], 1) << c;
+  EXPECT_NEAR(Linear(grey[0]) - Linear(own[2]), (luminance - 0.05) * light, 0.01);
+  EXPECT_GT(own[0], own[1] + 100);  // red as it is
+  EXPECT_EQ(plain, own);            // without a heat map, the scene's own colours either way
+}
+
+TEST(Renderer, TheColourBarShowsTheMapTheScaleAndTheCaption) {
+  RenderImage im;
+  im.width = 480, im.height = 300;  // text 10 px, bar 120 px
+  im.rgba.assign(static_cast<std::size_t>(im.width) * im.height * 4, 0);
+  for (std::size_t i = 3; i < im.rgba.size(); i += 4) im.rgba[i] = 255;
+  ColorBar bar;
+  bar.top = 0.25, bar.opacity = 1, bar.caption = "attention, s per texel";
+  ASSERT_TRUE(DrawColorBar(bar, &im).ok());
+  // A white box in the lower right corner; the rest of the picture untouched.
+  EXPECT_EQ(Px(im, 10, 10, 0), 0);
+  EXPECT_EQ(Px(im, 479, 399, 0), 0);  // the margin
+  int box_left = im.width, box_top = im.height;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      if (Px(im, x, y, 0) > 0) box_left = std::min(box_left, x), box_top = std::min(box_top, y);
+  EXPECT_GT(box_left, im.width / 2);
+  EXPECT_GT(box_top, im.height * 3 / 4);
+  // Along the bar's top row, the viridis blend over the grey: find the bar as the row of the box
+  // with the most distinct colours, then check its right end is the map's top entry.
+  auto io = detail::ImageIoModule();
+  ASSERT_TRUE(io.ok());
+  std::vector<float> lut;
+  ASSERT_EQ((*io)->ColormapTable("viridis", 256, &lut), "");
+  int bar_row = -1, best = 0;
+  for (int y = box_top; y < im.height; ++y) {
+    int greenish = 0;
+    for (int x = box_left; x < im.width; ++x) greenish += Px(im, x, y, 1) > Px(im, x, y, 0) + 40;
+    if (greenish > best) best = greenish, bar_row = y;
+  }
+  ASSERT_GE(bar_row, 0);
+  EXPECT_GT(best, 60);       // most of the 120 px bar is viridis' greens and teals
+  int right = im.width - 1;  // the last greenish pixel, then on to the bar's dark outline
+  while (right > box_left && !(Px(im, right, bar_row, 1) > Px(im, right, bar_row, 0) + 40)) --right;
+  while (right + 1 < im.width && Px(im, right + 1, bar_row, 0) > 60) ++right;
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(Px(im, right, bar_row, c), Srgb8(lut[3 * 255 + c]), 6) << c;
+  // Text: dark pixels above and below the bar (the caption, the ticks' labels).
+  int dark_above = 0, dark_below = 0;
+  for (int y = box_top; y < im.height; ++y)
+    for (int x = box_left; x < im.width; ++x) {
+      if (Px(im, x, y, 0) >= 90 || Px(im, x, y, 1) >= 90 || Px(im, x, y, 2) >= 90) continue;
+      if (y < bar_row - 2) ++dark_above;
+      if (y > bar_row + 12) ++dark_below;
+    }
+  EXPECT_GT(dark_above, 40);
+  EXPECT_GT(dark_below, 20);
+  // A difference's bar, on the same row: the cool-warm map's blue end at its left, its red end at
+  // its right, the grey surface (0.45, linear) in the middle.
+  RenderImage d = im;
+  std::fill(d.rgba.begin(), d.rgba.end(), 255);
+  bar.difference = true;
+  ASSERT_TRUE(DrawColorBar(bar, &d).ok());
+  std::vector<float> cw;
+  ASSERT_EQ((*io)->ColormapTable("coolwarm", 256, &cw), "");
+  int left = box_left, end = im.width - 1;
+  while (left < end && Px(d, left, bar_row, 2) < Px(d, left, bar_row, 0) + 60) ++left;
+  while (end > left && Px(d, end, bar_row, 0) < Px(d, end, bar_row, 2) + 60) --end;
+  ASSERT_GT(end - left, 100);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(Px(d, left, bar_row, c), Srgb8(cw[c]), 6) << c;
+    EXPECT_NEAR(Px(d, end, bar_row, c), Srgb8(cw[3 * 255 + c]), 6) << c;
+    EXPECT_NEAR(Px(d, (left + end) / 2, bar_row, c), Srgb8(0.45), 6) << c;
+  }
+  bar.top = 0;
+  EXPECT_FALSE(DrawColorBar(bar, &d).ok());
+  RenderImage tiny;
+  tiny.width = tiny.height = 20;
+  tiny.rgba.assign(20 * 20 * 4, 7);
+  bar.top = 1;
+  ASSERT_TRUE(DrawColorBar(bar, &tiny).ok());
+  EXPECT_EQ(tiny.rgba, std::vector<std::uint8_t>(20 * 20 * 4, 7));  // too small for a bar: left alone
 }
 
 TEST(Renderer, BadCamerasAndColourMapsAreNamed) {
@@ -250,11 +372,19 @@ TEST(Renderer, TheSupermarketLooksAsItsReferencePicture) {
   ASSERT_TRUE(d.ok()) << d.status().ToString();
   EXPECT_LT(d->mean_abs, 2.0) << "this run's picture: " << got;
   EXPECT_LT(d->share_over, 0.02) << "this run's picture: " << got;
-  // And the picture is not blank: the heat map's colours and the labels are in it.
+  // And the picture is not blank: the heat map's colours are in it, and only they (the scene is
+  // grey under a heat map).
   std::size_t coloured = 0;
   for (std::size_t i = 0; i < im->rgba.size(); i += 4)
-    coloured += std::abs(im->rgba[i] - im->rgba[i + 2]) > 40;  // viridis and the labels, not grey
-  EXPECT_GT(coloured, im->rgba.size() / 4 * 3 / 100);          // 4.9 % when the reference was made
+    coloured += std::abs(im->rgba[i] - im->rgba[i + 2]) > 40;  // viridis, not grey
+  EXPECT_GT(coloured, im->rgba.size() / 4 / 100);              // 1.9 % when the reference was made
+  ASSERT_TRUE((*r)->SetAttention(nullptr, 0).ok());
+  auto plain = (*r)->Render(cams[0], rest);
+  ASSERT_TRUE(plain.ok());
+  std::size_t labels = 0;
+  for (std::size_t i = 0; i < plain->rgba.size(); i += 4)
+    labels += std::abs(plain->rgba[i] - plain->rgba[i + 2]) > 40;  // the products' own colours
+  EXPECT_GT(labels, 2 * coloured);  // 1,799 against 717 when the reference was made
 }
 
 }  // namespace

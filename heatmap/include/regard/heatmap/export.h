@@ -69,9 +69,10 @@ Status WriteHeatmapPng(const AttentionTexture& texture, double top, const ColorO
 Status WriteEmissivePng(const AttentionTexture& texture, double top, const ColorOptions& options,
                         const std::string& path, const std::vector<std::uint8_t>& covered = {});
 
-// A difference of two maps (a − b, e.g. two subgroups' means) as RGBA PNG through a diverging map
-// (Moreland's cool-warm): red where a holds more attention, blue where b does, transparent where
-// they agree; `top` is the |difference| at full colour (the same over all targets compared).
+// A difference of two maps (a − b, e.g. two subgroups' means) as RGBA PNG in the end colours of a
+// diverging map (Moreland's cool-warm): red where a holds more attention, blue where b does, with
+// alpha min(1, |v| / top), so that where they agree it is transparent and a small difference only a
+// tint; `top` is the |difference| at full colour (the same over all targets compared).
 // With `emissive`, RGB premultiplied by that alpha without an alpha channel (the glTF layer: dark
 // where the two agree), as WriteEmissivePng.
 Status WriteDifferencePng(const AttentionTexture& difference, double top, const std::string& path,

@@ -18,6 +18,7 @@
 #include "regard/gaze/por.h"
 #include "regard/heatmap/bake.h"
 #include "regard/heatmap/export.h"
+#include "regard/heatmap/render.h"
 #include "regard/ingest/ingest.h"
 #include "regard/scene/poses.h"
 #include "regard/studies/filter.h"
@@ -123,6 +124,8 @@ struct Study {
   // the scene and the `render_targets` most attended targets, the same cameras for every map.
   bool renders = true;
   int render_width = 960, render_height = 600, render_targets = 3;
+  // The scene under the renders' heat maps: grey (default) or in its own colours.
+  heatmap::SceneColors render_scene_colors = heatmap::SceneColors::kGrey;
   // Each participant's Attention Textures per trial too (participants/<id>/attention/trials/<trial>/).
   bool trial_textures = false;
 };
