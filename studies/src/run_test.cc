@@ -192,6 +192,39 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   EXPECT_LT(d->share_over, 0.3);
   EXPECT_TRUE(fs::exists(out / "comparisons/experts-vs-novices/renders/scene.diff.png"));
   EXPECT_TRUE(fs::exists(out / "participants/expert-01/renders/scene.png"));
+  // Each page's close-ups are of its own map's most attended targets: the experts' mostly cans, the
+  // novices' mostly cereal (the planted preferences); a comparison's, of where the two differ most,
+  // with both sides and the difference from the same cameras.
+  auto close_ups = [&](const fs::path& dir, const std::string& kind) {
+    int n = 0, of_kind = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (!e.is_regular_file() || name.rfind("product_", 0) != 0) continue;
+      ++n, of_kind += name.find("_" + kind + ".") != std::string::npos;
+    }
+    EXPECT_EQ(n, 3) << dir;
+    return of_kind;
+  };
+  const fs::path experts_dir = out / "subgroups/experts/renders",
+                 novices_dir = out / "subgroups/novices/renders";
+  EXPECT_GE(close_ups(novices_dir, "cereal"), 2);  // 3 of 3 when this was written
+  EXPECT_LT(close_ups(experts_dir, "cereal"), close_ups(novices_dir, "cereal"));
+  EXPECT_GT(close_ups(experts_dir, "can"), close_ups(novices_dir, "can"));
+  const fs::path cmp = out / "comparisons/experts-vs-novices/renders";
+  std::vector<std::string> diff_views, expert_views;
+  for (const auto& e : fs::directory_iterator(cmp))
+    if (e.is_regular_file()) diff_views.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(cmp / "experts"))
+    expert_views.push_back(e.path().filename().string());
+  ASSERT_EQ(diff_views.size(), 4u);
+  EXPECT_EQ(expert_views.size(), 4u);
+  for (const std::string& v : expert_views) {
+    EXPECT_TRUE(fs::exists(cmp / "novices" / v)) << v;
+    EXPECT_TRUE(fs::exists(cmp / (v.substr(0, v.size() - 4) + ".diff.png"))) << v;
+  }
+  auto comparison_page = ReadWholeFile(out / "comparisons/experts-vs-novices/report.html");
+  ASSERT_TRUE(comparison_page.ok());
+  EXPECT_NE(comparison_page->find(": sum |experts - novices| "), std::string::npos);
 #endif
   auto index = ReadWholeFile(out / "index.html");
   ASSERT_TRUE(index.ok());

@@ -21,13 +21,31 @@ using nlohmann::json;
 
 json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-// Reviewer renders where OpenGL is available: every map of the study from the same cameras, chosen
-// from everyone's attention, so that the pictures of two subgroups show the same views.
+// A reviewer render and its caption on a page.
+struct Picture {
+  fs::path file;
+  std::string caption;
+};
+
+// |v| of every texel of a signed set (a difference): where two maps differ, by how much.
+heatmap::AttentionSet Magnitude(const heatmap::AttentionSet& d) {
+  heatmap::AttentionSet m = d;
+  for (heatmap::AttentionTexture& t : m.textures)
+    for (int y = 0; y < t.resolution(); ++y)
+      for (int x = 0; x < t.resolution(); ++x)
+        if (const double v = t.At(x, y); v < 0) t.Add(x, y, -2 * v);
+  return m;
+}
+
+// Reviewer renders where OpenGL is available. Every page's scene picture is taken from one camera,
+// chosen from everyone's attention, so that any two maps' pictures show the same view; its
+// close-ups are of the targets that page's own map holds the most of (a participant's, a
+// subgroup's, or where a comparison's subgroups differ most).
 class Renders {
  public:
   Renders(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
           const heatmap::AttentionSet& everyone, const std::vector<std::vector<std::uint8_t>>& coverage)
-      : coverage_(coverage) {
+      : scene_(scene), targets_(targets), coverage_(coverage), close_ups_(study.render_targets) {
     if (!study.renders) {
       why_ = "off (outputs.renders: false)";
       return;
@@ -37,7 +55,8 @@ class Renders {
     o.color = study.pipeline.color;
     o.uv_set = study.pipeline.bake.uv_set;
     o.scene_colors = study.render_scene_colors;
-    color_ = o.color, opacity_ = o.opacity;
+    color_ = o.color, opacity_ = o.opacity, uv_set_ = o.uv_set;
+    aspect_ = static_cast<double>(o.width) / o.height;
     auto r = heatmap::Renderer::Create(scene, targets, o);
     if (!r.ok()) {
       why_ = r.status().message();
@@ -45,18 +64,32 @@ class Renders {
     }
     renderer_ = std::move(*r);
     rest_ = scene::RestState(scene);
-    cameras_ = heatmap::AutoCameras(scene, targets, rest_, &everyone, static_cast<double>(o.width) / o.height,
-                                    study.render_targets, o.uv_set);
+    for (const heatmap::Camera& c :
+         heatmap::AutoCameras(scene, targets, rest_, &everyone, aspect_, 0, uv_set_))
+      if (c.name == "scene") scene_camera_ = c;
   }
   const std::string& why() const { return why_; }  // why there are none ("" where there are)
 
-  // `set` (or a signed difference) from every camera into dir/<camera>.png, each with a colour bar
-  // captioned `caption`; top as the Renderer's (≤ 0: the set's own). Returns the pictures' files,
-  // the scene's first; none where renders are off.
-  Result<std::vector<fs::path>> Write(const heatmap::AttentionSet& set, double top, bool difference,
-                                      const std::string& caption, const fs::path& dir) {
-    std::vector<fs::path> files;
-    if (!renderer_ || cameras_.empty()) return files;
+  // The cameras of a page whose map (for a difference: its Magnitude) is `set`: the shared scene
+  // view, then the close-ups of the outputs.render_targets targets it holds the most of.
+  std::vector<heatmap::Camera> CamerasFor(const heatmap::AttentionSet& set) const {
+    std::vector<heatmap::Camera> cameras;
+    if (!renderer_) return cameras;
+    if (scene_camera_) cameras.push_back(*scene_camera_);
+    for (const heatmap::Camera& c :
+         heatmap::AutoCameras(scene_, targets_, rest_, &set, aspect_, close_ups_, uv_set_))
+      if (c.name != "scene") cameras.push_back(c);
+    return cameras;
+  }
+
+  // `set` (or a signed difference) from each camera into dir/<camera>.png (.diff.png), each with a
+  // colour bar captioned `caption`; top as the Renderer's (≤ 0: the set's own). The pictures,
+  // captioned with the cameras' names; none where renders are off.
+  Result<std::vector<Picture>> Write(const heatmap::AttentionSet& set, double top, bool difference,
+                                     const std::string& caption, const std::vector<heatmap::Camera>& cameras,
+                                     const fs::path& dir) {
+    std::vector<Picture> pictures;
+    if (!renderer_ || cameras.empty()) return pictures;
     if (!difference && !(top > 0)) {
       std::vector<const heatmap::AttentionTexture*> all;
       for (const heatmap::AttentionTexture& t : set.textures) all.push_back(&t);
@@ -69,36 +102,37 @@ class Renders {
     bar.opacity = opacity_;
     std::error_code ec;
     fs::create_directories(dir, ec);
-    for (const heatmap::Camera& c : cameras_) {
+    for (const heatmap::Camera& c : cameras) {
       REGARD_ASSIGN_OR_RETURN(heatmap::RenderImage image, renderer_->Render(c, rest_));
       if (top > 0) REGARD_RETURN_IF_ERROR(heatmap::DrawColorBar(bar, &image));
-      files.push_back(dir / (SafeFileName(c.name) + (difference ? ".diff.png" : ".png")));
-      REGARD_RETURN_IF_ERROR(heatmap::WriteRenderPng(image, files.back().string()));
+      pictures.push_back({dir / (SafeFileName(c.name) + (difference ? ".diff.png" : ".png")), c.name});
+      REGARD_RETURN_IF_ERROR(heatmap::WriteRenderPng(image, pictures.back().file.string()));
     }
-    return files;
+    return pictures;
   }
 
-  // The pictures as figures for a page, each `width` pixels wide, captioned with the cameras' names;
-  // files[i] is camera first + i's picture.
-  std::string Figures(const std::vector<fs::path>& files, int width, std::size_t first = 0) const {
+  // The pictures as figures for a page, each `width` pixels wide, with their captions.
+  static std::string Figures(const std::vector<Picture>& pictures, int width) {
     std::string html;
-    for (std::size_t i = 0; i < files.size() && first + i < cameras_.size(); ++i) {
-      auto png = ReadWholeFile(files[i]);
+    for (const Picture& p : pictures) {
+      auto png = ReadWholeFile(p.file);
       if (!png.ok()) continue;
-      const std::string& name = cameras_[first + i].name;
-      html += "<figure>" + PngImage(*png, name, width, false) + "<figcaption>" + Escape(name) +
+      html += "<figure>" + PngImage(*png, p.caption, width, false) + "<figcaption>" + Escape(p.caption) +
               "</figcaption></figure>";
     }
     return html;
   }
 
  private:
-  std::unique_ptr<heatmap::Renderer> renderer_;
-  std::vector<heatmap::Camera> cameras_;
-  scene::SceneState rest_;
+  const scene::Scene& scene_;
+  const scene::TargetSet& targets_;
   const std::vector<std::vector<std::uint8_t>>& coverage_;
+  int close_ups_ = 0, uv_set_ = 0;
+  double aspect_ = 1, opacity_ = 0;
   heatmap::ColorOptions color_;
-  double opacity_ = 0;
+  std::unique_ptr<heatmap::Renderer> renderer_;
+  std::optional<heatmap::Camera> scene_camera_;
+  scene::SceneState rest_;
   std::string why_;
 };
 
@@ -118,8 +152,7 @@ class Pages {
         out_(out),
         provenance_(Provenance(study, summary)),
         renders_(study, scene, targets, SumOf(f.ok, f.maps, f.empty), f.coverage),
-        viewer_script_(FindViewerScript()),
-        subgroup_pictures_(study.subgroups.size()) {
+        viewer_script_(FindViewerScript()) {
     if (!renders_.why().empty())
       renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(renders_.why()) + ".</p>";
   }
@@ -165,7 +198,6 @@ class Pages {
   std::map<std::string, json> view_stats_;
   json comparisons_ = json::array();  // run.json's "comparisons"
   std::string index_rows_, subgroup_rows_, comparison_rows_;
-  std::vector<std::vector<fs::path>> subgroup_pictures_;  // reused by comparisons
 };
 
 // participant.json, report.html, the participant's renders and heat-mapped scene.
@@ -209,11 +241,12 @@ Status Pages::Participant(std::size_t i) {
   std::string body =
       "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(attrs) + "</p>" + ParticipantBody(i, report);
   const heatmap::AttentionSet own = SumOf({i}, f_.maps, f_.empty);
-  REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pictures,
-                          renders_.Write(own, 0, false, "attention, s per texel", dir / "renders"));
+  REGARD_ASSIGN_OR_RETURN(
+      std::vector<Picture> pictures,
+      renders_.Write(own, 0, false, "attention, s per texel", renders_.CamerasFor(own), dir / "renders"));
   REGARD_RETURN_IF_ERROR(ParticipantScene(i, dir, own));
   if (!pictures.empty())
-    body += "</div><h2>The scene</h2><div class=\"maps\">" + renders_.Figures(pictures, 480);
+    body += "</div><h2>The scene</h2><div class=\"maps\">" + Renders::Figures(pictures, 480);
   body += "</div>" + renders_note_ + ViewerFrame("viewer.html") +
           "<p class=\"note\">Colours: " + Escape(study_.pipeline.color.colormap) +
           ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " +
@@ -414,9 +447,9 @@ Status Pages::Subgroup(std::size_t g) {
       scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
   // Pictures of the mean per member, on the shared scale.
   REGARD_ASSIGN_OR_RETURN(
-      subgroup_pictures_[g],
-      renders_.Write(fg.mean, f_.top_mean, false, "mean attention per member, s per texel", dir / "renders"));
-  const std::vector<fs::path>& pictures = subgroup_pictures_[g];
+      const std::vector<Picture> pictures,
+      renders_.Write(fg.mean, f_.top_mean, false, "mean attention per member, s per texel",
+                     renders_.CamerasFor(fg.mean), dir / "renders"));
   const std::string key = "subgroup:" + sg.name;
   views_.push_back(
       {{"key", key},
@@ -443,7 +476,7 @@ Status Pages::Subgroup(std::size_t g) {
       "<tr><td>" + Escape(sg.name) + "</td><td>" + Escape(sg.filter.expression()) + "</td><td>" +
       std::to_string(fg.members.size()) + "</td><td><a href=\"subgroups/" + Escape(sg.name) +
       "/scene_attention.glb\">scene_attention.glb</a></td><td>" +
-      renders_.Figures(
+      Renders::Figures(
           {pictures.begin(), pictures.begin() + std::min<std::ptrdiff_t>(1, std::ssize(pictures))}, 320) +
       "</td></tr>";
   return OkStatus();
@@ -559,21 +592,38 @@ Status Pages::Comparison(const ComparisonFigures& c) {
          {"units_short", "s"},
          {"signed", true},
          {"stats_from", c.paired ? json::array() : json::array({"subgroup:" + A, "subgroup:" + B})}});
-  // The same views of both subgroups and of their difference.
+  // Both sides and their difference from the same cameras: the shared scene view, then close-ups of
+  // the targets where the sides differ most (the largest Σ |a − b|), captioned with their figures.
   std::string pictures_html;
-  if (c.diff_top > 0 && !c.paired) {
-    // The subgroups' pictures (same cameras, same scale) as their own folders hold them.
-    const std::vector<fs::path>&pa = subgroup_pictures_[c.a], &pb = subgroup_pictures_[c.b];
-    REGARD_ASSIGN_OR_RETURN(std::vector<fs::path> pd,
-                            renders_.Write(c.difference, c.diff_top, true,
-                                           A + " - " + B + ", s per texel and viewer", dir / "renders"));
+  if (c.diff_top > 0) {
+    const heatmap::AttentionSet magnitude = Magnitude(c.difference);
+    const std::vector<heatmap::Camera> cameras = renders_.CamerasFor(magnitude);
+    REGARD_ASSIGN_OR_RETURN(
+        std::vector<Picture> pa,
+        renders_.Write(c.mean_a, f_.top_mean, false, "mean attention per member, s per texel", cameras,
+                       dir / "renders" / SafeFileName(A)));
+    REGARD_ASSIGN_OR_RETURN(
+        std::vector<Picture> pb,
+        renders_.Write(c.mean_b, f_.top_mean, false, "mean attention per member, s per texel", cameras,
+                       dir / "renders" / SafeFileName(B)));
+    REGARD_ASSIGN_OR_RETURN(
+        std::vector<Picture> pd,
+        renders_.Write(c.difference, c.diff_top, true, A + " - " + B + ", s per texel and viewer", cameras,
+                       dir / "renders"));
+    for (Picture& p : pd)
+      for (const ComparisonRow& r : c.rows)
+        if (r.target < magnitude.textures.size() && r.object == p.caption)
+          p.caption += ": sum |" + A + " - " + B + "| " + Cell(magnitude.textures[r.target].Sum(), 3) +
+                       " s per viewer, JS " + Cell(r.similarity.js, 3) +
+                       (std::isfinite(r.q) ? ", q " + Cell(r.q, 3) : std::string());
     for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
-      pictures_html += "<tr><td>" + renders_.Figures({pa[k]}, 320, k) + "</td><td>" +
-                       renders_.Figures({pb[k]}, 320, k) + "</td><td>" + renders_.Figures({pd[k]}, 320, k) +
+      pictures_html += "<tr><td>" + Renders::Figures({pa[k]}, 320) + "</td><td>" +
+                       Renders::Figures({pb[k]}, 320) + "</td><td>" + Renders::Figures({pd[k]}, 320) +
                        "</td></tr>";
     if (!pictures_html.empty())
-      pictures_html = "<h2>The scene</h2><table><tr><th>" + Escape(A) + "</th><th>" + Escape(B) +
-                      "</th><th>" + Escape(A) + " − " + Escape(B) + "</th></tr>" + pictures_html + "</table>";
+      pictures_html = "<h2>The scene, and where they differ most</h2><table><tr><th>" + Escape(A) +
+                      "</th><th>" + Escape(B) + "</th><th>" + Escape(A) + " − " + Escape(B) + "</th></tr>" +
+                      pictures_html + "</table>";
   }
   const std::string sides =
       c.paired ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " +
