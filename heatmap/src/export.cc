@@ -161,6 +161,23 @@ Result<std::vector<std::array<std::uint8_t, 3>>> ColormapColours(const std::stri
   return out;
 }
 
+Result<std::vector<std::array<std::uint8_t, 3>>> DifferenceColours(int n, double opacity) {
+  if (n < 2) return InvalidArgument("a difference legend needs at least 2 colours");
+  REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());
+  std::vector<float> ends;
+  if (std::string e = io->ColormapTable("coolwarm", 2, &ends); !e.empty())
+    return InvalidArgument("colour map 'coolwarm': " + e);
+  std::vector<std::array<std::uint8_t, 3>> out(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double v = -1 + 2.0 * static_cast<double>(i) / (n - 1), a = std::abs(v) * opacity;
+    const std::size_t end = v > 0 ? 3 : 0;
+    for (std::size_t c = 0; c < 3; ++c)
+      out[i][c] = static_cast<std::uint8_t>(
+          std::lround(255 * internal::EncodeSrgb((1 - a) * internal::kLegendGrey + a * ends[end + c])));
+  }
+  return out;
+}
+
 Status WriteDifferencePng(const AttentionTexture& t, double top, const std::string& path,
                           const std::vector<std::uint8_t>& covered, bool emissive) {
   REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, Io());

@@ -95,6 +95,21 @@ TEST(DifferencePng, RedWhereAHoldsMoreBlueWhereBDoesClearWhereEqual) {
   EXPECT_EQ(at(0, 31)[3], 0);  // no difference: clear
 }
 
+TEST(DifferenceColours, TheCoolWarmEndsOverTheGreySurfaceWithZeroAsTheSurface) {
+  auto c = DifferenceColours(5);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  ASSERT_EQ(c->size(), 5u);
+  // −top and +top: the cool-warm map's ends (sRGB knots (0.230, 0.299, 0.754), (0.706, 0.016, 0.150));
+  // 0: the grey, 0.45 in linear light (sRGB 179); half way: in between, in linear light.
+  EXPECT_NEAR((*c)[0][2], 192, 1);
+  EXPECT_NEAR((*c)[4][0], 180, 1);
+  EXPECT_NEAR((*c)[4][1], 4, 1);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ((*c)[2][static_cast<std::size_t>(k)], 179) << k;
+  auto linear = [](int v) { return std::pow((v / 255.0 + 0.055) / 1.055, 2.4); };
+  EXPECT_NEAR(linear((*c)[3][1]), 0.5 * 0.45 + 0.5 * linear(4), 0.01);
+  EXPECT_FALSE(DifferenceColours(1).ok());
+}
+
 TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
   const AttentionTexture t = Blob();
   ColorOptions o;

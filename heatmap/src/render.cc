@@ -209,7 +209,7 @@ Status DrawColorBar(const ColorBar& bar, RenderImage* image) {
   for (int y = y0; y < y0 + box_h; ++y)
     for (int x = x0; x < x0 + box_w; ++x) blend(x, y, white, 0.85);
   // The bar, column by column, in linear light over the grey of an unlit-neutral surface.
-  constexpr double kGrey = 0.45;
+  constexpr double kGrey = internal::kLegendGrey;
   for (int i = 0; i < length; ++i) {
     const double u = static_cast<double>(i) / (length - 1);
     const double v = bar.difference ? 2 * u - 1 : u;

@@ -12,4 +12,7 @@ inline double EncodeSrgb(double linear) {
   return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055;
 }
 
+// The grey surface legends blend a map over (linear light): what a heat map lies on in a render.
+constexpr double kLegendGrey = 0.45;
+
 }  // namespace regard::heatmap::internal

@@ -51,21 +51,38 @@ std::string Escape(std::string_view s) {
   return out;
 }
 
-std::string Page(const std::string& title, const std::string& body) {
+std::string Page(const std::string& title, const std::string& body, const std::string& nav) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + Escape(title) +
          "</title>\n<style>\n"
          "body{font:15px/1.45 system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 "
          "1em}\n"
          "h1{font-size:1.6em}h2{font-size:1.2em;margin-top:2em;border-bottom:1px solid #ddd}\n"
-         "table{border-collapse:collapse;margin:.5em 0}td,th{padding:.2em .6em;border-bottom:1px solid #eee;"
-         "text-align:right}td:first-child,th:first-child{text-align:left}\n"
-         ".maps{display:flex;flex-wrap:wrap;gap:12px}.maps "
-         "figure{margin:0;text-align:center;font-size:.85em}\n"
+         "nav{font-size:.9em;padding:.4em 0;border-bottom:1px solid #ddd}nav a{margin-right:1em}\n"
+         // A table wider than the page scrolls inside its own box instead of spilling past it.
+         "table{border-collapse:collapse;margin:.5em 0;display:block;max-width:100%;overflow-x:auto}"
+         "td,th{padding:.2em .6em;border-bottom:1px solid #eee;"
+         "text-align:right;vertical-align:top}td:first-child,th:first-child{text-align:left}\n"
+         ".maps{display:flex;flex-wrap:wrap;gap:12px}"
+         "figure{margin:0;text-align:center}figcaption{font-size:.85em;color:#444;text-align:center}\n"
          ".maps "
          "img{background:#333;image-rendering:pixelated}.bad{color:#b00}.note{color:#666;font-size:.9em}\n"
          "svg text{font:12px system-ui,sans-serif}\n"
          "</style></head><body>\n" +
-         body + "\n</body></html>\n";
+         (nav.empty() ? std::string() : "<nav>" + nav + "</nav>\n") + body + "\n</body></html>\n";
+}
+
+std::string NavLinks(const std::string& index, const std::string& study,
+                     const std::vector<std::pair<std::string, std::string>>& files) {
+  std::string html = "<a href=\"" + Escape(index) + "\">&larr; study " + Escape(study) + "</a>";
+  if (files.empty()) return html;
+  html += "data:";
+  for (const auto& [label, path] : files)
+    html += " <a href=\"" + Escape(path) + "\">" + Escape(label) + "</a>";
+  return html;
+}
+
+std::string Count(std::size_t n, const std::string& singular, const std::string& plural) {
+  return std::to_string(n) + " " + (n == 1 ? singular : plural);
 }
 
 std::string PngImage(std::string_view png, const std::string& alt, int width, bool square) {

@@ -22,6 +22,7 @@
 #include "regard/scene/poses.h"
 #include "regard/scene/write.h"
 #include "regard/studies/stats.h"
+#include "report.h"
 #include "summary.h"
 
 namespace regard::studies {
@@ -463,8 +464,9 @@ std::string RunSummary::BriefReport() const {
   for (const ParticipantOutcome& p : participants)
     cached += p.markers_cached && p.events_cached && p.gaze_cached && p.bake_cached;
   std::string s = std::to_string(participants.size() - failed) + " of " +
-                  std::to_string(participants.size()) + " participants done (" + std::to_string(cached) +
-                  " unchanged), " + std::to_string(failed) + " failed; results in " + out;
+                  internal::Count(participants.size(), "participant", "participants") + " done (" +
+                  std::to_string(cached) + " unchanged), " + std::to_string(failed) + " failed; results in " +
+                  out;
   for (const ParticipantOutcome& p : participants)
     if (!p.status.ok()) s += "\n  " + p.id + " failed: " + p.status.message();
   return s;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "cache.h"
 #include "regard/core/events_tsv.h"
@@ -226,6 +227,30 @@ TEST(RunStudy, RecoversThePlantedGroupDifferenceAndWritesEveryOutput) {
   ASSERT_TRUE(comparison_page.ok());
   EXPECT_NE(comparison_page->find(": sum |experts - novices| "), std::string::npos);
 #endif
+  // Every page opens with the way back to the index and its own data files, each of which exists;
+  // its title names the study.
+  for (auto [page, title, at_least] : {std::tuple{"participants/expert-01/report.html",
+                                                  "study: " + study->name + " · participant expert-01", 7},
+                                       std::tuple{"comparisons/experts-vs-novices/report.html",
+                                                  "study: " + study->name + " · experts vs novices", 4}}) {
+    auto html = ReadWholeFile(out / page);
+    ASSERT_TRUE(html.ok()) << page;
+    EXPECT_NE(html->find("<title>" + title + "</title>"), std::string::npos) << page;
+    const std::size_t nav = html->find("<nav>"), end = html->find("</nav>");
+    ASSERT_NE(nav, std::string::npos) << page;
+    ASSERT_NE(end, std::string::npos) << page;
+    const std::string links = html->substr(nav, end - nav);
+    EXPECT_EQ(links.rfind("<nav><a href=\"../../index.html\">", 0), 0u) << links;
+    int found = 0;
+    for (std::size_t at = links.find("href=\""); at != std::string::npos;
+         at = links.find("href=\"", at + 1)) {
+      const std::size_t from = at + 6, to = links.find('"', from);
+      EXPECT_TRUE(fs::exists((out / page).parent_path() / links.substr(from, to - from)))
+          << page << ": " << links;
+      ++found;
+    }
+    EXPECT_GE(found, at_least) << links;
+  }
   auto index = ReadWholeFile(out / "index.html");
   ASSERT_TRUE(index.ok());
 #if REGARD_WITH_GL

@@ -21,6 +21,15 @@ using nlohmann::json;
 
 json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// Of a page's data files (label, path relative to the page's folder `dir`), those that exist.
+std::vector<std::pair<std::string, std::string>> Present(
+    const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& f : files)
+    if (std::error_code ec; fs::exists(dir / f.second, ec)) out.push_back(f);
+  return out;
+}
+
 // A reviewer render and its caption on a page.
 struct Picture {
   fs::path file;
@@ -251,7 +260,17 @@ Status Pages::Participant(std::size_t i) {
           "<p class=\"note\">Colours: " + Escape(study_.pipeline.color.colormap) +
           ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " +
           summary_.study_hash + ".</p>";
-  REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + p.id, body)));
+  const std::string nav = NavLinks("../../index.html", study_.name,
+                                   Present(dir, {{"events.tsv", "events.tsv"},
+                                                 {"por.tsv", "por.tsv"},
+                                                 {"quality.json", "quality.json"},
+                                                 {"participant.json", "participant.json"},
+                                                 {"attention textures (EXR, PNG)", "attention/"},
+                                                 {"scene_attention.glb", "scene_attention.glb"},
+                                                 {"participants.csv", "../../tables/participants.csv"},
+                                                 {"objects.csv", "../../tables/objects.csv"}}));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(
+      dir / "report.html", Page("study: " + study_.name + " · participant " + p.id, body, nav)));
   index_rows_ += "<tr><td><a href=\"participants/" + Escape(p.id) + "/report.html\">" + Escape(p.id) +
                  "</a></td><td>" + Escape(attrs) + "</td><td>" + Cell(o.duration_s, 1) + " s</td><td>" +
                  std::to_string(pf.fixation_ms.size()) + "</td><td>" + std::to_string(o.on_object) +
@@ -454,7 +473,7 @@ Status Pages::Subgroup(std::size_t g) {
   views_.push_back(
       {{"key", key},
        {"kind", "subgroup"},
-       {"label", sg.name + " (" + std::to_string(fg.members.size()) + " viewers)"},
+       {"label", sg.name + " (" + Count(fg.members.size(), "viewer", "viewers") + ")"},
        {"glb", "subgroups/" + sg.name + "/scene_attention.glb"},
        {"page", "subgroups/" + sg.name + "/viewer.html"},
        {"top", Number(f_.top_mean)},
@@ -557,22 +576,23 @@ Status Pages::Comparison(const ComparisonFigures& c) {
     note = !c.testable ? std::string(
                              "No permutation test (no participant has trials in both conditions, or "
                              "statistics.permutations is 0).")
-           : c.exact
-               ? "Exact within-subject permutation test: all " + Cell(c.splits, 0) +
-                     " ways of swapping the " + std::to_string(viewers) +
-                     " participants' two conditions; p is the share whose JS is at least the observed one."
-               : std::to_string(study_.permutations) + " random swaps of the " + std::to_string(viewers) +
-                     " participants' two conditions (seed " + std::to_string(study_.seed) +
-                     "); p = (1 + swaps whose JS is at least the observed one) / (1 + swaps).";
+           : c.exact ? "Exact within-subject permutation test: all " + Cell(c.splits, 0) +
+                           " ways of swapping the " + Count(viewers, "participant's", "participants'") +
+                           " two conditions; p is the share whose JS is at least the observed one."
+                     : std::to_string(study_.permutations) + " random swaps of the " +
+                           Count(viewers, "participant's", "participants'") + " two conditions (seed " +
+                           std::to_string(study_.seed) +
+                           "); p = (1 + swaps whose JS is at least the observed one) / (1 + swaps).";
   else
     note =
         c.exact ? "Exact permutation test: all " + Cell(c.splits, 0) + " splits of the " +
-                      std::to_string(viewers) +
-                      " viewers between the subgroups; p is the share of splits whose JS is at least the "
+                      Count(viewers, "viewer", "viewers") +
+                      " between the subgroups; p is the share of splits whose JS is at least the "
                       "observed one."
         : c.testable
-            ? std::to_string(study_.permutations) + " random splits of the " + std::to_string(viewers) +
-                  " viewers between the subgroups (seed " + std::to_string(study_.seed) +
+            ? std::to_string(study_.permutations) + " random splits of the " +
+                  Count(viewers, "viewer", "viewers") + " between the subgroups (seed " +
+                  std::to_string(study_.seed) +
                   "); p = (1 + splits whose JS is at least the observed one) / (1 + splits)."
             : std::string(c.disjoint
                               ? "No permutation test (a subgroup is empty, or statistics.permutations is 0)."
@@ -625,11 +645,12 @@ Status Pages::Comparison(const ComparisonFigures& c) {
                       "</th><th>" + Escape(B) + "</th><th>" + Escape(A) + " − " + Escape(B) + "</th></tr>" +
                       pictures_html + "</table>";
   }
-  const std::string sides =
-      c.paired ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " +
-                     std::to_string(a.size()) + " participants (those with trials in both)."
-               : Escape(A) + ": " + Escape(c.about_a) + " (" + std::to_string(a.size()) + " viewers); " +
-                     Escape(B) + ": " + Escape(c.about_b) + " (" + std::to_string(b.size()) + " viewers).";
+  const std::string sides = c.paired
+                                ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " +
+                                      std::to_string(a.size()) + " participants (those with trials in both)."
+                                : Escape(A) + ": " + Escape(c.about_a) + " (" +
+                                      Count(a.size(), "viewer", "viewers") + "); " + Escape(B) + ": " +
+                                      Escape(c.about_b) + " (" + Count(b.size(), "viewer", "viewers") + ").";
   const std::string body =
       "<h1>" + Escape(A) + " vs " + Escape(B) + "</h1><p>" + sides + "</p><p class=\"note\">" + Escape(note) +
       " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " +
@@ -642,7 +663,14 @@ Status Pages::Comparison(const ComparisonFigures& c) {
       "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th><th>q</th></tr>" +
       table + "</table>" + pictures_html + renders_note_ +
       (c.diff_top > 0 ? ViewerFrame("viewer.html") : std::string());
-  REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "report.html", Page("regard: " + c.name, body)));
+  const std::string nav =
+      NavLinks("../../index.html", study_.name,
+               Present(dir, {{"scene_difference.glb", "scene_difference.glb"},
+                             {"difference textures (.diff.exr, .diff.png)", "./"},
+                             {"similarity.csv", "../../tables/similarity.csv"},
+                             {"subgroup_objects.csv", "../../tables/subgroup_objects.csv"}}));
+  REGARD_RETURN_IF_ERROR(WriteFileAtomically(
+      dir / "report.html", Page("study: " + study_.name + " · " + A + " vs " + B, body, nav)));
   comparisons_.push_back({{"comparison", c.name},
                           {"kind", c.paired ? "within" : "between"},
                           {"a", A},
@@ -664,7 +692,8 @@ Status Pages::Comparison(const ComparisonFigures& c) {
 Status Pages::IndexAndViewer() {
   const std::size_t N = study_.participants.size();
   std::string body = "<h1>Study " + Escape(study_.name) + "</h1><p>" + std::to_string(f_.ok.size()) + " of " +
-                     std::to_string(N) + " participants done. Scene: " + Escape(study_.scene) + ".</p>";
+                     Count(N, "participant", "participants") + " done. Scene: " + Escape(study_.scene) +
+                     ".</p>";
   if (!f_.scene_warnings.empty()) {
     body += "<p class=\"note\">The scene:";
     for (const std::string& w : f_.scene_warnings) body += "<br>" + Escape(w);
@@ -715,9 +744,10 @@ Status Pages::IndexAndViewer() {
     return rank(a) < rank(b);
   });
   for (json& v : views_) v["stats"] = view_stats_.count(v["key"]) ? view_stats_[v["key"]] : json::object();
-  auto css = [](const std::string& map) {
+  // The legends' colours as CSS: the attention's map, and a difference as the renders draw it (zero:
+  // the grey surface).
+  auto css = [](const Result<std::vector<std::array<std::uint8_t, 3>>>& colours) {
     json stops = json::array();
-    auto colours = heatmap::ColormapColours(map, 16);
     if (!colours.ok()) return stops;
     for (const auto& c : *colours) {
       char hex[8];
@@ -726,14 +756,15 @@ Status Pages::IndexAndViewer() {
     }
     return stops;
   };
-  run["viewer"] = {
-      {"colormap", css(study_.pipeline.color.colormap)}, {"diverging", css("coolwarm")}, {"views", views_}};
+  run["viewer"] = {{"colormap", css(heatmap::ColormapColours(study_.pipeline.color.colormap, 16))},
+                   {"diverging", css(heatmap::DifferenceColours(17))},
+                   {"views", views_}};
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(out_ / "run.json", run.dump(2)));
   const Status viewer = viewer_script_.ok() ? WriteViewer(out_) : viewer_script_.status();
   body += viewer.ok() ? "<h2>In 3D</h2><p><a href=\"viewer.html\">Open the web viewer</a>: every subgroup, "
                         "difference and participant on the heat-mapped scene, in any browser.</p>"
                       : "<p class=\"note\">No web viewer: " + Escape(viewer.message()) + ".</p>";
-  return WriteFileAtomically(out_ / "index.html", Page("regard: " + study_.name, body));
+  return WriteFileAtomically(out_ / "index.html", Page("study: " + study_.name, body));
 }
 
 }  // namespace

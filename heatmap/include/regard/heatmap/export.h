@@ -81,6 +81,10 @@ Status WriteDifferencePng(const AttentionTexture& difference, double top, const 
 // The named colour map (as the PNGs use it; also "coolwarm") at n evenly spaced points from 0 to 1,
 // as 8-bit sRGB: for legends.
 Result<std::vector<std::array<std::uint8_t, 3>>> ColormapColours(const std::string& colormap, int n);
+// A difference as the renders draw it, at n ≥ 2 evenly spaced values from −top to +top: the
+// cool-warm map's blue and red ends blended in by |v| / top (times `opacity`) over a grey surface
+// (0.45, linear light), as 8-bit sRGB: for legends of difference maps.
+Result<std::vector<std::array<std::uint8_t, 3>>> DifferenceColours(int n, double opacity = 1);
 
 struct SetWriteOptions {
   ColorOptions color;
