@@ -1,5 +1,6 @@
 #include "progress.h"
 
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -61,7 +62,8 @@ void ProgressLine::End() {
 }
 
 std::string ProgressLine::LineLocked(Clock::time_point now, bool final) const {
-  const std::uint64_t done = done_.load(std::memory_order_relaxed), total = total_.load(std::memory_order_relaxed);
+  const std::uint64_t done = done_.load(std::memory_order_relaxed),
+                      total = total_.load(std::memory_order_relaxed);
   const double seconds = std::chrono::duration<double>(now - step_start_).count();
   char buf[160];
   if (total == 0) {
@@ -70,11 +72,13 @@ std::string ProgressLine::LineLocked(Clock::time_point now, bool final) const {
     // An estimate (a compressed file's size) can fall short: 99 % until the step is done.
     const double share = std::min(final ? 1.0 : 0.99, static_cast<double>(done) / static_cast<double>(total));
     if (unit_ == Unit::kBytes)
-      std::snprintf(buf, sizeof buf, ": %.0f MB of about %.0f MB (%.0f %%), %.1f s", static_cast<double>(done) / 1e6,
-                    static_cast<double>(std::max(done, total)) / 1e6, 100.0 * share, seconds);
+      std::snprintf(buf, sizeof buf, ": %.0f MB of about %.0f MB (%.0f %%), %.1f s",
+                    static_cast<double>(done) / 1e6, static_cast<double>(std::max(done, total)) / 1e6,
+                    100.0 * share, seconds);
     else
-      std::snprintf(buf, sizeof buf, ": %llu of %llu (%.0f %%), %.1f s", static_cast<unsigned long long>(done),
-                    static_cast<unsigned long long>(total), 100.0 * share, seconds);
+      std::snprintf(buf, sizeof buf, ": %llu of %llu (%.0f %%), %.1f s",
+                    static_cast<unsigned long long>(done), static_cast<unsigned long long>(total),
+                    100.0 * share, seconds);
   }
   return what_ + buf;
 }
@@ -105,6 +109,50 @@ void ProgressLine::Run() {
     if (last_print_ != Clock::time_point{} && now - last_print_ < every) continue;
     PrintLocked(now, false);
   }
+}
+
+std::string StagesLine(const std::vector<StageCount>& stages, double elapsed_s, int width) {
+  std::size_t done = 0, total = 0;
+  std::string counts;  // the stages not yet done, or the last one when all are
+  for (std::size_t k = 0; k < stages.size(); ++k) {
+    const StageCount& s = stages[k];
+    if (s.total == 0) continue;
+    done += std::min(s.done, s.total), total += s.total;
+    const bool later = std::any_of(stages.begin() + static_cast<std::ptrdiff_t>(k) + 1, stages.end(),
+                                   [](const StageCount& t) { return t.total > 0; });
+    if (s.done >= s.total && later) continue;
+    counts +=
+        (counts.empty() ? "" : " ") + s.name + " " + std::to_string(s.done) + "/" + std::to_string(s.total);
+  }
+  char time[64];
+  if (done > 0 && done < total && elapsed_s >= 2) {
+    const double left = elapsed_s * static_cast<double>(total - done) / static_cast<double>(done);
+    std::snprintf(time, sizeof time, " %.0f s, ~%.0f s left", elapsed_s, std::max(1.0, left));
+  } else {
+    std::snprintf(time, sizeof time, " %.0f s", elapsed_s);
+  }
+  // The bar takes what the counts and the time leave, 10 to 30 columns; then the line is cut.
+  const int room = width - 1 - static_cast<int>(counts.size() + std::strlen(time)) - 3;
+  std::string line = counts;
+  if (room >= 10 && total > 0) {
+    const int bar = std::min(30, room);
+    const auto fill = static_cast<std::size_t>(static_cast<std::size_t>(bar) * done / total);
+    line += " [" + std::string(fill, '#') + std::string(static_cast<std::size_t>(bar) - fill, '.') + "]";
+  }
+  line += time;
+  if (width > 1 && static_cast<int>(line.size()) > width - 1)
+    line.resize(static_cast<std::size_t>(width - 1));
+  return line;
+}
+
+int TerminalColumns(int fd) {
+  winsize w{};
+  if (::ioctl(fd, TIOCGWINSZ, &w) == 0 && w.ws_col > 0) return w.ws_col;
+  if (const char* c = std::getenv("COLUMNS")) {
+    const int n = std::atoi(c);
+    if (n > 0) return n;
+  }
+  return 80;
 }
 
 }  // namespace regard::app

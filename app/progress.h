@@ -17,6 +17,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace regard::app {
 
@@ -66,5 +67,15 @@ class ProgressLine {
   std::thread thread_;
   static std::atomic<ProgressLine*> current_;  // the line alive now (a command has one)
 };
+
+// The line `regard run` redraws on a terminal: each stage's count ("events 3/6"), a bar of the
+// stages' work done, the time so far and an estimate of what is left — cut to `width` columns.
+struct StageCount {
+  std::string name;
+  std::size_t done = 0, total = 0;
+};
+std::string StagesLine(const std::vector<StageCount>& stages, double elapsed_s, int width);
+// The columns of the terminal on file descriptor `fd` (else $COLUMNS, else 80).
+int TerminalColumns(int fd);
 
 }  // namespace regard::app

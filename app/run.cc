@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "progress.h"
 #include "regard/core/files.h"
 #include "regard/studies/simulate.h"
 #include "regard/studies/study.h"
@@ -84,37 +85,46 @@ void AddRun(CLI::App& app) {
     }
     // With --json, stdout holds the JSON alone: what is said on the way goes to stderr.
     FILE* say = args->json ? stderr : stdout;
-    std::fprintf(say, "study       %s: %zu participants, %zu subgroups, %zu comparisons -> %s\n",
-                 study->name.c_str(), study->participants.size(), study->subgroups.size(),
-                 study->comparisons.size(),
+    auto count = [](std::size_t k, const char* one, const char* many) {
+      return std::to_string(k) + " " + (k == 1 ? one : many);
+    };
+    std::fprintf(say, "study       %s: %s, %s, %s -> %s\n", study->name.c_str(),
+                 count(study->participants.size(), "participant", "participants").c_str(),
+                 count(study->subgroups.size(), "subgroup", "subgroups").c_str(),
+                 count(study->comparisons.size(), "comparison", "comparisons").c_str(),
                  (args->options.out.empty() ? study->out : args->options.out).c_str());
     std::fflush(say);
-    // On a terminal, one line of counters per stage, redrawn; otherwise a line per stage done.
-    const bool tty = ::isatty(fileno(say)) != 0;
-    std::map<std::string, int> counts;
+    // Progress on stderr (stdout holds the results): on a terminal (or with REGARD_PROGRESS=tty) one
+    // line, redrawn, cut to the terminal's width, with a bar, the time so far and an estimate of
+    // what is left; otherwise a line per stage done.
+    const char* mode = std::getenv("REGARD_PROGRESS");
+    const bool tty = mode && std::string(mode) == "tty" ? true : ::isatty(2) != 0;
     const std::size_t n = study->participants.size();
-    args->options.progress = [&, tty, n](const std::string& stage, const std::string& who, std::size_t,
-                                         std::size_t, bool cached) {
-      ++counts[stage];
-      if (!tty) {
-        std::fprintf(say, "%-11s %2d/%zu %s%s\n", stage.c_str(), counts[stage], n, who.c_str(),
-                     cached ? " (unchanged)" : "");
-        std::fflush(say);
-        return;
+    std::vector<StageCount> stages = {{"events", 0, n}, {"gaze", 0, n},      {"bake", 0, n},
+                                      {"report", 0, n}, {"subgroups", 0, 0}, {"comparisons", 0, 0}};
+    const auto start = std::chrono::steady_clock::now();
+    const int width = TerminalColumns(2);
+    args->options.progress = [&, tty](const std::string& stage, const std::string& who, std::size_t done,
+                                      std::size_t total, bool cached) {
+      for (StageCount& s : stages) {
+        if (s.name != stage) continue;
+        if (s.name == "subgroups" || s.name == "comparisons")
+          s.done = done, s.total = total;  // the summary's steps count themselves
+        else
+          ++s.done;
+        if (!tty)
+          std::fprintf(stderr, "%-11s %2zu/%zu %s%s\n", stage.c_str(), s.done, s.total, who.c_str(),
+                       cached ? " (unchanged)" : "");
       }
-      std::string line = "\r";
-      for (const char* s : {"events", "gaze", "bake", "report"}) {
-        const int done = counts.count(s) ? counts[s] : 0;
-        const int width = 12, fill = n ? static_cast<int>(width * done / static_cast<int>(n)) : 0;
-        line += std::string(s) + " [" + std::string(static_cast<std::size_t>(fill), '#') +
-                std::string(static_cast<std::size_t>(width - fill), ' ') + "] " + std::to_string(done) + "/" +
-                std::to_string(n) + "  ";
+      if (tty) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::fprintf(stderr, "\r%s\033[K", StagesLine(stages, elapsed, width).c_str());
       }
-      std::fputs(line.c_str(), say);
-      std::fflush(say);
+      std::fflush(stderr);
     };
     auto summary = studies::RunStudy(*study, args->options);
-    if (tty) std::fprintf(say, "\n");
+    if (tty) std::fprintf(stderr, "\n");
     if (!summary.ok()) {
       g_exit_code = Fail("run", summary.status());
       return;

@@ -3,10 +3,12 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "regard/core/files.h"
@@ -608,6 +610,30 @@ TEST(Cli, RunAStudyThenRunItAgainAndReportATypoWithItsLine) {
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_NE(again.out.find("4 of 4 participants done (4 unchanged)"), std::string::npos) << again.out;
   EXPECT_NE(again.out.find("index.html (unchanged)"), std::string::npos) << again.out;
+  // Progress goes to stderr, stdout keeps the results; drawn as on a terminal (REGARD_PROGRESS=tty),
+  // each redrawn line fits the terminal's width and the summary's steps have their own counts.
+  const std::string err = (dir / "progress.txt").string();
+  ::setenv("REGARD_PROGRESS", "tty", 1);
+  ::setenv("COLUMNS", "60", 1);
+  std::filesystem::remove_all(out);
+  const CliRun drawn = RegardOnce("run " + study + " --out " + out, err);
+  ::unsetenv("REGARD_PROGRESS");
+  ::unsetenv("COLUMNS");
+  ASSERT_EQ(drawn.code, 0) << drawn.out;
+  EXPECT_NE(drawn.out.find("4 of 4 participants done"), std::string::npos) << drawn.out;
+  EXPECT_EQ(drawn.out.find("expert-01"), std::string::npos) << "no progress on stdout: " << drawn.out;
+  const std::string progress = regard::testing::ReadGunzip(err);
+  std::size_t lines = 0;
+  std::stringstream in(progress);
+  for (std::string line; std::getline(in, line, '\r');) {
+    if (line.find("\033[K") != std::string::npos) line.erase(line.find("\033[K"));
+    if (line.empty() || line == "\n") continue;
+    ++lines;
+    EXPECT_LE(line.size(), 59u) << line;
+  }
+  EXPECT_GE(lines, 4u * 4u) << progress;  // a line per participant stage, then the summary's steps
+  EXPECT_NE(progress.find("subgroups 3/3"), std::string::npos) << progress;
+  EXPECT_NE(progress.find("comparisons 1/1"), std::string::npos) << progress;
   const nlohmann::json j = RegardJson("run " + study + " --out " + out + " --json");
   ASSERT_EQ(j["participants"].size(), 4u);
   EXPECT_EQ(j["failed"], 0);

@@ -142,6 +142,11 @@ class Runner {
     ++done_;
     if (o_.progress) o_.progress(stage, who, done_, total_, cached);
   }
+  // A step of the summary, counted within itself (k of n subgroups, comparisons).
+  void Step(const std::string& step, const std::string& who, std::size_t done, std::size_t total) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (o_.progress) o_.progress(step, who, done, total, false);
+  }
   void SetTotal(std::size_t t) { total_ = t; }
 
  private:
@@ -603,9 +608,12 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
       internal::StudySummary figures,
       internal::ComputeSummary(study, c.scene, c.targets, *c.caster, c.out, inputs, &summary));
   REGARD_RETURN_IF_ERROR(internal::WriteSummaryTables(study, figures, summary, c.out));
-  REGARD_RETURN_IF_ERROR(
-      internal::WriteSummaryPages(study, c.scene, c.targets, figures, summary, inputs, c.out,
-                                  [&](const std::string& who) { runner.Progress("report", who, false); }));
+  REGARD_RETURN_IF_ERROR(internal::WriteSummaryPages(
+      study, c.scene, c.targets, figures, summary, inputs, c.out,
+      [&](const std::string& step, const std::string& who, std::size_t done, std::size_t total) {
+        if (step == "report") return runner.Progress("report", who, false);
+        runner.Step(step, who, done, total);
+      }));
   // A participant the summary failed (its textures unreadable though its stages' records hold) is
   // failed in these results only: no record, so that the next run looks again.
   if (summary.failed == failed_before)

@@ -41,16 +41,16 @@ using Maps = std::vector<std::vector<float>>;
 // is later), over its events inside the analysed part.
 struct TrialFigures {
   std::string trial, condition;
-  double start_s = 0, end_s = 0;  // seconds from the recording's first sample
-  double analysed_s = 0;          // how much of it lies in the analysed part
-  std::size_t fixations = 0;      // fixations and pursuits
+  double start_s = 0, end_s = 0;                  // seconds from the recording's first sample
+  double analysed_s = 0;                          // how much of it lies in the analysed part
+  std::size_t fixations = 0;                      // fixations and pursuits
   std::map<std::string, ObjectMeasures> objects;  // the objects looked at in it
 };
 
 struct ParticipantFigures {
-  Timestamp from = 0;     // the start of the analysed part: what times count from
-  double analysed_s = 0;  // its length
-  std::map<std::string, ObjectMeasures> objects;                // the objects it looked at
+  Timestamp from = 0;                             // the start of the analysed part: what times count from
+  double analysed_s = 0;                          // its length
+  std::map<std::string, ObjectMeasures> objects;  // the objects it looked at
   std::vector<std::pair<std::string, ObjectMeasures>> by_dwell;  // the same, longest dwell first
   std::vector<double> fixation_ms;                               // each fixation's duration, in order
   double mean_ms = kNaN, median_ms = kNaN;
@@ -83,9 +83,9 @@ struct ConditionFigures {
 };
 
 struct SubgroupFigures {
-  std::vector<std::size_t> members;  // the participants done, of the subgroup's
-  heatmap::AttentionSet sum, mean;   // over its members; the mean per member
-  std::vector<SubgroupObject> objects;  // StudySummary::objects' figures over the members
+  std::vector<std::size_t> members;          // the participants done, of the subgroup's
+  heatmap::AttentionSet sum, mean;           // over its members; the mean per member
+  std::vector<SubgroupObject> objects;       // StudySummary::objects' figures over the members
   std::vector<ConditionFigures> conditions;  // the study's conditions in which any member has trials
 };
 
@@ -95,9 +95,9 @@ inline constexpr std::size_t kSceneRow = SIZE_MAX;
 inline constexpr std::size_t kObjectsRow = SIZE_MAX - 1;
 
 struct ComparisonRow {
-  std::size_t target = 0;  // or kObjectsRow, kSceneRow
-  std::string object;      // the target's name, "objects" or "scene"
-  Similarity similarity;   // of the two subgroups' mean maps
+  std::size_t target = 0;   // or kObjectsRow, kSceneRow
+  std::string object;       // the target's name, "objects" or "scene"
+  Similarity similarity;    // of the two subgroups' mean maps
   double js_tested = kNaN;  // JS of the mean attention masses the permutation test compares
   double p = kNaN;          // its permutation p-value (NaN: untested)
   // Over the comparison's targets (not the objects and scene rows, each a test of its own): the
@@ -106,8 +106,8 @@ struct ComparisonRow {
 };
 
 struct ComparisonFigures {
-  std::string name;             // "<a>-vs-<b>" (within a subgroup other than all: "<subgroup>.<a>-vs-<b>")
-  std::size_t a = 0, b = 0;     // indices into Study::subgroups (within: both the subgroup's)
+  std::string name;          // "<a>-vs-<b>" (within a subgroup other than all: "<subgroup>.<a>-vs-<b>")
+  std::size_t a = 0, b = 0;  // indices into Study::subgroups (within: both the subgroup's)
   // Within-subject (Comparison::within): each side is the members' attention in one condition,
   // paired by participant, and the test flips conditions inside each participant.
   bool paired = false;
@@ -117,13 +117,13 @@ struct ComparisonFigures {
   // in one condition (StudySummary::maps beyond the participants'), units_a[k] paired with units_b[k].
   std::vector<std::size_t> units_a, units_b;
   heatmap::AttentionSet mean_a, mean_b;  // within: the sides' means (between: the subgroups' own)
-  bool disjoint = true;         // the subgroups share no member
-  bool testable = false;        // a permutation test was run
-  bool exact = false;           // over every split of the viewers (else random splits)
-  double splits = 0;            // the distinct splits of the viewers
-  std::vector<ComparisonRow> rows;  // targets someone in either subgroup attended, then objects, scene
-  double diff_top = 0;              // the largest |mean a − mean b| over the compared targets
-  heatmap::AttentionSet difference;  // mean a − mean b per compared target (others empty)
+  bool disjoint = true;                  // the subgroups share no member
+  bool testable = false;                 // a permutation test was run
+  bool exact = false;                    // over every split of the viewers (else random splits)
+  double splits = 0;                     // the distinct splits of the viewers
+  std::vector<ComparisonRow> rows;       // targets someone in either subgroup attended, then objects, scene
+  double diff_top = 0;                   // the largest |mean a − mean b| over the compared targets
+  heatmap::AttentionSet difference;      // mean a − mean b per compared target (others empty)
   const ComparisonRow& objects_row() const { return rows[rows.size() - 2]; }
   const ComparisonRow& scene_row() const { return rows.back(); }
 };
@@ -132,8 +132,8 @@ struct StudySummary {
   std::vector<std::size_t> ok;  // the participants done, whose figures follow
   heatmap::AttentionSet empty;  // one empty texture per target, at its resolution, with its name
   std::vector<std::vector<std::uint8_t>> coverage;  // per target: its charts' texels
-  std::vector<double> texel_area;                    // per target (m², TexelArea)
-  std::vector<std::string> scene_warnings;  // the loader's, the target selection's and the baker's
+  std::vector<double> texel_area;                   // per target (m², TexelArea)
+  std::vector<std::string> scene_warnings;          // the loader's, the target selection's and the baker's
   // Per participant, then (for comparisons within participants) per participant and condition.
   std::vector<Maps> maps;
   std::vector<ParticipantFigures> participants;  // per participant (empty where not done)
@@ -156,8 +156,9 @@ heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vect
 // Every figure of the summary. `summary` gives each participant's outcome; a participant whose
 // textures cannot be read back (a file cut, or of another resolution) is marked failed there with
 // the reason, and left out like any failed participant.
-Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-                                    scene::RayCaster& caster, const std::filesystem::path& out,
+Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene,
+                                    const scene::TargetSet& targets, scene::RayCaster& caster,
+                                    const std::filesystem::path& out,
                                     const std::vector<ParticipantInput>& participants, RunSummary* summary);
 
 // tables/: participants.csv, objects.csv, subgroup_objects.csv, similarity.csv, provenance.json.
@@ -165,12 +166,14 @@ Status WriteSummaryTables(const Study& study, const StudySummary& figures, const
                           const std::filesystem::path& out);
 
 // Every participant's, subgroup's and comparison's files (report.html, GLBs, renders, textures,
-// differences), then index.html, run.json and the web viewer; `progress` is told of each
-// participant's report.
+// differences), then index.html, run.json and the web viewer; `progress` is told of each step done:
+// ("report", participant), ("subgroups", name, k of n), ("comparisons", name, k of n).
+using PagesProgress =
+    std::function<void(const std::string& step, const std::string& who, std::size_t done, std::size_t total)>;
 Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
                          const StudySummary& figures, const RunSummary& summary,
                          const std::vector<ParticipantInput>& participants, const std::filesystem::path& out,
-                         const std::function<void(const std::string&)>& progress);
+                         const PagesProgress& progress);
 
 // The provenance every output names: regard's version, the study file and its hash, the scene.
 nlohmann::json Provenance(const Study& study, const RunSummary& summary);

@@ -772,14 +772,24 @@ Status Pages::IndexAndViewer() {
 Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
                          const StudySummary& f, const RunSummary& summary,
                          const std::vector<ParticipantInput>& in, const fs::path& out,
-                         const std::function<void(const std::string&)>& progress) {
+                         const PagesProgress& progress) {
+  auto tell = [&](const std::string& step, const std::string& who, std::size_t done, std::size_t total) {
+    if (progress) progress(step, who, done, total);
+  };
   Pages pages(study, scene, targets, f, summary, in, out);
-  for (std::size_t i = 0; i < study.participants.size(); ++i) {
+  const std::size_t n = study.participants.size(), G = study.subgroups.size(), C = f.comparisons.size();
+  for (std::size_t i = 0; i < n; ++i) {
     REGARD_RETURN_IF_ERROR(pages.Participant(i));
-    if (summary.participants[i].status.ok() && progress) progress(study.participants[i].id);
+    if (summary.participants[i].status.ok()) tell("report", study.participants[i].id, i + 1, n);
   }
-  for (std::size_t g = 0; g < study.subgroups.size(); ++g) REGARD_RETURN_IF_ERROR(pages.Subgroup(g));
-  for (const ComparisonFigures& c : f.comparisons) REGARD_RETURN_IF_ERROR(pages.Comparison(c));
+  for (std::size_t g = 0; g < G; ++g) {
+    REGARD_RETURN_IF_ERROR(pages.Subgroup(g));
+    tell("subgroups", study.subgroups[g].name, g + 1, G);
+  }
+  for (std::size_t k = 0; k < C; ++k) {
+    REGARD_RETURN_IF_ERROR(pages.Comparison(f.comparisons[k]));
+    tell("comparisons", f.comparisons[k].name, k + 1, C);
+  }
   return pages.IndexAndViewer();
 }
 

@@ -33,7 +33,9 @@ struct RunOptions {
   bool strict = false;  // stop at the first participant that fails (and fail the run)
   // Called after each stage of each participant (one call at a time, from any thread): the stage
   // ("events", "gaze", "bake", "report"), the participant, how many of `total` participant stages
-  // are done, and whether the stage was taken from the cache.
+  // are done, and whether the stage was taken from the cache; then after each of the summary's
+  // steps ("subgroups", "comparisons"), with the subgroup or comparison and how many of that
+  // step's `total` are done.
   std::function<void(const std::string& stage, const std::string& participant, std::size_t done,
                      std::size_t total, bool cached)>
       progress;
