@@ -141,8 +141,12 @@ Status WritePng(const AttentionTexture& t, double top, const ColorOptions& o, co
     unit[i] = static_cast<float>(std::min(1.0, s));
     alpha[i] = static_cast<float>(std::min(1.0, 4 * s));
   }
-  const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha,
-                                             o.colormap == "rainbow" ? "spectrum" : o.colormap, premultiply);
+  const std::string e = io->WriteColouredPng(
+      path, t.resolution(), unit, alpha, o.colormap == "rainbow" ? "spectrum" : o.colormap, premultiply,
+      {{"top", ExactText(top)},
+       {"units", "seconds of attention per texel"},
+       {"colormap", o.colormap},
+       {"colours", "colour = map(min(1, v / top)), alpha = min(1, 4 v / top)"}});
   return e.empty() ? OkStatus() : IoError(path + ": " + e);
 }
 
@@ -193,7 +197,12 @@ Status WriteDifferencePng(const AttentionTexture& t, double top, const std::stri
     unit[i] = s > 0 ? 1.0f : 0.0f;  // the map's end of the difference's sign
     alpha[i] = static_cast<float>(std::abs(s));
   }
-  const std::string e = io->WriteColouredPng(path, t.resolution(), unit, alpha, "coolwarm", emissive);
+  const std::string e = io->WriteColouredPng(
+      path, t.resolution(), unit, alpha, "coolwarm", emissive,
+      {{"top", ExactText(top)},
+       {"units", "seconds of attention per texel (a difference, a - b)"},
+       {"colormap", "coolwarm"},
+       {"colours", "colour = the red end where v > 0, the blue end where v < 0; alpha = min(1, |v| / top)"}});
   return e.empty() ? OkStatus() : IoError(path + ": " + e);
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "regard/core/files.h"
 #include "regard/testing/support.h"
 
 namespace regard::heatmap {
@@ -93,6 +94,7 @@ TEST(DifferencePng, RedWhereAHoldsMoreBlueWhereBDoesClearWhereEqual) {
   EXPECT_NEAR(at(10, 10)[0], 180, 2);
   EXPECT_NEAR(at(10, 10)[2], 38, 2);
   EXPECT_EQ(at(0, 31)[3], 0);  // no difference: clear
+  EXPECT_EQ(in->spec().get_string_attribute("regard:top"), "0.20000000000000001");
 }
 
 TEST(DifferenceColours, TheCoolWarmEndsOverTheGreySurfaceWithZeroAsTheSurface) {
@@ -132,6 +134,10 @@ TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
   EXPECT_LT(at(20, 40)[2], 80);
   EXPECT_EQ(at(20, 40)[3], 255);
   EXPECT_EQ(at(60, 5)[3], 0);
+  // The value at full colour and what the colours mean travel in the file's text.
+  EXPECT_EQ(in->spec().get_string_attribute("regard:top"), ExactText(top));
+  EXPECT_EQ(in->spec().get_string_attribute("regard:colormap"), "viridis");
+  EXPECT_EQ(in->spec().get_string_attribute("regard:units"), "seconds of attention per texel");
   // A faint texel shows viridis' sRGB blue-violet (0.135 of the top: about (71, 38, 118)) under its
   // partial alpha, not a colour divided by that alpha and washed out toward white.
   const double s = t.At(26, 42) / top;

@@ -20,10 +20,11 @@ class ImageIo {
                               std::map<std::string, std::string>* metadata) = 0;
   // Colours `unit` (values in [0, 1]) through the named map (OpenImageIO's, or "coolwarm") into RGB and
   // writes PNG: RGBA with `alpha`, or (premultiply) RGB · alpha without an alpha channel, for an emissive
-  // texture.
+  // texture; `text` as the PNG's text chunks ("regard:<key>").
   virtual std::string WriteColouredPng(const std::string& path, int resolution,
                                        const std::vector<float>& unit, const std::vector<float>& alpha,
-                                       const std::string& colormap, bool premultiply) = 0;
+                                       const std::string& colormap, bool premultiply,
+                                       const std::map<std::string, std::string>& text) = 0;
   // The named map sampled at n evenly spaced points of [0, 1], as linear RGB (3 · n floats): the
   // colours WriteColouredPng gives, for a renderer that colours in its shader.
   virtual std::string ColormapTable(const std::string& colormap, int n, std::vector<float>* rgb) = 0;

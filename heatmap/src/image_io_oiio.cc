@@ -48,8 +48,8 @@ class OiioImageIo final : public ImageIo {
   }
 
   std::string WriteColouredPng(const std::string& path, int res, const std::vector<float>& unit,
-                               const std::vector<float>& alpha, const std::string& colormap,
-                               bool premultiply) override {
+                               const std::vector<float>& alpha, const std::string& colormap, bool premultiply,
+                               const std::map<std::string, std::string>& text) override {
     OIIO::ImageBuf norm(OIIO::ImageSpec(res, res, 1, OIIO::TypeDesc::FLOAT));
     norm.set_pixels(norm.roi(), OIIO::TypeDesc::FLOAT, unit.data());
     // OpenImageIO's named maps give linear values, PNG (and glTF's colour textures) hold sRGB:
@@ -69,6 +69,7 @@ class OiioImageIo final : public ImageIo {
       OIIO::ImageBuf glow = OIIO::ImageBufAlgo::colorconvert(
           OIIO::ImageBufAlgo::mul(rgb, OIIO::ImageBufAlgo::channels(a, 3, {0, 0, 0})), "linear", "sRGB");
       if (glow.has_error()) return "colour conversion: " + glow.geterror();
+      for (const auto& [k, v] : text) glow.specmod().attribute("regard:" + k, v);
       if (!glow.write(path, OIIO::TypeDesc::UINT8)) return glow.geterror();
       return "";
     }
@@ -80,6 +81,7 @@ class OiioImageIo final : public ImageIo {
     // The colours are not multiplied by alpha: say so, or the PNG writer divides them by it (and
     // faint texels turn white).
     rgba.specmod().attribute("oiio:UnassociatedAlpha", 1);
+    for (const auto& [k, v] : text) rgba.specmod().attribute("regard:" + k, v);
     if (!rgba.write(path, OIIO::TypeDesc::UINT8)) return rgba.geterror();
     return "";
   }

@@ -113,8 +113,9 @@ Status ReadMaps(const fs::path& dir, const heatmap::AttentionSet& empty, Maps* m
 }
 
 // Each trial's figures, over its part of the analysed part [from, to).
-std::vector<TrialFigures> TrialsOf(const std::vector<Segment>& trials, const std::vector<ViewingEvent>& events,
-                                   Timestamp start, Timestamp from, Timestamp to) {
+std::vector<TrialFigures> TrialsOf(const std::vector<Segment>& trials,
+                                   const std::vector<ViewingEvent>& events, Timestamp start, Timestamp from,
+                                   Timestamp to) {
   std::vector<TrialFigures> out;
   for (const Segment& t : trials) {
     TrialFigures tf;
@@ -147,7 +148,8 @@ ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, 
             [](const auto& a, const auto& b) { return a.second.dwell_s > b.second.dwell_s; });
   for (const ViewingEvent& e : events)
     if (e.type == EventKind::kFixation) f.fixation_ms.push_back(1e3 * e.duration_s());
-  if (in.trials) f.trials = TrialsOf(*in.trials, events, in.start, f.from, f.from + FromSeconds(f.analysed_s));
+  if (in.trials)
+    f.trials = TrialsOf(*in.trials, events, in.start, f.from, f.from + FromSeconds(f.analysed_s));
   for (const Segment& t : in.trials ? *in.trials : std::vector<Segment>{}) {
     if (t.condition.empty() || f.by_condition.count(t.condition)) continue;
     std::vector<ViewingEvent> own;
@@ -209,7 +211,8 @@ void PermutationTest(const Study& study, const Sparse& sparse, const std::vector
   c->disjoint = std::adjacent_find(both.begin(), both.end()) == both.end();
   c->testable = c->disjoint && !a.empty() && !b.empty() && study.permutations > 0;
   std::vector<double> exceed(c->rows.size(), 0);
-  for (ComparisonRow& r : c->rows) r.js_tested = JensenShannon(MeanOf(sparse, a, r.target), MeanOf(sparse, b, r.target));
+  for (ComparisonRow& r : c->rows)
+    r.js_tested = JensenShannon(MeanOf(sparse, a, r.target), MeanOf(sparse, b, r.target));
   double p_add = 1, p_den = 1.0 + study.permutations;
   c->splits = 1;
   for (std::size_t k = 0; k < a.size(); ++k)
@@ -218,7 +221,8 @@ void PermutationTest(const Study& study, const Sparse& sparse, const std::vector
   if (!c->testable) return;
   auto tally = [&](const std::vector<std::size_t>& pa, const std::vector<std::size_t>& pb) {
     for (std::size_t r = 0; r < c->rows.size(); ++r) {
-      const double js = JensenShannon(MeanOf(sparse, pa, c->rows[r].target), MeanOf(sparse, pb, c->rows[r].target));
+      const double js =
+          JensenShannon(MeanOf(sparse, pa, c->rows[r].target), MeanOf(sparse, pb, c->rows[r].target));
       // A split that leaves one side without attention here is counted as at least as
       // different as observed (conservative: JS is undefined for an empty map).
       exceed[r] += !std::isfinite(js) || js >= c->rows[r].js_tested - 1e-12;
@@ -255,7 +259,8 @@ void PairedTests(const Study& study, const Sparse& sparse, ComparisonFigures* c)
   for (ComparisonRow& r : c->rows) {
     std::vector<std::vector<double>> a, b;
     for (std::size_t k = 0; k < c->units_a.size(); ++k)
-      a.push_back(MeanOf(sparse, {c->units_a[k]}, r.target)), b.push_back(MeanOf(sparse, {c->units_b[k]}, r.target));
+      a.push_back(MeanOf(sparse, {c->units_a[k]}, r.target)),
+          b.push_back(MeanOf(sparse, {c->units_b[k]}, r.target));
     const PairedTest t = PairedPermutationTest(a, b, c->testable ? study.permutations : 0, study.seed);
     r.js_tested = t.js;
     r.p = t.p;
@@ -301,7 +306,8 @@ Status Sides(const Study& study, const Comparison& cmp, StudySummary* f, Compari
   for (std::size_t i : f->subgroups[cmp.a].members) {
     const std::map<std::string, std::size_t>& units = f->participants[i].condition_unit;
     const auto ua = units.find(cmp.condition_a), ub = units.find(cmp.condition_b);
-    if (ua == units.end() || ub == units.end()) continue;  // a participant without both conditions has no pair
+    if (ua == units.end() || ub == units.end())
+      continue;  // a participant without both conditions has no pair
     c->units_a.push_back(ua->second), c->units_b.push_back(ub->second);
   }
   c->mean_a = MeanSet(c->units_a, f->maps, f->empty);
@@ -335,7 +341,8 @@ void Compare(const Study& study, const StudySummary& f, const Sparse& sparse, Co
       continue;
     }
     const std::size_t t = r.target;
-    r.similarity = CompareMaps(DenseMean(a, f.maps, t, f.coverage[t]), DenseMean(b, f.maps, t, f.coverage[t]));
+    r.similarity =
+        CompareMaps(DenseMean(a, f.maps, t, f.coverage[t]), DenseMean(b, f.maps, t, f.coverage[t]));
     heatmap::AttentionTexture& diff = c.difference.textures[t];
     const int res = diff.resolution();
     for (int y = 0; y < res; ++y)
@@ -370,17 +377,23 @@ heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vect
 }
 
 nlohmann::json Provenance(const Study& study, const RunSummary& summary) {
-  return {{"version", REGARD_VERSION}, {"study", study.path}, {"study_hash", summary.study_hash}, {"scene", study.scene}};
+  return {{"version", REGARD_VERSION},
+          {"name", study.name},
+          {"study", study.path},
+          {"study_hash", summary.study_hash},
+          {"scene", study.scene}};
 }
 
-Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-                                    scene::RayCaster& caster, const fs::path& out,
-                                    const std::vector<ParticipantInput>& in, RunSummary* summary) {
+Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene,
+                                    const scene::TargetSet& targets, scene::RayCaster& caster,
+                                    const fs::path& out, const std::vector<ParticipantInput>& in,
+                                    RunSummary* summary) {
   StudySummary f;
   const std::size_t T = targets.targets.size(), N = study.participants.size();
   // The targets' resolutions and chart masks, from a baker over no events.
   const heatmap::BakeOptions& bo = study.pipeline.bake;
-  REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker baker, heatmap::CpuBaker::Create(scene, targets, &caster, nullptr, bo));
+  REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker baker,
+                          heatmap::CpuBaker::Create(scene, targets, &caster, nullptr, bo));
   baker.Bake({}, &f.empty);
   for (std::size_t t = 0; t < T; ++t) f.coverage.push_back(baker.Coverage(t));
   for (std::size_t t = 0; t < T; ++t)
@@ -435,14 +448,18 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
     g.sum = SumOf(g.members, f.maps, f.empty);
     g.mean = MeanSet(g.members, f.maps, f.empty);
     g.objects = SubgroupObjects(
-        g.members, [&](std::size_t i) -> const std::map<std::string, ObjectMeasures>& { return f.participants[i].objects; },
+        g.members,
+        [&](std::size_t i) -> const std::map<std::string, ObjectMeasures>& {
+          return f.participants[i].objects;
+        },
         objects);
     for (const std::string& cond : conditions) {
       ConditionFigures cf;
       cf.condition = cond;
       std::vector<std::size_t> units;
       for (std::size_t i : g.members)
-        if (const auto it = f.participants[i].condition_unit.find(cond); it != f.participants[i].condition_unit.end())
+        if (const auto it = f.participants[i].condition_unit.find(cond);
+            it != f.participants[i].condition_unit.end())
           cf.members.push_back(i), units.push_back(it->second);
       if (cf.members.empty()) continue;
       cf.sum = SumOf(units, f.maps, f.empty);

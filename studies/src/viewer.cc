@@ -49,6 +49,11 @@ std::string PageHtml(const std::string& title, const std::string& up, const std:
          "#legend-units{color:#666;font-size:.85em}.hint{color:#666}td{padding:.15em .4em}td.num{text-align:"
          "right}\n"
          "#message{background:#fee;color:#900;padding:.5em 1em}\n"
+         "#stage{flex:1;min-width:0;position:relative;display:flex}\n"
+         "#loading{position:absolute;inset:0;display:flex;align-items:center;justify-content:center;"
+         "flex-direction:column;gap:.6em;background:rgba(244,244,244,.85);color:#444}\n"
+         "#loading[hidden]{display:none}#loading-bar{width:240px;height:6px;background:#ddd;overflow:hidden}"
+         "#loading-fill{height:100%;width:0;background:#4a7;transition:width .3s}\n"
          "</style></head><body>\n"
          "<header><h1>" +
          Escape(title) +
@@ -60,7 +65,10 @@ std::string PageHtml(const std::string& title, const std::string& up, const std:
          up +
          "index.html\">report</a></header>\n"
          "<div id=\"message\" hidden></div>\n"
-         "<main><canvas id=\"scene\"></canvas><aside><h2>Object</h2><div id=\"info\"><p class=\"hint\">Click "
+         "<main><div id=\"stage\"><canvas id=\"scene\"></canvas><div id=\"loading\"><div "
+         "id=\"loading-text\">Loading the viewer…</div><div id=\"loading-bar\"><div "
+         "id=\"loading-fill\"></div></div></div></div><aside><h2>Object</h2><div id=\"info\"><p "
+         "class=\"hint\">Click "
          "an "
          "object for its figures.</p></div><p class=\"hint\">Drag to orbit, wheel to zoom, right-drag to "
          "pan.</p></aside></main>\n"
@@ -121,15 +129,18 @@ Status WriteViewer(const fs::path& results) {
     if (!bytes.ok()) return NotFound(run_file.string() + ": view '" + key + "': " + bytes.status().message());
     const std::string data = std::to_string(n++);
     v["data"] = data;
+    v["bytes"] = bytes->size();  // for the loading indicator
     REGARD_RETURN_IF_ERROR(
         WriteFileAtomically(dir / "data" / (data + ".js"),
                             "regardViewerData(" + ScriptJson(key) + ", \"" + Base64(*bytes) + "\");\n"));
   }
   REGARD_RETURN_IF_ERROR(
       WriteFileAtomically(dir / "views.js", "window.REGARD_VIEWER_CONFIG = " + ScriptJson(config) + ";\n"));
-  const std::string study = run.contains("provenance") ? run["provenance"].value("study", std::string()) : "";
-  const std::string title =
-      "regard: " + (study.empty() ? std::string("study") : fs::path(study).stem().string());
+  // The study's name (older results: its file's stem).
+  const json provenance = run.contains("provenance") ? run["provenance"] : json::object();
+  std::string name = provenance.value("name", std::string());
+  if (name.empty()) name = fs::path(provenance.value("study", std::string("study"))).stem().string();
+  const std::string title = "study: " + name;
   const json& views = config["views"];
   const std::string first = views.empty() ? "" : views[0].value("key", std::string());
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(results / "viewer.html", PageHtml(title, "", first)));

@@ -9,6 +9,9 @@
 // click an object for its figures. The camera stays where it is across views, so two subgroups are
 // compared from the same point of view.
 //
+// Until a view's scene and textures are in, an indicator over the canvas says what is loading and
+// how far along it is (requested, arrived, decoded).
+//
 // For tests, window.regardViewer: state ('loading', 'ready', 'error'), view, heat, setView(key),
 // setHeat(on), screenOf(objectName) -> {x, y} in CSS pixels of the canvas centre of that object,
 // errors (messages).
@@ -19,7 +22,19 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 const config = window.REGARD_VIEWER;
 const api = (window.regardViewer = { state: 'loading', view: null, heat: true, errors: [] });
 
+// The loading indicator over the canvas: what is coming and how far along it is (a view's data is
+// requested, arrives, is decoded with its textures), until the scene is drawn.
+function loading(text, share) {
+  const box = document.getElementById('loading');
+  if (!box) return;
+  box.hidden = text === null;
+  if (text === null) return;
+  document.getElementById('loading-text').textContent = text;
+  document.getElementById('loading-fill').style.width = Math.round(100 * share) + '%';
+}
+
 function fail(message) {
+  loading(null);
   api.state = 'error';
   api.errors.push(message);
   const box = document.getElementById('message');
@@ -81,6 +96,8 @@ function start() {
     const done = pending.get(key);
     if (!done) return;
     pending.delete(key);
+    const view = config.views.find((v) => v.key === key);
+    loading('Decoding ' + (view ? view.label : key) + ' and its heat maps…', 0.7);
     const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
     new GLTFLoader().parse(bytes.buffer, '', (gltf) => {
       const root = gltf.scene;
@@ -98,6 +115,8 @@ function start() {
   };
   function load(view) {
     if (loaded.has(view.key)) return Promise.resolve(loaded.get(view.key));
+    const mb = view.bytes ? ', ' + (view.bytes / 1e6).toFixed(1) + ' MB' : '';
+    loading('Loading ' + view.label + mb + '…', 0.15);
     return new Promise((resolve, reject) => {
       pending.set(view.key, [resolve, reject]);
       const s = document.createElement('script');
@@ -185,6 +204,7 @@ function start() {
     legend(view);
     document.getElementById('info').innerHTML = '<p class="hint">Click an object for its figures.</p>';
     draw();
+    loading(null);
     api.state = 'ready';
   }
   function setHeat(on) {

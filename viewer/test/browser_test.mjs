@@ -4,7 +4,9 @@
 // RESULTS_DIR is what regard run wrote (viewer.html at its root). Checks: the page loads without
 // console errors; the canvas is not blank (pixel statistics); switching the heat map off changes the
 // picture; clicking the most looked-at product shows its name and dwell time; the difference view and
-// a participant's page load too; and the root page works served by a static web server as well. Exit 0 when every check holds, 1 with the failures listed.
+// a participant's page load too; the title names the study; and the root page works served by a
+// static web server as well, with a loading indicator (what, how many MB) while a slow connection
+// brings the data. Exit 0 when every check holds, 1 with the failures listed.
 import { chromium } from 'playwright-core';
 import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { createServer } from 'node:http';
@@ -78,6 +80,9 @@ try {
   await page.goto(pathToFileURL(resolve(results, 'viewer.html')).href);
   await waitReady(page, 'viewer.html');
   const config = await page.evaluate(() => window.REGARD_VIEWER);
+  check(await page.isHidden('#loading'), 'once the scene is in, the loading indicator is gone');
+  const title = await page.title();
+  check(title.startsWith('study: '), 'the title names the study: "' + title + '"');
   const first = config.views.find((v) => v.key === config.initial);
   check(first && first.kind === 'subgroup', 'the page opens on a subgroup (' + config.initial + ')');
   // Not blank: the shelf and its products fill much of the canvas in many colours.
@@ -137,8 +142,20 @@ try {
   });
   await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
   try {
-    await page.goto('http://127.0.0.1:' + server.address().port + '/viewer.html');
+    // A slow connection: the first view's data arrives after a second, and meanwhile the indicator
+    // says what is loading and how big it is.
+    await page.route('**/viewer/data/*.js', async (route) => {
+      await new Promise((ok) => setTimeout(ok, 1000));
+      await route.continue();
+    });
+    // (not waiting for the page's load event, which waits for the data too)
+    await page.goto('http://127.0.0.1:' + server.address().port + '/viewer.html', { waitUntil: 'domcontentloaded' });
+    await page.waitForSelector('#loading', { state: 'visible', timeout: 5000 });
+    const waiting = await page.textContent('#loading-text');
+    check(/^Loading .+, [0-9.]+ MB…$/.test(waiting), 'while it loads, the indicator says what and how much: "' + waiting + '"');
     await waitReady(page, 'viewer.html from a web server');
+    check(await page.isHidden('#loading'), 'and is gone once the scene is in');
+    await page.unroute('**/viewer/data/*.js');
     const served = await canvasStats(page);
     check(served.covered > 0.2, 'served, the canvas is not blank either');
   } finally {
