@@ -2,6 +2,8 @@
 # The web viewer's browser test: a small simulated study (two experts, two novices on a one-bay
 # shelf), regard run on it, then viewer/test/browser_test.mjs on its pages in headless Chromium.
 # Usage: browser_test.sh PATH/TO/regard BUILD/viewer WORK_DIR   (exit 77: no Chromium, skipped)
+# The report pages are compared with the pictures in viewer/test/references/ (REGARD_UPDATE_REFERENCES=1
+# writes them anew: look at them before committing).
 set -euo pipefail
 regard=$1 viewer=$2 work=$3
 chromium=${REGARD_CHROMIUM:-/usr/bin/chromium}
@@ -16,4 +18,5 @@ mkdir -p "$work"
   > /dev/null
 "$regard" run "$work/study/study.yaml" --out "$work/results" > /dev/null
 cd "$viewer"
-node test/browser_test.mjs "$work/results" "$work/viewer.png"
+REGARD_REFERENCES=${REGARD_REFERENCES:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/viewer/test/references} \
+  node test/browser_test.mjs "$work/results" "$work/viewer.png"

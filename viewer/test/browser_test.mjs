@@ -8,7 +8,7 @@
 // static web server as well, with a loading indicator (what, how many MB) while a slow connection
 // brings the data. Exit 0 when every check holds, 1 with the failures listed.
 import { chromium } from 'playwright-core';
-import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createServer } from 'node:http';
 import { tmpdir } from 'node:os';
 import { extname, join, resolve } from 'node:path';
@@ -58,6 +58,53 @@ function meanDifference(a, b) {
     sum += Math.abs(a.pixels[i] - b.pixels[i]) + Math.abs(a.pixels[i + 1] - b.pixels[i + 1]) + Math.abs(a.pixels[i + 2] - b.pixels[i + 2]);
   return sum / (3 * (a.pixels.length / 4));
 }
+// A page's first screen against its checked-in picture (REGARD_REFERENCES/<name>.png), in the
+// browser itself (both decoded on a canvas): the mean difference per channel and the share of pixels
+// off by more than 48 levels must stay small, or layout, colours or text moved. With
+// REGARD_UPDATE_REFERENCES=1 the screenshot becomes the reference.
+async function compareWithReference(page, name) {
+  const dir = process.env.REGARD_REFERENCES;
+  if (!dir) return check(false, name + ': REGARD_REFERENCES is not set');
+  const shot = await page.screenshot();
+  const reference = join(dir, name + '.png');
+  if (process.env.REGARD_UPDATE_REFERENCES === '1') {
+    writeFileSync(reference, shot);
+    console.log('wrote ' + reference);
+    return;
+  }
+  if (!existsSync(reference)) return check(false, name + ': no reference picture ' + reference);
+  const d = await page.evaluate(async ([a, b]) => {
+    const load = (src) => new Promise((ok, bad) => {
+      const im = new Image();
+      im.onload = () => ok(im);
+      im.onerror = () => bad(new Error('not a picture'));
+      im.src = 'data:image/png;base64,' + src;
+    });
+    const [x, y] = await Promise.all([load(a), load(b)]);
+    if (x.width !== y.width || x.height !== y.height) return { size: [x.width, x.height, y.width, y.height] };
+    const pixels = (im) => {
+      const c = document.createElement('canvas');
+      c.width = im.width, c.height = im.height;
+      const g = c.getContext('2d');
+      g.drawImage(im, 0, 0);
+      return g.getImageData(0, 0, im.width, im.height).data;
+    };
+    const p = pixels(x), q = pixels(y);
+    let sum = 0, off = 0;
+    for (let i = 0; i < p.length; i += 4) {
+      let worst = 0;
+      for (let c = 0; c < 3; c++) {
+        const e = Math.abs(p[i + c] - q[i + c]);
+        sum += e, worst = Math.max(worst, e);
+      }
+      off += worst > 48;
+    }
+    return { mean: sum / (3 * p.length / 4), share: off / (p.length / 4) };
+  }, [shot.toString('base64'), readFileSync(reference).toString('base64')]);
+  if (d.size) return check(false, name + ': the screenshot is ' + d.size[0] + ' x ' + d.size[1] + ', the reference ' + d.size[2] + ' x ' + d.size[3]);
+  check(d.mean < 3 && d.share < 0.02, name + ' looks as its reference (mean difference ' + d.mean.toFixed(2) + ' levels, ' + (100 * d.share).toFixed(2) + ' % of pixels off)');
+}
+
 async function waitReady(page, what) {
   await page.waitForFunction(() => window.regardViewer && window.regardViewer.state !== 'loading', null, { timeout: 60000 });
   const state = await page.evaluate(() => ({ state: window.regardViewer.state, errors: window.regardViewer.errors }));
@@ -130,6 +177,17 @@ try {
     await page.goto(pathToFileURL(resolve(results, participant.page)).href);
     await waitReady(page, participant.page);
     check((await page.evaluate(() => window.regardViewer.view)) === participant.key, 'it opens on ' + participant.key);
+  }
+  // The reports' first screens: the index, a participant's page and a comparison's (navigation,
+  // titles, renders with their colour bars, close-ups, tables) against their reference pictures.
+  for (const [name, file] of [['index', 'index.html'], ['participant', 'participants/expert-01/report.html'],
+                              ['comparison', 'comparisons/experts-vs-novices/report.html']]) {
+    await page.goto(pathToFileURL(resolve(results, file)).href);
+    if (name !== 'index') {
+      const nav = await page.textContent('nav');
+      check(nav.includes('study ') && nav.includes('data:'), name + ' page opens with its links: "' + nav.trim() + '"');
+    }
+    await compareWithReference(page, name);
   }
   // The same pages from a static web server (any server that serves files will do).
   const server = createServer((req, res) => {
