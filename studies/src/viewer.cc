@@ -70,8 +70,8 @@ std::string PageHtml(const std::string& title, const std::string& up, const std:
          "id=\"loading-fill\"></div></div></div></div><aside><h2>Object</h2><div id=\"info\"><p "
          "class=\"hint\">Click "
          "an "
-         "object for its figures.</p></div><p class=\"hint\">Drag to orbit, wheel to zoom, right-drag to "
-         "pan.</p></aside></main>\n"
+         "object for its figures.</p></div><p class=\"hint\" id=\"controls-hint\">Drag to orbit, wheel to zoom, "
+         "right-drag to pan.</p></aside></main>\n"
          "<script src=\"" +
          up + "viewer/views.js\"></script>\n<script>window.REGARD_VIEWER = Object.assign({}, " +
          "window.REGARD_VIEWER_CONFIG, {base: " + ScriptJson(up + "viewer/") +

@@ -141,16 +141,53 @@ function start() {
     });
   }
 
-  // The camera frames the objects that carry a heat map (the study's targets), or everything.
+  const carriesHeat = (o) => o.isMesh && (Array.isArray(o.material) ? o.material : [o.material]).some((m) => m.userData.heatMap);
+
+  // Whether the heat-carrying surfaces face the centre of their box — a 360° video sphere, to be
+  // seen from within — judged on up to ~200 vertices of each.
+  function facesInward(root, centre) {
+    let inward = 0, outward = 0;
+    const p = new THREE.Vector3(), n = new THREE.Vector3(), normalMatrix = new THREE.Matrix3();
+    root.updateWorldMatrix(true, true);
+    root.traverse((o) => {
+      const pos = o.geometry && o.geometry.attributes.position, nor = o.geometry && o.geometry.attributes.normal;
+      if (!carriesHeat(o) || !pos || !nor) return;
+      normalMatrix.getNormalMatrix(o.matrixWorld);
+      for (let i = 0; i < pos.count; i += Math.max(1, Math.floor(pos.count / 200))) {
+        p.fromBufferAttribute(pos, i).applyMatrix4(o.matrixWorld);
+        n.fromBufferAttribute(nor, i).applyMatrix3(normalMatrix);
+        if (n.dot(centre.clone().sub(p)) > 0) inward++;
+        else outward++;
+      }
+    });
+    return inward > 3 * outward;
+  }
+
+  // The camera frames the objects that carry a heat map (the study's targets), or everything; inside
+  // a video sphere it stands at the centre and looks around (drag), toward −z first.
   function frame(root) {
     const box = new THREE.Box3();
     root.traverse((o) => {
-      if (o.isMesh && (Array.isArray(o.material) ? o.material : [o.material]).some((m) => m.userData.heatMap))
-        box.expandByObject(o);
+      if (carriesHeat(o)) box.expandByObject(o);
     });
     if (box.isEmpty()) box.setFromObject(root);
     const size = box.getSize(new THREE.Vector3()), centre = box.getCenter(new THREE.Vector3());
     const radius = Math.max(size.length() / 2, 0.05);
+    api.inside = facesInward(root, centre);
+    if (api.inside) {
+      camera.position.copy(centre);
+      camera.near = radius / 1000;
+      camera.far = radius * 4;
+      camera.updateProjectionMatrix();
+      controls.target.copy(centre).add(new THREE.Vector3(0, 0, -radius / 1000));
+      controls.enableZoom = false;
+      controls.enablePan = false;
+      controls.rotateSpeed = -0.4;  // drag the picture, as 360° players do
+      controls.update();
+      const hint = document.getElementById('controls-hint');
+      if (hint) hint.textContent = 'Inside the video sphere: drag to look around.';
+      return;
+    }
     const distance = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2));
     // From the front (+z, where viewers of a shelf stand), a little above.
     camera.position.copy(centre).add(new THREE.Vector3(0, 0.25, 1).normalize().multiplyScalar(distance * 0.75));

@@ -1,6 +1,6 @@
 // The web viewer in a real browser: Debian's Chromium, headless, driven by Playwright (playwright-core,
 // no browser download), WebGL on Chromium's software renderer.
-//   node browser_test.mjs RESULTS_DIR [SCREENSHOT.png]
+//   node browser_test.mjs RESULTS_DIR [SCREENSHOT.png [RESULTS_360_DIR]]
 // RESULTS_DIR is what regard run wrote (viewer.html at its root). Checks: the page loads without
 // console errors; the canvas is not blank (pixel statistics); switching the heat map off changes the
 // picture; clicking the most looked-at product shows its name and dwell time; the difference view and
@@ -14,9 +14,9 @@ import { tmpdir } from 'node:os';
 import { extname, join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const [results, screenshot] = process.argv.slice(2);
+const [results, screenshot, inside360] = process.argv.slice(2);
 if (!results) {
-  console.error('usage: node browser_test.mjs RESULTS_DIR [SCREENSHOT.png]');
+  console.error('usage: node browser_test.mjs RESULTS_DIR [SCREENSHOT.png [RESULTS_360_DIR]]');
   process.exit(2);
 }
 const executablePath = process.env.REGARD_CHROMIUM || '/usr/bin/chromium';
@@ -128,6 +128,7 @@ try {
   await waitReady(page, 'viewer.html');
   const config = await page.evaluate(() => window.REGARD_VIEWER);
   check(await page.isHidden('#loading'), 'once the scene is in, the loading indicator is gone');
+  check((await page.evaluate(() => window.regardViewer.inside)) === false, 'a shelf is seen from outside');
   const title = await page.title();
   check(title.startsWith('study: '), 'the title names the study: "' + title + '"');
   const first = config.views.find((v) => v.key === config.initial);
@@ -188,6 +189,21 @@ try {
       check(nav.includes('study ') && nav.includes('data:'), name + ' page opens with its links: "' + nav.trim() + '"');
     }
     await compareWithReference(page, name);
+  }
+  // A study on a 360° video sphere: seen from its centre, looking around with a drag.
+  if (inside360) {
+    await page.goto(pathToFileURL(resolve(inside360, 'viewer.html')).href);
+    await waitReady(page, 'the 360° study\'s viewer');
+    check((await page.evaluate(() => window.regardViewer.inside)) === true, 'a video sphere is seen from within');
+    const before = await canvasStats(page);
+    check(before.covered > 0.9, 'from within, the sphere fills the canvas: ' + (100 * before.covered).toFixed(1) + ' %');
+    await page.mouse.move(400, 350);
+    await page.mouse.down();
+    await page.mouse.move(250, 350, { steps: 5 });
+    await page.mouse.up();
+    const after = await canvasStats(page);
+    check(meanDifference(before, after) > 1.0, 'a drag looks around (mean difference ' + meanDifference(before, after).toFixed(2) + ' levels)');
+    check((await page.textContent('#controls-hint')).includes('look around'), 'and the hint says so');
   }
   // The same pages from a static web server (any server that serves files will do).
   const server = createServer((req, res) => {
