@@ -609,7 +609,7 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
       internal::ComputeSummary(study, c.scene, c.targets, *c.caster, c.out, inputs, &summary));
   REGARD_RETURN_IF_ERROR(internal::WriteSummaryTables(study, figures, summary, c.out));
   REGARD_RETURN_IF_ERROR(internal::WriteSummaryPages(
-      study, c.scene, c.targets, figures, summary, inputs, c.out,
+      study, c.scene, c.targets, figures, summary, inputs, c.out, static_cast<int>(jobs),
       [&](const std::string& step, const std::string& who, std::size_t done, std::size_t total) {
         if (step == "report") return runner.Progress("report", who, false);
         runner.Step(step, who, done, total);

@@ -166,14 +166,15 @@ Status WriteSummaryTables(const Study& study, const StudySummary& figures, const
                           const std::filesystem::path& out);
 
 // Every participant's, subgroup's and comparison's files (report.html, GLBs, renders, textures,
-// differences), then index.html, run.json and the web viewer; `progress` is told of each step done:
+// differences), then index.html, run.json and the web viewer, the participants' files `jobs` at a
+// time (their renders one after another, on the renderer's thread); `progress` is told of each step done:
 // ("report", participant), ("subgroups", name, k of n), ("comparisons", name, k of n).
 using PagesProgress =
     std::function<void(const std::string& step, const std::string& who, std::size_t done, std::size_t total)>;
 Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
                          const StudySummary& figures, const RunSummary& summary,
                          const std::vector<ParticipantInput>& participants, const std::filesystem::path& out,
-                         const PagesProgress& progress);
+                         int jobs, const PagesProgress& progress);
 
 // The provenance every output names: regard's version, the study file and its hash, the scene.
 nlohmann::json Provenance(const Study& study, const RunSummary& summary);

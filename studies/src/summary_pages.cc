@@ -1,9 +1,11 @@
 // WriteSummaryPages: the study's pages, heat-mapped scenes, renders, run.json and web viewer, from
 // its figures (summary.h).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <thread>
 
 #include "regard/core/files.h"
 #include "regard/heatmap/export.h"
@@ -28,6 +30,14 @@ std::vector<std::pair<std::string, std::string>> Present(
   for (const auto& f : files)
     if (std::error_code ec; fs::exists(dir / f.second, ec)) out.push_back(f);
   return out;
+}
+
+// "age 60, group expert": a participant's attributes as a line.
+std::string AttributesText(const studies::Participant& p) {
+  std::string attrs;
+  for (const auto& [k, v] : p.attributes)
+    if (k != "id") attrs += (attrs.empty() ? "" : ", ") + k + " " + v.text;
+  return attrs;
 }
 
 // A reviewer render and its caption on a page.
@@ -166,7 +176,17 @@ class Pages {
       renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(renders_.why()) + ".</p>";
   }
 
-  Status Participant(std::size_t i);
+  // A participant's files in two parts: what needs no OpenGL (participant.json, the emissive
+  // layers and scene_attention.glb, the page's figures), side by side for several participants;
+  // then, one at a time on the renderer's thread, its renders, report.html and its rows of the
+  // index and the viewer.
+  struct ParticipantPart {
+    std::string body;  // the page so far
+    heatmap::AttentionSet own;
+    json view, stats;
+  };
+  Status ParticipantFiles(std::size_t i, ParticipantPart* part) const;
+  Status ParticipantPage(std::size_t i, ParticipantPart* part);
   Status Subgroup(std::size_t g);
   Status Comparison(const ComparisonFigures& c);
   Status IndexAndViewer();
@@ -188,7 +208,7 @@ class Pages {
     return heatmap::ReadOverlays(targets_, which, dir, suffix, label, study_.pipeline.bake.uv_set);
   }
   std::string ParticipantBody(std::size_t i, const json& report) const;
-  Status ParticipantScene(std::size_t i, const fs::path& dir, const heatmap::AttentionSet& own);
+  Status ParticipantScene(std::size_t i, const fs::path& dir, ParticipantPart* part) const;
 
   const Study& study_;
   const scene::Scene& scene_;
@@ -210,18 +230,10 @@ class Pages {
 };
 
 // participant.json, report.html, the participant's renders and heat-mapped scene.
-Status Pages::Participant(std::size_t i) {
+Status Pages::ParticipantFiles(std::size_t i, ParticipantPart* part) const {
   const studies::Participant& p = study_.participants[i];
   const ParticipantOutcome& o = summary_.participants[i];
-  std::string attrs;
-  for (const auto& [k, v] : p.attributes)
-    if (k != "id") attrs += (attrs.empty() ? "" : ", ") + k + " " + v.text;
-  if (!o.status.ok()) {
-    index_rows_ += "<tr><td>" + Escape(p.id) + "</td><td>" + Escape(attrs) +
-                   "</td><td class=\"bad\" colspan=\"4\">failed: " + Escape(o.status.message()) +
-                   "</td></tr>";
-    return OkStatus();
-  }
+  if (!o.status.ok()) return OkStatus();
   const ParticipantFigures& pf = f_.participants[i];
   json objects = json::array();
   for (const auto& [name, m] : pf.by_dwell) {
@@ -247,13 +259,28 @@ Status Pages::Participant(std::size_t i) {
                        {"objects", objects}};
   const fs::path dir = out_ / "participants" / p.id;
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "participant.json", report.dump(2)));
-  std::string body =
-      "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(attrs) + "</p>" + ParticipantBody(i, report);
-  const heatmap::AttentionSet own = SumOf({i}, f_.maps, f_.empty);
-  REGARD_ASSIGN_OR_RETURN(
-      std::vector<Picture> pictures,
-      renders_.Write(own, 0, false, "attention, s per texel", renders_.CamerasFor(own), dir / "renders"));
-  REGARD_RETURN_IF_ERROR(ParticipantScene(i, dir, own));
+  part->body = "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(AttributesText(p)) + "</p>" +
+               ParticipantBody(i, report);
+  part->own = SumOf({i}, f_.maps, f_.empty);
+  return ParticipantScene(i, dir, part);
+}
+
+Status Pages::ParticipantPage(std::size_t i, ParticipantPart* part) {
+  const studies::Participant& p = study_.participants[i];
+  const ParticipantOutcome& o = summary_.participants[i];
+  const std::string attrs = AttributesText(p);
+  if (!o.status.ok()) {
+    index_rows_ += "<tr><td>" + Escape(p.id) + "</td><td>" + Escape(attrs) +
+                   "</td><td class=\"bad\" colspan=\"4\">failed: " + Escape(o.status.message()) +
+                   "</td></tr>";
+    return OkStatus();
+  }
+  const ParticipantFigures& pf = f_.participants[i];
+  const fs::path dir = out_ / "participants" / p.id;
+  std::string& body = part->body;
+  REGARD_ASSIGN_OR_RETURN(std::vector<Picture> pictures,
+                          renders_.Write(part->own, 0, false, "attention, s per texel",
+                                         renders_.CamerasFor(part->own), dir / "renders"));
   if (!pictures.empty())
     body += "</div><h2>The scene</h2><div class=\"maps\">" + Renders::Figures(pictures, 480);
   body += "</div>" + renders_note_ + ViewerFrame("viewer.html") +
@@ -275,11 +302,12 @@ Status Pages::Participant(std::size_t i) {
                  "</a></td><td>" + Escape(attrs) + "</td><td>" + Cell(o.duration_s, 1) + " s</td><td>" +
                  std::to_string(pf.fixation_ms.size()) + "</td><td>" + std::to_string(o.on_object) +
                  "</td><td>" + std::to_string(pf.objects.size()) + "</td></tr>";
+  view_stats_[part->view["key"].get<std::string>()] = std::move(part->stats);
+  views_.push_back(std::move(part->view));
+  part->own = {};
   return OkStatus();
 }
 
-// The participant's page from its recording's quality to its attended targets' textures (the
-// scene's pictures and the viewer follow).
 std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
   const studies::Participant& p = study_.participants[i];
   const ParticipantOutcome& o = summary_.participants[i];
@@ -387,7 +415,8 @@ std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
 
 // The participant's heat-mapped scene: its attended targets' emissive layers, on its own scale,
 // and its view in the web viewer.
-Status Pages::ParticipantScene(std::size_t i, const fs::path& dir, const heatmap::AttentionSet& own) {
+Status Pages::ParticipantScene(std::size_t i, const fs::path& dir, ParticipantPart* part) const {
+  const heatmap::AttentionSet& own = part->own;
   const studies::Participant& p = study_.participants[i];
   std::vector<const heatmap::AttentionTexture*> all;
   for (const auto& t : own.textures) all.push_back(&t);
@@ -405,23 +434,22 @@ Status Pages::ParticipantScene(std::size_t i, const fs::path& dir, const heatmap
   REGARD_RETURN_IF_ERROR(
       scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
   const std::string key = "participant:" + p.id;
-  views_.push_back({{"key", key},
-                    {"kind", "participant"},
-                    {"label", p.id},
-                    {"glb", "participants/" + p.id + "/scene_attention.glb"},
-                    {"page", "participants/" + p.id + "/viewer.html"},
-                    {"top", Number(own_top)},
-                    {"units", "seconds of attention per texel, this participant's own maximum at the top"},
-                    {"units_short", "s"},
-                    {"signed", false}});
-  json st = json::object();
+  part->view = json({{"key", key},
+                     {"kind", "participant"},
+                     {"label", p.id},
+                     {"glb", "participants/" + p.id + "/scene_attention.glb"},
+                     {"page", "participants/" + p.id + "/viewer.html"},
+                     {"top", Number(own_top)},
+                     {"units", "seconds of attention per texel, this participant's own maximum at the top"},
+                     {"units_short", "s"},
+                     {"signed", false}});
+  json& st = part->stats = json::object();
   for (const auto& [name, m] : f_.participants[i].by_dwell)
     st[name] = json::array({json::array({"dwell time", Number(m.dwell_s), 2, "s"}),
                             json::array({"fixations", m.fixations, 0, ""}),
                             json::array({"first fixation after", Number(m.time_to_first_s), 2, "s"}),
                             json::array({"revisits", std::max(0, m.visits - 1), 0, ""}),
                             json::array({"share of dwell", Number(100 * m.share), 1, "%"})});
-  view_stats_[key] = st;
   return OkStatus();
 }
 
@@ -771,16 +799,39 @@ Status Pages::IndexAndViewer() {
 
 Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
                          const StudySummary& f, const RunSummary& summary,
-                         const std::vector<ParticipantInput>& in, const fs::path& out,
+                         const std::vector<ParticipantInput>& in, const fs::path& out, int jobs,
                          const PagesProgress& progress) {
   auto tell = [&](const std::string& step, const std::string& who, std::size_t done, std::size_t total) {
     if (progress) progress(step, who, done, total);
   };
   Pages pages(study, scene, targets, f, summary, in, out);
   const std::size_t n = study.participants.size(), G = study.subgroups.size(), C = f.comparisons.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    REGARD_RETURN_IF_ERROR(pages.Participant(i));
-    if (summary.participants[i].status.ok()) tell("report", study.participants[i].id, i + 1, n);
+  // The participants in batches of `jobs`: their files side by side, then their pages in order.
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, jobs));
+  for (std::size_t first = 0; first < n; first += batch) {
+    const std::size_t count = std::min(batch, n - first);
+    std::vector<Pages::ParticipantPart> parts(count);
+    std::vector<Status> done(count);
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t k; (k = next++) < count;) {
+        try {
+          done[k] = pages.ParticipantFiles(first + k, &parts[k]);
+        } catch (const std::exception& e) {
+          done[k] = Internal(std::string("unexpected error: ") + e.what());
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    for (std::size_t t = 1; t < count; ++t) threads.emplace_back(work);
+    work();
+    for (std::thread& t : threads) t.join();
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t i = first + k;
+      REGARD_RETURN_IF_ERROR(done[k]);
+      REGARD_RETURN_IF_ERROR(pages.ParticipantPage(i, &parts[k]));
+      if (summary.participants[i].status.ok()) tell("report", study.participants[i].id, i + 1, n);
+    }
   }
   for (std::size_t g = 0; g < G; ++g) {
     REGARD_RETURN_IF_ERROR(pages.Subgroup(g));
