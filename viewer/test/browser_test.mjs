@@ -162,6 +162,7 @@ try {
   }
   check(clicked, 'one of the five most looked-at products can be clicked');
   if (screenshot) await page.screenshot({ path: screenshot });
+  await compareWithReference(page, 'viewer');
   // The difference view, through the view switch.
   const diff = config.views.find((v) => v.kind === 'difference');
   if (diff) {
