@@ -145,7 +145,10 @@ void AddRender(CLI::App& app) {
       auto image = (*renderer)->Render(c, rest);
       if (!image.ok()) return fail(image.status());
       if (!args->plain && !args->no_color_bar && top > 0)
-        if (Status b = heatmap::DrawColorBar(bar, &*image); !b.ok()) return fail(b);
+        if (Status b = heatmap::DrawColorBar(bar, &*image); !b.ok()) {
+          std::printf("warning     %s; the pictures go without it\n", b.message().c_str());
+          args->no_color_bar = true;
+        }
       const std::string path = (std::filesystem::path(args->out) / (SafeFileName(c.name) + ".png")).string();
       if (Status w = heatmap::WriteRenderPng(*image, path); !w.ok()) return fail(w);
       progress.End();

@@ -548,6 +548,32 @@ TEST(Cli, SynthSceneThenPerViewerBakeSumsTheViewersAndRecordsItsInputs) {
   }
   EXPECT_EQ(pictures, 3u);
   EXPECT_TRUE(std::filesystem::exists(dir / "pics" / "scene.png"));
+  // The colour bar sits in the lower right corner: without it the rest of the picture is the same.
+  const std::string bare = (dir / "bare").string();
+  ASSERT_EQ(
+      Regard("render --scene " + shelf + " --attention " + out +
+             " --targets 'product_*' --per-target 0 --width 320 --height 200 --no-color-bar --out " + bare)
+          .code,
+      0);
+  auto with = regard::heatmap::ReadRenderPng((dir / "pics" / "scene.png").string());
+  auto without = regard::heatmap::ReadRenderPng((dir / "bare" / "scene.png").string());
+  ASSERT_TRUE(with.ok() && without.ok());
+  std::size_t corner = 0, elsewhere = 0;
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 320; ++x)
+      for (int c = 0; c < 3; ++c)
+        if (with->rgba[4 * (static_cast<std::size_t>(y) * 320 + x) + c] !=
+            without->rgba[4 * (static_cast<std::size_t>(y) * 320 + x) + c]) {
+          (x >= 160 && y >= 120 ? corner : elsewhere) += 1;
+          break;
+        }
+  EXPECT_GT(corner, 1000u);
+  EXPECT_EQ(elsewhere, 0u);
+  CliRun sepia =
+      Regard("render --scene " + shelf + " --attention " + out + " --scene-colors sepia --out " + bare);
+  EXPECT_EQ(sepia.code, 1);
+  EXPECT_NE(sepia.out.find("--scene-colors 'sepia': expected grey or original"), std::string::npos)
+      << sepia.out;
 #endif
 }
 

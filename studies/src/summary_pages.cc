@@ -83,11 +83,20 @@ class Renders {
     }
     renderer_ = std::move(*r);
     rest_ = scene::RestState(scene);
+    // The colour bars need a font: without one the pictures go without them, and the pages say so.
+    heatmap::RenderImage probe;
+    probe.width = o.width, probe.height = o.height;
+    probe.rgba.assign(static_cast<std::size_t>(o.width) * o.height * 4, 255);
+    heatmap::ColorBar bar;
+    bar.colormap = o.color.colormap, bar.top = 1, bar.caption = "attention, s per texel";
+    if (Status b = heatmap::DrawColorBar(bar, &probe); !b.ok())
+      bars_why_ = "no colour bars (" + b.message() + ")";
     for (const heatmap::Camera& c :
          heatmap::AutoCameras(scene, targets, rest_, &everyone, aspect_, 0, uv_set_))
       if (c.name == "scene") scene_camera_ = c;
   }
-  const std::string& why() const { return why_; }  // why there are none ("" where there are)
+  const std::string& why() const { return why_; }            // why there are none ("" where there are)
+  const std::string& bars_why() const { return bars_why_; }  // why they have no colour bars
 
   // The cameras of a page whose map (for a difference: its Magnitude) is `set`: the shared scene
   // view, then the close-ups of the outputs.render_targets targets it holds the most of.
@@ -123,7 +132,7 @@ class Renders {
     fs::create_directories(dir, ec);
     for (const heatmap::Camera& c : cameras) {
       REGARD_ASSIGN_OR_RETURN(heatmap::RenderImage image, renderer_->Render(c, rest_));
-      if (top > 0) REGARD_RETURN_IF_ERROR(heatmap::DrawColorBar(bar, &image));
+      if (top > 0 && bars_why_.empty()) REGARD_RETURN_IF_ERROR(heatmap::DrawColorBar(bar, &image));
       pictures.push_back({dir / (SafeFileName(c.name) + (difference ? ".diff.png" : ".png")), c.name});
       REGARD_RETURN_IF_ERROR(heatmap::WriteRenderPng(image, pictures.back().file.string()));
     }
@@ -152,7 +161,7 @@ class Renders {
   std::unique_ptr<heatmap::Renderer> renderer_;
   std::optional<heatmap::Camera> scene_camera_;
   scene::SceneState rest_;
-  std::string why_;
+  std::string why_, bars_why_;
 };
 
 // The writers, in the order they run: each participant's, each subgroup's and each comparison's
@@ -172,8 +181,8 @@ class Pages {
         provenance_(Provenance(study, summary)),
         renders_(study, scene, targets, SumOf(f.ok, f.maps, f.empty), f.coverage),
         viewer_script_(FindViewerScript()) {
-    if (!renders_.why().empty())
-      renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(renders_.why()) + ".</p>";
+    const std::string why = !renders_.why().empty() ? renders_.why() : renders_.bars_why();
+    if (!why.empty()) renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(why) + ".</p>";
   }
 
   // A participant's files in two parts: what needs no OpenGL (participant.json, the emissive
