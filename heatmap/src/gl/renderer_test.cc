@@ -30,7 +30,8 @@ double Linear(int srgb8) {
 }
 
 int Px(const RenderImage& im, int x, int y, int c) {
-  return im.rgba[4 * (static_cast<std::size_t>(y) * im.width + x) + static_cast<std::size_t>(c)];
+  return im.rgba.at(4 * (static_cast<std::size_t>(y) * im.width + x) +
+                    static_cast<std::size_t>(c));  // checked
 }
 
 // The centroid (x, y) of the pixels where two pictures differ by more than 24 in a channel.
@@ -233,7 +234,7 @@ TEST(Renderer, TheColourBarShowsTheMapTheScaleAndTheCaption) {
   ASSERT_TRUE(DrawColorBar(bar, &im).ok());
   // A white box in the lower right corner; the rest of the picture untouched.
   EXPECT_EQ(Px(im, 10, 10, 0), 0);
-  EXPECT_EQ(Px(im, 479, 399, 0), 0);  // the margin
+  EXPECT_EQ(Px(im, im.width - 1, im.height - 1, 0), 0);  // the margin
   int box_left = im.width, box_top = im.height;
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x)
