@@ -107,6 +107,7 @@ function start() {
           m.userData.heatMap = m.emissiveMap || null;
           m.userData.heatColor = m.emissive ? m.emissive.clone() : null;
           m.userData.baseColor = m.color ? m.color.clone() : null;
+          greyable(m);
         }
       });
       loaded.set(key, root);
@@ -126,12 +127,28 @@ function start() {
     });
   }
 
-  // With the heat map on, the surfaces are dimmed to 15 % so that the attention (an emissive
-  // layer: light added where people looked) reads against them; off, everything as in the file.
+  // A material that can be drawn in grey (its base colour and texture's luminance, Rec. 709
+  // weights, as the renders draw the scene under a heat map): a uniform in its shader, 0 or 1.
+  function greyable(m) {
+    const grey = { value: 0 };
+    m.userData.grey = grey;
+    m.onBeforeCompile = (shader) => {
+      shader.uniforms.regardGrey = grey;
+      shader.fragmentShader = 'uniform float regardGrey;\n' + shader.fragmentShader.replace(
+        '#include <map_fragment>',
+        '#include <map_fragment>\n\tdiffuseColor.rgb = mix(diffuseColor.rgb, vec3(dot(diffuseColor.rgb, vec3(0.2126, 0.7152, 0.0722))), regardGrey);');
+    };
+    m.customProgramCacheKey = () => 'regard-grey';
+  }
+
+  // With the heat map on, the surfaces are in grey and dimmed to 15 % so that the attention (an
+  // emissive layer: light added where people looked) reads against them, not against the products'
+  // own colours; off, everything as in the file.
   function applyHeat(root, on) {
     root.traverse((o) => {
       if (!o.isMesh) return;
       for (const m of Array.isArray(o.material) ? o.material : [o.material]) {
+        if (m.userData.grey) m.userData.grey.value = on ? 1 : 0;
         if (m.userData.baseColor) m.color.copy(m.userData.baseColor).multiplyScalar(on ? 0.15 : 1);
         if (!m.userData.heatMap) continue;
         m.emissiveMap = on ? m.userData.heatMap : null;

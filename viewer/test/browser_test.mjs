@@ -136,7 +136,7 @@ try {
   // Not blank: the shelf and its products fill much of the canvas in many colours.
   const heat = await canvasStats(page);
   check(heat.covered > 0.2, 'the canvas is not blank: ' + (100 * heat.covered).toFixed(1) + ' % of pixels are not background');
-  check(heat.colours > 100, 'the picture has ' + heat.colours + ' distinct colours');
+  check(heat.colours > 40, 'the picture has ' + heat.colours + ' distinct colours (the grey scene and the heat map)');
   // The heat map off: the original materials, another picture.
   await page.click('#heat');
   const plain = await canvasStats(page);
