@@ -119,9 +119,7 @@ void AddRender(CLI::App& app) {
     if (!renderer.ok()) return fail(renderer.status());
     progress.End();
     for (const std::string& w : (*renderer)->warnings()) std::printf("warning     %s\n", w.c_str());
-    std::vector<const heatmap::AttentionTexture*> all;
-    for (const heatmap::AttentionTexture& t : set->textures) all.push_back(&t);
-    const double top = heatmap::TopValue(all, o.color);
+    const double top = heatmap::TopValue(*set, o.color);
     if (Status a = (*renderer)->SetAttention(args->plain ? nullptr : &*set, top); !a.ok()) return fail(a);
     heatmap::ColorBar bar;
     bar.colormap = o.color.colormap, bar.top = top, bar.opacity = o.opacity;

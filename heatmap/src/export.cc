@@ -123,6 +123,12 @@ double TopValue(const std::vector<const AttentionTexture*>& textures, const Colo
   return attended[k];
 }
 
+double TopValue(const AttentionSet& set, const ColorOptions& o) {
+  std::vector<const AttentionTexture*> all;
+  for (const AttentionTexture& t : set.textures) all.push_back(&t);
+  return TopValue(all, o);
+}
+
 namespace {
 
 Status WritePng(const AttentionTexture& t, double top, const ColorOptions& o, const std::string& path,

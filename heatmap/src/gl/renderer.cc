@@ -154,11 +154,7 @@ class GlRenderer final : public Renderer {
     if (set.textures.size() != T)
       return InvalidArgument("render: the attention set has " + std::to_string(set.textures.size()) +
                              " textures for " + std::to_string(T) + " targets");
-    if (!(top > 0)) {
-      std::vector<const AttentionTexture*> all;
-      for (const AttentionTexture& t : set.textures) all.push_back(&t);
-      top = TopValue(all, options_.color);
-    }
+    if (!(top > 0)) top = TopValue(set, options_.color);
     inv_top_ = top > 0 ? 1 / top : 0;
     heat_.assign(T, 0);
     for (std::size_t t = 0; t < T; ++t) {

@@ -58,6 +58,8 @@ struct ColorOptions {
 // The attention value that maps to the top of the colour map, over all the textures (a global
 // normalization, computed only here, when rendering).
 double TopValue(const std::vector<const AttentionTexture*>& textures, const ColorOptions& options);
+// The same over every texture of a set.
+double TopValue(const AttentionSet& set, const ColorOptions& options);
 
 // RGBA PNG: colour = colormap(min(1, v / top)); alpha = min(1, 4 · v / top), 0 where no attention.
 // With `covered` (the texels the target's UV charts cover, resolution², e.g. CpuBaker::Coverage),
