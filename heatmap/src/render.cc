@@ -3,10 +3,12 @@
 #include "regard/heatmap/render.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
 #include "image_io_module.h"
+#include "regard/heatmap/export.h"
 #include "srgb.h"
 #include "texel_surface.h"
 
@@ -177,14 +179,28 @@ Status DrawColorBar(const ColorBar& bar, RenderImage* image) {
   REGARD_CHECK(image->rgba.size() == static_cast<std::size_t>(image->width) * image->height * 4);
   if (!(bar.top > 0)) return InvalidArgument("colour bar: the top value must be above 0");
   REGARD_ASSIGN_OR_RETURN(detail::ImageIo * io, detail::ImageIoModule());
-  constexpr int kEntries = 256;
-  std::vector<float> map;
-  const std::string name = bar.difference ? "coolwarm" : bar.colormap;
-  if (std::string e = io->ColormapTable(name, kEntries, &map); !e.empty())
-    return InvalidArgument("colour bar: colour map '" + name + "': " + e);
   // Sizes from the picture's height; the labels' widths from the font.
   const int font = std::max(10, static_cast<int>(std::lround(image->height / 30.0)));
   const int pad = font / 2, length = std::clamp(image->width / 4, 6 * font, 24 * font);
+  // The bar's colours, column by column, blended in linear light over a grey surface as the
+  // renderer blends the map (a difference: DifferenceColours).
+  std::vector<std::array<std::uint8_t, 3>> colours;
+  if (bar.difference) {
+    REGARD_ASSIGN_OR_RETURN(colours, DifferenceColours(length, bar.opacity));
+  } else {
+    constexpr int kEntries = 256;
+    std::vector<float> map;
+    if (std::string e = io->ColormapTable(bar.colormap, kEntries, &map); !e.empty())
+      return InvalidArgument("colour bar: colour map '" + bar.colormap + "': " + e);
+    for (int i = 0; i < length; ++i) {
+      const double u = static_cast<double>(i) / (length - 1), a = std::min(1.0, 4 * u) * bar.opacity;
+      const auto entry = static_cast<std::size_t>(std::lround(u * (kEntries - 1)));
+      std::array<std::uint8_t, 3>& out = colours.emplace_back();
+      for (std::size_t c = 0; c < 3; ++c)
+        out[c] = static_cast<std::uint8_t>(std::lround(
+            255 * internal::EncodeSrgb((1 - a) * internal::kLegendGrey + a * map[3 * entry + c])));
+    }
+  }
   const double ticks[3] = {bar.difference ? -bar.top : 0.0, bar.difference ? 0.0 : bar.top / 2, bar.top};
   std::string labels[3];
   int label_w[3] = {}, caption_w = 0;
@@ -208,18 +224,10 @@ Status DrawColorBar(const ColorBar& bar, RenderImage* image) {
   const double white[3] = {1, 1, 1}, ink[3] = {0.1, 0.1, 0.1};
   for (int y = y0; y < y0 + box_h; ++y)
     for (int x = x0; x < x0 + box_w; ++x) blend(x, y, white, 0.85);
-  // The bar, column by column, in linear light over the grey of an unlit-neutral surface.
-  constexpr double kGrey = internal::kLegendGrey;
   for (int i = 0; i < length; ++i) {
-    const double u = static_cast<double>(i) / (length - 1);
-    const double v = bar.difference ? 2 * u - 1 : u;
-    const std::size_t entry = bar.difference ? (v > 0 ? kEntries - 1 : 0)
-                                             : static_cast<std::size_t>(std::lround(u * (kEntries - 1)));
-    const double a = std::min(1.0, bar.difference ? std::abs(v) : 4 * v) * bar.opacity;
-    double rgb[3];
-    for (int c = 0; c < 3; ++c)
-      rgb[c] = internal::EncodeSrgb((1 - a) * kGrey + a * map[3 * entry + static_cast<std::size_t>(c)]);
-    for (int y = bar_y; y < bar_y + font; ++y) blend(bar_x + i, y, rgb, 1);
+    std::uint8_t* px = &image->rgba[4 * (static_cast<std::size_t>(bar_y) * image->width + bar_x + i)];
+    for (int y = 0; y < font; ++y, px += 4 * static_cast<std::size_t>(image->width))
+      std::copy_n(colours[static_cast<std::size_t>(i)].begin(), 3, px);
   }
   for (int i = -1; i <= length; ++i)
     blend(bar_x + i, bar_y - 1, ink, 1), blend(bar_x + i, bar_y + font, ink, 1);
