@@ -91,9 +91,10 @@ class Renders {
     bar.colormap = o.color.colormap, bar.top = 1, bar.caption = "attention, s per texel";
     if (Status b = heatmap::DrawColorBar(bar, &probe); !b.ok())
       bars_why_ = "no colour bars (" + b.message() + ")";
-    for (const heatmap::Camera& c :
-         heatmap::AutoCameras(scene, targets, rest_, &everyone, aspect_, 0, uv_set_))
-      if (c.name == "scene") scene_camera_ = c;
+    // AutoCameras' first camera frames the whole attended scene (there is one whenever any is).
+    const std::vector<heatmap::Camera> whole =
+        heatmap::AutoCameras(scene, targets, rest_, &everyone, aspect_, 0, uv_set_);
+    if (!whole.empty()) scene_camera_ = whole.front();
   }
   const std::string& why() const { return why_; }            // why there are none ("" where there are)
   const std::string& bars_why() const { return bars_why_; }  // why they have no colour bars
@@ -104,9 +105,9 @@ class Renders {
     std::vector<heatmap::Camera> cameras;
     if (!renderer_) return cameras;
     if (scene_camera_) cameras.push_back(*scene_camera_);
-    for (const heatmap::Camera& c :
-         heatmap::AutoCameras(scene_, targets_, rest_, &set, aspect_, close_ups_, uv_set_))
-      if (c.name != "scene") cameras.push_back(c);
+    const std::vector<heatmap::Camera> own =
+        heatmap::AutoCameras(scene_, targets_, rest_, &set, aspect_, close_ups_, uv_set_);
+    if (!own.empty()) cameras.insert(cameras.end(), own.begin() + 1, own.end());  // after its scene view
     return cameras;
   }
 
@@ -118,11 +119,7 @@ class Renders {
                                      const fs::path& dir) {
     std::vector<Picture> pictures;
     if (!renderer_ || cameras.empty()) return pictures;
-    if (!difference && !(top > 0)) {
-      std::vector<const heatmap::AttentionTexture*> all;
-      for (const heatmap::AttentionTexture& t : set.textures) all.push_back(&t);
-      top = heatmap::TopValue(all, color_);
-    }
+    if (!difference && !(top > 0)) top = heatmap::TopValue(set, color_);
     REGARD_RETURN_IF_ERROR(difference ? renderer_->SetDifference(set, top, coverage_)
                                       : renderer_->SetAttention(&set, top, coverage_));
     heatmap::ColorBar bar;
@@ -198,6 +195,7 @@ class Pages {
   Status ParticipantPage(std::size_t i, ParticipantPart* part);
   Status Subgroup(std::size_t g);
   Status Comparison(const ComparisonFigures& c);
+  Result<std::string> ComparisonPictures(const ComparisonFigures& c, const fs::path& dir);
   Status IndexAndViewer();
 
  private:
@@ -238,7 +236,7 @@ class Pages {
   std::string index_rows_, subgroup_rows_, comparison_rows_;
 };
 
-// participant.json, report.html, the participant's renders and heat-mapped scene.
+// participant.json, the participant's heat-mapped scene and the page's figures (no OpenGL).
 Status Pages::ParticipantFiles(std::size_t i, ParticipantPart* part) const {
   const studies::Participant& p = study_.participants[i];
   const ParticipantOutcome& o = summary_.participants[i];
@@ -274,6 +272,7 @@ Status Pages::ParticipantFiles(std::size_t i, ParticipantPart* part) const {
   return ParticipantScene(i, dir, part);
 }
 
+// The participant's renders, report.html and rows of the index and the viewer, in order.
 Status Pages::ParticipantPage(std::size_t i, ParticipantPart* part) {
   const studies::Participant& p = study_.participants[i];
   const ParticipantOutcome& o = summary_.participants[i];
@@ -317,6 +316,8 @@ Status Pages::ParticipantPage(std::size_t i, ParticipantPart* part) {
   return OkStatus();
 }
 
+// The participant's page from its recording's quality to its attended targets' textures (the
+// scene's pictures and the viewer follow).
 std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
   const studies::Participant& p = study_.participants[i];
   const ParticipantOutcome& o = summary_.participants[i];
@@ -427,9 +428,7 @@ std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
 Status Pages::ParticipantScene(std::size_t i, const fs::path& dir, ParticipantPart* part) const {
   const heatmap::AttentionSet& own = part->own;
   const studies::Participant& p = study_.participants[i];
-  std::vector<const heatmap::AttentionTexture*> all;
-  for (const auto& t : own.textures) all.push_back(&t);
-  const double own_top = heatmap::TopValue(all, study_.pipeline.color);
+  const double own_top = heatmap::TopValue(own, study_.pipeline.color);
   std::vector<std::size_t> attended;
   for (std::size_t t = 0; t < f_.empty.textures.size(); ++t) {
     if (f_.maps[i][t].empty()) continue;
@@ -536,6 +535,40 @@ Status Pages::Subgroup(std::size_t g) {
           {pictures.begin(), pictures.begin() + std::min<std::ptrdiff_t>(1, std::ssize(pictures))}, 320) +
       "</td></tr>";
   return OkStatus();
+}
+
+// Both sides of a comparison and their difference from the same cameras: the shared scene view,
+// then close-ups of the targets where the sides differ most (the largest Σ |a − b|), captioned with
+// their figures; a table for its page ("" without a difference or renders).
+Result<std::string> Pages::ComparisonPictures(const ComparisonFigures& c, const fs::path& dir) {
+  const std::string &A = c.label_a, &B = c.label_b;
+  if (!(c.diff_top > 0)) return std::string();
+  const heatmap::AttentionSet magnitude = Magnitude(c.difference);
+  const std::vector<heatmap::Camera> cameras = renders_.CamerasFor(magnitude);
+  REGARD_ASSIGN_OR_RETURN(
+      std::vector<Picture> pa,
+      renders_.Write(c.mean_a, f_.top_mean, false, "mean attention per member, s per texel", cameras,
+                     dir / "renders" / SafeFileName(A)));
+  REGARD_ASSIGN_OR_RETURN(
+      std::vector<Picture> pb,
+      renders_.Write(c.mean_b, f_.top_mean, false, "mean attention per member, s per texel", cameras,
+                     dir / "renders" / SafeFileName(B)));
+  REGARD_ASSIGN_OR_RETURN(std::vector<Picture> pd, renders_.Write(c.difference, c.diff_top, true,
+                                                                  A + " - " + B + ", s per texel and viewer",
+                                                                  cameras, dir / "renders"));
+  for (Picture& p : pd)
+    for (const ComparisonRow& r : c.rows)
+      if (r.target < magnitude.textures.size() && r.object == p.caption)
+        p.caption += ": sum |" + A + " - " + B + "| " + Cell(magnitude.textures[r.target].Sum(), 3) +
+                     " s per viewer, JS " + Cell(r.similarity.js, 3) +
+                     (std::isfinite(r.q) ? ", q " + Cell(r.q, 3) : std::string());
+  std::string rows;
+  for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
+    rows += "<tr><td>" + Renders::Figures({pa[k]}, 320) + "</td><td>" + Renders::Figures({pb[k]}, 320) +
+            "</td><td>" + Renders::Figures({pd[k]}, 320) + "</td></tr>";
+  if (rows.empty()) return rows;
+  return "<h2>The scene, and where they differ most</h2><table><tr><th>" + Escape(A) + "</th><th>" +
+         Escape(B) + "</th><th>" + Escape(A) + " − " + Escape(B) + "</th></tr>" + rows + "</table>";
 }
 
 // The comparison's difference textures, scene and renders, its report.html and its rows of the
@@ -649,45 +682,13 @@ Status Pages::Comparison(const ComparisonFigures& c) {
          {"units_short", "s"},
          {"signed", true},
          {"stats_from", c.paired ? json::array() : json::array({"subgroup:" + A, "subgroup:" + B})}});
-  // Both sides and their difference from the same cameras: the shared scene view, then close-ups of
-  // the targets where the sides differ most (the largest Σ |a − b|), captioned with their figures.
-  std::string pictures_html;
-  if (c.diff_top > 0) {
-    const heatmap::AttentionSet magnitude = Magnitude(c.difference);
-    const std::vector<heatmap::Camera> cameras = renders_.CamerasFor(magnitude);
-    REGARD_ASSIGN_OR_RETURN(
-        std::vector<Picture> pa,
-        renders_.Write(c.mean_a, f_.top_mean, false, "mean attention per member, s per texel", cameras,
-                       dir / "renders" / SafeFileName(A)));
-    REGARD_ASSIGN_OR_RETURN(
-        std::vector<Picture> pb,
-        renders_.Write(c.mean_b, f_.top_mean, false, "mean attention per member, s per texel", cameras,
-                       dir / "renders" / SafeFileName(B)));
-    REGARD_ASSIGN_OR_RETURN(
-        std::vector<Picture> pd,
-        renders_.Write(c.difference, c.diff_top, true, A + " - " + B + ", s per texel and viewer", cameras,
-                       dir / "renders"));
-    for (Picture& p : pd)
-      for (const ComparisonRow& r : c.rows)
-        if (r.target < magnitude.textures.size() && r.object == p.caption)
-          p.caption += ": sum |" + A + " - " + B + "| " + Cell(magnitude.textures[r.target].Sum(), 3) +
-                       " s per viewer, JS " + Cell(r.similarity.js, 3) +
-                       (std::isfinite(r.q) ? ", q " + Cell(r.q, 3) : std::string());
-    for (std::size_t k = 0; k < pd.size() && k < pa.size() && k < pb.size(); ++k)
-      pictures_html += "<tr><td>" + Renders::Figures({pa[k]}, 320) + "</td><td>" +
-                       Renders::Figures({pb[k]}, 320) + "</td><td>" + Renders::Figures({pd[k]}, 320) +
-                       "</td></tr>";
-    if (!pictures_html.empty())
-      pictures_html = "<h2>The scene, and where they differ most</h2><table><tr><th>" + Escape(A) +
-                      "</th><th>" + Escape(B) + "</th><th>" + Escape(A) + " − " + Escape(B) + "</th></tr>" +
-                      pictures_html + "</table>";
-  }
-  const std::string sides = c.paired
-                                ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " +
-                                      std::to_string(a.size()) + " participants (those with trials in both)."
-                                : Escape(A) + ": " + Escape(c.about_a) + " (" +
-                                      Count(a.size(), "viewer", "viewers") + "); " + Escape(B) + ": " +
-                                      Escape(c.about_b) + " (" + Count(b.size(), "viewer", "viewers") + ").";
+  REGARD_ASSIGN_OR_RETURN(const std::string pictures_html, ComparisonPictures(c, dir));
+  const std::string sides =
+      c.paired
+          ? Escape(c.about_a) + " against " + Escape(c.about_b) + ", the same " +
+                Count(a.size(), "participant", "participants") + " (those with trials in both)."
+          : Escape(A) + ": " + Escape(c.about_a) + " (" + Count(a.size(), "viewer", "viewers") + "); " +
+                Escape(B) + ": " + Escape(c.about_b) + " (" + Count(b.size(), "viewer", "viewers") + ").";
   const std::string body =
       "<h1>" + Escape(A) + " vs " + Escape(B) + "</h1><p>" + sides + "</p><p class=\"note\">" + Escape(note) +
       " Maps: the mean per viewer, one colour scale for all subgroups; the difference in red where " +
