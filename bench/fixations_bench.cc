@@ -72,9 +72,11 @@ BENCHMARK(BM_Blinks)->Unit(benchmark::kMillisecond);
 
 void BM_Events(benchmark::State& state) {
   const fx::Detection d = fx::DetectIvt(HourAngles(), Hour(), fx::IvtOptions{});
+  // The longest step an I-VT event spans: its gap fill-in, plus one sample period.
+  const regard::Duration max_step =
+      static_cast<regard::Duration>(fx::IvtOptions{}.max_gap_ms * 1e6) + HourAngles().sample_period;
   std::size_t events = 0;
-  for (auto _ : state)
-    events = fx::BuildEvents(HourAngles(), Hour(), d.labels, {}, HourAngles().sample_period * 76).size();
+  for (auto _ : state) events = fx::BuildEvents(HourAngles(), Hour(), d.labels, {}, max_step).size();
   Report(state, events);
 }
 BENCHMARK(BM_Events)->Unit(benchmark::kMillisecond);
