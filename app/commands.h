@@ -38,6 +38,7 @@ void PrintSceneWarnings(const scene::Scene& scene, const scene::TargetSet& targe
 heatmap::Scale ParseScale(const std::string& text);
 
 void AddInspect(CLI::App& app);
+void AddSamples(CLI::App& app);
 void AddSimulate(CLI::App& app);
 void AddFormats(CLI::App& app);
 void AddEvents(CLI::App& app);

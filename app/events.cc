@@ -205,81 +205,36 @@ void AddAgreement(CLI::App& app) {
     const fx::DetectorConfig* config = &run->config;
     const Recording* rec = &run->recording;
     const fx::Detection* det = &run->detection;
-    std::vector<fx::SampleClass> ref;
-    std::vector<fx::Interval> vendor_fixations;
-    std::vector<ViewingEvent> ref_events;
+    Result<fx::AgreementReference> reference = InvalidArgument("no reference");
     if (!args->events.empty()) {
       auto read = ReadEventsTsv(args->events);
       if (!read.ok()) return void(g_exit_code = Fail("agreement", read.status()));
-      ref_events = std::move(*read);
-      ref.assign(rec->samples.size(), fx::SampleClass::kUnclassified);
-      for (const ViewingEvent& e : ref_events) {
-        if (e.first_sample < 0 || e.last_sample >= static_cast<std::int64_t>(ref.size()) ||
-            e.first_sample > e.last_sample)
-          return void(
-              g_exit_code = Fail(
-                  "agreement",
-                  InvalidArgument(args->events + ": event samples " + std::to_string(e.first_sample) + ".." +
-                                  std::to_string(e.last_sample) + " are outside this recording's " +
-                                  std::to_string(ref.size()) + " samples")));
-        const fx::SampleClass c = fx::ClassOf(e.type);
-        for (std::int64_t i = e.first_sample; i <= e.last_sample; ++i) ref[static_cast<std::size_t>(i)] = c;
-      }
+      reference = fx::EventsReference(*rec, std::move(*read), args->events);
     } else if (args->vendor) {
-      // Per eye where the vendor splits events by eye: the first recorded eye's.
-      Eye eye = Eye::kCombined;
-      for (const VendorEvent& e : rec->events)
-        if (e.kind == EventKind::kFixation) {
-          eye = e.eye;
-          break;
-        }
-      ref = fx::ClassesFromVendorEvents(*rec, EventKind::kFixation, fx::SampleClass::kFixation, eye);
-      vendor_fixations = fx::VendorIntervals(*rec, EventKind::kFixation, eye);
+      reference = fx::VendorReference(*rec);
     } else {
-      const SampleLabels* l = nullptr;
-      for (const SampleLabels& x : rec->labels)
-        if (x.name == args->labels) l = &x;
-      if (!l)
-        return void(g_exit_code = Fail("agreement",
-                                       NotFound(rec->info.source_file + ": no label column '" + args->labels +
-                                                "' (map it under labels: in the column mapping)")));
-      ref = fx::ClassesFromLabels(*l, fx::AnderssonClasses());
+      reference = fx::LabelReference(*rec, args->labels);
     }
-    json out = {
-        {"input", rec->info.source_file}, {"samples", ref.size()}, {"detector", OptionsJson(*config)}};
-    const fx::SampleClass classes[] = {fx::SampleClass::kFixation, fx::SampleClass::kSaccade,
-                                       fx::SampleClass::kPso, fx::SampleClass::kPursuit,
-                                       fx::SampleClass::kBlink};
+    if (!reference.ok()) return void(g_exit_code = Fail("agreement", reference.status()));
+    json out = {{"input", rec->info.source_file},
+                {"samples", reference->labels.size()},
+                {"detector", OptionsJson(*config)}};
     auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-    for (fx::SampleClass c : classes) {
-      std::int64_t in_ref = 0;
-      for (auto r : ref) in_ref += r == c;
-      if (in_ref == 0) continue;
-      // Events as detected (adjacent fixations stay apart), against the vendor's own event list or
-      // the runs of the coders' labels.
-      const EventKind kind = fx::KindOf(c);
-      const std::vector<fx::Interval> reference = args->vendor          ? vendor_fixations
-                                                  : !ref_events.empty() ? fx::EventIntervals(ref_events, kind)
-                                                                        : fx::RunsOf(ref, c);
-      const fx::EventMatch m = fx::MatchEvents(reference, fx::EventIntervals(det->events, kind));
-      std::int64_t same = 0;
-      for (std::size_t i = 0; i < ref.size(); ++i) same += ref[i] == c && det->labels[i] == c;
-      out["classes"][fx::ToString(c)] = {
-          {"kappa", num(fx::CohensKappa(ref, det->labels, c))},
-          {"reference_samples", in_ref},
-          {"reference_samples_agreeing", static_cast<double>(same) / static_cast<double>(in_ref)},
-          {"reference_events", m.reference},
-          {"detected_events", m.detected},
-          {"matched", m.matched},
-          {"f1", num(m.f1)},
-          {"onset_rms_samples", num(m.onset_rms_samples)},
-          {"offset_rms_samples", num(m.offset_rms_samples)}};
-    }
+    for (const fx::ClassAgreement& a : fx::Agree(*reference, *det))
+      out["classes"][fx::ToString(a.cls)] = {{"kappa", num(a.kappa)},
+                                             {"reference_samples", a.reference_samples},
+                                             {"reference_samples_agreeing", a.reference_samples_agreeing},
+                                             {"reference_events", a.events.reference},
+                                             {"detected_events", a.events.detected},
+                                             {"matched", a.events.matched},
+                                             {"f1", num(a.events.f1)},
+                                             {"onset_rms_samples", num(a.events.onset_rms_samples)},
+                                             {"offset_rms_samples", num(a.events.offset_rms_samples)}};
     if (args->json_out) {
       std::cout << out.dump(2) << "\n";
       return;
     }
-    std::cout << "input    " << rec->info.source_file << " (" << ref.size() << " samples)\n";
+    std::cout << "input    " << rec->info.source_file << " (" << reference->labels.size() << " samples)\n";
     for (auto& [name, v] : out["classes"].items()) {
       char line[256];
       std::snprintf(line, sizeof line,

@@ -1,11 +1,19 @@
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "commands.h"
 #include "progress.h"
 #include "reader_options.h"
+#include "regard/core/sample_columns.h"
 #include "regard/ingest/ingest.h"
 #include "regard/ingest/quality.h"
 
@@ -92,6 +100,99 @@ void AddInspect(CLI::App& app) {
       std::cout << ingest::QualityJson(*rec, q) << "\n";
     else
       PrintText(*rec, q, std::cout);
+  });
+}
+
+namespace {
+
+// One cell of `regard samples`' table: numbers in the shortest text that reads back to the same
+// value (float32 as float32), statuses and labels by name, missing values as n/a.
+void PutCell(const SampleColumn& c, std::size_t i, std::string* out) {
+  char buf[32];
+  switch (c.kind) {
+    case SampleColumn::Kind::kTime:
+      out->append(buf, std::to_chars(buf, buf + sizeof buf, c.at<Timestamp>(i)).ptr);
+      return;
+    case SampleColumn::Kind::kStatus:
+      *out += ToString(c.at<SampleStatus>(i));
+      return;
+    case SampleColumn::Kind::kLabel: {
+      const std::uint32_t code = c.at<std::uint32_t>(i);
+      const std::string& v = code < c.dictionary->size() ? (*c.dictionary)[code] : std::string();
+      *out += v.empty() ? "n/a" : v;
+      return;
+    }
+    case SampleColumn::Kind::kFloat: {
+      const float v = c.at<float>(i);
+      if (!std::isfinite(v)) {
+        *out += "n/a";
+        return;
+      }
+      out->append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+      return;
+    }
+  }
+}
+
+// The samples as a tab-separated table, streamed to a temporary file beside `path` and renamed, so
+// that an interrupted run never leaves half a table.
+Status WriteSamplesTsv(const Recording& rec, const std::string& path) {
+  const std::vector<SampleColumn> cols = SampleColumns(rec);
+  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) return IoError(path + ": cannot write (" + std::strerror(errno) + ")");
+    std::string chunk;
+    for (std::size_t c = 0; c < cols.size(); ++c) chunk += (c ? "\t" : "") + cols[c].name;
+    chunk += '\n';
+    for (std::size_t i = 0; i < rec.samples.size(); ++i) {
+      for (std::size_t c = 0; c < cols.size(); ++c) {
+        if (c) chunk += '\t';
+        PutCell(cols[c], i, &chunk);
+      }
+      chunk += '\n';
+      if (chunk.size() > (1u << 20)) {
+        f.write(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+        chunk.clear();
+      }
+    }
+    f.write(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    if (!f.flush()) {
+      std::filesystem::remove(tmp);
+      return IoError(path + ": write failed (" + std::strerror(errno) + ")");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    return IoError(path + ": cannot rename the written table into place (" + ec.message() + ")");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+void AddSamples(CLI::App& app) {
+  struct Args {
+    ReaderArgs reader;
+    std::string out;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("samples",
+                                     "Write a recording's samples as a table (TSV: one column per field, as "
+                                     "regard's Python module names them)");
+  AddReaderOptions(cmd, &args->reader);
+  cmd->add_option("--out", args->out, "the .tsv to write")->required();
+  cmd->callback([args] {
+    ProgressLine progress;
+    Result<Recording> rec = args->reader.Read(args->reader.file, &progress);
+    if (!rec.ok()) return void(g_exit_code = Fail("samples", rec.status()));
+    progress.Step("writing " + std::to_string(rec->samples.size()) + " samples to " + args->out);
+    if (Status s = WriteSamplesTsv(*rec, args->out); !s.ok()) return void(g_exit_code = Fail("samples", s));
+    progress.End();
+    std::cout << "wrote " << args->out << ": " << rec->samples.size() << " samples, "
+              << SampleColumns(*rec).size() << " columns\n";
   });
 }
 

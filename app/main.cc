@@ -89,7 +89,7 @@ namespace {
 // recordings do this: a start costs ~0.4 s of shared-library loading (OpenImageIO's dependencies),
 // and the others would pay it twice for nothing.
 void ReexecWithHugePages(int argc, char** argv) {
-  static const char* const kHeavy[] = {"inspect", "events", "agreement", "gaze", "calibrate"};
+  static const char* const kHeavy[] = {"inspect", "samples", "events", "agreement", "gaze", "calibrate"};
   if (argc < 2 || std::none_of(std::begin(kHeavy), std::end(kHeavy),
                                [&](const char* c) { return std::strcmp(argv[1], c) == 0; }))
     return;
@@ -163,6 +163,7 @@ int main(int argc, char** argv) {
   regard::app::AddBenchCommand(app);
   regard::app::AddSimulateStudy(app);
   regard::app::AddInspect(app);
+  regard::app::AddSamples(app);
   regard::app::AddScene(app);
   regard::app::AddRegister(app);
   regard::app::AddTrackMarkers(app);

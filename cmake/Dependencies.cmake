@@ -44,6 +44,26 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # libxxhash-dev ->
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # libstb-dev -> PkgConfig::STB (stb_image_write)
 find_package(Threads REQUIRED)
 
+# The Python module (python/): pybind11-dev, with the interpreter that Debian's python3-numpy and
+# python3-pandas install into (/usr/bin/python3) ahead of another python3 on PATH, unless
+# Python_EXECUTABLE names one. Without pybind11 or the interpreter's headers the module is skipped.
+if(REGARD_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 CONFIG QUIET)
+  if(NOT Python_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "regard: no pybind11 or Python headers; the Python module is not built")
+    set(REGARD_PYTHON OFF)
+  else()
+    # The module links the static layer libraries into one shared object: they are compiled as
+    # position-independent code (Debian's GCC compiles executables as PIE already).
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  endif()
+endif()
+
 if(REGARD_BUILD_TESTS)
   find_package(GTest REQUIRED)             # libgtest-dev libgmock-dev -> GTest::gtest GTest::gmock
 endif()

@@ -119,4 +119,60 @@ std::vector<SampleClass> ClassesFromVendorEvents(const Recording& rec, EventKind
   return out;
 }
 
+Result<AgreementReference> LabelReference(const Recording& rec, const std::string& column) {
+  for (const SampleLabels& l : rec.labels)
+    if (l.name == column) return AgreementReference{ClassesFromLabels(l, AnderssonClasses()), {}, {}};
+  return NotFound(rec.info.source_file + ": no label column '" + column +
+                  "' (map it under labels: in the column mapping)");
+}
+
+AgreementReference VendorReference(const Recording& rec) {
+  Eye eye = Eye::kCombined;
+  for (const VendorEvent& e : rec.events)
+    if (e.kind == EventKind::kFixation) {
+      eye = e.eye;
+      break;
+    }
+  return {ClassesFromVendorEvents(rec, EventKind::kFixation, SampleClass::kFixation, eye),
+          VendorIntervals(rec, EventKind::kFixation, eye),
+          {}};
+}
+
+Result<AgreementReference> EventsReference(const Recording& rec, std::vector<ViewingEvent> events,
+                                           const std::string& name) {
+  std::vector<SampleClass> labels(rec.samples.size(), SampleClass::kUnclassified);
+  for (const ViewingEvent& e : events) {
+    if (e.first_sample < 0 || e.last_sample >= static_cast<std::int64_t>(labels.size()) ||
+        e.first_sample > e.last_sample)
+      return InvalidArgument(name + ": event samples " + std::to_string(e.first_sample) + ".." +
+                             std::to_string(e.last_sample) + " are outside this recording's " +
+                             std::to_string(labels.size()) + " samples");
+    const SampleClass c = ClassOf(e.type);
+    for (std::int64_t i = e.first_sample; i <= e.last_sample; ++i) labels[static_cast<std::size_t>(i)] = c;
+  }
+  return AgreementReference{std::move(labels), {}, std::move(events)};
+}
+
+std::vector<ClassAgreement> Agree(const AgreementReference& reference, const Detection& detection) {
+  const std::vector<SampleClass>& ref = reference.labels;
+  std::vector<ClassAgreement> out;
+  for (SampleClass c : {SampleClass::kFixation, SampleClass::kSaccade, SampleClass::kPso,
+                        SampleClass::kPursuit, SampleClass::kBlink}) {
+    std::int64_t in_ref = 0, same = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      in_ref += ref[i] == c;
+      same += ref[i] == c && detection.labels[i] == c;
+    }
+    if (in_ref == 0) continue;
+    const EventKind kind = KindOf(c);
+    const std::vector<Interval> events = reference.vendor_fixations ? *reference.vendor_fixations
+                                         : reference.events         ? EventIntervals(*reference.events, kind)
+                                                                    : RunsOf(ref, c);
+    out.push_back({c, CohensKappa(ref, detection.labels, c), in_ref,
+                   static_cast<double>(same) / static_cast<double>(in_ref),
+                   MatchEvents(events, EventIntervals(detection.events, kind))});
+  }
+  return out;
+}
+
 }  // namespace regard::fixations

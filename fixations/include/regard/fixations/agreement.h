@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,8 @@ EventMatch MatchEvents(const std::vector<Interval>& reference, const std::vector
 // are kUnclassified). The Andersson et al. (2017) coding is AnderssonClasses().
 std::vector<SampleClass> ClassesFromLabels(const SampleLabels& labels,
                                            const std::map<std::string, SampleClass>& table);
-// 1 fixation, 2 saccade, 3 post-saccadic oscillation, 4 smooth pursuit, 5 blink, 6 undefined (-> unclassified).
+// 1 fixation, 2 saccade, 3 post-saccadic oscillation, 4 smooth pursuit, 5 blink, 6 undefined (->
+// unclassified).
 const std::map<std::string, SampleClass>& AnderssonClasses();
 
 // Sample intervals of the vendor's events of `kind` (of `eye`, or all for kCombined), one per event
@@ -52,5 +54,36 @@ std::vector<Interval> EventIntervals(const std::vector<ViewingEvent>& events, Ev
 // samples whose time lies in [start, end] of an event of `kind` get `cls`.
 std::vector<SampleClass> ClassesFromVendorEvents(const Recording& recording, EventKind kind, SampleClass cls,
                                                  Eye eye = Eye::kCombined);
+
+// What a detection is compared with (`regard agreement`, regard.agreement in Python): one class per
+// sample, and the reference's events — the vendor's fixation list, an events file's events, or
+// (neither set) the runs of the labels.
+struct AgreementReference {
+  std::vector<SampleClass> labels;                        // one per sample of the recording
+  std::optional<std::vector<Interval>> vendor_fixations;  // VendorReference
+  std::optional<std::vector<ViewingEvent>> events;        // EventsReference
+};
+// Human labels: the recording's label channel `column`, coded as Andersson et al. (2017): 1
+// fixation, 2 saccade, 3 PSO, 4 pursuit, 5 blink. An error names the file and the column.
+Result<AgreementReference> LabelReference(const Recording& recording, const std::string& column);
+// The vendor's own fixation events (EyeLink EFIX, Pupil fixations): per eye where the vendor splits
+// events by eye, the first recorded eye's.
+AgreementReference VendorReference(const Recording& recording);
+// An events file's events (`name` in messages): an event outside the recording's samples is an error.
+Result<AgreementReference> EventsReference(const Recording& recording, std::vector<ViewingEvent> events,
+                                           const std::string& name);
+
+// One class's agreement: sample-wise Cohen's kappa, the share of the reference's samples that the
+// detection gives the same class, and the events matched (Hooge et al. 2018's event F1). Events as
+// detected: adjacent fixations stay apart.
+struct ClassAgreement {
+  SampleClass cls = SampleClass::kFixation;
+  double kappa = kNaN;
+  std::int64_t reference_samples = 0;
+  double reference_samples_agreeing = kNaN;
+  EventMatch events;
+};
+// Each class the reference has samples of, in the order fixation, saccade, PSO, pursuit, blink.
+std::vector<ClassAgreement> Agree(const AgreementReference& reference, const Detection& detection);
 
 }  // namespace regard::fixations

@@ -1,0 +1,51 @@
+// regard.run_study(): `regard run` on a study file, its participants' outcomes returned.
+#include "regard/studies/study.h"
+
+#include "bindings.h"
+#include "regard/studies/run.h"
+
+namespace regard::python {
+
+void BindStudy(py::module_& m) {
+  m.def(
+      "_run_study",
+      [](const std::string& path, const std::string& out, int jobs, bool strict, py::object progress) {
+        const studies::Study study = Take(studies::LoadStudy(path));
+        studies::RunOptions o;
+        o.out = out;
+        o.jobs = jobs;
+        o.strict = strict;
+        Progress report(std::move(progress));
+        if (report.active())
+          o.progress = [&report](const std::string& stage, const std::string& participant, std::size_t done,
+                                 std::size_t total, bool) {
+            report(participant.empty() ? stage : stage + " " + participant, static_cast<double>(done),
+                   static_cast<double>(total));
+          };
+        Result<studies::RunSummary> run = InvalidArgument("not run");
+        {
+          py::gil_scoped_release release;
+          run = studies::RunStudy(study, o);
+        }
+        report.Rethrow();
+        const studies::RunSummary summary = Take(std::move(run));
+        py::list participants;
+        for (const studies::ParticipantOutcome& p : summary.participants)
+          participants.append(
+              py::dict(py::arg("participant") = p.id, py::arg("status") = p.status.ok() ? "ok" : "failed",
+                       py::arg("error") =
+                           p.status.ok() ? py::object(py::none()) : py::object(py::str(p.status.ToString())),
+                       py::arg("samples") = p.samples, py::arg("fixations") = p.fixations,
+                       py::arg("located") = p.located, py::arg("on_object") = p.on_object,
+                       py::arg("back_face") = p.back_face, py::arg("duration_s") = p.duration_s,
+                       py::arg("events_cached") = p.events_cached, py::arg("gaze_cached") = p.gaze_cached,
+                       py::arg("bake_cached") = p.bake_cached));
+        return py::dict(py::arg("out") = summary.out, py::arg("study_hash") = summary.study_hash,
+                        py::arg("participants") = participants, py::arg("failed") = summary.failed,
+                        py::arg("summary_cached") = summary.summary_cached,
+                        py::arg("report") = summary.BriefReport());
+      },
+      py::arg("path"), py::arg("out"), py::arg("jobs"), py::arg("strict"), py::arg("progress"));
+}
+
+}  // namespace regard::python
