@@ -22,8 +22,10 @@ endforeach()
 add_custom_target(regard_python_files ALL DEPENDS ${_copied})
 add_dependencies(regard_python regard_python_files)
 
+# Under the install prefix, where Debian's python3 looks (/usr/local/lib/python3.11/dist-packages
+# for the default prefix); REGARD_PYTHON_INSTALL_DIR names another folder.
 if(NOT DEFINED REGARD_PYTHON_INSTALL_DIR)
-  set(REGARD_PYTHON_INSTALL_DIR ${Python_SITEARCH})
+  set(REGARD_PYTHON_INSTALL_DIR lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
 endif()
 install(TARGETS regard_python LIBRARY DESTINATION ${REGARD_PYTHON_INSTALL_DIR}/regard)
 install(TARGETS regard_image_io LIBRARY DESTINATION ${REGARD_PYTHON_INSTALL_DIR}/regard)

@@ -1,6 +1,7 @@
 #include "convert.h"
 
 #include <array>
+#include <chrono>
 #include <mutex>
 #include <optional>
 
@@ -56,10 +57,26 @@ void RegisterErrors(py::module_& m) {
   });
 }
 
+void Progress::Add(const std::string& stage, double delta, double total) {
+  if (!active()) return;
+  double done = 0;
+  {
+    std::lock_guard<std::mutex> lock(g_progress_mutex);
+    done = count_ += delta;
+  }
+  (*this)(stage, done, total);
+}
+
 void Progress::operator()(const std::string& stage, double done, double total) {
   if (!active()) return;
   std::lock_guard<std::mutex> lock(g_progress_mutex);
   py::gil_scoped_acquire gil;
+  if (done < reported_) return;  // a count overtaken by a later one from another thread
+  // At most 20 calls a second (each takes the GIL from the workers), and always the last.
+  const auto now = std::chrono::steady_clock::now();
+  if (done < total && reported_ > 0 && now - last_call_ < std::chrono::milliseconds(50)) return;
+  last_call_ = now;
+  reported_ = done;
   if (failed_) return;
   try {
     callback_(stage, done, total);

@@ -6,7 +6,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -70,12 +72,17 @@ class Progress {
   bool active() const { return !callback_.is_none(); }
   // Calls callback(stage, done, total); done and total in the stage's own units.
   void operator()(const std::string& stage, double done, double total);
+  // Adds `delta` to the stage's count and reports it (for counts from several threads at once).
+  void Add(const std::string& stage, double delta, double total);
   // Raises what the callback raised, if it did.
   void Rethrow();
 
  private:
   py::object callback_;
   bool failed_ = false;
+  double count_ = 0;     // Add's running count
+  double reported_ = 0;  // the largest count reported
+  std::chrono::steady_clock::time_point last_call_{};
   py::object error_;  // the exception the callback raised
 };
 

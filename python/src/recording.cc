@@ -236,7 +236,7 @@ void BindRecording(py::module_& m) {
       },
       "The readers regard has, by name, with what each reads (in detection order).");
   m.def(
-      "detect_format", [](const std::string& path) { return Take(ingest::DetectFormat(path)); },
+      "detect_format", [](const std::filesystem::path& path) { return Take(ingest::DetectFormat(path)); },
       py::arg("path"), "The reader that matches the file's first bytes.");
 }
 

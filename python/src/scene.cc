@@ -32,9 +32,12 @@ struct LoadedScene {
 };
 using ScenePtr = std::shared_ptr<LoadedScene>;
 
-ScenePtr Load(const std::string& path, const std::vector<std::string>& patterns, bool share_instances,
-              const std::vector<std::string>& resource_folders) {
+ScenePtr Load(const std::filesystem::path& file, const std::vector<std::string>& patterns,
+              bool share_instances, const std::vector<std::filesystem::path>& folders) {
   auto s = std::make_shared<LoadedScene>();
+  const std::string path = file.string();
+  std::vector<std::string> resource_folders;
+  for (const auto& f : folders) resource_folders.push_back(f.string());
   s->path = path;
   s->patterns = patterns;
   Status failed;
@@ -168,7 +171,8 @@ void BindScene(py::module_& m) {
                                     "A glTF scene (.gltf or .glb), its targets and its ray caster.\n\n"
                                     "targets: shell-style patterns on node names; none: every node with UVs.")
       .def(py::init(&Load), py::arg("path"), py::arg("targets") = std::vector<std::string>{},
-           py::arg("share_instances") = false, py::arg("resource_folders") = std::vector<std::string>{})
+           py::arg("share_instances") = false,
+           py::arg("resource_folders") = std::vector<std::filesystem::path>{})
       .def_property_readonly("path", [](const LoadedScene& s) { return s.path; })
       .def_property_readonly(
           "targets",
@@ -245,7 +249,9 @@ void BindScene(py::module_& m) {
 
   py::class_<Baked, BakedPtr>(m, "_Baked")
       .def("textures", [](const Baked& b) { return Textures(b.sum); })
-      .def("viewer_textures", [](const Baked& b, std::size_t i) { return Textures(b.viewers.at(i)); })
+      .def(
+          "viewer_textures", [](const Baked& b, std::size_t i) { return Textures(b.viewers.at(i)); },
+          py::arg("viewer"))
       .def_property_readonly("viewer_names", [](const Baked& b) { return b.viewer_names; })
       .def_property_readonly("stats",
                              [](const Baked& b) {
@@ -334,11 +340,9 @@ void BindScene(py::module_& m) {
             failed = made.status();
           } else {
             b->baker = std::move(*made);
-            std::size_t done = 0;
             if (report.active())
-              b->baker->SetProgress([&report, &done, total](std::size_t events) {
-                done += events;
-                report("baking", static_cast<double>(done), static_cast<double>(total));
+              b->baker->SetProgress([&report, total](std::size_t events) {
+                report.Add("baking", static_cast<double>(events), static_cast<double>(total));
               });
             b->viewers.resize(viewers.size());
             for (std::size_t v = 0; v < viewers.size(); ++v) {
@@ -368,8 +372,8 @@ void BindScene(py::module_& m) {
 
   m.def(
       "read_exr",
-      [](const std::string& path) {
-        heatmap::ExrAttention e = Take(heatmap::ReadAttentionExr(path));
+      [](const std::filesystem::path& path) {
+        heatmap::ExrAttention e = Take(heatmap::ReadAttentionExr(path.string()));
         auto* values = new std::vector<float>(std::move(e.values));
         py::capsule free_it(values, [](void* p) { delete static_cast<std::vector<float>*>(p); });
         const auto r = static_cast<py::ssize_t>(e.resolution);
