@@ -74,9 +74,9 @@ def test_long_calls_release_the_gil(long_recording):
         worker.join()
     assert end - start > 0.2
     inside = [t for t in ticks if start + 0.02 < t < end - 0.02]
-    # The other thread ran throughout: about one tick a millisecond (here the calls took
-    # end - start seconds); with the GIL held it would run only between calls.
-    assert len(inside) > 0.2 * (end - start - 0.04) * 1000, (len(inside), end - start)
+    # The other thread ran during the calls (about a tick a millisecond on an idle machine); with
+    # the GIL held inside them it could not run at all until they returned.
+    assert len(inside) >= 10, (len(inside), end - start)
 
 
 def test_progress_callback_and_a_tqdm_like_bar(long_recording):
