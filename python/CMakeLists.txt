@@ -38,6 +38,6 @@ if(REGARD_BUILD_TESTS)
     get_filename_component(name ${t} NAME_WE)
     add_test(NAME python.${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
     set_tests_properties(python.${name} PROPERTIES LABELS python ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;REGARD_CLI=$<TARGET_FILE:regard>;REGARD_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;REGARD_CLI=$<TARGET_FILE:regard>;REGARD_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;REGARD_BUILD_DIR=${PROJECT_BINARY_DIR};REGARD_CMAKE=${CMAKE_COMMAND}")
   endforeach()
 endif()

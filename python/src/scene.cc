@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <mutex>
 #include <optional>
 
 #include "bindings.h"
@@ -29,6 +30,9 @@ struct LoadedScene {
   scene::Scene scene;
   scene::TargetSet targets;
   std::optional<scene::RayCaster> caster;
+  // The ray caster follows the scene's motion from call to call: one locate() or bake() at a time
+  // on a scene (other Python threads may call them while the GIL is released).
+  std::mutex busy;
 };
 using ScenePtr = std::shared_ptr<LoadedScene>;
 
@@ -235,6 +239,8 @@ void BindScene(py::module_& m) {
         gaze::PorSummary sum;
         {
           py::gil_scoped_release release;
+          std::unique_lock<std::mutex> lock;
+          if (s) lock = std::unique_lock<std::mutex>(s->busy);
           sum = gaze::LocateEvents(&events, s ? &view : nullptr, po);
         }
         py::dict summary(py::arg("total") = sum.events, py::arg("located") = sum.located,
@@ -283,9 +289,15 @@ void BindScene(py::module_& m) {
           "write_glb",
           [](const Baked& b, const std::string& dir, const std::vector<std::size_t>& written,
              const std::string& path) {
-            std::vector<scene::TextureOverlay> overlays = Take(heatmap::ReadOverlays(
-                b.scene->targets, written, dir, ".emissive.png", "attention ", b.uv_set));
-            ThrowIfError(scene::WriteSceneWithOverlays(b.scene->scene, overlays, path));
+            Status failed;
+            {
+              py::gil_scoped_release release;
+              Result<std::vector<scene::TextureOverlay>> overlays = heatmap::ReadOverlays(
+                  b.scene->targets, written, dir, ".emissive.png", "attention ", b.uv_set);
+              failed = overlays.ok() ? scene::WriteSceneWithOverlays(b.scene->scene, *overlays, path)
+                                     : overlays.status();
+            }
+            ThrowIfError(failed);
           },
           py::arg("dir"), py::arg("written"), py::arg("path"));
 
@@ -334,6 +346,7 @@ void BindScene(py::module_& m) {
         Status failed;
         {
           py::gil_scoped_release release;
+          const std::lock_guard<std::mutex> lock(s->busy);
           auto made = heatmap::MakeBaker(be, s->scene, s->targets, &*s->caster,
                                          Moves(*s, b->motion) ? &b->motion : nullptr, o);
           if (!made.ok()) {

@@ -111,3 +111,14 @@ def test_a_broken_scene_raises_naming_the_file(tmp_path):
         regard.Scene(bad)
     with pytest.raises(regard.Error, match="nothing.glb"):
         regard.Scene(tmp_path / "nothing.glb")
+
+
+def test_threads_sharing_a_scene_get_what_one_thread_gets(room_events):
+    from concurrent.futures import ThreadPoolExecutor
+    scene = regard.Scene(ROOM, targets=TARGETS)
+    events = regard.read_events(room_events["events"])
+    alone = regard.locate(events, scene, "hybrid", head_fixed=True)
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(lambda _: regard.locate(events, scene, "hybrid", head_fixed=True), range(8)))
+    for r in results:
+        assert r.equals(alone)
