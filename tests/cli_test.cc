@@ -128,6 +128,29 @@ TEST(Cli, BadInputExitsOneWithTheMessage) {
   EXPECT_NE(policy.out.find("skipped 1 malformed row(s)"), std::string::npos) << policy.out;
 }
 
+TEST(Cli, SamplesWritesEveryColumnAndNamesAFolderItCannotWriteIn) {
+  auto dir = regard::testing::TempDir();
+  const std::string file = (dir / "gazedata.gz").string();
+  ASSERT_EQ(Regard("simulate " + file + " --duration 2 --rate 100 --seed 3").code, 0);
+  const std::string table = (dir / "samples.tsv").string();
+  CliRun r = Regard("samples " + file + " --out " + table);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("200 samples, 29 columns"), std::string::npos) << r.out;
+  std::ifstream in(table);
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  EXPECT_EQ(header.substr(0, 41), "time_ns\tleft_status\tleft_origin_x\tleft_or");
+  EXPECT_EQ(first.substr(0, 8), "0\tvalid\t");
+  std::size_t rows = 1;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 200u);
+  CliRun bad = Regard("samples " + file + " --out " + (dir / "no" / "such" / "folder.tsv").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("no/such/folder.tsv: cannot write"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "no"));
+}
+
 // The adaptive detector from the command line: its PSO class in events.tsv and the agreement, every
 // option in the sidecar, and the events.tsv read back as a reference agreeing with itself.
 TEST(Cli, AdaptiveEventsCarryOscillationsAndEveryOption) {
