@@ -57,6 +57,7 @@ void AddSynthScene(CLI::App& app);
 void AddRun(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddView(CLI::App& app);
+void AddWorkflow(CLI::App& app);
 void AddSimulateStudy(CLI::App& app);
 void AddTrackMarkers(CLI::App& app);
 void AddCalibrateCamera(CLI::App& app);

@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   regard::app::AddRun(app);
   regard::app::AddView(app);
+  regard::app::AddWorkflow(app);
   regard::app::AddBenchCommand(app);
   regard::app::AddSimulateStudy(app);
   regard::app::AddInspect(app);

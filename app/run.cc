@@ -72,7 +72,22 @@ void AddRun(CLI::App& app) {
   cmd->add_option("--out", args->options.out, "the output folder (default: the study file's outputs.dir)");
   cmd->add_option("--jobs", args->options.jobs, "participants side by side (0: one per core)")
       ->capture_default_str();
+  cmd->add_option("--bake-jobs", args->options.bake_jobs,
+                  "threads of each participant's bake (0: the cores shared among the participants side "
+                  "by side); the same count gives the same textures to the last bit on any machine")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--strict", args->options.strict, "stop at the first participant that fails");
+  cmd->add_option("--participant", args->options.participants,
+                  "only this participant's stages (repeatable; a cluster job: no summary, only the "
+                  "participant's own folder is locked and written; docs/cluster.md)")
+      ->type_name("ID");
+  cmd->add_option("--stage", args->options.stage,
+                  "the participants' stages up to this one: events, gaze or bake (earlier ones reused "
+                  "where unchanged); no summary")
+      ->check(CLI::IsMember({"events", "gaze", "bake"}));
+  cmd->add_flag("--summary-only", args->options.summary_only,
+                "no participant's stage runs: subgroups, comparisons, tables, reports and the viewer "
+                "from what the stage runs left (a participant they failed is failed here too)");
   cmd->add_flag(
       "--json", args->json,
       "print the outcome as JSON on stdout (each participant's figures and status; progress goes to stderr)");
@@ -129,14 +144,20 @@ void AddRun(CLI::App& app) {
       g_exit_code = Fail("run", summary.status());
       return;
     }
+    const studies::RunOptions& o = args->options;
+    const bool staged = !o.participants.empty() || !o.stage.empty();
     if (args->json) {
       std::printf("%s\n", RunJson(*study, *summary).dump(2).c_str());
     } else {
       std::printf("%s\n", summary->BriefReport().c_str());
-      std::printf("report      %s/index.html%s\n", summary->out.c_str(),
-                  summary->summary_cached ? " (unchanged)" : "");
+      if (!staged)
+        std::printf("report      %s/index.html%s\n", summary->out.c_str(),
+                    summary->summary_cached ? " (unchanged)" : "");
     }
-    if (summary->failed > 0) g_exit_code = 1;
+    // A whole run fails where a participant failed. A stage job or the summary alone records a
+    // participant's failure (its outcome files, the results' tables) and succeeds, so that a workflow
+    // goes on to the summary that marks it; --strict fails them too.
+    if (summary->failed > 0 && (!(staged || o.summary_only) || o.strict)) g_exit_code = 1;
   });
 }
 

@@ -57,3 +57,14 @@ if(REGARD_VIEWER_JS AND NOT REGARD_SANITIZE)
   set_tests_properties(Browser.TheViewerShowsTheStudy PROPERTIES LABELS browser SKIP_RETURN_CODE 77
                        TIMEOUT 600)
 endif()
+
+# A study through Snakemake (docs/cluster.md): the same outputs as regard run, a resumed kill, a
+# failed participant, a 200-participant plan and the Slurm profile's dry run. Skipped (77) where
+# snakemake is missing; not in the sanitizer build (it tests the workflow, not the C++).
+if(NOT REGARD_SANITIZE)
+  add_test(NAME Cluster.SnakemakeGivesTheRunsOutputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster_test.sh $<TARGET_FILE:regard>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cluster)
+  set_tests_properties(Cluster.SnakemakeGivesTheRunsOutputs PROPERTIES LABELS cluster SKIP_RETURN_CODE 77
+                       TIMEOUT 600)
+endif()

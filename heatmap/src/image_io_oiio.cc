@@ -23,6 +23,9 @@ class OiioImageIo final : public ImageIo {
     OIIO::ImageSpec spec(res, res, 1, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"Y"};
     spec.attribute("compression", "zip");
+    // No write time (OpenImageIO stamps one unless DateTime is set empty): the same texture gives
+    // the same bytes, so that two runs' outputs compare by their hashes (docs/cluster.md).
+    spec.attribute("DateTime", "");
     for (const auto& [k, v] : metadata) spec.attribute("regard:" + k, v);
     if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, values.data()) || !out->close())
       return out->geterror();

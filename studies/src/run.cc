@@ -17,6 +17,7 @@
 #include "regard/core/events_tsv.h"
 #include "regard/core/files.h"
 #include "regard/core/hash.h"
+#include "regard/core/suggest.h"
 #include "regard/gaze/calibration.h"
 #include "regard/ingest/quality.h"
 #include "regard/scene/poses.h"
@@ -114,14 +115,15 @@ class Runner {
  public:
   Runner(Context* c, const RunOptions& o) : c_(*c), o_(o) {}
 
-  Status Participant(std::size_t i, Worker* w, ParticipantOutcome* out, ParticipantData* data) {
+  // Participant i's stages up to `last` (kParticipantStages' index), each passed one counted in
+  // *passed.
+  Status Participant(std::size_t i, Worker* w, ParticipantOutcome* out, ParticipantData* data, int last,
+                     int* passed) {
     const Study& study = *c_.study;
     const studies::Participant& p = study.participants[i];
     out->id = p.id;
+    *passed = 0;
     const fs::path dir = c_.out / "participants" / p.id;
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
     data->settings = SettingsOf(study, i);
     data->head_poses = p.head_poses;
     if (p.head_from_markers) {
@@ -130,10 +132,13 @@ class Runner {
     }
     REGARD_RETURN_IF_ERROR(Stage("events", Events(p, dir, out, data)));
     Progress("events", p.id, out->events_cached);
+    if (++*passed > last) return OkStatus();
     REGARD_RETURN_IF_ERROR(Stage("gaze", Gaze(p, dir, w, out, data)));
     Progress("gaze", p.id, out->gaze_cached);
+    if (++*passed > last) return OkStatus();
     REGARD_RETURN_IF_ERROR(Stage("bake", Bake(p, dir, w, out, data)));
     Progress("bake", p.id, out->bake_cached);
+    ++*passed;
     return OkStatus();
   }
 
@@ -177,6 +182,7 @@ class Runner {
     data->settings.events_files.push_back("head_poses=" + poses.string());
     out->markers_cached =
         internal::StageUnchanged(dir / "markers.key", data->key_markers, dir, {poses, frames});
+    if (!out->markers_cached && reuse_only_) return NotRun(p, "events");
     if (out->markers_cached) {
       // The figures of the summary, from the frames file's rows (status is its third column).
       REGARD_ASSIGN_OR_RETURN(const std::string text, ReadWholeFile(frames));
@@ -236,6 +242,7 @@ class Runner {
         }
       }
     }
+    if (reuse_only_) return NotRun(p, "events");
     ingest::IngestOptions reading = p.reading;
     reading.skip_advice = "on_malformed: skip in the study file's participant or defaults";
     REGARD_ASSIGN_OR_RETURN(Recording rec, ingest::ReadRecording(recording, reading));
@@ -338,6 +345,7 @@ class Runner {
       REGARD_ASSIGN_OR_RETURN(data->events, ReadEventsTsv(por));
       out->gaze_cached = true;
     } else {
+      if (reuse_only_) return NotRun(p, "gaze");
       REGARD_ASSIGN_OR_RETURN(data->events, ReadEventsTsv(dir / "events.tsv"));
       // Only the analysed part of the recording (not its calibration, say).
       const Timestamp from = data->start + FromSeconds(p.analysis_start_s),
@@ -379,6 +387,7 @@ class Runner {
       out->bake_cached = true;
       return OkStatus();
     }
+    if (reuse_only_) return NotRun(p, "bake");
     heatmap::BakeOptions bo = study.pipeline.bake;
     bo.jobs = jobs_per_bake_;
     const heatmap::Backend backend = study.pipeline.backend;
@@ -452,8 +461,16 @@ class Runner {
     return w->own_caster ? &*w->own_caster : &*c_.caster;
   }
 
+  // A stage that --summary-only would have to run.
+  Status NotRun(const studies::Participant& p, const char* stage) const {
+    return Status(StatusCode::kNotFound, std::string("not run on the current inputs (regard run ") +
+                                             c_.study->path + " --participant " + p.id + " --stage " + stage +
+                                             " runs it)");
+  }
+
  public:
   int jobs_per_bake_ = 1;
+  bool reuse_only_ = false;  // --summary-only: a stage whose record does not hold is not run
 
  private:
   Context& c_;
@@ -461,6 +478,105 @@ class Runner {
   std::mutex mu_;
   std::size_t done_ = 0, total_ = 0;
 };
+
+}  // namespace
+
+namespace {
+
+// participants/<id>/<stage>.outcome.json: how the participant's stage ended and the figures that
+// stage made — the same bytes for the same inputs, whichever run wrote it (a whole run or a stage
+// job), so that the summary's record holds across them.
+json OutcomeJson(const ParticipantOutcome& o, std::size_t stage, const Status& status) {
+  json j = {
+      {"participant", o.id}, {"stage", kParticipantStages[stage]}, {"status", status.ok() ? "ok" : "failed"}};
+  if (!status.ok()) {
+    j["code"] = static_cast<int>(status.code());
+    j["error"] = status.message();
+  } else if (stage == 0) {
+    j["samples"] = o.samples;
+    j["duration_s"] = o.duration_s;
+    j["video_frames"] = o.video_frames;
+    j["posed_frames"] = o.posed_frames;
+  } else if (stage == 1) {
+    j["fixations"] = o.fixations;
+    j["located"] = o.located;
+    j["on_object"] = o.on_object;
+    j["back_face"] = o.back_face;
+  }
+  return j;
+}
+
+// The outcome files of the stages up to `last`: the first `passed` ok, the rest `status`.
+Status WriteOutcomes(const fs::path& dir, const ParticipantOutcome& o, int last, int passed,
+                     const Status& status) {
+  for (int k = 0; k <= last; ++k) {
+    const auto stage = static_cast<std::size_t>(k);
+    const json j = OutcomeJson(o, stage, k < passed ? OkStatus() : status);
+    REGARD_RETURN_IF_ERROR(WriteFileAtomically(
+        dir / (std::string(kParticipantStages[stage]) + ".outcome.json"), j.dump(2) + "\n"));
+  }
+  return OkStatus();
+}
+
+// The failure a stage run recorded in bake.outcome.json (the last stage's), if it recorded one.
+std::optional<Status> RecordedFailure(const fs::path& dir) {
+  auto text = ReadWholeFile(dir / "bake.outcome.json");
+  if (!text.ok()) return std::nullopt;
+  const json j = json::parse(*text, nullptr, false);
+  if (j.is_discarded() || j.value("status", "") != "failed") return std::nullopt;
+  const int code = j.value("code", static_cast<int>(StatusCode::kInternal));
+  if (code <= 0 || code > static_cast<int>(StatusCode::kInternal)) return std::nullopt;
+  return Status(static_cast<StatusCode>(code), j.value("error", std::string("failed")));
+}
+
+// The participants a run works on (indices into the study's): all, or those `ids` name.
+Result<std::vector<std::size_t>> Chosen(const Study& study, const std::vector<std::string>& ids) {
+  std::vector<std::size_t> out;
+  if (ids.empty()) {
+    for (std::size_t i = 0; i < study.participants.size(); ++i) out.push_back(i);
+    return out;
+  }
+  for (const std::string& id : ids) {
+    const auto it = std::find_if(study.participants.begin(), study.participants.end(),
+                                 [&](const Participant& p) { return p.id == id; });
+    if (it == study.participants.end()) {
+      std::vector<std::string> known;
+      for (const Participant& p : study.participants) known.push_back(p.id);
+      return NotFound(study.path + ": no participant '" + id + "'" + DidYouMean(id, known));
+    }
+    out.push_back(static_cast<std::size_t>(it - study.participants.begin()));
+  }
+  return out;
+}
+
+// One participant's turn in a run: its folder and the folder's lock (but for --summary-only, which
+// writes nothing there), its stages, and their outcome files. The participant's own failure goes
+// into out->status; what is returned is the run's (a folder locked by another run, or unwritable).
+Status ParticipantTurn(const Context& c, Runner& runner, const Study& study, const RunOptions& o,
+                       std::size_t i, int last, Worker* w, ParticipantOutcome* out, ParticipantData* data) {
+  const fs::path dir = c.out / "participants" / study.participants[i].id;
+  std::optional<FolderLock> lock;
+  if (!o.summary_only) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) return IoError(dir.string() + ": cannot create the folder: " + ec.message());
+    REGARD_ASSIGN_OR_RETURN(
+        FolderLock held, FolderLock::Acquire(dir, "regard run " + study.path + " --participant " + out->id));
+    lock.emplace(std::move(held));
+  }
+  int passed = 0;
+  try {
+    out->status = runner.Participant(i, w, out, data, last, &passed);
+  } catch (const std::exception& e) {
+    out->status = Internal(std::string("unexpected error: ") + e.what());
+  }
+  if (o.summary_only) {
+    if (!out->status.ok())
+      if (std::optional<Status> failed = RecordedFailure(dir)) out->status = *failed;
+    return OkStatus();
+  }
+  return WriteOutcomes(dir, *out, last, passed, out->status);
+}
 
 }  // namespace
 
@@ -481,11 +597,28 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   Context c;
   c.study = &study;
   c.out = fs::path(o.out.empty() ? study.out : o.out);
+  if (o.summary_only && (!o.participants.empty() || !o.stage.empty()))
+    return InvalidArgument(
+        "--summary-only runs no participant's stage: give it without --participant and --stage");
+  int last = 2;  // the last stage to run, in kParticipantStages
+  if (!o.stage.empty()) {
+    const auto* end = std::end(kParticipantStages);
+    const auto* it = std::find(std::begin(kParticipantStages), end, o.stage);
+    if (it == end) return InvalidArgument("--stage: expected events, gaze or bake, got '" + o.stage + "'");
+    last = static_cast<int>(it - std::begin(kParticipantStages));
+  }
+  // A stage run (--participant or --stage) has no summary, and locks only its participants' folders.
+  const bool staged = !o.participants.empty() || !o.stage.empty();
+  REGARD_ASSIGN_OR_RETURN(const std::vector<std::size_t> chosen, Chosen(study, o.participants));
   std::error_code ec;
   fs::create_directories(c.out, ec);
   if (ec) return IoError(c.out.string() + ": cannot create the output folder: " + ec.message());
   // One run a results folder: a second one on the same folder is refused, not interleaved.
-  REGARD_ASSIGN_OR_RETURN(FolderLock lock, FolderLock::Acquire(c.out, "regard run " + study.path));
+  std::optional<FolderLock> lock;
+  if (!staged) {
+    REGARD_ASSIGN_OR_RETURN(FolderLock held, FolderLock::Acquire(c.out, "regard run " + study.path));
+    lock.emplace(std::move(held));
+  }
   RunSummary summary;
   summary.out = c.out.string();
   {
@@ -530,14 +663,17 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   summary.participants.resize(n);
   std::vector<ParticipantData> data(n);
   Runner runner(&c, o);
+  runner.reuse_only_ = o.summary_only;
   const auto tracked =
-      static_cast<std::size_t>(std::count_if(study.participants.begin(), study.participants.end(),
-                                             [](const auto& p) { return p.head_from_markers.has_value(); }));
-  runner.SetTotal(4 * n + tracked);  // markers (where tracked), events, gaze, bake and report
+      static_cast<std::size_t>(std::count_if(chosen.begin(), chosen.end(), [&](std::size_t i) {
+        return study.participants[i].head_from_markers.has_value();
+      }));
+  // markers (where tracked), the stages, and (but for stage runs) the report
+  runner.SetTotal(static_cast<std::size_t>(last + (staged ? 1 : 2)) * chosen.size() + tracked);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const unsigned jobs = std::min<unsigned>(o.jobs > 0 ? static_cast<unsigned>(o.jobs) : cores,
                                            static_cast<unsigned>(std::max<std::size_t>(1, n)));
-  runner.jobs_per_bake_ = static_cast<int>(std::max(1u, cores / jobs));
+  runner.jobs_per_bake_ = o.bake_jobs > 0 ? o.bake_jobs : static_cast<int>(std::max(1u, cores / jobs));
   // Each worker holds a baker of its own, and the summary one more: refused before any starts if
   // they cannot fit (textures: {resolution: 16384} asks 12 GB of one quad).
   {
@@ -555,16 +691,20 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   }
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
+  std::mutex errors_mu;
+  Status run_error;  // not a participant's failure: a folder locked or not writable
   auto work = [&] {
     Worker w;
-    for (std::size_t i; !stop && (i = next++) < n;) {
+    for (std::size_t k; !stop && (k = next++) < chosen.size();) {
+      const std::size_t i = chosen[k];
       ParticipantOutcome& out = summary.participants[i];
-      try {
-        out.status = runner.Participant(i, &w, &out, &data[i]);
-      } catch (const std::exception& e) {
-        out.status = Internal(std::string("unexpected error: ") + e.what());
-      }
       out.id = study.participants[i].id;
+      Status infra = ParticipantTurn(c, runner, study, o, i, last, &w, &out, &data[i]);
+      if (!infra.ok()) {
+        const std::lock_guard<std::mutex> held(errors_mu);
+        if (run_error.ok()) run_error = infra;
+        stop = true;
+      }
       if (!out.status.ok() && o.strict) stop = true;
     }
   };
@@ -572,6 +712,19 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   for (unsigned j = 1; j < jobs; ++j) threads.emplace_back(work);
   work();
   for (std::thread& t : threads) t.join();
+  REGARD_RETURN_IF_ERROR(run_error);
+  if (staged) {
+    // The chosen participants only, in the study's order; no summary.
+    std::vector<ParticipantOutcome> own;
+    for (std::size_t i : chosen) own.push_back(std::move(summary.participants[i]));
+    summary.participants = std::move(own);
+    for (const ParticipantOutcome& p : summary.participants) {
+      if (p.status.ok()) continue;
+      ++summary.failed;
+      if (o.strict) return Status(p.status.code(), p.id + ": " + p.status.message());
+    }
+    return summary;
+  }
   std::vector<std::size_t> ok;
   for (std::size_t i = 0; i < n; ++i) {
     ParticipantOutcome& p = summary.participants[i];

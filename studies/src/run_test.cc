@@ -575,6 +575,147 @@ TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   }
 }
 
+// Every file under `dir` but locks, by path relative to it, with its bytes.
+std::map<std::string, std::string> FilesOf(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const fs::path& f : internal::FilesUnder(dir)) {
+    if (f.filename() == FolderLock::kFileName) continue;
+    auto bytes = ReadWholeFile(f);
+    EXPECT_TRUE(bytes.ok()) << f;
+    files[f.lexically_relative(dir).string()] = bytes.ok() ? *bytes : "";
+  }
+  return files;
+}
+
+// The stage runs a workflow makes of a study (each participant's events, then gaze, then bake,
+// participant by participant), then the summary alone.
+Status RunInStages(const Study& study, const std::string& out) {
+  for (const char* stage : kParticipantStages)
+    for (const Participant& p : study.participants) {
+      RunOptions o;
+      o.out = out;
+      o.participants = {p.id};
+      o.stage = stage;
+      auto r = RunStudy(study, o);
+      if (!r.ok()) return r.status();
+      if (r->participants.size() != 1 || r->participants[0].id != p.id)
+        return Internal("a stage run reported other participants than its own");
+    }
+  RunOptions summary;
+  summary.out = out;
+  summary.summary_only = true;
+  return RunStudy(study, summary).status();
+}
+
+TEST(RunStudy, StageRunsAndTheSummaryAloneWriteTheWholeRunsFilesByteForByte) {
+  const Fixture f = MakeStudy(2, 10);
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok()) << study.status().ToString();
+  study->renders = false;
+  RunOptions whole;
+  whole.out = (f.dir / "whole").string();
+  ASSERT_TRUE(RunStudy(*study, whole).ok());
+  const std::string staged = (f.dir / "staged").string();
+  ASSERT_TRUE(RunInStages(*study, staged).ok());
+  const auto a = FilesOf(whole.out), b = FilesOf(staged);
+  ASSERT_GT(a.size(), 40u);
+  std::vector<std::string> differ;
+  for (const auto& [name, bytes] : a)
+    if (!b.count(name) || b.at(name) != bytes) differ.push_back(name);
+  for (const auto& [name, bytes] : b)
+    if (!a.count(name)) differ.push_back(name);
+  EXPECT_TRUE(differ.empty()) << differ.size() << " files differ, e.g. " << differ.front();
+  // Each stage's outcome, with the figures that stage made.
+  const nlohmann::json events =
+      nlohmann::json::parse(a.at("participants/expert-01/events.outcome.json"), nullptr, false);
+  EXPECT_EQ(events["status"], "ok");
+  EXPECT_GT(events["samples"].get<int>(), 900);
+  const nlohmann::json gaze = nlohmann::json::parse(a.at("participants/expert-01/gaze.outcome.json"));
+  EXPECT_GT(gaze["on_object"].get<int>(), 5);
+  // A stage run again finds everything unchanged; the summary alone too.
+  RunOptions again;
+  again.out = staged;
+  again.participants = {"novice-02"};
+  auto r = RunStudy(*study, again);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->participants[0].events_cached && r->participants[0].gaze_cached &&
+              r->participants[0].bake_cached);
+  again.participants.clear();
+  again.summary_only = true;
+  auto s = RunStudy(*study, again);
+  ASSERT_TRUE(s.ok());
+  EXPECT_TRUE(s->summary_cached);
+  // The summary alone where no stage ran: every participant failed as not run, naming the job.
+  RunOptions bare;
+  bare.out = (f.dir / "bare").string();
+  bare.summary_only = true;
+  auto none = RunStudy(*study, bare);
+  ASSERT_TRUE(none.ok()) << none.status().ToString();
+  EXPECT_EQ(none->failed, 4u);
+  EXPECT_EQ(none->participants[0].status.message(), "events: not run on the current inputs (regard run " +
+                                                        study->path +
+                                                        " --participant expert-01 --stage events runs it)");
+  EXPECT_FALSE(fs::exists(fs::path(bare.out) / "participants"));  // the summary writes there nothing
+}
+
+TEST(RunStudy, AStageRunRecordsAFailureThatTheSummaryAloneMarksAsTheWholeRunDoes) {
+  const Fixture f = MakeStudy(2, 10);
+  const fs::path rec = f.dir / "study" / "novice-01" / "gazedata.gz";
+  auto bytes = ReadWholeFile(rec);
+  ASSERT_TRUE(bytes.ok());
+  ASSERT_TRUE(WriteFileAtomically(rec, bytes->substr(0, bytes->size() / 2)).ok());  // truncated
+  auto study = LoadStudy(f.sim.study_file);
+  ASSERT_TRUE(study.ok());
+  study->renders = false;
+  RunOptions whole;
+  whole.out = (f.dir / "whole").string();
+  auto w = RunStudy(*study, whole);
+  ASSERT_TRUE(w.ok());
+  ASSERT_EQ(w->failed, 1u);
+  const std::string staged = (f.dir / "staged").string();
+  RunOptions job;
+  job.out = staged;
+  job.participants = {"novice-01"};
+  job.stage = "bake";
+  auto failed = RunStudy(*study, job);
+  ASSERT_TRUE(failed.ok()) << failed.status().ToString();  // the failure is recorded, not returned
+  EXPECT_EQ(failed->failed, 1u);
+  auto outcome = ReadWholeFile(fs::path(staged) / "participants" / "novice-01" / "bake.outcome.json");
+  ASSERT_TRUE(outcome.ok());
+  const nlohmann::json j = nlohmann::json::parse(*outcome);
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_EQ(j["error"].get<std::string>().rfind("events: " + rec.string() + ":", 0), 0u) << j;
+  job.strict = true;
+  EXPECT_FALSE(RunStudy(*study, job).ok());
+  ASSERT_TRUE(RunInStages(*study, staged).ok());
+  EXPECT_EQ(FilesOf(whole.out), FilesOf(staged));
+  // What a stage run cannot do is the run's error: an unknown participant, stage, or a mixture.
+  RunOptions bad;
+  bad.out = staged;
+  bad.participants = {"novice-1"};
+  auto unknown = RunStudy(*study, bad);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find("no participant 'novice-1'; did you mean 'novice-01'?"),
+            std::string::npos)
+      << unknown.status().message();
+  bad.participants = {"novice-01"};
+  bad.stage = "bak";
+  EXPECT_EQ(RunStudy(*study, bad).status().code(), StatusCode::kInvalidArgument);
+  bad.stage.clear();
+  bad.summary_only = true;
+  EXPECT_EQ(RunStudy(*study, bad).status().code(), StatusCode::kInvalidArgument);
+  // A participant's folder another job holds.
+  auto held = FolderLock::Acquire(fs::path(staged) / "participants" / "expert-02", "regard run elsewhere");
+  ASSERT_TRUE(held.ok());
+  RunOptions locked;
+  locked.out = staged;
+  locked.participants = {"expert-02"};
+  auto refused = RunStudy(*study, locked);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("regard run elsewhere"), std::string::npos)
+      << refused.status().message();
+}
+
 // Trials from a table (with conditions) for one participant and fixed windows for the other: each
 // event is tagged with its trial, the tables hold a row set per trial, and the trials' dwell adds
 // up to the participant's.

@@ -28,8 +28,12 @@
 namespace regard::studies {
 
 struct RunOptions {
-  std::string out;      // the output folder; empty: the study's
-  int jobs = 0;         // participants side by side; 0: one per core
+  std::string out;  // the output folder; empty: the study's
+  int jobs = 0;     // participants side by side; 0: one per core
+  // Threads of each participant's bake; 0: the cores shared among the participants side by side
+  // (cores / min(jobs, participants)). Textures are the same to the last bit for the same count on
+  // any machine (and agree to round-off across counts): a cluster's jobs give the one they share.
+  int bake_jobs = 0;
   bool strict = false;  // stop at the first participant that fails (and fail the run)
   // Called after each stage of each participant (one call at a time, from any thread): the stage
   // ("events", "gaze", "bake", "report"), the participant, how many of `total` participant stages
@@ -39,7 +43,25 @@ struct RunOptions {
   std::function<void(const std::string& stage, const std::string& participant, std::size_t done,
                      std::size_t total, bool cached)>
       progress;
+
+  // A stage run (one cluster job, `regard run STUDY --participant ID --stage S`): only these
+  // participants (by id), each under a lock of its own folder so that jobs for different
+  // participants run side by side on one results folder; their stages up to and including `stage`
+  // ("events" — with the head poses from markers where the study tracks them —, "gaze" or "bake";
+  // empty: all), earlier stages reused where their records hold and run where not; no summary.
+  // Each stage reached leaves participants/<id>/<stage>.outcome.json, ok or the failure, as every
+  // run does; a participant's failure is recorded there, not returned (unless `strict`).
+  std::vector<std::string> participants;
+  std::string stage;
+  // The summary alone (`--summary-only`): no stage runs. A participant whose records all hold is
+  // read back; one whose bake.outcome.json records a failure is failed with it, as the run that
+  // failed it said; one with neither is failed as not run. Then subgroups, comparisons, tables,
+  // reports and the viewer, as a whole run makes them.
+  bool summary_only = false;
 };
+
+// The stages a participant goes through, in order ("markers" runs within "events").
+inline constexpr const char* kParticipantStages[] = {"events", "gaze", "bake"};
 
 struct ParticipantOutcome {
   std::string id;
