@@ -158,8 +158,10 @@ void AddWorkflow(CLI::App& app) {
       return void(g_exit_code = Fail("workflow", s));
     std::printf("wrote       %s/Snakefile: %zu participants x 3 stages + the summary -> %s\n",
                 args->out.c_str(), study->participants.size(), o.out.c_str());
-    std::printf("run         snakemake -s %s/Snakefile --cores N   (or --profile %s/slurm on Slurm)\n",
-                args->out.c_str(), args->out.c_str());
+    std::printf(
+        "run         snakemake -s %s/Snakefile --cores N --scheduler greedy   (or --profile %s/slurm on "
+        "Slurm)\n",
+        args->out.c_str(), args->out.c_str());
   });
 }
 

@@ -516,12 +516,18 @@ TEST(RunStudy, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
   EXPECT_FALSE(fs::exists(fs::path(o.out) / "participants"));
 }
 
+// Cuts participant `id`'s recording in half (a transfer that broke off); returns its path.
+fs::path TruncatedRecording(const Fixture& f, const std::string& id) {
+  const fs::path rec = f.dir / "study" / id / "gazedata.gz";
+  auto bytes = ReadWholeFile(rec);
+  EXPECT_TRUE(bytes.ok());
+  EXPECT_TRUE(bytes.ok() && WriteFileAtomically(rec, bytes->substr(0, bytes->size() / 2)).ok());
+  return rec;
+}
+
 TEST(RunStudy, ABrokenRecordingFailsItsParticipantOnly) {
   const Fixture f = MakeStudy(2, 10);
-  const fs::path rec = f.dir / "study" / "novice-01" / "gazedata.gz";
-  auto bytes = ReadWholeFile(rec);
-  ASSERT_TRUE(bytes.ok());
-  ASSERT_TRUE(WriteFileAtomically(rec, bytes->substr(0, bytes->size() / 2)).ok());  // truncated
+  const fs::path rec = TruncatedRecording(f, "novice-01");
   auto study = LoadStudy(f.sim.study_file);
   ASSERT_TRUE(study.ok());
   RunOptions o;
@@ -660,10 +666,7 @@ TEST(RunStudy, StageRunsAndTheSummaryAloneWriteTheWholeRunsFilesByteForByte) {
 
 TEST(RunStudy, AStageRunRecordsAFailureThatTheSummaryAloneMarksAsTheWholeRunDoes) {
   const Fixture f = MakeStudy(2, 10);
-  const fs::path rec = f.dir / "study" / "novice-01" / "gazedata.gz";
-  auto bytes = ReadWholeFile(rec);
-  ASSERT_TRUE(bytes.ok());
-  ASSERT_TRUE(WriteFileAtomically(rec, bytes->substr(0, bytes->size() / 2)).ok());  // truncated
+  const fs::path rec = TruncatedRecording(f, "novice-01");
   auto study = LoadStudy(f.sim.study_file);
   ASSERT_TRUE(study.ok());
   study->renders = false;

@@ -13,13 +13,15 @@ std::string Py(const std::string& s) { return nlohmann::json(s).dump(); }
 StageResources ResourcesOf(const WorkflowOptions& o, const std::string& stage) {
   auto it = o.resources.find(stage);
   StageResources r = it == o.resources.end() ? StageResources{} : it->second;
-  if (stage == "bake" || stage == "summary") r.threads = std::max(1, o.bake_jobs);
+  if (stage == "bake") r.threads = std::max(1, o.bake_jobs);
+  if (stage == "summary") r.threads = 0;  // every core Snakemake has (Resources)
   return r;
 }
 
+// threads 0: every core Snakemake was given (the summary writes its pages side by side).
 std::string Resources(const StageResources& r) {
-  return "    threads: " + std::to_string(r.threads) +
-         "\n    resources:\n        mem_mb=" + std::to_string(r.mem_mb) +
+  const std::string threads = r.threads > 0 ? std::to_string(r.threads) : "workflow.cores";
+  return "    threads: " + threads + "\n    resources:\n        mem_mb=" + std::to_string(r.mem_mb) +
          ",\n        runtime=" + std::to_string(r.runtime_min) + "\n";
 }
 
@@ -42,7 +44,7 @@ std::string SnakefileText(const Study& study, const std::string& study_path, con
   std::string t;
   t += "# The study " + study.name + " (" + study_path +
        ") as a Snakemake workflow, written by `regard workflow`.\n";
-  t += "#   snakemake -s THIS_FILE --cores N                   # on one machine\n";
+  t += "#   snakemake -s THIS_FILE --cores N --scheduler greedy   # on one machine\n";
   t += "#   snakemake -s THIS_FILE --profile PROFILE_FOLDER   # on Slurm (the profile beside this file)\n";
   t += "# Every job is `regard run` on one participant's stage; the summary is the last rule. Each job\n";
   t += "# writes only its participant's folder; all of them share OUT (a shared filesystem on a cluster).\n";
@@ -88,8 +90,8 @@ std::string SnakefileText(const Study& study, const std::string& study_path, con
   t += "rule summary:\n    input:\n        STUDY,\n        expand(outcome(\"bake\"), p=PARTICIPANTS)\n";
   t += "    output:\n        OUT + \"/run.json\",\n        OUT + \"/index.html\"\n";
   t += Resources(ResourcesOf(o, "summary"));
-  t += "    shell:\n        \"{REGARD:q} run {STUDY:q} --out {OUT:q} --summary-only --bake-jobs "
-       "{BAKE_JOBS}\"\n";
+  t += "    shell:\n        \"{REGARD:q} run {STUDY:q} --out {OUT:q} --summary-only --jobs {threads} "
+       "--bake-jobs {BAKE_JOBS}\"\n";
   return t;
 }
 
@@ -102,6 +104,7 @@ std::string SlurmProfileText(const WorkflowOptions& o) {
   t += "slurm: true\n";
   t += "jobs: 100\n";
   t += "rerun-incomplete: true\n";
+  t += "scheduler: greedy\n";  // the ILP scheduler's rounds cost more than a study's small jobs
   t += "restart-times: 2\n";
   t += "latency-wait: 60\n";
   t += "printshellcmds: true\n";

@@ -39,10 +39,11 @@ participants:
   EXPECT_NE(t.find("mem_mb=700,\n        runtime=6"), std::string::npos) << t;
   EXPECT_NE(t.find("--stage bake --jobs 1 --bake-jobs {BAKE_JOBS}"), std::string::npos);
   EXPECT_NE(t.find("BAKE_JOBS = 4"), std::string::npos);
-  // The bake and the summary take the bake's threads.
-  const std::size_t bake = t.find("rule bake:");
+  // The bake takes the bake's threads; the summary every core Snakemake has, as its --jobs.
+  const std::size_t bake = t.find("rule bake:"), summary = t.find("rule summary:");
   EXPECT_NE(t.find("threads: 4", bake), std::string::npos);
-  EXPECT_NE(t.find("--summary-only"), std::string::npos);
+  EXPECT_NE(t.find("threads: workflow.cores", summary), std::string::npos);
+  EXPECT_NE(t.find("--summary-only --jobs {threads}"), std::string::npos);
   const std::string profile = SlurmProfileText(o);
   EXPECT_NE(profile.find("slurm: true"), std::string::npos);
 }
