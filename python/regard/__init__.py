@@ -345,32 +345,40 @@ class StudyResult:
     status ok or failed, error, counts, caching), ``tables`` (results/tables/*.csv as DataFrames, by
     name: participants, objects, trials, subgroup_objects, similarity, ...), and ``run`` (run.json)."""
 
-    def __init__(self, summary: dict):
+    def __init__(self, summary: dict, with_summary: bool = True):
         self.out = _Path(summary["out"])
         self.study_hash: str = summary["study_hash"]
         self.failed: int = summary["failed"]
         self.summary_cached: bool = summary["summary_cached"]
         self.report: str = summary["report"]
         self.participants = pd.DataFrame(summary["participants"])
+        # A stage run makes no summary: none of a previous run's is read as if it were its own.
         self.tables: dict[str, pd.DataFrame] = {}
-        for path in sorted((self.out / "tables").glob("*.csv")):
+        for path in sorted((self.out / "tables").glob("*.csv")) if with_summary else []:
             self.tables[path.stem] = pd.read_csv(path, float_precision="round_trip")
         run = self.out / "run.json"
-        self.run: dict = _json.loads(run.read_text()) if run.exists() else {}
+        self.run: dict = _json.loads(run.read_text()) if with_summary and run.exists() else {}
 
     def __repr__(self) -> str:
         return f"<regard.StudyResult {self.out}: {len(self.participants)} participants, {self.failed} failed>"
 
 
 def run_study(path: PathLike, out: Optional[PathLike] = None, *, jobs: int = 0, strict: bool = False,
-              progress: Progress = None) -> StudyResult:
+              participants: Optional[Sequence[str]] = None, stage: Optional[str] = None, summary_only: bool = False,
+              bake_jobs: int = 0, progress: Progress = None) -> StudyResult:
     """`regard run` on a study file: every participant's events, points of regard and textures (cached
     by content), then subgroups, comparisons, tables and reports. out: the output folder (default:
     the study's); jobs: participants side by side (0: one per core); strict: stop at the first
     participant that fails. A failed participant is marked in participants (status, error), as
-    `regard run` marks it."""
-    summary = _regard._run_study(_os.fspath(path), _os.fspath(out) if out else "", jobs, strict, _progress(progress))
-    return StudyResult(summary)
+    `regard run` marks it.
+
+    The pieces a scheduler runs (docs/cluster.md): participants and stage ("events", "gaze" or
+    "bake") run only those participants' stages, up to the one named, locking only their folders,
+    with no summary; summary_only runs no stage and makes the summary from what they left;
+    bake_jobs fixes each bake's threads (the same count gives the same textures to the last bit)."""
+    summary = _regard._run_study(_os.fspath(path), _os.fspath(out) if out else "", jobs, strict,
+                                 list(participants or []), stage or "", summary_only, bake_jobs, _progress(progress))
+    return StudyResult(summary, with_summary=not (participants or stage))
 
 
 from ._pymovements import pymovements_frame, to_pymovements  # noqa: E402
