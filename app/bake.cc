@@ -200,9 +200,9 @@ Status Bake(BakeArgs& args) {
                  {"warnings", nlohmann::json::array()}};
   heatmap::BakeOptions& o = args.options;
   o.max_memory_bytes = static_cast<std::uint64_t>(args.max_memory_gb * 1e9);
-  o.model.kernel = args.kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
+  heatmap::ParseKernel(args.kernel, &o.model.kernel);  // CLI11 has checked the names
   heatmap::ParseVisibility(args.visibility, &o.visibility);
-  args.color.scale = ParseScale(args.scale);
+  heatmap::ParseScale(args.scale, &args.color.scale);
   if (std::string e = o.Check(); !e.empty()) return InvalidArgument("options: " + e);
   if (std::string e = args.color.Check(); !e.empty()) return InvalidArgument("--" + e);
   ProgressLine progress;

@@ -34,8 +34,6 @@ void AddResourceFolders(CLI::App* cmd, scene::LoadOptions* options);
 // What the scene loader and the target selection left out or repaired, one line each on stderr, so
 // that every command that reads a scene says the same of it as `regard scene`.
 void PrintSceneWarnings(const scene::Scene& scene, const scene::TargetSet& targets);
-// --scale's text (max, percentile, absolute; CLI11 checks the choice).
-heatmap::Scale ParseScale(const std::string& text);
 
 void AddInspect(CLI::App& app);
 void AddSamples(CLI::App& app);

@@ -93,9 +93,7 @@ void AddGaze(CLI::App& app) {
     const char* name = "gaze";
     gaze::PorOptions po;
     gaze::ParsePorMethod(args->method, &po.method);
-    po.eye = args->eye == "left"    ? gaze::RayEye::kLeft
-             : args->eye == "right" ? gaze::RayEye::kRight
-                                    : gaze::RayEye::kCyclopean;
+    gaze::ParseRayEye(args->eye, &po.eye);
     po.vergence.max_depth_m = args->max_depth_m;
     po.vergence.precision_deg = args->precision_deg;
     po.use_cone = args->cone_deg > 0;

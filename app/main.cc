@@ -71,11 +71,6 @@ void PrintSceneWarnings(const scene::Scene& scene, const scene::TargetSet& targe
     std::fprintf(stderr, "warning     %s: %s\n", scene.source_file.c_str(), w.c_str());
 }
 
-heatmap::Scale ParseScale(const std::string& text) {
-  return text == "percentile" ? heatmap::Scale::kPercentile
-         : text == "absolute" ? heatmap::Scale::kAbsolute
-                              : heatmap::Scale::kMax;
-}
 }  // namespace regard::app
 
 namespace {

@@ -92,7 +92,7 @@ void AddRender(CLI::App& app) {
   cmd->callback([args] {
     auto fail = [](const Status& s) { g_exit_code = Fail("render", s); };
     heatmap::RenderOptions& o = args->options;
-    o.color.scale = ParseScale(args->scale);
+    heatmap::ParseScale(args->scale, &o.color.scale);  // CLI11 has checked the name
     if (!heatmap::ParseSceneColors(args->scene_colors, &o.scene_colors))
       return fail(InvalidArgument("--scene-colors '" + args->scene_colors + "': expected grey or original"));
     if (std::string e = o.Check(); !e.empty()) return fail(InvalidArgument("options: " + e));

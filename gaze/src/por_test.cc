@@ -99,5 +99,17 @@ TEST(LocateEvents, MovingObjectsAreEvaluatedAtEachEventsTime) {
   EXPECT_EQ(events[1].por_status, PorStatus::kNoHit);
 }
 
+TEST(RayEye, NamesReadBackAndOthersAreRefused) {
+  for (RayEye e : {RayEye::kCyclopean, RayEye::kLeft, RayEye::kRight}) {
+    RayEye back = e == RayEye::kLeft ? RayEye::kRight : RayEye::kLeft;
+    EXPECT_TRUE(ParseRayEye(ToString(e), &back));
+    EXPECT_EQ(back, e);
+  }
+  RayEye eye = RayEye::kLeft;
+  EXPECT_FALSE(ParseRayEye("centre", &eye));
+  EXPECT_EQ(eye, RayEye::kLeft);
+  EXPECT_STREQ(ToString(RayEye::kCyclopean), "cyclopean");
+}
+
 }  // namespace
 }  // namespace regard::gaze

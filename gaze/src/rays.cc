@@ -3,6 +3,16 @@
 #include <cmath>
 
 namespace regard::gaze {
+
+const char* ToString(RayEye eye) {
+  return eye == RayEye::kLeft ? "left" : eye == RayEye::kRight ? "right" : "cyclopean";
+}
+
+bool ParseRayEye(const std::string& name, RayEye* out) {
+  for (RayEye e : {RayEye::kCyclopean, RayEye::kLeft, RayEye::kRight})
+    if (name == ToString(e)) return *out = e, true;
+  return false;
+}
 WorldRays RaysOf(const ViewingEvent& e) {
   WorldRays r;
   if (!e.world_from_head) return r;

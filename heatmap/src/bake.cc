@@ -173,6 +173,12 @@ Result<std::unique_ptr<Baker>> MakeBaker(Backend backend, const scene::Scene& sc
   return cpu();
 }
 
+bool ParseKernel(const std::string& name, Kernel* out) {
+  if (name != "gaussian" && name != "cone") return false;
+  *out = name == "cone" ? Kernel::kCone : Kernel::kGaussian3d;
+  return true;
+}
+
 bool ParseVisibility(const std::string& s, Visibility* out) {
   for (Visibility v : {Visibility::kExact, Visibility::kShadowMap, Visibility::kNone})
     if (s == ToString(v)) return *out = v, true;

@@ -14,6 +14,14 @@
 #include "srgb.h"
 
 namespace regard::heatmap {
+
+bool ParseScale(const std::string& name, Scale* out) {
+  if (name == "max") return *out = Scale::kMax, true;
+  if (name == "percentile") return *out = Scale::kPercentile, true;
+  if (name == "absolute") return *out = Scale::kAbsolute, true;
+  return false;
+}
+
 namespace detail {
 
 // The image module: next to the running program, or where the build put it.

@@ -172,5 +172,23 @@ TEST(HeatmapPng, ColourMapAndAlphaFollowTheScale) {
   EXPECT_NE(bad.Check().find("expected viridis"), std::string::npos);
 }
 
+TEST(Names, ScalesAndKernelsAreParsedByTheNamesTheStudyFileAndCommandsTake) {
+  Scale scale = Scale::kMax;
+  EXPECT_TRUE(ParseScale("percentile", &scale));
+  EXPECT_EQ(scale, Scale::kPercentile);
+  EXPECT_TRUE(ParseScale("absolute", &scale));
+  EXPECT_EQ(scale, Scale::kAbsolute);
+  EXPECT_TRUE(ParseScale("max", &scale));
+  EXPECT_EQ(scale, Scale::kMax);
+  EXPECT_FALSE(ParseScale("maximum", &scale));
+  EXPECT_EQ(scale, Scale::kMax);  // untouched
+  Kernel kernel = Kernel::kGaussian3d;
+  EXPECT_TRUE(ParseKernel("cone", &kernel));
+  EXPECT_EQ(kernel, Kernel::kCone);
+  EXPECT_TRUE(ParseKernel("gaussian", &kernel));
+  EXPECT_EQ(kernel, Kernel::kGaussian3d);
+  EXPECT_FALSE(ParseKernel("Gaussian", &kernel));
+}
+
 }  // namespace
 }  // namespace regard::heatmap

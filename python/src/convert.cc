@@ -11,8 +11,6 @@ namespace {
 // The Python exception type of each StatusCode (index: the code), filled by RegisterErrors.
 std::array<PyObject*, 7> g_errors{};
 
-std::mutex g_progress_mutex;
-
 }  // namespace
 
 void RegisterErrors(py::module_& m) {
@@ -61,7 +59,7 @@ void Progress::Add(const std::string& stage, double delta, double total) {
   if (!active()) return;
   double done = 0;
   {
-    std::lock_guard<std::mutex> lock(g_progress_mutex);
+    std::lock_guard<std::mutex> lock(mu_);
     done = count_ += delta;
   }
   (*this)(stage, done, total);
@@ -69,7 +67,7 @@ void Progress::Add(const std::string& stage, double delta, double total) {
 
 void Progress::operator()(const std::string& stage, double done, double total) {
   if (!active()) return;
-  std::lock_guard<std::mutex> lock(g_progress_mutex);
+  std::lock_guard<std::mutex> lock(mu_);
   py::gil_scoped_acquire gil;
   if (done < reported_) return;  // a count overtaken by a later one from another thread
   // At most 20 calls a second (each takes the GIL from the workers), and always the last.

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstddef>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -48,18 +49,16 @@ py::array View(const T* data, std::size_t n, std::size_t stride_bytes, py::handl
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
 }
+// A numpy array that takes over `v` (values computed here, not views): one-dimensional, or
+// row-major `rows` x (size / rows).
 template <class T>
-py::array View(const std::vector<T>& v, py::handle owner) {
-  return View(v.data(), v.size(), sizeof(T), owner);
-}
-
-// A new numpy array that owns a copy of `v` (for values computed here, not views).
-template <class T>
-py::array_t<T> Owned(std::vector<T>&& v) {
+py::array_t<T> Owned(std::vector<T>&& v, std::size_t rows = 0) {
   auto* heap = new std::vector<T>(std::move(v));
   py::capsule free_it(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
-  return py::array_t<T>({static_cast<py::ssize_t>(heap->size())}, {static_cast<py::ssize_t>(sizeof(T))},
-                        heap->data(), free_it);
+  const auto n = static_cast<py::ssize_t>(heap->size()), item = static_cast<py::ssize_t>(sizeof(T));
+  if (rows == 0) return py::array_t<T>({n}, {item}, heap->data(), free_it);
+  const auto r = static_cast<py::ssize_t>(rows), cols = n / r;
+  return py::array_t<T>({r, cols}, {cols * item, item}, heap->data(), free_it);
 }
 
 // A progress callback from Python (None: nothing is called), safe to call from C++ worker threads
@@ -79,6 +78,7 @@ class Progress {
 
  private:
   py::object callback_;
+  std::mutex mu_;  // the threads reporting to this callback, one at a time
   bool failed_ = false;
   double count_ = 0;     // Add's running count
   double reported_ = 0;  // the largest count reported

@@ -22,24 +22,25 @@ enum class Kind { kDouble, kInt, kText };
 // duration, which start_ns and duration_ns hold exactly).
 struct EventColumn {
   std::string name;
-  Kind kind;
-  std::function<double(const ViewingEvent&, Timestamp start)> number;
-  std::function<std::string(const ViewingEvent&)> text;
-  std::function<void(ViewingEvent&, double)> set_number;
-  std::function<Status(ViewingEvent&, const std::string&)> set_text;
+  Kind kind = Kind::kDouble;
+  std::function<double(const ViewingEvent&, Timestamp start)> number{};
+  std::function<std::string(const ViewingEvent&)> text{};
+  std::function<void(ViewingEvent&, double)> set_number{};
+  std::function<Status(ViewingEvent&, const std::string&)> set_text{};
+  std::function<std::int64_t&(ViewingEvent&)> slot{};  // kInt: the value, read and written as int64
+  bool required = false;                               // kText: a row may not leave it empty
 };
 
-double Int(std::int64_t v) { return static_cast<double>(v); }
-
-// The 45 columns, in events.tsv's order. Integers pass through double only for the table's sake:
-// they are read and written as int64 (IntOf, SetInt below).
+// The 45 columns, in events.tsv's order.
 const std::vector<EventColumn>& Table() {
   static const std::vector<EventColumn> table = [] {
     std::vector<EventColumn> t;
     auto num = [&](const std::string& name, std::function<double(const ViewingEvent&)> get,
                    std::function<void(ViewingEvent&, double)> set) {
-      t.push_back({name, Kind::kDouble, [get](const ViewingEvent& e, Timestamp) { return get(e); }, nullptr,
-                   std::move(set), nullptr});
+      t.push_back({.name = name,
+                   .kind = Kind::kDouble,
+                   .number = [get](const ViewingEvent& e, Timestamp) { return get(e); },
+                   .set_number = std::move(set)});
     };
     auto vec3 = [&](const std::string& prefix, std::function<Vec3d&(ViewingEvent&)> ref) {
       for (int k = 0; k < 3; ++k) {
@@ -50,20 +51,23 @@ const std::vector<EventColumn>& Table() {
       }
     };
     auto text = [&](const char* name, std::function<std::string(const ViewingEvent&)> get,
-                    std::function<Status(ViewingEvent&, const std::string&)> set) {
-      t.push_back({name, Kind::kText, nullptr, std::move(get), nullptr, std::move(set)});
+                    std::function<Status(ViewingEvent&, const std::string&)> set, bool required = false) {
+      t.push_back({.name = name,
+                   .kind = Kind::kText,
+                   .text = std::move(get),
+                   .set_text = std::move(set),
+                   .required = required});
     };
-    auto integer = [&](const char* name, std::function<std::int64_t&(ViewingEvent&)> ref) {
-      t.push_back({name, Kind::kInt,
-                   [ref](const ViewingEvent& e, Timestamp) { return Int(ref(const_cast<ViewingEvent&>(e))); },
-                   nullptr, nullptr, nullptr});
+    auto integer = [&](const char* name, std::function<std::int64_t&(ViewingEvent&)> slot) {
+      t.push_back({.name = name, .kind = Kind::kInt, .slot = std::move(slot)});
     };
-    t.push_back({"onset", Kind::kDouble,
-                 [](const ViewingEvent& e, Timestamp s) { return ToSeconds(e.start - s); }, nullptr, nullptr,
-                 nullptr});
-    t.push_back({"duration", Kind::kDouble,
-                 [](const ViewingEvent& e, Timestamp) { return ToSeconds(e.duration); }, nullptr, nullptr,
-                 nullptr});
+    // onset and duration are written only: start_ns and duration_ns hold them exactly.
+    t.push_back({.name = "onset", .kind = Kind::kDouble, .number = [](const ViewingEvent& e, Timestamp s) {
+                   return ToSeconds(e.start - s);
+                 }});
+    t.push_back({.name = "duration", .kind = Kind::kDouble, .number = [](const ViewingEvent& e, Timestamp) {
+                   return ToSeconds(e.duration);
+                 }});
     text(
         "trial_type", [](const ViewingEvent& e) { return std::string(ToString(e.type)); },
         [](ViewingEvent& e, const std::string& v) {
@@ -73,7 +77,8 @@ const std::vector<EventColumn>& Table() {
               return OkStatus();
             }
           return InvalidArgument("expected fixation, saccade, pso, pursuit or blink, got '" + v + "'");
-        });
+        },
+        /*required=*/true);
     integer("first_sample", [](ViewingEvent& e) -> std::int64_t& { return e.first_sample; });
     integer("last_sample", [](ViewingEvent& e) -> std::int64_t& { return e.last_sample; });
     integer("start_ns", [](ViewingEvent& e) -> std::int64_t& { return e.start; });
@@ -84,7 +89,8 @@ const std::vector<EventColumn>& Table() {
           if (v != "head" && v != "world") return InvalidArgument("expected head or world, got '" + v + "'");
           e.frame = v == "head" ? GazeFrame::kHead : GazeFrame::kWorld;
           return OkStatus();
-        });
+        },
+        /*required=*/true);
     vec3("direction_", [](ViewingEvent& e) -> Vec3d& { return e.direction; });
     num(
         "dispersion_deg", [](const ViewingEvent& e) { return e.dispersion_deg; },
@@ -166,13 +172,6 @@ const std::vector<EventColumn>& Table() {
   return table;
 }
 
-std::int64_t& IntSlot(ViewingEvent& e, const std::string& name) {
-  if (name == "first_sample") return e.first_sample;
-  if (name == "last_sample") return e.last_sample;
-  if (name == "start_ns") return e.start;
-  return e.duration;
-}
-
 // A text cell from Python: None, NaN (pandas' missing value) and "" are all "no value".
 bool TextOf(py::handle cell, std::string* out) {
   if (cell.is_none()) return false;
@@ -195,8 +194,7 @@ py::dict EventsToColumns(const std::vector<ViewingEvent>& events, Timestamp reco
       out[py::str(c.name)] = cells;
     } else if (c.kind == Kind::kInt) {
       std::vector<std::int64_t> v(events.size());
-      for (std::size_t i = 0; i < events.size(); ++i)
-        v[i] = IntSlot(const_cast<ViewingEvent&>(events[i]), c.name);
+      for (std::size_t i = 0; i < events.size(); ++i) v[i] = c.slot(const_cast<ViewingEvent&>(events[i]));
       out[py::str(c.name)] = Owned(std::move(v));
     } else {
       std::vector<double> v(events.size());
@@ -226,8 +224,7 @@ std::vector<ViewingEvent> ColumnsToEvents(const py::dict& columns, const std::st
       std::string s;
       for (std::size_t i = 0; i < n; ++i) {
         if (!TextOf(seq[i], &s)) s.clear();
-        if (s.empty() && c.name != "object" && c.name != "trial" && c.name != "condition" &&
-            c.name != "por_status")
+        if (s.empty() && c.required)
           Throw(InvalidArgument(what + ": row " + std::to_string(i) + ": column '" + c.name + "' is empty"));
         if (s.empty()) continue;
         if (Status st = c.set_text(events[i], s); !st.ok())
@@ -238,7 +235,7 @@ std::vector<ViewingEvent> ColumnsToEvents(const py::dict& columns, const std::st
       auto a = py::array_t<std::int64_t, py::array::forcecast>::ensure(cells);
       if (!a) Throw(InvalidArgument(what + ": column '" + c.name + "': expected integers"));
       auto v = a.unchecked<1>();
-      for (std::size_t i = 0; i < n; ++i) IntSlot(events[i], c.name) = v(static_cast<py::ssize_t>(i));
+      for (std::size_t i = 0; i < n; ++i) c.slot(events[i]) = v(static_cast<py::ssize_t>(i));
     } else {
       auto a = py::array_t<double, py::array::forcecast>::ensure(cells);
       if (!a) Throw(InvalidArgument(what + ": column '" + c.name + "': expected numbers"));

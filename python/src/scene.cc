@@ -112,14 +112,9 @@ using BakedPtr = std::shared_ptr<Baked>;
 py::dict Textures(const heatmap::AttentionSet& set) {
   py::dict out;
   for (std::size_t i = 0; i < set.textures.size(); ++i) {
-    const int r = set.textures[i].resolution();
-    auto* values = new std::vector<float>(set.textures[i].ToFloat());
-    py::capsule free_it(values, [](void* p) { delete static_cast<std::vector<float>*>(p); });
     // Row-major, row 0 at v = 0 (as ReadAttentionExr gives it): values[y * r + x].
-    out[py::str(set.names[i])] = py::array_t<float>(
-        {static_cast<py::ssize_t>(r), static_cast<py::ssize_t>(r)},
-        {static_cast<py::ssize_t>(r * sizeof(float)), static_cast<py::ssize_t>(sizeof(float))},
-        values->data(), free_it);
+    const auto r = static_cast<std::size_t>(set.textures[i].resolution());
+    out[py::str(set.names[i])] = Owned(set.textures[i].ToFloat(), r);
   }
   return out;
 }
@@ -128,15 +123,8 @@ heatmap::ColorOptions Colors(const std::string& colormap, const std::string& sca
                              double absolute_s, int dilate_texels) {
   heatmap::ColorOptions c;
   c.colormap = colormap;
-  if (scale == "max") {
-    c.scale = heatmap::Scale::kMax;
-  } else if (scale == "percentile") {
-    c.scale = heatmap::Scale::kPercentile;
-  } else if (scale == "absolute") {
-    c.scale = heatmap::Scale::kAbsolute;
-  } else {
+  if (!heatmap::ParseScale(scale, &c.scale))
     Throw(InvalidArgument("scale: expected 'max', 'percentile' or 'absolute', got '" + scale + "'"));
-  }
   c.percentile = percentile;
   c.absolute_s = absolute_s;
   c.dilate_texels = dilate_texels;
@@ -211,11 +199,8 @@ void BindScene(py::module_& m) {
         gaze::PorOptions po;
         if (!gaze::ParsePorMethod(method, &po.method))
           Throw(InvalidArgument("method: expected 'raycast', 'vergence' or 'hybrid', got '" + method + "'"));
-        if (eye != "cyclopean" && eye != "left" && eye != "right")
+        if (!gaze::ParseRayEye(eye, &po.eye))
           Throw(InvalidArgument("eye: expected 'cyclopean', 'left' or 'right', got '" + eye + "'"));
-        po.eye = eye == "left"    ? gaze::RayEye::kLeft
-                 : eye == "right" ? gaze::RayEye::kRight
-                                  : gaze::RayEye::kCyclopean;
         po.vergence.max_depth_m = max_depth_m;
         po.vergence.precision_deg = precision_deg;
         po.use_cone = cone_deg > 0;
@@ -312,9 +297,8 @@ void BindScene(py::module_& m) {
         o.resolution = resolution;
         o.near_m = near_m;
         o.max_resolution = max_resolution;
-        if (kernel != "gaussian" && kernel != "cone")
+        if (!heatmap::ParseKernel(kernel, &o.model.kernel))
           Throw(InvalidArgument("kernel: expected 'gaussian' or 'cone', got '" + kernel + "'"));
-        o.model.kernel = kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
         o.model.theta_deg = theta_deg;
         o.model.cutoff_sigmas = cutoff_sigmas;
         if (!heatmap::ParseVisibility(visibility, &o.visibility))
@@ -387,12 +371,8 @@ void BindScene(py::module_& m) {
       "read_exr",
       [](const std::filesystem::path& path) {
         heatmap::ExrAttention e = Take(heatmap::ReadAttentionExr(path.string()));
-        auto* values = new std::vector<float>(std::move(e.values));
-        py::capsule free_it(values, [](void* p) { delete static_cast<std::vector<float>*>(p); });
-        const auto r = static_cast<py::ssize_t>(e.resolution);
-        py::array_t<float> a({r, r}, {static_cast<py::ssize_t>(r * 4), py::ssize_t{4}}, values->data(),
-                             free_it);
-        return py::make_tuple(a, e.metadata);
+        const auto r = static_cast<std::size_t>(e.resolution);
+        return py::make_tuple(Owned(std::move(e.values), r), e.metadata);
       },
       py::arg("path"),
       "An Attention Texture's EXR (as regard bake writes it): (values, metadata), values[v, u] in seconds "

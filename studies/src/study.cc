@@ -282,15 +282,10 @@ void MakeDetector(const YAML::Node& at, const std::string& key, Checker& c, Pipe
 void ReadGaze(const YAML::Node& g, const std::string& key, Checker& c, gaze::PorOptions* o) {
   if (!c.Map(g, key, {"method", "eye", "cone_deg", "max_depth_m", "precision_deg"})) return;
   std::string method = gaze::ToString(o->method);
-  std::string eye = o->eye == gaze::RayEye::kLeft    ? "left"
-                    : o->eye == gaze::RayEye::kRight ? "right"
-                                                     : "cyclopean";
+  std::string eye = gaze::ToString(o->eye);
   if (c.Choice(g, key, "method", {"raycast", "vergence", "hybrid"}, &method))
     gaze::ParsePorMethod(method, &o->method);
-  if (c.Choice(g, key, "eye", {"cyclopean", "left", "right"}, &eye))
-    o->eye = eye == "left"    ? gaze::RayEye::kLeft
-             : eye == "right" ? gaze::RayEye::kRight
-                              : gaze::RayEye::kCyclopean;
+  if (c.Choice(g, key, "eye", {"cyclopean", "left", "right"}, &eye)) gaze::ParseRayEye(eye, &o->eye);
   double cone = o->use_cone ? o->cone.tolerance_deg : 0;
   c.Number(g, key, "cone_deg", &cone);
   o->use_cone = cone > 0, o->cone.tolerance_deg = cone > 0 ? cone : o->cone.tolerance_deg;
@@ -340,7 +335,7 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
       a && c.Map(a, "pipeline.attention", {"kernel", "theta_deg", "cutoff_sigmas", "along_depth"})) {
     std::string kernel = "gaussian";
     if (c.Choice(a, "pipeline.attention", "kernel", {"gaussian", "cone"}, &kernel))
-      b.model.kernel = kernel == "cone" ? heatmap::Kernel::kCone : heatmap::Kernel::kGaussian3d;
+      heatmap::ParseKernel(kernel, &b.model.kernel);
     c.Number(a, "pipeline.attention", "theta_deg", &b.model.theta_deg);
     c.Number(a, "pipeline.attention", "cutoff_sigmas", &b.model.cutoff_sigmas);
     c.Bool(a, "pipeline.attention", "along_depth", &b.model.along_depth);
@@ -379,9 +374,7 @@ void ReadPipeline(const YAML::Node& root, Checker& c, Pipeline* p) {
     c.Text(k, "pipeline.colors", "colormap", &col.colormap);
     std::string scale = "max";
     if (c.Choice(k, "pipeline.colors", "scale", {"max", "percentile", "absolute"}, &scale))
-      col.scale = scale == "percentile" ? heatmap::Scale::kPercentile
-                  : scale == "absolute" ? heatmap::Scale::kAbsolute
-                                        : heatmap::Scale::kMax;
+      heatmap::ParseScale(scale, &col.scale);
     c.Number(k, "pipeline.colors", "percentile", &col.percentile);
     c.Number(k, "pipeline.colors", "absolute_s", &col.absolute_s);
     if (std::string e = col.Check(); !e.empty()) c.Error(k, "pipeline.colors", e);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "regard/core/viewing_event.h"
 #include "regard/scene/raycast.h"
@@ -12,6 +13,9 @@ namespace regard::gaze {
 
 // Which ray lands on the scene: the cyclopean one, or the dominant eye's.
 enum class RayEye : std::uint8_t { kCyclopean, kLeft, kRight };
+// "cyclopean", "left", "right"; and the eye of a name (false for a name that is none).
+const char* ToString(RayEye eye);
+bool ParseRayEye(const std::string& name, RayEye* out);
 
 struct WorldRays {
   std::optional<scene::Ray> left, right, cyclopean;  // world frame, unit directions

@@ -15,6 +15,8 @@
 namespace regard::heatmap {
 
 enum class Kernel : std::uint8_t { kGaussian3d, kCone };
+// "gaussian" (the 3D Gaussian, the paper's) or "cone"; false for a name that is neither.
+bool ParseKernel(const std::string& name, Kernel* out);
 
 struct AttentionModel {
   Kernel kernel = Kernel::kGaussian3d;

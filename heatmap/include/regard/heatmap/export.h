@@ -42,6 +42,8 @@ enum class Scale : std::uint8_t {
   kPercentile,  // the given percentile of the attended texels, over all textures
   kAbsolute,    // a fixed value in seconds, the same across subgroups that are to be compared
 };
+// "max", "percentile" or "absolute"; false for a name that is none of them.
+bool ParseScale(const std::string& name, Scale* out);
 
 struct ColorOptions {
   // viridis (default), inferno, magma, plasma, turbo; "rainbow" only on request (Duchowski et al.
