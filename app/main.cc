@@ -81,8 +81,8 @@ namespace {
 // malloc with the tunable glibc.malloc.hugetlb=1, which it reads only at process start, so regard
 // re-executes itself once with it set — unless GLIBC_TUNABLES is already set or REGARD_HUGEPAGES=0.
 // If the re-execution fails, regard simply goes on without it. Only the subcommands that read whole
-// recordings do this: a start costs ~0.4 s of shared-library loading (OpenImageIO's dependencies),
-// and the others would pay it twice for nothing.
+// recordings do this: the others would pay for the start (~15 ms; the heavy libraries are modules
+// loaded on first use, regard/core/module.h) twice for nothing.
 void ReexecWithHugePages(int argc, char** argv) {
   static const char* const kHeavy[] = {"inspect", "samples", "events", "agreement", "gaze", "calibrate"};
   if (argc < 2 || std::none_of(std::begin(kHeavy), std::end(kHeavy),

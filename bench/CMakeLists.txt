@@ -18,7 +18,7 @@ target_link_libraries(heatmap_bench PRIVATE regard_heatmap regard_scene benchmar
 regard_apply_flags(heatmap_bench)
 
 add_executable(tracking_bench tracking_bench.cc)
-target_link_libraries(tracking_bench PRIVATE regard_tracking regard_opencv_tracking benchmark::benchmark)
+target_link_libraries(tracking_bench PRIVATE regard_tracking regard_opencv_tracking regard_opencv_videoio benchmark::benchmark)
 regard_apply_flags(tracking_bench)
 
 # Many detector settings against per-sample labels, each file read once (bench/andersson2017/evaluate.py).

@@ -30,15 +30,19 @@ find_library(REGARD_OPENCV_IMGPROC opencv_imgproc REQUIRED)
 add_library(regard_opencv INTERFACE IMPORTED)
 set_target_properties(regard_opencv PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${REGARD_OPENCV_INCLUDE}"
   INTERFACE_LINK_LIBRARIES "${REGARD_OPENCV_IMGPROC};${REGARD_OPENCV_CORE}")
-# The scene camera's video, markers and poses (tracking/): videoio (libopencv-videoio-dev, its FFmpeg
-# backend), aruco (libopencv-contrib-dev, AprilTag families included) and calib3d (solvePnP,
-# libopencv-calib3d-dev).
+# The scene camera's video, markers and poses (tracking/): aruco (libopencv-contrib-dev, AprilTag
+# families included) and calib3d (solvePnP, libopencv-calib3d-dev); videoio (libopencv-videoio-dev,
+# its FFmpeg backend) separately: only the video module (tracking/src/video_io.h) and the tests that
+# write videos link it, since its ~230 shared libraries would add ~0.2 s to every start of regard.
 find_library(REGARD_OPENCV_VIDEOIO opencv_videoio REQUIRED)
 find_library(REGARD_OPENCV_ARUCO opencv_aruco REQUIRED)
 find_library(REGARD_OPENCV_CALIB3D opencv_calib3d REQUIRED)
 add_library(regard_opencv_tracking INTERFACE IMPORTED)
 set_target_properties(regard_opencv_tracking PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${REGARD_OPENCV_INCLUDE}"
-  INTERFACE_LINK_LIBRARIES "${REGARD_OPENCV_VIDEOIO};${REGARD_OPENCV_ARUCO};${REGARD_OPENCV_CALIB3D};${REGARD_OPENCV_IMGPROC};${REGARD_OPENCV_CORE}")
+  INTERFACE_LINK_LIBRARIES "${REGARD_OPENCV_ARUCO};${REGARD_OPENCV_CALIB3D};${REGARD_OPENCV_IMGPROC};${REGARD_OPENCV_CORE}")
+add_library(regard_opencv_videoio INTERFACE IMPORTED)
+set_target_properties(regard_opencv_videoio PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${REGARD_OPENCV_INCLUDE}"
+  INTERFACE_LINK_LIBRARIES "${REGARD_OPENCV_VIDEOIO};${REGARD_OPENCV_IMGPROC};${REGARD_OPENCV_CORE}")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # libxxhash-dev -> content hashes
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # libstb-dev -> PkgConfig::STB (stb_image_write)

@@ -28,7 +28,7 @@ if(NOT DEFINED REGARD_PYTHON_INSTALL_DIR)
   set(REGARD_PYTHON_INSTALL_DIR lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
 endif()
 install(TARGETS regard_python LIBRARY DESTINATION ${REGARD_PYTHON_INSTALL_DIR}/regard)
-install(TARGETS regard_image_io LIBRARY DESTINATION ${REGARD_PYTHON_INSTALL_DIR}/regard)
+install(TARGETS regard_image_io regard_video_io LIBRARY DESTINATION ${REGARD_PYTHON_INSTALL_DIR}/regard)
 install(FILES ${_copied} DESTINATION ${REGARD_PYTHON_INSTALL_DIR}/regard)
 
 # pytest, one ctest per file (label python), against the command line built beside it.

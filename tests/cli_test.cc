@@ -93,6 +93,22 @@ TEST(Cli, VersionAndHelp) {
       << value.out;
 }
 
+// The command's start loads only the libraries every command needs: OpenImageIO and OpenCV's
+// videoio (with FFmpeg, ~230 libraries between them, ~0.2 s of every start) are in modules loaded
+// by the commands that write images or read videos (regard/core/module.h).
+TEST(Cli, AStartLoadsNoneOfTheHeavyLibraries) {
+  const std::string cmd = "LD_TRACE_LOADED_OBJECTS=1 " + std::string(REGARD_CLI) + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string libraries;
+  std::array<char, 4096> buf;
+  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), p)) > 0;) libraries.append(buf.data(), n);
+  ASSERT_EQ(pclose(p), 0) << libraries;
+  EXPECT_NE(libraries.find("libopencv_core"), std::string::npos) << libraries;  // the list is the real one
+  for (const char* heavy : {"libopencv_videoio", "libavcodec", "libgstreamer", "libOpenImageIO", "libgdal"})
+    EXPECT_EQ(libraries.find(heavy), std::string::npos) << heavy << " loads with every start:\n" << libraries;
+}
+
 TEST(Cli, SimulateThenInspectJsonFindsThePlantedFigures) {
   auto dir = regard::testing::TempDir();
   const std::string file = (dir / "gazedata.gz").string();

@@ -1,7 +1,5 @@
 #include "regard/heatmap/export.h"
 
-#include <dlfcn.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -10,6 +8,7 @@
 
 #include "image_io_module.h"
 #include "regard/core/files.h"
+#include "regard/core/module.h"
 #include "regard/heatmap/seams.h"
 #include "srgb.h"
 
@@ -24,38 +23,15 @@ bool ParseScale(const std::string& name, Scale* out) {
 
 namespace detail {
 
-// The image module: next to the running program, or where the build put it.
+// The image module: where REGARD_IMAGE_IO says, next to the running program, or where the build put it.
 Result<ImageIo*> ImageIoModule() {
-  static detail::ImageIo* io = nullptr;
-  static std::string error;
-  if (io) return io;
-  if (!error.empty()) return Internal(error);
-  std::vector<std::string> candidates;
-  if (const char* env = std::getenv("REGARD_IMAGE_IO")) candidates.push_back(env);
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back((exe.parent_path() / "libregard_image_io.so").string());
-  candidates.push_back(REGARD_IMAGE_IO_PATH);
-  std::string tried;
-  for (const std::string& c : candidates) {
-    if (!std::filesystem::exists(c, ec)) {
-      tried += (tried.empty() ? "" : ", ") + c;
-      continue;
-    }
-    void* handle = dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!handle) {
-      error = "image exports: cannot load " + c + ": " + dlerror();
-      return Internal(error);
-    }
-    auto entry = reinterpret_cast<detail::ImageIo* (*)()>(dlsym(handle, "regard_image_io"));
-    if (!entry) {
-      error = "image exports: " + c + " has no regard_image_io()";
-      return Internal(error);
-    }
-    return io = entry();
-  }
-  error = "image exports: libregard_image_io.so not found (looked for " + tried + "; set REGARD_IMAGE_IO)";
-  return Internal(error);
+  REGARD_ASSIGN_OR_RETURN(void* entry, LoadModuleEntry({.file = "libregard_image_io.so",
+                                                        .env = "REGARD_IMAGE_IO",
+                                                        .build_path = REGARD_IMAGE_IO_PATH,
+                                                        .entry = "regard_image_io",
+                                                        .what = "image exports"}));
+  static ImageIo* const io = reinterpret_cast<ImageIo* (*)()>(entry)();
+  return io;
 }
 
 }  // namespace detail

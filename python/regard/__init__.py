@@ -32,11 +32,12 @@ from ._regard import (CLASS_NAMES, STATUS_NAMES, Error, InternalError, InvalidAr
 
 __version__ = _regard.__version__
 
-# The image exports' module (OpenImageIO) beside this package when installed; the build tree's
-# module knows its own path.
+# The image exports' module (OpenImageIO) and the video module (FFmpeg) beside this package when
+# installed; the build tree's modules know their own paths.
 _here = _Path(__file__).resolve().parent
-if (_here / "libregard_image_io.so").exists():
-    _os.environ.setdefault("REGARD_IMAGE_IO", str(_here / "libregard_image_io.so"))
+for _module, _env in (("libregard_image_io.so", "REGARD_IMAGE_IO"), ("libregard_video_io.so", "REGARD_VIDEO_IO")):
+    if (_here / _module).exists():
+        _os.environ.setdefault(_env, str(_here / _module))
 
 __all__ = [
     "Bake", "CLASS_NAMES", "Error", "InternalError", "InvalidArgumentError", "IoError", "NotFoundError",

@@ -28,8 +28,9 @@ def test_cmake_install_gives_an_importable_package(tmp_path):
     subprocess.run([cmake, "--install", build, "--prefix", prefix], check=True, capture_output=True)
     site = prefix / f"lib/python{sys.version_info.major}.{sys.version_info.minor}/dist-packages"
     names = sorted(p.name for p in (site / "regard").iterdir())
-    assert "libregard_image_io.so" in names and "_regard.pyi" in names and "py.typed" in names
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "REGARD_IMAGE_IO")}
+    for name in ("libregard_image_io.so", "libregard_video_io.so", "_regard.pyi", "py.typed"):
+        assert name in names
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "REGARD_IMAGE_IO", "REGARD_VIDEO_IO")}
     env["PYTHONPATH"] = str(site)
     done = subprocess.run([sys.executable, "-c", CHECK, str(site), str(SOURCE / "examples/room.gltf")], env=env,
                           capture_output=True, text=True, cwd=tmp_path)

@@ -2,11 +2,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "opencv_types.h"
 #include "regard/tracking/track.h"
-#include "video_codec.h"
+#include "video_io.h"
 
 namespace regard::tracking {
 
@@ -51,11 +50,10 @@ void DrawFrame(const TrackedFrame& t, const MarkerMap& map, const std::string& f
 Status WriteOverlayVideo(const SceneVideo& video, const std::vector<TrackedFrame>& frames,
                          const MarkerMap& map, const std::string& family, const CameraIntrinsics& camera,
                          const std::string& path) {
-  REGARD_ASSIGN_OR_RETURN(const int fourcc, internal::FourccFor(path));
   REGARD_ASSIGN_OR_RETURN(SceneVideoReader reader, SceneVideoReader::Open(video));
   const double fps = reader.frames_per_second() > 0 ? reader.frames_per_second() : 30;
-  cv::VideoWriter out(path, cv::CAP_FFMPEG, fourcc, fps, cv::Size(reader.width(), reader.height()), true);
-  if (!out.isOpened()) return IoError(path + ": FFmpeg cannot write this video");
+  REGARD_ASSIGN_OR_RETURN(std::unique_ptr<internal::VideoSink> out,
+                          internal::CreateVideo(path, fps, reader.width(), reader.height(), true));
   VideoFrame f;
   std::size_t i = 0;
   cv::Mat bgr;
@@ -67,9 +65,9 @@ Status WriteOverlayVideo(const SceneVideo& video, const std::vector<TrackedFrame
     cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
     while (i < frames.size() && frames[i].index < f.index) ++i;
     if (i < frames.size() && frames[i].index == f.index) DrawFrame(frames[i], map, family, camera, &bgr);
-    out.write(bgr);
+    out->Write(bgr);
   }
-  out.release();
+  out->Close();
   return OkStatus();
 }
 

@@ -2,10 +2,9 @@
 
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "regard/tracking/markers.h"
-#include "video_codec.h"
+#include "video_io.h"
 
 namespace regard::tracking {
 
@@ -59,15 +58,13 @@ std::vector<std::uint8_t> RenderMarkers(const MarkerMap& map, const CameraIntrin
 
 Status WriteMarkerVideo(const std::string& path, const MarkerMap& map, const CameraIntrinsics& camera,
                         const std::vector<Rigid3d>& world_from_camera, double fps) {
-  REGARD_ASSIGN_OR_RETURN(const int fourcc, internal::FourccFor(path));
-  if (!(fps > 0)) return InvalidArgument(path + ": frames per second must be > 0");
-  cv::VideoWriter out(path, cv::CAP_FFMPEG, fourcc, fps, cv::Size(camera.width, camera.height), false);
-  if (!out.isOpened()) return IoError(path + ": FFmpeg cannot write this video");
+  REGARD_ASSIGN_OR_RETURN(std::unique_ptr<internal::VideoSink> out,
+                          internal::CreateVideo(path, fps, camera.width, camera.height, false));
   for (const Rigid3d& pose : world_from_camera) {
     std::vector<std::uint8_t> frame = RenderMarkers(map, camera, pose);
-    out.write(cv::Mat(camera.height, camera.width, CV_8UC1, frame.data()));
+    out->Write(cv::Mat(camera.height, camera.width, CV_8UC1, frame.data()));
   }
-  out.release();
+  out->Close();
   return OkStatus();
 }
 

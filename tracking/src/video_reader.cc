@@ -1,16 +1,16 @@
-// SceneVideoReader: OpenCV's videoio (its FFmpeg backend), one frame at a time.
+// SceneVideoReader: the video module (OpenCV's videoio, its FFmpeg backend), one frame at a time.
 #include <cmath>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "regard/core/files.h"
 #include "regard/tracking/scene_video.h"
+#include "video_io.h"
 
 namespace regard::tracking {
 
 struct SceneVideoReader::State {
   SceneVideo video;
-  cv::VideoCapture capture;
+  std::unique_ptr<internal::VideoSource> capture;
   cv::Mat decoded, gray;
   std::size_t next = 0;
   int width = 0, height = 0;
@@ -25,14 +25,15 @@ SceneVideoReader::~SceneVideoReader() = default;
 
 Result<SceneVideoReader> SceneVideoReader::Open(const SceneVideo& video) {
   REGARD_RETURN_IF_ERROR(CheckRegularFile(video.video));
+  REGARD_ASSIGN_OR_RETURN(internal::VideoIo * io, internal::VideoIoModule());
   auto s = std::make_unique<State>();
   s->video = video;
-  if (!s->capture.open(video.video.string(), cv::CAP_FFMPEG))
-    return ParseError(video.video.string() + ": not a video that FFmpeg can decode");
-  s->width = static_cast<int>(s->capture.get(cv::CAP_PROP_FRAME_WIDTH));
-  s->height = static_cast<int>(s->capture.get(cv::CAP_PROP_FRAME_HEIGHT));
-  s->fps = s->capture.get(cv::CAP_PROP_FPS);
-  const double n = s->capture.get(cv::CAP_PROP_FRAME_COUNT);
+  s->capture = io->OpenRead(video.video.string());
+  if (!s->capture) return ParseError(video.video.string() + ": not a video that FFmpeg can decode");
+  s->width = s->capture->width();
+  s->height = s->capture->height();
+  s->fps = s->capture->frames_per_second();
+  const double n = s->capture->frame_count();
   s->container_frames = std::isfinite(n) && n > 0 ? static_cast<std::size_t>(n) : 0;
   if (s->width <= 0 || s->height <= 0)
     return ParseError(video.video.string() + ": the video has no picture size");
@@ -41,7 +42,7 @@ Result<SceneVideoReader> SceneVideoReader::Open(const SceneVideo& video) {
 
 Result<bool> SceneVideoReader::Next(VideoFrame* frame) {
   State& s = *state_;
-  if (!s.capture.read(s.decoded) || s.decoded.empty()) return false;
+  if (!s.capture->Read(&s.decoded) || s.decoded.empty()) return false;
   const std::size_t index = s.next++;
   Timestamp time = 0;
   if (!s.video.frame_times.empty()) {
@@ -50,7 +51,7 @@ Result<bool> SceneVideoReader::Next(VideoFrame* frame) {
                         std::to_string(s.video.frame_times.size()) + " times of " + s.video.times_file);
     time = s.video.frame_times[index];
   } else {
-    time = s.video.clock.ClockOf(FromMilliseconds(s.capture.get(cv::CAP_PROP_POS_MSEC)));
+    time = s.video.clock.ClockOf(FromMilliseconds(s.capture->position_ms()));
   }
   if (s.decoded.cols != s.width || s.decoded.rows != s.height)
     return ParseError(s.video.video.string() + ": frame " + std::to_string(index) + " is " +
