@@ -40,7 +40,8 @@ nlohmann::json RunJson(const studies::Study& study, const studies::RunSummary& s
                    {{"markers", p.markers_cached},
                     {"events", p.events_cached},
                     {"gaze", p.gaze_cached},
-                    {"bake", p.bake_cached}}}});
+                    {"bake", p.bake_cached},
+                    {"report", p.report_cached}}}});
   nlohmann::json subgroups = nlohmann::json::array();
   for (const studies::Subgroup& g : study.subgroups) subgroups.push_back(g.name);
   return {{"study", study.name},
@@ -82,11 +83,11 @@ void AddRun(CLI::App& app) {
                   "participant's own folder is locked and written; docs/cluster.md)")
       ->type_name("ID");
   cmd->add_option("--stage", args->options.stage,
-                  "the participants' stages up to this one: events, gaze or bake (earlier ones reused "
-                  "where unchanged); no summary")
-      ->check(CLI::IsMember({"events", "gaze", "bake"}));
+                  "the participants' stages up to this one: events, gaze, bake or report (earlier ones "
+                  "reused where unchanged); no summary")
+      ->check(CLI::IsMember({"events", "gaze", "bake", "report"}));
   cmd->add_flag("--summary-only", args->options.summary_only,
-                "no participant's stage runs: subgroups, comparisons, tables, reports and the viewer "
+                "no participant's stage runs: subgroups, comparisons, tables, the index and the viewer "
                 "from what the stage runs left (a participant they failed is failed here too)");
   cmd->add_flag(
       "--json", args->json,

@@ -1,5 +1,5 @@
 regard_add_library(NAME studies
-  SOURCES src/cache.cc src/filter.cc src/study.cc src/trials.cc src/stats.cc src/simulate.cc src/run.cc src/summary.cc src/summary_tables.cc src/summary_pages.cc src/report.cc src/viewer.cc src/workflow.cc
+  SOURCES src/cache.cc src/filter.cc src/study.cc src/trials.cc src/stats.cc src/simulate.cc src/run.cc src/summary.cc src/summary_tables.cc src/summary_pages.cc src/participant_report.cc src/renders.cc src/report.cc src/viewer.cc src/workflow.cc
   PUBLIC_DEPS regard_core regard_ingest regard_fixations regard_scene regard_gaze regard_heatmap regard_tracking
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 

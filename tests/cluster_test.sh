@@ -52,7 +52,7 @@ head -c 300 study/novice-02/gazedata.gz > broken/novice-02/gazedata.gz
 "$regard" run "$PWD/broken/study.yaml" --out "$PWD/broken-whole" >/dev/null 2>&1 && fail "regard run did not fail"
 "$regard" workflow "$PWD/broken/study.yaml" --out wf3 --results "$PWD/broken-snake" --no-measure >/dev/null
 snakemake -s wf3/Snakefile --cores 2 -q >broken.log 2>&1 || { cat broken.log; fail "snakemake failed"; }
-grep -q '"status": "failed"' broken-snake/participants/novice-02/bake.outcome.json || fail "no failure recorded"
+grep -q '"status": "failed"' broken-snake/participants/novice-02/report.outcome.json || fail "no failure recorded"
 cmp broken-whole/tables/participants.csv broken-snake/tables/participants.csv ||
   fail "the failed participant is not marked as regard run marks it"
 diff <(hashes broken-whole) <(hashes broken-snake) || fail "the outputs with a failed participant differ"
@@ -63,7 +63,7 @@ sed -i 's/fixations: {preset: tobii-glasses}/fixations: {method: dwell}/' large/
 grep -q 'method: dwell' large/study.yaml || fail "the large study is not in dwell mode"
 "$regard" workflow "$PWD/large/study.yaml" --out wf4 --results "$PWD/large-results" --no-measure >/dev/null
 snakemake -s wf4/Snakefile -n --quiet >plan.log 2>&1 || { cat plan.log; fail "the plan failed"; }
-for rule in events gaze bake; do
+for rule in events gaze bake report; do
   grep -qE "^$rule +200( |$)" plan.log || { cat plan.log; fail "the plan has not 200 $rule jobs"; }
 done
 grep -qE "^summary +1( |$)" plan.log || fail "the plan has no summary job"

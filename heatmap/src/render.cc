@@ -91,10 +91,12 @@ void SampleTarget(const scene::Scene& scene, const scene::Target& target, const 
   }
 }
 
-// A camera looking against the weighted mean normal of the samples at the box of those with at
-// least `share` of the largest weight (grown by 1 cm and 6 % of its largest side all round), far
-// enough back that the whole box is in view.
-bool Frame(const std::vector<Sample>& samples, double share, double aspect, bool raise, Camera* c) {
+// A camera looking against the weighted mean normal of the samples (or, `from_z`, from +Z: where
+// the weights are no attention, the mean normal of a closed object's texels says nothing) at the box
+// of those with at least `share` of the largest weight (grown by 1 cm and 6 % of its largest side
+// all round), far enough back that the whole box is in view.
+bool Frame(const std::vector<Sample>& samples, double share, double aspect, bool raise, bool from_z,
+           Camera* c) {
   double top = 0;
   for (const Sample& s : samples) top = std::max(top, s.weight);
   if (!(top > 0)) return false;
@@ -105,7 +107,7 @@ bool Frame(const std::vector<Sample>& samples, double share, double aspect, bool
     lo = glm::min(lo, s.at), hi = glm::max(hi, s.at);
   }
   const Vec3d up = glm::normalize(c->up);
-  Vec3d d = glm::length(n) > 1e-9 * top ? glm::normalize(n) : Vec3d(0, 0, 1);
+  Vec3d d = !from_z && glm::length(n) > 1e-9 * top ? glm::normalize(n) : Vec3d(0, 0, 1);
   const double sin15 = std::sin(glm::radians(15.0)), cos15 = std::cos(glm::radians(15.0));
   if (raise && std::abs(glm::dot(d, up)) < sin15)
     d = cos15 * glm::normalize(d - glm::dot(d, up) * up) + sin15 * up;
@@ -153,13 +155,13 @@ std::vector<Camera> AutoCameras(const scene::Scene& scene, const scene::TargetSe
   std::vector<Camera> cameras;
   Camera whole;
   whole.name = "scene";
-  if (Frame(all, attended ? 0.01 : 0.0, aspect, true, &whole)) cameras.push_back(whole);
+  if (Frame(all, attended ? 0.01 : 0.0, aspect, true, !attended, &whole)) cameras.push_back(whole);
   std::sort(totals.begin(), totals.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   for (std::size_t i = 0; i < totals.size() && static_cast<int>(i) < per_target; ++i) {
     Camera c;
     c.name = targets.targets[totals[i].second].name;
     c.fov_y_deg = 30;
-    if (Frame(per[totals[i].second], 0.05, aspect, false, &c)) cameras.push_back(c);
+    if (Frame(per[totals[i].second], 0.05, aspect, false, false, &c)) cameras.push_back(c);
   }
   return cameras;
 }

@@ -55,6 +55,10 @@ TEST(AutoCameras, FrameTheAttendedSpotFromTheSideItWasSeenFrom) {
   EXPECT_NEAR(plain[0].look_at.x, 0.0, 0.01);
   EXPECT_NEAR(plain[0].look_at.y, 0.0, 0.01);
   EXPECT_GT(plain[0].eye.z, 0.0);
+  // From +z itself, raised 15° (not the mean normal of the texels, which weighs nothing here).
+  const double raise = glm::radians(15.0);
+  EXPECT_NEAR(AngleDeg(plain[0].eye - plain[0].look_at, Vec3d(0, std::sin(raise), std::cos(raise))), 0.0,
+              0.01);
 }
 
 TEST(AutoCameras, LookAtTheInsideOfASphereFromWithin) {

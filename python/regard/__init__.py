@@ -373,8 +373,8 @@ def run_study(path: PathLike, out: Optional[PathLike] = None, *, jobs: int = 0, 
     participant that fails. A failed participant is marked in participants (status, error), as
     `regard run` marks it.
 
-    The pieces a scheduler runs (docs/cluster.md): participants and stage ("events", "gaze" or
-    "bake") run only those participants' stages, up to the one named, locking only their folders,
+    The pieces a scheduler runs (docs/cluster.md): participants and stage ("events", "gaze", "bake"
+    or "report") run only those participants' stages, up to the one named, locking only their folders,
     with no summary; summary_only runs no stage and makes the summary from what they left;
     bake_jobs fixes each bake's threads (the same count gives the same textures to the last bit)."""
     summary = _regard._run_study(_os.fspath(path), _os.fspath(out) if out else "", jobs, strict,

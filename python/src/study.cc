@@ -45,7 +45,7 @@ void BindStudy(py::module_& m) {
                        py::arg("located") = p.located, py::arg("on_object") = p.on_object,
                        py::arg("back_face") = p.back_face, py::arg("duration_s") = p.duration_s,
                        py::arg("events_cached") = p.events_cached, py::arg("gaze_cached") = p.gaze_cached,
-                       py::arg("bake_cached") = p.bake_cached));
+                       py::arg("bake_cached") = p.bake_cached, py::arg("report_cached") = p.report_cached));
         return py::dict(py::arg("out") = summary.out, py::arg("study_hash") = summary.study_hash,
                         py::arg("participants") = outcomes, py::arg("failed") = summary.failed,
                         py::arg("summary_cached") = summary.summary_cached,

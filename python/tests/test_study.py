@@ -72,12 +72,12 @@ def test_a_study_file_with_a_typo_names_the_key(tmp_path, study):
 def test_stage_runs_then_the_summary_alone_give_the_whole_runs_tables(study, tmp_path):
     whole = regard.run_study(study, out=tmp_path / "whole")
     ids = list(whole.participants["participant"])
-    for stage in ("events", "gaze", "bake"):
+    for stage in ("events", "gaze", "bake", "report"):
         for pid in ids:
             part = regard.run_study(study, out=tmp_path / "staged", participants=[pid], stage=stage)
             assert list(part.participants["participant"]) == [pid] and part.tables == {}
     staged = regard.run_study(study, out=tmp_path / "staged", summary_only=True)
-    assert staged.participants["bake_cached"].all()
+    assert staged.participants["bake_cached"].all() and staged.participants["report_cached"].all()
     for name, table in whole.tables.items():
         pd.testing.assert_frame_equal(staged.tables[name], table)
     with pytest.raises(regard.InvalidArgumentError, match="--stage"):

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "cache.h"
+#include "participant_report.h"
 #include "regard/core/events_tsv.h"
 #include "regard/core/files.h"
 #include "regard/core/hash.h"
@@ -23,6 +24,8 @@
 #include "regard/scene/poses.h"
 #include "regard/scene/write.h"
 #include "regard/studies/stats.h"
+#include "regard/studies/viewer.h"
+#include "renders.h"
 #include "report.h"
 #include "summary.h"
 
@@ -78,16 +81,19 @@ struct Context {
   bool moves = false;
   std::vector<char> accept;                             // target nodes, for the point of regard
   std::optional<scene::WorldFromTracker> registration;  // the study's, of head and object poses, if any
+  std::optional<internal::SceneBasis> basis;            // for the reports and the summary
+  internal::ReportContext report;
 };
 
 struct Worker {
   std::optional<scene::RayCaster> own_caster;
   std::unique_ptr<heatmap::Baker> baker;  // static scenes: built once per worker (a gl one on its thread)
+  std::unique_ptr<internal::Renders> renders;  // the reports' pictures, on the worker's own GL context
 };
 
 struct ParticipantData {
   StageSettings settings;
-  std::string key_markers, key_events, key_gaze, key_bake;
+  std::string key_markers, key_events, key_gaze, key_bake, key_report;
   std::string head_poses;            // the head pose file the events stage reads ("": none)
   std::vector<Segment> trials;       // the recording's, in time order (none: one analysed part)
   scene::Motion motion;              // the scene's animations and the participant's object poses
@@ -138,6 +144,9 @@ class Runner {
     if (++*passed > last) return OkStatus();
     REGARD_RETURN_IF_ERROR(Stage("bake", Bake(p, dir, w, out, data)));
     Progress("bake", p.id, out->bake_cached);
+    if (++*passed > last) return OkStatus();
+    REGARD_RETURN_IF_ERROR(Stage("report", Report(i, dir, w, out, data)));
+    Progress("report", p.id, out->report_cached);
     ++*passed;
     return OkStatus();
   }
@@ -451,6 +460,29 @@ class Runner {
     return internal::WriteStageRecord(dir / "bake.key", data->key_bake, dir, {att});
   }
 
+  // The participant's page and the files beside it, from its stages' outputs alone.
+  Status Report(std::size_t i, const fs::path& dir, Worker* w, ParticipantOutcome* out,
+                ParticipantData* data) {
+    const studies::Participant& p = c_.study->participants[i];
+    Hasher h;
+    h.Add("regard " REGARD_VERSION " report\n" + c_.study_hash + "\n" + data->key_bake + "\n");
+    data->key_report = h.Hex();
+    const std::vector<fs::path> required{dir / "participant.json", dir / "scene_attention.glb",
+                                         dir / "report.html"};
+    if (internal::StageUnchanged(dir / "report.key", data->key_report, dir, required)) {
+      out->report_cached = true;
+      return OkStatus();
+    }
+    if (reuse_only_) return NotRun(p, "report");
+    if (!w->renders)
+      w->renders = std::make_unique<internal::Renders>(*c_.study, c_.scene, c_.targets, c_.basis->coverage);
+    const internal::ParticipantInput in{
+        &p, &data->events, data->start, &data->quality, &data->calibration, &data->trials};
+    REGARD_ASSIGN_OR_RETURN(const std::vector<fs::path> written,
+                            internal::WriteParticipantReport(c_.report, i, *out, in, w->renders.get()));
+    return internal::WriteStageRecord(dir / "report.key", data->key_report, dir, written);
+  }
+
   // The shared caster where nothing moves; where the scene moves, the worker's own (it is refitted).
   scene::RayCaster* Caster(Worker* w, bool moves) {
     if (!moves) return &*c_.caster;
@@ -518,9 +550,9 @@ Status WriteOutcomes(const fs::path& dir, const ParticipantOutcome& o, int last,
   return OkStatus();
 }
 
-// The failure a stage run recorded in bake.outcome.json (the last stage's), if it recorded one.
+// The failure a stage run recorded in report.outcome.json (the last stage's), if it recorded one.
 std::optional<Status> RecordedFailure(const fs::path& dir) {
-  auto text = ReadWholeFile(dir / "bake.outcome.json");
+  auto text = ReadWholeFile(dir / (std::string(std::end(kParticipantStages)[-1]) + ".outcome.json"));
   if (!text.ok()) return std::nullopt;
   const json j = json::parse(*text, nullptr, false);
   if (j.is_discarded() || j.value("status", "") != "failed") return std::nullopt;
@@ -583,7 +615,7 @@ Status ParticipantTurn(const Context& c, Runner& runner, const Study& study, con
 std::string RunSummary::BriefReport() const {
   std::size_t cached = 0;
   for (const ParticipantOutcome& p : participants)
-    cached += p.markers_cached && p.events_cached && p.gaze_cached && p.bake_cached;
+    cached += p.markers_cached && p.events_cached && p.gaze_cached && p.bake_cached && p.report_cached;
   std::string s = std::to_string(participants.size() - failed) + " of " +
                   internal::Count(participants.size(), "participant", "participants") + " done (" +
                   std::to_string(cached) + " unchanged), " + std::to_string(failed) + " failed; results in " +
@@ -600,11 +632,12 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   if (o.summary_only && (!o.participants.empty() || !o.stage.empty()))
     return InvalidArgument(
         "--summary-only runs no participant's stage: give it without --participant and --stage");
-  int last = 2;  // the last stage to run, in kParticipantStages
+  int last = static_cast<int>(std::size(kParticipantStages)) - 1;  // the last stage to run
   if (!o.stage.empty()) {
     const auto* end = std::end(kParticipantStages);
     const auto* it = std::find(std::begin(kParticipantStages), end, o.stage);
-    if (it == end) return InvalidArgument("--stage: expected events, gaze or bake, got '" + o.stage + "'");
+    if (it == end)
+      return InvalidArgument("--stage: expected events, gaze, bake or report, got '" + o.stage + "'");
     last = static_cast<int>(it - std::begin(kParticipantStages));
   }
   // A stage run (--participant or --stage) has no summary, and locks only its participants' folders.
@@ -668,8 +701,8 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
       static_cast<std::size_t>(std::count_if(chosen.begin(), chosen.end(), [&](std::size_t i) {
         return study.participants[i].head_from_markers.has_value();
       }));
-  // markers (where tracked), the stages, and (but for stage runs) the report
-  runner.SetTotal(static_cast<std::size_t>(last + (staged ? 1 : 2)) * chosen.size() + tracked);
+  // markers (where tracked) and the stages
+  runner.SetTotal(static_cast<std::size_t>(last + 1) * chosen.size() + tracked);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const unsigned jobs = std::min<unsigned>(o.jobs > 0 ? static_cast<unsigned>(o.jobs) : cores,
                                            static_cast<unsigned>(std::max<std::size_t>(1, n)));
@@ -689,6 +722,19 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
                              "; lower textures.resolution or max_resolution, or run with "
                              "fewer --jobs");
   }
+  // The targets' empty textures and charts, which the reports and the summary share.
+  if (!staged || last == static_cast<int>(std::size(kParticipantStages)) - 1) {
+    REGARD_ASSIGN_OR_RETURN(internal::SceneBasis basis,
+                            internal::MakeSceneBasis(study, c.scene, c.targets, *c.caster));
+    c.basis.emplace(std::move(basis));
+  }
+  c.report = {&study,
+              &c.scene,
+              &c.targets,
+              c.basis ? &*c.basis : nullptr,
+              c.study_hash,
+              c.out,
+              FindViewerScript().ok()};
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex errors_mu;
@@ -744,12 +790,11 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   // Everything after the participants depends on their keys and the study's summary settings.
   Hasher hs;
   hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + SettingsOf(study, 0).summary + "\n");
-  for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_bake + "\n");
+  for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_report + "\n");
   const std::string summary_key = hs.Hex();
   if (internal::StageUnchanged(c.out / "summary.key", summary_key, c.out,
                                {c.out / "index.html", c.out / "run.json"})) {
     summary.summary_cached = true;
-    for (std::size_t i : ok) runner.Progress("report", study.participants[i].id, true);
     return summary;
   }
   std::vector<internal::ParticipantInput> inputs;
@@ -759,14 +804,12 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   const std::size_t failed_before = summary.failed;
   REGARD_ASSIGN_OR_RETURN(
       internal::StudySummary figures,
-      internal::ComputeSummary(study, c.scene, c.targets, *c.caster, c.out, inputs, &summary));
+      internal::ComputeSummary(study, c.scene, c.targets, *c.basis, c.out, inputs, &summary));
   REGARD_RETURN_IF_ERROR(internal::WriteSummaryTables(study, figures, summary, c.out));
-  REGARD_RETURN_IF_ERROR(internal::WriteSummaryPages(
-      study, c.scene, c.targets, figures, summary, inputs, c.out, static_cast<int>(jobs),
-      [&](const std::string& step, const std::string& who, std::size_t done, std::size_t total) {
-        if (step == "report") return runner.Progress("report", who, false);
-        runner.Step(step, who, done, total);
-      }));
+  REGARD_RETURN_IF_ERROR(
+      internal::WriteSummaryPages(study, c.scene, c.targets, figures, summary, c.out,
+                                  [&](const std::string& step, const std::string& who, std::size_t done,
+                                      std::size_t total) { runner.Step(step, who, done, total); }));
   // A participant the summary failed (its textures unreadable though its stages' records hold) is
   // failed in these results only: no record, so that the next run looks again.
   if (summary.failed == failed_before)

@@ -373,6 +373,7 @@ TEST(RunStudy, ASecondRunDoesNothingAndAChangedSettingRerunsOnlyWhatDependsOnIt)
   EXPECT_EQ(cached["events"], 4);
   EXPECT_EQ(cached["gaze"], 4);
   EXPECT_EQ(cached["bake"], 4);
+  EXPECT_EQ(cached["report"], 4);
   EXPECT_EQ(ran.size(), 0u);
   // A wider attention spread: only the bakes (and the summary) run again.
   cached.clear(), ran.clear();
@@ -413,7 +414,10 @@ TEST(RunStudy, ASecondRunDoesNothingAndAChangedSettingRerunsOnlyWhatDependsOnIt)
   EXPECT_EQ(ran["gaze"], 1);  // expert-01's damaged por.tsv, written again the same
   EXPECT_EQ(ran["bake"], 1);  // novice-02's damaged textures (expert-01's bake inputs did not change)
   EXPECT_EQ(cached["bake"], 3);
-  EXPECT_EQ(ran["report"], 4);
+  // Only novice-02's report: its bake made its attention folder afresh (the report's emissive
+  // layers in it too); expert-01's gaze wrote the same por.tsv, so its bake and report held.
+  EXPECT_EQ(ran["report"], 1);
+  EXPECT_EQ(cached["report"], 3);
   EXPECT_TRUE(fs::exists(textures[0]));
   EXPECT_TRUE(fs::exists(fs::path(o.out) / "tables" / "similarity.csv"));
   cached.clear(), ran.clear();

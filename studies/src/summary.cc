@@ -96,22 +96,6 @@ std::vector<double> DenseMean(const std::vector<std::size_t>& who, const std::ve
   return out;
 }
 
-// Participant i's textures back from its EXRs into maps[t] (empty where it attended nothing).
-Status ReadMaps(const fs::path& dir, const heatmap::AttentionSet& empty, Maps* maps) {
-  for (std::size_t t = 0; t < empty.textures.size(); ++t) {
-    const fs::path f = dir / (SafeFileName(empty.names[t]) + ".exr");
-    std::error_code ec;
-    if (!fs::exists(f, ec)) continue;
-    REGARD_ASSIGN_OR_RETURN(heatmap::ExrAttention e, heatmap::ReadAttentionExr(f.string()));
-    if (e.resolution != empty.textures[t].resolution())
-      return InvalidArgument(f.string() + ": " + std::to_string(e.resolution) + "² texels, expected " +
-                             std::to_string(empty.textures[t].resolution()) +
-                             "² (a stale file: delete the participant's folder)");
-    (*maps)[t] = std::move(e.values);
-  }
-  return OkStatus();
-}
-
 // Each trial's figures, over its part of the analysed part [from, to).
 std::vector<TrialFigures> TrialsOf(const std::vector<Segment>& trials,
                                    const std::vector<ViewingEvent>& events, Timestamp start, Timestamp from,
@@ -133,37 +117,6 @@ std::vector<TrialFigures> TrialsOf(const std::vector<Segment>& trials,
     out.push_back(std::move(tf));
   }
   return out;
-}
-
-ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, const ParticipantInput& in) {
-  ParticipantFigures f;
-  const std::vector<ViewingEvent>& events = *in.events;
-  // Times from the start of the analysed part.
-  f.from = in.start + FromSeconds(p.analysis_start_s);
-  f.analysed_s =
-      (p.analysis_end_s > 0 ? std::min(p.analysis_end_s, o.duration_s) : o.duration_s) - p.analysis_start_s;
-  f.objects = MeasureObjects(events, f.from);
-  f.by_dwell.assign(f.objects.begin(), f.objects.end());
-  std::sort(f.by_dwell.begin(), f.by_dwell.end(),
-            [](const auto& a, const auto& b) { return a.second.dwell_s > b.second.dwell_s; });
-  for (const ViewingEvent& e : events)
-    if (e.type == EventKind::kFixation) f.fixation_ms.push_back(1e3 * e.duration_s());
-  if (in.trials)
-    f.trials = TrialsOf(*in.trials, events, in.start, f.from, f.from + FromSeconds(f.analysed_s));
-  for (const Segment& t : in.trials ? *in.trials : std::vector<Segment>{}) {
-    if (t.condition.empty() || f.by_condition.count(t.condition)) continue;
-    std::vector<ViewingEvent> own;
-    for (const ViewingEvent& e : events)
-      if (e.condition == t.condition) own.push_back(e);
-    f.by_condition[t.condition] = MeasureObjects(own, std::max(t.start, f.from));  // trials in time order
-  }
-  std::vector<double> sorted = f.fixation_ms;
-  std::sort(sorted.begin(), sorted.end());
-  if (!sorted.empty()) {
-    f.median_ms = sorted[sorted.size() / 2];
-    f.mean_ms = std::accumulate(sorted.begin(), sorted.end(), 0.0) / static_cast<double>(sorted.size());
-  }
-  return f;
 }
 
 // The subgroup's members' measures of each object, as mean and SD over the members.
@@ -360,6 +313,52 @@ fs::path ConditionFolder(const fs::path& attention, const std::string& condition
   return attention / "conditions" / SafeFileName(condition);
 }
 
+Status ReadMaps(const fs::path& dir, const heatmap::AttentionSet& empty, Maps* maps) {
+  for (std::size_t t = 0; t < empty.textures.size(); ++t) {
+    const fs::path f = dir / (SafeFileName(empty.names[t]) + ".exr");
+    std::error_code ec;
+    if (!fs::exists(f, ec)) continue;
+    REGARD_ASSIGN_OR_RETURN(heatmap::ExrAttention e, heatmap::ReadAttentionExr(f.string()));
+    if (e.resolution != empty.textures[t].resolution())
+      return InvalidArgument(f.string() + ": " + std::to_string(e.resolution) + "² texels, expected " +
+                             std::to_string(empty.textures[t].resolution()) +
+                             "² (a stale file: delete the participant's folder)");
+    (*maps)[t] = std::move(e.values);
+  }
+  return OkStatus();
+}
+
+ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, const ParticipantInput& in) {
+  ParticipantFigures f;
+  const std::vector<ViewingEvent>& events = *in.events;
+  // Times from the start of the analysed part.
+  f.from = in.start + FromSeconds(p.analysis_start_s);
+  f.analysed_s =
+      (p.analysis_end_s > 0 ? std::min(p.analysis_end_s, o.duration_s) : o.duration_s) - p.analysis_start_s;
+  f.objects = MeasureObjects(events, f.from);
+  f.by_dwell.assign(f.objects.begin(), f.objects.end());
+  std::sort(f.by_dwell.begin(), f.by_dwell.end(),
+            [](const auto& a, const auto& b) { return a.second.dwell_s > b.second.dwell_s; });
+  for (const ViewingEvent& e : events)
+    if (e.type == EventKind::kFixation) f.fixation_ms.push_back(1e3 * e.duration_s());
+  if (in.trials)
+    f.trials = TrialsOf(*in.trials, events, in.start, f.from, f.from + FromSeconds(f.analysed_s));
+  for (const Segment& t : in.trials ? *in.trials : std::vector<Segment>{}) {
+    if (t.condition.empty() || f.by_condition.count(t.condition)) continue;
+    std::vector<ViewingEvent> own;
+    for (const ViewingEvent& e : events)
+      if (e.condition == t.condition) own.push_back(e);
+    f.by_condition[t.condition] = MeasureObjects(own, std::max(t.start, f.from));  // trials in time order
+  }
+  std::vector<double> sorted = f.fixation_ms;
+  std::sort(sorted.begin(), sorted.end());
+  if (!sorted.empty()) {
+    f.median_ms = sorted[sorted.size() / 2];
+    f.mean_ms = std::accumulate(sorted.begin(), sorted.end(), 0.0) / static_cast<double>(sorted.size());
+  }
+  return f;
+}
+
 heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vector<Maps>& maps,
                             const heatmap::AttentionSet& empty) {
   heatmap::AttentionSet s = empty;
@@ -376,20 +375,18 @@ heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vect
   return s;
 }
 
-nlohmann::json Provenance(const Study& study, const RunSummary& summary) {
+nlohmann::json Provenance(const Study& study, const std::string& study_hash) {
   return {{"version", REGARD_VERSION},
           {"name", study.name},
           {"study", study.path},
-          {"study_hash", summary.study_hash},
+          {"study_hash", study_hash},
           {"scene", study.scene}};
 }
 
-Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene,
-                                    const scene::TargetSet& targets, scene::RayCaster& caster,
-                                    const fs::path& out, const std::vector<ParticipantInput>& in,
-                                    RunSummary* summary) {
-  StudySummary f;
-  const std::size_t T = targets.targets.size(), N = study.participants.size();
+Result<SceneBasis> MakeSceneBasis(const Study& study, const scene::Scene& scene,
+                                  const scene::TargetSet& targets, scene::RayCaster& caster) {
+  SceneBasis f;
+  const std::size_t T = targets.targets.size();
   // The targets' resolutions and chart masks, from a baker over no events.
   const heatmap::BakeOptions& bo = study.pipeline.bake;
   REGARD_ASSIGN_OR_RETURN(heatmap::CpuBaker baker,
@@ -403,6 +400,16 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
   f.scene_warnings = scene.warnings;
   f.scene_warnings.insert(f.scene_warnings.end(), targets.warnings.begin(), targets.warnings.end());
   for (const std::string& w : baker.warnings()) f.scene_warnings.push_back(w);
+  return f;
+}
+
+Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene,
+                                    const scene::TargetSet& targets, const SceneBasis& basis,
+                                    const fs::path& out, const std::vector<ParticipantInput>& in,
+                                    RunSummary* summary) {
+  StudySummary f;
+  static_cast<SceneBasis&>(f) = basis;
+  const std::size_t T = targets.targets.size(), N = study.participants.size();
 
   // Each participant's maps back from its EXRs: one that cannot be read fails that participant.
   f.maps.assign(N, Maps(T));

@@ -128,12 +128,18 @@ struct ComparisonFigures {
   const ComparisonRow& scene_row() const { return rows.back(); }
 };
 
-struct StudySummary {
-  std::vector<std::size_t> ok;  // the participants done, whose figures follow
+// What every participant's report and the summary share, worked out once per run from the scene.
+struct SceneBasis {
   heatmap::AttentionSet empty;  // one empty texture per target, at its resolution, with its name
   std::vector<std::vector<std::uint8_t>> coverage;  // per target: its charts' texels
   std::vector<double> texel_area;                   // per target (m², TexelArea)
   std::vector<std::string> scene_warnings;          // the loader's, the target selection's and the baker's
+};
+Result<SceneBasis> MakeSceneBasis(const Study& study, const scene::Scene& scene,
+                                  const scene::TargetSet& targets, scene::RayCaster& caster);
+
+struct StudySummary : SceneBasis {
+  std::vector<std::size_t> ok;  // the participants done, whose figures follow
   // Per participant, then (for comparisons within participants) per participant and condition.
   std::vector<Maps> maps;
   std::vector<ParticipantFigures> participants;  // per participant (empty where not done)
@@ -149,6 +155,13 @@ struct StudySummary {
 // attention/conditions/<condition>/.
 std::filesystem::path ConditionFolder(const std::filesystem::path& attention, const std::string& condition);
 
+// A participant's textures back from its attention folder `dir` into maps[t] (empty where it
+// attended nothing). Errors: a file that cannot be read, or of another resolution than `empty`'s.
+Status ReadMaps(const std::filesystem::path& dir, const heatmap::AttentionSet& empty, Maps* maps);
+
+// A participant's figures from its stage outputs.
+ParticipantFigures FiguresOf(const Participant& p, const ParticipantOutcome& o, const ParticipantInput& in);
+
 // Sums of the participants `who` per target, as `empty` (the summary's) is laid out.
 heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vector<Maps>& maps,
                             const heatmap::AttentionSet& empty);
@@ -157,7 +170,7 @@ heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vect
 // textures cannot be read back (a file cut, or of another resolution) is marked failed there with
 // the reason, and left out like any failed participant.
 Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scene,
-                                    const scene::TargetSet& targets, scene::RayCaster& caster,
+                                    const scene::TargetSet& targets, const SceneBasis& basis,
                                     const std::filesystem::path& out,
                                     const std::vector<ParticipantInput>& participants, RunSummary* summary);
 
@@ -165,18 +178,16 @@ Result<StudySummary> ComputeSummary(const Study& study, const scene::Scene& scen
 Status WriteSummaryTables(const Study& study, const StudySummary& figures, const RunSummary& summary,
                           const std::filesystem::path& out);
 
-// Every participant's, subgroup's and comparison's files (report.html, GLBs, renders, textures,
-// differences), then index.html, run.json and the web viewer, the participants' files `jobs` at a
-// time (their renders one after another, on the renderer's thread); `progress` is told of each step done:
-// ("report", participant), ("subgroups", name, k of n), ("comparisons", name, k of n).
+// Every subgroup's and comparison's files (report.html, GLBs, renders, textures, differences),
+// then index.html, run.json and the web viewer (the participants' pages are their report stages');
+// `progress` is told of each step done: ("subgroups", name, k of n), ("comparisons", name, k of n).
 using PagesProgress =
     std::function<void(const std::string& step, const std::string& who, std::size_t done, std::size_t total)>;
 Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
                          const StudySummary& figures, const RunSummary& summary,
-                         const std::vector<ParticipantInput>& participants, const std::filesystem::path& out,
-                         int jobs, const PagesProgress& progress);
+                         const std::filesystem::path& out, const PagesProgress& progress);
 
 // The provenance every output names: regard's version, the study file and its hash, the scene.
-nlohmann::json Provenance(const Study& study, const RunSummary& summary);
+nlohmann::json Provenance(const Study& study, const std::string& study_hash);
 
 }  // namespace regard::studies::internal

@@ -1,17 +1,17 @@
 // WriteSummaryPages: the study's pages, heat-mapped scenes, renders, run.json and web viewer, from
 // its figures (summary.h).
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <thread>
 
+#include "participant_report.h"
 #include "regard/core/files.h"
 #include "regard/heatmap/export.h"
 #include "regard/heatmap/render.h"
 #include "regard/scene/write.h"
 #include "regard/studies/viewer.h"
+#include "renders.h"
 #include "report.h"
 #include "summary.h"
 
@@ -23,29 +23,6 @@ using nlohmann::json;
 
 json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-// Of a page's data files (label, path relative to the page's folder `dir`), those that exist.
-std::vector<std::pair<std::string, std::string>> Present(
-    const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& files) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& f : files)
-    if (std::error_code ec; fs::exists(dir / f.second, ec)) out.push_back(f);
-  return out;
-}
-
-// "age 60, group expert": a participant's attributes as a line.
-std::string AttributesText(const studies::Participant& p) {
-  std::string attrs;
-  for (const auto& [k, v] : p.attributes)
-    if (k != "id") attrs += (attrs.empty() ? "" : ", ") + k + " " + v.text;
-  return attrs;
-}
-
-// A reviewer render and its caption on a page.
-struct Picture {
-  fs::path file;
-  std::string caption;
-};
-
 // |v| of every texel of a signed set (a difference): where two maps differ, by how much.
 heatmap::AttentionSet Magnitude(const heatmap::AttentionSet& d) {
   heatmap::AttentionSet m = d;
@@ -56,178 +33,49 @@ heatmap::AttentionSet Magnitude(const heatmap::AttentionSet& d) {
   return m;
 }
 
-// Reviewer renders where OpenGL is available. Every page's scene picture is taken from one camera,
-// chosen from everyone's attention, so that any two maps' pictures show the same view; its
-// close-ups are of the targets that page's own map holds the most of (a participant's, a
-// subgroup's, or where a comparison's subgroups differ most).
-class Renders {
- public:
-  Renders(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-          const heatmap::AttentionSet& everyone, const std::vector<std::vector<std::uint8_t>>& coverage)
-      : scene_(scene), targets_(targets), coverage_(coverage), close_ups_(study.render_targets) {
-    if (!study.renders) {
-      why_ = "off (outputs.renders: false)";
-      return;
-    }
-    heatmap::RenderOptions o;
-    o.width = study.render_width, o.height = study.render_height;
-    o.color = study.pipeline.color;
-    o.uv_set = study.pipeline.bake.uv_set;
-    o.scene_colors = study.render_scene_colors;
-    color_ = o.color, opacity_ = o.opacity, uv_set_ = o.uv_set;
-    aspect_ = static_cast<double>(o.width) / o.height;
-    auto r = heatmap::Renderer::Create(scene, targets, o);
-    if (!r.ok()) {
-      why_ = r.status().message();
-      return;
-    }
-    renderer_ = std::move(*r);
-    rest_ = scene::RestState(scene);
-    // The colour bars need a font: without one the pictures go without them, and the pages say so.
-    heatmap::RenderImage probe;
-    probe.width = o.width, probe.height = o.height;
-    probe.rgba.assign(static_cast<std::size_t>(o.width) * o.height * 4, 255);
-    heatmap::ColorBar bar;
-    bar.colormap = o.color.colormap, bar.top = 1, bar.caption = "attention, s per texel";
-    if (Status b = heatmap::DrawColorBar(bar, &probe); !b.ok())
-      bars_why_ = "no colour bars (" + b.message() + ")";
-    // AutoCameras' first camera frames the whole attended scene (there is one whenever any is).
-    const std::vector<heatmap::Camera> whole =
-        heatmap::AutoCameras(scene, targets, rest_, &everyone, aspect_, 0, uv_set_);
-    if (!whole.empty()) scene_camera_ = whole.front();
-  }
-  const std::string& why() const { return why_; }            // why there are none ("" where there are)
-  const std::string& bars_why() const { return bars_why_; }  // why they have no colour bars
-
-  // The cameras of a page whose map (for a difference: its Magnitude) is `set`: the shared scene
-  // view, then the close-ups of the outputs.render_targets targets it holds the most of.
-  std::vector<heatmap::Camera> CamerasFor(const heatmap::AttentionSet& set) const {
-    std::vector<heatmap::Camera> cameras;
-    if (!renderer_) return cameras;
-    if (scene_camera_) cameras.push_back(*scene_camera_);
-    const std::vector<heatmap::Camera> own =
-        heatmap::AutoCameras(scene_, targets_, rest_, &set, aspect_, close_ups_, uv_set_);
-    if (!own.empty()) cameras.insert(cameras.end(), own.begin() + 1, own.end());  // after its scene view
-    return cameras;
-  }
-
-  // `set` (or a signed difference) from each camera into dir/<camera>.png (.diff.png), each with a
-  // colour bar captioned `caption`; top as the Renderer's (≤ 0: the set's own). The pictures,
-  // captioned with the cameras' names; none where renders are off.
-  Result<std::vector<Picture>> Write(const heatmap::AttentionSet& set, double top, bool difference,
-                                     const std::string& caption, const std::vector<heatmap::Camera>& cameras,
-                                     const fs::path& dir) {
-    std::vector<Picture> pictures;
-    if (!renderer_ || cameras.empty()) return pictures;
-    if (!difference && !(top > 0)) top = heatmap::TopValue(set, color_);
-    REGARD_RETURN_IF_ERROR(difference ? renderer_->SetDifference(set, top, coverage_)
-                                      : renderer_->SetAttention(&set, top, coverage_));
-    heatmap::ColorBar bar;
-    bar.colormap = color_.colormap, bar.difference = difference, bar.top = top, bar.caption = caption;
-    bar.opacity = opacity_;
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    for (const heatmap::Camera& c : cameras) {
-      REGARD_ASSIGN_OR_RETURN(heatmap::RenderImage image, renderer_->Render(c, rest_));
-      if (top > 0 && bars_why_.empty()) REGARD_RETURN_IF_ERROR(heatmap::DrawColorBar(bar, &image));
-      pictures.push_back({dir / (SafeFileName(c.name) + (difference ? ".diff.png" : ".png")), c.name});
-      REGARD_RETURN_IF_ERROR(heatmap::WriteRenderPng(image, pictures.back().file.string()));
-    }
-    return pictures;
-  }
-
-  // The pictures as figures for a page, each `width` pixels wide, with their captions.
-  static std::string Figures(const std::vector<Picture>& pictures, int width) {
-    std::string html;
-    for (const Picture& p : pictures) {
-      auto png = ReadWholeFile(p.file);
-      if (!png.ok()) continue;
-      html += "<figure>" + PngImage(*png, p.caption, width, false) + "<figcaption>" + Escape(p.caption) +
-              "</figcaption></figure>";
-    }
-    return html;
-  }
-
- private:
-  const scene::Scene& scene_;
-  const scene::TargetSet& targets_;
-  const std::vector<std::vector<std::uint8_t>>& coverage_;
-  int close_ups_ = 0, uv_set_ = 0;
-  double aspect_ = 1, opacity_ = 0;
-  heatmap::ColorOptions color_;
-  std::unique_ptr<heatmap::Renderer> renderer_;
-  std::optional<heatmap::Camera> scene_camera_;
-  scene::SceneState rest_;
-  std::string why_, bars_why_;
-};
-
 // The writers, in the order they run: each participant's, each subgroup's and each comparison's
 // files, then the index, run.json and the viewer. What later steps need of earlier ones (the index's
 // rows, the viewer's views, the subgroups' pictures for the comparisons) they keep here.
 class Pages {
  public:
   Pages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets, const StudySummary& f,
-        const RunSummary& summary, const std::vector<ParticipantInput>& in, const fs::path& out)
+        const RunSummary& summary, const fs::path& out)
       : study_(study),
         scene_(scene),
         targets_(targets),
         f_(f),
         summary_(summary),
-        in_(in),
         out_(out),
-        provenance_(Provenance(study, summary)),
-        renders_(study, scene, targets, SumOf(f.ok, f.maps, f.empty), f.coverage),
-        viewer_script_(FindViewerScript()) {
-    const std::string why = !renders_.why().empty() ? renders_.why() : renders_.bars_why();
-    if (!why.empty()) renders_note_ = "<p class=\"note\">Reviewer renders: " + Escape(why) + ".</p>";
-  }
+        provenance_(Provenance(study, summary.study_hash)),
+        renders_(study, scene, targets, f.coverage),
+        viewer_script_(FindViewerScript()),
+        renders_note_(renders_.Note()) {}
 
-  // A participant's files in two parts: what needs no OpenGL (participant.json, the emissive
-  // layers and scene_attention.glb, the page's figures), side by side for several participants;
-  // then, one at a time on the renderer's thread, its renders, report.html and its rows of the
-  // index and the viewer.
-  struct ParticipantPart {
-    std::string body;  // the page so far
-    heatmap::AttentionSet own;
-    json view, stats;
-  };
-  Status ParticipantFiles(std::size_t i, ParticipantPart* part) const;
-  Status ParticipantPage(std::size_t i, ParticipantPart* part);
+  // A participant's row of the index and its view in the viewer (its page is its report stage's).
+  void Participant(std::size_t i);
   Status Subgroup(std::size_t g);
   Status Comparison(const ComparisonFigures& c);
   Result<std::string> ComparisonPictures(const ComparisonFigures& c, const fs::path& dir);
   Status IndexAndViewer();
 
  private:
-  // The viewer's frame on a page, where the viewer can be written.
-  std::string ViewerFrame(const std::string& page) const {
-    return viewer_script_.ok()
-               ? "<h2>In 3D</h2><iframe src=\"" + page +
-                     "\" style=\"width:100%;height:560px;border:1px solid #ddd\"></iframe><p><a "
-                     "href=\"" +
-                     page + "\">Open the viewer on its own</a></p>"
-               : std::string();
-  }
   // The targets' emissive layers in `dir` (those of `which`) as the overlays of a scene GLB.
   Result<std::vector<scene::TextureOverlay>> Overlays(const fs::path& dir, const std::string& suffix,
                                                       const std::string& label,
                                                       const std::vector<std::size_t>& which) const {
     return heatmap::ReadOverlays(targets_, which, dir, suffix, label, study_.pipeline.bake.uv_set);
   }
-  std::string ParticipantBody(std::size_t i, const json& report) const;
-  Status ParticipantScene(std::size_t i, const fs::path& dir, ParticipantPart* part) const;
 
   const Study& study_;
   const scene::Scene& scene_;
   const scene::TargetSet& targets_;
   const StudySummary& f_;
   const RunSummary& summary_;
-  const std::vector<ParticipantInput>& in_;
   const fs::path out_;
   const json provenance_;
   Renders renders_;
   const Result<std::string> viewer_script_;
-  std::string renders_note_;
+  const std::string renders_note_;
   // The web viewer's views (run.json's "viewer" section; see viewer.h), and per view key, per
   // object, the figures it shows: [[label, value, digits, unit]].
   json views_ = json::array();
@@ -236,44 +84,9 @@ class Pages {
   std::string index_rows_, subgroup_rows_, comparison_rows_;
 };
 
-// participant.json, the participant's heat-mapped scene and the page's figures (no OpenGL).
-Status Pages::ParticipantFiles(std::size_t i, ParticipantPart* part) const {
-  const studies::Participant& p = study_.participants[i];
-  const ParticipantOutcome& o = summary_.participants[i];
-  if (!o.status.ok()) return OkStatus();
-  const ParticipantFigures& pf = f_.participants[i];
-  json objects = json::array();
-  for (const auto& [name, m] : pf.by_dwell) {
-    json jo = {{"object", name}};
-    for (const auto& [k, v] : MeasureList(m)) jo[k] = Number(v);
-    objects.push_back(jo);
-  }
-  json attributes = json::object();
-  for (const auto& [k, v] : p.attributes)
-    if (k != "id") attributes[k] = v.number ? json(*v.number) : json(v.text);
-  const json report = {{"participant", p.id},
-                       {"attributes", attributes},
-                       {"provenance", provenance_},
-                       {"recording", in_[i].quality ? *in_[i].quality : json(nullptr)},
-                       {"calibration", in_[i].calibration ? *in_[i].calibration : json(nullptr)},
-                       {"fixations",
-                        {{"count", pf.fixation_ms.size()},
-                         {"mean_ms", Number(pf.mean_ms)},
-                         {"median_ms", Number(pf.median_ms)},
-                         {"located", o.located},
-                         {"on_object", o.on_object},
-                         {"back_face", o.back_face}}},
-                       {"objects", objects}};
-  const fs::path dir = out_ / "participants" / p.id;
-  REGARD_RETURN_IF_ERROR(WriteFileAtomically(dir / "participant.json", report.dump(2)));
-  part->body = "<h1>Participant " + Escape(p.id) + "</h1><p>" + Escape(AttributesText(p)) + "</p>" +
-               ParticipantBody(i, report);
-  part->own = SumOf({i}, f_.maps, f_.empty);
-  return ParticipantScene(i, dir, part);
-}
-
-// The participant's renders, report.html and rows of the index and the viewer, in order.
-Status Pages::ParticipantPage(std::size_t i, ParticipantPart* part) {
+// The participant's row of the index and its view: the viewer shows its heat-mapped scene (its
+// report stage's scene_attention.glb) with its figures per object.
+void Pages::Participant(std::size_t i) {
   const studies::Participant& p = study_.participants[i];
   const ParticipantOutcome& o = summary_.participants[i];
   const std::string attrs = AttributesText(p);
@@ -281,184 +94,31 @@ Status Pages::ParticipantPage(std::size_t i, ParticipantPart* part) {
     index_rows_ += "<tr><td>" + Escape(p.id) + "</td><td>" + Escape(attrs) +
                    "</td><td class=\"bad\" colspan=\"4\">failed: " + Escape(o.status.message()) +
                    "</td></tr>";
-    return OkStatus();
+    return;
   }
   const ParticipantFigures& pf = f_.participants[i];
-  const fs::path dir = out_ / "participants" / p.id;
-  std::string& body = part->body;
-  REGARD_ASSIGN_OR_RETURN(std::vector<Picture> pictures,
-                          renders_.Write(part->own, 0, false, "attention, s per texel",
-                                         renders_.CamerasFor(part->own), dir / "renders"));
-  if (!pictures.empty())
-    body += "</div><h2>The scene</h2><div class=\"maps\">" + Renders::Figures(pictures, 480);
-  body += "</div>" + renders_note_ + ViewerFrame("viewer.html") +
-          "<p class=\"note\">Colours: " + Escape(study_.pipeline.color.colormap) +
-          ", this participant's own maximum at the top. regard " REGARD_VERSION ", study " +
-          summary_.study_hash + ".</p>";
-  const std::string nav = NavLinks("../../index.html", study_.name,
-                                   Present(dir, {{"events.tsv", "events.tsv"},
-                                                 {"por.tsv", "por.tsv"},
-                                                 {"quality.json", "quality.json"},
-                                                 {"participant.json", "participant.json"},
-                                                 {"attention textures (EXR, PNG)", "attention/"},
-                                                 {"scene_attention.glb", "scene_attention.glb"},
-                                                 {"participants.csv", "../../tables/participants.csv"},
-                                                 {"objects.csv", "../../tables/objects.csv"}}));
-  REGARD_RETURN_IF_ERROR(WriteFileAtomically(
-      dir / "report.html", Page("study: " + study_.name + " · participant " + p.id, body, nav)));
   index_rows_ += "<tr><td><a href=\"participants/" + Escape(p.id) + "/report.html\">" + Escape(p.id) +
                  "</a></td><td>" + Escape(attrs) + "</td><td>" + Cell(o.duration_s, 1) + " s</td><td>" +
                  std::to_string(pf.fixation_ms.size()) + "</td><td>" + std::to_string(o.on_object) +
                  "</td><td>" + std::to_string(pf.objects.size()) + "</td></tr>";
-  view_stats_[part->view["key"].get<std::string>()] = std::move(part->stats);
-  views_.push_back(std::move(part->view));
-  part->own = {};
-  return OkStatus();
-}
-
-// The participant's page from its recording's quality to its attended targets' textures (the
-// scene's pictures and the viewer follow).
-std::string Pages::ParticipantBody(std::size_t i, const json& report) const {
-  const studies::Participant& p = study_.participants[i];
-  const ParticipantOutcome& o = summary_.participants[i];
-  const ParticipantFigures& pf = f_.participants[i];
-  const fs::path dir = out_ / "participants" / p.id;
-  const json& q = report["recording"];
-  std::string body = "<h2>Recording and data quality</h2><table>";
-  auto row = [&](const std::string& k, const std::string& v) {
-    body += "<tr><td>" + Escape(k) + "</td><td>" + Escape(v) + "</td></tr>";
-  };
-  if (q.is_object()) {
-    row("device / format", q.value("device", std::string()) + " / " + q.value("format", std::string()));
-    row("duration",
-        Cell(q.value("duration_s", 0.0), 1) + " s, " + std::to_string(q.value("samples", 0)) + " samples");
-    row("measured rate", Cell(q.value("measured_rate_hz", kNaN), 1) + " Hz");
-    if (q.contains("eyes"))
-      for (const auto& [eye, e] : q["eyes"].items()) {
-        const double s2s =
-            e["precision_rms_s2s_deg"].is_number() ? e["precision_rms_s2s_deg"].get<double>() : kNaN;
-        const double sd = e["precision_std_deg"].is_number() ? e["precision_std_deg"].get<double>() : kNaN;
-        row(eye + " eye", "data loss " + Cell(100 * e.value("loss_share", 0.0), 1) +
-                              " %, precision RMS-S2S " + Cell(s2s, 3) + "°, STD " + Cell(sd, 3) + "°");
-      }
-  }
-  if (q.is_object() && q.contains("detector") && q["detector"].is_object()) {
-    const json& d = q["detector"];
-    std::string text = d.value("method", std::string());
-    if (!d.value("preset", std::string()).empty()) text += ", preset " + d.value("preset", std::string());
-    if (d.contains("options") && d["options"].is_object()) {
-      std::string options;
-      for (const auto& [key, value] : d["options"].items())
-        if (value.is_string())
-          options += (options.empty() ? "" : ", ") + key + " " + value.get<std::string>();
-      if (!options.empty()) text += " (" + options + ")";
-    }
-    row("detector", text);
-  }
-  if (q.is_object() && q.contains("detector_warnings"))
-    for (const json& w : q["detector_warnings"])
-      if (w.is_string()) row("detector warning", w.get<std::string>());
-  if (!p.calibration.empty()) row("calibration", p.calibration);
-  if (p.analysis_start_s > 0 || p.analysis_end_s > 0)
-    row("analysed", Cell(p.analysis_start_s, 1) + " s to " +
-                        (p.analysis_end_s > 0 ? Cell(p.analysis_end_s, 1) + " s" : "the end"));
-  body += "</table>";
-  const json* cal = in_[i].calibration;
-  if (cal && cal->is_object()) {
-    auto num = [&](const char* k) { return (*cal)[k].is_number() ? (*cal)[k].get<double>() : kNaN; };
-    body += "<h2>Calibration and validation</h2><p>Fitted on the recording's calibration targets (" +
-            Escape(cal->value("targets_file", std::string())) + "): RMS " + Cell(num("fit_rms_deg"), 2) +
-            "° on the fitted targets; held out: accuracy " + Cell(num("held_out_mean_deg"), 2) + "°, RMS " +
-            Cell(num("held_out_rms_deg"), 2) +
-            "°.</p><table><tr><th>target</th><th>use</th><th>samples</th><th>left "
-            "mean °</th><th>right mean °</th><th>left RMS °</th><th>right RMS °</th></tr>";
-    for (const json& t : (*cal)["targets"]) {
-      auto eye = [&](const char* k, int e) { return t[k][e].is_number() ? t[k][e].get<double>() : kNaN; };
-      body += "<tr><td>" + Escape(t.value("name", std::string())) + "</td><td>" +
-              (t.value("held_out", false) ? "validation" : "fit") + "</td><td>" +
-              std::to_string(t.value("samples", 0)) + "</td><td>" + Cell(eye("mean_deg", 0), 2) +
-              "</td><td>" + Cell(eye("mean_deg", 1), 2) + "</td><td>" + Cell(eye("rms_deg", 0), 2) +
-              "</td><td>" + Cell(eye("rms_deg", 1), 2) + "</td></tr>";
-    }
-    std::string fitted, frozen;
-    for (const json& fj : (*cal)["fitted"]) fitted += (fitted.empty() ? "" : "; ") + fj.get<std::string>();
-    for (const json& fj : (*cal)["frozen"]) frozen += (frozen.empty() ? "" : "; ") + fj.get<std::string>();
-    body += "</table><p class=\"note\">Fitted: " + Escape(fitted) +
-            (frozen.empty() ? "" : ". Held fixed: " + Escape(frozen)) + ". " +
-            Escape(cal->value("ceres", std::string())) + "</p>";
-  }
-  body +=
-      "<h2>Fixations</h2><p>" + std::to_string(pf.fixation_ms.size()) + " fixations, mean " +
-      Cell(pf.mean_ms, 0) + " ms, median " + Cell(pf.median_ms, 0) + " ms; " + std::to_string(o.located) +
-      " placed in the scene, " + std::to_string(o.on_object) + " on an object." +
-      (o.back_face ? " " + std::to_string(o.back_face) +
-                         " met a surface from behind and were not placed: the head inside an object, or a "
-                         "model whose faces point the wrong way (docs/gaze.md)."
-                   : std::string()) +
-      "</p>" + Histogram(pf.fixation_ms, 50, "ms");
-  std::vector<std::pair<std::string, double>> bars;
-  std::vector<std::string> rows;
-  for (const auto& [name, m] : pf.by_dwell)
-    if (bars.size() < 20) bars.push_back({name, m.dwell_s}), rows.push_back(name);
-  body += "<h2>Dwell time per object</h2>" + BarChart(bars, "s");
-  body += "<h2>Timeline</h2><p class=\"note\">Fixations on the 20 objects looked at longest.</p>" +
-          Timeline(*in_[i].events, pf.from, pf.analysed_s, rows);
-  body +=
-      "<h2>Objects</h2><table><tr><th>object</th><th>dwell s</th><th>fixations</th><th>first after "
-      "s</th><th>first "
-      "fixation s</th><th>revisits</th><th>share</th></tr>";
-  for (const auto& [name, m] : pf.by_dwell)
-    body += "<tr><td>" + Escape(name) + "</td><td>" + Cell(m.dwell_s, 2) + "</td><td>" +
-            std::to_string(m.fixations) + "</td><td>" + Cell(m.time_to_first_s, 2) + "</td><td>" +
-            Cell(m.first_fixation_s, 3) + "</td><td>" + std::to_string(std::max(0, m.visits - 1)) +
-            "</td><td>" + Cell(100 * m.share, 1) + " %</td></tr>";
-  body += "</table><h2>Attention on each attended target</h2><div class=\"maps\">";
-  for (std::size_t t = 0; t < f_.empty.textures.size(); ++t) {
-    if (f_.maps[i][t].empty()) continue;
-    auto png = ReadWholeFile(dir / "attention" / (SafeFileName(f_.empty.names[t]) + ".png"));
-    if (!png.ok()) continue;
-    body += "<figure>" + PngImage(*png, f_.empty.names[t], 160) + "<figcaption>" + Escape(f_.empty.names[t]) +
-            "</figcaption></figure>";
-  }
-  return body;
-}
-
-// The participant's heat-mapped scene: its attended targets' emissive layers, on its own scale,
-// and its view in the web viewer.
-Status Pages::ParticipantScene(std::size_t i, const fs::path& dir, ParticipantPart* part) const {
-  const heatmap::AttentionSet& own = part->own;
-  const studies::Participant& p = study_.participants[i];
-  const double own_top = heatmap::TopValue(own, study_.pipeline.color);
-  std::vector<std::size_t> attended;
-  for (std::size_t t = 0; t < f_.empty.textures.size(); ++t) {
-    if (f_.maps[i][t].empty()) continue;
-    const fs::path file = dir / "attention" / (SafeFileName(f_.empty.names[t]) + ".emissive.png");
-    REGARD_RETURN_IF_ERROR(heatmap::WriteEmissivePng(own.textures[t], own_top, study_.pipeline.color,
-                                                     file.string(), f_.coverage[t]));
-    attended.push_back(t);
-  }
-  REGARD_ASSIGN_OR_RETURN(auto overlays,
-                          Overlays(dir / "attention", ".emissive.png", "attention ", attended));
-  REGARD_RETURN_IF_ERROR(
-      scene::WriteSceneWithOverlays(scene_, overlays, (dir / "scene_attention.glb").string()));
   const std::string key = "participant:" + p.id;
-  part->view = json({{"key", key},
-                     {"kind", "participant"},
-                     {"label", p.id},
-                     {"glb", "participants/" + p.id + "/scene_attention.glb"},
-                     {"page", "participants/" + p.id + "/viewer.html"},
-                     {"top", Number(own_top)},
-                     {"units", "seconds of attention per texel, this participant's own maximum at the top"},
-                     {"units_short", "s"},
-                     {"signed", false}});
-  json& st = part->stats = json::object();
-  for (const auto& [name, m] : f_.participants[i].by_dwell)
+  const double own_top = heatmap::TopValue(SumOf({i}, f_.maps, f_.empty), study_.pipeline.color);
+  views_.push_back({{"key", key},
+                    {"kind", "participant"},
+                    {"label", p.id},
+                    {"glb", "participants/" + p.id + "/scene_attention.glb"},
+                    {"page", "participants/" + p.id + "/viewer.html"},
+                    {"top", Number(own_top)},
+                    {"units", "seconds of attention per texel, this participant's own maximum at the top"},
+                    {"units_short", "s"},
+                    {"signed", false}});
+  json& st = view_stats_[key] = json::object();
+  for (const auto& [name, m] : pf.by_dwell)
     st[name] = json::array({json::array({"dwell time", Number(m.dwell_s), 2, "s"}),
                             json::array({"fixations", m.fixations, 0, ""}),
                             json::array({"first fixation after", Number(m.time_to_first_s), 2, "s"}),
                             json::array({"revisits", std::max(0, m.visits - 1), 0, ""}),
                             json::array({"share of dwell", Number(100 * m.share), 1, "%"})});
-  return OkStatus();
 }
 
 // The subgroup's summed textures (its PNGs show the mean per member on the shared scale), its
@@ -700,7 +360,7 @@ Status Pages::Comparison(const ComparisonFigures& c) {
       Escape(A) + "</th><th>" + Escape(B) + "</th><th>" + Escape(A) + " − " + Escape(B) +
       "</th><th>CC</th><th>SIM</th><th>KL(a‖b)</th><th>KL(b‖a)</th><th>JS</th><th>p(JS)</th><th>q</th></tr>" +
       table + "</table>" + pictures_html + renders_note_ +
-      (c.diff_top > 0 ? ViewerFrame("viewer.html") : std::string());
+      (c.diff_top > 0 ? ViewerFrame(viewer_script_.ok(), "viewer.html") : std::string());
   const std::string nav =
       NavLinks("../../index.html", study_.name,
                Present(dir, {{"scene_difference.glb", "scene_difference.glb"},
@@ -808,41 +468,14 @@ Status Pages::IndexAndViewer() {
 }  // namespace
 
 Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-                         const StudySummary& f, const RunSummary& summary,
-                         const std::vector<ParticipantInput>& in, const fs::path& out, int jobs,
+                         const StudySummary& f, const RunSummary& summary, const fs::path& out,
                          const PagesProgress& progress) {
   auto tell = [&](const std::string& step, const std::string& who, std::size_t done, std::size_t total) {
     if (progress) progress(step, who, done, total);
   };
-  Pages pages(study, scene, targets, f, summary, in, out);
+  Pages pages(study, scene, targets, f, summary, out);
   const std::size_t n = study.participants.size(), G = study.subgroups.size(), C = f.comparisons.size();
-  // The participants in batches of `jobs`: their files side by side, then their pages in order.
-  const std::size_t batch = static_cast<std::size_t>(std::max(1, jobs));
-  for (std::size_t first = 0; first < n; first += batch) {
-    const std::size_t count = std::min(batch, n - first);
-    std::vector<Pages::ParticipantPart> parts(count);
-    std::vector<Status> done(count);
-    std::atomic<std::size_t> next{0};
-    auto work = [&] {
-      for (std::size_t k; (k = next++) < count;) {
-        try {
-          done[k] = pages.ParticipantFiles(first + k, &parts[k]);
-        } catch (const std::exception& e) {
-          done[k] = Internal(std::string("unexpected error: ") + e.what());
-        }
-      }
-    };
-    std::vector<std::thread> threads;
-    for (std::size_t t = 1; t < count; ++t) threads.emplace_back(work);
-    work();
-    for (std::thread& t : threads) t.join();
-    for (std::size_t k = 0; k < count; ++k) {
-      const std::size_t i = first + k;
-      REGARD_RETURN_IF_ERROR(done[k]);
-      REGARD_RETURN_IF_ERROR(pages.ParticipantPage(i, &parts[k]));
-      if (summary.participants[i].status.ok()) tell("report", study.participants[i].id, i + 1, n);
-    }
-  }
+  for (std::size_t i = 0; i < n; ++i) pages.Participant(i);
   for (std::size_t g = 0; g < G; ++g) {
     REGARD_RETURN_IF_ERROR(pages.Subgroup(g));
     tell("subgroups", study.subgroups[g].name, g + 1, G);

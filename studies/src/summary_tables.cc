@@ -144,7 +144,7 @@ Status WriteSummaryTables(const Study& study, const StudySummary& f, const RunSu
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "trials.csv", TrialsCsv(study, f)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "subgroup_objects.csv", SubgroupObjectsCsv(study, f)));
   REGARD_RETURN_IF_ERROR(WriteFileAtomically(tables / "similarity.csv", SimilarityCsv(f)));
-  return WriteFileAtomically(tables / "provenance.json", Provenance(study, summary).dump(2));
+  return WriteFileAtomically(tables / "provenance.json", Provenance(study, summary.study_hash).dump(2));
 }
 
 }  // namespace regard::studies::internal

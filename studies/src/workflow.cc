@@ -87,7 +87,8 @@ std::string SnakefileText(const Study& study, const std::string& study_path, con
          s + " --jobs 1 --bake-jobs {BAKE_JOBS}\"\n\n";
     previous = stage;
   }
-  t += "rule summary:\n    input:\n        STUDY,\n        expand(outcome(\"bake\"), p=PARTICIPANTS)\n";
+  t += "rule summary:\n    input:\n        STUDY,\n        expand(outcome(\"" + std::string(previous) +
+       "\"), p=PARTICIPANTS)\n";
   t += "    output:\n        OUT + \"/run.json\",\n        OUT + \"/index.html\"\n";
   t += Resources(ResourcesOf(o, "summary"));
   t += "    shell:\n        \"{REGARD:q} run {STUDY:q} --out {OUT:q} --summary-only --jobs {threads} "

@@ -30,7 +30,8 @@ participants:
   o.bake_jobs = 4;
   o.resources["events"] = {1, 700, 6};
   const std::string t = SnakefileText(*study, d + "/study.yaml", o);
-  for (const char* rule : {"rule all:", "rule events:", "rule gaze:", "rule bake:", "rule summary:"})
+  for (const char* rule :
+       {"rule all:", "rule events:", "rule gaze:", "rule bake:", "rule report:", "rule summary:"})
     EXPECT_NE(t.find(rule), std::string::npos) << rule;
   EXPECT_NE(t.find("REGARD = \"/opt/regard/bin/regard\""), std::string::npos);
   EXPECT_NE(t.find("\"p01\": [\"" + d + "/p01/gazedata.gz\", \"" + d + "/p01/head.csv\"]"), std::string::npos)
@@ -43,6 +44,10 @@ participants:
   const std::size_t bake = t.find("rule bake:"), summary = t.find("rule summary:");
   EXPECT_NE(t.find("threads: 4", bake), std::string::npos);
   EXPECT_NE(t.find("threads: workflow.cores", summary), std::string::npos);
+  // The report follows the bake; the summary waits for every participant's report.
+  const std::size_t report = t.find("rule report:");
+  EXPECT_NE(t.find("outcome(\"bake\")", report), std::string::npos);
+  EXPECT_NE(t.find("expand(outcome(\"report\"), p=PARTICIPANTS)", summary), std::string::npos) << t;
   EXPECT_NE(t.find("--summary-only --jobs {threads}"), std::string::npos);
   const std::string profile = SlurmProfileText(o);
   EXPECT_NE(profile.find("slurm: true"), std::string::npos);

@@ -4,7 +4,8 @@
 // Layout of the output folder:
 //   participants/<id>/  events.tsv, events.json, quality.json (stage 1: the recording and its
 //                       fixations), por.tsv (stage 2: where each landed), attention/<target>.exr,
-//                       .png (stage 3: the attended targets), participant.json, report.html
+//                       .png (stage 3: the attended targets), participant.json, report.html,
+//                       scene_attention.glb, renders/ (stage 4: its report)
 //   subgroups/<name>/   <target>.exr (the members' sum), .png (the mean per member, one colour
 //                       scale over all subgroups), scene_attention.glb
 //   comparisons/<a>-vs-<b>/  <target>.diff.exr (mean a − mean b), report.html
@@ -47,21 +48,21 @@ struct RunOptions {
   // A stage run (one cluster job, `regard run STUDY --participant ID --stage S`): only these
   // participants (by id), each under a lock of its own folder so that jobs for different
   // participants run side by side on one results folder; their stages up to and including `stage`
-  // ("events" — with the head poses from markers where the study tracks them —, "gaze" or "bake";
-  // empty: all), earlier stages reused where their records hold and run where not; no summary.
+  // ("events" — with the head poses from markers where the study tracks them —, "gaze", "bake" or
+  // "report"; empty: all), earlier stages reused where their records hold and run where not; no summary.
   // Each stage reached leaves participants/<id>/<stage>.outcome.json, ok or the failure, as every
   // run does; a participant's failure is recorded there, not returned (unless `strict`).
   std::vector<std::string> participants;
   std::string stage;
   // The summary alone (`--summary-only`): no stage runs. A participant whose records all hold is
-  // read back; one whose bake.outcome.json records a failure is failed with it, as the run that
+  // read back; one whose report.outcome.json records a failure is failed with it, as the run that
   // failed it said; one with neither is failed as not run. Then subgroups, comparisons, tables,
-  // reports and the viewer, as a whole run makes them.
+  // the index and the viewer, as a whole run makes them.
   bool summary_only = false;
 };
 
 // The stages a participant goes through, in order ("markers" runs within "events").
-inline constexpr const char* kParticipantStages[] = {"events", "gaze", "bake"};
+inline constexpr const char* kParticipantStages[] = {"events", "gaze", "bake", "report"};
 
 struct ParticipantOutcome {
   std::string id;
@@ -69,7 +70,7 @@ struct ParticipantOutcome {
   std::size_t samples = 0, fixations = 0, located = 0, on_object = 0;
   std::size_t back_face = 0;  // fixations whose ray met a one-sided surface from behind (not placed)
   double duration_s = 0;
-  bool events_cached = false, gaze_cached = false, bake_cached = false;
+  bool events_cached = false, gaze_cached = false, bake_cached = false, report_cached = false;
   // With head_poses from markers: the scene video's frames, those with a head pose, and whether
   // the tracking stage was unchanged (true where there is none).
   std::size_t video_frames = 0, posed_frames = 0;
@@ -81,7 +82,7 @@ struct RunSummary {
   std::string study_hash;  // XXH3 of the study file's bytes
   std::vector<ParticipantOutcome> participants;
   std::size_t failed = 0;
-  bool summary_cached = false;  // subgroups, comparisons, tables and reports unchanged
+  bool summary_cached = false;  // subgroups, comparisons, tables, index and viewer unchanged
   std::string BriefReport() const;
 };
 
