@@ -610,6 +610,162 @@ Status ParticipantTurn(const Context& c, Runner& runner, const Study& study, con
   return WriteOutcomes(dir, *out, last, passed, out->status);
 }
 
+// The last stage a run goes to, as an index into kParticipantStages: --stage's, or the last.
+Result<int> LastStage(const RunOptions& o) {
+  const auto *begin = std::begin(kParticipantStages), *end = std::end(kParticipantStages);
+  if (o.stage.empty()) return static_cast<int>(end - begin) - 1;
+  const auto* it = std::find(begin, end, o.stage);
+  if (it == end)
+    return InvalidArgument("--stage: expected events, gaze, bake or report, got '" + o.stage + "'");
+  return static_cast<int>(it - begin);
+}
+
+// What every participant's stages share: the study file's hash, the scene and its hash (with its
+// external buffers: a changed .bin is a changed scene), the registration, the targets and the
+// shared caster.
+Status LoadContext(const Study& study, Context* c) {
+  Hasher h;
+  REGARD_RETURN_IF_ERROR(h.AddFile(study.path));
+  c->study_hash = h.Hex();
+  scene::LoadOptions lo;
+  lo.resource_folders = study.scene_resources;
+  REGARD_ASSIGN_OR_RETURN(c->scene, scene::LoadScene(study.scene, lo));
+  Hasher sh;
+  REGARD_RETURN_IF_ERROR(sh.AddFile(study.scene));
+  for (const std::string& f : c->scene.external_files) {
+    std::string name = "\n";
+    name += fs::path(f).lexically_relative(fs::path(study.scene).parent_path()).string();
+    name += '\n';
+    sh.Add(name);
+    REGARD_RETURN_IF_ERROR(sh.AddFile(f));
+  }
+  c->scene_hash = sh.Hex();
+  if (!study.registration.empty()) {
+    REGARD_ASSIGN_OR_RETURN(c->registration, scene::ReadWorldFromTracker(study.registration));
+  }
+  scene::TargetOptions to;
+  to.patterns = study.targets;
+  to.uv_set = study.pipeline.bake.uv_set;
+  to.share_instances = study.share_instances;
+  REGARD_ASSIGN_OR_RETURN(c->targets, scene::SelectTargets(c->scene, to));
+  if (c->targets.targets.empty())
+    return InvalidArgument(study.scene + ": no target node has UVs to bake into (scene.targets in " +
+                           study.path + ")");
+  for (int t : c->targets.target_of_node) c->accept.push_back(t >= 0);
+  c->moves = !c->scene.animations.empty();
+  REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(c->scene));
+  c->caster.emplace(std::move(rc));
+  return OkStatus();
+}
+
+// Each worker holds a baker of its own, and the summary one more: refused before any starts if
+// they cannot fit (textures: {resolution: 16384} asks 12 GB of one quad).
+Status CheckBakeMemory(const Study& study, const Context& c, unsigned jobs) {
+  const heatmap::BakeOptions& bo = study.pipeline.bake;
+  const std::uint64_t one = heatmap::EstimateBakeBytes(c.scene, c.targets, bo), need = one * (jobs + 1);
+  const std::uint64_t have = heatmap::AllowedBakeBytes(bo);
+  if (need <= have) return OkStatus();
+  return InvalidArgument(study.path + ": pipeline.textures: " + std::to_string(jobs) +
+                         " bake(s) at once and the summary's need about " + std::to_string(need / 1000000) +
+                         " MB, more than the " + std::to_string(have / 1000000) +
+                         (bo.max_memory_bytes > 0 ? " MB allowed" : " MB this machine has") +
+                         "; lower textures.resolution or max_resolution, or run with fewer --jobs");
+}
+
+// The participants `chosen`, `jobs` side by side, each through its stages up to `last`. What is
+// returned is the run's own trouble (a folder locked or not writable), which stops the others; a
+// participant's failure is in its outcome (and stops the others where strict).
+Status RunParticipants(const Context& c, Runner& runner, const Study& study, const RunOptions& o,
+                       const std::vector<std::size_t>& chosen, int last, unsigned jobs, RunSummary* summary,
+                       std::vector<ParticipantData>* data) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex errors_mu;
+  Status run_error;
+  auto work = [&] {
+    Worker w;
+    for (std::size_t k; !stop && (k = next++) < chosen.size();) {
+      const std::size_t i = chosen[k];
+      ParticipantOutcome& out = summary->participants[i];
+      out.id = study.participants[i].id;
+      Status infra = ParticipantTurn(c, runner, study, o, i, last, &w, &out, &(*data)[i]);
+      if (!infra.ok()) {
+        const std::lock_guard<std::mutex> held(errors_mu);
+        if (run_error.ok()) run_error = infra;
+        stop = true;
+      }
+      if (!out.status.ok() && o.strict) stop = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned j = 1; j < jobs; ++j) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  return run_error;
+}
+
+// A stage run's summary: the chosen participants only, in the study's order.
+Result<RunSummary> StagedSummary(const RunOptions& o, const std::vector<std::size_t>& chosen,
+                                 RunSummary summary) {
+  std::vector<ParticipantOutcome> own;
+  for (std::size_t i : chosen) own.push_back(std::move(summary.participants[i]));
+  summary.participants = std::move(own);
+  for (const ParticipantOutcome& p : summary.participants) {
+    if (p.status.ok()) continue;
+    ++summary.failed;
+    if (o.strict) return Status(p.status.code(), p.id + ": " + p.status.message());
+  }
+  return summary;
+}
+
+// Everything after the participants — sums, comparisons, tables, index, viewer — unless its
+// record holds: its key is the study file's, the summary settings' and every participant's report's.
+Status Summarize(const Context& c, Runner& runner, const Study& study, const RunOptions& o,
+                 const std::vector<ParticipantData>& data, RunSummary* summary) {
+  const std::size_t n = study.participants.size();
+  std::vector<std::size_t> ok;
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticipantOutcome& p = summary->participants[i];
+    if (p.id.empty())
+      p.id = study.participants[i].id,
+      p.status = Status(StatusCode::kInternal, "not run (strict: an earlier participant failed)");
+    if (p.status.ok())
+      ok.push_back(i);
+    else
+      ++summary->failed;
+  }
+  if (o.strict && summary->failed > 0) {
+    for (const ParticipantOutcome& p : summary->participants)
+      if (!p.status.ok()) return Status(p.status.code(), p.id + ": " + p.status.message());
+  }
+  Hasher hs;
+  hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + SettingsOf(study, 0).summary + "\n");
+  for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_report + "\n");
+  const std::string summary_key = hs.Hex();
+  if (internal::StageUnchanged(c.out / "summary.key", summary_key, c.out,
+                               {c.out / "index.html", c.out / "run.json"})) {
+    summary->summary_cached = true;
+    return OkStatus();
+  }
+  std::vector<internal::ParticipantInput> inputs;
+  for (std::size_t i = 0; i < n; ++i)
+    inputs.push_back({&study.participants[i], &data[i].events, data[i].start, &data[i].quality,
+                      &data[i].calibration, &data[i].trials});
+  const std::size_t failed_before = summary->failed;
+  REGARD_ASSIGN_OR_RETURN(
+      internal::StudySummary figures,
+      internal::ComputeSummary(study, c.scene, c.targets, *c.basis, c.out, inputs, summary));
+  REGARD_RETURN_IF_ERROR(internal::WriteSummaryTables(study, figures, *summary, c.out));
+  REGARD_RETURN_IF_ERROR(
+      internal::WriteSummaryPages(study, c.scene, c.targets, figures, *summary, c.out,
+                                  [&](const std::string& step, const std::string& who, std::size_t done,
+                                      std::size_t total) { runner.Step(step, who, done, total); }));
+  // A participant the summary failed (its textures unreadable though its stages' records hold) is
+  // failed in these results only: no record, so that the next run looks again.
+  if (summary->failed != failed_before) return OkStatus();
+  return internal::WriteStageRecord(c.out / "summary.key", summary_key, c.out, SummaryOutputs(c.out));
+}
+
 }  // namespace
 
 std::string RunSummary::BriefReport() const {
@@ -632,14 +788,7 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   if (o.summary_only && (!o.participants.empty() || !o.stage.empty()))
     return InvalidArgument(
         "--summary-only runs no participant's stage: give it without --participant and --stage");
-  int last = static_cast<int>(std::size(kParticipantStages)) - 1;  // the last stage to run
-  if (!o.stage.empty()) {
-    const auto* end = std::end(kParticipantStages);
-    const auto* it = std::find(std::begin(kParticipantStages), end, o.stage);
-    if (it == end)
-      return InvalidArgument("--stage: expected events, gaze, bake or report, got '" + o.stage + "'");
-    last = static_cast<int>(it - std::begin(kParticipantStages));
-  }
+  REGARD_ASSIGN_OR_RETURN(const int last, LastStage(o));
   // A stage run (--participant or --stage) has no summary, and locks only its participants' folders.
   const bool staged = !o.participants.empty() || !o.stage.empty();
   REGARD_ASSIGN_OR_RETURN(const std::vector<std::size_t> chosen, Chosen(study, o.participants));
@@ -652,46 +801,11 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
     REGARD_ASSIGN_OR_RETURN(FolderLock held, FolderLock::Acquire(c.out, "regard run " + study.path));
     lock.emplace(std::move(held));
   }
+  REGARD_RETURN_IF_ERROR(LoadContext(study, &c));
   RunSummary summary;
   summary.out = c.out.string();
-  {
-    Hasher h;
-    REGARD_RETURN_IF_ERROR(h.AddFile(study.path));
-    summary.study_hash = c.study_hash = h.Hex();
-  }
-  scene::LoadOptions lo;
-  lo.resource_folders = study.scene_resources;
-  REGARD_ASSIGN_OR_RETURN(c.scene, scene::LoadScene(study.scene, lo));
-  {
-    // The scene's geometry may lie in external buffers: a changed .bin is a changed scene.
-    Hasher sh;
-    REGARD_RETURN_IF_ERROR(sh.AddFile(study.scene));
-    for (const std::string& f : c.scene.external_files) {
-      std::string name = "\n";
-      name += fs::path(f).lexically_relative(fs::path(study.scene).parent_path()).string();
-      name += '\n';
-      sh.Add(name);
-      REGARD_RETURN_IF_ERROR(sh.AddFile(f));
-    }
-    c.scene_hash = sh.Hex();
-  }
-  if (!study.registration.empty()) {
-    REGARD_ASSIGN_OR_RETURN(c.registration, scene::ReadWorldFromTracker(study.registration));
-  }
-  scene::TargetOptions to;
-  to.patterns = study.targets;
-  to.uv_set = study.pipeline.bake.uv_set;
-  to.share_instances = study.share_instances;
-  REGARD_ASSIGN_OR_RETURN(c.targets, scene::SelectTargets(c.scene, to));
-  if (c.targets.targets.empty())
-    return InvalidArgument(study.scene + ": no target node has UVs to bake into (scene.targets in " +
-                           study.path + ")");
-  for (int t : c.targets.target_of_node) c.accept.push_back(t >= 0);
-  c.moves = !c.scene.animations.empty();
-  REGARD_ASSIGN_OR_RETURN(scene::RayCaster rc, scene::RayCaster::Create(c.scene));
-  c.caster.emplace(std::move(rc));
+  summary.study_hash = c.study_hash;
 
-  // The participants, side by side.
   const std::size_t n = study.participants.size();
   summary.participants.resize(n);
   std::vector<ParticipantData> data(n);
@@ -707,21 +821,7 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
   const unsigned jobs = std::min<unsigned>(o.jobs > 0 ? static_cast<unsigned>(o.jobs) : cores,
                                            static_cast<unsigned>(std::max<std::size_t>(1, n)));
   runner.jobs_per_bake_ = o.bake_jobs > 0 ? o.bake_jobs : static_cast<int>(std::max(1u, cores / jobs));
-  // Each worker holds a baker of its own, and the summary one more: refused before any starts if
-  // they cannot fit (textures: {resolution: 16384} asks 12 GB of one quad).
-  {
-    const heatmap::BakeOptions& bo = study.pipeline.bake;
-    const std::uint64_t one = heatmap::EstimateBakeBytes(c.scene, c.targets, bo), need = one * (jobs + 1);
-    const std::uint64_t have = heatmap::AllowedBakeBytes(bo);
-    if (need > have)
-      return InvalidArgument(study.path + ": pipeline.textures: " + std::to_string(jobs) +
-                             " bake(s) at once and the summary's need about " +
-                             std::to_string(need / 1000000) + " MB, more than the " +
-                             std::to_string(have / 1000000) +
-                             (bo.max_memory_bytes > 0 ? " MB allowed" : " MB this machine has") +
-                             "; lower textures.resolution or max_resolution, or run with "
-                             "fewer --jobs");
-  }
+  REGARD_RETURN_IF_ERROR(CheckBakeMemory(study, c, jobs));
   // The targets' empty textures and charts, which the reports and the summary share.
   if (!staged || last == static_cast<int>(std::size(kParticipantStages)) - 1) {
     REGARD_ASSIGN_OR_RETURN(internal::SceneBasis basis,
@@ -735,86 +835,9 @@ Result<RunSummary> RunStudy(const Study& study, const RunOptions& o) {
               c.study_hash,
               c.out,
               FindViewerScript().ok()};
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::mutex errors_mu;
-  Status run_error;  // not a participant's failure: a folder locked or not writable
-  auto work = [&] {
-    Worker w;
-    for (std::size_t k; !stop && (k = next++) < chosen.size();) {
-      const std::size_t i = chosen[k];
-      ParticipantOutcome& out = summary.participants[i];
-      out.id = study.participants[i].id;
-      Status infra = ParticipantTurn(c, runner, study, o, i, last, &w, &out, &data[i]);
-      if (!infra.ok()) {
-        const std::lock_guard<std::mutex> held(errors_mu);
-        if (run_error.ok()) run_error = infra;
-        stop = true;
-      }
-      if (!out.status.ok() && o.strict) stop = true;
-    }
-  };
-  std::vector<std::thread> threads;
-  for (unsigned j = 1; j < jobs; ++j) threads.emplace_back(work);
-  work();
-  for (std::thread& t : threads) t.join();
-  REGARD_RETURN_IF_ERROR(run_error);
-  if (staged) {
-    // The chosen participants only, in the study's order; no summary.
-    std::vector<ParticipantOutcome> own;
-    for (std::size_t i : chosen) own.push_back(std::move(summary.participants[i]));
-    summary.participants = std::move(own);
-    for (const ParticipantOutcome& p : summary.participants) {
-      if (p.status.ok()) continue;
-      ++summary.failed;
-      if (o.strict) return Status(p.status.code(), p.id + ": " + p.status.message());
-    }
-    return summary;
-  }
-  std::vector<std::size_t> ok;
-  for (std::size_t i = 0; i < n; ++i) {
-    ParticipantOutcome& p = summary.participants[i];
-    if (p.id.empty())
-      p.id = study.participants[i].id,
-      p.status = Status(StatusCode::kInternal, "not run (strict: an earlier participant failed)");
-    if (p.status.ok())
-      ok.push_back(i);
-    else
-      ++summary.failed;
-  }
-  if (o.strict && summary.failed > 0) {
-    for (const ParticipantOutcome& p : summary.participants)
-      if (!p.status.ok()) return Status(p.status.code(), p.id + ": " + p.status.message());
-  }
-
-  // Everything after the participants depends on their keys and the study's summary settings.
-  Hasher hs;
-  hs.Add("regard " REGARD_VERSION " summary\n" + c.study_hash + "\n" + SettingsOf(study, 0).summary + "\n");
-  for (std::size_t i : ok) hs.Add(study.participants[i].id + "=" + data[i].key_report + "\n");
-  const std::string summary_key = hs.Hex();
-  if (internal::StageUnchanged(c.out / "summary.key", summary_key, c.out,
-                               {c.out / "index.html", c.out / "run.json"})) {
-    summary.summary_cached = true;
-    return summary;
-  }
-  std::vector<internal::ParticipantInput> inputs;
-  for (std::size_t i = 0; i < n; ++i)
-    inputs.push_back({&study.participants[i], &data[i].events, data[i].start, &data[i].quality,
-                      &data[i].calibration, &data[i].trials});
-  const std::size_t failed_before = summary.failed;
-  REGARD_ASSIGN_OR_RETURN(
-      internal::StudySummary figures,
-      internal::ComputeSummary(study, c.scene, c.targets, *c.basis, c.out, inputs, &summary));
-  REGARD_RETURN_IF_ERROR(internal::WriteSummaryTables(study, figures, summary, c.out));
-  REGARD_RETURN_IF_ERROR(
-      internal::WriteSummaryPages(study, c.scene, c.targets, figures, summary, c.out,
-                                  [&](const std::string& step, const std::string& who, std::size_t done,
-                                      std::size_t total) { runner.Step(step, who, done, total); }));
-  // A participant the summary failed (its textures unreadable though its stages' records hold) is
-  // failed in these results only: no record, so that the next run looks again.
-  if (summary.failed == failed_before)
-    REGARD_RETURN_IF_ERROR(
-        internal::WriteStageRecord(c.out / "summary.key", summary_key, c.out, SummaryOutputs(c.out)));
+  REGARD_RETURN_IF_ERROR(RunParticipants(c, runner, study, o, chosen, last, jobs, &summary, &data));
+  if (staged) return StagedSummary(o, chosen, std::move(summary));
+  REGARD_RETURN_IF_ERROR(Summarize(c, runner, study, o, data, &summary));
   return summary;
 }
 
