@@ -4,7 +4,7 @@ regard_add_library(NAME studies
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
 regard_add_test(NAME regard_studies_tests LABEL studies
-  SOURCES src/filter_test.cc src/study_test.cc src/stats_test.cc src/run_test.cc src/workflow_test.cc
+  SOURCES src/filter_test.cc src/study_test.cc src/stats_test.cc src/run_test.cc src/workflow_test.cc src/renders_test.cc
   DEPS regard_studies nlohmann_json::nlohmann_json)
 target_compile_definitions(regard_studies PRIVATE REGARD_VERSION="${PROJECT_VERSION}")
 if(REGARD_VIEWER_JS)

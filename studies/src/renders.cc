@@ -8,7 +8,7 @@ namespace regard::studies::internal {
 namespace fs = std::filesystem;
 
 Renders::Renders(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-                 const std::vector<std::vector<std::uint8_t>>& coverage)
+                 const std::vector<std::vector<std::uint8_t>>& coverage, const heatmap::AttentionSet* shared)
     : scene_(scene), targets_(targets), coverage_(coverage), close_ups_(study.render_targets) {
   if (!study.renders) {
     why_ = "off (outputs.renders: false)";
@@ -36,10 +36,10 @@ Renders::Renders(const Study& study, const scene::Scene& scene, const scene::Tar
   bar.colormap = o.color.colormap, bar.top = 1, bar.caption = "attention, s per texel";
   if (Status b = heatmap::DrawColorBar(bar, &probe); !b.ok())
     bars_why_ = "no colour bars (" + b.message() + ")";
-  // Without attention, AutoCameras' first camera frames every target (there is one whenever there
-  // are targets): the same view on every page, whoever is in the study.
+  // AutoCameras' first camera frames the whole attended scene (there is one whenever any is).
+  if (!shared) return;
   const std::vector<heatmap::Camera> whole =
-      heatmap::AutoCameras(scene, targets, rest_, nullptr, aspect_, 0, uv_set_);
+      heatmap::AutoCameras(scene, targets, rest_, shared, aspect_, 0, uv_set_);
   if (!whole.empty()) scene_camera_ = whole.front();
 }
 
@@ -54,7 +54,7 @@ std::vector<heatmap::Camera> Renders::CamerasFor(const heatmap::AttentionSet& se
   if (scene_camera_) cameras.push_back(*scene_camera_);
   const std::vector<heatmap::Camera> own =
       heatmap::AutoCameras(scene_, targets_, rest_, &set, aspect_, close_ups_, uv_set_);
-  if (!own.empty()) cameras.insert(cameras.end(), own.begin() + 1, own.end());  // after its scene view
+  if (!own.empty()) cameras.insert(cameras.end(), own.begin() + (scene_camera_ ? 1 : 0), own.end());
   return cameras;
 }
 

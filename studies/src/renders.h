@@ -1,9 +1,10 @@
 // The reviewer renders of a study's pages (internal to studies/): the heat-mapped scene drawn on the
-// headless OpenGL context where one is available, each picture with its colour bar. Every page's
-// scene picture is taken from one camera that frames every target of the study (not only the ones
-// someone attended), so that any two maps' pictures show the same view and a participant's pictures
-// depend on that participant alone; its close-ups are of the targets that page's own map holds the
-// most of (a participant's, a subgroup's, or where a comparison's sides differ most).
+// headless OpenGL context where one is available, each picture with its colour bar. The summary's
+// pages (subgroups, comparisons) take their scene picture from one camera chosen from everyone's
+// attention, so that any two of them show the same view; a participant's page (its own report
+// stage, which knows no one else) frames that participant's own attention. Each page's close-ups
+// are of the targets its own map holds the most of (a participant's, a subgroup's, or where a
+// comparison's sides differ most).
 #pragma once
 
 #include <cstdint>
@@ -32,16 +33,18 @@ struct Picture {
 // thread. Without OpenGL (or with outputs.renders off) it makes no pictures and says why.
 class Renders {
  public:
-  // scene, targets and coverage (per target: its charts' texels) must outlive it.
+  // scene, targets and coverage (per target: its charts' texels) must outlive it. `shared`: the
+  // attention every page's scene picture frames (everyone's); null: each page frames its own map.
   Renders(const Study& study, const scene::Scene& scene, const scene::TargetSet& targets,
-          const std::vector<std::vector<std::uint8_t>>& coverage);
+          const std::vector<std::vector<std::uint8_t>>& coverage, const heatmap::AttentionSet* shared);
   const std::string& why() const { return why_; }            // why there are none ("" where there are)
   const std::string& bars_why() const { return bars_why_; }  // why they have no colour bars
   // The line a page says it in ("" where there are pictures with bars).
   std::string Note() const;
 
-  // The cameras of a page whose map (for a difference: its Magnitude) is `set`: the shared scene
-  // view, then the close-ups of the outputs.render_targets targets it holds the most of.
+  // The cameras of a page whose map (for a difference: its Magnitude) is `set`: the scene view (the
+  // shared one, or the set's own), then the close-ups of the outputs.render_targets targets it holds
+  // the most of.
   std::vector<heatmap::Camera> CamerasFor(const heatmap::AttentionSet& set) const;
 
   // `set` (or a signed difference) from each camera into dir/<camera>.png (.diff.png), each with a

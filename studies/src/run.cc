@@ -475,7 +475,8 @@ class Runner {
     }
     if (reuse_only_) return NotRun(p, "report");
     if (!w->renders)
-      w->renders = std::make_unique<internal::Renders>(*c_.study, c_.scene, c_.targets, c_.basis->coverage);
+      w->renders =
+          std::make_unique<internal::Renders>(*c_.study, c_.scene, c_.targets, c_.basis->coverage, nullptr);
     const internal::ParticipantInput in{
         &p, &data->events, data->start, &data->quality, &data->calibration, &data->trials};
     REGARD_ASSIGN_OR_RETURN(const std::vector<fs::path> written,

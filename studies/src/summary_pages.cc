@@ -47,7 +47,8 @@ class Pages {
         summary_(summary),
         out_(out),
         provenance_(Provenance(study, summary.study_hash)),
-        renders_(study, scene, targets, f.coverage),
+        everyone_(SumOf(f.ok, f.maps, f.empty)),
+        renders_(study, scene, targets, f.coverage, &everyone_),
         viewer_script_(FindViewerScript()),
         renders_note_(renders_.Note()) {}
 
@@ -73,6 +74,7 @@ class Pages {
   const RunSummary& summary_;
   const fs::path out_;
   const json provenance_;
+  const heatmap::AttentionSet everyone_;  // the attention the shared scene view frames
   Renders renders_;
   const Result<std::string> viewer_script_;
   const std::string renders_note_;
