@@ -85,7 +85,8 @@ void AddRun(CLI::App& app) {
   cmd->add_option("--stage", args->options.stage,
                   "the participants' stages up to this one: events, gaze, bake or report (earlier ones "
                   "reused where unchanged); no summary")
-      ->check(CLI::IsMember({"events", "gaze", "bake", "report"}));
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(studies::kParticipantStages),
+                                                     std::end(studies::kParticipantStages))));
   cmd->add_flag("--summary-only", args->options.summary_only,
                 "no participant's stage runs: subgroups, comparisons, tables, the index and the viewer "
                 "from what the stage runs left (a participant they failed is failed here too)");

@@ -35,7 +35,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+using internal::Number;
 
 // What the summary stage leaves: every file of the results but the stages' records, the lock and
 // temporary files (the participants' stage outputs included, which it reads).
@@ -616,8 +616,12 @@ Result<int> LastStage(const RunOptions& o) {
   const auto *begin = std::begin(kParticipantStages), *end = std::end(kParticipantStages);
   if (o.stage.empty()) return static_cast<int>(end - begin) - 1;
   const auto* it = std::find(begin, end, o.stage);
-  if (it == end)
-    return InvalidArgument("--stage: expected events, gaze, bake or report, got '" + o.stage + "'");
+  if (it == end) {
+    std::string names;  // "events, gaze, bake or report"
+    for (const auto* s = begin; s != end; ++s)
+      names += (s == begin ? "" : s + 1 == end ? " or " : ", ") + std::string(*s);
+    return InvalidArgument("--stage: expected " + names + ", got '" + o.stage + "'");
+  }
   return static_cast<int>(it - begin);
 }
 

@@ -707,7 +707,9 @@ TEST(RunStudy, AStageRunRecordsAFailureThatTheSummaryAloneMarksAsTheWholeRunDoes
       << unknown.status().message();
   bad.participants = {"novice-01"};
   bad.stage = "bak";
-  EXPECT_EQ(RunStudy(*study, bad).status().code(), StatusCode::kInvalidArgument);
+  const auto stage = RunStudy(*study, bad);
+  EXPECT_EQ(stage.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(stage.status().message(), "--stage: expected events, gaze, bake or report, got 'bak'");
   bad.stage.clear();
   bad.summary_only = true;
   EXPECT_EQ(RunStudy(*study, bad).status().code(), StatusCode::kInvalidArgument);

@@ -375,6 +375,8 @@ heatmap::AttentionSet SumOf(const std::vector<std::size_t>& who, const std::vect
   return s;
 }
 
+nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 nlohmann::json Provenance(const Study& study, const std::string& study_hash) {
   return {{"version", REGARD_VERSION},
           {"name", study.name},

@@ -187,6 +187,9 @@ Status WriteSummaryPages(const Study& study, const scene::Scene& scene, const sc
                          const StudySummary& figures, const RunSummary& summary,
                          const std::filesystem::path& out, const PagesProgress& progress);
 
+// A figure as JSON: null where it is not finite (NaN: no value; JSON has no NaN).
+nlohmann::json Number(double v);
+
 // The provenance every output names: regard's version, the study file and its hash, the scene.
 nlohmann::json Provenance(const Study& study, const std::string& study_hash);
 

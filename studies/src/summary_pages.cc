@@ -21,8 +21,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 // |v| of every texel of a signed set (a difference): where two maps differ, by how much.
 heatmap::AttentionSet Magnitude(const heatmap::AttentionSet& d) {
   heatmap::AttentionSet m = d;

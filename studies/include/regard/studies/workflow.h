@@ -1,5 +1,5 @@
 // A study as a Snakemake workflow (`regard workflow`, docs/cluster.md): one rule per participant
-// stage — events, gaze, bake, each a `regard run STUDY --participant ID --stage S` job reading and
+// stage — events, gaze, bake, report, each a `regard run STUDY --participant ID --stage S` job reading and
 // writing what `regard run` does — and the summary (`regard run --summary-only`) as the last rule,
 // so that Snakemake's own DAG, retries, --rerun-incomplete and resumption schedule the study on one
 // machine (`snakemake --cores N`) or a Slurm cluster (`--slurm`, or the profile written beside).
@@ -25,7 +25,7 @@ struct WorkflowOptions {
   // Threads of each bake, the same in every job (so that textures are the same to the last bit as
   // `regard run --bake-jobs N`'s on any machine); also the bake rule's threads.
   int bake_jobs = 1;
-  // By stage: "events", "gaze", "bake", "summary". Missing: StageResources' defaults.
+  // By stage: "events", "gaze", "bake", "report", "summary". Missing: StageResources' defaults.
   std::map<std::string, StageResources> resources;
   std::string slurm_partition;  // the profile's default partition; "": the cluster's default
 };
